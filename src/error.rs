@@ -1,0 +1,108 @@
+//! The crate's error type: every bad input is reported here with the field and the value, instead
+//! of failing deep inside a system.
+
+use core::fmt;
+
+/// An invalid value given to `bevy_ips`: a configuration field, a pool capacity, an emitter rate, a
+/// rule that names a system that does not exist, ...
+#[derive(Debug, Clone, PartialEq)]
+pub enum IpsError {
+    /// A numeric field that must be finite and strictly positive was not.
+    NotPositive {
+        /// Which field, e.g. `"IpsConfig::cell_size"`.
+        field: &'static str,
+        /// The value that was given.
+        value: f64,
+    },
+    /// A numeric field that must be finite was not (NaN or infinite).
+    NotFinite {
+        /// Which field, e.g. `"Emitter::position"`.
+        field: &'static str,
+        /// The value that was given.
+        value: f64,
+    },
+    /// A range whose minimum is above its maximum.
+    EmptyRange {
+        /// Which field, e.g. `"ParticleTemplate::lifetime"`.
+        field: &'static str,
+        /// The minimum that was given.
+        min: f64,
+        /// The maximum that was given.
+        max: f64,
+    },
+    /// World bounds with no area.
+    EmptyBounds,
+    /// A rule or a query named a particle system that does not exist.
+    UnknownSystem {
+        /// Who asked, e.g. the rule's name.
+        context: String,
+        /// The system name that was not found.
+        name: String,
+    },
+    /// Two particle systems share one name, so rules that name it would be ambiguous.
+    DuplicateSystem {
+        /// The shared name.
+        name: String,
+    },
+    /// A detection method that cannot serve the rules in use (e.g. an exact-contact rule under the
+    /// probabilistic method).
+    MethodMismatch {
+        /// The method that was chosen.
+        method: String,
+        /// Why it does not fit.
+        reason: String,
+    },
+}
+
+impl fmt::Display for IpsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            IpsError::NotPositive { field, value } => write!(
+                f,
+                "bevy_ips: {field} must be finite and greater than zero, got {value}"
+            ),
+            IpsError::NotFinite { field, value } => {
+                write!(f, "bevy_ips: {field} must be finite, got {value}")
+            }
+            IpsError::EmptyRange { field, min, max } => write!(
+                f,
+                "bevy_ips: {field} must have min <= max (both finite), got {min}..{max}"
+            ),
+            IpsError::EmptyBounds => write!(
+                f,
+                "bevy_ips: IpsConfig::bounds must be finite with min < max on both axes"
+            ),
+            IpsError::UnknownSystem { context, name } => write!(
+                f,
+                "bevy_ips: {context} names the particle system '{name}', which does not exist"
+            ),
+            IpsError::DuplicateSystem { name } => write!(
+                f,
+                "bevy_ips: two particle systems are named '{name}'; system names must be unique"
+            ),
+            IpsError::MethodMismatch { method, reason } => {
+                write!(f, "bevy_ips: detection method '{method}' {reason}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for IpsError {}
+
+/// Checks that `value` is finite and `> 0`.
+pub(crate) fn positive(field: &'static str, value: f64) -> Result<(), IpsError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(IpsError::NotPositive { field, value })
+    }
+}
+
+/// Checks that `value` is finite.
+pub(crate) fn finite(field: &'static str, value: f64) -> Result<(), IpsError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(IpsError::NotFinite { field, value })
+    }
+}

@@ -1,0 +1,61 @@
+//! # bevy_ips — interdependent particle systems for Bevy
+//!
+//! Several particle systems — fire, rain, snow, steam, anything a game defines — that affect one
+//! another: they collide, destroy each other, turn into each other. A Rust implementation of the
+//! 2022 thesis *Interdependent particle systems* (FER Zagreb), with its faults fixed.
+//!
+//! - A particle system is one entity with a [`ParticleSystem`](sim::ParticleSystem) and a pooled,
+//!   structure-of-arrays [`ParticlePool`](sim::ParticlePool); particles are not entities.
+//! - [`Emitter`](sim::Emitter)s are entities with a `Transform`, tied to the system they feed by
+//!   the [`EmitsInto`](sim::EmitsInto) relationship.
+//! - One tick runs the [`IpsSystems`] sets `Emit → Integrate → BuildGrid → Interact → Apply` in
+//!   the schedule of your choice (default `FixedUpdate`), seeded and deterministic.
+//! - [`IpsStats`](stats::IpsStats) accounts for every particle (spawned = alive + died, by cause).
+//!
+//! ## Features
+//! | feature | default | what it adds |
+//! |---|---|---|
+//! | `render` | yes | the renderer's Bevy features (window, core pipeline) |
+//! | `egui` | no | the tuning panel's dependency, `bevy_egui` |
+//!
+//! ## Example
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_ips::prelude::*;
+//!
+//! let mut app = App::new();
+//! app.add_plugins((MinimalPlugins, IpsPlugin::default().with_seed(7)))
+//!     .add_systems(Startup, |mut commands: Commands| {
+//!         presets::fire().spawn(&mut commands);
+//!     });
+//! app.update();
+//! assert!(app.world().resource::<IpsStats>().is_balanced());
+//! ```
+
+pub mod detect;
+mod error;
+mod plugin;
+pub mod rules;
+pub mod scenes;
+pub mod sim;
+pub mod stats;
+
+pub use error::IpsError;
+pub use plugin::{
+    DEFAULT_TIMESTEP, IpsConfig, IpsPlugin, IpsSchedule, IpsSystems, IpsTick, THESIS_BOUNDS,
+    THESIS_CELL_SIZE,
+};
+
+/// The types a game needs most.
+pub mod prelude {
+    pub use crate::detect::DetectionMethod;
+    pub use crate::scenes::{Scene, SceneParams};
+    pub use crate::sim::presets;
+    pub use crate::sim::{
+        Acceleration, ColorDist, ColorOverLife, DeathCause, Drag, EdgeBehavior, EmitsInto, Emitter,
+        EmitterShape, Emitters, OverflowPolicy, Particle, ParticlePool, ParticleSystem,
+        ParticleTemplate, ParticleTexture, Preset, SystemRegistry, UniformF32,
+    };
+    pub use crate::stats::IpsStats;
+    pub use crate::{IpsConfig, IpsError, IpsPlugin, IpsSystems, IpsTick};
+}

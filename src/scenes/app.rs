@@ -1,0 +1,48 @@
+//! A windowless app driven tick by tick: what the runner, the benchmark and the tests use.
+
+use core::time::Duration;
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+
+use crate::plugin::{IpsConfig, IpsPlugin, IpsTick};
+
+/// An app with only the task pools, time and [`IpsPlugin`] (in `FixedUpdate`), whose clock
+/// advances by `frame` of virtual time per `update()` whatever the wall clock does. With `frame`
+/// equal to the config's timestep every update runs exactly one simulation tick.
+pub fn headless_app(config: IpsConfig, frame: Duration) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        bevy::app::TaskPoolPlugin::default(),
+        bevy::time::TimePlugin,
+        bevy::diagnostic::DiagnosticsPlugin,
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(frame))
+    .add_plugins(IpsPlugin::default().with_config(config));
+    app.finish();
+    app.cleanup();
+    app
+}
+
+/// Updates `app` until [`IpsTick`] reaches `ticks`, calling `each` after every update that
+/// completed a tick.
+pub fn run_ticks(app: &mut App, ticks: u64, mut each: impl FnMut(&mut App)) {
+    let mut last = app.world().resource::<IpsTick>().0;
+    // A frame shorter than the timestep can run zero ticks; bound the loop all the same.
+    let mut idle = 0u32;
+    while last < ticks {
+        app.update();
+        let now = app.world().resource::<IpsTick>().0;
+        if now > last {
+            last = now;
+            idle = 0;
+            each(app);
+        } else {
+            idle += 1;
+            assert!(
+                idle < 100_000,
+                "run_ticks: no simulation tick in 100000 updates"
+            );
+        }
+    }
+}

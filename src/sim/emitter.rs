@@ -1,0 +1,250 @@
+//! Emitters: entities with a [`Transform`] that feed one particle system through the
+//! [`EmitsInto`] relationship. Several emitters may feed one system.
+
+use bevy::prelude::*;
+use rand::RngExt;
+use rand::rngs::Xoshiro256PlusPlus;
+
+use super::pool::ParticlePool;
+use super::rng::stream_rng;
+use super::template::ParticleTemplate;
+use crate::error::{IpsError, finite};
+use crate::plugin::IpsConfig;
+
+/// The relationship from an emitter to the particle system it feeds.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+#[relationship(relationship_target = Emitters)]
+pub struct EmitsInto(pub Entity);
+
+/// The emitters that feed this particle system (kept by Bevy from [`EmitsInto`]).
+#[derive(Component, Debug, Default)]
+#[relationship_target(relationship = EmitsInto)]
+pub struct Emitters(Vec<Entity>);
+
+impl Emitters {
+    /// The emitter entities.
+    pub fn entities(&self) -> &[Entity] {
+        &self.0
+    }
+}
+
+/// Where, relative to the emitter's [`GlobalTransform`] translation, new particles appear.
+#[derive(Debug, Clone, Copy, PartialEq, Reflect)]
+pub enum EmitterShape {
+    /// At the emitter, offset by `U(-spread, spread)` per axis.
+    Point {
+        /// Half-extent of the rectangular spread per axis.
+        spread: Vec2,
+    },
+    /// Uniformly along the segment from `start` to `end` (offsets from the emitter).
+    Line {
+        /// One end.
+        start: Vec2,
+        /// The other end.
+        end: Vec2,
+    },
+    /// Uniformly inside the rectangle `±half_extents` around the emitter.
+    Rect {
+        /// Half-extents.
+        half_extents: Vec2,
+    },
+}
+
+impl EmitterShape {
+    /// Draws an offset from the emitter's position.
+    pub fn sample(&self, rng: &mut impl rand::Rng) -> Vec2 {
+        let sym = |rng: &mut dyn FnMut() -> f32, h: f32| (2.0 * rng() - 1.0) * h;
+        let mut u = || rng.random::<f32>();
+        match *self {
+            EmitterShape::Point { spread } => {
+                Vec2::new(sym(&mut u, spread.x), sym(&mut u, spread.y))
+            }
+            EmitterShape::Rect { half_extents } => {
+                Vec2::new(sym(&mut u, half_extents.x), sym(&mut u, half_extents.y))
+            }
+            EmitterShape::Line { start, end } => start.lerp(end, u()),
+        }
+    }
+}
+
+/// Creates particles for the system named by its [`EmitsInto`]: continuously at `rate` per second
+/// (a fractional accumulator carries the remainder between ticks), in bursts, or once to fill the
+/// pool (`prefill`, used by the soup scenes).
+///
+/// The first tick emits `rate * dt`, never a burst for start-up time.
+#[derive(Component, Debug, Clone, Reflect)]
+#[require(Transform)]
+pub struct Emitter {
+    /// Particles per second (`>= 0`; 0 means bursts and prefill only). Negative or non-finite
+    /// rates are refused by [`try_new`](Self::try_new) and [`set_rate`](Self::set_rate); one written
+    /// directly is reported once and the emitter skipped.
+    pub rate: f32,
+    /// Where particles appear.
+    pub shape: EmitterShape,
+    /// Distributions to use instead of the system's [`ParticleTemplate`].
+    pub template: Option<ParticleTemplate>,
+    /// When false the emitter emits nothing (its accumulator is kept).
+    pub enabled: bool,
+    /// Fill the target pool to capacity on the first tick.
+    pub prefill: bool,
+    burst: u32,
+    accumulator: f32,
+    prefilled: bool,
+    #[reflect(ignore)]
+    rng: Option<Xoshiro256PlusPlus>,
+}
+
+impl Emitter {
+    /// An emitter with `shape` emitting `rate` particles per second.
+    ///
+    /// # Panics
+    /// If `rate` is negative or not finite; use [`try_new`](Self::try_new) to get an error instead.
+    pub fn new(shape: EmitterShape, rate: f32) -> Self {
+        Self::try_new(shape, rate).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Like [`new`](Self::new), returning an error for a negative or non-finite rate.
+    pub fn try_new(shape: EmitterShape, rate: f32) -> Result<Self, IpsError> {
+        let e = Self {
+            rate,
+            shape,
+            template: None,
+            enabled: true,
+            prefill: false,
+            burst: 0,
+            accumulator: 0.0,
+            prefilled: false,
+            rng: None,
+        };
+        e.validate()?;
+        Ok(e)
+    }
+
+    /// An emitter that fills the pool once over `shape` and then stays idle.
+    pub fn prefill(shape: EmitterShape) -> Self {
+        let mut e = Self::new(shape, 0.0);
+        e.prefill = true;
+        e
+    }
+
+    /// Uses `template` instead of the system's own distributions (builder style).
+    pub fn with_template(mut self, template: ParticleTemplate) -> Self {
+        self.template = Some(template);
+        self
+    }
+
+    /// Sets the rate, with the same checks as [`try_new`](Self::try_new).
+    pub fn set_rate(&mut self, rate: f32) -> Result<(), IpsError> {
+        finite("Emitter::rate", rate as f64)?;
+        if rate < 0.0 {
+            return Err(IpsError::NotPositive {
+                field: "Emitter::rate",
+                value: rate as f64,
+            });
+        }
+        self.rate = rate;
+        Ok(())
+    }
+
+    /// Queues `n` particles to be emitted on the next tick, on top of the rate.
+    pub fn burst(&mut self, n: u32) {
+        self.burst = self.burst.saturating_add(n);
+    }
+
+    /// Forgets the accumulator, queued bursts and prefill state, and the random stream (it is
+    /// re-seeded from the config seed on the next tick): as if newly spawned.
+    pub fn reset(&mut self) {
+        self.burst = 0;
+        self.accumulator = 0.0;
+        self.prefilled = false;
+        self.rng = None;
+    }
+
+    /// Checks the rate, the shape and the template override.
+    pub fn validate(&self) -> Result<(), IpsError> {
+        finite("Emitter::rate", self.rate as f64)?;
+        if self.rate < 0.0 {
+            return Err(IpsError::NotPositive {
+                field: "Emitter::rate",
+                value: self.rate as f64,
+            });
+        }
+        let check = |field, v: Vec2| {
+            finite(field, v.x as f64)?;
+            finite(field, v.y as f64)
+        };
+        match self.shape {
+            EmitterShape::Point { spread } => check("EmitterShape::Point::spread", spread)?,
+            EmitterShape::Rect { half_extents } => {
+                check("EmitterShape::Rect::half_extents", half_extents)?
+            }
+            EmitterShape::Line { start, end } => {
+                check("EmitterShape::Line::start", start)?;
+                check("EmitterShape::Line::end", end)?
+            }
+        }
+        if let Some(t) = &self.template {
+            t.validate()?;
+        }
+        Ok(())
+    }
+
+    /// How many particles to emit this tick, advancing the accumulator.
+    fn take_count(&mut self, dt: f32, free: usize) -> usize {
+        let mut n = core::mem::take(&mut self.burst) as usize;
+        if self.prefill && !self.prefilled {
+            self.prefilled = true;
+            n += free;
+        }
+        self.accumulator += self.rate * dt;
+        let whole = self.accumulator.floor();
+        self.accumulator -= whole;
+        n + whole as usize
+    }
+}
+
+/// `Emit`: every enabled emitter adds its particles to its target pool.
+///
+/// Emitters are visited in entity order, so the result depends only on the seed and the order in
+/// which the game spawned them.
+pub(crate) fn emit_particles(
+    config: Res<IpsConfig>,
+    time: Res<Time>,
+    mut emitters: Query<(Entity, &mut Emitter, &GlobalTransform, &EmitsInto)>,
+    mut systems: Query<(&mut ParticlePool, &ParticleTemplate)>,
+    mut warned: Local<bevy::platform::collections::HashSet<Entity>>,
+) {
+    let dt = time.delta_secs();
+    let mut list: Vec<_> = emitters.iter_mut().collect();
+    list.sort_unstable_by_key(|(e, ..)| *e);
+    for (entity, mut emitter, transform, target) in list {
+        if !emitter.enabled {
+            continue;
+        }
+        if let Err(e) = emitter.validate() {
+            if warned.insert(entity) {
+                error!("{e} (emitter {entity} disabled)");
+            }
+            continue;
+        }
+        let Ok((mut pool, template)) = systems.get_mut(target.0) else {
+            continue;
+        };
+        let free = pool.capacity().saturating_sub(pool.len());
+        let n = emitter.take_count(dt, free);
+        if n == 0 {
+            continue;
+        }
+        let template = emitter.template.unwrap_or(*template);
+        let origin = transform.translation().truncate();
+        let shape = emitter.shape;
+        let seed = config.seed;
+        let rng = emitter
+            .rng
+            .get_or_insert_with(|| stream_rng(seed, 0xE417, entity.to_bits()));
+        for _ in 0..n {
+            let p = template.sample(origin + shape.sample(rng), rng);
+            pool.spawn(p);
+        }
+    }
+}

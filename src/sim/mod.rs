@@ -1,0 +1,55 @@
+//! The simulation: particle pools, particle systems and their behaviour, emitters, integration,
+//! seeded randomness, the system registry and the state hash. Knows nothing of rendering or
+//! detection.
+
+mod emitter;
+mod hash;
+mod integrate;
+mod pool;
+pub mod presets;
+mod registry;
+pub mod rng;
+mod system;
+mod template;
+
+pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters};
+pub use hash::{state_hash, state_hash_hex};
+pub use integrate::{Motion, integrate_pool};
+pub(crate) use pool::PoolScratch;
+pub use pool::{DeathCause, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnResult};
+pub use presets::Preset;
+pub use registry::{RegistryEntry, SystemRegistry};
+pub use system::{
+    Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem, ParticleTexture,
+};
+pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8};
+
+use bevy::ecs::schedule::InternedScheduleLabel;
+use bevy::prelude::*;
+
+use crate::plugin::IpsSystems;
+
+/// Registers the simulation systems: the registry refresh and emission in `Emit`, integration in
+/// `Integrate`.
+pub struct SimPlugin {
+    /// The schedule the simulation runs in.
+    pub schedule: InternedScheduleLabel,
+}
+
+impl Plugin for SimPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<SystemRegistry>()
+            .register_type::<ParticleSystem>()
+            .register_type::<Emitter>()
+            .register_type::<ParticleTemplate>()
+            .add_systems(
+                self.schedule,
+                (
+                    (registry::update_registry, emitter::emit_particles)
+                        .chain()
+                        .in_set(IpsSystems::Emit),
+                    integrate::integrate_particles.in_set(IpsSystems::Integrate),
+                ),
+            );
+    }
+}

@@ -1,0 +1,485 @@
+//! [`ParticlePool`]: the fixed-capacity, structure-of-arrays store of one particle system.
+
+use bevy::prelude::*;
+
+use crate::error::{IpsError, positive};
+
+/// Why a particle died. Every death is counted by cause in [`PoolCounters`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
+pub enum DeathCause {
+    /// Its remaining life reached zero.
+    Age,
+    /// It left the world bounds of a system whose edge behaviour is [`EdgeBehavior::Die`](crate::sim::EdgeBehavior::Die).
+    Bounds,
+    /// A reaction rule killed it (or turned it into another system).
+    Reaction,
+    /// The pool was full and the [`OverflowPolicy::ReplaceOldest`] policy overwrote it.
+    Replaced,
+    /// Its state became non-finite (NaN or infinite position or velocity); it is removed before it
+    /// can reach the grid.
+    Invalid,
+}
+
+impl DeathCause {
+    /// Every cause, in the order of [`PoolCounters::died`].
+    pub const ALL: [DeathCause; 5] = [
+        DeathCause::Age,
+        DeathCause::Bounds,
+        DeathCause::Reaction,
+        DeathCause::Replaced,
+        DeathCause::Invalid,
+    ];
+
+    /// A short lower-case name, used in JSON output and diagnostics.
+    pub fn name(self) -> &'static str {
+        match self {
+            DeathCause::Age => "age",
+            DeathCause::Bounds => "bounds",
+            DeathCause::Reaction => "reaction",
+            DeathCause::Replaced => "replaced",
+            DeathCause::Invalid => "invalid",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// What a full pool does with a new particle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+pub enum OverflowPolicy {
+    /// Drop the new particle; counted in [`PoolCounters::dropped`]. The default: live particles are
+    /// never overwritten behind the game's back (the seed program's ring buffer did that).
+    #[default]
+    DropNew,
+    /// Replace the oldest live particle (largest age); the victim is counted as a death by
+    /// [`DeathCause::Replaced`]. Finding the oldest scans the pool, O(alive) per replaced spawn.
+    ReplaceOldest,
+}
+
+/// Running totals of one pool. `spawned == alive + died.sum()` holds at all times.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
+pub struct PoolCounters {
+    /// Particles that entered the pool (including those that replaced another).
+    pub spawned: u64,
+    /// Deaths by cause, indexed as [`DeathCause::ALL`].
+    pub died: [u64; 5],
+    /// Spawns refused because the pool was full under [`OverflowPolicy::DropNew`].
+    pub dropped: u64,
+    /// Spawns refused because the particle was invalid (non-finite position or velocity,
+    /// non-positive lifetime).
+    pub rejected: u64,
+}
+
+impl PoolCounters {
+    /// Deaths of one cause.
+    pub fn died_of(&self, cause: DeathCause) -> u64 {
+        self.died[cause.index()]
+    }
+
+    /// All deaths.
+    pub fn died_total(&self) -> u64 {
+        self.died.iter().sum()
+    }
+}
+
+/// One particle's state, used to spawn into a pool and to read one back.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Particle {
+    /// Centre, in world units.
+    pub position: Vec2,
+    /// World units per second.
+    pub velocity: Vec2,
+    /// Side of the particle's square (its contact circle has radius `size / 2`).
+    pub size: f32,
+    /// Seconds of life left.
+    pub life: f32,
+    /// Total lifetime in seconds; `life / lifetime` is the opacity and the colour-over-life factor.
+    pub lifetime: f32,
+    /// Base colour, sRGB with alpha, 8 bits a channel.
+    pub color: [u8; 4],
+}
+
+/// The outcome of [`ParticlePool::spawn`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpawnResult {
+    /// Written at this index.
+    Spawned(usize),
+    /// The pool was full; the oldest particle at this index was replaced.
+    Replaced(usize),
+    /// The pool was full; the new particle was dropped.
+    Dropped,
+    /// The particle was invalid and was not spawned.
+    Rejected,
+}
+
+/// The particles of one particle system: fixed capacity, structure of arrays, alive particles
+/// dense in `0..len()`.
+///
+/// Spawning writes at `len()` (O(1)); [`kill`](Self::kill) swap-removes (O(1)); bulk deaths in the
+/// integrator use an order-keeping compaction, which keeps neighbours in memory near each other and
+/// makes the grid's sort close to sequential. Storage is reserved for `capacity` particles up front
+/// and never reallocated by spawning. 32 bytes a particle.
+#[derive(Component, Debug, Clone)]
+pub struct ParticlePool {
+    capacity: usize,
+    overflow: OverflowPolicy,
+    pub(crate) position: Vec<Vec2>,
+    pub(crate) velocity: Vec<Vec2>,
+    pub(crate) size: Vec<f32>,
+    pub(crate) life: Vec<f32>,
+    pub(crate) lifetime: Vec<f32>,
+    pub(crate) color: Vec<[u8; 4]>,
+    pub(crate) counters: PoolCounters,
+}
+
+impl Default for ParticlePool {
+    fn default() -> Self {
+        Self::new(1024)
+    }
+}
+
+impl ParticlePool {
+    /// Bytes of storage per particle slot.
+    pub const BYTES_PER_PARTICLE: usize = 8 + 8 + 4 + 4 + 4 + 4;
+
+    /// A pool for up to `capacity` particles that drops new particles when full.
+    ///
+    /// # Panics
+    /// If `capacity` is zero (see [`try_new`](Self::try_new)).
+    pub fn new(capacity: usize) -> Self {
+        Self::try_new(capacity, OverflowPolicy::DropNew).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// A pool for up to `capacity` particles, or an error if `capacity` is zero.
+    pub fn try_new(capacity: usize, overflow: OverflowPolicy) -> Result<Self, IpsError> {
+        positive("ParticlePool::capacity", capacity as f64)?;
+        Ok(Self {
+            capacity,
+            overflow,
+            position: Vec::with_capacity(capacity),
+            velocity: Vec::with_capacity(capacity),
+            size: Vec::with_capacity(capacity),
+            life: Vec::with_capacity(capacity),
+            lifetime: Vec::with_capacity(capacity),
+            color: Vec::with_capacity(capacity),
+            counters: PoolCounters::default(),
+        })
+    }
+
+    /// Sets the overflow policy (builder style).
+    pub fn with_overflow(mut self, overflow: OverflowPolicy) -> Self {
+        self.overflow = overflow;
+        self
+    }
+
+    /// The overflow policy.
+    pub fn overflow(&self) -> OverflowPolicy {
+        self.overflow
+    }
+
+    /// Changes the overflow policy.
+    pub fn set_overflow(&mut self, overflow: OverflowPolicy) {
+        self.overflow = overflow;
+    }
+
+    /// The most particles the pool holds.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Changes the capacity at run time without losing live particles.
+    ///
+    /// Growing reserves storage at once. Shrinking below the number alive keeps every live
+    /// particle; the pool is then over capacity, refuses spawns (by its overflow policy) until
+    /// enough have died, and releases the spare storage on a later call.
+    pub fn set_capacity(&mut self, capacity: usize) -> Result<(), IpsError> {
+        positive("ParticlePool::capacity", capacity as f64)?;
+        self.capacity = capacity;
+        let keep = capacity.max(self.len());
+        let extra = keep - self.len();
+        self.position.reserve_exact(extra);
+        self.velocity.reserve_exact(extra);
+        self.size.reserve_exact(extra);
+        self.life.reserve_exact(extra);
+        self.lifetime.reserve_exact(extra);
+        self.color.reserve_exact(extra);
+        if self.position.capacity() > keep {
+            self.shrink_storage(keep);
+        }
+        Ok(())
+    }
+
+    fn shrink_storage(&mut self, keep: usize) {
+        self.position.shrink_to(keep);
+        self.velocity.shrink_to(keep);
+        self.size.shrink_to(keep);
+        self.life.shrink_to(keep);
+        self.lifetime.shrink_to(keep);
+        self.color.shrink_to(keep);
+    }
+
+    /// Number of live particles.
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// Whether no particle is alive.
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    /// Whether a new particle would overflow.
+    pub fn is_full(&self) -> bool {
+        self.len() >= self.capacity
+    }
+
+    /// Running totals (spawned, died by cause, dropped).
+    pub fn counters(&self) -> &PoolCounters {
+        &self.counters
+    }
+
+    /// Centres of the live particles.
+    pub fn positions(&self) -> &[Vec2] {
+        &self.position
+    }
+
+    /// Centres of the live particles, writable (e.g. for a user rule that pushes particles).
+    pub fn positions_mut(&mut self) -> &mut [Vec2] {
+        &mut self.position
+    }
+
+    /// Velocities of the live particles.
+    pub fn velocities(&self) -> &[Vec2] {
+        &self.velocity
+    }
+
+    /// Velocities of the live particles, writable (e.g. for a user rule that exchanges momentum).
+    pub fn velocities_mut(&mut self) -> &mut [Vec2] {
+        &mut self.velocity
+    }
+
+    /// Sizes (square side; contact radius is half of it).
+    pub fn sizes(&self) -> &[f32] {
+        &self.size
+    }
+
+    /// Remaining life in seconds.
+    pub fn lives(&self) -> &[f32] {
+        &self.life
+    }
+
+    /// Remaining life, writable (e.g. for a rule that makes particles lose life).
+    pub fn lives_mut(&mut self) -> &mut [f32] {
+        &mut self.life
+    }
+
+    /// Total lifetimes in seconds.
+    pub fn lifetimes(&self) -> &[f32] {
+        &self.lifetime
+    }
+
+    /// Base colours (sRGB, 8 bits a channel).
+    pub fn colors(&self) -> &[[u8; 4]] {
+        &self.color
+    }
+
+    /// The largest particle size alive (0 when empty). Used by the grid to know how far a contact
+    /// can reach.
+    pub fn max_size(&self) -> f32 {
+        self.size.iter().copied().fold(0.0, f32::max)
+    }
+
+    /// Opacity of particle `i`: remaining life over lifetime, in `0..=1`.
+    pub fn opacity(&self, i: usize) -> f32 {
+        (self.life[i] / self.lifetime[i]).clamp(0.0, 1.0)
+    }
+
+    /// Particle `i`, or `None` past the live range.
+    pub fn get(&self, i: usize) -> Option<Particle> {
+        (i < self.len()).then(|| Particle {
+            position: self.position[i],
+            velocity: self.velocity[i],
+            size: self.size[i],
+            life: self.life[i],
+            lifetime: self.lifetime[i],
+            color: self.color[i],
+        })
+    }
+
+    /// Adds a particle, following the overflow policy when the pool is full.
+    ///
+    /// A particle with a non-finite position or velocity, or a lifetime that is not positive, is
+    /// rejected and counted in [`PoolCounters::rejected`].
+    pub fn spawn(&mut self, p: Particle) -> SpawnResult {
+        if !(p.position.is_finite()
+            && p.velocity.is_finite()
+            && p.size.is_finite()
+            && p.size >= 0.0
+            && p.lifetime.is_finite()
+            && p.lifetime > 0.0
+            && p.life.is_finite())
+        {
+            self.counters.rejected += 1;
+            return SpawnResult::Rejected;
+        }
+        if !self.is_full() {
+            let i = self.len();
+            self.position.push(p.position);
+            self.velocity.push(p.velocity);
+            self.size.push(p.size);
+            self.life.push(p.life);
+            self.lifetime.push(p.lifetime);
+            self.color.push(p.color);
+            self.counters.spawned += 1;
+            return SpawnResult::Spawned(i);
+        }
+        match self.overflow {
+            OverflowPolicy::DropNew => {
+                self.counters.dropped += 1;
+                SpawnResult::Dropped
+            }
+            OverflowPolicy::ReplaceOldest => {
+                let Some(i) = self.oldest() else {
+                    self.counters.dropped += 1;
+                    return SpawnResult::Dropped;
+                };
+                self.write(i, &p);
+                self.counters.died[DeathCause::Replaced.index()] += 1;
+                self.counters.spawned += 1;
+                SpawnResult::Replaced(i)
+            }
+        }
+    }
+
+    /// Index of the particle with the largest age (`lifetime - life`); ties go to the lower index.
+    pub fn oldest(&self) -> Option<usize> {
+        let mut best: Option<(usize, f32)> = None;
+        for (i, (l, t)) in self.life.iter().zip(&self.lifetime).enumerate() {
+            let age = t - l;
+            if best.is_none_or(|(_, a)| age > a) {
+                best = Some((i, age));
+            }
+        }
+        best.map(|(i, _)| i)
+    }
+
+    fn write(&mut self, i: usize, p: &Particle) {
+        self.position[i] = p.position;
+        self.velocity[i] = p.velocity;
+        self.size[i] = p.size;
+        self.life[i] = p.life;
+        self.lifetime[i] = p.lifetime;
+        self.color[i] = p.color;
+    }
+
+    /// Kills particle `i` by swap-remove (O(1)): the last live particle moves to `i`.
+    ///
+    /// # Panics
+    /// If `i >= len()`.
+    pub fn kill(&mut self, i: usize, cause: DeathCause) {
+        assert!(
+            i < self.len(),
+            "ParticlePool::kill: index {i} out of {} live",
+            self.len()
+        );
+        self.position.swap_remove(i);
+        self.velocity.swap_remove(i);
+        self.size.swap_remove(i);
+        self.life.swap_remove(i);
+        self.lifetime.swap_remove(i);
+        self.color.swap_remove(i);
+        self.counters.died[cause.index()] += 1;
+    }
+
+    /// Removes every particle `i` for which `cause[i]` is `Some`, keeping the order of the others,
+    /// and counts each death. `cause.len()` must equal `len()`.
+    pub(crate) fn compact(&mut self, cause: &[Option<DeathCause>]) {
+        debug_assert_eq!(cause.len(), self.len());
+        let mut w = 0;
+        for (r, c) in cause.iter().enumerate() {
+            match c {
+                Some(c) => self.counters.died[c.index()] += 1,
+                None => {
+                    if w != r {
+                        self.position[w] = self.position[r];
+                        self.velocity[w] = self.velocity[r];
+                        self.size[w] = self.size[r];
+                        self.life[w] = self.life[r];
+                        self.lifetime[w] = self.lifetime[r];
+                        self.color[w] = self.color[r];
+                    }
+                    w += 1;
+                }
+            }
+        }
+        self.truncate(w);
+    }
+
+    fn truncate(&mut self, n: usize) {
+        self.position.truncate(n);
+        self.velocity.truncate(n);
+        self.size.truncate(n);
+        self.life.truncate(n);
+        self.lifetime.truncate(n);
+        self.color.truncate(n);
+    }
+
+    /// Removes every particle without counting deaths, and resets the counters: a fresh start.
+    pub fn reset(&mut self) {
+        self.truncate(0);
+        self.counters = PoolCounters::default();
+    }
+
+    /// Reorders the live particles by `order` (a permutation of `0..len()`), e.g. the grid's cell
+    /// order, so that particles near each other in space are near each other in memory.
+    pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PoolScratch) {
+        debug_assert_eq!(order.len(), self.len());
+        fn gather<T: Copy>(src: &mut Vec<T>, tmp: &mut Vec<T>, order: &[u32]) {
+            tmp.clear();
+            tmp.extend(order.iter().map(|&i| src[i as usize]));
+            core::mem::swap(src, tmp);
+        }
+        gather(&mut self.position, &mut scratch.v2, order);
+        gather(&mut self.velocity, &mut scratch.v2b, order);
+        gather(&mut self.size, &mut scratch.f, order);
+        gather(&mut self.life, &mut scratch.fb, order);
+        gather(&mut self.lifetime, &mut scratch.fc, order);
+        gather(&mut self.color, &mut scratch.c, order);
+    }
+
+    /// Feeds every live particle's exact bits into `hasher` (for the state hash).
+    pub fn hash_into(&self, hasher: &mut impl core::hash::Hasher) {
+        hasher.write_usize(self.len());
+        for v in self.position.iter().chain(&self.velocity) {
+            hasher.write_u32(v.x.to_bits());
+            hasher.write_u32(v.y.to_bits());
+        }
+        for f in self.size.iter().chain(&self.life).chain(&self.lifetime) {
+            hasher.write_u32(f.to_bits());
+        }
+        for c in &self.color {
+            hasher.write_u32(u32::from_le_bytes(*c));
+        }
+        let c = &self.counters;
+        hasher.write_u64(c.spawned);
+        for d in c.died {
+            hasher.write_u64(d);
+        }
+        hasher.write_u64(c.dropped);
+        hasher.write_u64(c.rejected);
+    }
+}
+
+/// Spare buffers for [`ParticlePool::permute`], kept between ticks so that reordering allocates
+/// nothing once warm.
+#[derive(Default, Debug)]
+pub(crate) struct PoolScratch {
+    v2: Vec<Vec2>,
+    v2b: Vec<Vec2>,
+    f: Vec<f32>,
+    fb: Vec<f32>,
+    fc: Vec<f32>,
+    c: Vec<[u8; 4]>,
+}

@@ -1,0 +1,286 @@
+//! The thesis's particle systems with their exact parameters (THESIS.md §3), as [`Preset`]s a game
+//! spawns in one call and tunes with builder methods.
+
+use bevy::prelude::*;
+
+use super::emitter::{EmitsInto, Emitter, EmitterShape};
+use super::pool::{OverflowPolicy, ParticlePool};
+use super::system::{
+    Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem, ParticleTexture,
+};
+use super::template::{ColorDist, ParticleTemplate, UniformF32};
+
+/// A particle system ready to spawn: the system entity's components and, optionally, one emitter.
+#[derive(Debug, Clone)]
+pub struct Preset {
+    /// Name and draw order.
+    pub system: ParticleSystem,
+    /// Pool capacity.
+    pub capacity: usize,
+    /// What a full pool does.
+    pub overflow: OverflowPolicy,
+    /// Spawn distributions.
+    pub template: ParticleTemplate,
+    /// Constant acceleration, if any.
+    pub acceleration: Option<Acceleration>,
+    /// Drag, if any.
+    pub drag: Option<Drag>,
+    /// Colour over life, if any.
+    pub color_over_life: Option<ColorOverLife>,
+    /// Behaviour at the world edge.
+    pub edge: EdgeBehavior,
+    /// Alpha-mask texture.
+    pub texture: ParticleTexture,
+    /// An emitter and its position, if any.
+    pub emitter: Option<(Emitter, Vec2)>,
+}
+
+impl Preset {
+    /// A bare system called `name` with a pool of `capacity`, default template and no emitter.
+    pub fn new(name: impl Into<std::borrow::Cow<'static, str>>, capacity: usize) -> Self {
+        Self {
+            system: ParticleSystem::new(name),
+            capacity,
+            overflow: OverflowPolicy::DropNew,
+            template: ParticleTemplate::default(),
+            acceleration: None,
+            drag: None,
+            color_over_life: None,
+            edge: EdgeBehavior::Die,
+            texture: ParticleTexture::SoftCircle,
+            emitter: None,
+        }
+    }
+
+    /// Sets the pool capacity.
+    pub fn with_capacity(mut self, capacity: usize) -> Self {
+        self.capacity = capacity;
+        self
+    }
+
+    /// Sets the emitter's rate (no effect without an emitter).
+    pub fn with_rate(mut self, rate: f32) -> Self {
+        if let Some((e, _)) = &mut self.emitter {
+            e.rate = rate;
+        }
+        self
+    }
+
+    /// Moves the emitter to `position`.
+    pub fn at(mut self, position: Vec2) -> Self {
+        if let Some((_, p)) = &mut self.emitter {
+            *p = position;
+        }
+        self
+    }
+
+    /// Renames the system.
+    pub fn named(mut self, name: impl Into<std::borrow::Cow<'static, str>>) -> Self {
+        self.system.name = name.into();
+        self
+    }
+
+    /// Sets the draw order.
+    pub fn with_draw_order(mut self, order: i32) -> Self {
+        self.system.draw_order = order;
+        self
+    }
+
+    /// Sets the base colour (fixed).
+    pub fn with_color(mut self, rgb: Vec3) -> Self {
+        self.template.color = ColorDist::Fixed(rgb);
+        self
+    }
+
+    /// Sets the edge behaviour.
+    pub fn with_edge(mut self, edge: EdgeBehavior) -> Self {
+        self.edge = edge;
+        self
+    }
+
+    /// Sets the overflow policy.
+    pub fn with_overflow(mut self, overflow: OverflowPolicy) -> Self {
+        self.overflow = overflow;
+        self
+    }
+
+    /// Spawns the system (and its emitter, tied to it by [`EmitsInto`]); returns the system
+    /// entity.
+    ///
+    /// # Panics
+    /// If the capacity is zero (the message says so).
+    pub fn spawn(self, commands: &mut Commands) -> Entity {
+        let pool = ParticlePool::try_new(self.capacity, self.overflow)
+            .unwrap_or_else(|e| panic!("{e} (preset '{}')", self.system.name));
+        let mut e = commands.spawn((self.system, pool, self.template, self.edge, self.texture));
+        if let Some(a) = self.acceleration {
+            e.insert(a);
+        }
+        if let Some(d) = self.drag {
+            e.insert(d);
+        }
+        if let Some(c) = self.color_over_life {
+            e.insert(c);
+        }
+        let id = e.id();
+        if let Some((emitter, pos)) = self.emitter {
+            commands.spawn((
+                emitter,
+                Transform::from_translation(pos.extend(0.0)),
+                EmitsInto(id),
+            ));
+        }
+        id
+    }
+
+    /// [`spawn`](Self::spawn) on a `World` directly.
+    pub fn spawn_in(self, world: &mut World) -> Entity {
+        let mut queue = bevy::ecs::world::CommandQueue::default();
+        let id = {
+            let mut commands = Commands::new(&mut queue, world);
+            self.spawn(&mut commands)
+        };
+        queue.apply(world);
+        id
+    }
+}
+
+/// Fire: pool 5000, 400/s at (0, −0.8), spread ±(0.1, 0.03); velocity x `U(−0.2, 0.2)`, y
+/// `U(0.05, 0.1)`; size `U(0.01, 0.03)`; lifetime `U(3, 10)` s; drag `dv.x = −v.x (3 − f) dt`;
+/// colour (1, 0.8·f, 0) with `f = remaining/lifetime`; no gravity.
+pub fn fire() -> Preset {
+    let mut p = Preset::new("fire", 5000);
+    p.template = ParticleTemplate {
+        velocity_x: UniformF32::new(-0.2, 0.2),
+        velocity_y: UniformF32::new(0.05, 0.1),
+        size: UniformF32::new(0.01, 0.03),
+        lifetime: UniformF32::new(3.0, 10.0),
+        color: ColorDist::Fixed(Vec3::new(1.0, 0.8, 0.0)),
+    };
+    p.drag = Some(Drag {
+        young: Vec2::new(2.0, 0.0),
+        old: Vec2::new(3.0, 0.0),
+    });
+    p.color_over_life = Some(ColorOverLife {
+        old: Vec3::new(1.0, 0.0, 0.0),
+    });
+    p.system.draw_order = 2;
+    p.emitter = Some((
+        Emitter::new(
+            EmitterShape::Point {
+                spread: Vec2::new(0.1, 0.03),
+            },
+            400.0,
+        ),
+        Vec2::new(0.0, -0.8),
+    ));
+    p
+}
+
+/// Rain: pool 2000, 200/s along the top edge of `bounds`; velocity x `U(−0.01, 0.01)`, y
+/// `U(−1, −0.7)`; colour (0.2, 0.42, 0.65); size `U(0.005, 0.01)`; lifetime 10 s; gravity
+/// (0, −0.8).
+pub fn rain(bounds: Rect) -> Preset {
+    let mut p = Preset::new("rain", 2000);
+    p.template = ParticleTemplate {
+        velocity_x: UniformF32::symmetric(0.01),
+        velocity_y: UniformF32::new(-1.0, -0.7),
+        size: UniformF32::new(0.005, 0.01),
+        lifetime: UniformF32::constant(10.0),
+        color: ColorDist::Fixed(Vec3::new(0.2, 0.42, 0.65)),
+    };
+    p.acceleration = Some(Acceleration(Vec2::new(0.0, -0.8)));
+    p.system.draw_order = 1;
+    p.emitter = Some((top_edge(bounds, 200.0), Vec2::ZERO));
+    p
+}
+
+/// Snow: pool 3000, 50/s along the whole top edge of `bounds`; velocity x `U(−0.01, 0.01)`, y
+/// `−U(0.1, 0.3)`; white; size `U(0.02, 0.04)`; lifetime 30 s; acceleration (0, −0.01); the
+/// snowflake texture.
+pub fn snow(bounds: Rect) -> Preset {
+    let mut p = Preset::new("snow", 3000);
+    p.template = ParticleTemplate {
+        velocity_x: UniformF32::symmetric(0.01),
+        velocity_y: UniformF32::new(-0.3, -0.1),
+        size: UniformF32::new(0.02, 0.04),
+        lifetime: UniformF32::constant(30.0),
+        color: ColorDist::Fixed(Vec3::ONE),
+    };
+    p.acceleration = Some(Acceleration(Vec2::new(0.0, -0.01)));
+    p.texture = ParticleTexture::Snowflake;
+    p.system.draw_order = 3;
+    p.emitter = Some((top_edge(bounds, 50.0), Vec2::ZERO));
+    p
+}
+
+/// Steam (spawned only by reactions): pool 500; velocity x `U(−0.05, 0.05)`, y `U(0.1, 0.2)`;
+/// white; size `U(0.01, 0.03)`; lifetime `U(1, 3)` s; no emitter.
+pub fn steam() -> Preset {
+    let mut p = Preset::new("steam", 500);
+    p.template = ParticleTemplate {
+        velocity_x: UniformF32::symmetric(0.05),
+        velocity_y: UniformF32::new(0.1, 0.2),
+        size: UniformF32::new(0.01, 0.03),
+        lifetime: UniformF32::new(1.0, 3.0),
+        color: ColorDist::Fixed(Vec3::splat(0.9)),
+    };
+    p.system.draw_order = 4;
+    p
+}
+
+/// Random emissions: `capacity` pool, emitting `rate`/s uniformly over `bounds`; velocity
+/// `U(−0.1, 0.1)²`; size `U(0.01, 0.04)`; lifetime 30 s; colour `rgb`.
+pub fn random(name: &'static str, bounds: Rect, capacity: usize, rate: f32, rgb: Vec3) -> Preset {
+    let mut p = Preset::new(name, capacity);
+    p.template = ParticleTemplate {
+        velocity_x: UniformF32::symmetric(0.1),
+        velocity_y: UniformF32::symmetric(0.1),
+        size: UniformF32::new(0.01, 0.04),
+        lifetime: UniformF32::constant(30.0),
+        color: ColorDist::Fixed(rgb),
+    };
+    p.emitter = Some((
+        Emitter::new(
+            EmitterShape::Rect {
+                half_extents: bounds.half_size(),
+            },
+            rate,
+        ),
+        bounds.center(),
+    ));
+    p
+}
+
+/// Particle soup: a pool of `n` filled at once uniformly over `bounds`; velocity
+/// `U(−0.05, 0.05)²`; size 0.01; lifetime 1000 s; colour `rgb`. Soup particles bounce at the world
+/// edge so the count stays constant, as the thesis intended (its code let them leave).
+pub fn soup(name: &'static str, bounds: Rect, n: usize, rgb: Vec3) -> Preset {
+    let mut p = Preset::new(name, n);
+    p.template = ParticleTemplate {
+        velocity_x: UniformF32::symmetric(0.05),
+        velocity_y: UniformF32::symmetric(0.05),
+        size: UniformF32::constant(0.01),
+        lifetime: UniformF32::constant(1000.0),
+        color: ColorDist::Fixed(rgb),
+    };
+    p.edge = EdgeBehavior::Bounce;
+    p.emitter = Some((
+        Emitter::prefill(EmitterShape::Rect {
+            half_extents: bounds.half_size(),
+        }),
+        bounds.center(),
+    ));
+    p
+}
+
+/// An emitter along the top edge of `bounds` at `rate` per second (place it at the origin).
+pub fn top_edge(bounds: Rect, rate: f32) -> Emitter {
+    Emitter::new(
+        EmitterShape::Line {
+            start: Vec2::new(bounds.min.x, bounds.max.y),
+            end: Vec2::new(bounds.max.x, bounds.max.y),
+        },
+        rate,
+    )
+}

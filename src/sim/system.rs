@@ -1,0 +1,104 @@
+//! The particle-system entity: [`ParticleSystem`] and the per-system behaviour components.
+
+use std::borrow::Cow;
+
+use bevy::prelude::*;
+
+use super::pool::ParticlePool;
+use super::template::ParticleTemplate;
+
+/// Marks an entity as one particle system. Its particles live in the [`ParticlePool`] beside it;
+/// its behaviour comes from the other components here ([`Acceleration`], [`Drag`],
+/// [`ColorOverLife`], [`EdgeBehavior`], [`ParticleTexture`]) and its spawn distributions from its
+/// [`ParticleTemplate`]. Emitters feed it through [`EmitsInto`](crate::sim::EmitsInto).
+///
+/// The name must be unique: reaction rules name systems.
+#[derive(Component, Debug, Clone, PartialEq, Eq, Reflect)]
+#[require(ParticlePool, ParticleTemplate, EdgeBehavior, ParticleTexture)]
+pub struct ParticleSystem {
+    /// Unique name, used by rules, statistics and the panel.
+    pub name: Cow<'static, str>,
+    /// Systems with a lower draw order are drawn first (behind the others). Ties are broken by
+    /// name.
+    pub draw_order: i32,
+}
+
+impl ParticleSystem {
+    /// A system called `name`, drawn at order 0.
+    pub fn new(name: impl Into<Cow<'static, str>>) -> Self {
+        Self {
+            name: name.into(),
+            draw_order: 0,
+        }
+    }
+
+    /// Sets the draw order (builder style).
+    pub fn with_draw_order(mut self, draw_order: i32) -> Self {
+        self.draw_order = draw_order;
+        self
+    }
+}
+
+/// Constant acceleration (e.g. gravity) in world units per second squared.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
+pub struct Acceleration(pub Vec2);
+
+/// Velocity drag whose coefficient depends on age: `dv = -v * k * dt` with
+/// `k = lerp(old, young, life / lifetime)` per axis.
+///
+/// The thesis fire, `dv.x = -v.x * (3 - remaining/lifetime) * dt`, is `young = (2, 0)`,
+/// `old = (3, 0)`.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
+pub struct Drag {
+    /// Coefficient per axis for a newborn particle (per second).
+    pub young: Vec2,
+    /// Coefficient per axis for a particle at the end of its life (per second).
+    pub old: Vec2,
+}
+
+/// Colour over life: the drawn colour is `lerp(old, base, life / lifetime)` per channel, where
+/// `base` is the particle's own colour. The thesis fire (green = 0.8 * remaining/lifetime) is base
+/// `(1, 0.8, 0)` with `old = (1, 0, 0)`. Without this component the base colour is drawn as is.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
+pub struct ColorOverLife {
+    /// The colour a particle reaches at the end of its life (sRGB, 0..1).
+    pub old: Vec3,
+}
+
+impl ColorOverLife {
+    /// The drawn colour (sRGB, 0..1) of a particle with base colour `base` and life fraction `f`.
+    pub fn at(&self, base: Vec3, f: f32) -> Vec3 {
+        self.old.lerp(base, f)
+    }
+}
+
+/// What happens to a particle whose centre leaves the world bounds.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+pub enum EdgeBehavior {
+    /// It dies (counted as [`DeathCause::Bounds`](crate::sim::DeathCause::Bounds)). The thesis's
+    /// behaviour, and the default.
+    #[default]
+    Die,
+    /// It is reflected back inside, its velocity component mirrored.
+    Bounce,
+    /// It re-enters from the opposite edge.
+    Wrap,
+}
+
+/// The alpha-mask texture a system's particles are drawn with (one layer of the renderer's texture
+/// array, so every system still draws in one batch).
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+pub enum ParticleTexture {
+    /// A soft round dot (fire, rain, steam, random).
+    #[default]
+    SoftCircle,
+    /// A six-armed snowflake (snow).
+    Snowflake,
+}
+
+impl ParticleTexture {
+    /// The texture-array layer of this texture.
+    pub fn layer(self) -> u32 {
+        self as u32
+    }
+}

@@ -1,0 +1,226 @@
+//! [`IpsStats`]: particle accounting per system and time per [`IpsSystems`] set, also published
+//! through Bevy's diagnostics.
+
+use bevy::diagnostic::{
+    Diagnostic, DiagnosticMeasurement, DiagnosticPath, DiagnosticsStore, RegisterDiagnostic,
+};
+use bevy::ecs::schedule::InternedScheduleLabel;
+use bevy::platform::time::Instant;
+use bevy::prelude::*;
+
+use crate::plugin::{IpsSystems, IpsTick};
+use crate::sim::{DeathCause, ParticlePool, PoolCounters, SystemRegistry};
+
+/// Accounting of one particle system.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SystemStats {
+    /// The system's name.
+    pub name: String,
+    /// Live particles.
+    pub alive: usize,
+    /// The pool's capacity.
+    pub capacity: usize,
+    /// Spawned, died by cause, dropped, rejected.
+    pub counters: PoolCounters,
+}
+
+impl SystemStats {
+    /// Deaths of one cause.
+    pub fn died(&self, cause: DeathCause) -> u64 {
+        self.counters.died_of(cause)
+    }
+
+    /// Whether `spawned == alive + died` holds.
+    pub fn is_balanced(&self) -> bool {
+        self.counters.spawned == self.alive as u64 + self.counters.died_total()
+    }
+}
+
+/// Accounting and timing of the last tick. Updated at the end of `Apply`.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct IpsStats {
+    /// Ticks completed.
+    pub tick: u64,
+    /// Per system, in [`SystemRegistry`] order.
+    pub systems: Vec<SystemStats>,
+    /// Milliseconds spent in each [`IpsSystems`] set in the last tick, in [`IpsSystems::ALL`]
+    /// order.
+    pub set_ms: [f64; 5],
+    /// Distinct contacting pairs found in the last tick (exact methods).
+    pub contacts: u64,
+    /// Contacting pairs found since start.
+    pub total_contacts: u64,
+    /// Per rule name: reactions in the last tick and since start.
+    pub reactions: Vec<RuleStats>,
+}
+
+/// Reactions of one rule.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RuleStats {
+    /// The rule's name.
+    pub name: String,
+    /// Reactions in the last tick.
+    pub last: u64,
+    /// Reactions since start.
+    pub total: u64,
+}
+
+impl IpsStats {
+    /// The statistics of the system called `name`.
+    pub fn system(&self, name: &str) -> Option<&SystemStats> {
+        self.systems.iter().find(|s| s.name == name)
+    }
+
+    /// Live particles over all systems.
+    pub fn alive(&self) -> usize {
+        self.systems.iter().map(|s| s.alive).sum()
+    }
+
+    /// Whether every system balances.
+    pub fn is_balanced(&self) -> bool {
+        self.systems.iter().all(SystemStats::is_balanced)
+    }
+
+    /// Milliseconds of one set in the last tick.
+    pub fn set_ms(&self, set: IpsSystems) -> f64 {
+        self.set_ms[set as usize]
+    }
+}
+
+/// Diagnostic paths published by the plugin (per system: `ips/<name>/alive` and friends).
+pub mod paths {
+    use bevy::diagnostic::DiagnosticPath;
+
+    /// Live particles over all systems.
+    pub const ALIVE: DiagnosticPath = DiagnosticPath::const_new("ips/alive");
+    /// Contacts found in the last tick.
+    pub const CONTACTS: DiagnosticPath = DiagnosticPath::const_new("ips/contacts");
+    /// Milliseconds per set, in [`IpsSystems::ALL`](crate::IpsSystems::ALL) order.
+    pub const SET_MS: [DiagnosticPath; 5] = [
+        DiagnosticPath::const_new("ips/ms/emit"),
+        DiagnosticPath::const_new("ips/ms/integrate"),
+        DiagnosticPath::const_new("ips/ms/build_grid"),
+        DiagnosticPath::const_new("ips/ms/interact"),
+        DiagnosticPath::const_new("ips/ms/apply"),
+    ];
+}
+
+/// The per-set clock: `stamps[k]` is when set `k` began; `stamps[5]` when the tick ended.
+#[derive(Resource, Debug, Default)]
+struct SetClock {
+    stamps: [Option<Instant>; 6],
+}
+
+fn stamp<const K: usize>(mut clock: ResMut<SetClock>) {
+    clock.stamps[K] = Some(Instant::now());
+}
+
+/// After `Apply`: records the set times, publishes diagnostics, advances [`IpsTick`].
+fn finish_tick(
+    mut clock: ResMut<SetClock>,
+    mut stats: ResMut<IpsStats>,
+    mut tick: ResMut<IpsTick>,
+    store: Option<ResMut<DiagnosticsStore>>,
+) {
+    let now = Instant::now();
+    clock.stamps[5] = Some(now);
+    for k in 0..5 {
+        if let (Some(a), Some(b)) = (clock.stamps[k], clock.stamps[k + 1]) {
+            stats.set_ms[k] = (b - a).as_secs_f64() * 1e3;
+        }
+    }
+    tick.0 += 1;
+    stats.tick = tick.0;
+    let Some(mut store) = store else { return };
+    let mut put = |path: &DiagnosticPath, value: f64| {
+        if store.get(path).is_none() {
+            store.add(Diagnostic::new(path.clone()));
+        }
+        if let Some(d) = store.get_mut(path) {
+            d.add_measurement(DiagnosticMeasurement { time: now, value });
+        }
+    };
+    put(&paths::ALIVE, stats.alive() as f64);
+    put(&paths::CONTACTS, stats.contacts as f64);
+    for (k, p) in paths::SET_MS.iter().enumerate() {
+        put(p, stats.set_ms[k]);
+    }
+    for s in &stats.systems {
+        let c = &s.counters;
+        put(
+            &DiagnosticPath::new(format!("ips/{}/alive", s.name)),
+            s.alive as f64,
+        );
+        put(
+            &DiagnosticPath::new(format!("ips/{}/spawned", s.name)),
+            c.spawned as f64,
+        );
+        put(
+            &DiagnosticPath::new(format!("ips/{}/died", s.name)),
+            c.died_total() as f64,
+        );
+        put(
+            &DiagnosticPath::new(format!("ips/{}/dropped", s.name)),
+            c.dropped as f64,
+        );
+    }
+    for r in &stats.reactions {
+        put(
+            &DiagnosticPath::new(format!("ips/rule/{}", r.name)),
+            r.last as f64,
+        );
+    }
+}
+
+/// `Apply` (last): copies every pool's counters into [`IpsStats`].
+pub(crate) fn update_stats(
+    registry: Res<SystemRegistry>,
+    pools: Query<&ParticlePool>,
+    mut stats: ResMut<IpsStats>,
+) {
+    let stats = &mut *stats;
+    stats
+        .systems
+        .resize_with(registry.len(), SystemStats::default);
+    for (entry, s) in registry.entries().iter().zip(stats.systems.iter_mut()) {
+        if s.name != entry.name {
+            s.name.clone_from(&entry.name);
+        }
+        if let Ok(pool) = pools.get(entry.entity) {
+            s.alive = pool.len();
+            s.capacity = pool.capacity();
+            s.counters = *pool.counters();
+        }
+    }
+}
+
+/// Adds [`IpsStats`], the per-set clock and the diagnostics.
+pub struct StatsPlugin {
+    /// The schedule the simulation runs in.
+    pub schedule: InternedScheduleLabel,
+}
+
+impl Plugin for StatsPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<IpsStats>()
+            .init_resource::<SetClock>()
+            .register_diagnostic(Diagnostic::new(paths::ALIVE))
+            .register_diagnostic(Diagnostic::new(paths::CONTACTS));
+        for p in paths::SET_MS {
+            app.register_diagnostic(Diagnostic::new(p));
+        }
+        use IpsSystems::*;
+        app.add_systems(
+            self.schedule,
+            (
+                stamp::<0>.before(Emit),
+                stamp::<1>.after(Emit).before(Integrate),
+                stamp::<2>.after(Integrate).before(BuildGrid),
+                stamp::<3>.after(BuildGrid).before(Interact),
+                stamp::<4>.after(Interact).before(Apply),
+                update_stats.in_set(Apply),
+                finish_tick.after(Apply),
+            ),
+        );
+    }
+}

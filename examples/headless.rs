@@ -6,9 +6,13 @@
 //! cargo run --release --example headless -- --scene soup2 --n 10000 --world-scale 2
 //! ```
 //!
-//! Options: `--scene NAME` (required), `--n N` (particles per system, soup), `--steps K`
-//! (default 600), `--seed S` (default 0), `--world-scale W` (default 1). A bad option prints one
-//! line to stderr and exits with code 2.
+//! Options: `--scene NAME` (required), `--method NAME` (default `grid`, or `independent` for a
+//! scene without interactions), `--n N` (particles per system: soup and random emissions,
+//! default 1000), `--scale S` (multiplies pool capacities and emission rates, default 1),
+//! `--steps K` (default 600), `--seed S` (default 0), `--world-scale W` (default 1),
+//! `--list-methods` (print each method and whether it is exact or probabilistic, then exit).
+//! A bad option, or a method that makes no sense for the scene, prints one line to stderr and
+//! exits with code 2.
 
 use core::time::Duration;
 use std::process::ExitCode;
@@ -20,6 +24,9 @@ use bevy_ips::{DEFAULT_TIMESTEP, IpsSystems};
 
 struct Args {
     scene: String,
+    method: Option<DetectionMethod>,
+    scale: f32,
+    list_methods: bool,
     n: usize,
     steps: u64,
     seed: u64,
@@ -29,6 +36,9 @@ struct Args {
 fn parse() -> Result<Args, String> {
     let mut a = Args {
         scene: String::new(),
+        method: None,
+        scale: 1.0,
+        list_methods: false,
         n: 1000,
         steps: 600,
         seed: 0,
@@ -39,12 +49,24 @@ fn parse() -> Result<Args, String> {
         let mut value = |name: &str| it.next().ok_or_else(|| format!("{name} needs a value"));
         match flag.as_str() {
             "--scene" => a.scene = value("--scene")?,
+            "--method" => {
+                let m = value("--method")?;
+                a.method = Some(DetectionMethod::from_name(&m).ok_or_else(|| {
+                    let names: Vec<&str> = DetectionMethod::ALL.iter().map(|m| m.name()).collect();
+                    format!("unknown method '{m}' (known: {})", names.join(", "))
+                })?);
+            }
+            "--scale" => a.scale = number(&value("--scale")?, "--scale")?,
+            "--list-methods" => a.list_methods = true,
             "--n" => a.n = number(&value("--n")?, "--n")?,
             "--steps" => a.steps = number(&value("--steps")?, "--steps")?,
             "--seed" => a.seed = number(&value("--seed")?, "--seed")?,
             "--world-scale" => a.world_scale = number(&value("--world-scale")?, "--world-scale")?,
             other => return Err(format!("unknown option '{other}'")),
         }
+    }
+    if a.list_methods {
+        return Ok(a);
     }
     if a.scene.is_empty() {
         return Err(format!(
@@ -54,6 +76,9 @@ fn parse() -> Result<Args, String> {
     }
     if a.n == 0 {
         return Err("--n must be at least 1".into());
+    }
+    if !(a.scale.is_finite() && a.scale > 0.0) {
+        return Err(format!("--scale must be > 0, got {}", a.scale));
     }
     if !(a.world_scale.is_finite() && a.world_scale > 0.0) {
         return Err(format!("--world-scale must be > 0, got {}", a.world_scale));
@@ -82,9 +107,20 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if args.list_methods {
+        for m in DetectionMethod::DETECTING {
+            let kind = if m.is_exact() {
+                "exact"
+            } else {
+                "probabilistic"
+            };
+            println!("{} {kind}", m.name());
+        }
+        return ExitCode::SUCCESS;
+    }
     let params = SceneParams {
         n: args.n,
-        scale: 1.0,
+        scale: args.scale,
         world_scale: args.world_scale,
     };
     let scene = match Scene::by_name(&args.scene, params) {
@@ -94,11 +130,16 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let method = args.method.unwrap_or_else(|| scene.default_method());
+    if let Err(e) = scene.supports(method) {
+        eprintln!("headless: {e}");
+        return ExitCode::from(2);
+    }
     let config = scene.config(IpsConfig {
         seed: args.seed,
+        method,
         ..Default::default()
     });
-    let method = config.method;
     let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
     scene.spawn_in(app.world_mut());
 
@@ -132,6 +173,11 @@ fn main() -> ExitCode {
             .collect();
         format!("{{{}}}", causes.join(","))
     });
+    let transforms: Vec<String> = stats
+        .transforms
+        .iter()
+        .map(|t| format!("\"{}>{}\":{}", t.from, t.to, t.total))
+        .collect();
     let reactions: Vec<String> = stats
         .reactions
         .iter()
@@ -143,15 +189,17 @@ fn main() -> ExitCode {
         .map(|(s, v)| format!("\"{}\":{:.4}", s.name(), median(v)))
         .collect();
     println!(
-        "{{\"scene\":\"{}\",\"method\":\"{}\",\"n\":{},\"steps\":{},\"seed\":{},\"world_scale\":{},\"alive\":{alive},\"spawned\":{spawned},\"died\":{died},\"dropped\":{dropped},\"contacts\":{},\"reactions\":{{{}}},\"state_hash\":\"{hash}\",\"ms_per_step\":{:.4},\"ms_per_set\":{{{}}}}}",
+        "{{\"scene\":\"{}\",\"method\":\"{}\",\"n\":{},\"scale\":{},\"steps\":{},\"seed\":{},\"world_scale\":{},\"alive\":{alive},\"spawned\":{spawned},\"died\":{died},\"dropped\":{dropped},\"contacts\":{},\"reactions\":{{{}}},\"transforms\":{{{}}},\"state_hash\":\"{hash}\",\"ms_per_step\":{:.4},\"ms_per_set\":{{{}}}}}",
         args.scene,
         method.name(),
         args.n,
+        args.scale,
         args.steps,
         args.seed,
         args.world_scale,
         stats.total_contacts,
         reactions.join(","),
+        transforms.join(","),
         median(&mut step_ms),
         sets.join(","),
     );

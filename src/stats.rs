@@ -52,6 +52,19 @@ pub struct IpsStats {
     pub total_contacts: u64,
     /// Per rule name: reactions in the last tick and since start.
     pub reactions: Vec<RuleStats>,
+    /// Transformations of particles from one system into another since start.
+    pub transforms: Vec<TransformStats>,
+}
+
+/// Particles of one system turned into another.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct TransformStats {
+    /// The system they came from.
+    pub from: String,
+    /// The system they turned into.
+    pub to: String,
+    /// How many since start.
+    pub total: u64,
 }
 
 /// Reactions of one rule.
@@ -79,6 +92,22 @@ impl IpsStats {
     /// Whether every system balances.
     pub fn is_balanced(&self) -> bool {
         self.systems.iter().all(SystemStats::is_balanced)
+    }
+
+    /// Reactions of the rule called `name` since start.
+    pub fn reactions_of(&self, name: &str) -> u64 {
+        self.reactions
+            .iter()
+            .find(|r| r.name == name)
+            .map_or(0, |r| r.total)
+    }
+
+    /// Transformations from `from` into `to` since start.
+    pub fn transforms_of(&self, from: &str, to: &str) -> u64 {
+        self.transforms
+            .iter()
+            .find(|t| t.from == from && t.to == to)
+            .map_or(0, |t| t.total)
     }
 
     /// Milliseconds of one set in the last tick.

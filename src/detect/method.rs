@@ -8,20 +8,47 @@ pub enum DetectionMethod {
     /// All pairs of particles of the two systems: O(N·M), the reference every exact method must
     /// agree with.
     Naive,
-    /// Exact, on the uniform [`ParticleGrid`](super::ParticleGrid).
+    /// Exact, on the uniform [`ParticleGrid`](super::ParticleGrid) with the configured cell size.
     #[default]
     Grid,
+    /// Exact, on a spatial hash whose cells are sized by the largest contact distance of each
+    /// pair of systems (not by the configured cell), built over the larger system and queried by
+    /// the smaller: stays fast when a system is concentrated in a few grid cells, with memory
+    /// O(N) whatever the world's size.
+    Hashed,
     /// The thesis's cell-count method: each particle reacts with a probability computed from the
-    /// per-system counts around its cell. O(N), pairs are not known.
+    /// per-system counts around its cell. O(N); pairs are not known.
+    Probabilistic,
+    /// No interaction at all: no grid, no contacts, no rules (the thesis's "independent"
+    /// baseline).
+    Independent,
+}
+
+/// Whether a method finds pairs or probabilities.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Reflect)]
+pub enum MethodKind {
+    /// Finds every contacting pair.
+    Exact,
+    /// Uses per-cell counts; pairs are not known.
     Probabilistic,
 }
 
 impl DetectionMethod {
-    /// Every method.
-    pub const ALL: [DetectionMethod; 3] = [
+    /// Every method that detects interactions (not [`Independent`](Self::Independent)).
+    pub const DETECTING: [DetectionMethod; 4] = [
         DetectionMethod::Naive,
         DetectionMethod::Grid,
+        DetectionMethod::Hashed,
         DetectionMethod::Probabilistic,
+    ];
+
+    /// Every method.
+    pub const ALL: [DetectionMethod; 5] = [
+        DetectionMethod::Naive,
+        DetectionMethod::Grid,
+        DetectionMethod::Hashed,
+        DetectionMethod::Probabilistic,
+        DetectionMethod::Independent,
     ];
 
     /// The method's name, as the runner and the panel show it.
@@ -29,13 +56,24 @@ impl DetectionMethod {
         match self {
             DetectionMethod::Naive => "naive",
             DetectionMethod::Grid => "grid",
+            DetectionMethod::Hashed => "hashed",
             DetectionMethod::Probabilistic => "probabilistic",
+            DetectionMethod::Independent => "independent",
         }
     }
 
-    /// Whether the method finds contacting pairs (as opposed to probabilities).
+    /// Exact or probabilistic (`None` for [`Independent`](Self::Independent)).
+    pub fn kind(self) -> Option<MethodKind> {
+        match self {
+            DetectionMethod::Probabilistic => Some(MethodKind::Probabilistic),
+            DetectionMethod::Independent => None,
+            _ => Some(MethodKind::Exact),
+        }
+    }
+
+    /// Whether the method finds contacting pairs.
     pub fn is_exact(self) -> bool {
-        !matches!(self, DetectionMethod::Probabilistic)
+        self.kind() == Some(MethodKind::Exact)
     }
 
     /// The method called `name`.

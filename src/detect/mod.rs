@@ -1,18 +1,76 @@
-//! Interaction detection: the [`ParticleGrid`] and the detection methods.
+//! Interaction detection: the [`ParticleGrid`] rebuilt every tick, and the detection methods
+//! ([`DetectionMethod`]) that find contacts ([`ContactSet`]) or serve cell counts.
 
+mod contact;
+mod contacts;
+mod exact;
+mod grid;
+mod hashed;
 mod method;
+mod naive;
 
-pub use method::DetectionMethod;
+pub use contact::{ContactSink, CountSink, touching};
+pub use contacts::{ContactRequests, ContactSet, PairContacts, find_contacts};
+pub use exact::grid_contacts;
+pub use grid::ParticleGrid;
+pub use hashed::{HashedCells, hashed_contacts};
+pub use method::{DetectionMethod, MethodKind};
+pub use naive::naive_contacts;
 
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
-/// Registers detection: the grid resource and its rebuild in `BuildGrid`.
+use crate::plugin::{IpsConfig, IpsSystems};
+use crate::sim::{ParticlePool, SystemRegistry};
+
+/// Registers detection: the grid, its rebuild in `BuildGrid`, and contact finding at the start of
+/// `Interact`.
 pub struct DetectPlugin {
     /// The schedule the simulation runs in.
     pub schedule: InternedScheduleLabel,
 }
 
 impl Plugin for DetectPlugin {
-    fn build(&self, _app: &mut App) {}
+    fn build(&self, app: &mut App) {
+        app.init_resource::<ParticleGrid>()
+            .init_resource::<ContactSet>()
+            .init_resource::<ContactRequests>()
+            .register_type::<DetectionMethod>()
+            .add_systems(
+                self.schedule,
+                (
+                    build_grid.in_set(IpsSystems::BuildGrid),
+                    contacts::detect_contacts
+                        .in_set(IpsSystems::Interact)
+                        .before(crate::rules::RuleSystems),
+                ),
+            );
+    }
+}
+
+/// `BuildGrid`: rebuilds the grid from every pool (registry order). The pools are put in cell
+/// order when the method is [`DetectionMethod::Grid`]; under [`DetectionMethod::Independent`]
+/// nothing is built.
+fn build_grid(
+    config: Res<IpsConfig>,
+    method: Res<DetectionMethod>,
+    registry: Res<SystemRegistry>,
+    mut pools: Query<(Entity, &mut ParticlePool)>,
+    mut grid: ResMut<ParticleGrid>,
+) {
+    if *method == DetectionMethod::Independent {
+        return;
+    }
+    let mut list: Vec<(usize, Mut<ParticlePool>)> = pools
+        .iter_mut()
+        .filter_map(|(e, p)| registry.index_of_entity(e).map(|i| (i, p)))
+        .collect();
+    list.sort_unstable_by_key(|(i, _)| *i);
+    let mut refs: Vec<&mut ParticlePool> = list.iter_mut().map(|(_, p)| &mut **p).collect();
+    grid.rebuild(
+        config.bounds,
+        config.cell_size,
+        &mut refs,
+        *method == DetectionMethod::Grid,
+    );
 }

@@ -1,14 +1,89 @@
-//! Reactions: rules as data, the reaction buffer, and applying it.
+//! Reactions: rules as data ([`ReactionRule`] in [`ReactionRules`]), the [`ReactionBuffer`] every
+//! rule writes into during `Interact`, and its application in `Apply`.
+//!
+//! # Writing a rule as a system
+//! A game's own rule is an ordinary Bevy system in [`RuleSystems`] (inside
+//! [`IpsSystems::Interact`](crate::IpsSystems::Interact)). It reads the [`ContactSet`] (ask for a
+//! pair with [`ContactRequests::add`]) or the [`ParticleGrid`]'s counts, and the pools, and writes
+//! into the [`ReactionBuffer`]; nothing changes until `Apply`, so it sees the same state as every
+//! other rule:
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_ips::prelude::*;
+//! use bevy_ips::detect::{ContactRequests, ContactSet};
+//! use bevy_ips::rules::{ReactionBuffer, RuleSystems};
+//!
+//! /// Rain puts out fire, but only below y = 0.
+//! fn rain_douses_low_fire(
+//!     registry: Res<SystemRegistry>,
+//!     contacts: Res<ContactSet>,
+//!     pools: Query<&ParticlePool>,
+//!     mut buffer: ResMut<ReactionBuffer>,
+//! ) {
+//!     let (Some(fire), Some(rain)) = (registry.index_of("fire"), registry.index_of("rain")) else {
+//!         return;
+//!     };
+//!     let Some(pairs) = contacts.between(fire, rain) else { return };
+//!     let fire_pool = pools.get(registry.entity(fire)).unwrap();
+//!     let rule = buffer.rule("rain douses low fire");
+//!     for (f, _) in pairs {
+//!         if fire_pool.positions()[f as usize].y < 0.0 {
+//!             buffer.kill(fire, f, rule);
+//!         }
+//!     }
+//! }
+//!
+//! let mut app = App::new();
+//! app.add_plugins((MinimalPlugins, IpsPlugin::default()))
+//!     .add_systems(FixedUpdate, rain_douses_low_fire.in_set(RuleSystems));
+//! app.world_mut().resource_mut::<ContactRequests>().add("fire", "rain");
+//! ```
+
+mod apply;
+mod buffer;
+mod builtin;
+mod rule;
+#[allow(clippy::module_inception)]
+mod rules;
+
+pub use buffer::{Effect, FreeSpawn, Reaction, ReactionBuffer, RuleId};
+pub use rule::{Kernel, KernelTap, LifeLoss, Outcome, ReactionRule, Trigger};
+pub use rules::ReactionRules;
+
+#[doc(no_inline)]
+pub use crate::detect::{ContactRequests, ContactSet, ParticleGrid};
 
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
-/// Registers the reaction rules and their application.
+use crate::plugin::IpsSystems;
+
+/// The set inside [`IpsSystems::Interact`] where rules run (built-in and user rules), after
+/// contacts are found.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct RuleSystems;
+
+/// Registers the rules, the buffer, and their application.
 pub struct RulesPlugin {
     /// The schedule the simulation runs in.
     pub schedule: InternedScheduleLabel,
 }
 
 impl Plugin for RulesPlugin {
-    fn build(&self, _app: &mut App) {}
+    fn build(&self, app: &mut App) {
+        app.init_resource::<ReactionRules>()
+            .init_resource::<ReactionBuffer>()
+            .configure_sets(self.schedule, RuleSystems.in_set(IpsSystems::Interact))
+            .add_systems(
+                self.schedule,
+                (
+                    builtin::prepare_rules.in_set(IpsSystems::BuildGrid),
+                    builtin::run_builtin_rules.in_set(RuleSystems),
+                    apply::apply_reactions
+                        .in_set(IpsSystems::Apply)
+                        .before(crate::stats::update_stats),
+                ),
+            );
+    }
 }

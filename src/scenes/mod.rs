@@ -10,7 +10,9 @@ pub use app::{headless_app, run_ticks};
 
 use bevy::prelude::*;
 
+use crate::detect::{DetectionMethod, MethodKind};
 use crate::plugin::{IpsConfig, THESIS_BOUNDS};
+use crate::rules::{Kernel, LifeLoss, Outcome, ReactionRule, ReactionRules};
 use crate::sim::{Preset, presets};
 
 /// Inputs of a scene constructor.
@@ -43,10 +45,30 @@ pub struct Scene {
     pub bounds: Rect,
     /// The systems, with their emitters.
     pub systems: Vec<Preset>,
+    /// The reaction rules: an exact and a probabilistic variant of the scene's chemistry, each
+    /// marked with [`ReactionRule::only_for`].
+    pub rules: Vec<ReactionRule>,
 }
 
 /// The names [`Scene::by_name`] knows.
-pub const SCENE_NAMES: &[&str] = &["fire", "rain", "snow", "soup2", "soup3"];
+pub const SCENE_NAMES: &[&str] = &[
+    "fire",
+    "rain",
+    "snow",
+    "soup2",
+    "soup3",
+    "random_emissions",
+    "random_emissions3",
+    "fire_and_rain",
+    "fire_and_snow",
+];
+
+/// Random-emission colours: red, yellow, cyan.
+pub const RANDOM_COLORS: [(&str, Vec3); 3] = [
+    ("red", Vec3::new(1.0, 0.0, 0.0)),
+    ("yellow", Vec3::new(1.0, 1.0, 0.0)),
+    ("cyan", Vec3::new(0.0, 1.0, 1.0)),
+];
 
 /// Soup colours: red, yellow, magenta (the thesis's).
 pub const SOUP_COLORS: [(&str, Vec3); 3] = [
@@ -75,6 +97,10 @@ impl Scene {
             "snow" => Ok(Self::snow(params)),
             "soup2" => Ok(Self::soup(2, params)),
             "soup3" => Ok(Self::soup(3, params)),
+            "random_emissions" => Ok(Self::random_emissions(2, params)),
+            "random_emissions3" => Ok(Self::random_emissions(3, params)),
+            "fire_and_rain" => Ok(Self::fire_and_rain(params)),
+            "fire_and_snow" => Ok(Self::fire_and_snow(params)),
             _ => Err(format!(
                 "unknown scene '{name}' (known: {})",
                 SCENE_NAMES.join(", ")
@@ -101,6 +127,7 @@ impl Scene {
             name: "fire",
             bounds,
             systems: vec![Self::scale(fire, params.scale)],
+            rules: Vec::new(),
         }
     }
 
@@ -111,6 +138,7 @@ impl Scene {
             name: "rain",
             bounds,
             systems: vec![Self::scale(presets::rain(bounds), params.scale)],
+            rules: Vec::new(),
         }
     }
 
@@ -121,6 +149,7 @@ impl Scene {
             name: "snow",
             bounds,
             systems: vec![Self::scale(presets::snow(bounds), params.scale)],
+            rules: Vec::new(),
         }
     }
 
@@ -128,6 +157,34 @@ impl Scene {
     pub fn soup(systems: usize, params: SceneParams) -> Scene {
         let bounds = world(&params);
         let n = scaled(params.n, params.scale);
+        let names: Vec<&str> = SOUP_COLORS.iter().take(systems).map(|(n, _)| *n).collect();
+        let mut rules = Vec::new();
+        // Detect only: every pair of different systems once (exact); each system's probability
+        // of meeting another (probabilistic).
+        for (k, a) in names.iter().enumerate() {
+            let later: Vec<&str> = names[k + 1..].to_vec();
+            if !later.is_empty() {
+                rules.push(
+                    ReactionRule::on_contact(format!("{a} meets"), *a, &later, Outcome::Detect)
+                        .only_for(MethodKind::Exact),
+                );
+            }
+            let others: Vec<(&str, f32)> = names
+                .iter()
+                .filter(|o| *o != a)
+                .map(|o| (*o, 1.0))
+                .collect();
+            rules.push(
+                ReactionRule::probabilistic(
+                    format!("{a} meets"),
+                    *a,
+                    &others,
+                    Kernel::own_cell(),
+                    Outcome::Detect,
+                )
+                .only_for(MethodKind::Probabilistic),
+            );
+        }
         Scene {
             name: if systems == 2 { "soup2" } else { "soup3" },
             bounds,
@@ -136,6 +193,94 @@ impl Scene {
                 .take(systems)
                 .map(|(name, c)| presets::soup(name, bounds, n, *c))
                 .collect(),
+            rules,
+        }
+    }
+
+    /// The thesis's random emissions (table 3.3): `systems` (2 or 3) systems, pools of `n`
+    /// emitting `n / 10` per second uniformly over the world; particles of different systems that
+    /// touch both die; particles that leave the world die.
+    pub fn random_emissions(systems: usize, params: SceneParams) -> Scene {
+        let bounds = world(&params);
+        let n = scaled(params.n, params.scale);
+        let names: Vec<&str> = RANDOM_COLORS
+            .iter()
+            .take(systems)
+            .map(|(n, _)| *n)
+            .collect();
+        Scene {
+            name: if systems == 2 {
+                "random_emissions"
+            } else {
+                "random_emissions3"
+            },
+            bounds,
+            systems: RANDOM_COLORS
+                .iter()
+                .take(systems)
+                .map(|(name, c)| presets::random(name, bounds, n, n as f32 / 10.0, *c))
+                .collect(),
+            rules: annihilate_all(&names),
+        }
+    }
+
+    /// Fire (pool 5000 at 400/s, bottom centre) and rain (pool 2000 at 200/s over the top edge)
+    /// that annihilate on contact. The fire is concentrated in a small area.
+    pub fn fire_and_rain(params: SceneParams) -> Scene {
+        let bounds = world(&params);
+        let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
+        Scene {
+            name: "fire_and_rain",
+            bounds,
+            systems: vec![
+                Self::scale(fire, params.scale),
+                Self::scale(presets::rain(bounds), params.scale),
+            ],
+            rules: annihilate_all(&["fire", "rain"]),
+        }
+    }
+
+    /// Fire and snow (THESIS.md §4): fire 5000 at 400/s, rain 1000 (made only by reactions),
+    /// steam 500, snow 3000 at 50/s; the thesis's four probabilistic rules, plus an exact-contact
+    /// variant of the same chemistry for the exact methods.
+    pub fn fire_and_snow(params: SceneParams) -> Scene {
+        let bounds = world(&params);
+        let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
+        let mut rain = presets::rain(bounds).with_capacity(1000);
+        rain.emitter = None;
+        let systems = vec![
+            Self::scale(fire, params.scale),
+            Self::scale(rain, params.scale),
+            Self::scale(presets::steam(), params.scale),
+            Self::scale(presets::snow(bounds), params.scale),
+        ];
+        Scene {
+            name: "fire_and_snow",
+            bounds,
+            systems,
+            rules: fire_and_snow_rules(),
+        }
+    }
+
+    /// Whether `method` makes sense for this scene (a scene without rules only runs
+    /// `independent`).
+    pub fn supports(&self, method: DetectionMethod) -> Result<(), String> {
+        if self.rules.is_empty() && method != DetectionMethod::Independent {
+            return Err(format!(
+                "scene '{}' has no interactions; only method 'independent' applies",
+                self.name
+            ));
+        }
+        Ok(())
+    }
+
+    /// The method a scene runs with when none is asked for: `grid`, or `independent` for a scene
+    /// without interactions.
+    pub fn default_method(&self) -> DetectionMethod {
+        if self.rules.is_empty() {
+            DetectionMethod::Independent
+        } else {
+            DetectionMethod::Grid
         }
     }
 
@@ -147,19 +292,121 @@ impl Scene {
         }
     }
 
-    /// Spawns every system of the scene.
+    /// Spawns every system of the scene and adds its rules to [`ReactionRules`] (which the
+    /// command adds if the app has none).
     pub fn spawn(self, commands: &mut Commands) -> Vec<Entity> {
+        let rules = self.rules;
+        commands.queue(move |world: &mut World| {
+            world.get_resource_or_init::<ReactionRules>().extend(rules);
+        });
         self.systems
             .into_iter()
             .map(|p| p.spawn(commands))
             .collect()
     }
 
-    /// Spawns every system of the scene into `world`.
+    /// Spawns every system of the scene into `world` and adds its rules.
     pub fn spawn_in(self, world: &mut World) -> Vec<Entity> {
+        world
+            .get_resource_or_init::<ReactionRules>()
+            .extend(self.rules);
         self.systems
             .into_iter()
             .map(|p| p.spawn_in(world))
             .collect()
     }
+}
+
+/// Every pair of different systems in `names` annihilates: exact (contact) and probabilistic
+/// (`P = others / total` in the own cell) variants, one rule per system.
+fn annihilate_all(names: &[&str]) -> Vec<ReactionRule> {
+    let mut rules = Vec::new();
+    for a in names {
+        let others: Vec<&str> = names.iter().filter(|o| *o != a).copied().collect();
+        let weighted: Vec<(&str, f32)> = others.iter().map(|o| (*o, 1.0)).collect();
+        rules.push(
+            ReactionRule::on_contact(format!("{a} dies"), *a, &others, Outcome::Die)
+                .only_for(MethodKind::Exact),
+        );
+        rules.push(
+            ReactionRule::probabilistic(
+                format!("{a} dies"),
+                *a,
+                &weighted,
+                Kernel::own_cell(),
+                Outcome::Die,
+            )
+            .only_for(MethodKind::Probabilistic),
+        );
+    }
+    rules
+}
+
+/// The chemistry of fire and snow (THESIS.md §4). Probabilistic, with own-cell counts `F, R, St,
+/// Sn` and `T = F + R + St + Sn`:
+/// - fire dies with `P = (R + Sn) / T`;
+/// - rain, with `P = F / T`, loses `P · lifetime` of life and turns into steam at 0;
+/// - steam turns into rain with `P = Sn / T`;
+/// - snow turns into rain with `P = eff / effT` over the own cell and the 4 × 9 cells below
+///   (fire weighted `1/r²`, steam `1/(2r²)`).
+///
+/// Exact: fire dies on touching rain or snow; rain touching fire loses half its lifetime and turns
+/// into steam at 0; steam touching snow turns into rain; snow touching fire or steam turns into
+/// rain.
+pub fn fire_and_snow_rules() -> Vec<ReactionRule> {
+    use MethodKind::{Exact, Probabilistic};
+    let own = Kernel::own_cell;
+    let to = |s: &str| Outcome::TurnInto(s.to_string());
+    vec![
+        ReactionRule::probabilistic(
+            "fire dies",
+            "fire",
+            &[("rain", 1.0), ("snow", 1.0)],
+            own(),
+            Outcome::Die,
+        )
+        .only_for(Probabilistic),
+        ReactionRule::probabilistic(
+            "rain evaporates",
+            "rain",
+            &[("fire", 1.0)],
+            own(),
+            Outcome::LoseLife {
+                amount: LifeLoss::ProbabilityTimesLifetime,
+                then: Some("steam".into()),
+            },
+        )
+        .only_for(Probabilistic),
+        ReactionRule::probabilistic(
+            "steam condenses",
+            "steam",
+            &[("snow", 1.0)],
+            own(),
+            to("rain"),
+        )
+        .only_for(Probabilistic),
+        ReactionRule::probabilistic(
+            "snow melts",
+            "snow",
+            &[("fire", 1.0), ("steam", 0.5)],
+            Kernel::below(4, 4),
+            to("rain"),
+        )
+        .only_for(Probabilistic),
+        ReactionRule::on_contact("fire dies", "fire", &["rain", "snow"], Outcome::Die)
+            .only_for(Exact),
+        ReactionRule::on_contact(
+            "rain evaporates",
+            "rain",
+            &["fire"],
+            Outcome::LoseLife {
+                amount: LifeLoss::FractionOfLifetime(0.5),
+                then: Some("steam".into()),
+            },
+        )
+        .only_for(Exact),
+        ReactionRule::on_contact("steam condenses", "steam", &["snow"], to("rain")).only_for(Exact),
+        ReactionRule::on_contact("snow melts", "snow", &["fire", "steam"], to("rain"))
+            .only_for(Exact),
+    ]
 }

@@ -438,14 +438,18 @@ impl ParticlePool {
         debug_assert_eq!(order.len(), self.len());
         fn gather<T: Copy>(src: &mut Vec<T>, tmp: &mut Vec<T>, order: &[u32]) {
             tmp.clear();
+            // Keep the pool's reserved capacity across the swap.
+            tmp.reserve_exact(src.capacity());
             tmp.extend(order.iter().map(|&i| src[i as usize]));
             core::mem::swap(src, tmp);
         }
+        // One spare buffer per element type: after a swap it holds the old array, which the next
+        // gather of that type overwrites.
         gather(&mut self.position, &mut scratch.v2, order);
-        gather(&mut self.velocity, &mut scratch.v2b, order);
+        gather(&mut self.velocity, &mut scratch.v2, order);
         gather(&mut self.size, &mut scratch.f, order);
-        gather(&mut self.life, &mut scratch.fb, order);
-        gather(&mut self.lifetime, &mut scratch.fc, order);
+        gather(&mut self.life, &mut scratch.f, order);
+        gather(&mut self.lifetime, &mut scratch.f, order);
         gather(&mut self.color, &mut scratch.c, order);
     }
 
@@ -477,9 +481,13 @@ impl ParticlePool {
 #[derive(Default, Debug)]
 pub(crate) struct PoolScratch {
     v2: Vec<Vec2>,
-    v2b: Vec<Vec2>,
     f: Vec<f32>,
-    fb: Vec<f32>,
-    fc: Vec<f32>,
     c: Vec<[u8; 4]>,
+}
+
+impl PoolScratch {
+    /// Bytes held.
+    pub(crate) fn bytes(&self) -> usize {
+        8 * self.v2.capacity() + 4 * (self.f.capacity() + self.c.capacity())
+    }
 }

@@ -1,0 +1,150 @@
+//! [`ReactionBuffer`]: where rules write kills, life losses and spawns during `Interact`, applied
+//! together in `Apply`.
+
+use bevy::prelude::*;
+
+/// Identifies a rule in the buffer (and in the statistics).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct RuleId(pub u16);
+
+/// What a reaction does to one particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Effect {
+    /// It dies; with `into`, a particle of that system (registry index) appears in its place.
+    Kill {
+        /// The system it turns into.
+        into: Option<usize>,
+    },
+    /// It loses `amount` seconds of life; at 0 it dies and, with `into`, turns into that system.
+    LoseLife {
+        /// Seconds.
+        amount: f32,
+        /// The system it turns into at 0 life.
+        into: Option<usize>,
+    },
+}
+
+/// One reaction of one particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reaction {
+    /// The particle's system (registry index).
+    pub system: usize,
+    /// Its index in the pool this tick.
+    pub index: u32,
+    /// The rule that caused it.
+    pub rule: RuleId,
+    /// What happens.
+    pub effect: Effect,
+}
+
+/// A particle to create that no particle turns into (e.g. a user rule's sparks).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeSpawn {
+    /// The system (registry index).
+    pub system: usize,
+    /// Where.
+    pub position: Vec2,
+    /// The rule that caused it.
+    pub rule: RuleId,
+}
+
+/// The reactions written during `Interact` by the built-in rules and by user rule systems.
+///
+/// Nothing is applied until `Apply`, so every rule reads the same state. Then a particle killed by
+/// several rules dies once (the rule that comes first wins: built-in rules in their order, then
+/// user rules by name), life losses of one particle add up, and the order of writing does not
+/// matter: the result is the same whatever order the rule systems ran in.
+#[derive(Resource, Debug, Default)]
+pub struct ReactionBuffer {
+    pub(crate) reactions: Vec<Reaction>,
+    pub(crate) spawns: Vec<FreeSpawn>,
+    pub(crate) names: Vec<String>,
+    pub(crate) builtin: usize,
+    pub(crate) detected: Vec<u64>,
+}
+
+impl ReactionBuffer {
+    /// The id of the rule called `name`, registering it on first use. User rule systems call
+    /// this with their own name (statistics count reactions by it).
+    pub fn rule(&mut self, name: &str) -> RuleId {
+        if let Some(i) = self.names.iter().position(|n| n == name) {
+            return RuleId(i as u16);
+        }
+        self.names.push(name.to_string());
+        RuleId((self.names.len() - 1) as u16)
+    }
+
+    /// The name of rule `id`.
+    pub fn rule_name(&self, id: RuleId) -> &str {
+        &self.names[id.0 as usize]
+    }
+
+    /// Particle `index` of `system` dies.
+    pub fn kill(&mut self, system: usize, index: u32, rule: RuleId) {
+        self.push(system, index, rule, Effect::Kill { into: None });
+    }
+
+    /// Particle `index` of `system` dies and a particle of `into` appears at its position.
+    pub fn turn_into(&mut self, system: usize, index: u32, into: usize, rule: RuleId) {
+        self.push(system, index, rule, Effect::Kill { into: Some(into) });
+    }
+
+    /// Particle `index` of `system` loses `amount` seconds of life (turning into `into` at 0).
+    pub fn lose_life(
+        &mut self,
+        system: usize,
+        index: u32,
+        amount: f32,
+        into: Option<usize>,
+        rule: RuleId,
+    ) {
+        self.push(system, index, rule, Effect::LoseLife { amount, into });
+    }
+
+    /// Queues one reaction.
+    pub fn push(&mut self, system: usize, index: u32, rule: RuleId, effect: Effect) {
+        self.reactions.push(Reaction {
+            system,
+            index,
+            rule,
+            effect,
+        });
+    }
+
+    /// A new particle of `system` at `position`, drawn from its template.
+    pub fn spawn(&mut self, system: usize, position: Vec2, rule: RuleId) {
+        self.spawns.push(FreeSpawn {
+            system,
+            position,
+            rule,
+        });
+    }
+
+    /// Counts one firing of a detect-only rule.
+    pub fn detected(&mut self, rule: RuleId) {
+        let i = rule.0 as usize;
+        if self.detected.len() <= i {
+            self.detected.resize(i + 1, 0);
+        }
+        self.detected[i] += 1;
+    }
+
+    /// Reactions queued so far this tick.
+    pub fn reactions(&self) -> &[Reaction] {
+        &self.reactions
+    }
+
+    /// The order in which rules win: built-in rules by index, then user rules by name.
+    pub(crate) fn ranks(&self) -> Vec<u32> {
+        let mut user: Vec<usize> = (self.builtin..self.names.len()).collect();
+        user.sort_by(|a, b| self.names[*a].cmp(&self.names[*b]));
+        let mut rank = vec![0u32; self.names.len()];
+        for (i, r) in rank.iter_mut().enumerate().take(self.builtin) {
+            *r = i as u32;
+        }
+        for (k, i) in user.into_iter().enumerate() {
+            rank[i] = (self.builtin + k) as u32;
+        }
+        rank
+    }
+}

@@ -1,0 +1,153 @@
+//! [`ReactionRules`]: the built-in rules of the app, resolved against the system registry.
+
+use bevy::prelude::*;
+
+use super::rule::{LifeLoss, Outcome, ReactionRule, Trigger};
+use crate::detect::MethodKind;
+use crate::error::IpsError;
+use crate::sim::SystemRegistry;
+
+/// A rule with its system names turned into registry indices.
+#[derive(Debug, Clone)]
+pub(crate) struct ResolvedRule {
+    pub subject: usize,
+    pub partners: Vec<(usize, f32)>,
+    pub kill: bool,
+    pub into: Option<usize>,
+    pub lose: Option<LifeLoss>,
+}
+
+/// The app's built-in reaction rules. Add rules at start-up or at any time; names are resolved
+/// against the [`SystemRegistry`] whenever either changes, and a rule that names a system that
+/// does not exist is reported (logged once, kept in [`errors`](Self::errors)) and skipped, never
+/// run half-way.
+#[derive(Resource, Debug, Default)]
+pub struct ReactionRules {
+    rules: Vec<ReactionRule>,
+    resolved: Vec<Option<ResolvedRule>>,
+    errors: Vec<IpsError>,
+    generation: Option<u64>,
+    dirty: bool,
+}
+
+impl ReactionRules {
+    /// Adds a rule.
+    pub fn add(&mut self, rule: ReactionRule) -> &mut Self {
+        self.rules.push(rule);
+        self.dirty = true;
+        self
+    }
+
+    /// Adds several rules.
+    pub fn extend(&mut self, rules: impl IntoIterator<Item = ReactionRule>) -> &mut Self {
+        self.rules.extend(rules);
+        self.dirty = true;
+        self
+    }
+
+    /// Removes every rule.
+    pub fn clear(&mut self) {
+        self.rules.clear();
+        self.dirty = true;
+    }
+
+    /// The rules, in order.
+    pub fn rules(&self) -> &[ReactionRule] {
+        &self.rules
+    }
+
+    /// Whether there is no rule.
+    pub fn is_empty(&self) -> bool {
+        self.rules.is_empty()
+    }
+
+    /// Problems found when the rules were last resolved.
+    pub fn errors(&self) -> &[IpsError] {
+        &self.errors
+    }
+
+    /// Checks every rule against `registry` without changing anything.
+    pub fn validate(&self, registry: &SystemRegistry) -> Result<(), IpsError> {
+        self.rules
+            .iter()
+            .try_for_each(|r| resolve(r, registry).map(|_| ()))
+    }
+
+    /// Re-resolves if the rules or the registry changed; returns whether it did.
+    pub(crate) fn refresh(&mut self, registry: &SystemRegistry) -> bool {
+        if !self.dirty && self.generation == Some(registry.generation()) {
+            return false;
+        }
+        self.dirty = false;
+        self.generation = Some(registry.generation());
+        self.errors.clear();
+        self.resolved = self
+            .rules
+            .iter()
+            .map(|r| match resolve(r, registry) {
+                Ok(x) => Some(x),
+                Err(e) => {
+                    if !registry.is_empty() {
+                        error!("{e} (rule skipped)");
+                    }
+                    self.errors.push(e);
+                    None
+                }
+            })
+            .collect();
+        true
+    }
+
+    pub(crate) fn resolved(&self) -> impl Iterator<Item = (usize, &ReactionRule, &ResolvedRule)> {
+        self.rules
+            .iter()
+            .zip(&self.resolved)
+            .enumerate()
+            .filter_map(|(i, (r, x))| x.as_ref().map(|x| (i, r, x)))
+    }
+
+    /// Whether rule `rule` runs under a method of `kind`.
+    pub(crate) fn runs_under(rule: &ReactionRule, kind: Option<MethodKind>) -> bool {
+        let Some(kind) = kind else { return false };
+        match rule.only_for {
+            Some(k) => k == kind,
+            // An exact trigger cannot run without pairs.
+            None => {
+                !(kind == MethodKind::Probabilistic
+                    && matches!(rule.trigger, Trigger::Contact { .. }))
+            }
+        }
+    }
+}
+
+fn resolve(rule: &ReactionRule, registry: &SystemRegistry) -> Result<ResolvedRule, IpsError> {
+    let context = format!("rule '{}'", rule.name);
+    let subject = registry.resolve(&rule.subject, &context)?;
+    let partners = rule
+        .partners
+        .iter()
+        .map(|(p, w)| registry.resolve(p, &context).map(|i| (i, *w)))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (_, w) in &rule.partners {
+        crate::error::finite("ReactionRule::partners weight", *w as f64)?;
+    }
+    let (kill, into, lose) = match &rule.outcome {
+        Outcome::Detect => (false, None, None),
+        Outcome::Die => (true, None, None),
+        Outcome::TurnInto(x) => (true, Some(registry.resolve(x, &context)?), None),
+        Outcome::LoseLife { amount, then } => {
+            let into = then
+                .as_ref()
+                .map(|x| registry.resolve(x, &context))
+                .transpose()?;
+            (false, into, Some(*amount))
+        }
+    };
+    Ok(ResolvedRule {
+        subject,
+        partners,
+        kill,
+        into,
+        lose,
+    })
+}

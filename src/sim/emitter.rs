@@ -28,7 +28,8 @@ impl Emitters {
     }
 }
 
-/// Where, relative to the emitter's [`GlobalTransform`] translation, new particles appear.
+/// Where, relative to the emitter's position (its `Transform`, under its parent's
+/// `GlobalTransform` if it has one), new particles appear.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
 pub enum EmitterShape {
     /// At the emitter, offset by `U(-spread, spread)` per axis.
@@ -210,14 +211,21 @@ impl Emitter {
 pub(crate) fn emit_particles(
     config: Res<IpsConfig>,
     time: Res<Time>,
-    mut emitters: Query<(Entity, &mut Emitter, &GlobalTransform, &EmitsInto)>,
+    mut emitters: Query<(
+        Entity,
+        &mut Emitter,
+        &Transform,
+        Option<&ChildOf>,
+        &EmitsInto,
+    )>,
+    parents: Query<&GlobalTransform>,
     mut systems: Query<(&mut ParticlePool, &ParticleTemplate)>,
     mut warned: Local<bevy::platform::collections::HashSet<Entity>>,
 ) {
     let dt = time.delta_secs();
     let mut list: Vec<_> = emitters.iter_mut().collect();
     list.sort_unstable_by_key(|(e, ..)| *e);
-    for (entity, mut emitter, transform, target) in list {
+    for (entity, mut emitter, transform, parent, target) in list {
         if !emitter.enabled {
             continue;
         }
@@ -236,7 +244,14 @@ pub(crate) fn emit_particles(
             continue;
         }
         let template = emitter.template.unwrap_or(*template);
-        let origin = transform.translation().truncate();
+        // The emitter's own Transform is read directly, so a newly spawned or moved emitter emits
+        // at its place this tick; a parent's GlobalTransform is as of the last propagation.
+        let local = transform.translation;
+        let origin = match parent.and_then(|p| parents.get(p.parent()).ok()) {
+            Some(g) => g.transform_point(local),
+            None => local,
+        }
+        .truncate();
         let shape = emitter.shape;
         let seed = config.seed;
         let rng = emitter

@@ -30,7 +30,7 @@ pub struct Motion {
 /// Per particle: `life -= dt`; `position += velocity*dt + acceleration*dt²/2` and
 /// `velocity += acceleration*dt` (exact under constant acceleration); then drag
 /// `velocity -= velocity * k(life/lifetime) * dt`; then the edge behaviour. A particle dies when
-/// its life is `<= 0` ([`DeathCause::Age`]), when it is outside the bounds of a `Die` system
+/// its life is `<= 0` (within a thousandth of a tick, [`DeathCause::Age`]), when it is outside the bounds of a `Die` system
 /// ([`DeathCause::Bounds`]), or when its position or velocity is not finite
 /// ([`DeathCause::Invalid`]). Deaths are removed keeping the order of the survivors.
 pub fn integrate_pool(
@@ -76,6 +76,9 @@ pub fn integrate_pool(
     causes.resize(n, None);
     let mut deaths = 0usize;
     let die_at_edge = motion.edge == EdgeBehavior::Die;
+    // Life is decremented by `dt` each tick in f32; a thousandth of a tick absorbs the rounding
+    // so that a 1 s particle dies on tick 60 at 60 Hz, not tick 61.
+    let expired = dt * 1e-3;
     let b = motion.bounds;
     for (((c, p), v), l) in causes
         .iter_mut()
@@ -85,7 +88,7 @@ pub fn integrate_pool(
     {
         let cause = if !(p.is_finite() && v.is_finite()) {
             Some(DeathCause::Invalid)
-        } else if *l <= 0.0 {
+        } else if *l <= expired {
             Some(DeathCause::Age)
         } else if die_at_edge && !contains(b, *p) {
             Some(DeathCause::Bounds)

@@ -32,6 +32,11 @@
 //! assert!(app.world().resource::<IpsStats>().is_balanced());
 //! ```
 
+/// The README's code blocks, compiled as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 pub mod detect;
 mod error;
 mod plugin;

@@ -8,6 +8,9 @@ use super::pool::{DeathCause, ParticlePool};
 use super::system::{Acceleration, Drag, EdgeBehavior};
 use crate::plugin::IpsConfig;
 
+/// Matching slices of positions, velocities, lives and lifetimes.
+type Chunk<'a> = (&'a mut [Vec2], &'a mut [Vec2], &'a mut [f32], &'a [f32]);
+
 /// Pools at least this large are integrated in parallel chunks on Bevy's compute task pool.
 const PARALLEL_MIN: usize = 32 * 1024;
 const CHUNK: usize = 16 * 1024;
@@ -56,7 +59,7 @@ pub fn integrate_pool(
     if n >= PARALLEL_MIN {
         let tasks = ComputeTaskPool::get();
         // Split the four arrays into matching chunks and step them on the task pool.
-        let mut pv: Vec<(&mut [Vec2], &mut [Vec2], &mut [f32], &[f32])> = position
+        let mut pv: Vec<Chunk> = position
             .chunks_mut(CHUNK)
             .zip(velocity.chunks_mut(CHUNK))
             .zip(life.chunks_mut(CHUNK))

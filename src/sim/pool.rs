@@ -220,6 +220,15 @@ impl ParticlePool {
         self.color.shrink_to(keep);
     }
 
+    /// Bytes of storage the pool holds (its reserved slots).
+    pub fn storage_bytes(&self) -> usize {
+        8 * (self.position.capacity() + self.velocity.capacity())
+            + 4 * (self.size.capacity()
+                + self.life.capacity()
+                + self.lifetime.capacity()
+                + self.color.capacity())
+    }
+
     /// Number of live particles.
     pub fn len(&self) -> usize {
         self.position.len()

@@ -23,10 +23,10 @@ use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use bevy::prelude::*;
+use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::detect::{ContactSet, ParticleGrid};
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::{headless_app, run_ticks};
-use bevy_ips::DEFAULT_TIMESTEP;
 
 /// The thesis's measured tables (FPS including drawing), kept in the project.
 const THESIS_CSV: &str = include_str!("../assets/thesis_tables.csv");
@@ -103,7 +103,8 @@ fn parse() -> Result<Args, String> {
             "--method" => {
                 let m = value("--method")?;
                 a.method = Some(
-                    DetectionMethod::from_name(&m).ok_or_else(|| format!("unknown method '{m}'"))?,
+                    DetectionMethod::from_name(&m)
+                        .ok_or_else(|| format!("unknown method '{m}'"))?,
                 );
             }
             "--n" => a.n = Some(num(value("--n")?, "--n")? as usize),
@@ -120,8 +121,14 @@ fn parse() -> Result<Args, String> {
         }
     }
     if let Some(s) = &a.scene
-        && !["soup2", "soup3", "random_emissions", "fire_and_rain", "fire_and_snow"]
-            .contains(&s.as_str())
+        && ![
+            "soup2",
+            "soup3",
+            "random_emissions",
+            "fire_and_rain",
+            "fire_and_snow",
+        ]
+        .contains(&s.as_str())
     {
         return Err(format!("unknown bench scene '{s}'"));
     }
@@ -143,7 +150,7 @@ fn cases(a: &Args) -> Vec<Case> {
         DetectionMethod::Independent,
         DetectionMethod::Naive,
         DetectionMethod::Grid,
-        DetectionMethod::Hashed,
+        DetectionMethod::Adaptive,
         DetectionMethod::Probabilistic,
     ];
     let soup_steps = |n: usize| if n >= 100_000 { 10 } else { 30 };
@@ -218,8 +225,7 @@ fn cases(a: &Args) -> Vec<Case> {
     {
         for systems in [2, 3] {
             let scene = if systems == 2 { "soup2" } else { "soup3" };
-            if a.scene.as_ref().is_some_and(|s| s != scene) || (a.scene.is_none() && systems == 3)
-            {
+            if a.scene.as_ref().is_some_and(|s| s != scene) || (a.scene.is_none() && systems == 3) {
                 continue;
             }
             for m in all_methods {
@@ -267,7 +273,7 @@ fn run(case: &Case) -> Row {
     // Naive warms up with an exact method of the same result, then switches (methods switch at
     // run time), so that its cost is measured without waiting minutes for the scene to fill.
     let warm_method = if case.method == DetectionMethod::Naive {
-        DetectionMethod::Hashed
+        DetectionMethod::Adaptive
     } else {
         case.method
     };
@@ -302,7 +308,13 @@ fn run(case: &Case) -> Row {
     let mut ms = Vec::with_capacity(case.steps as usize);
     let target = case.warmup + case.steps;
     run_ticks(&mut app, target, |app| {
-        ms.push(app.world().resource::<IpsStats>().set_ms.iter().sum::<f64>());
+        ms.push(
+            app.world()
+                .resource::<IpsStats>()
+                .set_ms
+                .iter()
+                .sum::<f64>(),
+        );
     });
     ms.sort_by(f64::total_cmp);
     let stats = app.world().resource::<IpsStats>();
@@ -400,23 +412,47 @@ fn table(rows: &[Row]) -> String {
     s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         let c = &r.case;
-        let steps_per_s = if r.median > 0.0 { 1000.0 / r.median } else { f64::INFINITY };
+        let steps_per_s = if r.median > 0.0 {
+            1000.0 / r.median
+        } else {
+            f64::INFINITY
+        };
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.scene,
             c.systems,
-            if c.n == 0 { "—".to_string() } else { c.n.to_string() },
+            if c.n == 0 {
+                "—".to_string()
+            } else {
+                c.n.to_string()
+            },
             c.scale,
             format!("{:.2}", c.world_scale),
             c.method.name(),
             c.steps,
             r.skipped.clone().unwrap_or_else(|| fmt_ms(r.median)),
-            if r.skipped.is_some() { "—".into() } else { format!("{}–{}", fmt_ms(r.min), fmt_ms(r.max)) },
-            if r.skipped.is_some() { "—".into() } else { format!("{steps_per_s:.0}") },
-            if r.skipped.is_some() { "—".into() } else { format!("{:.0}", r.contacts as f64 / c.steps as f64) },
+            if r.skipped.is_some() {
+                "—".into()
+            } else {
+                format!("{}–{}", fmt_ms(r.min), fmt_ms(r.max))
+            },
+            if r.skipped.is_some() {
+                "—".into()
+            } else {
+                format!("{steps_per_s:.0}")
+            },
+            if r.skipped.is_some() {
+                "—".into()
+            } else {
+                format!("{:.0}", r.contacts as f64 / c.steps as f64)
+            },
             r.alive,
-            if r.bytes_per_particle.is_nan() { "—".into() } else { format!("{:.1}", r.bytes_per_particle) },
+            if r.bytes_per_particle.is_nan() {
+                "—".into()
+            } else {
+                format!("{:.1}", r.bytes_per_particle)
+            },
             thesis(c),
         );
     }
@@ -425,7 +461,13 @@ fn table(rows: &[Row]) -> String {
 
 fn json(r: &Row) -> String {
     let c = &r.case;
-    let num = |v: f64| if v.is_finite() { format!("{v:.4}") } else { "null".into() };
+    let num = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.4}")
+        } else {
+            "null".into()
+        }
+    };
     format!(
         "{{\"scene\":\"{}\",\"systems\":{},\"n\":{},\"scale\":{},\"world_scale\":{:.4},\"method\":\"{}\",\"steps\":{},\"median_ms\":{},\"min_ms\":{},\"max_ms\":{},\"contacts\":{},\"alive\":{},\"bytes_per_particle\":{}{}}}",
         c.scene,
@@ -502,7 +544,10 @@ fn plot(rows: &[Row], path: &str) -> Result<(), Box<dyn std::error::Error>> {
         let ymax = pts.iter().map(|r| r.median).fold(0.0, f64::max) * 1.5;
         let mut chart = ChartBuilder::on(panel)
             .caption(
-                format!("Particle soup, {systems} systems (cf. thesis fig. 3.{})", systems - 1),
+                format!(
+                    "Particle soup, {systems} systems (cf. thesis fig. 3.{})",
+                    systems - 1
+                ),
                 ("sans-serif", 24),
             )
             .margin(15)
@@ -529,7 +574,9 @@ fn plot(rows: &[Row], path: &str) -> Result<(), Box<dyn std::error::Error>> {
             chart
                 .draw_series(LineSeries::new(line.clone(), color.stroke_width(2)))?
                 .label(m.name())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
             chart.draw_series(line.iter().map(|p| Circle::new(*p, 3, color.filled())))?;
         }
         chart

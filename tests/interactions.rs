@@ -6,7 +6,7 @@ mod common;
 use std::collections::BTreeSet;
 
 use bevy::prelude::*;
-use bevy_ips::detect::{ContactRequests, ContactSet, HashedCells, ParticleGrid, find_contacts};
+use bevy_ips::detect::{AdaptiveCells, ContactRequests, ContactSet, ParticleGrid, find_contacts};
 use bevy_ips::prelude::*;
 use bevy_ips::rules::{Kernel, Outcome, ReactionBuffer, ReactionRule, ReactionRules, RuleSystems};
 use bevy_ips::scenes::SCENE_NAMES;
@@ -102,9 +102,17 @@ fn contact_set(
         method == DetectionMethod::Grid,
     );
     let mut out = Vec::new();
-    let mut table = HashedCells::default();
+    let mut table = AdaptiveCells::default();
     find_contacts(
-        method, &grid, &mut table, a, &pools[a], b, &pools[b], &mut out,
+        method,
+        &grid,
+        THESIS_BOUNDS,
+        &mut table,
+        a,
+        &pools[a],
+        b,
+        &pools[b],
+        &mut out,
     );
     let key = |p: Vec2| ((p.x.to_bits() as u64) << 32) | p.y.to_bits() as u64;
     let set: BTreeSet<(u64, u64)> = out

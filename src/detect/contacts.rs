@@ -3,9 +3,9 @@
 
 use bevy::prelude::*;
 
-use super::exact::grid_contacts;
+use super::adaptive::AdaptiveCells;
+use super::exact::grid_contacts_range;
 use super::grid::ParticleGrid;
-use super::hashed::{HashedCells, hashed_contacts};
 use super::method::DetectionMethod;
 use super::naive::naive_contacts;
 use crate::sim::{ParticlePool, SystemRegistry};
@@ -46,7 +46,7 @@ impl ContactRequests {
 #[derive(Resource, Debug, Default)]
 pub struct ContactSet {
     pairs: Vec<PairContacts>,
-    hashed: HashedCells,
+    adaptive: AdaptiveCells,
 }
 
 impl ContactSet {
@@ -74,9 +74,9 @@ impl ContactSet {
         self.pairs.iter().map(|p| p.pairs.len() as u64).sum()
     }
 
-    /// Bytes held by the spatial-hash tables (for the memory report).
+    /// Bytes held by the fine grids and contact lists (for the memory report).
     pub fn bytes(&self) -> usize {
-        self.hashed.bytes()
+        self.adaptive.bytes()
             + self
                 .pairs
                 .iter()
@@ -86,12 +86,16 @@ impl ContactSet {
 }
 
 /// Finds the contacts between two pools with an exact `method`. `grid` must be sorted for
-/// [`DetectionMethod::Grid`].
+/// [`DetectionMethod::Grid`]; `bounds` is the world (for [`DetectionMethod::Adaptive`]).
+///
+/// Large searches are split into chunks of `a` run on Bevy's compute task pool; the chunks'
+/// contacts are joined in order, so the result is the same on any number of threads.
 #[allow(clippy::too_many_arguments)]
 pub fn find_contacts(
     method: DetectionMethod,
     grid: &ParticleGrid,
-    table: &mut HashedCells,
+    bounds: Rect,
+    table: &mut AdaptiveCells,
     a: usize,
     pa: &ParticlePool,
     b: usize,
@@ -99,6 +103,7 @@ pub fn find_contacts(
     out: &mut Vec<(u32, u32)>,
 ) {
     let same = a == b;
+    let n = pa.len();
     match method {
         DetectionMethod::Naive => naive_contacts(
             pa.positions(),
@@ -108,22 +113,64 @@ pub fn find_contacts(
             same,
             out,
         ),
-        DetectionMethod::Grid => grid_contacts(grid, a, pa, b, pb, out),
-        DetectionMethod::Hashed => hashed_contacts(
-            table,
-            pa.positions(),
-            pa.sizes(),
-            pb.positions(),
-            pb.sizes(),
-            same,
-            out,
-        ),
+        DetectionMethod::Grid => {
+            if grid.is_sorted() && !pa.is_empty() && !pb.is_empty() {
+                in_chunks(n, out, |r, o| grid_contacts_range(grid, a, pa, b, pb, r, o));
+            }
+        }
+        DetectionMethod::Adaptive => {
+            let Some(g) = table.build(
+                bounds,
+                pa.positions(),
+                pa.sizes(),
+                pb.positions(),
+                pb.sizes(),
+                same,
+            ) else {
+                return;
+            };
+            let table = &*table;
+            in_chunks(n, out, |r, o| table.scan(&g, same, r, o));
+        }
         DetectionMethod::Probabilistic | DetectionMethod::Independent => {}
+    }
+}
+
+/// Particles of `a` per parallel chunk of a contact search.
+const CONTACT_CHUNK: usize = 16 * 1024;
+
+/// Runs `scan` over `0..n` in chunks, in parallel when large, appending to `out` in chunk order.
+fn in_chunks(
+    n: usize,
+    out: &mut Vec<(u32, u32)>,
+    scan: impl Fn(core::ops::Range<usize>, &mut Vec<(u32, u32)>) + Sync,
+) {
+    if n < 2 * CONTACT_CHUNK {
+        scan(0..n, out);
+        return;
+    }
+    let ranges: Vec<core::ops::Range<usize>> = (0..n)
+        .step_by(CONTACT_CHUNK)
+        .map(|s| s..(s + CONTACT_CHUNK).min(n))
+        .collect();
+    let parts = bevy::tasks::ComputeTaskPool::get().scope(|scope| {
+        for r in ranges {
+            let scan = &scan;
+            scope.spawn(async move {
+                let mut v = Vec::new();
+                scan(r, &mut v);
+                v
+            });
+        }
+    });
+    for part in parts {
+        out.extend_from_slice(&part);
     }
 }
 
 /// `Interact` (first): finds the contacts of every requested pair.
 pub(crate) fn detect_contacts(
+    config: Res<crate::plugin::IpsConfig>,
     method: Res<DetectionMethod>,
     registry: Res<SystemRegistry>,
     requests: Res<ContactRequests>,
@@ -156,7 +203,8 @@ pub(crate) fn detect_contacts(
         find_contacts(
             *method,
             &grid,
-            &mut set.hashed,
+            config.bounds,
+            &mut set.adaptive,
             a,
             pa,
             b,

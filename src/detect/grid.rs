@@ -7,7 +7,7 @@ use bevy::prelude::*;
 use crate::sim::{ParticlePool, PoolScratch};
 
 /// The cells of one particle system.
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default)]
 pub(crate) struct SystemCells {
     /// `start[c]..start[c + 1]` is the range of cell `c` (after sorting) and its length the count.
     pub start: Vec<u32>,
@@ -19,6 +19,8 @@ pub(crate) struct SystemCells {
     cursor: Vec<u32>,
     /// Destination order scratch.
     order: Vec<u32>,
+    /// Spare buffers for reordering the pool.
+    scratch: PoolScratch,
 }
 
 /// The uniform grid over the world, rebuilt in `BuildGrid` by counting sort (count per cell,
@@ -33,8 +35,8 @@ pub(crate) struct SystemCells {
 /// Edge cases, handled without missing a contact:
 /// - particles **outside the bounds** go to the nearest border cell (clamping is 1-Lipschitz, so
 ///   two particles within `k` cells of each other stay within `k` cells);
-/// - particles **larger than a cell**: contact searches reach `ceil((r_a + r_b) / cell)` cells in
-///   every direction, from the largest radius of each system this tick ([`reach`](Self::reach)).
+/// - particles **larger than a cell**: each particle's contact search covers the cells its own
+///   radius plus the largest radius of the other system can reach, however many that is.
 #[derive(Resource, Debug, Default)]
 pub struct ParticleGrid {
     origin: Vec2,
@@ -44,7 +46,6 @@ pub struct ParticleGrid {
     rows: u32,
     sorted: bool,
     pub(crate) systems: Vec<SystemCells>,
-    scratch: PoolScratch,
 }
 
 impl ParticleGrid {
@@ -89,18 +90,19 @@ impl ParticleGrid {
                     + s.key.capacity()
                     + s.cursor.capacity()
                     + s.order.capacity())
+                    + s.scratch.bytes()
             })
             .sum();
-        per_system + self.scratch.bytes()
+        per_system
     }
 
-    /// The cell coordinates of a world position (clamped to the grid).
+    /// The cell coordinates of a world position (clamped to the grid; NaN goes to 0). Clamping
+    /// is monotone, so a search window computed from it never misses a cell.
     #[inline]
     pub fn cell_xy(&self, p: Vec2) -> UVec2 {
         let q = (p - self.origin) * self.inv_cell;
-        // `as` saturates: NaN and negatives go to 0, large values to the edge.
-        let x = (q.x as u32).min(self.cols - 1);
-        let y = (q.y as u32).min(self.rows - 1);
+        let x = q.x.clamp(0.0, (self.cols - 1) as f32) as i32 as u32;
+        let y = q.y.clamp(0.0, (self.rows - 1) as f32) as i32 as u32;
         UVec2::new(x, y)
     }
 
@@ -131,10 +133,10 @@ impl ParticleGrid {
         self.sorted.then(|| s[cell] as usize..s[cell + 1] as usize)
     }
 
-    /// The range of a whole run of cells `first..=last` of one row (contiguous when sorted).
-    pub(crate) fn run(&self, system: usize, first: usize, last: usize) -> Range<usize> {
-        let s = &self.systems[system].start;
-        s[first] as usize..s[last + 1] as usize
+    /// The cell starts of `system`: `starts()[c]..starts()[c + 1]` is cell `c`'s range when
+    /// sorted, and the difference its count.
+    pub fn starts(&self, system: usize) -> &[u32] {
+        &self.systems[system].start
     }
 
     /// The cell of particle `index` of `system` this tick.
@@ -151,14 +153,6 @@ impl ParticleGrid {
     /// The largest particle size of `system` this tick.
     pub fn max_size(&self, system: usize) -> f32 {
         self.systems[system].max_size
-    }
-
-    /// How many cells a contact between systems `a` and `b` can reach.
-    pub fn reach(&self, a: usize, b: usize) -> u32 {
-        let r = 0.5 * (self.max_size(a) + self.max_size(b));
-        // A small margin so that rounding in the cell computation never hides a contact.
-        let k = (r * self.inv_cell + 1e-4).ceil();
-        (k as u32).clamp(1, self.cols.max(self.rows))
     }
 
     /// Rebuilds the grid over `bounds` with `cell_size` from `pools` (registry order). When
@@ -180,21 +174,28 @@ impl ParticleGrid {
         let cells = self.cells();
         self.systems.resize_with(pools.len(), SystemCells::default);
         let (origin, inv, cols, rows) = (self.origin, self.inv_cell, self.cols, self.rows);
-        for (cells_of, pool) in self.systems.iter_mut().zip(pools.iter_mut()) {
-            build_system(
-                cells_of,
-                pool,
-                cells,
-                origin,
-                inv,
-                cols,
-                rows,
-                sort,
-                &mut self.scratch,
-            );
+        let build = move |cells_of: &mut SystemCells, pool: &mut ParticlePool| {
+            build_system(cells_of, pool, cells, origin, inv, cols, rows, sort);
+        };
+        let total: usize = pools.iter().map(|p| p.len()).sum();
+        if total >= PARALLEL_MIN && pools.len() > 1 {
+            // One task per system on Bevy's compute pool.
+            bevy::tasks::ComputeTaskPool::get().scope(|scope| {
+                for (cells_of, pool) in self.systems.iter_mut().zip(pools.iter_mut()) {
+                    let pool: &mut ParticlePool = pool;
+                    scope.spawn(async move { build(cells_of, pool) });
+                }
+            });
+        } else {
+            for (cells_of, pool) in self.systems.iter_mut().zip(pools.iter_mut()) {
+                build(cells_of, pool);
+            }
         }
     }
 }
+
+/// Below this many particles in all the grid is built on one thread.
+const PARALLEL_MIN: usize = 50_000;
 
 #[allow(clippy::too_many_arguments)]
 fn build_system(
@@ -206,28 +207,28 @@ fn build_system(
     cols: u32,
     rows: u32,
     sort: bool,
-    scratch: &mut PoolScratch,
 ) {
     let n = pool.len();
     s.start.clear();
     s.start.resize(cells + 1, 0);
     s.key.clear();
     s.key.reserve(n);
-    let mut max_size = 0.0f32;
-    // Count: the key of every particle, and how many fall in each cell (in start[c + 1]).
+    // Count: the key of every particle (clamped to the grid; NaN goes to 0), and how many fall in
+    // each cell (in start[c + 1]). Written so the key loop vectorises.
+    let (xmax, ymax) = ((cols - 1) as f32, (rows - 1) as f32);
     s.key.extend(pool.positions().iter().map(|p| {
         let q = (*p - origin) * inv;
-        let x = (q.x as u32).min(cols - 1);
-        let y = (q.y as u32).min(rows - 1);
+        let x = q.x.clamp(0.0, xmax) as i32 as u32;
+        let y = q.y.clamp(0.0, ymax) as i32 as u32;
         y * cols + x
     }));
     for &k in &s.key {
         s.start[k as usize + 1] += 1;
     }
-    for &sz in pool.sizes() {
-        max_size = max_size.max(sz);
-    }
-    s.max_size = max_size;
+    s.max_size = pool
+        .sizes()
+        .iter()
+        .fold(0.0f32, |m, &v| if v > m { v } else { m });
     // Prefix sum.
     let mut acc = 0u32;
     for v in s.start.iter_mut() {
@@ -250,7 +251,7 @@ fn build_system(
         *d += 1;
     }
     if !identity {
-        pool.permute(&s.order, scratch);
+        pool.permute(&s.order, &mut s.scratch);
         // The keys in the new order are each cell's index repeated over its range.
         for c in 0..cells {
             let (a, b) = (s.start[c] as usize, s.start[c + 1] as usize);

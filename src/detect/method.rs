@@ -11,11 +11,11 @@ pub enum DetectionMethod {
     /// Exact, on the uniform [`ParticleGrid`](super::ParticleGrid) with the configured cell size.
     #[default]
     Grid,
-    /// Exact, on a spatial hash whose cells are sized by the largest contact distance of each
-    /// pair of systems (not by the configured cell), built over the larger system and queried by
-    /// the smaller: stays fast when a system is concentrated in a few grid cells, with memory
-    /// O(N) whatever the world's size.
-    Hashed,
+    /// Exact, on grids whose cells are sized by the largest contact distance of each pair of
+    /// systems (not by the configured cell), with sorted copies of the particles: stays fast when
+    /// a system is concentrated in a few cells of the configured grid, and leaves the pools in
+    /// their order.
+    Adaptive,
     /// The thesis's cell-count method: each particle reacts with a probability computed from the
     /// per-system counts around its cell. O(N); pairs are not known.
     Probabilistic,
@@ -38,7 +38,7 @@ impl DetectionMethod {
     pub const DETECTING: [DetectionMethod; 4] = [
         DetectionMethod::Naive,
         DetectionMethod::Grid,
-        DetectionMethod::Hashed,
+        DetectionMethod::Adaptive,
         DetectionMethod::Probabilistic,
     ];
 
@@ -46,7 +46,7 @@ impl DetectionMethod {
     pub const ALL: [DetectionMethod; 5] = [
         DetectionMethod::Naive,
         DetectionMethod::Grid,
-        DetectionMethod::Hashed,
+        DetectionMethod::Adaptive,
         DetectionMethod::Probabilistic,
         DetectionMethod::Independent,
     ];
@@ -56,7 +56,7 @@ impl DetectionMethod {
         match self {
             DetectionMethod::Naive => "naive",
             DetectionMethod::Grid => "grid",
-            DetectionMethod::Hashed => "hashed",
+            DetectionMethod::Adaptive => "adaptive",
             DetectionMethod::Probabilistic => "probabilistic",
             DetectionMethod::Independent => "independent",
         }

@@ -1,19 +1,20 @@
 //! Interaction detection: the [`ParticleGrid`] rebuilt every tick, and the detection methods
 //! ([`DetectionMethod`]) that find contacts ([`ContactSet`]) or serve cell counts.
 
+mod adaptive;
 mod contact;
 mod contacts;
 mod exact;
 mod grid;
-mod hashed;
 mod method;
 mod naive;
+mod window;
 
+pub use adaptive::{AdaptiveCells, FineCells, adaptive_contacts};
 pub use contact::{ContactSink, CountSink, touching};
 pub use contacts::{ContactRequests, ContactSet, PairContacts, find_contacts};
-pub use exact::grid_contacts;
+pub use exact::{grid_contacts, grid_contacts_range};
 pub use grid::ParticleGrid;
-pub use hashed::{HashedCells, hashed_contacts};
 pub use method::{DetectionMethod, MethodKind};
 pub use naive::naive_contacts;
 
@@ -48,13 +49,18 @@ impl Plugin for DetectPlugin {
     }
 }
 
+/// How often (in ticks) the pools are put back in cell order under methods that do not need it
+/// every tick.
+pub const RESORT_EVERY: u64 = 16;
+
 /// `BuildGrid`: rebuilds the grid from every pool (registry order). The pools are put in cell
-/// order when the method is [`DetectionMethod::Grid`]; under [`DetectionMethod::Independent`]
-/// nothing is built.
+/// order every tick under [`DetectionMethod::Grid`] and every [`RESORT_EVERY`] ticks otherwise;
+/// under [`DetectionMethod::Independent`] nothing is built.
 fn build_grid(
     config: Res<IpsConfig>,
     method: Res<DetectionMethod>,
     registry: Res<SystemRegistry>,
+    tick: Res<crate::plugin::IpsTick>,
     mut pools: Query<(Entity, &mut ParticlePool)>,
     mut grid: ResMut<ParticleGrid>,
 ) {
@@ -67,10 +73,9 @@ fn build_grid(
         .collect();
     list.sort_unstable_by_key(|(i, _)| *i);
     let mut refs: Vec<&mut ParticlePool> = list.iter_mut().map(|(_, p)| &mut **p).collect();
-    grid.rebuild(
-        config.bounds,
-        config.cell_size,
-        &mut refs,
-        *method == DetectionMethod::Grid,
-    );
+    // The grid method needs the pools in cell order every tick; the other methods only profit
+    // from it (memory order close to spatial order makes every scatter and gather coherent), so
+    // they re-sort every `RESORT_EVERY` ticks.
+    let sort = *method == DetectionMethod::Grid || tick.0 % RESORT_EVERY == 0;
+    grid.rebuild(config.bounds, config.cell_size, &mut refs, sort);
 }

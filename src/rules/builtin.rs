@@ -4,7 +4,7 @@
 use bevy::prelude::*;
 
 use super::buffer::{Effect, ReactionBuffer, RuleId};
-use super::rule::{Kernel, LifeLoss, ReactionRule, Trigger};
+use super::rule::{Kernel, LifeLoss, Trigger};
 use super::rules::{ReactionRules, ResolvedRule};
 use crate::detect::{ContactRequests, ContactSet, DetectionMethod, ParticleGrid};
 use crate::plugin::{IpsConfig, IpsTick};
@@ -15,6 +15,8 @@ use crate::sim::{ParticlePool, SystemRegistry};
 #[derive(Default)]
 pub(crate) struct RuleScratch {
     hits: Vec<u32>,
+    marks: Vec<u64>,
+    fired: Vec<(u32, f32)>,
     total: Vec<f32>,
     partner: Vec<f32>,
     prob: Vec<f32>,
@@ -107,10 +109,21 @@ pub(crate) fn run_builtin_rules(
                         }
                     }
                 }
-                scratch.hits.sort_unstable();
-                scratch.hits.dedup();
+                // Each subject particle fires once, however many partners it touches: mark it in
+                // a bitset, then visit the marks in index order.
+                let words = subject.len().div_ceil(64);
+                scratch.marks.clear();
+                scratch.marks.resize(words, 0);
                 for &i in &scratch.hits {
-                    emit(&mut buffer, rule, r, rid, subject, i, 1.0);
+                    scratch.marks[i as usize / 64] |= 1 << (i % 64);
+                }
+                for (w, &bits) in scratch.marks.iter().enumerate() {
+                    let mut bits = bits;
+                    while bits != 0 {
+                        let i = (w * 64) as u32 + bits.trailing_zeros();
+                        bits &= bits - 1;
+                        emit(&mut buffer, r, rid, subject, i, 1.0);
+                    }
                 }
             }
             Trigger::Probability { kernel } => {
@@ -127,29 +140,64 @@ pub(crate) fn run_builtin_rules(
                     &mut scratch.prob,
                 );
                 let rng = CounterRng::new(config.seed, tick.0, 0x5255_4c45_0000 + id as u64);
-                let keys = grid.keys(r.subject);
-                let prob = &scratch.prob;
-                for (i, &k) in keys.iter().enumerate() {
-                    let p = prob[k as usize];
-                    if p > 0.0 && rng.uniform(i as u64) < p {
-                        emit(&mut buffer, rule, r, rid, subject, i as u32, p);
-                    }
+                draw_triggers(
+                    grid.keys(r.subject),
+                    &scratch.prob,
+                    &rng,
+                    &mut scratch.fired,
+                );
+                for &(i, p) in &scratch.fired {
+                    emit(&mut buffer, r, rid, subject, i, p);
                 }
             }
         }
     }
 }
 
+/// Particles of a system per parallel chunk of probability draws.
+const DRAW_CHUNK: usize = 32 * 1024;
+
+/// Every particle `i` (cell `keys[i]`) fires with probability `prob[cell]`: the list of
+/// `(i, p)` that fired, in index order. Counter-based draws make the chunks independent, so large
+/// systems are drawn in parallel with the same result.
+fn draw_triggers(keys: &[u32], prob: &[f32], rng: &CounterRng, fired: &mut Vec<(u32, f32)>) {
+    fired.clear();
+    let draw = |start: usize, keys: &[u32], out: &mut Vec<(u32, f32)>| {
+        for (k, &c) in keys.iter().enumerate() {
+            let p = prob[c as usize];
+            let i = start + k;
+            if p > 0.0 && rng.uniform(i as u64) < p {
+                out.push((i as u32, p));
+            }
+        }
+    };
+    if keys.len() < 2 * DRAW_CHUNK {
+        draw(0, keys, fired);
+        return;
+    }
+    let parts = bevy::tasks::ComputeTaskPool::get().scope(|scope| {
+        for (c, chunk) in keys.chunks(DRAW_CHUNK).enumerate() {
+            let draw = &draw;
+            scope.spawn(async move {
+                let mut v = Vec::new();
+                draw(c * DRAW_CHUNK, chunk, &mut v);
+                v
+            });
+        }
+    });
+    for part in parts {
+        fired.extend_from_slice(&part);
+    }
+}
+
 fn emit(
     buffer: &mut ReactionBuffer,
-    rule: &ReactionRule,
     r: &ResolvedRule,
     rid: RuleId,
     subject: &ParticlePool,
     i: u32,
     p: f32,
 ) {
-    let _ = rule;
     if r.kill {
         buffer.push(r.subject, i, rid, Effect::Kill { into: r.into });
     } else if let Some(loss) = r.lose {

@@ -12,8 +12,16 @@ use crate::plugin::{IpsConfig, IpsPlugin, IpsTick};
 /// equal to the config's timestep every update runs exactly one simulation tick.
 pub fn headless_app(config: IpsConfig, frame: Duration) -> App {
     let mut app = App::new();
+    // Bevy's default gives the compute pool only the cores left after one IO and one async
+    // thread: one thread on a 2-core machine. The simulation is compute work, so give it every
+    // core (the IO and async threads sleep).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut options = bevy::app::TaskPoolOptions::default();
+    options.compute.min_threads = cores;
     app.add_plugins((
-        bevy::app::TaskPoolPlugin::default(),
+        bevy::app::TaskPoolPlugin {
+            task_pool_options: options,
+        },
         bevy::time::TimePlugin,
         bevy::diagnostic::DiagnosticsPlugin,
     ))

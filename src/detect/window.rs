@@ -1,0 +1,93 @@
+//! The search window shared by the grid-based exact methods.
+
+use bevy::prelude::*;
+
+use super::contact::{ContactSink, touching};
+
+/// One side of a cell-sorted layout: `start[c]..start[c + 1]` is cell `c`'s run in `pos`/`ext`.
+pub(crate) struct Runs<'a> {
+    /// Cell starts (`cells + 1` entries).
+    pub start: &'a [u32],
+    /// Positions in cell order.
+    pub pos: &'a [Vec2],
+    /// Sizes or radii in cell order (multiplied by `ext_scale` to give radii).
+    pub ext: &'a [f32],
+    /// 0.5 for sizes, 1 for radii.
+    pub ext_scale: f32,
+}
+
+/// Where particle `i` (at `p`, radius `r`) searches: cells `lo..=hi`, its own cell `own`.
+pub(crate) struct Window {
+    pub lo: UVec2,
+    pub hi: UVec2,
+    pub own: UVec2,
+}
+
+/// Contacts pending a flush: written unconditionally and kept when touching, so the narrow phase
+/// has no data-dependent branch.
+pub(crate) struct Pending {
+    buf: [(u32, u32); 64],
+    len: usize,
+}
+
+impl Pending {
+    pub(crate) fn new() -> Self {
+        Self {
+            buf: [(0, 0); 64],
+            len: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, hit: bool, pair: (u32, u32), out: &mut impl ContactSink) {
+        self.buf[self.len] = pair;
+        self.len += hit as usize;
+        if self.len == self.buf.len() {
+            self.flush(out);
+        }
+    }
+
+    pub(crate) fn flush(&mut self, out: &mut impl ContactSink) {
+        for &(i, j) in &self.buf[..self.len] {
+            out.push(i, j);
+        }
+        self.len = 0;
+    }
+}
+
+/// Tests particle `i` of `a` against every particle of `b` in its window. `same`: `a` and `b`
+/// are one layout, and only pairs `(i, j > i)` are tested (own cell after `i`, cells to the right,
+/// rows above), so each unordered pair is found once. `id_a` and `id_b` map layout positions to
+/// the reported indices.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn scan_window(
+    i: usize,
+    p: Vec2,
+    r: f32,
+    w: &Window,
+    cols: usize,
+    b: &Runs,
+    same: bool,
+    id_a: u32,
+    id_b: impl Fn(usize) -> u32,
+    pending: &mut Pending,
+    out: &mut impl ContactSink,
+) {
+    let y0 = if same { w.own.y } else { w.lo.y };
+    for ny in y0..=w.hi.y {
+        let row = ny as usize * cols;
+        let forward = same && ny == w.own.y;
+        let x0 = if forward { w.own.x } else { w.lo.x } as usize;
+        let b0 = b.start[row + x0] as usize;
+        let b1 = b.start[row + w.hi.x as usize + 1] as usize;
+        let from = if forward { b0.max(i + 1) } else { b0 };
+        if from >= b1 {
+            continue;
+        }
+        for (t, (q, e)) in b.pos[from..b1].iter().zip(&b.ext[from..b1]).enumerate() {
+            let hit = touching(p, r, *q, b.ext_scale * e);
+            pending.push(hit, (id_a, id_b(from + t)), out);
+        }
+    }
+}

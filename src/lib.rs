@@ -40,10 +40,14 @@ pub struct ReadmeDoctests;
 pub mod detect;
 mod error;
 mod plugin;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod rules;
 pub mod scenes;
 pub mod sim;
 pub mod stats;
+#[cfg(feature = "egui")]
+pub mod ui;
 
 pub use error::IpsError;
 pub use plugin::{

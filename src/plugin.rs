@@ -235,5 +235,7 @@ impl Plugin for IpsPlugin {
                 RulesPlugin { schedule },
                 StatsPlugin { schedule },
             ));
+        #[cfg(feature = "render")]
+        app.add_plugins(crate::render::IpsRenderPlugin);
     }
 }

@@ -410,3 +410,28 @@ pub fn fire_and_snow_rules() -> Vec<ReactionRule> {
             .only_for(Exact),
     ]
 }
+
+/// The scene an app is running, kept so that it can be reset (the examples' `R` key and the
+/// panel's reset button).
+#[derive(Resource, Debug, Clone)]
+pub struct ActiveScene(pub Scene);
+
+/// Despawns every particle system and emitter, clears the rules, the statistics and the tick, and
+/// spawns the [`ActiveScene`] again (with the current seed): a fresh start without restarting the
+/// app.
+pub fn reset_active_scene(world: &mut World) {
+    let Some(scene) = world.get_resource::<ActiveScene>().map(|s| s.0.clone()) else {
+        return;
+    };
+    let doomed: Vec<Entity> = world
+        .query_filtered::<Entity, Or<(With<crate::sim::ParticleSystem>, With<crate::sim::Emitter>)>>()
+        .iter(world)
+        .collect();
+    for e in doomed {
+        world.despawn(e);
+    }
+    world.resource_mut::<ReactionRules>().clear();
+    *world.resource_mut::<crate::stats::IpsStats>() = default();
+    world.resource_mut::<crate::plugin::IpsTick>().0 = 0;
+    scene.spawn_in(world);
+}

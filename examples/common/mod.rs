@@ -1,0 +1,213 @@
+//! What every windowed example shares: the command line (`--frames N`, `--screenshot FILE`,
+//! `--method NAME`, `--seed S`), the window and camera, the keys (M: next detection method,
+//! Space: pause, R: reset), the tuning panel, and the JSON line printed on exit.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use bevy::platform::time::Instant;
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
+use bevy::window::WindowResolution;
+use bevy_ips::prelude::*;
+use bevy_ips::render::{ParticleRenderStats, world_camera};
+use bevy_ips::scenes::{ActiveScene, reset_active_scene};
+
+/// The command line of an example.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct ExampleArgs {
+    /// Exit after this many frames.
+    pub frames: Option<u64>,
+    /// Save a PNG of the last frame here.
+    pub screenshot: Option<PathBuf>,
+    /// Start with this detection method.
+    pub method: Option<DetectionMethod>,
+    /// The seed.
+    pub seed: u64,
+}
+
+/// Parses the shared options; a bad one prints a line and exits with code 2.
+pub fn parse_args() -> ExampleArgs {
+    let mut a = ExampleArgs::default();
+    let mut it = std::env::args().skip(1);
+    let fail = |msg: String| -> ! {
+        eprintln!("{msg}");
+        std::process::exit(2)
+    };
+    while let Some(flag) = it.next() {
+        let mut value = || {
+            it.next()
+                .unwrap_or_else(|| fail(format!("{flag} needs a value")))
+        };
+        match flag.as_str() {
+            "--frames" => {
+                let v = value();
+                a.frames = Some(
+                    v.parse()
+                        .unwrap_or_else(|_| fail(format!("--frames: '{v}'"))),
+                );
+            }
+            "--screenshot" => a.screenshot = Some(PathBuf::from(value())),
+            "--method" => {
+                let v = value();
+                a.method = Some(
+                    DetectionMethod::from_name(&v)
+                        .unwrap_or_else(|| fail(format!("unknown method '{v}'"))),
+                );
+            }
+            "--seed" => {
+                let v = value();
+                a.seed = v.parse().unwrap_or_else(|_| fail(format!("--seed: '{v}'")));
+            }
+            other => fail(format!("unknown option '{other}'")),
+        }
+    }
+    a
+}
+
+/// An app with a 1280×720 window showing `scene`, the plugin, the panel (feature `egui`), the
+/// keys and the exit logic.
+pub fn example_app(
+    name: &'static str,
+    scene: Scene,
+    args: ExampleArgs,
+    method: DetectionMethod,
+) -> App {
+    let mut app = App::new();
+    app.add_plugins(DefaultPlugins.set(WindowPlugin {
+        primary_window: Some(Window {
+            title: format!("bevy_ips: {name}"),
+            resolution: WindowResolution::new(1280, 720),
+            ..default()
+        }),
+        ..default()
+    }))
+    .insert_resource(ClearColor(Color::srgb(0.1, 0.1, 0.1)))
+    .add_plugins(IpsPlugin::default().with_config(scene.config(IpsConfig {
+        seed: args.seed,
+        method: args.method.unwrap_or(method),
+        ..default()
+    })));
+    #[cfg(feature = "egui")]
+    app.add_plugins((
+        bevy_egui::EguiPlugin::default(),
+        bevy_ips::ui::IpsEguiPlugin,
+    ));
+    let bounds = scene.bounds;
+    app.insert_resource(ActiveScene(scene))
+        .insert_resource(RunState::new(name, args))
+        .add_systems(Startup, move |mut commands: Commands| {
+            commands.spawn(world_camera(bounds));
+            commands.queue(|world: &mut World| reset_active_scene(world));
+        })
+        .add_systems(Update, (keys, run_control));
+    app
+}
+
+/// Frame counting, the screenshot and the exit.
+#[derive(Resource)]
+struct RunState {
+    name: &'static str,
+    args: ExampleArgs,
+    frame: u64,
+    fps_from: Option<Instant>,
+    fps: f64,
+    shot: Option<Arc<AtomicBool>>,
+    waited: u64,
+}
+
+impl RunState {
+    fn new(name: &'static str, args: ExampleArgs) -> Self {
+        Self {
+            name,
+            args,
+            frame: 0,
+            fps_from: None,
+            fps: 0.0,
+            shot: None,
+            waited: 0,
+        }
+    }
+}
+
+/// M: next detection method; Space: pause; R: reset.
+fn keys(
+    input: Res<ButtonInput<KeyCode>>,
+    mut method: ResMut<DetectionMethod>,
+    mut time: ResMut<Time<Virtual>>,
+    mut commands: Commands,
+) {
+    if input.just_pressed(KeyCode::KeyM) {
+        let all = DetectionMethod::ALL;
+        let i = all.iter().position(|m| *m == *method).unwrap_or(0);
+        *method = all[(i + 1) % all.len()];
+        info!("detection method: {}", method.name());
+    }
+    if input.just_pressed(KeyCode::Space) {
+        if time.is_paused() {
+            time.unpause();
+        } else {
+            time.pause();
+        }
+    }
+    if input.just_pressed(KeyCode::KeyR) {
+        commands.queue(|world: &mut World| reset_active_scene(world));
+    }
+}
+
+fn run_control(
+    mut run: ResMut<RunState>,
+    mut commands: Commands,
+    mut exit: MessageWriter<AppExit>,
+    stats: Res<IpsStats>,
+    render: Res<ParticleRenderStats>,
+) {
+    run.frame += 1;
+    if run.frame == 60 {
+        run.fps_from = Some(Instant::now());
+    }
+    let Some(frames) = run.args.frames else {
+        return;
+    };
+    if run.frame < frames {
+        return;
+    }
+    if run.frame == frames {
+        run.fps = match run.fps_from {
+            Some(t) if frames > 60 => (frames - 60) as f64 / t.elapsed().as_secs_f64(),
+            _ => 0.0,
+        };
+    }
+    if let Some(path) = run.args.screenshot.clone() {
+        if run.shot.is_none() {
+            let done = Arc::new(AtomicBool::new(false));
+            let flag = done.clone();
+            commands
+                .spawn(Screenshot::primary_window())
+                .observe(save_to_disk(path))
+                .observe(move |_: On<ScreenshotCaptured>| flag.store(true, Ordering::SeqCst));
+            run.shot = Some(done);
+        }
+        run.waited += 1;
+        let saved = run.shot.as_ref().is_some_and(|d| d.load(Ordering::SeqCst));
+        if !saved && run.waited < 300 {
+            return;
+        }
+    }
+    let alive: Vec<String> = stats
+        .systems
+        .iter()
+        .map(|s| format!("\"{}\":{}", s.name, s.alive))
+        .collect();
+    println!(
+        "{{\"example\":\"{}\",\"frames\":{},\"fps\":{:.2},\"draws\":{},\"instances\":{},\"alive\":{{{}}}}}",
+        run.name,
+        frames,
+        run.fps,
+        render.draws(),
+        render.instances(),
+        alive.join(",")
+    );
+    exit.write(AppExit::Success);
+}

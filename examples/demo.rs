@@ -1,0 +1,274 @@
+//! Campfire in a storm: the game-style demo.
+//!
+//! A campfire burns at the bottom of the screen. Clouds drift overhead dropping rain and snow,
+//! and the storm grows stronger every second. Rain that falls into fire puts it out but
+//! evaporates into steam; snow melts into rain when heat rises under it; steam condenses back
+//! into rain when it meets snow. You carry a torch: hold it above the campfire to boil the rain
+//! and melt the snow before they reach it. The campfire feeds on its own heat, so once it weakens
+//! it dies fast. Keep it burning as long as you can.
+//!
+//! Keys: move the torch with the mouse, or with WASD / the arrow keys; M next detection method,
+//! Space pause, R restart. Options: `--frames N`, `--screenshot FILE`, `--method NAME`,
+//! `--seed S`.
+
+mod common;
+
+use bevy::prelude::*;
+use bevy::window::PrimaryWindow;
+use bevy_ips::THESIS_BOUNDS;
+use bevy_ips::prelude::*;
+use bevy_ips::rules::{Kernel, LifeLoss, Outcome, ReactionRule};
+
+/// Campfire particles at full heat.
+const FULL_HEAT: f32 = 2200.0;
+/// The campfire's emission at full heat.
+const CAMPFIRE_RATE: f32 = 450.0;
+/// Below this many particles the campfire is out.
+const OUT_BELOW: usize = 60;
+/// Torch speed with the keys, world units per second.
+const TORCH_SPEED: f32 = 1.6;
+
+/// The game's state.
+#[derive(Resource, Default)]
+struct Game {
+    elapsed: f32,
+    heat: f32,
+    out: bool,
+    best: f32,
+}
+
+fn main() {
+    let args = common::parse_args();
+    let mut app = common::example_app("demo", scene(), args, DetectionMethod::Probabilistic);
+    app.init_resource::<Game>()
+        .add_systems(Update, (move_torch, storm, campfire, title).chain());
+    #[cfg(feature = "egui")]
+    app.add_systems(bevy_egui::EguiPrimaryContextPass, game_window);
+    app.run();
+}
+
+/// The demo's systems and chemistry.
+fn scene() -> Scene {
+    let b = THESIS_BOUNDS;
+    let campfire = presets::fire().at(Vec2::new(0.0, -0.8)).with_capacity(6000);
+    let mut torch = presets::fire()
+        .named("torch")
+        .with_capacity(1500)
+        .with_draw_order(5);
+    torch.template.lifetime = UniformF32::new(0.4, 1.2);
+    torch.template.velocity_y = UniformF32::new(0.1, 0.3);
+    torch.template.size = UniformF32::new(0.015, 0.035);
+    torch = torch.with_rate(600.0).at(Vec2::new(0.6, -0.2));
+    if let Some((e, _)) = &mut torch.emitter {
+        e.shape = EmitterShape::Point {
+            spread: Vec2::splat(0.02),
+        };
+    }
+    let mut rain = presets::rain(b).with_capacity(4000);
+    let mut snow = presets::snow(b).with_capacity(4000);
+    for (p, half) in [(&mut rain, 0.45), (&mut snow, 0.6)] {
+        if let Some((e, pos)) = &mut p.emitter {
+            e.shape = EmitterShape::Line {
+                start: Vec2::new(-half, 0.0),
+                end: Vec2::new(half, 0.0),
+            };
+            *pos = Vec2::new(0.0, b.max.y);
+        }
+    }
+    let steam = presets::steam().with_capacity(1500);
+    let own = Kernel::own_cell;
+    let to = |s: &str| Outcome::TurnInto(s.to_string());
+    let rules = vec![
+        ReactionRule::probabilistic(
+            "campfire doused",
+            "fire",
+            &[("rain", 1.0), ("snow", 1.0)],
+            own(),
+            Outcome::Die,
+        ),
+        ReactionRule::probabilistic(
+            "rain boils",
+            "rain",
+            &[("fire", 1.0), ("torch", 1.0)],
+            own(),
+            Outcome::LoseLife {
+                amount: LifeLoss::ProbabilityTimesLifetime,
+                then: Some("steam".into()),
+            },
+        ),
+        ReactionRule::probabilistic(
+            "steam condenses",
+            "steam",
+            &[("snow", 1.0)],
+            own(),
+            to("rain"),
+        ),
+        ReactionRule::probabilistic(
+            "snow melts",
+            "snow",
+            &[("fire", 1.0), ("torch", 1.0), ("steam", 0.5)],
+            Kernel::below(4, 4),
+            to("rain"),
+        ),
+    ];
+    Scene {
+        name: "demo",
+        bounds: b,
+        systems: vec![campfire, torch, rain, snow, steam],
+        rules,
+    }
+}
+
+/// The emitter feeding the system called `name`.
+fn emitter_of<'a>(
+    name: &str,
+    registry: &SystemRegistry,
+    emitters: &'a mut Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
+) -> Option<(Mut<'a, Emitter>, Mut<'a, Transform>)> {
+    let target = registry.entity(registry.index_of(name)?);
+    emitters
+        .iter_mut()
+        .find(|(_, _, into)| into.0 == target)
+        .map(|(e, t, _)| (e, t))
+}
+
+/// The torch follows the mouse (unless the pointer is over the panel) or the keys.
+fn move_torch(
+    keys: Res<ButtonInput<KeyCode>>,
+    time: Res<Time>,
+    window: Single<&Window, With<PrimaryWindow>>,
+    camera: Single<(&Camera, &GlobalTransform)>,
+    registry: Res<SystemRegistry>,
+    mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
+    #[cfg(feature = "egui")] wants: Res<bevy_egui::input::EguiWantsInput>,
+) {
+    #[cfg(feature = "egui")]
+    let over_panel = wants.wants_any_pointer_input();
+    #[cfg(not(feature = "egui"))]
+    let over_panel = false;
+    let Some((_, mut t)) = emitter_of("torch", &registry, &mut emitters) else {
+        return;
+    };
+    let (camera, cam_t) = *camera;
+    if !over_panel
+        && let Some(cursor) = window.cursor_position()
+        && let Ok(world) = camera.viewport_to_world_2d(cam_t, cursor)
+    {
+        t.translation = world.extend(0.0);
+        return;
+    }
+    let mut d = Vec2::ZERO;
+    for (k, v) in [
+        (KeyCode::KeyA, -Vec2::X),
+        (KeyCode::ArrowLeft, -Vec2::X),
+        (KeyCode::KeyD, Vec2::X),
+        (KeyCode::ArrowRight, Vec2::X),
+        (KeyCode::KeyW, Vec2::Y),
+        (KeyCode::ArrowUp, Vec2::Y),
+        (KeyCode::KeyS, -Vec2::Y),
+        (KeyCode::ArrowDown, -Vec2::Y),
+    ] {
+        if keys.pressed(k) {
+            d += v;
+        }
+    }
+    let b = THESIS_BOUNDS;
+    let p = (t.translation.truncate() + d.normalize_or_zero() * TORCH_SPEED * time.delta_secs())
+        .clamp(b.min, b.max);
+    t.translation = p.extend(0.0);
+}
+
+/// The clouds drift and the storm grows.
+fn storm(
+    time: Res<Time>,
+    mut game: ResMut<Game>,
+    registry: Res<SystemRegistry>,
+    mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
+) {
+    if !game.out {
+        game.elapsed += time.delta_secs();
+    }
+    let t = game.elapsed;
+    let strength = 1.0 + t / 30.0;
+    if let Some((mut e, mut tr)) = emitter_of("rain", &registry, &mut emitters) {
+        tr.translation.x = 1.1 * (0.31 * t).sin();
+        e.rate = 120.0 * strength;
+    }
+    if let Some((mut e, mut tr)) = emitter_of("snow", &registry, &mut emitters) {
+        tr.translation.x = -1.1 * (0.23 * t + 1.0).sin();
+        e.rate = 25.0 * strength;
+    }
+}
+
+/// The campfire feeds on its own heat.
+fn campfire(
+    stats: Res<IpsStats>,
+    mut game: ResMut<Game>,
+    registry: Res<SystemRegistry>,
+    mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
+) {
+    let alive = stats.system("fire").map_or(0, |s| s.alive);
+    // Restarted (R): the scene was respawned and the fire is alive again.
+    if game.out && stats.tick < 30 {
+        *game = Game {
+            best: game.best,
+            ..default()
+        };
+    }
+    game.heat = (alive as f32 / FULL_HEAT).min(1.0);
+    if game.elapsed > 5.0 && alive < OUT_BELOW && !game.out {
+        game.out = true;
+        game.best = game.best.max(game.elapsed);
+    }
+    if let Some((mut e, _)) = emitter_of("fire", &registry, &mut emitters) {
+        e.rate = if game.out {
+            0.0
+        } else {
+            CAMPFIRE_RATE * (0.15 + 0.85 * game.heat.sqrt())
+        };
+    }
+}
+
+fn status(game: &Game) -> String {
+    if game.out {
+        format!(
+            "The campfire is out after {:.1} s. R to try again.",
+            game.elapsed
+        )
+    } else {
+        format!(
+            "Campfire heat {:.0}% · survived {:.1} s",
+            game.heat * 100.0,
+            game.elapsed
+        )
+    }
+}
+
+/// The score in the window title.
+fn title(game: Res<Game>, mut window: Single<&mut Window, With<PrimaryWindow>>) {
+    window.title = format!(
+        "bevy_ips demo — {} · best {:.1} s",
+        status(&game),
+        game.best
+    );
+}
+
+/// The score beside the panel.
+#[cfg(feature = "egui")]
+fn game_window(game: Res<Game>, mut contexts: bevy_egui::EguiContexts) -> Result {
+    use bevy_egui::egui;
+    egui::Window::new("Campfire")
+        .anchor(egui::Align2::RIGHT_TOP, [-10.0, 10.0])
+        .resizable(false)
+        .show(contexts.ctx_mut()?, |ui| {
+            ui.add(egui::ProgressBar::new(game.heat).text("heat"));
+            ui.label(status(&game));
+            ui.label(format!(
+                "best {:.1} s · storm ×{:.1}",
+                game.best,
+                1.0 + game.elapsed / 30.0
+            ));
+            ui.label("Hold the torch (mouse or WASD) over the fire.");
+        });
+    Ok(())
+}

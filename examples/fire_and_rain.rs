@@ -1,0 +1,17 @@
+//! The thesis's fire and rain: a fire at the bottom centre (5000 particles at 400/s) under rain
+//! from the whole top edge (2000 at 200/s); fire and water annihilate on contact. The fire is
+//! concentrated in a few cells, the case that made the thesis's grid as slow as naive: compare
+//! `grid`, `adaptive` and `probabilistic` with M.
+//!
+//! Keys: M next detection method, Space pause, R reset. Options: `--frames N`,
+//! `--screenshot FILE`, `--method NAME`, `--seed S`.
+
+mod common;
+
+use bevy_ips::prelude::*;
+
+fn main() {
+    let args = common::parse_args();
+    let scene = Scene::fire_and_rain(SceneParams::default());
+    common::example_app("fire_and_rain", scene, args, DetectionMethod::Adaptive).run();
+}

@@ -1,0 +1,16 @@
+//! The thesis's fire and snow (THESIS.md §4): a fire at the bottom centre, snow falling from the
+//! top; snow melts into rain near the fire (heat rises), rain evaporates into steam in the fire,
+//! steam condenses back into rain when it meets snow, and rain and snow put out fire.
+//!
+//! Keys: M next detection method (starts probabilistic, the thesis's choice), Space pause,
+//! R reset. Options: `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
+
+mod common;
+
+use bevy_ips::prelude::*;
+
+fn main() {
+    let args = common::parse_args();
+    let scene = Scene::fire_and_snow(SceneParams::default());
+    common::example_app("fire_and_snow", scene, args, DetectionMethod::Probabilistic).run();
+}

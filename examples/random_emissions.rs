@@ -1,0 +1,25 @@
+//! The thesis's random emissions (its table 3.3): red and yellow particles appear all over the
+//! world at 200 per second each (pools of 2000); two of different colours that touch both
+//! vanish; particles that leave the world die. The counts fluctuate around a balance.
+//!
+//! Keys: M next detection method, Space pause, R reset. Options: `--frames N`,
+//! `--screenshot FILE`, `--method NAME`, `--seed S`.
+
+mod common;
+
+use bevy_ips::prelude::*;
+
+/// Pool size per system (emission rate is a tenth of it per second).
+const N: usize = 2000;
+
+fn main() {
+    let args = common::parse_args();
+    let scene = Scene::random_emissions(
+        2,
+        SceneParams {
+            n: N,
+            ..Default::default()
+        },
+    );
+    common::example_app("random_emissions", scene, args, DetectionMethod::Grid).run();
+}

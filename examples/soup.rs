@@ -1,0 +1,26 @@
+//! The thesis's particle soup (its tables 3.1/3.2): three systems (red, yellow, magenta) of 2000
+//! particles each drift and bounce at the world edge; contacts between different systems are
+//! detected and counted, nothing else happens, so the count stays constant. Switch the detection
+//! method and watch the milliseconds per set in the panel.
+//!
+//! Keys: M next detection method, Space pause, R reset. Options: `--frames N`,
+//! `--screenshot FILE`, `--method NAME`, `--seed S`.
+
+mod common;
+
+use bevy_ips::prelude::*;
+
+/// Particles per system.
+const N: usize = 2000;
+
+fn main() {
+    let args = common::parse_args();
+    let scene = Scene::soup(
+        3,
+        SceneParams {
+            n: N,
+            ..Default::default()
+        },
+    );
+    common::example_app("soup", scene, args, DetectionMethod::Grid).run();
+}

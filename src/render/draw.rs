@@ -1,0 +1,93 @@
+//! Draw: bind the view and the masks, then one instanced draw for every particle.
+
+use bevy::ecs::query::ROQueryItem;
+use bevy::ecs::system::SystemParamItem;
+use bevy::ecs::system::lifetimeless::{Read, SRes};
+use bevy::render::render_phase::{
+    PhaseItem, RenderCommand, RenderCommandResult, SetItemPipeline, TrackedRenderPass,
+};
+use bevy::render::view::ViewUniformOffset;
+
+use super::ParticleRenderStats;
+use super::prepare::{ParticleGpu, ParticleViewBindGroup};
+
+/// The draw function of the batch.
+pub type DrawParticles = (
+    SetItemPipeline,
+    SetParticleViewBindGroup<0>,
+    SetParticleMasksBindGroup<1>,
+    DrawParticleBatch,
+);
+
+/// Binds the view uniform.
+pub struct SetParticleViewBindGroup<const I: usize>;
+
+impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleViewBindGroup<I> {
+    type Param = ();
+    type ViewQuery = (Read<ViewUniformOffset>, Read<ParticleViewBindGroup>);
+    type ItemQuery = ();
+
+    fn render<'w>(
+        _item: &P,
+        (offset, group): ROQueryItem<'w, '_, Self::ViewQuery>,
+        _entity: Option<()>,
+        _param: SystemParamItem<'w, '_, Self::Param>,
+        pass: &mut TrackedRenderPass<'w>,
+    ) -> RenderCommandResult {
+        pass.set_bind_group(I, &group.0, &[offset.offset]);
+        RenderCommandResult::Success
+    }
+}
+
+/// Binds the mask array.
+pub struct SetParticleMasksBindGroup<const I: usize>;
+
+impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleMasksBindGroup<I> {
+    type Param = SRes<ParticleGpu>;
+    type ViewQuery = ();
+    type ItemQuery = ();
+
+    fn render<'w>(
+        _item: &P,
+        _view: (),
+        _entity: Option<()>,
+        gpu: SystemParamItem<'w, '_, Self::Param>,
+        pass: &mut TrackedRenderPass<'w>,
+    ) -> RenderCommandResult {
+        let Some(group) = gpu.into_inner().masks.as_ref() else {
+            return RenderCommandResult::Skip;
+        };
+        pass.set_bind_group(I, group, &[]);
+        RenderCommandResult::Success
+    }
+}
+
+/// Issues the one draw call: 6 vertices per particle from the vertex index, one instance per
+/// particle.
+pub struct DrawParticleBatch;
+
+impl<P: PhaseItem> RenderCommand<P> for DrawParticleBatch {
+    type Param = (SRes<ParticleGpu>, SRes<ParticleRenderStats>);
+    type ViewQuery = ();
+    type ItemQuery = ();
+
+    fn render<'w>(
+        _item: &P,
+        _view: (),
+        _entity: Option<()>,
+        (gpu, stats): SystemParamItem<'w, '_, Self::Param>,
+        pass: &mut TrackedRenderPass<'w>,
+    ) -> RenderCommandResult {
+        let gpu = gpu.into_inner();
+        let Some(buffer) = gpu.instances.buffer() else {
+            return RenderCommandResult::Skip;
+        };
+        if gpu.count == 0 {
+            return RenderCommandResult::Skip;
+        }
+        pass.set_vertex_buffer(0, buffer.slice(..));
+        pass.draw(0..6, 0..gpu.count);
+        stats.record_draw(gpu.count);
+        RenderCommandResult::Success
+    }
+}

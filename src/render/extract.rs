@@ -1,0 +1,98 @@
+//! Extract: the pools of every system, in draw order, into one instance array.
+
+use bevy::prelude::*;
+use bevy::render::Extract;
+use bytemuck::{Pod, Zeroable};
+
+use super::ParticleRenderSettings;
+use crate::sim::{ColorOverLife, ParticlePool, ParticleTexture, SystemRegistry, from_rgba8};
+
+/// One particle as the GPU sees it: 16 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct ParticleInstance {
+    /// Centre, world units.
+    pub position: [f32; 2],
+    /// Low half: size as f16; high half: texture layer as f16.
+    pub size_layer: u32,
+    /// sRGB colour (8 bits a channel), alpha = opacity.
+    pub color: [u8; 4],
+}
+
+/// The instances of this frame and the total pool capacity (the GPU buffer's size).
+#[derive(Resource, Default)]
+pub struct ExtractedParticles {
+    /// Every live particle, systems in draw order.
+    pub instances: Vec<ParticleInstance>,
+    /// Sum of the pools' capacities.
+    pub capacity: usize,
+    /// The batch's z.
+    pub z: f32,
+}
+
+/// Packs a size and a texture layer into two f16 halves.
+pub fn pack_size_layer(size: f32, layer: u32) -> u32 {
+    let lo = half_bits(size);
+    let hi = half_bits(layer as f32);
+    (lo as u32) | ((hi as u32) << 16)
+}
+
+/// IEEE 754 binary16 bits of a non-negative finite `v` (round to nearest, flush tiny values to
+/// zero): enough for sizes and small layer indices.
+fn half_bits(v: f32) -> u16 {
+    let bits = v.max(0.0).to_bits();
+    let exp = ((bits >> 23) & 0xff) as i32 - 127 + 15;
+    if exp <= 0 {
+        return 0;
+    }
+    if exp >= 31 {
+        return 0x7bff;
+    }
+    let mant = (bits >> 13) & 0x3ff;
+    let round = (bits >> 12) & 1;
+    let h = ((exp as u32) << 10) | mant;
+    (h + round).min(0x7bff) as u16
+}
+
+/// Copies every pool (in [`SystemRegistry`] order, which is draw order) into
+/// [`ExtractedParticles`], with the colour over life and the opacity applied.
+pub fn extract_particles(
+    registry: Extract<Option<Res<SystemRegistry>>>,
+    settings: Extract<Option<Res<ParticleRenderSettings>>>,
+    systems: Extract<Query<(&ParticlePool, &ParticleTexture, Option<&ColorOverLife>)>>,
+    mut out: ResMut<ExtractedParticles>,
+) {
+    out.instances.clear();
+    out.capacity = 0;
+    out.z = settings.as_ref().map_or(0.0, |s| s.z);
+    let Some(registry) = registry.as_ref() else {
+        return;
+    };
+    for entry in registry.entries() {
+        let Ok((pool, texture, over_life)) = systems.get(entry.entity) else {
+            continue;
+        };
+        out.capacity += pool.capacity().max(pool.len());
+        let layer = texture.layer();
+        let positions = pool.positions();
+        let sizes = pool.sizes();
+        let lives = pool.lives();
+        let lifetimes = pool.lifetimes();
+        let colors = pool.colors();
+        out.instances.reserve(pool.len());
+        for i in 0..pool.len() {
+            let f = (lives[i] / lifetimes[i]).clamp(0.0, 1.0);
+            let mut c = colors[i];
+            if let Some(col) = over_life {
+                let rgb = col.at(from_rgba8(c), f);
+                c = crate::sim::to_rgba8(rgb);
+            }
+            c[3] = (f * c[3] as f32 + 0.5) as u8;
+            out.instances.push(ParticleInstance {
+                position: positions[i].to_array(),
+                size_layer: pack_size_layer(sizes[i], layer),
+                color: c,
+            });
+        }
+    }
+}

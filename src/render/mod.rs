@@ -1,0 +1,163 @@
+//! The single-batch particle renderer (feature `render`): every particle of every system in one
+//! instanced draw call per view.
+//!
+//! One file per render phase: [`extract`] copies the pools into one instance array (16 bytes a
+//! particle, systems in draw order), [`prepare`] uploads it into one persistent GPU buffer
+//! (reallocated only when the total capacity grows) and makes the bind groups, [`queue`] adds one
+//! `Transparent2d` item per view, [`draw`] binds and issues `draw(0..6, 0..n)`, and [`pipeline`]
+//! holds the specialised pipeline. The masks ([`textures`]) are one texture array, so the batch
+//! stays single whatever textures the systems use.
+//!
+//! Everything is set up in [`Plugin::finish`] and only when the app has a `RenderApp`, so an app
+//! without a renderer (headless, tests) runs the simulation unchanged.
+
+pub mod draw;
+pub mod extract;
+pub mod pipeline;
+pub mod prepare;
+pub mod queue;
+pub mod textures;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use bevy::camera::ScalingMode;
+use bevy::core_pipeline::core_2d::Transparent2d;
+use bevy::prelude::*;
+use bevy::render::render_phase::AddRenderCommand;
+use bevy::render::render_resource::SpecializedRenderPipelines;
+use bevy::render::{ExtractSchedule, Render, RenderApp, RenderSystems};
+
+/// Particles drawn and particle draw calls issued, counted by the draw command in the render
+/// world and readable from the main world.
+#[derive(Resource, Clone, Default, Debug)]
+pub struct ParticleRenderStats(Arc<RenderCounters>);
+
+#[derive(Default, Debug)]
+struct RenderCounters {
+    draws: AtomicU64,
+    instances: AtomicU64,
+    last_draws: AtomicU64,
+    last_instances: AtomicU64,
+    frames: AtomicU64,
+}
+
+impl ParticleRenderStats {
+    /// Particle draw calls issued in the last rendered frame (one per view with particles).
+    pub fn draws(&self) -> u64 {
+        self.0.last_draws.load(Ordering::Relaxed)
+    }
+
+    /// Particles drawn in the last rendered frame (summed over views).
+    pub fn instances(&self) -> u64 {
+        self.0.last_instances.load(Ordering::Relaxed)
+    }
+
+    /// Frames the renderer has completed.
+    pub fn frames(&self) -> u64 {
+        self.0.frames.load(Ordering::Relaxed)
+    }
+
+    pub(crate) fn record_draw(&self, instances: u32) {
+        self.0.draws.fetch_add(1, Ordering::Relaxed);
+        self.0
+            .instances
+            .fetch_add(instances as u64, Ordering::Relaxed);
+    }
+
+    /// Ends a frame: the counts so far become "last frame".
+    pub(crate) fn end_frame(&self) {
+        let c = &self.0;
+        c.last_draws
+            .store(c.draws.swap(0, Ordering::Relaxed), Ordering::Relaxed);
+        c.last_instances
+            .store(c.instances.swap(0, Ordering::Relaxed), Ordering::Relaxed);
+        c.frames.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+/// How the particles are drawn.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Reflect)]
+pub struct ParticleRenderSettings {
+    /// The z of the particle batch among other 2D items (sprites, meshes).
+    pub z: f32,
+}
+
+impl Default for ParticleRenderSettings {
+    fn default() -> Self {
+        Self { z: 0.0 }
+    }
+}
+
+/// A 2D camera that shows exactly `bounds` (the simulation world), letter-boxed to keep the
+/// aspect, and keeps showing it when the window is resized (the seed program broke on resize).
+pub fn world_camera(bounds: Rect) -> impl Bundle {
+    (
+        Camera2d,
+        Projection::Orthographic(OrthographicProjection {
+            scaling_mode: ScalingMode::AutoMin {
+                min_width: bounds.width(),
+                min_height: bounds.height(),
+            },
+            ..OrthographicProjection::default_2d()
+        }),
+        Transform::from_translation(bounds.center().extend(0.0)),
+    )
+}
+
+/// The particle renderer. [`IpsPlugin`](crate::IpsPlugin) adds it when the `render` feature is
+/// on; it does nothing in an app without a renderer.
+#[derive(Default)]
+pub struct IpsRenderPlugin;
+
+impl Plugin for IpsRenderPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<ParticleRenderStats>()
+            .init_resource::<ParticleRenderSettings>();
+    }
+
+    fn finish(&self, app: &mut App) {
+        if app.get_sub_app(RenderApp).is_none() {
+            return;
+        }
+        let Some(mut shaders) = app.world_mut().get_resource_mut::<Assets<Shader>>() else {
+            return;
+        };
+        let shader = shaders.add(Shader::from_wgsl(
+            include_str!("particles.wgsl"),
+            "bevy_ips/render/particles.wgsl",
+        ));
+        let Some(mut images) = app.world_mut().get_resource_mut::<Assets<Image>>() else {
+            return;
+        };
+        let masks = images.add(textures::mask_array());
+        let stats = app.world().resource::<ParticleRenderStats>().clone();
+        let render_app = app.sub_app_mut(RenderApp);
+        render_app
+            .insert_resource(stats)
+            .insert_resource(pipeline::ParticleShader(shader))
+            .insert_resource(prepare::ParticleMasks(masks))
+            .init_resource::<extract::ExtractedParticles>()
+            .init_resource::<prepare::ParticleGpu>()
+            .init_resource::<SpecializedRenderPipelines<pipeline::ParticlePipeline>>()
+            .add_render_command::<Transparent2d, draw::DrawParticles>()
+            .add_systems(
+                bevy::render::RenderStartup,
+                (pipeline::init_particle_pipeline, queue::spawn_batch_entity),
+            )
+            .add_systems(ExtractSchedule, extract::extract_particles)
+            .add_systems(
+                Render,
+                (
+                    prepare::prepare_particle_buffer.in_set(RenderSystems::PrepareResources),
+                    prepare::prepare_particle_bind_groups.in_set(RenderSystems::PrepareBindGroups),
+                    queue::queue_particles.in_set(RenderSystems::Queue),
+                    end_frame.in_set(RenderSystems::Cleanup),
+                ),
+            );
+    }
+}
+
+fn end_frame(stats: Res<ParticleRenderStats>) {
+    stats.end_frame();
+}

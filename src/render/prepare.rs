@@ -1,0 +1,109 @@
+//! Prepare: the instance buffer upload and the bind groups.
+
+use bevy::prelude::*;
+use bevy::render::render_asset::RenderAssets;
+use bevy::render::render_resource::{
+    BindGroup, BindGroupEntries, BufferUsages, PipelineCache, RawBufferVec,
+};
+use bevy::render::renderer::{RenderDevice, RenderQueue};
+use bevy::render::texture::GpuImage;
+use bevy::render::view::{ExtractedView, ViewUniforms};
+
+use super::extract::{ExtractedParticles, ParticleInstance};
+use super::pipeline::ParticlePipeline;
+
+/// The mask array's handle.
+#[derive(Resource, Clone)]
+pub struct ParticleMasks(pub Handle<Image>);
+
+/// The GPU side: one persistent instance buffer and the masks bind group.
+#[derive(Resource)]
+pub struct ParticleGpu {
+    /// The instances; its GPU buffer is sized to the total pool capacity and reallocated only
+    /// when that grows.
+    pub instances: RawBufferVec<ParticleInstance>,
+    /// Instances written this frame.
+    pub count: u32,
+    /// The masks bind group, made once the texture is on the GPU.
+    pub masks: Option<BindGroup>,
+    /// Buffer reallocations so far.
+    pub reallocations: u64,
+    reserved: usize,
+}
+
+impl Default for ParticleGpu {
+    fn default() -> Self {
+        Self {
+            instances: RawBufferVec::new(BufferUsages::VERTEX),
+            count: 0,
+            masks: None,
+            reallocations: 0,
+            reserved: 0,
+        }
+    }
+}
+
+/// A view's bind group for group 0.
+#[derive(Component)]
+pub struct ParticleViewBindGroup(pub BindGroup);
+
+/// `PrepareResources`: uploads this frame's instances.
+pub fn prepare_particle_buffer(
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+    mut extracted: ResMut<ExtractedParticles>,
+    mut gpu: ResMut<ParticleGpu>,
+) {
+    let gpu = &mut *gpu;
+    gpu.count = extracted.instances.len() as u32;
+    if gpu.count == 0 {
+        return;
+    }
+    // Size the buffer to the total capacity (plus whatever is alive beyond it), so it is only
+    // reallocated when a pool grows.
+    let want = extracted.capacity.max(extracted.instances.len()).max(1);
+    if want > gpu.reserved {
+        gpu.instances.reserve(want, &device);
+        gpu.reserved = want;
+        gpu.reallocations += 1;
+    }
+    core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
+    gpu.instances.write_buffer(&device, &queue);
+    core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
+}
+
+/// `PrepareBindGroups`: the view bind groups, and the masks bind group once the texture exists.
+#[allow(clippy::too_many_arguments)]
+pub fn prepare_particle_bind_groups(
+    mut commands: Commands,
+    device: Res<RenderDevice>,
+    pipeline_cache: Res<PipelineCache>,
+    pipeline: Res<ParticlePipeline>,
+    view_uniforms: Res<ViewUniforms>,
+    views: Query<Entity, With<ExtractedView>>,
+    masks: Res<ParticleMasks>,
+    images: Res<RenderAssets<GpuImage>>,
+    mut gpu: ResMut<ParticleGpu>,
+) {
+    if gpu.masks.is_none()
+        && let Some(image) = images.get(&masks.0)
+    {
+        gpu.masks = Some(device.create_bind_group(
+            "ips_particle_masks",
+            &pipeline_cache.get_bind_group_layout(&pipeline.masks_layout),
+            &BindGroupEntries::sequential((&image.texture_view, &image.sampler)),
+        ));
+    }
+    let Some(binding) = view_uniforms.uniforms.binding() else {
+        return;
+    };
+    let layout = pipeline_cache.get_bind_group_layout(&pipeline.view_layout);
+    for view in &views {
+        let group = device.create_bind_group(
+            "ips_particle_view",
+            &layout,
+            &BindGroupEntries::single(binding.clone()),
+        );
+        commands.entity(view).insert(ParticleViewBindGroup(group));
+    }
+}

@@ -1,0 +1,233 @@
+//! Rendering, run as a plain program (`harness = false`): windows need the main thread. Needs a
+//! display: run under `xvfb-run` (Mesa's software Vulkan gives Bevy an adapter).
+//!
+//! - the committed particle masks are exactly what the project's generator makes
+//!   (`IPS_WRITE_TEXTURES=1` rewrites them);
+//! - every example runs 120 frames and exits cleanly, printing its JSON line;
+//! - a screenshot of `fire_and_snow` shows orange-to-red fire near the bottom centre, white snow
+//!   in the upper half and the background elsewhere, with exactly one particle draw call.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use bevy::asset::RenderAssetUsages;
+use bevy::image::{CompressedImageFormats, Image, ImageSampler, ImageType};
+use bevy_ips::render::textures::{self, MASK_SIZE};
+
+const EXAMPLES: &[&str] = &[
+    "soup",
+    "random_emissions",
+    "fire_and_rain",
+    "fire_and_snow",
+    "demo",
+];
+
+fn main() {
+    let mut passed = 0;
+    let mut failed = 0;
+    let mut check = |name: &str, result: Result<(), String>| match result {
+        Ok(()) => {
+            println!("test {name} ... ok");
+            passed += 1;
+        }
+        Err(e) => {
+            println!("test {name} ... FAILED\n    {e}");
+            failed += 1;
+        }
+    };
+    check("masks_match_the_generator", masks_match_the_generator());
+    if std::env::var_os("DISPLAY").is_none() {
+        check(
+            "display",
+            Err("no DISPLAY: run the render tests under xvfb-run (see README)".into()),
+        );
+    } else {
+        for name in EXAMPLES {
+            check(
+                &format!("example_{name}_runs_120_frames"),
+                example_runs(name),
+            );
+        }
+        check("fire_and_snow_screenshot", fire_and_snow_screenshot());
+    }
+    println!("\n{passed} passed, {failed} failed");
+    if failed > 0 {
+        std::process::exit(1);
+    }
+}
+
+fn write_png(path: &Path, rgba: &[u8], size: u32) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size, size);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header().map_err(|e| e.to_string())?;
+    w.write_image_data(rgba).map_err(|e| e.to_string())
+}
+
+fn masks_match_the_generator() -> Result<(), String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/textures");
+    let generated = [
+        (
+            "soft_circle.png",
+            textures::soft_circle(MASK_SIZE),
+            textures::SOFT_CIRCLE_PNG,
+        ),
+        (
+            "snowflake.png",
+            textures::snowflake(MASK_SIZE),
+            textures::SNOWFLAKE_PNG,
+        ),
+    ];
+    for (file, pixels, committed) in &generated {
+        if std::env::var_os("IPS_WRITE_TEXTURES").is_some() {
+            write_png(&dir.join(file), pixels, MASK_SIZE)?;
+            continue;
+        }
+        if textures::decode(committed) != *pixels {
+            return Err(format!(
+                "assets/textures/{file} differs from the generator: rerun with IPS_WRITE_TEXTURES=1 and rebuild"
+            ));
+        }
+    }
+    // The masks are masks: the soft circle is opaque in the middle and clear in the corners, the
+    // snowflake has gaps between its arms.
+    let circle = textures::soft_circle(MASK_SIZE);
+    let alpha = |m: &[u8], x: u32, y: u32| m[((y * MASK_SIZE + x) * 4 + 3) as usize];
+    if alpha(&circle, 32, 32) < 250 || alpha(&circle, 0, 0) != 0 {
+        return Err("soft circle is not a soft circle".into());
+    }
+    let flake = textures::snowflake(MASK_SIZE);
+    let coverage =
+        flake.chunks(4).filter(|p| p[3] > 128).count() as f32 / (MASK_SIZE * MASK_SIZE) as f32;
+    if !(0.05..0.5).contains(&coverage) {
+        return Err(format!("snowflake covers {coverage:.2} of its square"));
+    }
+    Ok(())
+}
+
+/// The example binaries are built by `cargo test` beside this test's own binary.
+fn example_path(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().expect("test binary path");
+    let dir = exe.parent().and_then(Path::parent).expect("target dir");
+    dir.join("examples").join(name)
+}
+
+fn run_example(name: &str, args: &[&str]) -> Result<String, String> {
+    let path = example_path(name);
+    let out = Command::new(&path)
+        .args(args)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", path.display()))?;
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    if !out.status.success() {
+        return Err(format!(
+            "{name} exited with {}: {}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+                .lines()
+                .rev()
+                .take(8)
+                .collect::<Vec<_>>()
+                .join(" | ")
+        ));
+    }
+    let line = stdout
+        .lines()
+        .rev()
+        .find(|l| l.starts_with('{'))
+        .ok_or_else(|| format!("{name} printed no JSON line"))?;
+    Ok(line.to_string())
+}
+
+fn field(json: &str, key: &str) -> Option<f64> {
+    let at = json.find(&format!("\"{key}\":"))? + key.len() + 3;
+    let rest = &json[at..];
+    let end = rest.find([',', '}']).unwrap_or(rest.len());
+    rest[..end].trim().parse().ok()
+}
+
+fn example_runs(name: &str) -> Result<(), String> {
+    let line = run_example(name, &["--frames", "120"])?;
+    if !line.contains(&format!("\"example\":\"{name}\"")) || field(&line, "frames") != Some(120.0) {
+        return Err(format!("unexpected summary: {line}"));
+    }
+    if field(&line, "draws") != Some(1.0) {
+        return Err(format!("{name}: expected one particle draw call: {line}"));
+    }
+    Ok(())
+}
+
+fn fire_and_snow_screenshot() -> Result<(), String> {
+    let path = std::env::temp_dir().join(format!("ips_fire_and_snow_{}.png", std::process::id()));
+    let line = run_example(
+        "fire_and_snow",
+        &["--frames", "300", "--screenshot", path.to_str().unwrap()],
+    )?;
+    if field(&line, "draws") != Some(1.0) {
+        return Err(format!("expected exactly one particle draw call: {line}"));
+    }
+    let bytes = std::fs::read(&path).map_err(|e| format!("no screenshot: {e}"))?;
+    let _ = std::fs::remove_file(&path);
+    let image = Image::from_buffer(
+        &bytes,
+        ImageType::Extension("png"),
+        CompressedImageFormats::NONE,
+        true,
+        ImageSampler::Default,
+        RenderAssetUsages::MAIN_WORLD,
+    )
+    .map_err(|e| e.to_string())?;
+    let (w, h) = (image.width(), image.height());
+    let px = |x: u32, y: u32| -> [u8; 3] {
+        let c = image.get_color_at(x, y).expect("pixel").to_srgba();
+        [
+            (c.red * 255.0) as u8,
+            (c.green * 255.0) as u8,
+            (c.blue * 255.0) as u8,
+        ]
+    };
+    let fire_like = |c: [u8; 3]| c[0] > 150 && c[2] < 80 && c[1] < c[0];
+    let snow_like = |c: [u8; 3]| c.iter().all(|&v| v > 200);
+    let background = |c: [u8; 3]| c.iter().all(|&v| (20..=32).contains(&v));
+    let count = |x0: u32, x1: u32, y0: u32, y1: u32, f: &dyn Fn([u8; 3]) -> bool| {
+        let mut n = 0;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                n += f(px(x, y)) as u32;
+            }
+        }
+        n
+    };
+    // Fire: orange-to-red near the bottom centre (the fire sits at y = -0.8 of ±1).
+    let fire = count(w / 2 - 120, w / 2 + 120, h * 3 / 5, h * 19 / 20, &fire_like);
+    let reds = count(w / 2 - 120, w / 2 + 120, h / 3, h * 19 / 20, &|c| {
+        c[0] > 120 && c[1] < 60 && c[2] < 50
+    });
+    // Snow: white in the upper half.
+    let snow = count(0, w, 0, h / 2, &snow_like);
+    // Background elsewhere: the clear colour (0.1, 0.1, 0.1) covers most of the frame.
+    let bg = count(0, w, 0, h, &background);
+    let total = w * h;
+    let report = format!("{w}x{h}: fire {fire}, red {reds}, snow {snow}, background {bg}/{total}");
+    if fire < 500 {
+        return Err(format!("no orange fire at the bottom centre ({report})"));
+    }
+    if reds < 50 {
+        return Err(format!("the fire does not redden as it ages ({report})"));
+    }
+    if snow < 500 {
+        return Err(format!("no white snow in the upper half ({report})"));
+    }
+    if bg < total / 2 {
+        return Err(format!(
+            "the background is not the clear colour elsewhere ({report})"
+        ));
+    }
+    // And the fire is not everywhere: the bottom corners are background.
+    let corners = count(0, 100, h - 100, h, &fire_like) + count(w - 100, w, h - 100, h, &fire_like);
+    if corners > 0 {
+        return Err(format!("fire pixels in the bottom corners ({report})"));
+    }
+    Ok(())
+}

@@ -116,7 +116,8 @@ impl IpsStats {
     }
 }
 
-/// Diagnostic paths published by the plugin (per system: `ips/<name>/alive` and friends).
+/// Diagnostic paths published by the plugin. Per system also `ips/<name>/alive`, `spawned`,
+/// `died`, `died/<cause>` and `dropped`; per rule `ips/rule/<name>` (reactions in the last tick).
 pub mod paths {
     use bevy::diagnostic::DiagnosticPath;
 

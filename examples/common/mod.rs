@@ -131,13 +131,18 @@ impl RunState {
     }
 }
 
-/// M: next detection method; Space: pause; R: reset.
+/// M: next detection method; Space: pause; R: reset (not while typing into the panel).
 fn keys(
     input: Res<ButtonInput<KeyCode>>,
     mut method: ResMut<DetectionMethod>,
     mut time: ResMut<Time<Virtual>>,
     mut commands: Commands,
+    #[cfg(feature = "egui")] wants: Res<bevy_egui::input::EguiWantsInput>,
 ) {
+    #[cfg(feature = "egui")]
+    if wants.wants_any_keyboard_input() {
+        return;
+    }
     if input.just_pressed(KeyCode::KeyM) {
         let all = DetectionMethod::ALL;
         let i = all.iter().position(|m| *m == *method).unwrap_or(0);

@@ -122,11 +122,16 @@ impl ReactionBuffer {
 
     /// Counts one firing of a detect-only rule.
     pub fn detected(&mut self, rule: RuleId) {
+        self.detected_n(rule, 1);
+    }
+
+    /// Counts `n` firings of a detect-only rule.
+    pub fn detected_n(&mut self, rule: RuleId, n: u64) {
         let i = rule.0 as usize;
         if self.detected.len() <= i {
             self.detected.resize(i + 1, 0);
         }
-        self.detected[i] += 1;
+        self.detected[i] += n;
     }
 
     /// Reactions queued so far this tick.

@@ -140,12 +140,14 @@ pub(crate) fn run_builtin_rules(
                     &mut scratch.prob,
                 );
                 let rng = CounterRng::new(config.seed, tick.0, 0x5255_4c45_0000 + id as u64);
-                draw_triggers(
-                    grid.keys(r.subject),
-                    &scratch.prob,
-                    &rng,
-                    &mut scratch.fired,
-                );
+                let keys = grid.keys(r.subject);
+                if !r.kill && r.lose.is_none() {
+                    // Detect only: the same draws, counted without listing them.
+                    let n = count_triggers(keys, &scratch.prob, &rng);
+                    buffer.detected_n(rid, n);
+                    continue;
+                }
+                draw_triggers(keys, &scratch.prob, &rng, &mut scratch.fired);
                 for &(i, p) in &scratch.fired {
                     emit(&mut buffer, r, rid, subject, i, p);
                 }
@@ -190,6 +192,28 @@ fn draw_triggers(keys: &[u32], prob: &[f32], rng: &CounterRng, fired: &mut Vec<(
     }
 }
 
+/// How many particles [`draw_triggers`] would list.
+fn count_triggers(keys: &[u32], prob: &[f32], rng: &CounterRng) -> u64 {
+    let count = |start: usize, keys: &[u32]| -> u64 {
+        keys.iter()
+            .enumerate()
+            .map(|(k, &c)| (rng.uniform((start + k) as u64) < prob[c as usize]) as u64)
+            .sum()
+    };
+    if keys.len() < 2 * DRAW_CHUNK {
+        return count(0, keys);
+    }
+    bevy::tasks::ComputeTaskPool::get()
+        .scope(|scope| {
+            for (c, chunk) in keys.chunks(DRAW_CHUNK).enumerate() {
+                let count = &count;
+                scope.spawn(async move { count(c * DRAW_CHUNK, chunk) });
+            }
+        })
+        .into_iter()
+        .sum()
+}
+
 fn emit(
     buffer: &mut ReactionBuffer,
     r: &ResolvedRule,
@@ -226,8 +250,8 @@ fn totals(grid: &ParticleGrid, total: &mut Vec<f32>) {
     total.clear();
     total.resize(grid.cells(), 0.0);
     for s in 0..grid.systems() {
-        for (c, t) in total.iter_mut().enumerate() {
-            *t += grid.count(s, c) as f32;
+        for (t, w) in total.iter_mut().zip(grid.starts(s).windows(2)) {
+            *t += (w[1] - w[0]) as f32;
         }
     }
 }
@@ -245,8 +269,8 @@ fn probability_field(
     partner.clear();
     partner.resize(cells, 0.0);
     for &(p, w) in &r.partners {
-        for (c, v) in partner.iter_mut().enumerate() {
-            *v += w * grid.count(p, c) as f32;
+        for (v, s) in partner.iter_mut().zip(grid.starts(p).windows(2)) {
+            *v += w * (s[1] - s[0]) as f32;
         }
     }
     prob.clear();

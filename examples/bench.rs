@@ -37,7 +37,9 @@ const SOUP_BEYOND: [usize; 2] = [100_000, 1_000_000];
 /// Random-emission sizes of table 3.3.
 const RANDOM_N: [usize; 6] = [100, 500, 1000, 2000, 5000, 10000];
 /// Pair tests above which naive is skipped (its cost is then estimated, not measured).
-const NAIVE_MAX_PAIRS: f64 = 4e9;
+const NAIVE_MAX_PAIRS: f64 = 2e9;
+/// Above this many pair tests a step, naive is measured over a few steps only.
+const NAIVE_FEW_STEPS_ABOVE: f64 = 5e7;
 
 #[derive(Clone, Debug)]
 struct Case {
@@ -288,6 +290,7 @@ fn run(case: &Case) -> Row {
     scene.spawn_in(app.world_mut());
     run_ticks(&mut app, case.warmup, |_| {});
     let alive_now = app.world().resource::<IpsStats>().alive();
+    let mut steps = case.steps;
     if case.method == DetectionMethod::Naive {
         let pairs = naive_pairs(&app);
         if pairs > NAIVE_MAX_PAIRS {
@@ -303,10 +306,13 @@ fn run(case: &Case) -> Row {
             };
         }
         app.world_mut().insert_resource(DetectionMethod::Naive);
+        if pairs > NAIVE_FEW_STEPS_ABOVE {
+            steps = steps.min(3);
+        }
     }
     let contacts_before = app.world().resource::<IpsStats>().total_contacts;
-    let mut ms = Vec::with_capacity(case.steps as usize);
-    let target = case.warmup + case.steps;
+    let mut ms = Vec::with_capacity(steps as usize);
+    let target = case.warmup + steps;
     run_ticks(&mut app, target, |app| {
         ms.push(
             app.world()
@@ -321,7 +327,10 @@ fn run(case: &Case) -> Row {
     let alive = stats.alive();
     let contacts = stats.total_contacts - contacts_before;
     Row {
-        case: case.clone(),
+        case: Case {
+            steps,
+            ..case.clone()
+        },
         median: percentile(&ms, 0.5),
         min: ms.first().copied().unwrap_or(0.0),
         max: ms.last().copied().unwrap_or(0.0),
@@ -419,7 +428,7 @@ fn table(rows: &[Row]) -> String {
         };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.scene,
             c.systems,
             if c.n == 0 {
@@ -428,7 +437,7 @@ fn table(rows: &[Row]) -> String {
                 c.n.to_string()
             },
             c.scale,
-            format!("{:.2}", c.world_scale),
+            c.world_scale,
             c.method.name(),
             c.steps,
             r.skipped.clone().unwrap_or_else(|| fmt_ms(r.median)),

@@ -11,12 +11,16 @@
 //! - One tick runs the [`IpsSystems`] sets `Emit → Integrate → BuildGrid → Interact → Apply` in
 //!   the schedule of your choice (default `FixedUpdate`), seeded and deterministic.
 //! - [`IpsStats`](stats::IpsStats) accounts for every particle (spawned = alive + died, by cause).
+//! - Interactions are found by a [`DetectionMethod`](detect::DetectionMethod) switchable at run
+//!   time (`naive`, `grid`, `adaptive` exact; `probabilistic`), and applied by
+//!   [`ReactionRule`](rules::ReactionRule)s (data) or by your own systems writing the
+//!   [`ReactionBuffer`](rules::ReactionBuffer).
 //!
 //! ## Features
 //! | feature | default | what it adds |
 //! |---|---|---|
-//! | `render` | yes | the renderer's Bevy features (window, core pipeline) |
-//! | `egui` | no | the tuning panel's dependency, `bevy_egui` |
+//! | `render` | yes | [`render::IpsRenderPlugin`]: every particle of every system in one instanced draw call per view (added by `IpsPlugin`; inert without a renderer) |
+//! | `egui` | no | [`ui::IpsEguiPlugin`]: the tuning panel (used by the examples) |
 //!
 //! ## Example
 //! ```

@@ -169,6 +169,7 @@ fn in_chunks(
 }
 
 /// `Interact` (first): finds the contacts of every requested pair.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn detect_contacts(
     config: Res<crate::plugin::IpsConfig>,
     method: Res<DetectionMethod>,

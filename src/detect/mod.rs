@@ -76,6 +76,6 @@ fn build_grid(
     // The grid method needs the pools in cell order every tick; the other methods only profit
     // from it (memory order close to spatial order makes every scatter and gather coherent), so
     // they re-sort every `RESORT_EVERY` ticks.
-    let sort = *method == DetectionMethod::Grid || tick.0 % RESORT_EVERY == 0;
+    let sort = *method == DetectionMethod::Grid || tick.0.is_multiple_of(RESORT_EVERY);
     grid.rebuild(config.bounds, config.cell_size, &mut refs, sort);
 }

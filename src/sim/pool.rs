@@ -445,21 +445,38 @@ impl ParticlePool {
     /// order, so that particles near each other in space are near each other in memory.
     pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PoolScratch) {
         debug_assert_eq!(order.len(), self.len());
-        fn gather<T: Copy>(src: &mut Vec<T>, tmp: &mut Vec<T>, order: &[u32]) {
+        // The order is mostly runs of consecutive sources (particles that stayed in their cell):
+        // find them once, then copy each array run by run.
+        let runs = &mut scratch.runs;
+        runs.clear();
+        let mut i = 0;
+        while i < order.len() {
+            let s = order[i];
+            let mut j = i + 1;
+            while j < order.len() && order[j] == s + (j - i) as u32 {
+                j += 1;
+            }
+            runs.push((s, (j - i) as u32));
+            i = j;
+        }
+        fn gather<T: Copy>(src: &mut Vec<T>, tmp: &mut Vec<T>, runs: &[(u32, u32)]) {
             tmp.clear();
             // Keep the pool's reserved capacity across the swap.
             tmp.reserve_exact(src.capacity());
-            tmp.extend(order.iter().map(|&i| src[i as usize]));
+            for &(s, n) in runs {
+                tmp.extend_from_slice(&src[s as usize..(s + n) as usize]);
+            }
             core::mem::swap(src, tmp);
         }
         // One spare buffer per element type: after a swap it holds the old array, which the next
         // gather of that type overwrites.
-        gather(&mut self.position, &mut scratch.v2, order);
-        gather(&mut self.velocity, &mut scratch.v2, order);
-        gather(&mut self.size, &mut scratch.f, order);
-        gather(&mut self.life, &mut scratch.f, order);
-        gather(&mut self.lifetime, &mut scratch.f, order);
-        gather(&mut self.color, &mut scratch.c, order);
+        let runs = &scratch.runs;
+        gather(&mut self.position, &mut scratch.v2, runs);
+        gather(&mut self.velocity, &mut scratch.v2, runs);
+        gather(&mut self.size, &mut scratch.f, runs);
+        gather(&mut self.life, &mut scratch.f, runs);
+        gather(&mut self.lifetime, &mut scratch.f, runs);
+        gather(&mut self.color, &mut scratch.c, runs);
     }
 
     /// Feeds every live particle's exact bits into `hasher` (for the state hash).
@@ -492,11 +509,13 @@ pub(crate) struct PoolScratch {
     v2: Vec<Vec2>,
     f: Vec<f32>,
     c: Vec<[u8; 4]>,
+    runs: Vec<(u32, u32)>,
 }
 
 impl PoolScratch {
     /// Bytes held.
     pub(crate) fn bytes(&self) -> usize {
-        8 * self.v2.capacity() + 4 * (self.f.capacity() + self.c.capacity())
+        8 * (self.v2.capacity() + self.runs.capacity())
+            + 4 * (self.f.capacity() + self.c.capacity())
     }
 }

@@ -17,7 +17,7 @@ use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
 use bevy_ips::THESIS_BOUNDS;
 use bevy_ips::prelude::*;
-use bevy_ips::rules::{Kernel, LifeLoss, Outcome, ReactionRule};
+use bevy_ips::scenes::fire_and_snow_chemistry;
 
 /// Campfire particles at full heat.
 const FULL_HEAT: f32 = 2200.0;
@@ -76,41 +76,9 @@ fn scene() -> Scene {
         }
     }
     let steam = presets::steam().with_capacity(1500);
-    let own = Kernel::own_cell;
-    let to = |s: &str| Outcome::TurnInto(s.to_string());
-    let rules = vec![
-        ReactionRule::probabilistic(
-            "campfire doused",
-            "fire",
-            &[("rain", 1.0), ("snow", 1.0)],
-            own(),
-            Outcome::Die,
-        ),
-        ReactionRule::probabilistic(
-            "rain boils",
-            "rain",
-            &[("fire", 1.0), ("torch", 1.0)],
-            own(),
-            Outcome::LoseLife {
-                amount: LifeLoss::ProbabilityTimesLifetime,
-                then: Some("steam".into()),
-            },
-        ),
-        ReactionRule::probabilistic(
-            "steam condenses",
-            "steam",
-            &[("snow", 1.0)],
-            own(),
-            to("rain"),
-        ),
-        ReactionRule::probabilistic(
-            "snow melts",
-            "snow",
-            &[("fire", 1.0), ("torch", 1.0), ("steam", 0.5)],
-            Kernel::below(4, 4),
-            to("rain"),
-        ),
-    ];
+    // The thesis's fire-and-snow chemistry, with the torch as a second heat source that rain
+    // and snow cannot put out.
+    let rules = fire_and_snow_chemistry(&["torch"]);
     Scene {
         name: "demo",
         bounds: b,

@@ -354,9 +354,29 @@ fn annihilate_all(names: &[&str]) -> Vec<ReactionRule> {
 /// into steam at 0; steam touching snow turns into rain; snow touching fire or steam turns into
 /// rain.
 pub fn fire_and_snow_rules() -> Vec<ReactionRule> {
+    fire_and_snow_chemistry(&[])
+}
+
+/// [`fire_and_snow_rules`] with more heat sources: the systems in `heat` boil rain and melt snow
+/// like fire does (weight 1) but are not put out themselves (the demo's torch).
+pub fn fire_and_snow_chemistry(heat: &[&str]) -> Vec<ReactionRule> {
     use MethodKind::{Exact, Probabilistic};
+    let hot: Vec<&str> = core::iter::once("fire")
+        .chain(heat.iter().copied())
+        .collect();
+    let weighted = |extra: &[(&'static str, f32)]| -> Vec<(&str, f32)> {
+        hot.iter()
+            .map(|h| (*h, 1.0))
+            .chain(extra.iter().copied())
+            .collect()
+    };
+    let melts_snow: Vec<&str> = hot.iter().copied().chain(["steam"]).collect();
     let own = Kernel::own_cell;
     let to = |s: &str| Outcome::TurnInto(s.to_string());
+    let boil = |amount| Outcome::LoseLife {
+        amount,
+        then: Some("steam".into()),
+    };
     vec![
         ReactionRule::probabilistic(
             "fire dies",
@@ -369,12 +389,9 @@ pub fn fire_and_snow_rules() -> Vec<ReactionRule> {
         ReactionRule::probabilistic(
             "rain evaporates",
             "rain",
-            &[("fire", 1.0)],
+            &weighted(&[]),
             own(),
-            Outcome::LoseLife {
-                amount: LifeLoss::ProbabilityTimesLifetime,
-                then: Some("steam".into()),
-            },
+            boil(LifeLoss::ProbabilityTimesLifetime),
         )
         .only_for(Probabilistic),
         ReactionRule::probabilistic(
@@ -388,7 +405,7 @@ pub fn fire_and_snow_rules() -> Vec<ReactionRule> {
         ReactionRule::probabilistic(
             "snow melts",
             "snow",
-            &[("fire", 1.0), ("steam", 0.5)],
+            &weighted(&[("steam", 0.5)]),
             Kernel::below(4, 4),
             to("rain"),
         )
@@ -398,16 +415,12 @@ pub fn fire_and_snow_rules() -> Vec<ReactionRule> {
         ReactionRule::on_contact(
             "rain evaporates",
             "rain",
-            &["fire"],
-            Outcome::LoseLife {
-                amount: LifeLoss::FractionOfLifetime(0.5),
-                then: Some("steam".into()),
-            },
+            &hot,
+            boil(LifeLoss::FractionOfLifetime(0.5)),
         )
         .only_for(Exact),
         ReactionRule::on_contact("steam condenses", "steam", &["snow"], to("rain")).only_for(Exact),
-        ReactionRule::on_contact("snow melts", "snow", &["fire", "steam"], to("rain"))
-            .only_for(Exact),
+        ReactionRule::on_contact("snow melts", "snow", &melts_snow, to("rain")).only_for(Exact),
     ]
 }
 

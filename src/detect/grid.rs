@@ -212,23 +212,20 @@ fn build_system(
     s.start.clear();
     s.start.resize(cells + 1, 0);
     s.key.clear();
-    s.key.reserve(n);
-    // Count: the key of every particle (clamped to the grid; NaN goes to 0), and how many fall in
-    // each cell (in start[c + 1]). Written so the key loop vectorises.
+    // One pass: the key of every particle (clamped to the grid; NaN goes to 0), how many fall in
+    // each cell (in start[c + 1]), and the largest size.
     let (xmax, ymax) = ((cols - 1) as f32, (rows - 1) as f32);
-    s.key.extend(pool.positions().iter().map(|p| {
+    s.key.resize(n, 0);
+    let mut max_size = 0.0f32;
+    for ((k, p), &sz) in s.key.iter_mut().zip(pool.positions()).zip(pool.sizes()) {
         let q = (*p - origin) * inv;
         let x = q.x.clamp(0.0, xmax) as i32 as u32;
         let y = q.y.clamp(0.0, ymax) as i32 as u32;
-        y * cols + x
-    }));
-    for &k in &s.key {
-        s.start[k as usize + 1] += 1;
+        *k = y * cols + x;
+        s.start[*k as usize + 1] += 1;
+        max_size = if sz > max_size { sz } else { max_size };
     }
-    s.max_size = pool
-        .sizes()
-        .iter()
-        .fold(0.0f32, |m, &v| if v > m { v } else { m });
+    s.max_size = max_size;
     // Prefix sum.
     let mut acc = 0u32;
     for v in s.start.iter_mut() {

@@ -126,14 +126,19 @@ pub struct IpsSchedule(pub InternedScheduleLabel);
 /// | `Emit` | `update_registry` | refreshes [`SystemRegistry`](crate::sim::SystemRegistry) |
 /// | `Emit` | `emit_particles` | every [`Emitter`](crate::sim::Emitter) emits into its pool |
 /// | `Integrate` | `integrate_particles` | motion, ageing, deaths by age / bounds / invalid |
-/// | `BuildGrid` | `build_grid` | rebuilds [`ParticleGrid`](crate::detect::ParticleGrid) |
-/// | `Interact` | `run_builtin_rules` | the [`ReactionRules`](crate::rules::ReactionRules) under the [`DetectionMethod`], plus your own rule systems |
+/// | `BuildGrid` | `build_grid` | rebuilds [`ParticleGrid`](crate::detect::ParticleGrid) (skipped under `Independent`) |
+/// | `BuildGrid` | `prepare_rules` | resolves [`ReactionRules`](crate::rules::ReactionRules) against the registry, asks for the contact pairs they need |
+/// | `Interact` | `detect_contacts` | fills [`ContactSet`](crate::detect::ContactSet) with the current exact [`DetectionMethod`] |
+/// | `Interact` ([`RuleSystems`](crate::rules::RuleSystems)) | `run_builtin_rules` | the built-in rules write the [`ReactionBuffer`](crate::rules::ReactionBuffer); your own rule systems go here too |
 /// | `Apply` | `apply_reactions` | applies the [`ReactionBuffer`](crate::rules::ReactionBuffer) |
 /// | `Apply` | `update_stats` | refreshes [`IpsStats`](crate::stats::IpsStats) and the diagnostics |
 /// | (after `Apply`) | `stamp` | records the time per set and advances [`IpsTick`] |
 ///
-/// It also sets `Time<Fixed>` to the config's timestep, and adds Bevy's `TransformPlugin` if the
-/// app has none (emitters read their `GlobalTransform`).
+/// With the `render` feature it adds [`IpsRenderPlugin`](crate::render::IpsRenderPlugin), whose
+/// systems run in the render world (`ExtractSchedule`: `extract_particles`; `Render`:
+/// `prepare_particle_buffer`, `prepare_particle_bind_groups`, `queue_particles`) and only when the
+/// app has a renderer. It also sets `Time<Fixed>` to the config's timestep, and adds Bevy's
+/// `TransformPlugin` if the app has none (emitters under a parent read its `GlobalTransform`).
 ///
 /// # Panics
 /// When built with an invalid [`IpsConfig`]: the message names the field and the value.

@@ -108,17 +108,19 @@ impl FineLayout {
     }
 }
 
-/// Fine grids kept between ticks (no allocation once warm).
+/// Fine grids and search buffers kept between ticks (no allocation once warm).
 #[derive(Debug, Default)]
 pub struct AdaptiveCells {
     a: FineCells,
     b: FineCells,
+    /// Per-chunk contact buffers of the parallel searches (kept between ticks).
+    pub(crate) parts: Vec<Vec<(u32, u32)>>,
 }
 
 impl AdaptiveCells {
     /// Bytes held (for the memory report).
     pub fn bytes(&self) -> usize {
-        self.a.bytes() + self.b.bytes()
+        self.a.bytes() + self.b.bytes() + self.parts.iter().map(|p| 8 * p.capacity()).sum::<usize>()
     }
 }
 

@@ -115,7 +115,11 @@ pub fn find_contacts(
         ),
         DetectionMethod::Grid => {
             if grid.is_sorted() && !pa.is_empty() && !pb.is_empty() {
-                in_chunks(n, out, |r, o| grid_contacts_range(grid, a, pa, b, pb, r, o));
+                let mut parts = core::mem::take(&mut table.parts);
+                in_chunks(n, out, &mut parts, |r, o| {
+                    grid_contacts_range(grid, a, pa, b, pb, r, o)
+                });
+                table.parts = parts;
             }
         }
         DetectionMethod::Adaptive => {
@@ -129,8 +133,10 @@ pub fn find_contacts(
             ) else {
                 return;
             };
-            let table = &*table;
-            in_chunks(n, out, |r, o| table.scan(&g, same, r, o));
+            let mut parts = core::mem::take(&mut table.parts);
+            let cells = &*table;
+            in_chunks(n, out, &mut parts, |r, o| cells.scan(&g, same, r, o));
+            table.parts = parts;
         }
         DetectionMethod::Probabilistic | DetectionMethod::Independent => {}
     }
@@ -140,31 +146,31 @@ pub fn find_contacts(
 const CONTACT_CHUNK: usize = 16 * 1024;
 
 /// Runs `scan` over `0..n` in chunks, in parallel when large, appending to `out` in chunk order.
+/// `parts` holds one buffer per chunk, kept between ticks.
 fn in_chunks(
     n: usize,
     out: &mut Vec<(u32, u32)>,
+    parts: &mut Vec<Vec<(u32, u32)>>,
     scan: impl Fn(core::ops::Range<usize>, &mut Vec<(u32, u32)>) + Sync,
 ) {
     if n < 2 * CONTACT_CHUNK {
         scan(0..n, out);
         return;
     }
-    let ranges: Vec<core::ops::Range<usize>> = (0..n)
-        .step_by(CONTACT_CHUNK)
-        .map(|s| s..(s + CONTACT_CHUNK).min(n))
-        .collect();
-    let parts = bevy::tasks::ComputeTaskPool::get().scope(|scope| {
-        for r in ranges {
+    let chunks = n.div_ceil(CONTACT_CHUNK);
+    parts.resize_with(chunks.max(parts.len()), Vec::new);
+    bevy::tasks::ComputeTaskPool::get().scope(|scope| {
+        for (k, part) in parts.iter_mut().take(chunks).enumerate() {
             let scan = &scan;
+            let r = k * CONTACT_CHUNK..((k + 1) * CONTACT_CHUNK).min(n);
             scope.spawn(async move {
-                let mut v = Vec::new();
-                scan(r, &mut v);
-                v
+                part.clear();
+                scan(r, part);
             });
         }
     });
-    for part in parts {
-        out.extend_from_slice(&part);
+    for part in parts.iter().take(chunks) {
+        out.extend_from_slice(part);
     }
 }
 

@@ -23,13 +23,15 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use bevy::camera::ScalingMode;
 use bevy::core_pipeline::core_2d::Transparent2d;
+use bevy::diagnostic::{Diagnostic, DiagnosticPath, Diagnostics, RegisterDiagnostic};
 use bevy::prelude::*;
 use bevy::render::render_phase::AddRenderCommand;
 use bevy::render::render_resource::SpecializedRenderPipelines;
 use bevy::render::{ExtractSchedule, Render, RenderApp, RenderSystems};
 
 /// Particles drawn and particle draw calls issued, counted by the draw command in the render
-/// world and readable from the main world.
+/// world and readable from the main world (also published as the [`DRAWS`] and [`INSTANCES`]
+/// diagnostics).
 #[derive(Resource, Clone, Default, Debug)]
 pub struct ParticleRenderStats(Arc<RenderCounters>);
 
@@ -113,7 +115,10 @@ pub struct IpsRenderPlugin;
 impl Plugin for IpsRenderPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<ParticleRenderStats>()
-            .init_resource::<ParticleRenderSettings>();
+            .init_resource::<ParticleRenderSettings>()
+            .register_diagnostic(Diagnostic::new(DRAWS))
+            .register_diagnostic(Diagnostic::new(INSTANCES))
+            .add_systems(Last, publish_render_diagnostics);
     }
 
     fn finish(&self, app: &mut App) {
@@ -160,4 +165,14 @@ impl Plugin for IpsRenderPlugin {
 
 fn end_frame(stats: Res<ParticleRenderStats>) {
     stats.end_frame();
+}
+
+/// Particle draw calls in the last rendered frame, as a Bevy diagnostic.
+pub const DRAWS: DiagnosticPath = DiagnosticPath::const_new("ips/render/draws");
+/// Particles drawn in the last rendered frame, as a Bevy diagnostic.
+pub const INSTANCES: DiagnosticPath = DiagnosticPath::const_new("ips/render/instances");
+
+fn publish_render_diagnostics(stats: Res<ParticleRenderStats>, mut diagnostics: Diagnostics) {
+    diagnostics.add_measurement(&DRAWS, || stats.draws() as f64);
+    diagnostics.add_measurement(&INSTANCES, || stats.instances() as f64);
 }

@@ -17,6 +17,7 @@ pub(crate) struct RuleScratch {
     hits: Vec<u32>,
     marks: Vec<u64>,
     fired: Vec<(u32, f32)>,
+    parts: Vec<Vec<(u32, f32)>>,
     total: Vec<f32>,
     partner: Vec<f32>,
     prob: Vec<f32>,
@@ -147,7 +148,13 @@ pub(crate) fn run_builtin_rules(
                     buffer.detected_n(rid, n);
                     continue;
                 }
-                draw_triggers(keys, &scratch.prob, &rng, &mut scratch.fired);
+                draw_triggers(
+                    keys,
+                    &scratch.prob,
+                    &rng,
+                    &mut scratch.fired,
+                    &mut scratch.parts,
+                );
                 for &(i, p) in &scratch.fired {
                     emit(&mut buffer, r, rid, subject, i, p);
                 }
@@ -162,7 +169,13 @@ const DRAW_CHUNK: usize = 32 * 1024;
 /// Every particle `i` (cell `keys[i]`) fires with probability `prob[cell]`: the list of
 /// `(i, p)` that fired, in index order. Counter-based draws make the chunks independent, so large
 /// systems are drawn in parallel with the same result.
-fn draw_triggers(keys: &[u32], prob: &[f32], rng: &CounterRng, fired: &mut Vec<(u32, f32)>) {
+fn draw_triggers(
+    keys: &[u32],
+    prob: &[f32],
+    rng: &CounterRng,
+    fired: &mut Vec<(u32, f32)>,
+    parts: &mut Vec<Vec<(u32, f32)>>,
+) {
     fired.clear();
     let draw = |start: usize, keys: &[u32], out: &mut Vec<(u32, f32)>| {
         for (k, &c) in keys.iter().enumerate() {
@@ -177,18 +190,19 @@ fn draw_triggers(keys: &[u32], prob: &[f32], rng: &CounterRng, fired: &mut Vec<(
         draw(0, keys, fired);
         return;
     }
-    let parts = bevy::tasks::ComputeTaskPool::get().scope(|scope| {
-        for (c, chunk) in keys.chunks(DRAW_CHUNK).enumerate() {
+    let chunks = keys.len().div_ceil(DRAW_CHUNK);
+    parts.resize_with(chunks.max(parts.len()), Vec::new);
+    bevy::tasks::ComputeTaskPool::get().scope(|scope| {
+        for (c, (chunk, part)) in keys.chunks(DRAW_CHUNK).zip(parts.iter_mut()).enumerate() {
             let draw = &draw;
             scope.spawn(async move {
-                let mut v = Vec::new();
-                draw(c * DRAW_CHUNK, chunk, &mut v);
-                v
+                part.clear();
+                draw(c * DRAW_CHUNK, chunk, part);
             });
         }
     });
-    for part in parts {
-        fired.extend_from_slice(&part);
+    for part in parts.iter().take(chunks) {
+        fired.extend_from_slice(part);
     }
 }
 

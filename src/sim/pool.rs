@@ -445,21 +445,40 @@ impl ParticlePool {
     /// order, so that particles near each other in space are near each other in memory.
     pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PoolScratch) {
         debug_assert_eq!(order.len(), self.len());
-        // The order is mostly runs of consecutive sources (particles that stayed in their cell):
-        // find them once, then copy each array run by run.
+        // Once the pools are in cell order, the order is mostly runs of consecutive sources
+        // (particles that stayed in their cell): then copy each array run by run. A scattered
+        // order (the first sort) is gathered element by element, and the run list, kept to at
+        // most one run per 8 particles, stays small.
+        let n = order.len();
+        let run_count = 1 + order.windows(2).filter(|w| w[1] != w[0] + 1).count();
+        if run_count * 8 > n {
+            fn gather<T: Copy>(src: &mut Vec<T>, tmp: &mut Vec<T>, order: &[u32]) {
+                tmp.clear();
+                tmp.reserve_exact(src.capacity());
+                tmp.extend(order.iter().map(|&i| src[i as usize]));
+                core::mem::swap(src, tmp);
+            }
+            gather(&mut self.position, &mut scratch.v2, order);
+            gather(&mut self.velocity, &mut scratch.v2, order);
+            gather(&mut self.size, &mut scratch.f, order);
+            gather(&mut self.life, &mut scratch.f, order);
+            gather(&mut self.lifetime, &mut scratch.f, order);
+            gather(&mut self.color, &mut scratch.c, order);
+            return;
+        }
         let runs = &mut scratch.runs;
         runs.clear();
         let mut i = 0;
-        while i < order.len() {
+        while i < n {
             let s = order[i];
             let mut j = i + 1;
-            while j < order.len() && order[j] == s + (j - i) as u32 {
+            while j < n && order[j] == s + (j - i) as u32 {
                 j += 1;
             }
             runs.push((s, (j - i) as u32));
             i = j;
         }
-        fn gather<T: Copy>(src: &mut Vec<T>, tmp: &mut Vec<T>, runs: &[(u32, u32)]) {
+        fn gather_runs<T: Copy>(src: &mut Vec<T>, tmp: &mut Vec<T>, runs: &[(u32, u32)]) {
             tmp.clear();
             // Keep the pool's reserved capacity across the swap.
             tmp.reserve_exact(src.capacity());
@@ -471,12 +490,12 @@ impl ParticlePool {
         // One spare buffer per element type: after a swap it holds the old array, which the next
         // gather of that type overwrites.
         let runs = &scratch.runs;
-        gather(&mut self.position, &mut scratch.v2, runs);
-        gather(&mut self.velocity, &mut scratch.v2, runs);
-        gather(&mut self.size, &mut scratch.f, runs);
-        gather(&mut self.life, &mut scratch.f, runs);
-        gather(&mut self.lifetime, &mut scratch.f, runs);
-        gather(&mut self.color, &mut scratch.c, runs);
+        gather_runs(&mut self.position, &mut scratch.v2, runs);
+        gather_runs(&mut self.velocity, &mut scratch.v2, runs);
+        gather_runs(&mut self.size, &mut scratch.f, runs);
+        gather_runs(&mut self.life, &mut scratch.f, runs);
+        gather_runs(&mut self.lifetime, &mut scratch.f, runs);
+        gather_runs(&mut self.color, &mut scratch.c, runs);
     }
 
     /// Feeds every live particle's exact bits into `hasher` (for the state hash).

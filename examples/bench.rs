@@ -146,6 +146,26 @@ fn soup_world_scale(n: usize) -> f32 {
     }
 }
 
+/// A soup measurement at constant density.
+fn soup_case(
+    scene: &'static str,
+    systems: usize,
+    n: usize,
+    method: DetectionMethod,
+    steps: u64,
+) -> Case {
+    Case {
+        scene,
+        systems,
+        n,
+        scale: 1.0,
+        world_scale: soup_world_scale(n),
+        method,
+        warmup: 2,
+        steps,
+    }
+}
+
 fn cases(a: &Args) -> Vec<Case> {
     let mut out = Vec::new();
     let all_methods = [
@@ -172,16 +192,8 @@ fn cases(a: &Args) -> Vec<Case> {
                 continue;
             }
             for m in all_methods {
-                out.push(Case {
-                    scene,
-                    systems,
-                    n,
-                    scale: 1.0,
-                    world_scale: soup_world_scale(n),
-                    method: m,
-                    warmup: 2,
-                    steps: if a.quick { 10 } else { soup_steps(n) },
-                });
+                let steps = if a.quick { 10 } else { soup_steps(n) };
+                out.push(soup_case(scene, systems, n, m, steps));
             }
         }
     }
@@ -234,16 +246,7 @@ fn cases(a: &Args) -> Vec<Case> {
                 if a.method.is_some_and(|x| x != m) {
                     continue;
                 }
-                out.push(Case {
-                    scene,
-                    systems,
-                    n,
-                    scale: 1.0,
-                    world_scale: soup_world_scale(n),
-                    method: m,
-                    warmup: 2,
-                    steps: soup_steps(n),
-                });
+                out.push(soup_case(scene, systems, n, m, soup_steps(n)));
             }
         }
     }

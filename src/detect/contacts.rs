@@ -185,9 +185,13 @@ pub(crate) fn detect_contacts(
     pools: Query<&ParticlePool>,
     mut set: ResMut<ContactSet>,
     mut stats: ResMut<IpsStats>,
+    mut wanted: Local<Vec<(usize, usize)>>,
 ) {
     let set = &mut *set;
-    let mut wanted: Vec<(usize, usize)> = requests.from_rules.clone();
+    // The pairs, in a buffer kept between ticks.
+    let wanted = &mut *wanted;
+    wanted.clear();
+    wanted.extend_from_slice(&requests.from_rules);
     for (a, b) in &requests.names {
         if let (Some(a), Some(b)) = (registry.index_of(a), registry.index_of(b)) {
             wanted.push((a.min(b), a.max(b)));
@@ -199,7 +203,7 @@ pub(crate) fn detect_contacts(
         wanted.clear();
     }
     set.pairs.resize_with(wanted.len(), PairContacts::default);
-    for (slot, &(a, b)) in set.pairs.iter_mut().zip(&wanted) {
+    for (slot, &(a, b)) in set.pairs.iter_mut().zip(wanted.iter()) {
         slot.a = a;
         slot.b = b;
         slot.pairs.clear();

@@ -3,6 +3,8 @@
 
 use core::fmt;
 
+use bevy::math::Vec2;
+
 /// An invalid value given to `bevy_ips`: a configuration field, a pool capacity, an emitter rate, a
 /// rule that names a system that does not exist, ...
 #[derive(Debug, Clone, PartialEq)]
@@ -32,6 +34,15 @@ pub enum IpsError {
     },
     /// World bounds with no area.
     EmptyBounds,
+    /// The cell size is so small for the bounds that the grid would have more cells than
+    /// [`MAX_CELLS`](crate::sim::MAX_CELLS) (or more than
+    /// [`MAX_AXIS_CELLS`](crate::sim::MAX_AXIS_CELLS) a side).
+    TooManyCells {
+        /// The cell size asked for.
+        cell_size: f32,
+        /// The bounds' size.
+        bounds: Vec2,
+    },
     /// A rule or a query named a particle system that does not exist.
     UnknownSystem {
         /// Who asked, e.g. the rule's name.
@@ -71,6 +82,13 @@ impl fmt::Display for IpsError {
             IpsError::EmptyBounds => write!(
                 f,
                 "bevy_ips: IpsConfig::bounds must be finite with min < max on both axes"
+            ),
+            IpsError::TooManyCells { cell_size, bounds } => write!(
+                f,
+                "bevy_ips: IpsConfig::cell_size {cell_size} is too small for bounds of size \
+                 {bounds}: the grid would exceed {} cells ({} a side)",
+                crate::sim::MAX_CELLS,
+                crate::sim::MAX_AXIS_CELLS
             ),
             IpsError::UnknownSystem { context, name } => write!(
                 f,

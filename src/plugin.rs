@@ -63,6 +63,12 @@ impl IpsConfig {
         if !(b.min.is_finite() && b.max.is_finite() && b.min.x < b.max.x && b.min.y < b.max.y) {
             return Err(IpsError::EmptyBounds);
         }
+        if crate::sim::CellGeometry::try_new(b, self.cell_size).is_none() {
+            return Err(IpsError::TooManyCells {
+                cell_size: self.cell_size,
+                bounds: b.size(),
+            });
+        }
         Ok(())
     }
 }

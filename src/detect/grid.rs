@@ -4,7 +4,7 @@ use core::ops::Range;
 
 use bevy::prelude::*;
 
-use crate::sim::{ParticlePool, PoolScratch};
+use crate::sim::{CellGeometry, ParticlePool, PoolScratch};
 
 /// The cells of one particle system.
 #[derive(Debug, Default)]
@@ -13,10 +13,9 @@ pub(crate) struct SystemCells {
     pub start: Vec<u32>,
     /// The cell of every particle, in pool order.
     pub key: Vec<u32>,
-    /// Largest particle size in the system this tick.
+    /// At least the largest particle size in the system this tick
+    /// ([`ParticlePool::size_bound`]).
     pub max_size: f32,
-    /// Cursor scratch for the scatter.
-    cursor: Vec<u32>,
     /// Destination order scratch.
     order: Vec<u32>,
     /// Spare buffers for reordering the pool.
@@ -39,11 +38,8 @@ pub(crate) struct SystemCells {
 ///   radius plus the largest radius of the other system can reach, however many that is.
 #[derive(Resource, Debug, Default)]
 pub struct ParticleGrid {
-    origin: Vec2,
+    geometry: CellGeometry,
     cell_size: f32,
-    inv_cell: f32,
-    cols: u32,
-    rows: u32,
     sorted: bool,
     pub(crate) systems: Vec<SystemCells>,
 }
@@ -51,17 +47,22 @@ pub struct ParticleGrid {
 impl ParticleGrid {
     /// Columns.
     pub fn cols(&self) -> u32 {
-        self.cols
+        self.geometry.cols
     }
 
     /// Rows.
     pub fn rows(&self) -> u32 {
-        self.rows
+        self.geometry.rows
     }
 
     /// Number of cells.
     pub fn cells(&self) -> usize {
-        self.cols as usize * self.rows as usize
+        self.geometry.cells()
+    }
+
+    /// The cells' geometry.
+    pub fn geometry(&self) -> CellGeometry {
+        self.geometry
     }
 
     /// Side of a cell in world units.
@@ -86,11 +87,7 @@ impl ParticleGrid {
             .systems
             .iter()
             .map(|s| {
-                4 * (s.start.capacity()
-                    + s.key.capacity()
-                    + s.cursor.capacity()
-                    + s.order.capacity())
-                    + s.scratch.bytes()
+                4 * (s.start.capacity() + s.key.capacity() + s.order.capacity()) + s.scratch.bytes()
             })
             .sum();
         per_system
@@ -100,24 +97,21 @@ impl ParticleGrid {
     /// is monotone, so a search window computed from it never misses a cell.
     #[inline]
     pub fn cell_xy(&self, p: Vec2) -> UVec2 {
-        let q = (p - self.origin) * self.inv_cell;
-        let x = q.x.clamp(0.0, (self.cols - 1) as f32) as i32 as u32;
-        let y = q.y.clamp(0.0, (self.rows - 1) as f32) as i32 as u32;
-        UVec2::new(x, y)
+        self.geometry.xy(p)
     }
 
     /// The linear cell index (row-major) of a world position (clamped to the grid).
     #[inline]
     pub fn cell_of(&self, p: Vec2) -> usize {
-        let c = self.cell_xy(p);
-        (c.y * self.cols + c.x) as usize
+        self.geometry.key(p) as usize
     }
 
     /// The linear index of cell `(x, y)`, or `None` outside the grid.
     #[inline]
     pub fn cell_at(&self, x: i32, y: i32) -> Option<usize> {
-        (x >= 0 && y >= 0 && (x as u32) < self.cols && (y as u32) < self.rows)
-            .then(|| (y as u32 * self.cols + x as u32) as usize)
+        let g = &self.geometry;
+        (x >= 0 && y >= 0 && (x as u32) < g.cols && (y as u32) < g.rows)
+            .then(|| (y as u32 * g.cols + x as u32) as usize)
     }
 
     /// The particles of `system` in `cell`.
@@ -150,13 +144,15 @@ impl ParticleGrid {
         &self.systems[system].key
     }
 
-    /// The largest particle size of `system` this tick.
+    /// At least the largest particle size of `system` this tick (exact after a re-sort): the
+    /// reach of its contacts.
     pub fn max_size(&self, system: usize) -> f32 {
         self.systems[system].max_size
     }
 
     /// Rebuilds the grid over `bounds` with `cell_size` from `pools` (registry order). When
-    /// `sort` is set the pools are reordered into cell order.
+    /// `sort` is set the pools are reordered into cell order. A pool's cell keys from the
+    /// integrator are taken when they are valid for this grid, instead of computed again.
     pub fn rebuild(
         &mut self,
         bounds: Rect,
@@ -164,18 +160,13 @@ impl ParticleGrid {
         pools: &mut [&mut ParticlePool],
         sort: bool,
     ) {
-        let size = bounds.size();
-        self.origin = bounds.min;
+        self.geometry = CellGeometry::new(bounds, cell_size);
         self.cell_size = cell_size;
-        self.inv_cell = 1.0 / cell_size;
-        self.cols = ((size.x / cell_size).ceil() as u32).max(1);
-        self.rows = ((size.y / cell_size).ceil() as u32).max(1);
         self.sorted = sort;
-        let cells = self.cells();
         self.systems.resize_with(pools.len(), SystemCells::default);
-        let (origin, inv, cols, rows) = (self.origin, self.inv_cell, self.cols, self.rows);
+        let geometry = self.geometry;
         let build = move |cells_of: &mut SystemCells, pool: &mut ParticlePool| {
-            build_system(cells_of, pool, cells, origin, inv, cols, rows, sort);
+            build_system(cells_of, pool, &geometry, sort);
         };
         let total: usize = pools.iter().map(|p| p.len()).sum();
         if total >= PARALLEL_MIN && pools.len() > 1 {
@@ -197,62 +188,59 @@ impl ParticleGrid {
 /// Below this many particles in all the grid is built on one thread.
 const PARALLEL_MIN: usize = 50_000;
 
-#[allow(clippy::too_many_arguments)]
-fn build_system(
-    s: &mut SystemCells,
-    pool: &mut ParticlePool,
-    cells: usize,
-    origin: Vec2,
-    inv: f32,
-    cols: u32,
-    rows: u32,
-    sort: bool,
-) {
+fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, sort: bool) {
     let n = pool.len();
+    let cells = g.cells();
+    // The key of every particle: the integrator's if they are valid for this grid (the two
+    // buffers swap), otherwise computed here, branch-free.
+    if pool.cell_keys.geometry == Some(*g) && pool.cell_keys.keys.len() == n {
+        core::mem::swap(&mut s.key, &mut pool.cell_keys.keys);
+        pool.cell_keys.geometry = None;
+    } else {
+        s.key.clear();
+        s.key.extend(pool.positions().iter().map(|&p| g.key(p)));
+    }
+    // Counts: `start[c]` is the number in cell `c`, then an inclusive prefix sum makes it the end
+    // of cell `c`'s range.
     s.start.clear();
     s.start.resize(cells + 1, 0);
-    s.key.clear();
-    // One pass: the key of every particle (clamped to the grid; NaN goes to 0), how many fall in
-    // each cell (in start[c + 1]), and the largest size.
-    let (xmax, ymax) = ((cols - 1) as f32, (rows - 1) as f32);
-    s.key.resize(n, 0);
-    let mut max_size = 0.0f32;
-    for ((k, p), &sz) in s.key.iter_mut().zip(pool.positions()).zip(pool.sizes()) {
-        let q = (*p - origin) * inv;
-        let x = q.x.clamp(0.0, xmax) as i32 as u32;
-        let y = q.y.clamp(0.0, ymax) as i32 as u32;
-        *k = y * cols + x;
-        s.start[*k as usize + 1] += 1;
-        max_size = if sz > max_size { sz } else { max_size };
+    // Local slices: the counts cannot alias the key array or the vectors' headers, so the loop
+    // keeps both pointers in registers.
+    let (start, key) = (&mut s.start[..], &s.key[..]);
+    for &k in key {
+        start[k as usize] += 1;
     }
-    s.max_size = max_size;
-    // Prefix sum.
     let mut acc = 0u32;
-    for v in s.start.iter_mut() {
+    for v in s.start[..cells].iter_mut() {
         acc += *v;
         *v = acc;
     }
-    if !sort || n == 0 {
-        return;
-    }
-    // Scatter: order[destination] = source, stable within a cell.
-    s.cursor.clear();
-    s.cursor.extend_from_slice(&s.start[..cells]);
-    s.order.clear();
-    s.order.resize(n, 0);
-    let mut identity = true;
-    for (i, &k) in s.key.iter().enumerate() {
-        let d = &mut s.cursor[k as usize];
-        s.order[*d as usize] = i as u32;
-        identity &= *d as usize == i;
-        *d += 1;
-    }
-    if !identity {
-        pool.permute(&s.order, &mut s.scratch);
-        // The keys in the new order are each cell's index repeated over its range.
-        for c in 0..cells {
-            let (a, b) = (s.start[c] as usize, s.start[c + 1] as usize);
-            s.key[a..b].fill(c as u32);
+    s.start[cells] = n as u32;
+    if sort && n > 0 {
+        // Scatter from the back, each cell's end counting down to its start: `order[destination]
+        // = source`, stable within a cell. Afterwards `start[c]` is the start of cell `c`.
+        s.order.clear();
+        s.order.resize(n, 0);
+        let mut identity = true;
+        let (start, key, order) = (&mut s.start[..], &s.key[..], &mut s.order[..]);
+        for (i, &k) in key.iter().enumerate().rev() {
+            let d = &mut start[k as usize];
+            *d -= 1;
+            order[*d as usize] = i as u32;
+            identity &= *d as usize == i;
         }
+        if !identity {
+            pool.permute(&s.order, &mut s.scratch);
+            // The keys in the new order are each cell's index repeated over its range.
+            for c in 0..cells {
+                let (a, b) = (s.start[c] as usize, s.start[c + 1] as usize);
+                s.key[a..b].fill(c as u32);
+            }
+        }
+    } else {
+        // Ends to starts: shift right by one.
+        s.start.copy_within(..cells, 1);
+        s.start[0] = 0;
     }
+    s.max_size = pool.size_bound();
 }

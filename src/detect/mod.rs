@@ -22,7 +22,7 @@ use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
 use crate::plugin::{IpsConfig, IpsSystems};
-use crate::sim::{ParticlePool, SystemRegistry};
+use crate::sim::{CellKeying, ParticlePool, SystemRegistry};
 
 /// Registers detection: the grid, its rebuild in `BuildGrid`, and contact finding at the start of
 /// `Interact`.
@@ -63,8 +63,10 @@ fn build_grid(
     tick: Res<crate::plugin::IpsTick>,
     mut pools: Query<(Entity, &mut ParticlePool)>,
     mut grid: ResMut<ParticleGrid>,
+    mut keying: ResMut<CellKeying>,
 ) {
     if *method == DetectionMethod::Independent {
+        keying.set_if_neq(CellKeying(None));
         return;
     }
     let mut list: Vec<(usize, Mut<ParticlePool>)> = pools
@@ -78,4 +80,6 @@ fn build_grid(
     // they re-sort every `RESORT_EVERY` ticks.
     let sort = *method == DetectionMethod::Grid || tick.0.is_multiple_of(RESORT_EVERY);
     grid.rebuild(config.bounds, config.cell_size, &mut refs, sort);
+    // Next tick the integrator writes the keys for this grid as it moves the particles.
+    keying.set_if_neq(CellKeying(Some(grid.geometry())));
 }

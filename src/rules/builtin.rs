@@ -4,7 +4,8 @@
 use bevy::prelude::*;
 
 use super::buffer::{Effect, ReactionBuffer, RuleId};
-use super::rule::{Kernel, LifeLoss, Trigger};
+use super::field::TriggerField;
+use super::rule::{LifeLoss, Trigger};
 use super::rules::{ReactionRules, ResolvedRule};
 use crate::detect::{ContactRequests, ContactSet, DetectionMethod, ParticleGrid};
 use crate::plugin::{IpsConfig, IpsTick};
@@ -18,9 +19,7 @@ pub(crate) struct RuleScratch {
     marks: Vec<u64>,
     fired: Vec<(u32, f32)>,
     parts: Vec<Vec<(u32, f32)>>,
-    total: Vec<f32>,
-    partner: Vec<f32>,
-    prob: Vec<f32>,
+    field: TriggerField,
 }
 
 /// `BuildGrid`: resolves the rules if they or the systems changed, tells detection which pairs
@@ -129,28 +128,23 @@ pub(crate) fn run_builtin_rules(
             }
             Trigger::Probability { kernel } => {
                 if !totals_ready {
-                    totals(&grid, &mut scratch.total);
+                    scratch.field.count_totals(&grid);
                     totals_ready = true;
                 }
-                probability_field(
-                    &grid,
-                    r,
-                    kernel,
-                    &scratch.total,
-                    &mut scratch.partner,
-                    &mut scratch.prob,
-                );
+                let detect_only = !r.kill && r.lose.is_none();
+                scratch.field.compute(&grid, r, kernel);
+                let field = &scratch.field;
                 let rng = CounterRng::new(config.seed, tick.0, 0x5255_4c45_0000 + id as u64);
                 let keys = grid.keys(r.subject);
-                if !r.kill && r.lose.is_none() {
+                if detect_only {
                     // Detect only: the same draws, counted without listing them.
-                    let n = count_triggers(keys, &scratch.prob, &rng);
+                    let n = count_triggers(keys, &field.prob, &rng);
                     buffer.detected_n(rid, n);
                     continue;
                 }
                 draw_triggers(
                     keys,
-                    &scratch.prob,
+                    &field.prob,
                     &rng,
                     &mut scratch.fired,
                     &mut scratch.parts,
@@ -166,6 +160,10 @@ pub(crate) fn run_builtin_rules(
 /// Particles of a system per parallel chunk of probability draws.
 const DRAW_CHUNK: usize = 32 * 1024;
 
+/// Draws are made a block at a time (a loop that vectorises), then compared with each particle's
+/// cell probability (a gather, which does not).
+const BLOCK: usize = 256;
+
 /// Every particle `i` (cell `keys[i]`) fires with probability `prob[cell]`: the list of
 /// `(i, p)` that fired, in index order. Counter-based draws make the chunks independent, so large
 /// systems are drawn in parallel with the same result.
@@ -178,11 +176,16 @@ fn draw_triggers(
 ) {
     fired.clear();
     let draw = |start: usize, keys: &[u32], out: &mut Vec<(u32, f32)>| {
-        for (k, &c) in keys.iter().enumerate() {
-            let p = prob[c as usize];
-            let i = start + k;
-            if p > 0.0 && rng.uniform(i as u64) < p {
-                out.push((i as u32, p));
+        let mut d = [0f32; BLOCK];
+        for (b, keys) in keys.chunks(BLOCK).enumerate() {
+            let first = (start + b * BLOCK) as u32;
+            let d = &mut d[..keys.len()];
+            rng.uniforms(first, d);
+            for ((&c, &u), i) in keys.iter().zip(d.iter()).zip(first..) {
+                let p = prob[c as usize];
+                if u < p {
+                    out.push((i, p));
+                }
             }
         }
     };
@@ -209,10 +212,18 @@ fn draw_triggers(
 /// How many particles [`draw_triggers`] would list.
 fn count_triggers(keys: &[u32], prob: &[f32], rng: &CounterRng) -> u64 {
     let count = |start: usize, keys: &[u32]| -> u64 {
-        keys.iter()
-            .enumerate()
-            .map(|(k, &c)| (rng.uniform((start + k) as u64) < prob[c as usize]) as u64)
-            .sum()
+        let mut d = [0f32; BLOCK];
+        let mut fired = 0u64;
+        for (b, keys) in keys.chunks(BLOCK).enumerate() {
+            let d = &mut d[..keys.len()];
+            rng.uniforms((start + b * BLOCK) as u32, d);
+            let hits = keys
+                .iter()
+                .zip(d.iter())
+                .map(|(&c, &u)| (u < prob[c as usize]) as u32);
+            fired += hits.sum::<u32>() as u64;
+        }
+        fired
     };
     if keys.len() < 2 * DRAW_CHUNK {
         return count(0, keys);
@@ -256,65 +267,5 @@ fn emit(
         );
     } else {
         buffer.detected(rid);
-    }
-}
-
-/// The count of all systems in every cell.
-fn totals(grid: &ParticleGrid, total: &mut Vec<f32>) {
-    total.clear();
-    total.resize(grid.cells(), 0.0);
-    for s in 0..grid.systems() {
-        for (t, w) in total.iter_mut().zip(grid.starts(s).windows(2)) {
-            *t += (w[1] - w[0]) as f32;
-        }
-    }
-}
-
-/// `prob[c]` = the trigger probability of a particle in cell `c`.
-fn probability_field(
-    grid: &ParticleGrid,
-    r: &ResolvedRule,
-    kernel: &Kernel,
-    total: &[f32],
-    partner: &mut Vec<f32>,
-    prob: &mut Vec<f32>,
-) {
-    let cells = grid.cells();
-    partner.clear();
-    partner.resize(cells, 0.0);
-    for &(p, w) in &r.partners {
-        for (v, s) in partner.iter_mut().zip(grid.starts(p).windows(2)) {
-            *v += w * (s[1] - s[0]) as f32;
-        }
-    }
-    prob.clear();
-    prob.resize(cells, 0.0);
-    let (cols, rows) = (grid.cols() as i32, grid.rows() as i32);
-    if kernel.taps.len() == 1 && kernel.taps[0].offset == IVec2::ZERO {
-        let t = kernel.taps[0];
-        for ((pr, pa), to) in prob.iter_mut().zip(partner.iter()).zip(total) {
-            let den = t.total_weight * to;
-            *pr = if den > 0.0 {
-                (t.partner_weight * pa / den).min(1.0)
-            } else {
-                0.0
-            };
-        }
-        return;
-    }
-    for y in 0..rows {
-        for x in 0..cols {
-            let (mut num, mut den) = (0.0f32, 0.0f32);
-            for t in &kernel.taps {
-                let (nx, ny) = (x + t.offset.x, y + t.offset.y);
-                if nx < 0 || ny < 0 || nx >= cols || ny >= rows {
-                    continue;
-                }
-                let c = (ny * cols + nx) as usize;
-                num += t.partner_weight * partner[c];
-                den += t.total_weight * total[c];
-            }
-            prob[(y * cols + x) as usize] = if den > 0.0 { (num / den).min(1.0) } else { 0.0 };
-        }
     }
 }

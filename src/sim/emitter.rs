@@ -7,6 +7,7 @@ use rand::rngs::Xoshiro256PlusPlus;
 
 use super::pool::ParticlePool;
 use super::rng::stream_rng;
+use super::system::ParticleSystem;
 use super::template::ParticleTemplate;
 use crate::error::{IpsError, finite};
 use crate::plugin::IpsConfig;
@@ -207,7 +208,9 @@ impl Emitter {
 /// `Emit`: every enabled emitter adds its particles to its target pool.
 ///
 /// Emitters are visited in entity order, so the result depends only on the seed and the order in
-/// which the game spawned them.
+/// which the game spawned them. An emitter's random stream is keyed by its system's name and its
+/// place among that system's emitters, not by its entity id, so unrelated entities and resources
+/// (which shift the ids) do not change the simulation.
 pub(crate) fn emit_particles(
     config: Res<IpsConfig>,
     time: Res<Time>,
@@ -219,7 +222,12 @@ pub(crate) fn emit_particles(
         &EmitsInto,
     )>,
     parents: Query<&GlobalTransform>,
-    mut systems: Query<(&mut ParticlePool, &ParticleTemplate)>,
+    mut systems: Query<(
+        &mut ParticlePool,
+        &ParticleTemplate,
+        Option<&ParticleSystem>,
+        Option<&Emitters>,
+    )>,
     mut warned: Local<bevy::platform::collections::HashSet<Entity>>,
 ) {
     let dt = time.delta_secs();
@@ -235,7 +243,7 @@ pub(crate) fn emit_particles(
             }
             continue;
         }
-        let Ok((mut pool, template)) = systems.get_mut(target.0) else {
+        let Ok((mut pool, template, system, feeders)) = systems.get_mut(target.0) else {
             continue;
         };
         let free = pool.capacity().saturating_sub(pool.len());
@@ -254,12 +262,23 @@ pub(crate) fn emit_particles(
         .truncate();
         let shape = emitter.shape;
         let seed = config.seed;
-        let rng = emitter
-            .rng
-            .get_or_insert_with(|| stream_rng(seed, 0xE417, entity.to_bits()));
+        let rng = emitter.rng.get_or_insert_with(|| {
+            let place = feeders
+                .and_then(|f| f.entities().iter().position(|&e| e == entity))
+                .unwrap_or(0);
+            let name = system.map_or("", |s| &s.name);
+            stream_rng(seed, name_key(name), 0xE417_0000 + place as u64)
+        });
         for _ in 0..n {
             let p = template.sample(origin + shape.sample(rng), rng);
             pool.spawn(p);
         }
     }
+}
+
+/// A stable 64-bit key of a system name (FNV-1a).
+fn name_key(name: &str) -> u64 {
+    name.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
 }

@@ -4,17 +4,18 @@
 use bevy::prelude::*;
 use bevy::tasks::{ComputeTaskPool, ParallelSliceMut};
 
+use super::cells::{CellGeometry, CellKeying};
 use super::pool::{DeathCause, ParticlePool};
 use super::system::{Acceleration, Drag, EdgeBehavior};
 use crate::plugin::IpsConfig;
 
-/// Matching slices of positions, velocities, lives, lifetimes and death causes.
+/// Matching slices of positions, velocities, lives, lifetimes and cell keys.
 type Chunk<'a> = (
     &'a mut [Vec2],
     &'a mut [Vec2],
     &'a mut [f32],
     &'a [f32],
-    &'a mut [Option<DeathCause>],
+    &'a mut [u32],
 );
 
 /// Pools at least this large are integrated in parallel chunks on Bevy's compute task pool.
@@ -32,6 +33,8 @@ pub struct Motion {
     pub edge: EdgeBehavior,
     /// The world bounds.
     pub bounds: Rect,
+    /// The grid to write each particle's cell key for (see [`CellKeying`]), or `None`.
+    pub cells: Option<CellGeometry>,
 }
 
 /// Advances every particle of `pool` by `dt` seconds, then removes the dead.
@@ -42,152 +45,246 @@ pub struct Motion {
 /// its life is `<= 0` (within a thousandth of a tick, [`DeathCause::Age`]), when it is outside the
 /// bounds of a `Die` system ([`DeathCause::Bounds`]), or when its position or velocity is not
 /// finite ([`DeathCause::Invalid`]). Deaths are removed keeping the order of the survivors.
-pub fn integrate_pool(
-    pool: &mut ParticlePool,
-    motion: &Motion,
-    dt: f32,
-    causes: &mut Vec<Option<DeathCause>>,
-) {
+///
+/// With [`Motion::cells`] set, the pass also writes each particle's cell key, for the grid to take.
+///
+/// The motion pass is branch-free and writes no per-particle death mark, so it vectorises: it
+/// only counts the deaths of each chunk. The cause of a death is a function of the particle's new
+/// state alone, so the compaction that follows (only when someone died, and only from the first
+/// chunk with a death) works it out again as it moves the survivors.
+pub fn integrate_pool(pool: &mut ParticlePool, motion: &Motion, dt: f32) {
     let n = pool.len();
     if n == 0 {
         return;
     }
-    causes.clear();
-    causes.resize(n, None);
+    let chunk = if n >= PARALLEL_MIN { CHUNK } else { n };
+    pool.cell_keys.geometry = None;
+    let keys = &mut pool.cell_keys.keys;
+    if motion.cells.is_some() {
+        keys.resize(n, 0);
+    } else {
+        keys.clear();
+    }
+    macro_rules! run {
+        ($edge:expr, $drag:expr) => {
+            if motion.cells.is_some() {
+                run::<$edge, $drag, true>(pool, motion, dt, chunk)
+            } else {
+                run::<$edge, $drag, false>(pool, motion, dt, chunk)
+            }
+        };
+    }
+    let first_death = match (motion.edge, motion.drag.is_some()) {
+        (EdgeBehavior::Die, false) => run!(EDGE_DIE, false),
+        (EdgeBehavior::Die, true) => run!(EDGE_DIE, true),
+        (EdgeBehavior::Bounce, false) => run!(EDGE_BOUNCE, false),
+        (EdgeBehavior::Bounce, true) => run!(EDGE_BOUNCE, true),
+        (EdgeBehavior::Wrap, false) => run!(EDGE_WRAP, false),
+        (EdgeBehavior::Wrap, true) => run!(EDGE_WRAP, true),
+    };
+    if let Some(first) = first_death {
+        let (bounds, expired, die) = (motion.bounds, expiry(dt), motion.edge == EdgeBehavior::Die);
+        pool.compact_from(first * chunk, |p, v, l, _| {
+            cause_of(p, v, l, expired, die, bounds)
+        });
+    }
+    // The keys were compacted with the particles: they match the survivors.
+    pool.cell_keys.geometry = motion.cells;
+}
+
+/// Runs the motion pass over `pool` in chunks of `chunk`; returns the first chunk with a death.
+fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
+    pool: &mut ParticlePool,
+    motion: &Motion,
+    dt: f32,
+    chunk: usize,
+) -> Option<usize> {
     let ParticlePool {
         position,
         velocity,
         life,
         lifetime,
+        cell_keys,
         ..
     } = pool;
-    let step = |(p, v, l, t, c): &mut Chunk| -> usize {
-        match (motion.edge, motion.drag.is_some()) {
-            (EdgeBehavior::Die, false) => step_chunk::<EDGE_DIE, false>(p, v, l, t, c, motion, dt),
-            (EdgeBehavior::Die, true) => step_chunk::<EDGE_DIE, true>(p, v, l, t, c, motion, dt),
-            (EdgeBehavior::Bounce, false) => {
-                step_chunk::<EDGE_BOUNCE, false>(p, v, l, t, c, motion, dt)
-            }
-            (EdgeBehavior::Bounce, true) => {
-                step_chunk::<EDGE_BOUNCE, true>(p, v, l, t, c, motion, dt)
-            }
-            (EdgeBehavior::Wrap, false) => {
-                step_chunk::<EDGE_WRAP, false>(p, v, l, t, c, motion, dt)
-            }
-            (EdgeBehavior::Wrap, true) => step_chunk::<EDGE_WRAP, true>(p, v, l, t, c, motion, dt),
-        }
-    };
-    let chunk = if n >= PARALLEL_MIN { CHUNK } else { n };
+    // Without keys (an empty key array) every chunk gets an empty key slice.
+    let key_chunks = cell_keys
+        .keys
+        .chunks_mut(chunk)
+        .chain(core::iter::repeat_with(|| -> &mut [u32] { &mut [] }));
     let mut chunks: Vec<Chunk> = position
         .chunks_mut(chunk)
         .zip(velocity.chunks_mut(chunk))
         .zip(life.chunks_mut(chunk))
         .zip(lifetime.chunks(chunk))
-        .zip(causes.chunks_mut(chunk))
-        .map(|((((p, v), l), t), c)| (p, v, l, t, c))
+        .zip(key_chunks)
+        .map(|((((p, v), l), t), k)| (p, v, l, t, k))
         .collect();
-    let deaths: usize = if chunks.len() > 1 {
+    let cells = motion.cells.unwrap_or_default();
+    let step = |c: &mut Chunk| step_chunk::<EDGE, DRAG, KEYS>(c, motion, &cells, dt);
+    let deaths: Vec<usize> = if chunks.len() > 1 {
         chunks
             .par_splat_map_mut(ComputeTaskPool::get(), None, |_, cs| {
-                cs.iter_mut().map(step).sum::<usize>()
+                cs.iter_mut().map(step).collect::<Vec<_>>()
             })
             .into_iter()
-            .sum()
+            .flatten()
+            .collect()
     } else {
-        chunks.iter_mut().map(step).sum()
+        chunks.iter_mut().map(step).collect()
     };
-    if deaths > 0 {
-        pool.compact(causes);
-    }
+    deaths.iter().position(|&d| d > 0)
 }
 
 const EDGE_DIE: u8 = 0;
 const EDGE_BOUNCE: u8 = 1;
 const EDGE_WRAP: u8 = 2;
 
+/// Life left at or below this is death by age: a thousandth of a tick absorbs the f32 rounding of
+/// `life -= dt`, so that a 1 s particle dies on tick 60 at 60 Hz, not tick 61.
 #[inline]
-fn contains(b: Rect, p: Vec2) -> bool {
-    p.x >= b.min.x && p.x <= b.max.x && p.y >= b.min.y && p.y <= b.max.y
+fn expiry(dt: f32) -> f32 {
+    dt * 1e-3
 }
 
-/// One fused pass over a chunk; returns the number of deaths marked in `causes`.
+#[inline(always)]
+fn contains(b: Rect, p: Vec2) -> bool {
+    (p.x >= b.min.x) & (p.x <= b.max.x) & (p.y >= b.min.y) & (p.y <= b.max.y)
+}
+
+#[inline(always)]
+fn finite(v: Vec2) -> bool {
+    (v.x.abs() < f32::INFINITY) & (v.y.abs() < f32::INFINITY)
+}
+
+/// Why a particle with this new state dies, if it does.
 #[inline]
-fn step_chunk<const EDGE: u8, const DRAG: bool>(
-    position: &mut [Vec2],
-    velocity: &mut [Vec2],
-    life: &mut [f32],
-    lifetime: &[f32],
-    causes: &mut [Option<DeathCause>],
+fn cause_of(p: Vec2, v: Vec2, life: f32, expired: f32, die: bool, b: Rect) -> Option<DeathCause> {
+    if !(finite(p) & finite(v)) || life.is_nan() {
+        Some(DeathCause::Invalid)
+    } else if life <= expired {
+        Some(DeathCause::Age)
+    } else if die && !contains(b, p) {
+        Some(DeathCause::Bounds)
+    } else {
+        None
+    }
+}
+
+/// The constants of one tick's motion, per system.
+#[derive(Clone, Copy)]
+struct Step {
+    dt: f32,
+    half_a_dt2: Vec2,
+    a_dt: Vec2,
+    bounds: Rect,
+    drag: Drag,
+    expired: f32,
+}
+
+/// Advances one particle; returns whether it is still alive. Branch-free except for wrapping.
+#[inline(always)]
+fn advance<const EDGE: u8, const DRAG: bool>(
+    s: &Step,
+    p: &mut Vec2,
+    v: &mut Vec2,
+    l: &mut f32,
+    t: f32,
+) -> bool {
+    let b = s.bounds;
+    let ll = *l - s.dt;
+    let mut pp = *p + *v * s.dt + s.half_a_dt2;
+    let mut vv = *v + s.a_dt;
+    if DRAG {
+        let f = (ll / t).clamp(0.0, 1.0);
+        let k = s.drag.old.lerp(s.drag.young, f);
+        vv -= vv * k * s.dt;
+    }
+    if EDGE == EDGE_BOUNCE {
+        (pp.x, vv.x) = bounce_axis(pp.x, vv.x, b.min.x, b.max.x);
+        (pp.y, vv.y) = bounce_axis(pp.y, vv.y, b.min.y, b.max.y);
+    } else if EDGE == EDGE_WRAP && !contains(b, pp) {
+        let size = b.size();
+        pp.x = b.min.x + (pp.x - b.min.x).rem_euclid(size.x);
+        pp.y = b.min.y + (pp.y - b.min.y).rem_euclid(size.y);
+    }
+    *l = ll;
+    *p = pp;
+    *v = vv;
+    let alive = finite(pp) & finite(vv) & (ll > s.expired);
+    if EDGE == EDGE_DIE {
+        alive & contains(b, pp)
+    } else {
+        alive
+    }
+}
+
+/// One fused pass over a chunk, writing each particle's cell key too when `KEYS`; returns the
+/// number of particles that died.
+#[inline]
+fn step_chunk<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
+    (position, velocity, life, lifetime, keys): &mut Chunk,
     m: &Motion,
+    cells: &CellGeometry,
     dt: f32,
 ) -> usize {
     let a = m.acceleration;
-    let half_a_dt2 = 0.5 * a * dt * dt;
-    let a_dt = a * dt;
-    let b = m.bounds;
-    let size = b.size();
-    let drag = m.drag.unwrap_or_default();
-    // Life is decremented by `dt` each tick in f32; a thousandth of a tick absorbs the rounding
-    // so that a 1 s particle dies on tick 60 at 60 Hz, not tick 61.
-    let expired = dt * 1e-3;
-    let mut deaths = 0;
-    for ((((p, v), l), t), c) in position
+    let s = Step {
+        dt,
+        half_a_dt2: 0.5 * a * dt * dt,
+        a_dt: a * dt,
+        bounds: m.bounds,
+        drag: m.drag.unwrap_or_default(),
+        expired: expiry(dt),
+    };
+    let particles = position
         .iter_mut()
         .zip(velocity.iter_mut())
         .zip(life.iter_mut())
-        .zip(lifetime)
-        .zip(causes.iter_mut())
-    {
-        *l -= dt;
-        let mut pp = *p + *v * dt + half_a_dt2;
-        let mut vv = *v + a_dt;
-        if DRAG {
-            let f = (*l / *t).clamp(0.0, 1.0);
-            let k = drag.old.lerp(drag.young, f);
-            vv -= vv * k * dt;
+        .zip(lifetime.iter());
+    let mut deaths = 0u32;
+    if KEYS {
+        for ((((p, v), l), t), k) in particles.zip(keys.iter_mut()) {
+            deaths += !advance::<EDGE, DRAG>(&s, p, v, l, *t) as u32;
+            *k = cells.key(*p);
         }
-        if EDGE == EDGE_BOUNCE {
-            bounce_axis(&mut pp.x, &mut vv.x, b.min.x, b.max.x);
-            bounce_axis(&mut pp.y, &mut vv.y, b.min.y, b.max.y);
-        } else if EDGE == EDGE_WRAP && !contains(b, pp) {
-            pp.x = b.min.x + (pp.x - b.min.x).rem_euclid(size.x);
-            pp.y = b.min.y + (pp.y - b.min.y).rem_euclid(size.y);
+    } else {
+        for (((p, v), l), t) in particles {
+            deaths += !advance::<EDGE, DRAG>(&s, p, v, l, *t) as u32;
         }
-        *p = pp;
-        *v = vv;
-        let cause = if !(pp.is_finite() && vv.is_finite()) {
-            Some(DeathCause::Invalid)
-        } else if *l <= expired {
-            Some(DeathCause::Age)
-        } else if EDGE == EDGE_DIE && !contains(b, pp) {
-            Some(DeathCause::Bounds)
-        } else {
-            None
-        };
-        deaths += cause.is_some() as usize;
-        *c = cause;
     }
-    deaths
+    deaths as usize
 }
 
-#[inline]
-fn bounce_axis(p: &mut f32, v: &mut f32, min: f32, max: f32) {
-    if *p < min {
-        *p = (2.0 * min - *p).min(max);
-        *v = v.abs();
-    } else if *p > max {
-        *p = (2.0 * max - *p).max(min);
-        *v = -v.abs();
-    }
+/// Reflects one coordinate off the `[min, max]` walls, branch-free: the position is mirrored back
+/// inside and the velocity points inwards.
+#[inline(always)]
+fn bounce_axis(p: f32, v: f32, min: f32, max: f32) -> (f32, f32) {
+    let below = p < min;
+    let above = p > max;
+    let from_min = (2.0 * min - p).min(max);
+    let from_max = (2.0 * max - p).max(min);
+    let p = if below {
+        from_min
+    } else if above {
+        from_max
+    } else {
+        p
+    };
+    let v = if below {
+        v.abs()
+    } else if above {
+        -v.abs()
+    } else {
+        v
+    };
+    (p, v)
 }
-
-/// Scratch kept between ticks so integration allocates nothing once warm.
-#[derive(Default)]
-pub(crate) struct IntegrateScratch(Vec<Option<DeathCause>>);
 
 /// `Integrate`: runs [`integrate_pool`] on every particle system.
 pub(crate) fn integrate_particles(
     config: Res<IpsConfig>,
+    keying: Res<CellKeying>,
     time: Res<Time>,
     mut systems: Query<(
         &mut ParticlePool,
@@ -195,7 +292,6 @@ pub(crate) fn integrate_particles(
         Option<&Drag>,
         &EdgeBehavior,
     )>,
-    mut scratch: Local<IntegrateScratch>,
 ) {
     let dt = time.delta_secs();
     if dt <= 0.0 {
@@ -207,7 +303,8 @@ pub(crate) fn integrate_particles(
             drag: drag.copied(),
             edge: *edge,
             bounds: config.bounds,
+            cells: keying.0,
         };
-        integrate_pool(&mut pool, &motion, dt, &mut scratch.0);
+        integrate_pool(&mut pool, &motion, dt);
     }
 }

@@ -2,6 +2,7 @@
 //! seeded randomness, the system registry and the state hash. Knows nothing of rendering or
 //! detection.
 
+mod cells;
 mod emitter;
 mod hash;
 mod integrate;
@@ -12,6 +13,7 @@ pub mod rng;
 mod system;
 mod template;
 
+pub use cells::{CellGeometry, CellKeying, MAX_AXIS_CELLS, MAX_CELLS};
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
@@ -39,6 +41,7 @@ pub struct SimPlugin {
 impl Plugin for SimPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<SystemRegistry>()
+            .init_resource::<CellKeying>()
             .register_type::<ParticleSystem>()
             .register_type::<Emitter>()
             .register_type::<ParticleTemplate>()

@@ -2,6 +2,7 @@
 
 use bevy::prelude::*;
 
+use super::cells::CellKeys;
 use crate::error::{IpsError, positive};
 
 /// Why a particle died. Every death is counted by cause in [`PoolCounters`].
@@ -132,6 +133,10 @@ pub struct ParticlePool {
     pub(crate) lifetime: Vec<f32>,
     pub(crate) color: Vec<[u8; 4]>,
     pub(crate) counters: PoolCounters,
+    /// Cell keys written by the integrator for the grid (not particle state).
+    pub(crate) cell_keys: CellKeys,
+    /// At least the largest size alive (see [`size_bound`](Self::size_bound)).
+    size_bound: f32,
 }
 
 impl Default for ParticlePool {
@@ -165,6 +170,8 @@ impl ParticlePool {
             lifetime: Vec::with_capacity(capacity),
             color: Vec::with_capacity(capacity),
             counters: PoolCounters::default(),
+            cell_keys: CellKeys::default(),
+            size_bound: 0.0,
         })
     }
 
@@ -218,15 +225,18 @@ impl ParticlePool {
         self.life.shrink_to(keep);
         self.lifetime.shrink_to(keep);
         self.color.shrink_to(keep);
+        self.cell_keys.keys.shrink_to(keep);
     }
 
-    /// Bytes of storage the pool holds (its reserved slots).
+    /// Bytes of storage the pool holds: its reserved slots and the cell keys it carries to the
+    /// grid.
     pub fn storage_bytes(&self) -> usize {
         8 * (self.position.capacity() + self.velocity.capacity())
             + 4 * (self.size.capacity()
                 + self.life.capacity()
                 + self.lifetime.capacity()
-                + self.color.capacity())
+                + self.color.capacity()
+                + self.cell_keys.keys.capacity())
     }
 
     /// Number of live particles.
@@ -256,6 +266,7 @@ impl ParticlePool {
 
     /// Centres of the live particles, writable (e.g. for a user rule that pushes particles).
     pub fn positions_mut(&mut self) -> &mut [Vec2] {
+        self.cell_keys.geometry = None;
         &mut self.position
     }
 
@@ -300,6 +311,13 @@ impl ParticlePool {
         self.size.iter().copied().fold(0.0, f32::max)
     }
 
+    /// An upper bound of the sizes alive, kept without a scan: every spawn raises it, and it is
+    /// made exact again whenever the pool is reordered (the grid does so at least every few ticks)
+    /// or emptied. Contact searches only need a bound; [`max_size`](Self::max_size) is exact.
+    pub fn size_bound(&self) -> f32 {
+        self.size_bound
+    }
+
     /// Opacity of particle `i`: remaining life over lifetime, in `0..=1`.
     pub fn opacity(&self, i: usize) -> f32 {
         (self.life[i] / self.lifetime[i]).clamp(0.0, 1.0)
@@ -333,7 +351,9 @@ impl ParticlePool {
             self.counters.rejected += 1;
             return SpawnResult::Rejected;
         }
+        self.cell_keys.geometry = None;
         if !self.is_full() {
+            self.size_bound = self.size_bound.max(p.size);
             let i = self.len();
             self.position.push(p.position);
             self.velocity.push(p.velocity);
@@ -375,6 +395,8 @@ impl ParticlePool {
     }
 
     fn write(&mut self, i: usize, p: &Particle) {
+        self.cell_keys.geometry = None;
+        self.size_bound = self.size_bound.max(p.size);
         self.position[i] = p.position;
         self.velocity[i] = p.velocity;
         self.size[i] = p.size;
@@ -393,6 +415,7 @@ impl ParticlePool {
             "ParticlePool::kill: index {i} out of {} live",
             self.len()
         );
+        self.cell_keys.geometry = None;
         self.position.swap_remove(i);
         self.velocity.swap_remove(i);
         self.size.swap_remove(i);
@@ -406,12 +429,37 @@ impl ParticlePool {
     /// and counts each death. `cause.len()` must equal `len()`.
     pub(crate) fn compact(&mut self, cause: &[Option<DeathCause>]) {
         debug_assert_eq!(cause.len(), self.len());
-        let mut w = 0;
-        for (r, c) in cause.iter().enumerate() {
-            match c {
+        let start = cause
+            .iter()
+            .position(Option::is_some)
+            .unwrap_or(cause.len());
+        self.compact_from(start, |_, _, _, i| cause[i]);
+    }
+
+    /// Removes every particle at or after `start` for which `cause(position, velocity, life,
+    /// index)` is `Some`, keeping the order of the others, and counts each death. Particles
+    /// before `start` are kept untouched.
+    ///
+    /// Cell keys that match the particles (one per particle) are compacted with them, so that
+    /// the integrator's keys survive its own deaths; their validity is left to the caller.
+    pub(crate) fn compact_from(
+        &mut self,
+        start: usize,
+        mut cause: impl FnMut(Vec2, Vec2, f32, usize) -> Option<DeathCause>,
+    ) {
+        let n = self.len();
+        let keys = &mut self.cell_keys.keys;
+        let with_keys = keys.len() == n;
+        let start = start.min(n);
+        let mut w = start;
+        for r in start..n {
+            match cause(self.position[r], self.velocity[r], self.life[r], r) {
                 Some(c) => self.counters.died[c.index()] += 1,
                 None => {
                     if w != r {
+                        if with_keys {
+                            keys[w] = keys[r];
+                        }
                         self.position[w] = self.position[r];
                         self.velocity[w] = self.velocity[r];
                         self.size[w] = self.size[r];
@@ -423,10 +471,17 @@ impl ParticlePool {
                 }
             }
         }
+        if with_keys {
+            keys.truncate(w);
+        }
         self.truncate(w);
     }
 
     fn truncate(&mut self, n: usize) {
+        self.cell_keys.geometry = None;
+        if n == 0 {
+            self.size_bound = 0.0;
+        }
         self.position.truncate(n);
         self.velocity.truncate(n);
         self.size.truncate(n);
@@ -445,6 +500,13 @@ impl ParticlePool {
     /// order, so that particles near each other in space are near each other in memory.
     pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PoolScratch) {
         debug_assert_eq!(order.len(), self.len());
+        self.cell_keys.geometry = None;
+        self.gather(order, scratch);
+        // The sizes were just read: make the bound exact.
+        self.size_bound = max_of(&self.size);
+    }
+
+    fn gather(&mut self, order: &[u32], scratch: &mut PoolScratch) {
         // Once the pools are in cell order, the order is mostly runs of consecutive sources
         // (particles that stayed in their cell): then copy each array run by run. A scattered
         // order (the first sort) is gathered element by element, and the run list, kept to at
@@ -537,4 +599,20 @@ impl PoolScratch {
         8 * (self.v2.capacity() + self.runs.capacity())
             + 4 * (self.f.capacity() + self.c.capacity())
     }
+}
+
+/// The largest of `values` (0 for none; NaN is ignored), in eight independent lanes so that the
+/// loop vectorises.
+fn max_of(values: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; 8];
+    let chunks = values.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (m, &v) in lanes.iter_mut().zip(c) {
+            *m = if v > *m { v } else { *m };
+        }
+    }
+    rest.iter()
+        .chain(&lanes)
+        .fold(0.0, |m, &v| if v > m { v } else { m })
 }

@@ -32,31 +32,59 @@ pub fn stream_rng(seed: u64, a: u64, b: u64) -> Xoshiro256PlusPlus {
     Xoshiro256PlusPlus::seed_from_u64(derive(seed, a, b))
 }
 
-/// Counter-based uniform draws for one (seed, tick, stream): `uniform(i)` is a pure function of
-/// those and `i`.
+/// Counter-based uniform draws for one (seed, tick, stream): `draw(i)` is a pure function of
+/// those and the particle index `i`.
+///
+/// A draw is 24 bits of a 32-bit integer hash (Wellons's `lowbias32`, a bijection with low bias)
+/// of the index combined with the key; 32-bit arithmetic vectorises where 64-bit multiplies do
+/// not, and 24 bits convert to `f32` exactly.
 #[derive(Debug, Clone, Copy)]
 pub struct CounterRng {
-    key: u64,
+    mul: u32,
+    xor: u32,
 }
+
+/// `2^24`: draws are 24-bit.
+const DRAW_SCALE: f32 = (1u32 << 24) as f32;
 
 impl CounterRng {
     /// Draws for `stream` (e.g. a rule and system pair) at `tick`.
     pub const fn new(seed: u64, tick: u64, stream: u64) -> Self {
+        let key = derive(seed, tick, stream);
         Self {
-            key: derive(seed, tick, stream),
+            // An odd multiplier keeps `i -> i * mul ^ xor` a bijection of the index.
+            mul: (key as u32) | 1,
+            xor: (key >> 32) as u32,
         }
     }
 
-    /// A uniform `f32` in `[0, 1)` for counter `i` (24 random bits).
+    /// A uniform integer in `0..2^24` for particle `i`.
     #[inline(always)]
-    pub fn uniform(&self, i: u64) -> f32 {
-        let h = mix64(self.key ^ i.wrapping_mul(GOLDEN));
-        (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    pub fn draw(&self, i: u32) -> u32 {
+        lowbias32(i.wrapping_mul(self.mul) ^ self.xor) >> 8
     }
 
-    /// 64 random bits for counter `i`.
+    /// A uniform `f32` in `[0, 1)` for particle `i`: `draw(i) / 2^24`, exact.
     #[inline(always)]
-    pub fn bits(&self, i: u64) -> u64 {
-        mix64(self.key ^ i.wrapping_mul(GOLDEN))
+    pub fn uniform(&self, i: u32) -> f32 {
+        self.draw(i) as f32 * (1.0 / DRAW_SCALE)
     }
+
+    /// `out[k] = uniform(start + k)`: a branch-free loop that vectorises.
+    #[inline]
+    pub fn uniforms(&self, start: u32, out: &mut [f32]) {
+        for (u, i) in out.iter_mut().zip(start..) {
+            *u = self.uniform(i);
+        }
+    }
+}
+
+/// Chris Wellons's `lowbias32` integer hash: a 32-bit bijection with full avalanche.
+#[inline(always)]
+const fn lowbias32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^ (x >> 16)
 }

@@ -49,6 +49,7 @@ pub mod render;
 pub mod rules;
 pub mod scenes;
 pub mod sim;
+pub mod simd;
 pub mod stats;
 #[cfg(feature = "egui")]
 pub mod ui;

@@ -644,3 +644,28 @@ fn grid_keys_always_match_the_positions() {
         }
     }
 }
+
+#[test]
+fn wide_and_baseline_loops_give_the_same_state() {
+    // The AVX2 versions of the hot loops (picked at run time) and the baseline ones do the same
+    // operations in the same order: the state is bit-identical. (On a CPU without AVX2 both runs
+    // take the baseline and the test compares it with itself.)
+    let run = |baseline: bool| {
+        bevy_ips::simd::force_baseline(baseline);
+        let mut hashes = Vec::new();
+        for (scene, method) in [
+            ("fire_and_snow", DetectionMethod::Probabilistic),
+            ("fire_and_rain", DetectionMethod::Grid),
+            ("soup2", DetectionMethod::Probabilistic),
+        ] {
+            let params = SceneParams {
+                n: 40_000,
+                ..Default::default()
+            };
+            hashes.push(scene_hash(scene, params, method, 11, 90));
+        }
+        bevy_ips::simd::force_baseline(false);
+        hashes
+    };
+    assert_eq!(run(true), run(false));
+}

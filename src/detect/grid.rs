@@ -16,8 +16,6 @@ pub(crate) struct SystemCells {
     /// At least the largest particle size in the system this tick
     /// ([`ParticlePool::size_bound`]).
     pub max_size: f32,
-    /// Destination order scratch.
-    order: Vec<u32>,
     /// Spare buffers for reordering the pool.
     scratch: PoolScratch,
 }
@@ -86,9 +84,7 @@ impl ParticleGrid {
         let per_system: usize = self
             .systems
             .iter()
-            .map(|s| {
-                4 * (s.start.capacity() + s.key.capacity() + s.order.capacity()) + s.scratch.bytes()
-            })
+            .map(|s| 4 * (s.start.capacity() + s.key.capacity()) + s.scratch.bytes())
             .sum();
         per_system
     }
@@ -193,6 +189,8 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
     let cells = g.cells();
     // The key of every particle: the integrator's if they are valid for this grid (the two
     // buffers swap), otherwise computed here, branch-free.
+    // Either way the pool's key buffer is then free until the next tick's integration: it is the
+    // scatter's order array, so that sorting needs no buffer of its own.
     if pool.cell_keys.geometry == Some(*g) && pool.cell_keys.keys.len() == n {
         core::mem::swap(&mut s.key, &mut pool.cell_keys.keys);
         pool.cell_keys.geometry = None;
@@ -219,10 +217,11 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
     if sort && n > 0 {
         // Scatter from the back, each cell's end counting down to its start: `order[destination]
         // = source`, stable within a cell. Afterwards `start[c]` is the start of cell `c`.
-        s.order.clear();
-        s.order.resize(n, 0);
+        let mut order = core::mem::take(&mut pool.cell_keys.keys);
+        order.clear();
+        order.resize(n, 0);
         let mut identity = true;
-        let (start, key, order) = (&mut s.start[..], &s.key[..], &mut s.order[..]);
+        let (start, key) = (&mut s.start[..], &s.key[..]);
         for (i, &k) in key.iter().enumerate().rev() {
             let d = &mut start[k as usize];
             *d -= 1;
@@ -230,13 +229,14 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
             identity &= *d as usize == i;
         }
         if !identity {
-            pool.permute(&s.order, &mut s.scratch);
+            pool.permute(&order, &mut s.scratch);
             // The keys in the new order are each cell's index repeated over its range.
             for c in 0..cells {
                 let (a, b) = (s.start[c] as usize, s.start[c + 1] as usize);
                 s.key[a..b].fill(c as u32);
             }
         }
+        pool.cell_keys.keys = order;
     } else {
         // Ends to starts: shift right by one.
         s.start.copy_within(..cells, 1);

@@ -4,6 +4,7 @@
 use bevy::prelude::*;
 
 use super::buffer::{Effect, ReactionBuffer, RuleId};
+use super::draws::{count_triggers, draw_triggers};
 use super::field::TriggerField;
 use super::rule::{LifeLoss, Trigger};
 use super::rules::{ReactionRules, ResolvedRule};
@@ -78,7 +79,7 @@ pub(crate) fn run_builtin_rules(
         return;
     }
     let scratch = &mut *scratch;
-    let mut totals_ready = false;
+    scratch.field.new_tick();
     for (id, rule, r) in rules.resolved() {
         if !ReactionRules::runs_under(rule, kind) {
             continue;
@@ -127,10 +128,6 @@ pub(crate) fn run_builtin_rules(
                 }
             }
             Trigger::Probability { kernel } => {
-                if !totals_ready {
-                    scratch.field.count_totals(&grid);
-                    totals_ready = true;
-                }
                 let detect_only = !r.kill && r.lose.is_none();
                 scratch.field.compute(&grid, r, kernel);
                 let field = &scratch.field;
@@ -155,88 +152,6 @@ pub(crate) fn run_builtin_rules(
             }
         }
     }
-}
-
-/// Particles of a system per parallel chunk of probability draws.
-const DRAW_CHUNK: usize = 32 * 1024;
-
-/// Draws are made a block at a time (a loop that vectorises), then compared with each particle's
-/// cell probability (a gather, which does not).
-const BLOCK: usize = 256;
-
-/// Every particle `i` (cell `keys[i]`) fires with probability `prob[cell]`: the list of
-/// `(i, p)` that fired, in index order. Counter-based draws make the chunks independent, so large
-/// systems are drawn in parallel with the same result.
-fn draw_triggers(
-    keys: &[u32],
-    prob: &[f32],
-    rng: &CounterRng,
-    fired: &mut Vec<(u32, f32)>,
-    parts: &mut Vec<Vec<(u32, f32)>>,
-) {
-    fired.clear();
-    let draw = |start: usize, keys: &[u32], out: &mut Vec<(u32, f32)>| {
-        let mut d = [0f32; BLOCK];
-        for (b, keys) in keys.chunks(BLOCK).enumerate() {
-            let first = (start + b * BLOCK) as u32;
-            let d = &mut d[..keys.len()];
-            rng.uniforms(first, d);
-            for ((&c, &u), i) in keys.iter().zip(d.iter()).zip(first..) {
-                let p = prob[c as usize];
-                if u < p {
-                    out.push((i, p));
-                }
-            }
-        }
-    };
-    if keys.len() < 2 * DRAW_CHUNK {
-        draw(0, keys, fired);
-        return;
-    }
-    let chunks = keys.len().div_ceil(DRAW_CHUNK);
-    parts.resize_with(chunks.max(parts.len()), Vec::new);
-    bevy::tasks::ComputeTaskPool::get().scope(|scope| {
-        for (c, (chunk, part)) in keys.chunks(DRAW_CHUNK).zip(parts.iter_mut()).enumerate() {
-            let draw = &draw;
-            scope.spawn(async move {
-                part.clear();
-                draw(c * DRAW_CHUNK, chunk, part);
-            });
-        }
-    });
-    for part in parts.iter().take(chunks) {
-        fired.extend_from_slice(part);
-    }
-}
-
-/// How many particles [`draw_triggers`] would list.
-fn count_triggers(keys: &[u32], prob: &[f32], rng: &CounterRng) -> u64 {
-    let count = |start: usize, keys: &[u32]| -> u64 {
-        let mut d = [0f32; BLOCK];
-        let mut fired = 0u64;
-        for (b, keys) in keys.chunks(BLOCK).enumerate() {
-            let d = &mut d[..keys.len()];
-            rng.uniforms((start + b * BLOCK) as u32, d);
-            let hits = keys
-                .iter()
-                .zip(d.iter())
-                .map(|(&c, &u)| (u < prob[c as usize]) as u32);
-            fired += hits.sum::<u32>() as u64;
-        }
-        fired
-    };
-    if keys.len() < 2 * DRAW_CHUNK {
-        return count(0, keys);
-    }
-    bevy::tasks::ComputeTaskPool::get()
-        .scope(|scope| {
-            for (c, chunk) in keys.chunks(DRAW_CHUNK).enumerate() {
-                let count = &count;
-                scope.spawn(async move { count(c * DRAW_CHUNK, chunk) });
-            }
-        })
-        .into_iter()
-        .sum()
 }
 
 fn emit(

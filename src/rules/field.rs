@@ -3,7 +3,9 @@
 //!
 //! Each pass is element by element over the cells' count arrays, written as zipped slices so
 //! that it vectorises: a million-particle world has hundreds of thousands of cells, and a scalar
-//! pass per cell cost as much as the draws themselves.
+//! pass per cell cost as much as the draws themselves. The own-cell kernel (the thesis's, and
+//! the most common) is one pass over blocks of cells whose sums stay in L1, so it reads each
+//! system's counts once and writes only the probabilities.
 
 use bevy::prelude::*;
 
@@ -11,11 +13,15 @@ use super::rule::Kernel;
 use super::rules::ResolvedRule;
 use crate::detect::ParticleGrid;
 
+/// Cells per block of the own-cell pass.
+const BLOCK: usize = 256;
+
 /// Per-cell scratch of the probabilistic rules, kept between ticks.
 #[derive(Default)]
 pub(crate) struct TriggerField {
-    /// The count of all systems in each cell.
+    /// The count of all systems in each cell (for general kernels), and whether it is this tick's.
     total: Vec<f32>,
+    total_ready: bool,
     /// The weighted count of a rule's partners in each cell.
     partner: Vec<f32>,
     /// The trigger probability in each cell.
@@ -23,6 +29,7 @@ pub(crate) struct TriggerField {
 }
 
 /// `out[c] += w * count[c]`, where the counts are the differences of `starts`.
+#[inline(always)]
 fn add_counts(out: &mut [f32], starts: &[u32], w: f32) {
     for ((o, &a), &b) in out.iter_mut().zip(starts).zip(&starts[1..]) {
         *o += w * (b - a) as f32;
@@ -35,19 +42,86 @@ fn ratio(a: f32, b: f32) -> f32 {
     if b > 0.0 { (a / b).min(1.0) } else { 0.0 }
 }
 
+crate::simd::dispatch! {
+    /// `prob[c] = pw · Σ w · count_partner(c) / tw · Σ count_system(c)`, capped at 1, block by
+    /// block (AVX2 where the CPU has it).
+    fn own_cell_pass(
+        prob: &mut [f32],
+        partners: &[(&[u32], f32)],
+        systems: &[&[u32]],
+        pw: f32,
+        tw: f32,
+    ) => own_cell_body
+}
+
+#[inline(always)]
+fn own_cell_body(
+    prob: &mut [f32],
+    partners: &[(&[u32], f32)],
+    systems: &[&[u32]],
+    pw: f32,
+    tw: f32,
+) {
+    for (b, out) in prob.chunks_mut(BLOCK).enumerate() {
+        let (c0, len) = (b * BLOCK, out.len());
+        let (mut pa, mut to) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
+        let (pa, to) = (&mut pa[..len], &mut to[..len]);
+        for &(starts, w) in partners {
+            add_counts(pa, &starts[c0..=c0 + len], w);
+        }
+        for starts in systems {
+            add_counts(to, &starts[c0..=c0 + len], 1.0);
+        }
+        for ((o, &a), &t) in out.iter_mut().zip(pa.iter()).zip(to.iter()) {
+            *o = ratio(pw * a, tw * t);
+        }
+    }
+}
+
 impl TriggerField {
-    /// Counts every system in every cell; once a tick, before the rules.
-    pub fn count_totals(&mut self, grid: &ParticleGrid) {
+    /// Starts a tick: the totals are counted again when a general kernel first needs them.
+    pub fn new_tick(&mut self) {
+        self.total_ready = false;
+    }
+
+    /// Counts every system in every cell, once a tick.
+    fn count_totals(&mut self, grid: &ParticleGrid) {
+        if self.total_ready {
+            return;
+        }
         self.total.clear();
         self.total.resize(grid.cells(), 0.0);
         for s in 0..grid.systems() {
             add_counts(&mut self.total, grid.starts(s), 1.0);
         }
+        self.total_ready = true;
+    }
+
+    /// The own-cell kernel in one blocked pass: partner and total sums of a block of cells in
+    /// stack arrays, then the probabilities. The same sums, in the same order, as the general
+    /// path.
+    fn own_cell(&mut self, grid: &ParticleGrid, r: &ResolvedRule, pw: f32, tw: f32) {
+        self.prob.clear();
+        self.prob.resize(grid.cells(), 0.0);
+        let partners: Vec<(&[u32], f32)> = r
+            .partners
+            .iter()
+            .map(|&(p, w)| (grid.starts(p), w))
+            .collect();
+        let systems: Vec<&[u32]> = (0..grid.systems()).map(|s| grid.starts(s)).collect();
+        own_cell_pass(&mut self.prob, &partners, &systems, pw, tw);
     }
 
     /// `prob[c]` = the probability that a subject particle in cell `c` fires under `kernel`:
     /// `Σ_taps partner_weight · Σ_partners w · count / Σ_taps total_weight · total`, capped at 1.
     pub fn compute(&mut self, grid: &ParticleGrid, r: &ResolvedRule, kernel: &Kernel) {
+        if let [t] = kernel.taps[..]
+            && t.offset == IVec2::ZERO
+        {
+            self.own_cell(grid, r, t.partner_weight, t.total_weight);
+            return;
+        }
+        self.count_totals(grid);
         let cells = grid.cells();
         self.partner.clear();
         self.partner.resize(cells, 0.0);
@@ -57,15 +131,6 @@ impl TriggerField {
         self.prob.clear();
         self.prob.resize(cells, 0.0);
         let (partner, total) = (&self.partner, &self.total);
-        if let [t] = kernel.taps[..]
-            && t.offset == IVec2::ZERO
-        {
-            // Own cell only: one element-wise pass.
-            for ((pr, &pa), &to) in self.prob.iter_mut().zip(partner).zip(total) {
-                *pr = ratio(t.partner_weight * pa, t.total_weight * to);
-            }
-            return;
-        }
         let (cols, rows) = (grid.cols() as i32, grid.rows() as i32);
         for y in 0..rows {
             for x in 0..cols {

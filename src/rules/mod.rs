@@ -43,6 +43,7 @@
 mod apply;
 mod buffer;
 mod builtin;
+mod draws;
 mod field;
 mod rule;
 #[allow(clippy::module_inception)]

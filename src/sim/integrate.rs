@@ -219,15 +219,25 @@ fn advance<const EDGE: u8, const DRAG: bool>(
     }
 }
 
-/// One fused pass over a chunk, writing each particle's cell key too when `KEYS`; returns the
-/// number of particles that died.
-#[inline]
-fn step_chunk<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
-    (position, velocity, life, lifetime, keys): &mut Chunk,
+crate::simd::dispatch! {
+    /// One fused pass over a chunk, writing each particle's cell key too when `KEYS`; returns
+    /// the number of particles that died. AVX2 where the CPU has it.
+    fn step_chunk<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
+        c: &mut Chunk<'_>,
+        m: &Motion,
+        cells: &CellGeometry,
+        dt: f32,
+    ) -> usize => step_chunk_body
+}
+
+#[inline(always)]
+fn step_chunk_body<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
+    c: &mut Chunk<'_>,
     m: &Motion,
     cells: &CellGeometry,
     dt: f32,
 ) -> usize {
+    let (position, velocity, life, lifetime, keys) = c;
     let a = m.acceleration;
     let s = Step {
         dt,

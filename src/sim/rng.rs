@@ -71,7 +71,7 @@ impl CounterRng {
     }
 
     /// `out[k] = uniform(start + k)`: a branch-free loop that vectorises.
-    #[inline]
+    #[inline(always)]
     pub fn uniforms(&self, start: u32, out: &mut [f32]) {
         for (u, i) in out.iter_mut().zip(start..) {
             *u = self.uniform(i);

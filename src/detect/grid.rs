@@ -230,11 +230,12 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
         }
         if !identity {
             pool.permute(&order, &mut s.scratch);
-            // The keys in the new order are each cell's index repeated over its range.
-            for c in 0..cells {
-                let (a, b) = (s.start[c] as usize, s.start[c + 1] as usize);
-                s.key[a..b].fill(c as u32);
+            // The keys in the new order, gathered in place over the order (each entry is read
+            // before it is overwritten); the old keys' buffer goes back to the pool.
+            for o in order.iter_mut() {
+                *o = key[*o as usize];
             }
+            core::mem::swap(&mut order, &mut s.key);
         }
         pool.cell_keys.keys = order;
     } else {

@@ -175,7 +175,12 @@ fn cases(a: &Args) -> Vec<Case> {
         DetectionMethod::Adaptive,
         DetectionMethod::Probabilistic,
     ];
-    let soup_steps = |n: usize| if n >= 100_000 { 10 } else { 30 };
+    // Enough steps for a steady median on a noisy machine, within a second or so a case.
+    let soup_steps = |n: usize| match n {
+        1_000_000.. => 20,
+        100_000.. => 60,
+        _ => 30,
+    };
     let (soup_n, random_n, scales): (Vec<usize>, Vec<usize>, Vec<f32>) = if a.quick {
         (vec![100, 1000, 5000], vec![1000], vec![1.0])
     } else {

@@ -4,7 +4,8 @@
 use bevy::prelude::*;
 
 use super::contact::ContactSink;
-use super::window::{Pending, Runs, Window, scan_window};
+use super::window::{Pending, Runs, WINDOW_BLOCK, Window, scan_window, windows};
+use crate::sim::CellGeometry;
 
 /// One system counting-sorted into a fine grid: sorted copies of the positions and radii (so the
 /// contact loop reads memory in order and the pool is left untouched) and each particle's pool
@@ -28,13 +29,13 @@ impl FineCells {
             + 8 * self.pos.capacity()
     }
 
-    fn build(&mut self, pos: &[Vec2], size: &[f32], g: &FineLayout) {
+    fn build(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry) {
         let n = pos.len();
-        let cells = g.cols as usize * g.rows as usize;
+        let cells = g.cells();
         self.start.clear();
         self.start.resize(cells + 1, 0);
         self.key.clear();
-        self.key.extend(pos.iter().map(|p| g.cell(*p)));
+        self.key.extend(pos.iter().map(|p| g.key(*p)));
         for &k in &self.key {
             self.start[k as usize + 1] += 1;
         }
@@ -64,48 +65,17 @@ impl FineCells {
     }
 }
 
-/// The layout of a fine grid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct FineLayout {
-    origin: Vec2,
-    inv: f32,
-    cols: u32,
-    rows: u32,
-}
-
-impl FineLayout {
-    /// Cells of side `d` over `bounds`, coarsened if there would be more than `max_cells`.
-    fn new(bounds: Rect, d: f32, max_cells: usize) -> Self {
-        let size = bounds.size();
-        let mut d = d.max(1e-6);
-        let min_d = (size.x * size.y / max_cells as f32).sqrt();
-        d = d.max(min_d);
-        let cols = ((size.x / d).ceil() as u32).clamp(1, 1 << 15);
-        let rows = ((size.y / d).ceil() as u32).clamp(1, 1 << 15);
-        // The cell side actually used (>= d on both axes).
-        let side = (size.x / cols as f32).max(size.y / rows as f32).max(d);
-        Self {
-            origin: bounds.min,
-            inv: 1.0 / side,
-            cols: ((size.x / side).ceil() as u32).max(1),
-            rows: ((size.y / side).ceil() as u32).max(1),
-        }
-    }
-
-    /// Cell coordinates, clamped to the grid (clamping is monotone, so windows stay exact).
-    #[inline(always)]
-    fn xy(&self, p: Vec2) -> UVec2 {
-        let q = (p - self.origin) * self.inv;
-        let x = q.x.clamp(0.0, (self.cols - 1) as f32) as i32 as u32;
-        let y = q.y.clamp(0.0, (self.rows - 1) as f32) as i32 as u32;
-        UVec2::new(x, y)
-    }
-
-    #[inline(always)]
-    fn cell(&self, p: Vec2) -> u32 {
-        let c = self.xy(p);
-        c.y * self.cols + c.x
-    }
+/// The cells of a fine grid: side `d` over `bounds`, coarsened if there would be more than
+/// `max_cells`.
+fn fine_layout(bounds: Rect, d: f32, max_cells: usize) -> CellGeometry {
+    let size = bounds.size();
+    let min_d = (size.x * size.y / max_cells as f32).sqrt();
+    let d = d.max(1e-6).max(min_d);
+    let cols = ((size.x / d).ceil() as u32).clamp(1, 1 << 15);
+    let rows = ((size.y / d).ceil() as u32).clamp(1, 1 << 15);
+    // The cell side actually used (>= d on both axes).
+    let side = (size.x / cols as f32).max(size.y / rows as f32).max(d);
+    CellGeometry::new(bounds, side)
 }
 
 /// Fine grids and search buffers kept between ticks (no allocation once warm).
@@ -173,7 +143,7 @@ impl AdaptiveCells {
         let n = a_pos.len() + if same { 0 } else { b_pos.len() };
         // About two particles a cell at most: finer grids cost more in per-cell work than they
         // save.
-        let layout = FineLayout::new(bounds, d, n / 2 + 64);
+        let layout = fine_layout(bounds, d, n / 2 + 64);
         if same {
             self.a.build(a_pos, a_size, &layout);
         } else if n >= 50_000 {
@@ -203,51 +173,67 @@ impl AdaptiveCells {
         } else {
             (&self.a, &self.b)
         };
-        let layout = &g.layout;
-        let cols = layout.cols as usize;
-        let runs = Runs {
-            start: &fb.start,
-            pos: &fb.pos,
-            ext: &fb.radius,
-            ext_scale: 1.0,
-        };
-        let mut pending = Pending::new();
-        let first = range.start;
-        for (k, (&p, &r)) in fa.pos[range.clone()]
-            .iter()
-            .zip(&fa.radius[range])
-            .enumerate()
-        {
+        if same {
+            scan_fine::<true>(g, fa, fb, range, out);
+        } else {
+            scan_fine::<false>(g, fa, fb, range, out);
+        }
+    }
+}
+
+/// The contacts of the sorted particles `range` of `fa` against `fb`.
+fn scan_fine<const SAME: bool>(
+    g: &FineGrid,
+    fa: &FineCells,
+    fb: &FineCells,
+    range: core::ops::Range<usize>,
+    out: &mut impl ContactSink,
+) {
+    let layout = &g.layout;
+    let cols = layout.cols as usize;
+    let runs = Runs {
+        start: &fb.start,
+        pos: &fb.pos,
+        ext: &fb.radius,
+        ext_scale: 1.0,
+    };
+    let mut pending = Pending::new();
+    let mut win = [Window::default(); WINDOW_BLOCK];
+    let index = &fb.index;
+    for first in range.clone().step_by(WINDOW_BLOCK) {
+        let end = (first + WINDOW_BLOCK).min(range.end);
+        let win = &mut win[..end - first];
+        // The same per-particle windows as the grid method (see `grid_contacts`).
+        windows(
+            layout,
+            &fa.pos[first..end],
+            &fa.radius[first..end],
+            1.0,
+            g.half_b,
+            win,
+        );
+        for (k, w) in win.iter().enumerate() {
             let i = first + k;
-            // The same per-particle window as the grid method (see `grid_contacts`).
-            let reach = Vec2::splat((r + g.half_b) * (1.0 + 1e-5) + 1e-7);
-            let w = Window {
-                lo: layout.xy(p - reach),
-                hi: layout.xy(p + reach),
-                own: layout.xy(p),
-            };
-            let index = &fb.index;
-            scan_window(
+            scan_window::<SAME>(
                 i,
-                p,
-                r,
-                &w,
+                fa.pos[i],
+                fa.radius[i],
+                w,
                 cols,
                 &runs,
-                same,
                 fa.index[i],
                 |j| index[j],
                 &mut pending,
                 out,
             );
         }
-        pending.flush(out);
     }
+    pending.flush(out);
 }
 
 /// A fine grid built for one pair of systems.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct FineGrid {
-    layout: FineLayout,
+    layout: CellGeometry,
     half_b: f32,
 }

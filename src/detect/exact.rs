@@ -1,10 +1,8 @@
 //! The exact method on the uniform grid.
 
-use bevy::prelude::*;
-
 use super::contact::ContactSink;
 use super::grid::ParticleGrid;
-use super::window::{Pending, Runs, Window, scan_window};
+use super::window::{Pending, Runs, WINDOW_BLOCK, Window, scan_window, windows};
 use crate::sim::ParticlePool;
 
 /// Every contacting pair between systems `a` and `b` (registry indices) on a sorted grid. With
@@ -45,8 +43,23 @@ pub fn grid_contacts_range(
     if pa.is_empty() || pb.is_empty() {
         return;
     }
-    let same = a == b;
+    if a == b {
+        scan::<true>(grid, b, pa, pb, range, out);
+    } else {
+        scan::<false>(grid, b, pa, pb, range, out);
+    }
+}
+
+fn scan<const SAME: bool>(
+    grid: &ParticleGrid,
+    b: usize,
+    pa: &ParticlePool,
+    pb: &ParticlePool,
+    range: core::ops::Range<usize>,
+    out: &mut impl ContactSink,
+) {
     let cols = grid.cols() as usize;
+    let geometry = grid.geometry();
     let half_b = 0.5 * grid.max_size(b);
     let runs = Runs {
         start: grid.starts(b),
@@ -56,30 +69,33 @@ pub fn grid_contacts_range(
     };
     let (apos, asz) = (pa.positions(), pa.sizes());
     let mut pending = Pending::new();
-    let first = range.start;
-    for (k, (&p, &s)) in apos[range.clone()].iter().zip(&asz[range]).enumerate() {
-        let i = first + k;
-        let r = 0.5 * s;
-        // A hair wider than the largest contact distance, against rounding in the squares.
-        let reach = Vec2::splat((r + half_b) * (1.0 + 1e-5) + 1e-7);
-        let w = Window {
-            lo: grid.cell_xy(p - reach),
-            hi: grid.cell_xy(p + reach),
-            own: grid.cell_xy(p),
-        };
-        scan_window(
-            i,
-            p,
-            r,
-            &w,
-            cols,
-            &runs,
-            same,
-            i as u32,
-            |j| j as u32,
-            &mut pending,
-            out,
+    let mut win = [Window::default(); WINDOW_BLOCK];
+    for first in range.clone().step_by(WINDOW_BLOCK) {
+        let end = (first + WINDOW_BLOCK).min(range.end);
+        let win = &mut win[..end - first];
+        windows(
+            &geometry,
+            &apos[first..end],
+            &asz[first..end],
+            0.5,
+            half_b,
+            win,
         );
+        for (k, w) in win.iter().enumerate() {
+            let i = first + k;
+            scan_window::<SAME>(
+                i,
+                apos[i],
+                0.5 * asz[i],
+                w,
+                cols,
+                &runs,
+                i as u32,
+                |j| j as u32,
+                &mut pending,
+                out,
+            );
+        }
     }
     pending.flush(out);
 }

@@ -3,6 +3,7 @@
 use bevy::prelude::*;
 
 use super::contact::{ContactSink, touching};
+use crate::sim::CellGeometry;
 
 /// One side of a cell-sorted layout: `start[c]..start[c + 1]` is cell `c`'s run in `pos`/`ext`.
 pub(crate) struct Runs<'a> {
@@ -17,10 +18,48 @@ pub(crate) struct Runs<'a> {
 }
 
 /// Where particle `i` (at `p`, radius `r`) searches: cells `lo..=hi`, its own cell `own`.
+#[derive(Clone, Copy, Default)]
 pub(crate) struct Window {
     pub lo: UVec2,
     pub hi: UVec2,
     pub own: UVec2,
+}
+
+/// Particles whose windows are computed together.
+pub(crate) const WINDOW_BLOCK: usize = 128;
+
+crate::simd::dispatch! {
+    /// The search windows of particles at `pos` with radii `ext_scale * ext`, against a side
+    /// whose largest radius is `half_b`, on the cells `g`: `[p − R, p + R]` with `R` a hair
+    /// wider than `r + half_b` (against rounding in the squares). Branch-free, in AVX2 where
+    /// the CPU has it.
+    pub(crate) fn windows(
+        g: &CellGeometry,
+        pos: &[Vec2],
+        ext: &[f32],
+        ext_scale: f32,
+        half_b: f32,
+        out: &mut [Window],
+    ) => windows_body
+}
+
+#[inline(always)]
+fn windows_body(
+    g: &CellGeometry,
+    pos: &[Vec2],
+    ext: &[f32],
+    ext_scale: f32,
+    half_b: f32,
+    out: &mut [Window],
+) {
+    for ((w, &p), &e) in out.iter_mut().zip(pos).zip(ext) {
+        let reach = Vec2::splat((ext_scale * e + half_b) * (1.0 + 1e-5) + 1e-7);
+        *w = Window {
+            lo: g.xy(p - reach),
+            hi: g.xy(p + reach),
+            own: g.xy(p),
+        };
+    }
 }
 
 /// Contacts pending a flush: written unconditionally and kept when touching, so the narrow phase
@@ -55,29 +94,28 @@ impl Pending {
     }
 }
 
-/// Tests particle `i` of `a` against every particle of `b` in its window. `same`: `a` and `b`
+/// Tests particle `i` of `a` against every particle of `b` in its window. `SAME`: `a` and `b`
 /// are one layout, and only pairs `(i, j > i)` are tested (own cell after `i`, cells to the right,
 /// rows above), so each unordered pair is found once. `id_a` and `id_b` map layout positions to
 /// the reported indices.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(crate) fn scan_window(
+pub(crate) fn scan_window<const SAME: bool>(
     i: usize,
     p: Vec2,
     r: f32,
     w: &Window,
     cols: usize,
     b: &Runs,
-    same: bool,
     id_a: u32,
     id_b: impl Fn(usize) -> u32,
     pending: &mut Pending,
     out: &mut impl ContactSink,
 ) {
-    let y0 = if same { w.own.y } else { w.lo.y };
+    let y0 = if SAME { w.own.y } else { w.lo.y };
     for ny in y0..=w.hi.y {
         let row = ny as usize * cols;
-        let forward = same && ny == w.own.y;
+        let forward = SAME && ny == w.own.y;
         let x0 = if forward { w.own.x } else { w.lo.x } as usize;
         let b0 = b.start[row + x0] as usize;
         let b1 = b.start[row + w.hi.x as usize + 1] as usize;

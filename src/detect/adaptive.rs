@@ -13,7 +13,6 @@ use crate::sim::CellGeometry;
 #[derive(Debug, Default, Clone)]
 pub struct FineCells {
     start: Vec<u32>,
-    key: Vec<u32>,
     pos: Vec<Vec2>,
     radius: Vec<f32>,
     index: Vec<u32>,
@@ -22,10 +21,7 @@ pub struct FineCells {
 impl FineCells {
     /// Bytes held (for the memory report).
     pub fn bytes(&self) -> usize {
-        4 * (self.start.capacity()
-            + self.key.capacity()
-            + self.radius.capacity()
-            + self.index.capacity())
+        4 * (self.start.capacity() + self.radius.capacity() + self.index.capacity())
             + 8 * self.pos.capacity()
     }
 
@@ -34,10 +30,11 @@ impl FineCells {
         let cells = g.cells();
         self.start.clear();
         self.start.resize(cells + 1, 0);
-        self.key.clear();
-        self.key.extend(pos.iter().map(|p| g.key(*p)));
-        for &k in &self.key {
-            self.start[k as usize + 1] += 1;
+        // The keys are computed twice (count, then scatter) rather than stored: 4 bytes a
+        // particle less, for a few instructions.
+        let start = &mut self.start[..];
+        for p in pos {
+            start[g.key(*p) as usize + 1] += 1;
         }
         let mut acc = 0;
         for v in self.start.iter_mut() {
@@ -51,12 +48,19 @@ impl FineCells {
         self.index.clear();
         self.index.resize(n, 0);
         // Scatter with start[k] as the cursor, then shift it back.
-        for (i, &k) in self.key.iter().enumerate() {
-            let d = self.start[k as usize] as usize;
-            self.pos[d] = pos[i];
-            self.radius[d] = 0.5 * size[i];
-            self.index[d] = i as u32;
-            self.start[k as usize] += 1;
+        let (start, out_pos, radius, index) = (
+            &mut self.start[..],
+            &mut self.pos[..],
+            &mut self.radius[..],
+            &mut self.index[..],
+        );
+        for (i, (p, &sz)) in pos.iter().zip(size).enumerate() {
+            let k = g.key(*p) as usize;
+            let d = start[k] as usize;
+            out_pos[d] = *p;
+            radius[d] = 0.5 * sz;
+            index[d] = i as u32;
+            start[k] += 1;
         }
         for k in (1..=cells).rev() {
             self.start[k] = self.start[k - 1];
@@ -99,8 +103,8 @@ impl AdaptiveCells {
 /// unordered pair once).
 ///
 /// Both sides are counting-sorted into a grid whose cell side is the largest contact distance of
-/// the pair (`max r_a + max r_b`, widened only where the grid would have more cells than half the
-/// particles), so a particle's search window spans at most 3 × 3 cells and the candidates track
+/// the pair (`max r_a + max r_b`, widened only where the grid would have more cells than a quarter
+/// of the particles), so a particle's search window spans at most 3 × 3 cells and the candidates track
 /// the true neighbour density however concentrated a system is and whatever cell size the game
 /// configured. Particles of `a` are visited in cell order (empty cells cost nothing); each row of
 /// a particle's window is one contiguous run of `b`'s sorted copy.
@@ -141,9 +145,9 @@ impl AdaptiveCells {
         let half_b = 0.5 * max_of(b_size);
         let d = 0.5 * max_of(a_size) + half_b;
         let n = a_pos.len() + if same { 0 } else { b_pos.len() };
-        // About two particles a cell at most: finer grids cost more in per-cell work than they
-        // save.
-        let layout = fine_layout(bounds, d, n / 2 + 64);
+        // About four particles a cell at most: finer grids cost more in per-cell work than they
+        // save (a cap of n/2 cells measured the same as n/4, with twice the count arrays).
+        let layout = fine_layout(bounds, d, n / 4 + 64);
         if same {
             self.a.build(a_pos, a_size, &layout);
         } else if n >= 50_000 {

@@ -506,58 +506,55 @@ impl ParticlePool {
         self.size_bound = max_of(&self.size);
     }
 
+    /// Applies `order` in place, cycle by cycle: every array at once, one element held aside
+    /// per cycle, so no second copy of the pool is needed. Once the pools are in cell order
+    /// almost every particle is a fixed point and the cycles are short shifts of neighbours, so
+    /// the walk stays in cache.
     fn gather(&mut self, order: &[u32], scratch: &mut PoolScratch) {
-        // Once the pools are in cell order, the order is mostly runs of consecutive sources
-        // (particles that stayed in their cell): then copy each array run by run. A scattered
-        // order (the first sort) is gathered element by element, and the run list, kept to at
-        // most one run per 8 particles, stays small.
         let n = order.len();
-        let run_count = 1 + order.windows(2).filter(|w| w[1] != w[0] + 1).count();
-        if run_count * 8 > n {
-            fn gather<T: Copy>(src: &mut Vec<T>, tmp: &mut Vec<T>, order: &[u32]) {
-                tmp.clear();
-                tmp.reserve_exact(src.capacity());
-                tmp.extend(order.iter().map(|&i| src[i as usize]));
-                core::mem::swap(src, tmp);
+        let done = &mut scratch.done;
+        done.clear();
+        done.resize(n.div_ceil(64), 0);
+        let (pos, vel, size) = (
+            &mut self.position[..],
+            &mut self.velocity[..],
+            &mut self.size[..],
+        );
+        let (life, lifetime, color) = (
+            &mut self.life[..],
+            &mut self.lifetime[..],
+            &mut self.color[..],
+        );
+        for start in 0..n {
+            let first = order[start] as usize;
+            if first == start || done[start / 64] & (1 << (start % 64)) != 0 {
+                continue;
             }
-            gather(&mut self.position, &mut scratch.v2, order);
-            gather(&mut self.velocity, &mut scratch.v2, order);
-            gather(&mut self.size, &mut scratch.f, order);
-            gather(&mut self.life, &mut scratch.f, order);
-            gather(&mut self.lifetime, &mut scratch.f, order);
-            gather(&mut self.color, &mut scratch.c, order);
-            return;
-        }
-        let runs = &mut scratch.runs;
-        runs.clear();
-        let mut i = 0;
-        while i < n {
-            let s = order[i];
-            let mut j = i + 1;
-            while j < n && order[j] == s + (j - i) as u32 {
-                j += 1;
+            let held = (
+                pos[start],
+                vel[start],
+                size[start],
+                life[start],
+                lifetime[start],
+                color[start],
+            );
+            let mut d = start;
+            loop {
+                done[d / 64] |= 1 << (d % 64);
+                let s = order[d] as usize;
+                if s == start {
+                    (pos[d], vel[d], size[d], life[d], lifetime[d], color[d]) = held;
+                    break;
+                }
+                pos[d] = pos[s];
+                vel[d] = vel[s];
+                size[d] = size[s];
+                life[d] = life[s];
+                lifetime[d] = lifetime[s];
+                color[d] = color[s];
+                d = s;
             }
-            runs.push((s, (j - i) as u32));
-            i = j;
         }
-        fn gather_runs<T: Copy>(src: &mut Vec<T>, tmp: &mut Vec<T>, runs: &[(u32, u32)]) {
-            tmp.clear();
-            // Keep the pool's reserved capacity across the swap.
-            tmp.reserve_exact(src.capacity());
-            for &(s, n) in runs {
-                tmp.extend_from_slice(&src[s as usize..(s + n) as usize]);
-            }
-            core::mem::swap(src, tmp);
-        }
-        // One spare buffer per element type: after a swap it holds the old array, which the next
-        // gather of that type overwrites.
-        let runs = &scratch.runs;
-        gather_runs(&mut self.position, &mut scratch.v2, runs);
-        gather_runs(&mut self.velocity, &mut scratch.v2, runs);
-        gather_runs(&mut self.size, &mut scratch.f, runs);
-        gather_runs(&mut self.life, &mut scratch.f, runs);
-        gather_runs(&mut self.lifetime, &mut scratch.f, runs);
-        gather_runs(&mut self.color, &mut scratch.c, runs);
     }
 
     /// Feeds every live particle's exact bits into `hasher` (for the state hash).
@@ -583,21 +580,17 @@ impl ParticlePool {
     }
 }
 
-/// Spare buffers for [`ParticlePool::permute`], kept between ticks so that reordering allocates
-/// nothing once warm.
+/// The scratch of [`ParticlePool::permute`]: one bit a particle (which slots a cycle has
+/// filled), kept between ticks so that reordering allocates nothing once warm.
 #[derive(Default, Debug)]
 pub(crate) struct PoolScratch {
-    v2: Vec<Vec2>,
-    f: Vec<f32>,
-    c: Vec<[u8; 4]>,
-    runs: Vec<(u32, u32)>,
+    done: Vec<u64>,
 }
 
 impl PoolScratch {
     /// Bytes held.
     pub(crate) fn bytes(&self) -> usize {
-        8 * (self.v2.capacity() + self.runs.capacity())
-            + 4 * (self.f.capacity() + self.c.capacity())
+        8 * self.done.capacity()
     }
 }
 

@@ -5,7 +5,10 @@ use bevy::prelude::*;
 
 use super::contact::ContactSink;
 use super::window::{Pending, Runs, WINDOW_BLOCK, Window, scan_window, windows};
-use crate::sim::CellGeometry;
+use crate::sim::{CellGeometry, keys_into};
+
+/// Particles whose fine-cell keys are computed together.
+const KEY_BLOCK: usize = 256;
 
 /// One system counting-sorted into a fine grid: sorted copies of the positions and radii (so the
 /// contact loop reads memory in order and the pool is left untouched) and each particle's pool
@@ -30,11 +33,16 @@ impl FineCells {
         let cells = g.cells();
         self.start.clear();
         self.start.resize(cells + 1, 0);
-        // The keys are computed twice (count, then scatter) rather than stored: 4 bytes a
-        // particle less, for a few instructions.
+        // The keys are computed twice (count, then scatter), a block at a time, rather than
+        // stored: 4 bytes a particle less.
+        let mut keys = [0u32; KEY_BLOCK];
         let start = &mut self.start[..];
-        for p in pos {
-            start[g.key(*p) as usize + 1] += 1;
+        for block in pos.chunks(KEY_BLOCK) {
+            let keys = &mut keys[..block.len()];
+            keys_into(g, block, keys);
+            for &k in keys.iter() {
+                start[k as usize + 1] += 1;
+            }
         }
         let mut acc = 0;
         for v in self.start.iter_mut() {
@@ -54,13 +62,21 @@ impl FineCells {
             &mut self.radius[..],
             &mut self.index[..],
         );
-        for (i, (p, &sz)) in pos.iter().zip(size).enumerate() {
-            let k = g.key(*p) as usize;
-            let d = start[k] as usize;
-            out_pos[d] = *p;
-            radius[d] = 0.5 * sz;
-            index[d] = i as u32;
-            start[k] += 1;
+        for (b, (block, sizes)) in pos
+            .chunks(KEY_BLOCK)
+            .zip(size.chunks(KEY_BLOCK))
+            .enumerate()
+        {
+            let keys = &mut keys[..block.len()];
+            keys_into(g, block, keys);
+            for (k, ((p, &sz), &key)) in block.iter().zip(sizes).zip(keys.iter()).enumerate() {
+                let key = key as usize;
+                let d = start[key] as usize;
+                out_pos[d] = *p;
+                radius[d] = 0.5 * sz;
+                index[d] = (b * KEY_BLOCK + k) as u32;
+                start[key] += 1;
+            }
         }
         for k in (1..=cells).rev() {
             self.start[k] = self.start[k - 1];

@@ -4,7 +4,7 @@ use core::ops::Range;
 
 use bevy::prelude::*;
 
-use crate::sim::{CellGeometry, ParticlePool, PoolScratch};
+use crate::sim::{CellGeometry, ParticlePool, PoolScratch, keys_into};
 
 /// The cells of one particle system.
 #[derive(Debug, Default)]
@@ -196,7 +196,8 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
         pool.cell_keys.geometry = None;
     } else {
         s.key.clear();
-        s.key.extend(pool.positions().iter().map(|&p| g.key(p)));
+        s.key.resize(n, 0);
+        keys_into(g, pool.positions(), &mut s.key);
     }
     // Counts: `start[c]` is the number in cell `c`, then an inclusive prefix sum makes it the end
     // of cell `c`'s range.

@@ -90,6 +90,18 @@ impl CellGeometry {
     }
 }
 
+crate::simd::dispatch! {
+    /// `out[i] = g.key(pos[i])` (AVX2 where the CPU has it).
+    pub(crate) fn keys_into(g: &CellGeometry, pos: &[Vec2], out: &mut [u32]) => keys_into_body
+}
+
+#[inline(always)]
+fn keys_into_body(g: &CellGeometry, pos: &[Vec2], out: &mut [u32]) {
+    for (k, p) in out.iter_mut().zip(pos) {
+        *k = g.key(*p);
+    }
+}
+
 /// `floor(x)` for `0 <= x <= 2^22`, without a float-to-integer cast (Rust's saturating casts
 /// do not vectorise): adding `2^23` rounds `x` to an integer held in the mantissa bits, and one is
 /// taken off where that rounded up.

@@ -13,6 +13,7 @@ pub mod rng;
 mod system;
 mod template;
 
+pub(crate) use cells::keys_into;
 pub use cells::{CellGeometry, CellKeying, MAX_AXIS_CELLS, MAX_CELLS};
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters};
 pub use hash::{state_hash, state_hash_hex};

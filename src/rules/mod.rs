@@ -3,7 +3,7 @@
 //!
 //! # Writing a rule as a system
 //! A game's own rule is an ordinary Bevy system in [`RuleSystems`] (inside
-//! [`IpsSystems::Interact`](crate::IpsSystems::Interact)). It reads the [`ContactSet`] (ask for a
+//! [`IpsSystems::Interact`]). It reads the [`ContactSet`] (ask for a
 //! pair with [`ContactRequests::add`]) or the [`ParticleGrid`]'s counts, and the pools, and writes
 //! into the [`ReactionBuffer`]; nothing changes until `Apply`, so it sees the same state as every
 //! other rule:

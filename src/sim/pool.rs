@@ -501,7 +501,7 @@ impl ParticlePool {
     pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PoolScratch) {
         debug_assert_eq!(order.len(), self.len());
         self.cell_keys.geometry = None;
-        self.gather(order, scratch);
+        self.permute_in_place(order, scratch);
         // The sizes were just read: make the bound exact.
         self.size_bound = max_of(&self.size);
     }
@@ -510,7 +510,7 @@ impl ParticlePool {
     /// per cycle, so no second copy of the pool is needed. Once the pools are in cell order
     /// almost every particle is a fixed point and the cycles are short shifts of neighbours, so
     /// the walk stays in cache.
-    fn gather(&mut self, order: &[u32], scratch: &mut PoolScratch) {
+    fn permute_in_place(&mut self, order: &[u32], scratch: &mut PoolScratch) {
         let n = order.len();
         let done = &mut scratch.done;
         done.clear();

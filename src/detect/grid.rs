@@ -37,7 +37,6 @@ pub(crate) struct SystemCells {
 #[derive(Resource, Debug, Default)]
 pub struct ParticleGrid {
     geometry: CellGeometry,
-    cell_size: f32,
     sorted: bool,
     pub(crate) systems: Vec<SystemCells>,
 }
@@ -63,9 +62,10 @@ impl ParticleGrid {
         self.geometry
     }
 
-    /// Side of a cell in world units.
+    /// Side of a cell in world units (the configured size, unless that asked for more than
+    /// [`MAX_CELLS`](crate::sim::MAX_CELLS) cells and was coarsened).
     pub fn cell_size(&self) -> f32 {
-        self.cell_size
+        self.geometry.cell_size
     }
 
     /// Number of systems in the grid (the registry's order).
@@ -157,7 +157,6 @@ impl ParticleGrid {
         sort: bool,
     ) {
         self.geometry = CellGeometry::new(bounds, cell_size);
-        self.cell_size = cell_size;
         self.sorted = sort;
         self.systems.resize_with(pools.len(), SystemCells::default);
         let geometry = self.geometry;

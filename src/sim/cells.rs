@@ -7,13 +7,15 @@
 
 use bevy::prelude::*;
 
-/// The cells of a uniform grid over a rectangle: `cols × rows` square cells of side `1 / inv_cell`
+/// The cells of a uniform grid over a rectangle: `cols × rows` square cells of side `cell_size`
 /// from `origin`, numbered row-major. At most [`MAX_AXIS_CELLS`] a side and [`MAX_CELLS`] in all
 /// ([`IpsConfig::validate`](crate::IpsConfig::validate) refuses a finer grid).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CellGeometry {
     /// The lower-left corner of cell 0.
     pub origin: Vec2,
+    /// The side of a cell.
+    pub cell_size: f32,
     /// One over the cell side.
     pub inv_cell: f32,
     /// Columns (at least 1).
@@ -41,6 +43,7 @@ impl CellGeometry {
         }
         let g = Self {
             origin: bounds.min,
+            cell_size,
             inv_cell: 1.0 / cell_size,
             cols: (size.x.ceil() as u32).max(1),
             rows: (size.y.ceil() as u32).max(1),
@@ -59,6 +62,7 @@ impl CellGeometry {
                 .max((size.x * size.y / MAX_CELLS as f32).sqrt() * 1.001);
             Self::try_new(bounds, side).unwrap_or(Self {
                 origin: bounds.min,
+                cell_size: f32::INFINITY,
                 inv_cell: 0.0,
                 cols: 1,
                 rows: 1,

@@ -31,29 +31,32 @@ pub fn force_baseline(on: bool) {
     BASELINE_ONLY.store(on, Ordering::Relaxed);
 }
 
-/// Defines `$name`, which runs `$body` compiled with AVX2 when [`avx2`] says so, else as built.
-/// `$body` must be an `#[inline(always)]` function so that it is compiled into both versions.
+/// Defines the function written inside it twice: as built, and compiled with AVX2 enabled; a
+/// call runs the AVX2 version when [`avx2`] says so. The body is one `#[inline(always)]`
+/// function, so both versions are the same code.
 macro_rules! dispatch {
     (
         $(#[$meta:meta])*
         $vis:vis fn $name:ident $(<$(const $c:ident: $ct:ty),*>)? ($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?
-        => $body:ident
+        $body:block
     ) => {
         $(#[$meta])*
         #[inline]
         $vis fn $name $(<$(const $c: $ct),*>)? ($($arg: $ty),*) $(-> $ret)? {
+            #[inline(always)]
+            fn body $(<$(const $c: $ct),*>)? ($($arg: $ty),*) $(-> $ret)? $body
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx2")]
                 fn wide $(<$(const $c: $ct),*>)? ($($arg: $ty),*) $(-> $ret)? {
-                    $body $(::<$($c),*>)? ($($arg),*)
+                    body $(::<$($c),*>)? ($($arg),*)
                 }
                 if $crate::simd::avx2() {
                     // SAFETY: `avx2()` checked that this CPU has AVX2.
                     return unsafe { wide $(::<$($c),*>)? ($($arg),*) };
                 }
             }
-            $body $(::<$($c),*>)? ($($arg),*)
+            body $(::<$($c),*>)? ($($arg),*)
         }
     };
 }

@@ -40,25 +40,15 @@ crate::simd::dispatch! {
         ext_scale: f32,
         half_b: f32,
         out: &mut [Window],
-    ) => windows_body
-}
-
-#[inline(always)]
-fn windows_body(
-    g: &CellGeometry,
-    pos: &[Vec2],
-    ext: &[f32],
-    ext_scale: f32,
-    half_b: f32,
-    out: &mut [Window],
-) {
-    for ((w, &p), &e) in out.iter_mut().zip(pos).zip(ext) {
-        let reach = Vec2::splat((ext_scale * e + half_b) * (1.0 + 1e-5) + 1e-7);
-        *w = Window {
-            lo: g.xy(p - reach),
-            hi: g.xy(p + reach),
-            own: g.xy(p),
-        };
+    ) {
+        for ((w, &p), &e) in out.iter_mut().zip(pos).zip(ext) {
+            let reach = Vec2::splat((ext_scale * e + half_b) * (1.0 + 1e-5) + 1e-7);
+            *w = Window {
+                lo: g.xy(p - reach),
+                hi: g.xy(p + reach),
+                own: g.xy(p),
+            };
+        }
     }
 }
 

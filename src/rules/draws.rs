@@ -15,24 +15,20 @@ const BLOCK: usize = 256;
 
 crate::simd::dispatch! {
     /// How many of the particles `start..` (cells `keys`) fire.
-    fn count_fired(keys: &[u32], prob: &[f32], rng: &CounterRng, start: u32) -> u64
-        => count_fired_body
-}
-
-#[inline(always)]
-fn count_fired_body(keys: &[u32], prob: &[f32], rng: &CounterRng, start: u32) -> u64 {
-    let mut d = [0f32; BLOCK];
-    let mut fired = 0u64;
-    for (b, keys) in keys.chunks(BLOCK).enumerate() {
-        let d = &mut d[..keys.len()];
-        rng.uniforms(start + (b * BLOCK) as u32, d);
-        let hits = keys
-            .iter()
-            .zip(d.iter())
-            .map(|(&c, &u)| (u < prob[c as usize]) as u32);
-        fired += hits.sum::<u32>() as u64;
+    fn count_fired(keys: &[u32], prob: &[f32], rng: &CounterRng, start: u32) -> u64 {
+        let mut d = [0f32; BLOCK];
+        let mut fired = 0u64;
+        for (b, keys) in keys.chunks(BLOCK).enumerate() {
+            let d = &mut d[..keys.len()];
+            rng.uniforms(start + (b * BLOCK) as u32, d);
+            let hits = keys
+                .iter()
+                .zip(d.iter())
+                .map(|(&c, &u)| (u < prob[c as usize]) as u32);
+            fired += hits.sum::<u32>() as u64;
+        }
+        fired
     }
-    fired
 }
 
 crate::simd::dispatch! {
@@ -44,26 +40,17 @@ crate::simd::dispatch! {
         rng: &CounterRng,
         start: u32,
         out: &mut Vec<(u32, f32)>,
-    ) => list_fired_body
-}
-
-#[inline(always)]
-fn list_fired_body(
-    keys: &[u32],
-    prob: &[f32],
-    rng: &CounterRng,
-    start: u32,
-    out: &mut Vec<(u32, f32)>,
-) {
-    let mut d = [0f32; BLOCK];
-    for (b, keys) in keys.chunks(BLOCK).enumerate() {
-        let first = start + (b * BLOCK) as u32;
-        let d = &mut d[..keys.len()];
-        rng.uniforms(first, d);
-        for ((&c, &u), i) in keys.iter().zip(d.iter()).zip(first..) {
-            let p = prob[c as usize];
-            if u < p {
-                out.push((i, p));
+    ) {
+        let mut d = [0f32; BLOCK];
+        for (b, keys) in keys.chunks(BLOCK).enumerate() {
+            let first = start + (b * BLOCK) as u32;
+            let d = &mut d[..keys.len()];
+            rng.uniforms(first, d);
+            for ((&c, &u), i) in keys.iter().zip(d.iter()).zip(first..) {
+                let p = prob[c as usize];
+                if u < p {
+                    out.push((i, p));
+                }
             }
         }
     }

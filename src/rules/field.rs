@@ -51,29 +51,20 @@ crate::simd::dispatch! {
         systems: &[&[u32]],
         pw: f32,
         tw: f32,
-    ) => own_cell_body
-}
-
-#[inline(always)]
-fn own_cell_body(
-    prob: &mut [f32],
-    partners: &[(&[u32], f32)],
-    systems: &[&[u32]],
-    pw: f32,
-    tw: f32,
-) {
-    for (b, out) in prob.chunks_mut(BLOCK).enumerate() {
-        let (c0, len) = (b * BLOCK, out.len());
-        let (mut pa, mut to) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
-        let (pa, to) = (&mut pa[..len], &mut to[..len]);
-        for &(starts, w) in partners {
-            add_counts(pa, &starts[c0..=c0 + len], w);
-        }
-        for starts in systems {
-            add_counts(to, &starts[c0..=c0 + len], 1.0);
-        }
-        for ((o, &a), &t) in out.iter_mut().zip(pa.iter()).zip(to.iter()) {
-            *o = ratio(pw * a, tw * t);
+    ) {
+        for (b, out) in prob.chunks_mut(BLOCK).enumerate() {
+            let (c0, len) = (b * BLOCK, out.len());
+            let (mut pa, mut to) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
+            let (pa, to) = (&mut pa[..len], &mut to[..len]);
+            for &(starts, w) in partners {
+                add_counts(pa, &starts[c0..=c0 + len], w);
+            }
+            for starts in systems {
+                add_counts(to, &starts[c0..=c0 + len], 1.0);
+            }
+            for ((o, &a), &t) in out.iter_mut().zip(pa.iter()).zip(to.iter()) {
+                *o = ratio(pw * a, tw * t);
+            }
         }
     }
 }

@@ -96,13 +96,10 @@ impl CellGeometry {
 
 crate::simd::dispatch! {
     /// `out[i] = g.key(pos[i])` (AVX2 where the CPU has it).
-    pub(crate) fn keys_into(g: &CellGeometry, pos: &[Vec2], out: &mut [u32]) => keys_into_body
-}
-
-#[inline(always)]
-fn keys_into_body(g: &CellGeometry, pos: &[Vec2], out: &mut [u32]) {
-    for (k, p) in out.iter_mut().zip(pos) {
-        *k = g.key(*p);
+    pub(crate) fn keys_into(g: &CellGeometry, pos: &[Vec2], out: &mut [u32]) {
+        for (k, p) in out.iter_mut().zip(pos) {
+            *k = g.key(*p);
+        }
     }
 }
 

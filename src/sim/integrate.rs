@@ -227,43 +227,35 @@ crate::simd::dispatch! {
         m: &Motion,
         cells: &CellGeometry,
         dt: f32,
-    ) -> usize => step_chunk_body
-}
-
-#[inline(always)]
-fn step_chunk_body<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
-    c: &mut Chunk<'_>,
-    m: &Motion,
-    cells: &CellGeometry,
-    dt: f32,
-) -> usize {
-    let (position, velocity, life, lifetime, keys) = c;
-    let a = m.acceleration;
-    let s = Step {
-        dt,
-        half_a_dt2: 0.5 * a * dt * dt,
-        a_dt: a * dt,
-        bounds: m.bounds,
-        drag: m.drag.unwrap_or_default(),
-        expired: expiry(dt),
-    };
-    let particles = position
-        .iter_mut()
-        .zip(velocity.iter_mut())
-        .zip(life.iter_mut())
-        .zip(lifetime.iter());
-    let mut deaths = 0u32;
-    if KEYS {
-        for ((((p, v), l), t), k) in particles.zip(keys.iter_mut()) {
-            deaths += !advance::<EDGE, DRAG>(&s, p, v, l, *t) as u32;
-            *k = cells.key(*p);
+    ) -> usize {
+        let (position, velocity, life, lifetime, keys) = c;
+        let a = m.acceleration;
+        let s = Step {
+            dt,
+            half_a_dt2: 0.5 * a * dt * dt,
+            a_dt: a * dt,
+            bounds: m.bounds,
+            drag: m.drag.unwrap_or_default(),
+            expired: expiry(dt),
+        };
+        let particles = position
+            .iter_mut()
+            .zip(velocity.iter_mut())
+            .zip(life.iter_mut())
+            .zip(lifetime.iter());
+        let mut deaths = 0u32;
+        if KEYS {
+            for ((((p, v), l), t), k) in particles.zip(keys.iter_mut()) {
+                deaths += !advance::<EDGE, DRAG>(&s, p, v, l, *t) as u32;
+                *k = cells.key(*p);
+            }
+        } else {
+            for (((p, v), l), t) in particles {
+                deaths += !advance::<EDGE, DRAG>(&s, p, v, l, *t) as u32;
+            }
         }
-    } else {
-        for (((p, v), l), t) in particles {
-            deaths += !advance::<EDGE, DRAG>(&s, p, v, l, *t) as u32;
-        }
+        deaths as usize
     }
-    deaths as usize
 }
 
 /// Reflects one coordinate off the `[min, max]` walls, branch-free: the position is mirrored back

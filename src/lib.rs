@@ -15,6 +15,8 @@
 //!   time (`naive`, `grid`, `adaptive` exact; `probabilistic`), and applied by
 //!   [`ReactionRule`](rules::ReactionRule)s (data) or by your own systems writing the
 //!   [`ReactionBuffer`](rules::ReactionBuffer).
+//! - The hot loops are vectorised, with AVX2 versions picked at run time ([`simd`]); the state is
+//!   bit-identical either way. `cargo run --release --example bench` measures every method.
 //!
 //! ## Features
 //! | feature | default | what it adds |

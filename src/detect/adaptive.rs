@@ -5,7 +5,7 @@ use bevy::prelude::*;
 
 use super::contact::ContactSink;
 use super::window::{Pending, Runs, WINDOW_BLOCK, Window, scan_window, windows};
-use crate::sim::{CellGeometry, keys_into};
+use crate::sim::{CellGeometry, keys_into, max_of};
 
 /// Particles whose fine-cell keys are computed together.
 const KEY_BLOCK: usize = 256;
@@ -135,31 +135,33 @@ pub fn adaptive_contacts(
     same: bool,
     out: &mut impl ContactSink,
 ) {
-    if let Some(g) = cells.build(bounds, a_pos, a_size, b_pos, b_size, same) {
+    let (a_max, b_max) = (max_of(a_size), max_of(b_size));
+    if let Some(g) = cells.build(bounds, a_pos, a_size, a_max, b_pos, b_size, b_max, same) {
         cells.scan(&g, same, 0..a_pos.len(), out);
     }
 }
 
-fn max_of(s: &[f32]) -> f32 {
-    s.iter().fold(0.0f32, |m, &v| if v > m { v } else { m })
-}
-
 impl AdaptiveCells {
-    /// Sorts both sides into a fine grid for the pair; `None` if a side is empty.
+    /// Sorts both sides into a fine grid for the pair; `None` if a side is empty. `a_max` and
+    /// `b_max` bound each side's sizes (a pool's [`size_bound`](crate::sim::ParticlePool::size_bound)
+    /// will do: a looser bound only widens the cells).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn build(
         &mut self,
         bounds: Rect,
         a_pos: &[Vec2],
         a_size: &[f32],
+        a_max: f32,
         b_pos: &[Vec2],
         b_size: &[f32],
+        b_max: f32,
         same: bool,
     ) -> Option<FineGrid> {
         if a_pos.is_empty() || b_pos.is_empty() {
             return None;
         }
-        let half_b = 0.5 * max_of(b_size);
-        let d = 0.5 * max_of(a_size) + half_b;
+        let half_b = 0.5 * b_max;
+        let d = 0.5 * a_max + half_b;
         let n = a_pos.len() + if same { 0 } else { b_pos.len() };
         // About four particles a cell at most: finer grids cost more in per-cell work than they
         // save (a cap of n/2 cells measured the same as n/4, with twice the count arrays).

@@ -123,12 +123,15 @@ pub fn find_contacts(
             }
         }
         DetectionMethod::Adaptive => {
+            // The pools keep a bound of their sizes: no scan of the sizes every tick.
             let Some(g) = table.build(
                 bounds,
                 pa.positions(),
                 pa.sizes(),
+                pa.size_bound(),
                 pb.positions(),
                 pb.sizes(),
+                pb.size_bound(),
                 same,
             ) else {
                 return;

@@ -276,9 +276,8 @@ pub(crate) fn emit_particles(
     }
 }
 
-/// A stable 64-bit key of a system name (FNV-1a).
+/// A stable 64-bit key of a system name (Bevy's fixed-seed hasher, as for the state hash).
 fn name_key(name: &str) -> u64 {
-    name.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
-    })
+    use core::hash::BuildHasher;
+    bevy::platform::hash::FixedHasher.hash_one(name)
 }

@@ -122,18 +122,31 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         .collect();
     let cells = motion.cells.unwrap_or_default();
     let step = |c: &mut Chunk| step_chunk::<EDGE, DRAG, KEYS>(c, motion, &cells, dt);
-    let deaths: Vec<usize> = if chunks.len() > 1 {
-        chunks
-            .par_splat_map_mut(ComputeTaskPool::get(), None, |_, cs| {
-                cs.iter_mut().map(step).collect::<Vec<_>>()
-            })
-            .into_iter()
-            .flatten()
-            .collect()
-    } else {
-        chunks.iter_mut().map(step).collect()
+    // Each group of chunks gives its length and its first chunk with a death; the groups come
+    // back in order, so the offsets add up.
+    // (Every chunk is stepped: no short-circuit.)
+    let first_in = |cs: &mut [Chunk]| {
+        let mut first = None;
+        for (k, c) in cs.iter_mut().enumerate() {
+            if step(c) > 0 && first.is_none() {
+                first = Some(k);
+            }
+        }
+        (cs.len(), first)
     };
-    deaths.iter().position(|&d| d > 0)
+    let groups = if chunks.len() > 1 {
+        chunks.par_splat_map_mut(ComputeTaskPool::get(), None, |_, cs| first_in(cs))
+    } else {
+        vec![first_in(&mut chunks)]
+    };
+    let mut offset = 0;
+    for (len, first) in groups {
+        if let Some(k) = first {
+            return Some(offset + k);
+        }
+        offset += len;
+    }
+    None
 }
 
 const EDGE_DIE: u8 = 0;

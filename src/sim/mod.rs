@@ -18,8 +18,8 @@ pub use cells::{CellGeometry, CellKeying, MAX_AXIS_CELLS, MAX_CELLS};
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
-pub(crate) use pool::PoolScratch;
 pub use pool::{DeathCause, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnResult};
+pub(crate) use pool::{PoolScratch, max_of};
 pub use presets::Preset;
 pub use registry::{RegistryEntry, SystemRegistry};
 pub use system::{

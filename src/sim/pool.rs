@@ -596,7 +596,7 @@ impl PoolScratch {
 
 /// The largest of `values` (0 for none; NaN is ignored), in eight independent lanes so that the
 /// loop vectorises.
-fn max_of(values: &[f32]) -> f32 {
+pub(crate) fn max_of(values: &[f32]) -> f32 {
     let mut lanes = [0.0f32; 8];
     let chunks = values.chunks_exact(8);
     let rest = chunks.remainder();

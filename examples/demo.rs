@@ -110,10 +110,15 @@ fn move_torch(
     mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
     #[cfg(feature = "egui")] wants: Res<bevy_egui::input::EguiWantsInput>,
 ) {
+    // The panel keeps the pointer while it is over it, and the keys while one of its fields has
+    // focus (typing "w" into a field must not move the torch).
     #[cfg(feature = "egui")]
-    let over_panel = wants.wants_any_pointer_input();
+    let (over_panel, typing) = (
+        wants.wants_any_pointer_input(),
+        wants.wants_any_keyboard_input(),
+    );
     #[cfg(not(feature = "egui"))]
-    let over_panel = false;
+    let (over_panel, typing) = (false, false);
     let Some((_, mut t)) = emitter_of("torch", &registry, &mut emitters) else {
         return;
     };
@@ -123,6 +128,9 @@ fn move_torch(
         && let Ok(world) = camera.viewport_to_world_2d(cam_t, cursor)
     {
         t.translation = world.extend(0.0);
+        return;
+    }
+    if typing {
         return;
     }
     let mut d = Vec2::ZERO;

@@ -16,6 +16,13 @@ pub enum IpsError {
         /// The value that was given.
         value: f64,
     },
+    /// A numeric field that must be finite and `>= 0` was negative.
+    Negative {
+        /// Which field, e.g. `"ReactionRule::partners weight"`.
+        field: &'static str,
+        /// The value that was given.
+        value: f64,
+    },
     /// A numeric field that must be finite was not (NaN or infinite).
     NotFinite {
         /// Which field, e.g. `"Emitter::position"`.
@@ -50,6 +57,13 @@ pub enum IpsError {
         /// The system name that was not found.
         name: String,
     },
+    /// A rule index past the end of the rules.
+    UnknownRule {
+        /// The index given.
+        index: usize,
+        /// How many rules there are.
+        len: usize,
+    },
     /// Two particle systems share one name, so rules that name it would be ambiguous.
     DuplicateSystem {
         /// The shared name.
@@ -72,6 +86,9 @@ impl fmt::Display for IpsError {
                 f,
                 "bevy_ips: {field} must be finite and greater than zero, got {value}"
             ),
+            IpsError::Negative { field, value } => {
+                write!(f, "bevy_ips: {field} must be zero or more, got {value}")
+            }
             IpsError::NotFinite { field, value } => {
                 write!(f, "bevy_ips: {field} must be finite, got {value}")
             }
@@ -93,6 +110,10 @@ impl fmt::Display for IpsError {
             IpsError::UnknownSystem { context, name } => write!(
                 f,
                 "bevy_ips: {context} names the particle system '{name}', which does not exist"
+            ),
+            IpsError::UnknownRule { index, len } => write!(
+                f,
+                "bevy_ips: there is no reaction rule {index} (there are {len})"
             ),
             IpsError::DuplicateSystem { name } => write!(
                 f,

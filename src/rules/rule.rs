@@ -3,6 +3,19 @@
 use bevy::prelude::*;
 
 use crate::detect::MethodKind;
+use crate::error::{IpsError, finite, positive};
+
+/// Checks that `value` is finite and `>= 0`.
+fn non_negative(field: &'static str, value: f32) -> Result<(), IpsError> {
+    finite(field, value as f64)?;
+    if value < 0.0 {
+        return Err(IpsError::Negative {
+            field,
+            value: value as f64,
+        });
+    }
+    Ok(())
+}
 
 /// A cell of a probabilistic kernel: an offset from the particle's cell and two weights.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
@@ -119,6 +132,8 @@ pub struct ReactionRule {
     /// Run only under exact or only under probabilistic methods (`None`: always). Scenes carry
     /// an exact and a probabilistic variant of their chemistry this way.
     pub only_for: Option<MethodKind>,
+    /// When false the rule is kept but does not run (the tuning panel's on/off switch).
+    pub enabled: bool,
 }
 
 impl ReactionRule {
@@ -136,6 +151,7 @@ impl ReactionRule {
             trigger: Trigger::Contact { within: None },
             outcome,
             only_for: None,
+            enabled: true,
         }
     }
 
@@ -154,6 +170,7 @@ impl ReactionRule {
             trigger: Trigger::Probability { kernel },
             outcome,
             only_for: None,
+            enabled: true,
         }
     }
 
@@ -192,15 +209,48 @@ impl ReactionRule {
         ]
     }
 
-    /// Every system name the rule uses.
-    pub fn system_names(&self) -> impl Iterator<Item = &str> {
-        let then = match &self.outcome {
+    /// Checks the rule's numbers: partner weights, kernel weights and life losses finite and
+    /// `>= 0`, `within` finite and `> 0`. System names are checked when the rules are resolved
+    /// against the registry.
+    pub fn validate(&self) -> Result<(), IpsError> {
+        for (_, w) in &self.partners {
+            non_negative("ReactionRule::partners weight", *w)?;
+        }
+        match &self.trigger {
+            Trigger::Contact { within: Some(w) } => {
+                positive("Trigger::Contact::within", *w as f64)?
+            }
+            Trigger::Contact { within: None } => {}
+            Trigger::Probability { kernel } => {
+                for tap in &kernel.taps {
+                    non_negative("KernelTap::partner_weight", tap.partner_weight)?;
+                    non_negative("KernelTap::total_weight", tap.total_weight)?;
+                }
+            }
+        }
+        if let Outcome::LoseLife { amount, .. } = &self.outcome {
+            match *amount {
+                LifeLoss::Seconds(s) => non_negative("LifeLoss::Seconds", s)?,
+                LifeLoss::FractionOfLifetime(f) => non_negative("LifeLoss::FractionOfLifetime", f)?,
+                LifeLoss::ProbabilityTimesLifetime => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// The system this rule's outcome turns particles into, if any.
+    pub fn target(&self) -> Option<&str> {
+        match &self.outcome {
             Outcome::TurnInto(x) => Some(x.as_str()),
             Outcome::LoseLife { then: Some(x), .. } => Some(x.as_str()),
             _ => None,
-        };
+        }
+    }
+
+    /// Every system name the rule uses.
+    pub fn system_names(&self) -> impl Iterator<Item = &str> {
         core::iter::once(self.subject.as_str())
             .chain(self.partners.iter().map(|(p, _)| p.as_str()))
-            .chain(then)
+            .chain(self.target())
     }
 }

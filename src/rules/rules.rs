@@ -61,6 +61,22 @@ impl ReactionRules {
         self.rules.is_empty()
     }
 
+    /// Replaces rule `index` with `rule` after checking its numbers
+    /// ([`ReactionRule::validate`]); a refused rule leaves the old one in place. Its system names
+    /// are resolved on the next tick like any other rule's.
+    pub fn set(&mut self, index: usize, rule: ReactionRule) -> Result<(), IpsError> {
+        rule.validate()?;
+        let Some(slot) = self.rules.get_mut(index) else {
+            return Err(IpsError::UnknownRule {
+                index,
+                len: self.rules.len(),
+            });
+        };
+        *slot = rule;
+        self.dirty = true;
+        Ok(())
+    }
+
     /// Problems found when the rules were last resolved.
     pub fn errors(&self) -> &[IpsError] {
         &self.errors
@@ -103,6 +119,7 @@ impl ReactionRules {
             .iter()
             .zip(&self.resolved)
             .enumerate()
+            .filter(|(_, (r, _))| r.enabled)
             .filter_map(|(i, (r, x))| x.as_ref().map(|x| (i, r, x)))
     }
 
@@ -121,6 +138,7 @@ impl ReactionRules {
 }
 
 fn resolve(rule: &ReactionRule, registry: &SystemRegistry) -> Result<ResolvedRule, IpsError> {
+    rule.validate()?;
     let context = format!("rule '{}'", rule.name);
     let subject = registry.resolve(&rule.subject, &context)?;
     let partners = rule
@@ -128,9 +146,6 @@ fn resolve(rule: &ReactionRule, registry: &SystemRegistry) -> Result<ResolvedRul
         .iter()
         .map(|(p, w)| registry.resolve(p, &context).map(|i| (i, *w)))
         .collect::<Result<Vec<_>, _>>()?;
-    for (_, w) in &rule.partners {
-        crate::error::finite("ReactionRule::partners weight", *w as f64)?;
-    }
     let (kill, into, lose) = match &rule.outcome {
         Outcome::Detect => (false, None, None),
         Outcome::Die => (true, None, None),

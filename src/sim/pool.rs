@@ -59,6 +59,19 @@ pub enum OverflowPolicy {
     ReplaceOldest,
 }
 
+impl OverflowPolicy {
+    /// Every policy, for pickers.
+    pub const ALL: [OverflowPolicy; 2] = [OverflowPolicy::DropNew, OverflowPolicy::ReplaceOldest];
+
+    /// A short lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            OverflowPolicy::DropNew => "drop new",
+            OverflowPolicy::ReplaceOldest => "replace oldest",
+        }
+    }
+}
+
 /// Running totals of one pool. `spawned == alive + died.sum()` holds at all times.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
 pub struct PoolCounters {

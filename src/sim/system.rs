@@ -96,7 +96,33 @@ pub enum ParticleTexture {
     Snowflake,
 }
 
+impl EdgeBehavior {
+    /// Every behaviour, for pickers.
+    pub const ALL: [EdgeBehavior; 3] =
+        [EdgeBehavior::Die, EdgeBehavior::Bounce, EdgeBehavior::Wrap];
+
+    /// A short lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            EdgeBehavior::Die => "die",
+            EdgeBehavior::Bounce => "bounce",
+            EdgeBehavior::Wrap => "wrap",
+        }
+    }
+}
+
 impl ParticleTexture {
+    /// Every texture, in layer order, for pickers.
+    pub const ALL: [ParticleTexture; 2] = [ParticleTexture::SoftCircle, ParticleTexture::Snowflake];
+
+    /// A short lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ParticleTexture::SoftCircle => "soft circle",
+            ParticleTexture::Snowflake => "snowflake",
+        }
+    }
+
     /// The texture-array layer of this texture.
     pub fn layer(self) -> u32 {
         self as u32

@@ -1,29 +1,55 @@
 //! The egui tuning panel (feature `egui`): [`IpsEguiPlugin`], added next to
 //! [`IpsPlugin`](crate::IpsPlugin) and bevy_egui's `EguiPlugin`.
 //!
-//! Per system: emission rate, pool capacity (resized live without losing particles), lifetime and
-//! gravity; the grid cell size; the detection method; the seed and a reset; live figures (FPS,
-//! milliseconds per [`IpsSystems`](crate::IpsSystems) set, alive per system, contacts and
-//! reactions per second) and a frame-time plot. Pointer input over the panel is reported by
-//! bevy_egui's `EguiWantsInput`; games gate their own input on
-//! `bevy_egui::input::egui_wants_any_pointer_input` (the examples do).
+//! - **World:** live figures (FPS, particles, contacts and reactions per second, a frame-time
+//!   plot, milliseconds per [`IpsSystems`](crate::IpsSystems) set), the detection method, the
+//!   grid cell, the seed and a reset of the active scene.
+//! - **Per particle system**, in (draw order, name) order, one section each: every emitter's
+//!   on/off, rate, burst, shape and extents, and position; the pool's capacity (resized live
+//!   without losing particles) and overflow policy; the spawn distributions (velocity per axis,
+//!   size, lifetime, colour); acceleration (gravity is its `y`), drag, edge behaviour; the colour
+//!   at death and the texture.
+//! - **Per rule**, in rank order: on/off, partner weights, `within`, the outcome's amount and
+//!   target system, and its reactions (last tick and since start).
+//!
+//! Sections are keyed by the system's or rule's name, so they stay open while the counts in
+//! their headings change, across method switches and resets. Every value is edited on a copy and
+//! validated before it is written: invalid values are clamped by the widgets or refused with the
+//! validation message shown at the top of the panel, and the last good value stays.
+//!
+//! **Input.** While the pointer is over the panel or a field has keyboard focus, bevy_egui's
+//! [`EguiWantsInput`](bevy_egui::input::EguiWantsInput) says so; gate the game's own input on it,
+//! e.g. `.run_if(not(bevy_egui::input::egui_wants_any_keyboard_input))` for keys and
+//! `egui_wants_any_pointer_input` for the mouse. The examples do both: their keys are ignored
+//! while a field has focus, and the demo's torch does not follow a pointer that is over the panel.
+//!
+//! [`tuning_ui`] draws the same panel into a `Ui` of your own (a side panel, a tab).
 
+mod emitters;
 mod figures;
 mod panel;
+mod rules;
+mod systems;
+mod widgets;
 
 pub use figures::PanelFigures;
+pub use panel::{PanelState, tuning_ui};
 
 use bevy::prelude::*;
 use bevy_egui::EguiPrimaryContextPass;
 
-/// The tuning panel.
+/// The tuning panel, in a window of its own on the primary egui context.
 #[derive(Default)]
 pub struct IpsEguiPlugin;
 
 impl Plugin for IpsEguiPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<PanelFigures>()
+            .init_resource::<PanelState>()
             .add_systems(Update, figures::sample_figures)
-            .add_systems(EguiPrimaryContextPass, panel::panel);
+            .add_systems(EguiPrimaryContextPass, panel::draw_panel);
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,182 +1,174 @@
-//! The panel itself.
+//! The panel's window and its top part: live figures, the detection method, the grid cell, the
+//! seed and reset. The particle systems and the rules follow in their own sections.
 
 use bevy::prelude::*;
-use bevy_egui::{EguiContexts, egui};
+use bevy_egui::{EguiContext, PrimaryEguiContext, egui};
 
-use super::figures::PanelFigures;
+use super::figures::{PLOT_FRAMES, PanelFigures};
+use super::{rules, systems, widgets};
+use crate::IpsError;
 use crate::detect::DetectionMethod;
 use crate::plugin::{IpsConfig, IpsSystems};
 use crate::scenes::{ActiveScene, reset_active_scene};
-use crate::sim::{
-    Acceleration, Emitter, Emitters, ParticlePool, ParticleSystem, ParticleTemplate, UniformF32,
-};
 use crate::stats::IpsStats;
 
-type SystemRow<'a> = (
-    Entity,
-    &'a ParticleSystem,
-    &'a mut ParticlePool,
-    &'a mut ParticleTemplate,
-    Option<&'a mut Acceleration>,
-    Option<&'a Emitters>,
-);
+/// What the panel remembers between frames besides egui's own state.
+#[derive(Resource, Debug)]
+pub struct PanelState {
+    /// The last refused edit, shown in the panel until dismissed.
+    pub refusal: Option<String>,
+    /// How many particles an emitter's "burst" button queues.
+    pub burst: u32,
+}
 
-/// `EguiPrimaryContextPass`: draws the panel and applies its edits.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn panel(
-    mut contexts: EguiContexts,
-    mut commands: Commands,
-    figures: Res<PanelFigures>,
-    stats: Res<IpsStats>,
-    mut config: ResMut<IpsConfig>,
-    mut method: ResMut<DetectionMethod>,
-    mut systems: Query<SystemRow>,
-    mut emitters: Query<&mut Emitter>,
-    scene: Option<Res<ActiveScene>>,
-) -> Result {
-    let ctx = contexts.ctx_mut()?;
+impl Default for PanelState {
+    fn default() -> Self {
+        Self {
+            refusal: None,
+            burst: 100,
+        }
+    }
+}
+
+impl PanelState {
+    /// Keeps `result`'s error, if any, to show it (and logs it); the caller has not applied the
+    /// edit, so the last good value stays.
+    pub(super) fn check(&mut self, result: Result<(), IpsError>) {
+        if let Err(e) = result {
+            warn!("tuning panel: {e} (edit refused, last good value kept)");
+            self.refusal = Some(e.to_string());
+        }
+    }
+}
+
+/// `EguiPrimaryContextPass`: draws the panel in its own window on the primary egui context.
+pub(crate) fn draw_panel(world: &mut World) {
+    let mut contexts = world.query_filtered::<&mut EguiContext, With<PrimaryEguiContext>>();
+    let Ok(mut context) = contexts.single_mut(world) else {
+        return;
+    };
+    let ctx = context.get_mut().clone();
     egui::Window::new("bevy_ips")
         .default_pos((10.0, 10.0))
-        .default_width(300.0)
-        .show(ctx, |ui| {
-            ui.label(format!(
-                "{:.0} fps · {} particles · {:.0} contacts/s · {:.0} reactions/s",
-                figures.fps,
-                stats.alive(),
-                figures.contacts_per_s,
-                figures.reactions_per_s
-            ));
-            frame_plot(ui, &figures);
-            ui.collapsing("Milliseconds per set", |ui| {
-                for set in IpsSystems::ALL {
-                    ui.label(format!("{:<11} {:.3}", set.name(), stats.set_ms(set)));
-                }
-            });
-            ui.separator();
-            egui::ComboBox::from_label("detection")
-                .selected_text(method.name())
-                .show_ui(ui, |ui| {
-                    for m in DetectionMethod::ALL {
-                        if ui.selectable_label(*method == m, m.name()).clicked() {
-                            *method = m;
-                        }
-                    }
-                });
-            let mut cell = config.cell_size;
-            if ui
-                .add(
-                    egui::Slider::new(&mut cell, 0.01..=0.2)
-                        .text("grid cell")
-                        .logarithmic(true),
-                )
-                .changed()
-                && cell > 0.0
-            {
-                config.cell_size = cell;
-            }
-            ui.horizontal(|ui| {
-                let mut seed = config.seed;
-                if ui
-                    .add(egui::DragValue::new(&mut seed).prefix("seed "))
-                    .changed()
-                {
-                    config.seed = seed;
-                }
-                if scene.is_some() && ui.button("reset").clicked() {
-                    commands.queue(|world: &mut World| reset_active_scene(world));
-                }
-            });
-            ui.separator();
-            for (_, system, mut pool, mut template, accel, feeders) in &mut systems {
-                let alive = pool.len();
-                ui.collapsing(
-                    format!("{} — {alive} / {}", system.name, pool.capacity()),
-                    |ui| {
-                        system_controls(
-                            ui,
-                            &mut pool,
-                            &mut template,
-                            accel,
-                            feeders,
-                            &mut emitters,
-                        );
-                    },
-                );
-            }
+        .default_width(320.0)
+        .vscroll(true)
+        .show(&ctx, |ui| tuning_ui(ui, world));
+}
+
+/// Draws the whole tuning panel into `ui` and applies its edits to `world`: use it to put the
+/// panel inside a window or side panel of your own instead of [`IpsEguiPlugin`](super::IpsEguiPlugin)'s.
+///
+/// Every edit is checked before it is written; a refused one is shown in the panel with the
+/// validation message and the last good value stays.
+pub fn tuning_ui(ui: &mut egui::Ui, world: &mut World) {
+    world.init_resource::<PanelState>();
+    world.init_resource::<PanelFigures>();
+    figures(ui, world);
+    ui.separator();
+    world.resource_scope(|world, mut state: Mut<PanelState>| {
+        refusal(ui, &mut state);
+        world_controls(ui, world, &mut state);
+        ui.separator();
+        systems::system_sections(ui, world, &mut state);
+        ui.separator();
+        rules::rule_sections(ui, world, &mut state);
+    });
+}
+
+/// The live figures, two to a row so that no line wraps at the panel's width.
+fn figures(ui: &mut egui::Ui, world: &World) {
+    let f = world.resource::<PanelFigures>();
+    let stats = world.get_resource::<IpsStats>();
+    let alive = stats.map_or(0, IpsStats::alive);
+    egui::Grid::new("ips-figures")
+        .num_columns(2)
+        .spacing([16.0, 2.0])
+        .show(ui, |ui| {
+            ui.label(format!("{:.0} fps", f.fps));
+            ui.label(format!("{alive} particles"));
+            ui.end_row();
+            ui.label(format!("{:.0} contacts/s", f.contacts_per_s));
+            ui.label(format!("{:.0} reactions/s", f.reactions_per_s));
+            ui.end_row();
         });
-    Ok(())
-}
-
-fn system_controls(
-    ui: &mut egui::Ui,
-    pool: &mut ParticlePool,
-    template: &mut ParticleTemplate,
-    accel: Option<Mut<Acceleration>>,
-    feeders: Option<&Emitters>,
-    emitters: &mut Query<&mut Emitter>,
-) {
-    if let Some(feeders) = feeders {
-        for &e in feeders.entities() {
-            if let Ok(mut emitter) = emitters.get_mut(e) {
-                let mut rate = emitter.rate;
-                if ui
-                    .add(
-                        egui::Slider::new(&mut rate, 0.0..=20_000.0)
-                            .text("rate /s")
-                            .logarithmic(true),
-                    )
-                    .changed()
-                {
-                    // The slider only gives valid rates; set_rate checks anyway.
-                    let _ = emitter.set_rate(rate);
+    frame_plot(ui, f);
+    if let Some(stats) = stats {
+        egui::CollapsingHeader::new("Milliseconds per set")
+            .id_salt("ips-set-ms")
+            .show(ui, |ui| {
+                for set in IpsSystems::ALL {
+                    ui.monospace(format!("{:<11} {:.3}", set.name(), stats.set_ms(set)));
                 }
-            }
+            });
+    }
+}
+
+/// The last refused edit, in red, with a button to dismiss it.
+fn refusal(ui: &mut egui::Ui, state: &mut PanelState) {
+    let Some(message) = state.refusal.clone() else {
+        return;
+    };
+    ui.horizontal_wrapped(|ui| {
+        ui.colored_label(egui::Color32::LIGHT_RED, format!("refused: {message}"));
+        if ui.small_button("dismiss").clicked() {
+            state.refusal = None;
+        }
+    });
+}
+
+/// The detection method, the grid cell, the seed and reset.
+fn world_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState) {
+    if let Some(mut method) = world.get_resource_mut::<DetectionMethod>() {
+        let mut m = *method;
+        if widgets::choice(
+            ui,
+            "ips-method",
+            "detection",
+            &mut m,
+            &DetectionMethod::ALL,
+            |m| m.name().to_string(),
+        ) {
+            *method = m;
         }
     }
-    let mut capacity = pool.capacity();
-    if ui
-        .add(
-            egui::Slider::new(&mut capacity, 1..=1_000_000)
-                .text("capacity")
-                .logarithmic(true),
-        )
-        .changed()
-    {
-        let _ = pool.set_capacity(capacity.max(1));
-    }
-    let UniformF32 { mut min, mut max } = template.lifetime;
-    let a = ui.add(
-        egui::Slider::new(&mut min, 0.05..=60.0)
-            .text("life min s")
+    let Some(config) = world.get_resource::<IpsConfig>() else {
+        return;
+    };
+    let mut edited = config.clone();
+    let extent = config.bounds.size().max_element();
+    let cell = ui.add(
+        egui::Slider::new(&mut edited.cell_size, extent / 2000.0..=extent / 8.0)
+            .text("grid cell")
             .logarithmic(true),
     );
-    let b = ui.add(
-        egui::Slider::new(&mut max, 0.05..=60.0)
-            .text("life max s")
-            .logarithmic(true),
-    );
-    if a.changed() || b.changed() {
-        template.lifetime = UniformF32::new(min.min(max), max.max(min));
-    }
-    if let Some(mut accel) = accel {
-        let mut g = accel.0.y;
-        if ui
-            .add(egui::Slider::new(&mut g, -3.0..=3.0).text("gravity y"))
-            .changed()
-        {
-            accel.0.y = g;
+    let seed = ui
+        .horizontal(|ui| {
+            let label = ui.label("seed");
+            let r = ui
+                .add(egui::DragValue::new(&mut edited.seed))
+                .labelled_by(label.id);
+            if world.contains_resource::<ActiveScene>() && ui.button("reset").clicked() {
+                reset_active_scene(world);
+            }
+            r.changed()
+        })
+        .inner;
+    if cell.changed() || seed {
+        match edited.validate() {
+            Ok(()) => *world.resource_mut::<IpsConfig>() = edited,
+            Err(e) => state.check(Err(e)),
         }
     }
 }
 
-/// The last frame times as a small line plot (0 to 2× the worst frame, or 50 ms).
+/// The last frame times as a small line plot (0 to 1.2× the worst frame, at least 16.7 ms).
 fn frame_plot(ui: &mut egui::Ui, f: &PanelFigures) {
     let (rect, _) =
         ui.allocate_exact_size(egui::vec2(ui.available_width(), 50.0), egui::Sense::hover());
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
     let top = f.frame_ms.iter().copied().fold(16.7f32, f32::max) * 1.2;
-    let n = super::figures::PLOT_FRAMES as f32;
+    let n = PLOT_FRAMES as f32;
     let points: Vec<egui::Pos2> = f
         .frame_ms
         .iter()

@@ -1,0 +1,168 @@
+//! The controls of the emitters that feed one particle system: on/off, rate, burst, shape and
+//! position.
+
+use bevy::prelude::*;
+use bevy_egui::egui;
+
+use super::panel::PanelState;
+use super::systems::{Scale, finite_vec};
+use super::widgets;
+use crate::sim::{Emitter, EmitterShape, Emitters};
+
+/// The highest rate the panel sets, particles per second.
+const MAX_RATE: f32 = 100_000.0;
+
+/// The shape kinds, for the picker.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum ShapeKind {
+    Point,
+    Line,
+    Rect,
+}
+
+impl ShapeKind {
+    const ALL: [ShapeKind; 3] = [ShapeKind::Point, ShapeKind::Line, ShapeKind::Rect];
+
+    fn of(shape: &EmitterShape) -> Self {
+        match shape {
+            EmitterShape::Point { .. } => ShapeKind::Point,
+            EmitterShape::Line { .. } => ShapeKind::Line,
+            EmitterShape::Rect { .. } => ShapeKind::Rect,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            ShapeKind::Point => "point",
+            ShapeKind::Line => "line",
+            ShapeKind::Rect => "rectangle",
+        }
+    }
+
+    /// A shape of this kind of about the size of `from`.
+    fn convert(self, from: &EmitterShape) -> EmitterShape {
+        let half = match *from {
+            EmitterShape::Point { spread } => spread,
+            EmitterShape::Rect { half_extents } => half_extents,
+            EmitterShape::Line { start, end } => (end - start).abs() * 0.5,
+        };
+        match self {
+            ShapeKind::Point => EmitterShape::Point { spread: half },
+            ShapeKind::Rect => EmitterShape::Rect { half_extents: half },
+            ShapeKind::Line => EmitterShape::Line {
+                start: Vec2::new(-half.x, 0.0),
+                end: Vec2::new(half.x, 0.0),
+            },
+        }
+    }
+}
+
+/// Every emitter of the system on `system`, in the order the system lists them.
+pub(super) fn emitter_controls(
+    ui: &mut egui::Ui,
+    world: &mut World,
+    state: &mut PanelState,
+    system: Entity,
+    scale: Scale,
+) {
+    let Some(feeders) = world.get::<Emitters>(system) else {
+        ui.label("no emitter");
+        return;
+    };
+    let feeders = feeders.entities().to_vec();
+    for (k, entity) in feeders.into_iter().enumerate() {
+        ui.push_id(("ips-emitter", k), |ui| {
+            ui.label(format!("emitter {}", k + 1));
+            one_emitter(ui, world, state, entity, scale);
+        });
+    }
+}
+
+fn one_emitter(
+    ui: &mut egui::Ui,
+    world: &mut World,
+    state: &mut PanelState,
+    entity: Entity,
+    scale: Scale,
+) {
+    let Some(emitter) = world.get::<Emitter>(entity) else {
+        return;
+    };
+    let mut edited = emitter.clone();
+    let mut changed = ui.checkbox(&mut edited.enabled, "emitting").changed();
+    let slider = egui::Slider::new(&mut edited.rate, 0.0..=MAX_RATE)
+        .text("rate /s")
+        .logarithmic(true);
+    changed |= ui.add(slider).changed();
+    let burst = ui
+        .horizontal(|ui| {
+            let clicked = ui.button("burst").clicked();
+            let r = ui.add(egui::DragValue::new(&mut state.burst).range(1..=100_000));
+            widgets::label_widget(ui, &r, "burst size");
+            clicked
+        })
+        .inner;
+    if burst {
+        edited.burst(state.burst);
+        changed = true;
+    }
+    changed |= shape_controls(ui, &mut edited.shape, scale);
+    if changed {
+        let result = edited.validate();
+        state.check(result.clone());
+        if result.is_ok()
+            && let Some(mut emitter) = world.get_mut::<Emitter>(entity)
+        {
+            *emitter = edited;
+        }
+    }
+    position_controls(ui, world, state, entity, scale);
+}
+
+/// The shape's kind and extents.
+fn shape_controls(ui: &mut egui::Ui, shape: &mut EmitterShape, scale: Scale) -> bool {
+    let mut kind = ShapeKind::of(shape);
+    let mut changed = widgets::choice(ui, "ips-shape", "shape", &mut kind, &ShapeKind::ALL, |k| {
+        k.name().to_string()
+    });
+    if changed {
+        *shape = kind.convert(shape);
+    }
+    let (speed, reach) = (scale.speed(), scale.reach());
+    changed |= match shape {
+        EmitterShape::Point { spread } => {
+            widgets::vec2(ui, "spread", spread, 0.0..=*reach.end(), speed)
+        }
+        EmitterShape::Rect { half_extents } => {
+            widgets::vec2(ui, "half extents", half_extents, 0.0..=*reach.end(), speed)
+        }
+        EmitterShape::Line { start, end } => {
+            widgets::vec2(ui, "line start", start, reach.clone(), speed)
+                | widgets::vec2(ui, "line end", end, reach, speed)
+        }
+    };
+    changed
+}
+
+/// The emitter's position (its `Transform`, relative to its parent if it has one).
+fn position_controls(
+    ui: &mut egui::Ui,
+    world: &mut World,
+    state: &mut PanelState,
+    entity: Entity,
+    scale: Scale,
+) {
+    let Some(transform) = world.get::<Transform>(entity) else {
+        return;
+    };
+    let mut at = transform.translation.truncate();
+    if widgets::vec2(ui, "position", &mut at, scale.reach(), scale.speed()) {
+        let result = finite_vec("Transform::translation", at);
+        state.check(result.clone());
+        if result.is_ok()
+            && let Some(mut t) = world.get_mut::<Transform>(entity)
+        {
+            t.translation = at.extend(t.translation.z);
+        }
+    }
+}

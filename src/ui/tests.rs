@@ -1,0 +1,411 @@
+//! The panel driven as a user drives it: synthetic pointer and keyboard input through
+//! `egui_kittest`, widgets found by their accessible labels, in the thesis's fire and snow, whose
+//! counts change every tick. Each test checks what the edit did to the simulation, against a twin
+//! app that was not edited where the effect is statistical.
+
+use core::time::Duration;
+
+use bevy::prelude::*;
+use bevy_egui::egui;
+use bevy_egui::egui::accesskit::Role;
+use egui_kittest::kittest::{NodeT, Queryable};
+use egui_kittest::{Harness, HarnessBuilder};
+
+use super::tuning_ui;
+use crate::detect::{DetectionMethod, ParticleGrid};
+use crate::rules::ReactionRules;
+use crate::scenes::{ActiveScene, Scene, SceneParams, headless_app, reset_active_scene};
+use crate::sim::{
+    Acceleration, EmitsInto, Emitter, ParticlePool, ParticleSystem, ParticleTemplate,
+};
+use crate::stats::IpsStats;
+use crate::{DEFAULT_TIMESTEP, IpsConfig, IpsTick};
+
+/// Fire and snow under the probabilistic method (as its example starts), one tick per update.
+fn scene_app(seed: u64) -> App {
+    let scene = Scene::fire_and_snow(SceneParams::default());
+    let config = scene.config(IpsConfig {
+        seed,
+        method: DetectionMethod::Probabilistic,
+        ..default()
+    });
+    let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
+    app.insert_resource(ActiveScene(scene));
+    reset_active_scene(app.world_mut());
+    app
+}
+
+/// The panel over `app`, tall enough that no section needs scrolling.
+fn panel(app: App) -> Harness<'static, App> {
+    HarnessBuilder::default()
+        .with_size(egui::vec2(460.0, 3000.0))
+        .build_ui_state(|ui, app: &mut App| tuning_ui(ui, app.world_mut()), app)
+}
+
+/// `n` simulation ticks, the panel drawn after each.
+fn ticks(h: &mut Harness<'static, App>, n: usize) {
+    for _ in 0..n {
+        h.state_mut().update();
+        h.step();
+    }
+}
+
+/// Lets egui take the queued input and settle (a click is seen on the next frame).
+fn settle(h: &mut Harness<'static, App>) {
+    h.run_steps(3);
+}
+
+/// Runs `app` for `n` ticks without a panel.
+fn run(app: &mut App, n: usize) {
+    for _ in 0..n {
+        app.update();
+    }
+}
+
+fn entity_of(world: &mut World, name: &str) -> Entity {
+    world
+        .query::<(Entity, &ParticleSystem)>()
+        .iter(world)
+        .find(|(_, s)| s.name == name)
+        .map(|(e, _)| e)
+        .unwrap_or_else(|| panic!("no system '{name}'"))
+}
+
+fn alive(app: &mut App, name: &str) -> usize {
+    let e = entity_of(app.world_mut(), name);
+    app.world().get::<ParticlePool>(e).unwrap().len()
+}
+
+fn emitter_of(app: &mut App, name: &str) -> Emitter {
+    let target = entity_of(app.world_mut(), name);
+    let world = app.world_mut();
+    world
+        .query::<(&Emitter, &EmitsInto)>()
+        .iter(world)
+        .find(|(_, into)| into.0 == target)
+        .map(|(e, _)| e.clone())
+        .unwrap()
+}
+
+/// Clicks the heading of the system section whose heading starts with `name`.
+fn open_system(h: &mut Harness<'static, App>, name: &str) {
+    let prefix = format!("{name} — ");
+    h.get_by(|n| n.label().is_some_and(|l| l.starts_with(&prefix)))
+        .click();
+    settle(h);
+}
+
+/// Drags from `from` to `to` in three moves, as a hand would.
+fn drag(h: &mut Harness<'static, App>, from: egui::Pos2, to: egui::Pos2) {
+    h.hover_at(from);
+    h.step();
+    h.drag_at(from);
+    h.step();
+    for k in 1..=3 {
+        h.hover_at(from.lerp(to, k as f32 / 3.0));
+        h.step();
+    }
+    h.drop_at(to);
+    settle(h);
+}
+
+/// Drags the slider labelled `label` to its right (`to_right`) or left end.
+fn drag_slider(h: &mut Harness<'static, App>, label: &str, to_right: bool) {
+    let rect = h.get_by_role_and_label(Role::Slider, label).rect();
+    let (from, to) = if to_right {
+        (rect.center(), rect.right_center() + egui::vec2(20.0, 0.0))
+    } else {
+        (rect.center(), rect.left_center() - egui::vec2(20.0, 0.0))
+    };
+    drag(h, from, to);
+}
+
+/// Clicks the number field labelled `label`, types `text` over its value and presses Enter.
+fn type_into(h: &mut Harness<'static, App>, label: &str, text: &str) {
+    h.get_by_role_and_label(Role::SpinButton, label).click();
+    settle(h);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.get_by_role_and_label(Role::SpinButton, label)
+        .type_text(text);
+    h.step();
+    h.key_press(egui::Key::Enter);
+    settle(h);
+}
+
+fn has_slider(h: &Harness<'static, App>, label: &str) -> bool {
+    h.query_by_role_and_label(Role::Slider, label).is_some()
+}
+
+#[test]
+fn a_section_stays_open_while_its_counts_change() {
+    let mut h = panel(scene_app(1));
+    ticks(&mut h, 30);
+    assert!(!has_slider(&h, "rate /s"), "every section starts closed");
+    open_system(&mut h, "fire");
+    assert!(has_slider(&h, "rate /s"), "clicking the fire row opens it");
+    let mut headings = std::collections::HashSet::new();
+    for _ in 0..100 {
+        ticks(&mut h, 1);
+        assert!(has_slider(&h, "rate /s"), "the fire section closed");
+        let heading = h
+            .get_by(|n| n.label().is_some_and(|l| l.starts_with("fire — ")))
+            .accesskit_node()
+            .label()
+            .unwrap();
+        headings.insert(heading);
+    }
+    assert!(
+        headings.len() > 10,
+        "the count in the heading changed: {headings:?}"
+    );
+    // A method switch and a reset keep it open too.
+    h.state_mut().insert_resource(DetectionMethod::Grid);
+    ticks(&mut h, 2);
+    assert!(has_slider(&h, "rate /s"));
+    h.get_by_label("reset").click();
+    settle(&mut h);
+    assert_eq!(h.state().world().resource::<IpsTick>().0, 0, "reset ran");
+    ticks(&mut h, 2);
+    assert!(has_slider(&h, "rate /s"), "the section survives the reset");
+}
+
+#[test]
+fn sections_come_in_draw_order_then_name() {
+    let mut h = panel(scene_app(1));
+    ticks(&mut h, 1);
+    let mut headings: Vec<(f32, String)> = h
+        .get_all_by(|n| {
+            n.label()
+                .is_some_and(|l| l.contains(" — ") && l.contains(" / "))
+        })
+        .map(|n| (n.rect().top(), n.accesskit_node().label().unwrap()))
+        .collect();
+    headings.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let names: Vec<&str> = headings
+        .iter()
+        .map(|(_, l)| l.split(" — ").next().unwrap())
+        .collect();
+    // All four systems draw at order 0 except snow (see the presets): sorted by order, then name.
+    let world = h.state_mut().world_mut();
+    let mut expected: Vec<(i32, String)> = world
+        .query::<&ParticleSystem>()
+        .iter(world)
+        .map(|s| (s.draw_order, s.name.to_string()))
+        .collect();
+    expected.sort();
+    let expected: Vec<&str> = expected.iter().map(|(_, n)| n.as_str()).collect();
+    assert_eq!(names, expected);
+}
+
+#[test]
+fn dragging_the_rate_slider_raises_the_rate_and_the_population() {
+    let mut twin = scene_app(2);
+    let mut h = panel(scene_app(2));
+    ticks(&mut h, 30);
+    run(&mut twin, 30);
+    let before = emitter_of(h.state_mut(), "fire").rate;
+    open_system(&mut h, "fire");
+    drag_slider(&mut h, "rate /s", true);
+    let after = emitter_of(h.state_mut(), "fire").rate;
+    assert!(after > 10.0 * before, "rate {before} -> {after}");
+    ticks(&mut h, 90);
+    run(&mut twin, 90);
+    let (edited, plain) = (alive(h.state_mut(), "fire"), alive(&mut twin, "fire"));
+    assert!(
+        edited > plain + plain / 4,
+        "fire alive {edited} vs {plain} unedited"
+    );
+}
+
+#[test]
+fn dragging_capacity_to_the_left_shrinks_the_pool() {
+    let mut h = panel(scene_app(3));
+    ticks(&mut h, 60);
+    assert!(alive(h.state_mut(), "fire") > 100);
+    open_system(&mut h, "fire");
+    drag_slider(&mut h, "capacity", false);
+    let e = entity_of(h.state_mut().world_mut(), "fire");
+    assert_eq!(
+        h.state().world().get::<ParticlePool>(e).unwrap().capacity(),
+        1
+    );
+    // Live particles are kept, new ones refused: the fire burns down to one particle once the
+    // longest-lived (10 s) are gone.
+    ticks(&mut h, 640);
+    assert!(alive(h.state_mut(), "fire") <= 1);
+}
+
+#[test]
+fn typing_a_shorter_lifetime_leaves_less_fire_alive() {
+    let mut twin = scene_app(4);
+    let mut h = panel(scene_app(4));
+    ticks(&mut h, 10);
+    run(&mut twin, 10);
+    open_system(&mut h, "fire");
+    // The minimum cannot pass the maximum: lower the minimum first.
+    type_into(&mut h, "lifetime s min", "0.2");
+    type_into(&mut h, "lifetime s max", "0.5");
+    let e = entity_of(h.state_mut().world_mut(), "fire");
+    let lifetime = h
+        .state()
+        .world()
+        .get::<ParticleTemplate>(e)
+        .unwrap()
+        .lifetime;
+    assert_eq!((lifetime.min, lifetime.max), (0.2, 0.5));
+    ticks(&mut h, 240);
+    run(&mut twin, 240);
+    let (edited, plain) = (alive(h.state_mut(), "fire"), alive(&mut twin, "fire"));
+    assert!(
+        2 * edited < plain,
+        "fire alive {edited} vs {plain} unedited"
+    );
+}
+
+#[test]
+fn typing_a_downward_acceleration_makes_the_fire_fall() {
+    let mut h = panel(scene_app(5));
+    ticks(&mut h, 10);
+    open_system(&mut h, "fire");
+    type_into(&mut h, "acceleration y", "-4");
+    let e = entity_of(h.state_mut().world_mut(), "fire");
+    let accel = h.state().world().get::<Acceleration>(e).copied().unwrap();
+    assert_eq!(accel.0.y, -4.0);
+    let bounds_deaths = |h: &Harness<'static, App>| {
+        let stats = h.state().world().resource::<IpsStats>();
+        stats
+            .system("fire")
+            .unwrap()
+            .died(crate::sim::DeathCause::Bounds)
+    };
+    let before = bounds_deaths(&h);
+    ticks(&mut h, 60);
+    assert!(
+        bounds_deaths(&h) > before + 50,
+        "fire falls out of the bottom of the world"
+    );
+}
+
+#[test]
+fn a_typed_nan_never_reaches_the_simulation() {
+    let mut h = panel(scene_app(6));
+    ticks(&mut h, 5);
+    open_system(&mut h, "fire");
+    type_into(&mut h, "acceleration y", "NaN");
+    let e = entity_of(h.state_mut().world_mut(), "fire");
+    // egui clamps what it parses into the field's range; whatever lands must be finite.
+    let accel = h.state().world().get::<Acceleration>(e).copied();
+    assert!(accel.is_none_or(|a| a.0.is_finite()), "{accel:?}");
+    ticks(&mut h, 5);
+    assert!(h.state().world().resource::<IpsStats>().is_balanced());
+}
+
+#[test]
+fn a_refused_edit_is_shown_until_dismissed() {
+    let mut h = panel(scene_app(6));
+    ticks(&mut h, 1);
+    let error = crate::IpsError::NotPositive {
+        field: "ParticlePool::capacity",
+        value: 0.0,
+    };
+    h.state_mut()
+        .world_mut()
+        .resource_mut::<super::PanelState>()
+        .check(Err(error));
+    settle(&mut h);
+    let shown = |h: &Harness<'static, App>| {
+        // A label's text is its accessible value.
+        h.query_by(|n| {
+            n.role() == Role::Label
+                && n.value()
+                    .is_some_and(|l| l.starts_with("refused:") && l.contains("capacity"))
+        })
+        .is_some()
+    };
+    assert!(shown(&h), "the refusal names the field");
+    h.get_by_label("dismiss").click();
+    settle(&mut h);
+    assert!(!shown(&h));
+}
+
+#[test]
+fn the_method_selector_switches_detection() {
+    let mut h = panel(scene_app(7));
+    // Long enough for snow to reach the fire.
+    ticks(&mut h, 400);
+    h.get_by_role_and_label(Role::ComboBox, "detection").click();
+    settle(&mut h);
+    h.get_by_label("naive").click();
+    settle(&mut h);
+    assert_eq!(
+        *h.state().world().resource::<DetectionMethod>(),
+        DetectionMethod::Naive
+    );
+    ticks(&mut h, 60);
+    let contacts = h.state().world().resource::<IpsStats>().total_contacts;
+    assert!(
+        contacts > 0,
+        "naive finds contacts (the probabilistic method finds none)"
+    );
+}
+
+#[test]
+fn the_grid_cell_slider_changes_the_grid() {
+    let mut h = panel(scene_app(8));
+    ticks(&mut h, 2);
+    let before = h.state().world().resource::<IpsConfig>().cell_size;
+    drag_slider(&mut h, "grid cell", true);
+    let after = h.state().world().resource::<IpsConfig>().cell_size;
+    assert!(after > 2.0 * before, "cell {before} -> {after}");
+    ticks(&mut h, 1);
+    let grid = h.state().world().resource::<ParticleGrid>().cell_size();
+    assert_eq!(grid, after, "the grid is rebuilt with the new cell");
+}
+
+#[test]
+fn a_typed_seed_and_reset_replay_that_seed() {
+    let mut h = panel(scene_app(9));
+    ticks(&mut h, 20);
+    type_into(&mut h, "seed", "99");
+    assert_eq!(h.state().world().resource::<IpsConfig>().seed, 99);
+    h.get_by_label("reset").click();
+    settle(&mut h);
+    ticks(&mut h, 120);
+    assert_eq!(h.state().world().resource::<IpsTick>().0, 120);
+    let mut fresh = scene_app(99);
+    crate::scenes::run_ticks(&mut fresh, 120, |_| {});
+    assert_eq!(fresh.world().resource::<IpsTick>().0, 120);
+    let edited = crate::sim::state_hash(h.state_mut().world_mut());
+    assert_eq!(edited, crate::sim::state_hash(fresh.world_mut()));
+}
+
+#[test]
+fn a_rule_switched_off_stops_reacting() {
+    let mut h = panel(scene_app(10));
+    ticks(&mut h, 400);
+    h.get_by(|n| n.label().is_some_and(|l| l.starts_with("Rules (")))
+        .click();
+    settle(&mut h);
+    // The busiest rule so far (under this method some rules are idle).
+    let stats = h.state().world().resource::<IpsStats>();
+    let busiest = stats.reactions.iter().max_by_key(|r| r.total).unwrap();
+    assert!(busiest.total > 0);
+    let name = busiest.name.clone();
+    let rules = h.state().world().resource::<ReactionRules>();
+    let index = rules.rules().iter().position(|r| r.name == name).unwrap();
+    let prefix = format!("{name} — ");
+    h.get_by(|n| {
+        n.label()
+            .is_some_and(|l| l.starts_with(&prefix) && !l.ends_with("idle"))
+    })
+    .click();
+    settle(&mut h);
+    h.get_by_role_and_label(Role::CheckBox, "enabled").click();
+    settle(&mut h);
+    assert!(!h.state().world().resource::<ReactionRules>().rules()[index].enabled);
+    let count =
+        |h: &Harness<'static, App>| h.state().world().resource::<IpsStats>().reactions_of(&name);
+    let before = count(&h);
+    ticks(&mut h, 120);
+    assert_eq!(count(&h), before, "a disabled rule reacts no more");
+}

@@ -41,9 +41,15 @@ fn main() {
     let args = common::parse_args();
     let mut app = common::example_app("demo", scene(), args, DetectionMethod::Probabilistic);
     app.init_resource::<Game>()
-        .add_systems(Update, (move_torch, storm, campfire, title).chain());
+        .add_systems(Update, (storm, campfire, title).chain());
     #[cfg(feature = "egui")]
-    app.add_systems(bevy_egui::EguiPrimaryContextPass, game_window);
+    app.add_systems(bevy_egui::EguiPrimaryContextPass, game_window)
+        .add_systems(
+            PostUpdate,
+            move_torch.after(bevy_egui::EguiPostUpdateSet::ProcessOutput),
+        );
+    #[cfg(not(feature = "egui"))]
+    app.add_systems(Update, move_torch.before(storm));
     app.run();
 }
 
@@ -101,6 +107,10 @@ fn emitter_of<'a>(
 }
 
 /// The torch follows the mouse (unless the pointer is over the panel) or the keys.
+///
+/// With the panel it runs in `PostUpdate` after egui's pass, when `EguiWantsInput` describes this
+/// frame's pointer: in `Update` it still describes the last frame's, and a pointer that has just
+/// jumped onto the panel would pull the torch under it.
 fn move_torch(
     keys: Res<ButtonInput<KeyCode>>,
     time: Res<Time>,

@@ -48,11 +48,19 @@ pub(crate) fn draw_panel(world: &mut World) {
         return;
     };
     let ctx = context.get_mut().clone();
+    // The window fits its content (it grows as sections open) up to the screen's height, past
+    // which the content scrolls.
+    let max_height = (ctx.content_rect().height() - 60.0).max(200.0);
     egui::Window::new("bevy_ips")
         .default_pos((10.0, 10.0))
         .default_width(320.0)
-        .vscroll(true)
-        .show(&ctx, |ui| tuning_ui(ui, world));
+        .resizable(false)
+        .show(&ctx, |ui| {
+            egui::ScrollArea::vertical()
+                .max_height(max_height)
+                .min_scrolled_height(max_height)
+                .show(ui, |ui| tuning_ui(ui, world));
+        });
 }
 
 /// Draws the whole tuning panel into `ui` and applies its edits to `world`: use it to put the

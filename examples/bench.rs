@@ -26,7 +26,7 @@ use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::detect::{ContactSet, ParticleGrid};
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{headless_app, run_ticks};
+use bevy_ips::{headless_app, run_ticks};
 
 /// The thesis's measured tables (FPS including drawing), kept in the project.
 const THESIS_CSV: &str = include_str!("../assets/thesis_tables.csv");

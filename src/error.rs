@@ -42,8 +42,8 @@ pub enum IpsError {
     /// World bounds with no area.
     EmptyBounds,
     /// The cell size is so small for the bounds that the grid would have more cells than
-    /// [`MAX_CELLS`](crate::sim::MAX_CELLS) (or more than
-    /// [`MAX_AXIS_CELLS`](crate::sim::MAX_AXIS_CELLS) a side).
+    /// [`MAX_CELLS`](crate::math::MAX_CELLS) (or more than
+    /// [`MAX_AXIS_CELLS`](crate::math::MAX_AXIS_CELLS) a side).
     TooManyCells {
         /// The cell size asked for.
         cell_size: f32,
@@ -104,8 +104,8 @@ impl fmt::Display for IpsError {
                 f,
                 "bevy_ips: IpsConfig::cell_size {cell_size} is too small for bounds of size \
                  {bounds}: the grid would exceed {} cells ({} a side)",
-                crate::sim::MAX_CELLS,
-                crate::sim::MAX_AXIS_CELLS
+                crate::math::MAX_CELLS,
+                crate::math::MAX_AXIS_CELLS
             ),
             IpsError::UnknownSystem { context, name } => write!(
                 f,

@@ -15,7 +15,7 @@
 //!   time (`naive`, `grid`, `adaptive` exact; `probabilistic`), and applied by
 //!   [`ReactionRule`](rules::ReactionRule)s (data) or by your own systems writing the
 //!   [`ReactionBuffer`](rules::ReactionBuffer).
-//! - The hot loops are vectorised, with AVX2 versions picked at run time ([`simd`]); the state is
+//! - The hot loops are vectorised, with AVX2 versions picked at run time ([`math::simd`]); the state is
 //!   bit-identical either way. `cargo run --release --example bench` measures every method.
 //!
 //! ## Features
@@ -43,28 +43,29 @@
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 
+pub mod config;
 pub mod detect;
 mod error;
+pub mod math;
 mod plugin;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod rules;
 pub mod scenes;
+pub mod schedule;
 pub mod sim;
-pub mod simd;
 pub mod stats;
 #[cfg(feature = "egui")]
 pub mod ui;
 
+pub use config::{DEFAULT_TIMESTEP, IpsConfig, THESIS_BOUNDS, THESIS_CELL_SIZE};
 pub use error::IpsError;
-pub use plugin::{
-    DEFAULT_TIMESTEP, IpsConfig, IpsPlugin, IpsSchedule, IpsSystems, IpsTick, THESIS_BOUNDS,
-    THESIS_CELL_SIZE,
-};
+pub use plugin::{IpsPlugin, headless_app, run_ticks};
+pub use schedule::{IpsSystems, IpsTick};
 
 /// The types a game needs most.
 pub mod prelude {
-    pub use crate::detect::DetectionMethod;
+    pub use crate::config::DetectionMethod;
     pub use crate::scenes::{Scene, SceneParams};
     pub use crate::sim::presets;
     pub use crate::sim::{

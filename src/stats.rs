@@ -8,7 +8,10 @@ use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::platform::time::Instant;
 use bevy::prelude::*;
 
-use crate::plugin::{IpsSystems, IpsTick};
+use crate::detect::ContactSet;
+use crate::rules::ReactionCounts;
+pub use crate::rules::{RuleStats, TransformStats};
+use crate::schedule::{ApplySystems, IpsSystems, IpsTick, TickSystems};
 use crate::sim::{DeathCause, ParticlePool, PoolCounters, SystemRegistry};
 
 /// Accounting of one particle system.
@@ -54,28 +57,6 @@ pub struct IpsStats {
     pub reactions: Vec<RuleStats>,
     /// Transformations of particles from one system into another since start.
     pub transforms: Vec<TransformStats>,
-}
-
-/// Particles of one system turned into another.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct TransformStats {
-    /// The system they came from.
-    pub from: String,
-    /// The system they turned into.
-    pub to: String,
-    /// How many since start.
-    pub total: u64,
-}
-
-/// Reactions of one rule.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct RuleStats {
-    /// The rule's name.
-    pub name: String,
-    /// Reactions in the last tick.
-    pub last: u64,
-    /// Reactions since start.
-    pub total: u64,
 }
 
 impl IpsStats {
@@ -145,11 +126,11 @@ fn stamp<const K: usize>(mut clock: ResMut<SetClock>) {
     clock.stamps[K] = Some(Instant::now());
 }
 
-/// After `Apply`: records the set times, publishes diagnostics, advances [`IpsTick`].
+/// After the tick advanced: records the set times and publishes the diagnostics.
 fn finish_tick(
     mut clock: ResMut<SetClock>,
     mut stats: ResMut<IpsStats>,
-    mut tick: ResMut<IpsTick>,
+    tick: Res<IpsTick>,
     store: Option<ResMut<DiagnosticsStore>>,
 ) {
     let now = Instant::now();
@@ -159,7 +140,6 @@ fn finish_tick(
             stats.set_ms[k] = (b - a).as_secs_f64() * 1e3;
         }
     }
-    tick.0 += 1;
     stats.tick = tick.0;
     let Some(mut store) = store else { return };
     let mut put = |path: &DiagnosticPath, value: f64| {
@@ -202,13 +182,24 @@ fn finish_tick(
     }
 }
 
-/// `Apply` (last): copies every pool's counters into [`IpsStats`].
-pub(crate) fn update_stats(
+/// `Apply` (last): copies the counters that the pools, detection and the rules own into
+/// [`IpsStats`]. Nothing in the simulation reads them back.
+fn update_stats(
     registry: Res<SystemRegistry>,
     pools: Query<&ParticlePool>,
+    contacts: Option<Res<ContactSet>>,
+    counts: Option<Res<ReactionCounts>>,
     mut stats: ResMut<IpsStats>,
 ) {
     let stats = &mut *stats;
+    if let Some(contacts) = contacts {
+        stats.contacts = contacts.total();
+        stats.total_contacts = contacts.found_since_start();
+    }
+    if let Some(counts) = counts {
+        stats.reactions.clone_from(&counts.reactions);
+        stats.transforms.clone_from(&counts.transforms);
+    }
     stats
         .systems
         .resize_with(registry.len(), SystemStats::default);
@@ -248,8 +239,8 @@ impl Plugin for StatsPlugin {
                 stamp::<2>.after(Integrate).before(BuildGrid),
                 stamp::<3>.after(BuildGrid).before(Interact),
                 stamp::<4>.after(Interact).before(Apply),
-                update_stats.in_set(Apply),
-                finish_tick.after(Apply),
+                update_stats.in_set(ApplySystems::Record),
+                finish_tick.after(TickSystems),
             ),
         );
     }

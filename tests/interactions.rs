@@ -7,10 +7,10 @@ use std::collections::BTreeSet;
 
 use bevy::prelude::*;
 use bevy_ips::detect::{AdaptiveCells, ContactRequests, ContactSet, ParticleGrid, find_contacts};
+use bevy_ips::math::rng::stream_rng;
 use bevy_ips::prelude::*;
 use bevy_ips::rules::{Kernel, Outcome, ReactionBuffer, ReactionRule, ReactionRules, RuleSystems};
 use bevy_ips::scenes::SCENE_NAMES;
-use bevy_ips::sim::rng::stream_rng;
 use bevy_ips::{IpsError, THESIS_BOUNDS};
 use common::*;
 use rand::RngExt;
@@ -503,7 +503,7 @@ fn fire_and_snow_transforms_show_in_the_counters_and_balance() {
         }));
         scene.spawn_in(app.world_mut());
         common::tick(&mut app, 1);
-        bevy_ips::scenes::run_ticks(&mut app, 1800, |app| {
+        bevy_ips::run_ticks(&mut app, 1800, |app| {
             let stats = app.world().resource::<IpsStats>();
             assert!(
                 stats.is_balanced(),
@@ -651,7 +651,7 @@ fn wide_and_baseline_loops_give_the_same_state() {
     // operations in the same order: the state is bit-identical. (On a CPU without AVX2 both runs
     // take the baseline and the test compares it with itself.)
     let run = |baseline: bool| {
-        bevy_ips::simd::force_baseline(baseline);
+        bevy_ips::math::simd::force_baseline(baseline);
         let mut hashes = Vec::new();
         for (scene, method) in [
             ("fire_and_snow", DetectionMethod::Probabilistic),
@@ -664,7 +664,7 @@ fn wide_and_baseline_loops_give_the_same_state() {
             };
             hashes.push(scene_hash(scene, params, method, 11, 90));
         }
-        bevy_ips::simd::force_baseline(false);
+        bevy_ips::math::simd::force_baseline(false);
         hashes
     };
     assert_eq!(run(true), run(false));

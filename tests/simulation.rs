@@ -1,14 +1,20 @@
 //! The core: pools, emitters, integration, bounds, determinism, accounting, config errors.
 
 mod common;
+/// The modules of `src/` stay in layers.
+#[path = "simulation/layers.rs"]
+mod layers;
+/// The tuning panel, driven by synthetic input.
+#[cfg(feature = "egui")]
+#[path = "simulation/panel.rs"]
+mod panel;
 
 use core::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{headless_app, run_ticks};
 use bevy_ips::sim::{SpawnResult, state_hash};
-use bevy_ips::{DEFAULT_TIMESTEP, THESIS_BOUNDS};
+use bevy_ips::{DEFAULT_TIMESTEP, THESIS_BOUNDS, headless_app, run_ticks};
 use common::*;
 
 // ---------------------------------------------------------------- pools
@@ -520,7 +526,7 @@ fn zero_capacity_preset_panics_with_the_field() {
 
 #[test]
 fn counter_draws_are_uniform_and_independent() {
-    use bevy_ips::sim::rng::CounterRng;
+    use bevy_ips::math::rng::CounterRng;
     let rng = CounterRng::new(1, 2, 3);
     // The block form is the scalar form, and every draw is in [0, 1).
     let mut block = vec![0.0f32; 1000];

@@ -5,7 +5,8 @@ use bevy::prelude::*;
 
 use super::contact::ContactSink;
 use super::window::{Pending, Runs, WINDOW_BLOCK, Window, scan_window, windows};
-use crate::sim::{CellGeometry, keys_into, max_of};
+use crate::math::{CellGeometry, keys_into};
+use crate::sim::max_of;
 
 /// Particles whose fine-cell keys are computed together.
 const KEY_BLOCK: usize = 256;

@@ -6,10 +6,9 @@ use bevy::prelude::*;
 use super::adaptive::AdaptiveCells;
 use super::exact::grid_contacts_range;
 use super::grid::ParticleGrid;
-use super::method::DetectionMethod;
 use super::naive::naive_contacts;
+use crate::config::DetectionMethod;
 use crate::sim::{ParticlePool, SystemRegistry};
-use crate::stats::IpsStats;
 
 /// The contacts between two systems (registry indices `a <= b`): `(i, j)` with `i` in `a`, `j`
 /// in `b`; for `a == b`, `i < j`. Each contacting pair appears exactly once.
@@ -47,6 +46,7 @@ impl ContactRequests {
 pub struct ContactSet {
     pairs: Vec<PairContacts>,
     adaptive: AdaptiveCells,
+    since_start: u64,
 }
 
 impl ContactSet {
@@ -62,6 +62,16 @@ impl ContactSet {
                 .iter()
                 .map(move |&(i, j)| if swap { (j, i) } else { (i, j) }),
         )
+    }
+
+    /// Contacts found since start (or since [`reset_count`](Self::reset_count)), over all pairs.
+    pub fn found_since_start(&self) -> u64 {
+        self.since_start
+    }
+
+    /// Starts the count of [`found_since_start`](Self::found_since_start) again (a scene reset).
+    pub fn reset_count(&mut self) {
+        self.since_start = 0;
     }
 
     /// Every pair of systems with its contacts.
@@ -180,14 +190,13 @@ fn in_chunks(
 /// `Interact` (first): finds the contacts of every requested pair.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn detect_contacts(
-    config: Res<crate::plugin::IpsConfig>,
+    config: Res<crate::config::IpsConfig>,
     method: Res<DetectionMethod>,
     registry: Res<SystemRegistry>,
     requests: Res<ContactRequests>,
     grid: Res<ParticleGrid>,
     pools: Query<&ParticlePool>,
     mut set: ResMut<ContactSet>,
-    mut stats: ResMut<IpsStats>,
     mut wanted: Local<Vec<(usize, usize)>>,
 ) {
     let set = &mut *set;
@@ -226,6 +235,5 @@ pub(crate) fn detect_contacts(
             &mut slot.pairs,
         );
     }
-    stats.contacts = set.total();
-    stats.total_contacts += stats.contacts;
+    set.since_start += set.total();
 }

@@ -4,7 +4,8 @@ use core::ops::Range;
 
 use bevy::prelude::*;
 
-use crate::sim::{CellGeometry, ParticlePool, PoolScratch, keys_into};
+use crate::math::{CellGeometry, keys_into};
+use crate::sim::{ParticlePool, PoolScratch};
 
 /// The cells of one particle system.
 #[derive(Debug, Default)]
@@ -63,7 +64,7 @@ impl ParticleGrid {
     }
 
     /// Side of a cell in world units (the configured size, unless that asked for more than
-    /// [`MAX_CELLS`](crate::sim::MAX_CELLS) cells and was coarsened).
+    /// [`MAX_CELLS`](crate::math::MAX_CELLS) cells and was coarsened).
     pub fn cell_size(&self) -> f32 {
         self.geometry.cell_size
     }

@@ -6,22 +6,22 @@ mod contact;
 mod contacts;
 mod exact;
 mod grid;
-mod method;
 mod naive;
 mod window;
 
+pub use crate::config::{DetectionMethod, MethodKind};
 pub use adaptive::{AdaptiveCells, FineCells, adaptive_contacts};
 pub use contact::{ContactSink, CountSink, touching};
 pub use contacts::{ContactRequests, ContactSet, PairContacts, find_contacts};
 pub use exact::{grid_contacts, grid_contacts_range};
 pub use grid::ParticleGrid;
-pub use method::{DetectionMethod, MethodKind};
 pub use naive::naive_contacts;
 
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
-use crate::plugin::{IpsConfig, IpsSystems};
+use crate::config::IpsConfig;
+use crate::schedule::{IpsSystems, IpsTick, RuleSystems};
 use crate::sim::{CellKeying, ParticlePool, SystemRegistry};
 
 /// Registers detection: the grid, its rebuild in `BuildGrid`, and contact finding at the start of
@@ -43,7 +43,7 @@ impl Plugin for DetectPlugin {
                     build_grid.in_set(IpsSystems::BuildGrid),
                     contacts::detect_contacts
                         .in_set(IpsSystems::Interact)
-                        .before(crate::rules::RuleSystems),
+                        .before(RuleSystems),
                 ),
             );
     }
@@ -60,7 +60,7 @@ fn build_grid(
     config: Res<IpsConfig>,
     method: Res<DetectionMethod>,
     registry: Res<SystemRegistry>,
-    tick: Res<crate::plugin::IpsTick>,
+    tick: Res<IpsTick>,
     mut pools: Query<(Entity, &mut ParticlePool)>,
     mut grid: ResMut<ParticleGrid>,
     mut keying: ResMut<CellKeying>,

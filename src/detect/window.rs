@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 
 use super::contact::{ContactSink, touching};
-use crate::sim::CellGeometry;
+use crate::math::CellGeometry;
 
 /// One side of a cell-sorted layout: `start[c]..start[c + 1]` is cell `c`'s run in `pos`/`ext`.
 pub(crate) struct Runs<'a> {
@@ -28,7 +28,7 @@ pub(crate) struct Window {
 /// Particles whose windows are computed together.
 pub(crate) const WINDOW_BLOCK: usize = 128;
 
-crate::simd::dispatch! {
+crate::math::simd::dispatch! {
     /// The search windows of particles at `pos` with radii `ext_scale * ext`, against a side
     /// whose largest radius is `half_b`, on the cells `g`: `[p − R, p + R]` with `R` a hair
     /// wider than `r + half_b` (against rounding in the squares). Branch-free, in AVX2 where

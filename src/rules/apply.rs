@@ -1,15 +1,45 @@
 //! `Apply`: the [`ReactionBuffer`] applied to the pools at once.
 
 use bevy::prelude::*;
+use rand::rngs::Xoshiro256PlusPlus;
 
-use super::buffer::{Effect, ReactionBuffer};
-use crate::plugin::{IpsConfig, IpsTick};
-use crate::sim::rng::stream_rng;
+use super::buffer::{Effect, Reaction, ReactionBuffer, RuleId};
+use super::counts::ReactionCounts;
+use crate::config::IpsConfig;
+use crate::math::rng::stream_rng;
+use crate::schedule::IpsTick;
 use crate::sim::{DeathCause, ParticlePool, ParticleTemplate, SystemRegistry};
-use crate::stats::{IpsStats, RuleStats, TransformStats};
 
-/// A particle to create: `(rank, target, source system, source index, position)`.
-type PendingSpawn = (u32, usize, usize, u32, Vec2);
+/// A particle to create: a transformation's product or a free spawn. Spawns are made in the
+/// order of [`sort_key`](Self::sort_key).
+#[derive(Debug, Clone, Copy)]
+struct PendingSpawn {
+    /// The rank of the rule that made it.
+    rank: u32,
+    /// The system it is created in.
+    target: usize,
+    /// The system of the particle it replaces (`usize::MAX` for a free spawn).
+    source: usize,
+    /// The index of the particle it replaces (a hash of the position for a free spawn).
+    index: u32,
+    /// Where it appears.
+    position: Vec2,
+}
+
+impl PendingSpawn {
+    /// Target first, so that each target's spawns draw from one stream; then rank, source, index
+    /// and position, a total order.
+    fn sort_key(&self) -> (usize, u32, usize, u32, u32, u32) {
+        (
+            self.target,
+            self.rank,
+            self.source,
+            self.index,
+            self.position.x.to_bits(),
+            self.position.y.to_bits(),
+        )
+    }
+}
 
 /// Scratch kept between ticks.
 #[derive(Default)]
@@ -17,24 +47,27 @@ pub(crate) struct ApplyScratch {
     causes: Vec<Vec<Option<DeathCause>>>,
     spawns: Vec<PendingSpawn>,
     applied: Vec<u64>,
+    transforms: Vec<(usize, usize)>,
 }
+
+type Pools<'w, 's> = Query<'w, 's, (&'static mut ParticlePool, &'static ParticleTemplate)>;
 
 /// Applies every reaction of the tick: kills (once per particle, first rule wins), summed life
 /// losses (death and transformation at 0), then the spawns of transformations and free spawns
-/// through each pool's overflow policy. Updates the reaction and transformation statistics.
+/// through each pool's overflow policy. Updates the [`ReactionCounts`].
 pub(crate) fn apply_reactions(
     config: Res<IpsConfig>,
     tick: Res<IpsTick>,
     registry: Res<SystemRegistry>,
-    mut pools: Query<(&mut ParticlePool, &ParticleTemplate)>,
+    mut pools: Pools,
     mut buffer: ResMut<ReactionBuffer>,
-    mut stats: ResMut<IpsStats>,
+    mut counts: ResMut<ReactionCounts>,
     mut scratch: Local<ApplyScratch>,
 ) {
     let buffer = &mut *buffer;
     let scratch = &mut *scratch;
     let ranks = buffer.ranks();
-    let rank = |r: super::RuleId| ranks.get(r.0 as usize).copied().unwrap_or(u32::MAX);
+    let rank = |r: RuleId| ranks.get(r.0 as usize).copied().unwrap_or(u32::MAX);
     scratch.applied.clear();
     scratch.applied.resize(buffer.names.len(), 0);
     for (i, d) in buffer.detected.iter_mut().enumerate() {
@@ -43,176 +76,157 @@ pub(crate) fn apply_reactions(
         }
         *d = 0;
     }
-    let systems = registry.len();
-    scratch.causes.resize_with(systems, Vec::new);
     scratch.spawns.clear();
-    let mut transforms: Vec<(usize, usize, u64)> = Vec::new();
-
+    scratch.transforms.clear();
     if !buffer.reactions.is_empty() {
         // A total order, so the result does not depend on the order rules wrote in.
-        buffer.reactions.sort_unstable_by(|a, b| {
-            let key = |r: &super::Reaction| {
-                let (tag, amount, into) = match r.effect {
-                    Effect::Kill { into } => (0u8, 0u32, into),
-                    Effect::LoseLife { amount, into } => (1, amount.to_bits(), into),
-                };
-                (r.system, r.index, rank(r.rule), tag, amount, into)
-            };
-            key(a).cmp(&key(b))
-        });
-        for (s, causes) in scratch.causes.iter_mut().enumerate() {
-            causes.clear();
-            if let Ok((pool, _)) = pools.get(registry.entity(s)) {
-                causes.resize(pool.len(), None);
-            }
-        }
-        let mut start = 0;
-        let list = &buffer.reactions;
-        while start < list.len() {
-            let (sys, idx) = (list[start].system, list[start].index);
-            let mut end = start + 1;
-            while end < list.len() && list[end].system == sys && list[end].index == idx {
-                end += 1;
-            }
-            let group = &list[start..end];
-            start = end;
-            if sys >= systems {
-                continue;
-            }
-            let Ok((mut pool, _)) = pools.get_mut(registry.entity(sys)) else {
-                continue;
-            };
-            let i = idx as usize;
-            if i >= pool.len() {
-                continue;
-            }
-            let position = pool.positions()[i];
-            if let Some(k) = group
-                .iter()
-                .find(|r| matches!(r.effect, Effect::Kill { .. }))
-            {
-                let Effect::Kill { into } = k.effect else {
-                    unreachable!()
-                };
-                scratch.causes[sys][i] = Some(DeathCause::Reaction);
-                scratch.applied[k.rule.0 as usize] += 1;
-                if let Some(t) = into {
-                    scratch.spawns.push((rank(k.rule), t, sys, idx, position));
-                    transforms.push((sys, t, 1));
-                }
-                continue;
-            }
-            // Only life losses: add them up (one per rule), in sorted order.
-            let mut total = 0.0f32;
-            let mut last_rule = None;
-            let mut into = None;
-            for r in group {
-                if last_rule == Some(r.rule) {
-                    continue;
-                }
-                last_rule = Some(r.rule);
-                if let Effect::LoseLife { amount, into: t } = r.effect {
-                    total += amount.max(0.0);
-                    into = into.or(t);
-                    scratch.applied[r.rule.0 as usize] += 1;
-                }
-            }
-            let life = &mut pool.lives_mut()[i];
-            *life -= total;
-            if *life <= 0.0 {
-                scratch.causes[sys][i] = Some(DeathCause::Reaction);
-                if let Some(t) = into {
-                    scratch
-                        .spawns
-                        .push((rank(group[0].rule), t, sys, idx, position));
-                    transforms.push((sys, t, 1));
-                }
-            }
-        }
-        for (s, causes) in scratch.causes.iter().enumerate() {
-            if causes.iter().any(Option::is_some)
-                && let Ok((mut pool, _)) = pools.get_mut(registry.entity(s))
-            {
-                pool.compact(causes);
-            }
-        }
+        buffer
+            .reactions
+            .sort_unstable_by_key(|r| reaction_key(r, rank(r.rule)));
+        apply_effects(&buffer.reactions, &registry, &mut pools, scratch, &rank);
         buffer.reactions.clear();
     }
-
     for f in buffer.spawns.drain(..) {
-        if f.system < systems && f.position.is_finite() {
+        if f.system < registry.len() && f.position.is_finite() {
             // Free spawns sort after transformations of the same rank, by position.
-            scratch.spawns.push((
-                rank(f.rule),
-                f.system,
-                usize::MAX,
-                f.position.x.to_bits() ^ f.position.y.to_bits().rotate_left(16),
-                f.position,
-            ));
+            scratch.spawns.push(PendingSpawn {
+                rank: rank(f.rule),
+                target: f.system,
+                source: usize::MAX,
+                index: f.position.x.to_bits() ^ f.position.y.to_bits().rotate_left(16),
+                position: f.position,
+            });
             scratch.applied[f.rule.0 as usize] += 1;
         }
     }
-    if !scratch.spawns.is_empty() {
-        scratch.spawns.sort_unstable_by(|a, b| {
-            (a.1, a.0, a.2, a.3, a.4.x.to_bits(), a.4.y.to_bits()).cmp(&(
-                b.1,
-                b.0,
-                b.2,
-                b.3,
-                b.4.x.to_bits(),
-                b.4.y.to_bits(),
-            ))
-        });
-        let mut current: Option<(usize, rand::rngs::Xoshiro256PlusPlus)> = None;
-        for &(_, target, _, _, position) in &scratch.spawns {
-            let Ok((mut pool, template)) = pools.get_mut(registry.entity(target)) else {
-                continue;
-            };
-            if current.as_ref().is_none_or(|(t, _)| *t != target) {
-                current = Some((
-                    target,
-                    stream_rng(config.seed, tick.0 ^ 0x5350_4157_4e00_0000, target as u64),
-                ));
-            }
-            let rng = &mut current.as_mut().unwrap().1;
-            let p = template.sample(position, rng);
-            pool.spawn(p);
-        }
-    }
+    let seed = (config.seed, tick.0 ^ 0x5350_4157_4e00_0000);
+    spawn_pending(&mut scratch.spawns, &registry, &mut pools, seed);
+    counts.record(
+        &buffer.names,
+        &scratch.applied,
+        &scratch.transforms,
+        &registry,
+    );
+}
 
-    // Statistics.
-    for r in stats.reactions.iter_mut() {
-        r.last = 0;
-    }
-    for (i, n) in scratch.applied.iter().enumerate() {
-        let name = &buffer.names[i];
-        let entry = match stats.reactions.iter().position(|r| &r.name == name) {
-            Some(k) => &mut stats.reactions[k],
-            None => {
-                stats.reactions.push(RuleStats {
-                    name: name.clone(),
-                    ..default()
-                });
-                stats.reactions.last_mut().unwrap()
-            }
-        };
-        // Variants of one rule (exact and probabilistic) share a name and a line.
-        entry.last += *n;
-        entry.total += *n;
-    }
-    for (from, to, n) in transforms {
-        let (from, to) = (&registry.entries()[from].name, &registry.entries()[to].name);
-        match stats
-            .transforms
-            .iter_mut()
-            .find(|t| &t.from == from && &t.to == to)
-        {
-            Some(t) => t.total += n,
-            None => stats.transforms.push(TransformStats {
-                from: from.clone(),
-                to: to.clone(),
-                total: n,
-            }),
+/// The total order of a tick's reactions: by particle, then rule rank, then effect.
+fn reaction_key(r: &Reaction, rank: u32) -> (usize, u32, u32, u8, u32, Option<usize>) {
+    let (tag, amount, into) = match r.effect {
+        Effect::Kill { into } => (0u8, 0u32, into),
+        Effect::LoseLife { amount, into } => (1, amount.to_bits(), into),
+    };
+    (r.system, r.index, rank, tag, amount, into)
+}
+
+/// Marks the deaths and subtracts the life losses of the sorted `list`, queues the
+/// transformations' spawns, then removes the dead from every pool.
+fn apply_effects(
+    list: &[Reaction],
+    registry: &SystemRegistry,
+    pools: &mut Pools,
+    scratch: &mut ApplyScratch,
+    rank: &impl Fn(RuleId) -> u32,
+) {
+    let systems = registry.len();
+    scratch.causes.resize_with(systems, Vec::new);
+    for (s, causes) in scratch.causes.iter_mut().enumerate() {
+        causes.clear();
+        if let Ok((pool, _)) = pools.get(registry.entity(s)) {
+            causes.resize(pool.len(), None);
         }
+    }
+    for group in list.chunk_by(|a, b| a.system == b.system && a.index == b.index) {
+        let (sys, idx) = (group[0].system, group[0].index);
+        if sys >= systems {
+            continue;
+        }
+        let Ok((mut pool, _)) = pools.get_mut(registry.entity(sys)) else {
+            continue;
+        };
+        let i = idx as usize;
+        if i >= pool.len() {
+            continue;
+        }
+        let position = pool.positions()[i];
+        let Some((rule, into)) = particle_outcome(group, &mut pool.lives_mut()[i], scratch) else {
+            continue;
+        };
+        scratch.causes[sys][i] = Some(DeathCause::Reaction);
+        if let Some(target) = into {
+            scratch.spawns.push(PendingSpawn {
+                rank: rank(rule),
+                target,
+                source: sys,
+                index: idx,
+                position,
+            });
+            scratch.transforms.push((sys, target));
+        }
+    }
+    for (s, causes) in scratch.causes.iter().enumerate() {
+        if causes.iter().any(Option::is_some)
+            && let Ok((mut pool, _)) = pools.get_mut(registry.entity(s))
+        {
+            pool.compact(causes);
+        }
+    }
+}
+
+/// What the reactions in `group` (one particle's, sorted) do to it: the first kill wins;
+/// otherwise its life losses add up (one per rule) and it dies at zero life. Returns the rule
+/// that decided its death and the system it turns into, or `None` if it lives.
+fn particle_outcome(
+    group: &[Reaction],
+    life: &mut f32,
+    scratch: &mut ApplyScratch,
+) -> Option<(RuleId, Option<usize>)> {
+    if let Some(k) = group
+        .iter()
+        .find(|r| matches!(r.effect, Effect::Kill { .. }))
+    {
+        let Effect::Kill { into } = k.effect else {
+            unreachable!()
+        };
+        scratch.applied[k.rule.0 as usize] += 1;
+        return Some((k.rule, into));
+    }
+    let mut total = 0.0f32;
+    let mut last_rule = None;
+    let mut into = None;
+    for r in group {
+        if last_rule == Some(r.rule) {
+            continue;
+        }
+        last_rule = Some(r.rule);
+        if let Effect::LoseLife { amount, into: t } = r.effect {
+            total += amount.max(0.0);
+            into = into.or(t);
+            scratch.applied[r.rule.0 as usize] += 1;
+        }
+    }
+    *life -= total;
+    (*life <= 0.0).then_some((group[0].rule, into))
+}
+
+/// Creates the pending spawns in [`PendingSpawn::sort_key`] order, each target drawing from one
+/// stream keyed by (seed, tick) and the target.
+fn spawn_pending(
+    spawns: &mut [PendingSpawn],
+    registry: &SystemRegistry,
+    pools: &mut Pools,
+    (seed, tick_key): (u64, u64),
+) {
+    spawns.sort_unstable_by_key(PendingSpawn::sort_key);
+    let mut current: Option<(usize, Xoshiro256PlusPlus)> = None;
+    for s in spawns.iter() {
+        let Ok((mut pool, template)) = pools.get_mut(registry.entity(s.target)) else {
+            continue;
+        };
+        if current.as_ref().is_none_or(|(t, _)| *t != s.target) {
+            current = Some((s.target, stream_rng(seed, tick_key, s.target as u64)));
+        }
+        let rng = &mut current.as_mut().unwrap().1;
+        let p = template.sample(s.position, rng);
+        pool.spawn(p);
     }
 }

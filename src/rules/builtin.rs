@@ -8,9 +8,10 @@ use super::draws::{count_triggers, draw_triggers};
 use super::field::TriggerField;
 use super::rule::{LifeLoss, Trigger};
 use super::rules::{ReactionRules, ResolvedRule};
-use crate::detect::{ContactRequests, ContactSet, DetectionMethod, ParticleGrid};
-use crate::plugin::{IpsConfig, IpsTick};
-use crate::sim::rng::CounterRng;
+use crate::config::{DetectionMethod, IpsConfig};
+use crate::detect::{ContactRequests, ContactSet, ParticleGrid};
+use crate::math::rng::CounterRng;
+use crate::schedule::IpsTick;
 use crate::sim::{ParticlePool, SystemRegistry};
 
 /// Scratch kept between ticks so that rules allocate nothing once warm.

@@ -5,7 +5,7 @@
 //! parallel with the same result. Draws are made a block at a time (a loop that vectorises, in
 //! AVX2 where the CPU has it), then compared with each particle's cell probability (a gather).
 
-use crate::sim::rng::CounterRng;
+use crate::math::rng::CounterRng;
 
 /// Particles of a system per parallel chunk of probability draws.
 const DRAW_CHUNK: usize = 32 * 1024;
@@ -13,7 +13,7 @@ const DRAW_CHUNK: usize = 32 * 1024;
 /// Particles per block of draws.
 const BLOCK: usize = 256;
 
-crate::simd::dispatch! {
+crate::math::simd::dispatch! {
     /// How many of the particles `start..` (cells `keys`) fire.
     fn count_fired(keys: &[u32], prob: &[f32], rng: &CounterRng, start: u32) -> u64 {
         let mut d = [0f32; BLOCK];
@@ -31,7 +31,7 @@ crate::simd::dispatch! {
     }
 }
 
-crate::simd::dispatch! {
+crate::math::simd::dispatch! {
     /// Appends `(i, p)` for every particle `i` of `start..` (cells `keys`) that fires, where
     /// `p` is its cell's probability.
     fn list_fired(

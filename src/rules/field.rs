@@ -42,7 +42,7 @@ fn ratio(a: f32, b: f32) -> f32 {
     if b > 0.0 { (a / b).min(1.0) } else { 0.0 }
 }
 
-crate::simd::dispatch! {
+crate::math::simd::dispatch! {
     /// `prob[c] = pw · Σ w · count_partner(c) / tw · Σ count_system(c)`, capped at 1, block by
     /// block (AVX2 where the CPU has it).
     fn own_cell_pass(

@@ -43,6 +43,7 @@
 mod apply;
 mod buffer;
 mod builtin;
+mod counts;
 mod draws;
 mod field;
 mod rule;
@@ -50,6 +51,7 @@ mod rule;
 mod rules;
 
 pub use buffer::{Effect, FreeSpawn, Reaction, ReactionBuffer, RuleId};
+pub use counts::{ReactionCounts, RuleStats, TransformStats};
 pub use rule::{Kernel, KernelTap, LifeLoss, Outcome, ReactionRule, Trigger};
 pub use rules::ReactionRules;
 
@@ -59,12 +61,8 @@ pub use crate::detect::{ContactRequests, ContactSet, ParticleGrid};
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
-use crate::plugin::IpsSystems;
-
-/// The set inside [`IpsSystems::Interact`] where rules run (built-in and user rules), after
-/// contacts are found.
-#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct RuleSystems;
+pub use crate::schedule::RuleSystems;
+use crate::schedule::{ApplySystems, IpsSystems};
 
 /// Registers the rules, the buffer, and their application.
 pub struct RulesPlugin {
@@ -75,16 +73,14 @@ pub struct RulesPlugin {
 impl Plugin for RulesPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<ReactionRules>()
+            .init_resource::<ReactionCounts>()
             .init_resource::<ReactionBuffer>()
-            .configure_sets(self.schedule, RuleSystems.in_set(IpsSystems::Interact))
             .add_systems(
                 self.schedule,
                 (
                     builtin::prepare_rules.in_set(IpsSystems::BuildGrid),
                     builtin::run_builtin_rules.in_set(RuleSystems),
-                    apply::apply_reactions
-                        .in_set(IpsSystems::Apply)
-                        .before(crate::stats::update_stats),
+                    apply::apply_reactions.in_set(ApplySystems::Reactions),
                 ),
             );
     }

@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 
-use crate::detect::MethodKind;
+use crate::config::MethodKind;
 use crate::error::{IpsError, finite, positive};
 
 /// Checks that `value` is finite and `>= 0`.

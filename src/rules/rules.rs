@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 
 use super::rule::{LifeLoss, Outcome, ReactionRule, Trigger};
-use crate::detect::MethodKind;
+use crate::config::MethodKind;
 use crate::error::IpsError;
 use crate::sim::SystemRegistry;
 

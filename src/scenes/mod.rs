@@ -4,14 +4,9 @@
 //! a scale factor `scale` that multiplies pool capacities and emission rates, and `world_scale`
 //! that multiplies both half-extents of the world.
 
-mod app;
-
-pub use app::{headless_app, run_ticks};
-
 use bevy::prelude::*;
 
-use crate::detect::{DetectionMethod, MethodKind};
-use crate::plugin::{IpsConfig, THESIS_BOUNDS};
+use crate::config::{DetectionMethod, IpsConfig, MethodKind, THESIS_BOUNDS};
 use crate::rules::{Kernel, LifeLoss, Outcome, ReactionRule, ReactionRules};
 use crate::sim::{Preset, presets};
 
@@ -444,7 +439,15 @@ pub fn reset_active_scene(world: &mut World) {
         world.despawn(e);
     }
     world.resource_mut::<ReactionRules>().clear();
-    *world.resource_mut::<crate::stats::IpsStats>() = default();
-    world.resource_mut::<crate::plugin::IpsTick>().0 = 0;
+    if let Some(mut stats) = world.get_resource_mut::<crate::stats::IpsStats>() {
+        *stats = default();
+    }
+    if let Some(mut counts) = world.get_resource_mut::<crate::rules::ReactionCounts>() {
+        *counts = default();
+    }
+    if let Some(mut contacts) = world.get_resource_mut::<crate::detect::ContactSet>() {
+        contacts.reset_count();
+    }
+    world.resource_mut::<crate::schedule::IpsTick>().0 = 0;
     scene.spawn_in(world);
 }

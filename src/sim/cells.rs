@@ -1,118 +1,12 @@
-//! [`CellGeometry`]: the uniform grid's cells, and the cell key of a position.
-//!
-//! The key of a particle is computed where its position is already in registers: the integrator
-//! writes it as it moves the particle ([`CellKeying`] says for which grid), and the grid takes
-//! the keys instead of reading every position again. Whatever moves, spawns or removes particles
-//! afterwards makes the keys stale, and the grid then computes them itself.
+//! Cell keys carried by the pools: the key of a particle is computed where its position is
+//! already in registers, so the integrator writes it as it moves the particle ([`CellKeying`]
+//! says for which grid) and the grid takes the keys instead of reading every position again.
+//! Whatever moves, spawns or removes particles afterwards makes the keys stale, and the grid then
+//! computes them itself.
 
 use bevy::prelude::*;
 
-/// The cells of a uniform grid over a rectangle: `cols × rows` square cells of side `cell_size`
-/// from `origin`, numbered row-major. At most [`MAX_AXIS_CELLS`] a side and [`MAX_CELLS`] in all
-/// ([`IpsConfig::validate`](crate::IpsConfig::validate) refuses a finer grid).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct CellGeometry {
-    /// The lower-left corner of cell 0.
-    pub origin: Vec2,
-    /// The side of a cell.
-    pub cell_size: f32,
-    /// One over the cell side.
-    pub inv_cell: f32,
-    /// Columns (at least 1).
-    pub cols: u32,
-    /// Rows (at least 1).
-    pub rows: u32,
-}
-
-/// The most columns (or rows) a grid has: `2^22`, so that a cell coordinate is exact in an `f32`
-/// and [`CellGeometry::xy`] can truncate without a float-to-integer cast.
-pub const MAX_AXIS_CELLS: u32 = 1 << 22;
-
-/// The most cells a grid has: `2^26` (a 256 MiB count array per system).
-pub const MAX_CELLS: usize = 1 << 26;
-
-impl CellGeometry {
-    /// The cells of side `cell_size` that cover `bounds`, or `None` when that is more than
-    /// [`MAX_AXIS_CELLS`] a side or [`MAX_CELLS`] in all (or the inputs are not finite and
-    /// positive).
-    pub fn try_new(bounds: Rect, cell_size: f32) -> Option<Self> {
-        let size = bounds.size() / cell_size;
-        let ok = |n: f32| n.is_finite() && n > 0.0 && n <= MAX_AXIS_CELLS as f32;
-        if !(cell_size > 0.0 && ok(size.x) && ok(size.y)) {
-            return None;
-        }
-        let g = Self {
-            origin: bounds.min,
-            cell_size,
-            inv_cell: 1.0 / cell_size,
-            cols: (size.x.ceil() as u32).max(1),
-            rows: (size.y.ceil() as u32).max(1),
-        };
-        (g.cells() <= MAX_CELLS).then_some(g)
-    }
-
-    /// The cells of side `cell_size` that cover `bounds`, at most [`MAX_AXIS_CELLS`] a side (a
-    /// finer request is coarsened to fit; [`try_new`](Self::try_new) refuses it instead).
-    pub fn new(bounds: Rect, cell_size: f32) -> Self {
-        Self::try_new(bounds, cell_size).unwrap_or_else(|| {
-            let size = bounds.size();
-            let side = (cell_size.max(0.0))
-                .max(size.x / MAX_AXIS_CELLS as f32)
-                .max(size.y / MAX_AXIS_CELLS as f32)
-                .max((size.x * size.y / MAX_CELLS as f32).sqrt() * 1.001);
-            Self::try_new(bounds, side).unwrap_or(Self {
-                origin: bounds.min,
-                cell_size: f32::INFINITY,
-                inv_cell: 0.0,
-                cols: 1,
-                rows: 1,
-            })
-        })
-    }
-
-    /// Number of cells.
-    pub fn cells(&self) -> usize {
-        self.cols as usize * self.rows as usize
-    }
-
-    /// The cell coordinates of `p`, clamped to the grid; NaN goes to 0. Clamping is monotone and
-    /// 1-Lipschitz, so a search window computed from it never misses a cell. Branch-free.
-    #[inline(always)]
-    pub fn xy(&self, p: Vec2) -> UVec2 {
-        let q = (p - self.origin) * self.inv_cell;
-        // `max` returns 0 for NaN; the value is then in `0..=2^22`.
-        let x = floor_small(q.x.max(0.0).min((self.cols - 1) as f32));
-        let y = floor_small(q.y.max(0.0).min((self.rows - 1) as f32));
-        UVec2::new(x, y)
-    }
-
-    /// The row-major cell index of `p` (see [`xy`](Self::xy)).
-    #[inline(always)]
-    pub fn key(&self, p: Vec2) -> u32 {
-        let c = self.xy(p);
-        c.y * self.cols + c.x
-    }
-}
-
-crate::simd::dispatch! {
-    /// `out[i] = g.key(pos[i])` (AVX2 where the CPU has it).
-    pub(crate) fn keys_into(g: &CellGeometry, pos: &[Vec2], out: &mut [u32]) {
-        for (k, p) in out.iter_mut().zip(pos) {
-            *k = g.key(*p);
-        }
-    }
-}
-
-/// `floor(x)` for `0 <= x <= 2^22`, without a float-to-integer cast (Rust's saturating casts
-/// do not vectorise): adding `2^23` rounds `x` to an integer held in the mantissa bits, and one is
-/// taken off where that rounded up.
-#[inline(always)]
-fn floor_small(x: f32) -> u32 {
-    const MAGIC: f32 = (1u32 << 23) as f32;
-    let r = x + MAGIC;
-    let i = r.to_bits() - MAGIC.to_bits();
-    i - ((r - MAGIC) > x) as u32
-}
+use crate::math::CellGeometry;
 
 /// The grid the integrator writes cell keys for, or `None` for no keys. Detection sets it to the
 /// geometry of the grid it built, so the next tick's keys are ready for the next grid.

@@ -6,11 +6,11 @@ use rand::RngExt;
 use rand::rngs::Xoshiro256PlusPlus;
 
 use super::pool::ParticlePool;
-use super::rng::stream_rng;
 use super::system::ParticleSystem;
 use super::template::ParticleTemplate;
+use crate::config::IpsConfig;
 use crate::error::{IpsError, finite};
-use crate::plugin::IpsConfig;
+use crate::math::rng::stream_rng;
 
 /// The relationship from an emitter to the particle system it feeds.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]

@@ -8,7 +8,7 @@ use core::hash::BuildHasher;
 
 use super::pool::ParticlePool;
 use super::registry::SystemRegistry;
-use crate::plugin::IpsTick;
+use crate::schedule::IpsTick;
 
 /// Hashes the tick and every pool's exact bits (positions, velocities, sizes, lives, colours,
 /// counters) in registry order. Equal hashes mean bit-identical state (barring collisions of a

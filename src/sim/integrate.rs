@@ -4,10 +4,11 @@
 use bevy::prelude::*;
 use bevy::tasks::{ComputeTaskPool, ParallelSliceMut};
 
-use super::cells::{CellGeometry, CellKeying};
+use super::cells::CellKeying;
 use super::pool::{DeathCause, ParticlePool};
 use super::system::{Acceleration, Drag, EdgeBehavior};
-use crate::plugin::IpsConfig;
+use crate::config::IpsConfig;
+use crate::math::CellGeometry;
 
 /// Matching slices of positions, velocities, lives, lifetimes and cell keys.
 type Chunk<'a> = (
@@ -232,7 +233,7 @@ fn advance<const EDGE: u8, const DRAG: bool>(
     }
 }
 
-crate::simd::dispatch! {
+crate::math::simd::dispatch! {
     /// One fused pass over a chunk, writing each particle's cell key too when `KEYS`; returns
     /// the number of particles that died. AVX2 where the CPU has it.
     fn step_chunk<const EDGE: u8, const DRAG: bool, const KEYS: bool>(

@@ -1,5 +1,5 @@
 //! The simulation: particle pools, particle systems and their behaviour, emitters, integration,
-//! seeded randomness, the system registry and the state hash. Knows nothing of rendering or
+//! the system registry and the state hash. Knows nothing of rendering or
 //! detection.
 
 mod cells;
@@ -9,12 +9,10 @@ mod integrate;
 mod pool;
 pub mod presets;
 mod registry;
-pub mod rng;
 mod system;
 mod template;
 
-pub(crate) use cells::keys_into;
-pub use cells::{CellGeometry, CellKeying, MAX_AXIS_CELLS, MAX_CELLS};
+pub use cells::CellKeying;
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
@@ -30,7 +28,7 @@ pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
-use crate::plugin::IpsSystems;
+use crate::schedule::IpsSystems;
 
 /// Registers the simulation systems: the registry refresh and emission in `Emit`, integration in
 /// `Integrate`.

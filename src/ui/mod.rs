@@ -50,6 +50,3 @@ impl Plugin for IpsEguiPlugin {
             .add_systems(EguiPrimaryContextPass, panel::draw_panel);
     }
 }
-
-#[cfg(test)]
-mod tests;

@@ -6,10 +6,10 @@ use bevy_egui::{EguiContext, PrimaryEguiContext, egui};
 
 use super::figures::{PLOT_FRAMES, PanelFigures};
 use super::{rules, systems, widgets};
-use crate::IpsError;
-use crate::detect::DetectionMethod;
-use crate::plugin::{IpsConfig, IpsSystems};
+use crate::config::{DetectionMethod, IpsConfig};
+use crate::error::IpsError;
 use crate::scenes::{ActiveScene, reset_active_scene};
+use crate::schedule::IpsSystems;
 use crate::stats::IpsStats;
 
 /// What the panel remembers between frames besides egui's own state.

@@ -6,7 +6,7 @@ use bevy_egui::egui;
 
 use super::panel::PanelState;
 use super::widgets;
-use crate::detect::DetectionMethod;
+use crate::config::DetectionMethod;
 use crate::rules::{LifeLoss, Outcome, ReactionRule, ReactionRules, Trigger};
 use crate::sim::ParticleSystem;
 use crate::stats::IpsStats;

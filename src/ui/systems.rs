@@ -12,8 +12,8 @@ use bevy_egui::egui;
 
 use super::panel::PanelState;
 use super::{emitters, widgets};
-use crate::IpsError;
-use crate::plugin::IpsConfig;
+use crate::config::IpsConfig;
+use crate::error::IpsError;
 use crate::sim::{
     Acceleration, ColorDist, ColorOverLife, Drag, EdgeBehavior, OverflowPolicy, ParticlePool,
     ParticleSystem, ParticleTemplate, ParticleTexture,

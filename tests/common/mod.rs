@@ -6,8 +6,8 @@ use core::time::Duration;
 use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{headless_app, run_ticks};
 use bevy_ips::sim::state_hash;
+use bevy_ips::{headless_app, run_ticks};
 
 /// A headless app at 60 Hz (one tick per update) with `config`.
 pub fn app_with(config: IpsConfig) -> App {

@@ -51,7 +51,7 @@ macro_rules! dispatch {
                 fn wide $(<$(const $c: $ct),*>)? ($($arg: $ty),*) $(-> $ret)? {
                     body $(::<$($c),*>)? ($($arg),*)
                 }
-                if $crate::simd::avx2() {
+                if $crate::math::simd::avx2() {
                     // SAFETY: `avx2()` checked that this CPU has AVX2.
                     return unsafe { wide $(::<$($c),*>)? ($($arg),*) };
                 }

@@ -5,7 +5,9 @@ use core::time::Duration;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
-use crate::plugin::{IpsConfig, IpsPlugin, IpsTick};
+use super::IpsPlugin;
+use crate::config::IpsConfig;
+use crate::schedule::IpsTick;
 
 /// An app with only the task pools, time and [`IpsPlugin`] (in `FixedUpdate`), whose clock
 /// advances by `frame` of virtual time per `update()` whatever the wall clock does. With `frame`

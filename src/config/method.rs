@@ -8,7 +8,7 @@ pub enum DetectionMethod {
     /// All pairs of particles of the two systems: O(N·M), the reference every exact method must
     /// agree with.
     Naive,
-    /// Exact, on the uniform [`ParticleGrid`](super::ParticleGrid) with the configured cell size.
+    /// Exact, on the uniform [`ParticleGrid`](crate::detect::ParticleGrid) with the configured cell size.
     #[default]
     Grid,
     /// Exact, on grids whose cells are sized by the largest contact distance of each pair of

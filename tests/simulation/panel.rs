@@ -11,15 +11,15 @@ use bevy_egui::egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::{Harness, HarnessBuilder};
 
-use super::tuning_ui;
-use crate::detect::{DetectionMethod, ParticleGrid};
-use crate::rules::ReactionRules;
-use crate::scenes::{ActiveScene, Scene, SceneParams, headless_app, reset_active_scene};
-use crate::sim::{
+use bevy_ips::detect::{DetectionMethod, ParticleGrid};
+use bevy_ips::rules::ReactionRules;
+use bevy_ips::scenes::{ActiveScene, Scene, SceneParams, reset_active_scene};
+use bevy_ips::sim::{
     Acceleration, EmitsInto, Emitter, ParticlePool, ParticleSystem, ParticleTemplate,
 };
-use crate::stats::IpsStats;
-use crate::{DEFAULT_TIMESTEP, IpsConfig, IpsTick};
+use bevy_ips::stats::IpsStats;
+use bevy_ips::ui::tuning_ui;
+use bevy_ips::{DEFAULT_TIMESTEP, IpsConfig, IpsTick, headless_app, run_ticks};
 
 /// Fire and snow under the probabilistic method (as its example starts), one tick per update.
 fn scene_app(seed: u64) -> App {
@@ -276,7 +276,7 @@ fn typing_a_downward_acceleration_makes_the_fire_fall() {
         stats
             .system("fire")
             .unwrap()
-            .died(crate::sim::DeathCause::Bounds)
+            .died(bevy_ips::sim::DeathCause::Bounds)
     };
     let before = bounds_deaths(&h);
     ticks(&mut h, 60);
@@ -304,14 +304,14 @@ fn a_typed_nan_never_reaches_the_simulation() {
 fn a_refused_edit_is_shown_until_dismissed() {
     let mut h = panel(scene_app(6));
     ticks(&mut h, 1);
-    let error = crate::IpsError::NotPositive {
+    let error = bevy_ips::IpsError::NotPositive {
         field: "ParticlePool::capacity",
         value: 0.0,
     };
     h.state_mut()
         .world_mut()
-        .resource_mut::<super::PanelState>()
-        .check(Err(error));
+        .resource_mut::<bevy_ips::ui::PanelState>()
+        .refusal = Some(error.to_string());
     settle(&mut h);
     let shown = |h: &Harness<'static, App>| {
         // A label's text is its accessible value.
@@ -373,10 +373,10 @@ fn a_typed_seed_and_reset_replay_that_seed() {
     ticks(&mut h, 120);
     assert_eq!(h.state().world().resource::<IpsTick>().0, 120);
     let mut fresh = scene_app(99);
-    crate::scenes::run_ticks(&mut fresh, 120, |_| {});
+    run_ticks(&mut fresh, 120, |_| {});
     assert_eq!(fresh.world().resource::<IpsTick>().0, 120);
-    let edited = crate::sim::state_hash(h.state_mut().world_mut());
-    assert_eq!(edited, crate::sim::state_hash(fresh.world_mut()));
+    let edited = bevy_ips::sim::state_hash(h.state_mut().world_mut());
+    assert_eq!(edited, bevy_ips::sim::state_hash(fresh.world_mut()));
 }
 
 #[test]

@@ -1,0 +1,73 @@
+//! The simulation's settings: [`IpsConfig`] with its validation, the thesis constants, and the
+//! [`DetectionMethod`] a config names. Every layer above reads it; it imports only the crate's error type and [`math`](crate::math).
+
+mod method;
+
+pub use method::{DetectionMethod, MethodKind};
+
+use bevy::prelude::*;
+
+use crate::error::{IpsError, positive};
+
+/// The thesis world: x in `±16/9`, y in `±1` (a 1280×720 window at 360 px a unit).
+pub const THESIS_BOUNDS: Rect = Rect {
+    min: Vec2::new(-16.0 / 9.0, -1.0),
+    max: Vec2::new(16.0 / 9.0, 1.0),
+};
+
+/// The thesis grid cell: 15 px = 1/24 unit (86 × 48 cells over the thesis world).
+pub const THESIS_CELL_SIZE: f32 = 1.0 / 24.0;
+
+/// The default fixed timestep: 60 Hz.
+pub const DEFAULT_TIMESTEP: f64 = 1.0 / 60.0;
+
+/// The simulation's settings, validated when the plugin is built and kept as a resource (the
+/// panel edits it at run time; the grid reads the cell size and bounds every tick).
+#[derive(Resource, Debug, Clone, PartialEq, Reflect)]
+pub struct IpsConfig {
+    /// The seed every random stream is derived from.
+    pub seed: u64,
+    /// The world rectangle: particles of `Die` systems that leave it die; the grid covers it.
+    pub bounds: Rect,
+    /// Side of a grid cell in world units.
+    pub cell_size: f32,
+    /// The fixed timestep in seconds that the plugin sets on `Time<Fixed>`, or `None` to leave
+    /// Bevy's (or the game's) setting alone.
+    pub timestep: Option<f64>,
+    /// The interaction detection method at start-up (the [`DetectionMethod`] resource holds the
+    /// live choice).
+    pub method: DetectionMethod,
+}
+
+impl Default for IpsConfig {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            bounds: THESIS_BOUNDS,
+            cell_size: THESIS_CELL_SIZE,
+            timestep: Some(DEFAULT_TIMESTEP),
+            method: DetectionMethod::default(),
+        }
+    }
+}
+
+impl IpsConfig {
+    /// Checks every field; the error names the field and the value.
+    pub fn validate(&self) -> Result<(), IpsError> {
+        positive("IpsConfig::cell_size", self.cell_size as f64)?;
+        if let Some(ts) = self.timestep {
+            positive("IpsConfig::timestep", ts)?;
+        }
+        let b = self.bounds;
+        if !(b.min.is_finite() && b.max.is_finite() && b.min.x < b.max.x && b.min.y < b.max.y) {
+            return Err(IpsError::EmptyBounds);
+        }
+        if crate::math::CellGeometry::try_new(b, self.cell_size).is_none() {
+            return Err(IpsError::TooManyCells {
+                cell_size: self.cell_size,
+                bounds: b.size(),
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,11 @@
+//! The bottom layer, pure functions and plain data with no Bevy systems: the uniform grid's cell
+//! geometry and keys ([`CellGeometry`]), seeded randomness ([`rng`]), the run-time SIMD dispatch
+//! of the hot loops ([`simd`]) and the ordered parallel-chunk helper. It imports nothing of the
+//! crate.
+
+mod cells;
+pub mod rng;
+pub mod simd;
+
+pub(crate) use cells::keys_into;
+pub use cells::{CellGeometry, MAX_AXIS_CELLS, MAX_CELLS};

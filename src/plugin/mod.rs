@@ -1,0 +1,137 @@
+//! [`IpsPlugin`]: the builder and the composition of the crate's sub-plugins. Nothing imports it.
+
+use bevy::app::FixedUpdate;
+use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel};
+use bevy::prelude::*;
+
+mod headless;
+
+pub use headless::{headless_app, run_ticks};
+
+use crate::config::{DetectionMethod, IpsConfig};
+use crate::detect::DetectPlugin;
+use crate::rules::RulesPlugin;
+use crate::schedule::SchedulePlugin;
+use crate::sim::SimPlugin;
+use crate::stats::StatsPlugin;
+
+/// Interdependent particle systems.
+///
+/// Adds, in the chosen schedule (default [`FixedUpdate`]), the
+/// [`IpsSystems`](crate::schedule::IpsSystems) sets chained
+/// `Emit → Integrate → BuildGrid → Interact → Apply` (then
+/// [`TickSystems`](crate::schedule::TickSystems)), and these systems:
+///
+/// | set | system | what it does |
+/// |---|---|---|
+/// | `Emit` | `update_registry` | refreshes [`SystemRegistry`](crate::sim::SystemRegistry) |
+/// | `Emit` | `emit_particles` | every [`Emitter`](crate::sim::Emitter) emits into its pool |
+/// | `Integrate` | `integrate_particles` | motion, ageing, deaths by age / bounds / invalid |
+/// | `BuildGrid` | `build_grid` | rebuilds [`ParticleGrid`](crate::detect::ParticleGrid) (skipped under `Independent`) |
+/// | `BuildGrid` | `prepare_rules` | resolves [`ReactionRules`](crate::rules::ReactionRules) against the registry, asks for the contact pairs they need |
+/// | `Interact` | `detect_contacts` | fills [`ContactSet`](crate::detect::ContactSet) with the current exact [`DetectionMethod`] |
+/// | `Interact` ([`RuleSystems`](crate::schedule::RuleSystems)) | `run_builtin_rules` | the built-in rules write the [`ReactionBuffer`](crate::rules::ReactionBuffer); your own rule systems go here too |
+/// | `Apply` ([`ApplySystems::Reactions`](crate::schedule::ApplySystems)) | `apply_reactions` | applies the [`ReactionBuffer`](crate::rules::ReactionBuffer), counts [`ReactionCounts`](crate::rules::ReactionCounts) |
+/// | `Apply` ([`ApplySystems::Record`](crate::schedule::ApplySystems)) | `update_stats` | copies the pools', detection's and the rules' counters into [`IpsStats`](crate::stats::IpsStats) |
+/// | `TickSystems` | `advance_tick` | advances [`IpsTick`](crate::schedule::IpsTick) |
+/// | (after `TickSystems`) | `finish_tick` | records the time per set and publishes the diagnostics |
+/// | (before each set) | `stamp` | the per-set clock |
+///
+/// With the `render` feature it adds [`IpsRenderPlugin`](crate::render::IpsRenderPlugin), whose
+/// systems run in the render world (`ExtractSchedule`: `extract_particles`; `Render`:
+/// `prepare_particle_buffer`, `prepare_particle_bind_groups`, `queue_particles`) and only when the
+/// app has a renderer. It also sets `Time<Fixed>` to the config's timestep, and adds Bevy's
+/// `TransformPlugin` if the app has none (emitters under a parent read its `GlobalTransform`).
+///
+/// # Panics
+/// When built with an invalid [`IpsConfig`]: the message names the field and the value.
+#[derive(Debug, Clone)]
+pub struct IpsPlugin {
+    schedule: InternedScheduleLabel,
+    /// The configuration inserted as the [`IpsConfig`] resource.
+    pub config: IpsConfig,
+}
+
+impl Default for IpsPlugin {
+    fn default() -> Self {
+        Self::new(FixedUpdate)
+    }
+}
+
+impl IpsPlugin {
+    /// The plugin, running in `schedule` with the default configuration.
+    pub fn new(schedule: impl ScheduleLabel) -> Self {
+        Self {
+            schedule: schedule.intern(),
+            config: IpsConfig::default(),
+        }
+    }
+
+    /// Uses `config` as a whole.
+    pub fn with_config(mut self, config: IpsConfig) -> Self {
+        self.config = config;
+        self
+    }
+
+    /// Sets the seed.
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.config.seed = seed;
+        self
+    }
+
+    /// Sets the world bounds.
+    pub fn with_bounds(mut self, bounds: Rect) -> Self {
+        self.config.bounds = bounds;
+        self
+    }
+
+    /// Sets the grid cell size in world units.
+    pub fn with_cell_size(mut self, cell_size: f32) -> Self {
+        self.config.cell_size = cell_size;
+        self
+    }
+
+    /// Sets the fixed timestep in seconds (`None`: leave `Time<Fixed>` alone).
+    pub fn with_timestep(mut self, timestep: Option<f64>) -> Self {
+        self.config.timestep = timestep;
+        self
+    }
+
+    /// Sets the detection method at start-up.
+    pub fn with_method(mut self, method: DetectionMethod) -> Self {
+        self.config.method = method;
+        self
+    }
+
+    /// The schedule the simulation runs in.
+    pub fn schedule(&self) -> InternedScheduleLabel {
+        self.schedule
+    }
+}
+
+impl Plugin for IpsPlugin {
+    fn build(&self, app: &mut App) {
+        if let Err(e) = self.config.validate() {
+            panic!("{e}");
+        }
+        if !app.is_plugin_added::<bevy::transform::TransformPlugin>() {
+            app.add_plugins(bevy::transform::TransformPlugin);
+        }
+        if let Some(ts) = self.config.timestep {
+            app.insert_resource(Time::<Fixed>::from_seconds(ts));
+        }
+        let schedule = self.schedule;
+        app.insert_resource(self.config.clone())
+            .insert_resource(self.config.method)
+            .register_type::<IpsConfig>()
+            .add_plugins((
+                SchedulePlugin { schedule },
+                SimPlugin { schedule },
+                DetectPlugin { schedule },
+                RulesPlugin { schedule },
+                StatsPlugin { schedule },
+            ));
+        #[cfg(feature = "render")]
+        app.add_plugins(crate::render::IpsRenderPlugin);
+    }
+}

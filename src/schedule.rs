@@ -1,0 +1,100 @@
+//! The order of one tick: the [`IpsSystems`] sets, the sets inside them ([`RuleSystems`],
+//! [`ApplySystems`]), and [`IpsTick`] with the system that advances it. Modules order their
+//! systems against each other only through these sets.
+
+use bevy::ecs::schedule::InternedScheduleLabel;
+use bevy::prelude::*;
+
+/// The stages of one simulation tick, chained in this order in the plugin's schedule.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum IpsSystems {
+    /// Emitters add particles to their pools (and the system registry is refreshed).
+    Emit,
+    /// Ageing, forces, drag, motion; deaths by age, bounds and invalid state.
+    Integrate,
+    /// The [`ParticleGrid`](crate::detect::ParticleGrid) is rebuilt from every pool.
+    BuildGrid,
+    /// Built-in and user rules read the grid and pools and write the
+    /// [`ReactionBuffer`](crate::rules::ReactionBuffer). Nothing is killed or spawned here, so
+    /// every rule sees the same state.
+    Interact,
+    /// Kills and spawns from the buffer are applied; counters and statistics are updated.
+    Apply,
+}
+
+impl IpsSystems {
+    /// Every set, in order.
+    pub const ALL: [IpsSystems; 5] = [
+        IpsSystems::Emit,
+        IpsSystems::Integrate,
+        IpsSystems::BuildGrid,
+        IpsSystems::Interact,
+        IpsSystems::Apply,
+    ];
+
+    /// A short lower-case name, used in JSON output and diagnostics.
+    pub fn name(self) -> &'static str {
+        match self {
+            IpsSystems::Emit => "emit",
+            IpsSystems::Integrate => "integrate",
+            IpsSystems::BuildGrid => "build_grid",
+            IpsSystems::Interact => "interact",
+            IpsSystems::Apply => "apply",
+        }
+    }
+}
+
+/// The set inside [`IpsSystems::Interact`] where rules run (built-in and user rules), after
+/// contacts are found.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct RuleSystems;
+
+/// The sets inside [`IpsSystems::Apply`], in this order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ApplySystems {
+    /// The reaction buffer is applied to the pools.
+    Reactions,
+    /// Counters are read into [`IpsStats`](crate::stats::IpsStats).
+    Record,
+}
+
+/// After [`IpsSystems::Apply`]: the system that advances [`IpsTick`]. Whatever reports on a
+/// finished tick runs after it.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct TickSystems;
+
+/// Simulation ticks completed so far (the counter that per-tick random draws are keyed on).
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
+pub struct IpsTick(pub u64);
+
+/// After `Apply`: one more tick completed.
+fn advance_tick(mut tick: ResMut<IpsTick>) {
+    tick.0 += 1;
+}
+
+/// Configures the sets in the simulation's schedule and adds [`IpsTick`] with its advance.
+pub(crate) struct SchedulePlugin {
+    /// The schedule the simulation runs in.
+    pub schedule: InternedScheduleLabel,
+}
+
+impl Plugin for SchedulePlugin {
+    fn build(&self, app: &mut App) {
+        use IpsSystems::*;
+        let schedule = self.schedule;
+        app.init_resource::<IpsTick>()
+            .register_type::<IpsTick>()
+            .configure_sets(
+                schedule,
+                (Emit, Integrate, BuildGrid, Interact, Apply, TickSystems).chain(),
+            )
+            .configure_sets(schedule, RuleSystems.in_set(Interact))
+            .configure_sets(
+                schedule,
+                (ApplySystems::Reactions, ApplySystems::Record)
+                    .chain()
+                    .in_set(Apply),
+            )
+            .add_systems(schedule, advance_tick.in_set(TickSystems));
+    }
+}

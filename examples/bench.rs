@@ -26,6 +26,7 @@ use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::detect::{ContactSet, ParticleGrid};
 use bevy_ips::prelude::*;
+use bevy_ips::scenes::{Scene, SceneParams};
 use bevy_ips::{headless_app, run_ticks};
 
 /// The thesis's measured tables (FPS including drawing), kept in the project.

@@ -17,7 +17,7 @@ use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
 use bevy_ips::THESIS_BOUNDS;
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::fire_and_snow_chemistry;
+use bevy_ips::scenes::{Scene, fire_and_snow_chemistry};
 
 /// Campfire particles at full heat.
 const FULL_HEAT: f32 = 2200.0;

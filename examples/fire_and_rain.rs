@@ -9,6 +9,7 @@
 mod common;
 
 use bevy_ips::prelude::*;
+use bevy_ips::scenes::{Scene, SceneParams};
 
 fn main() {
     let args = common::parse_args();

@@ -1,4 +1,4 @@
-//! The thesis's fire and snow (THESIS.md §4): a fire at the bottom centre, snow falling from the
+//! The thesis's fire and snow: a fire at the bottom centre, snow falling from the
 //! top; snow melts into rain near the fire (heat rises), rain evaporates into steam in the fire,
 //! steam condenses back into rain when it meets snow, and rain and snow put out fire.
 //!
@@ -8,6 +8,7 @@
 mod common;
 
 use bevy_ips::prelude::*;
+use bevy_ips::scenes::{Scene, SceneParams};
 
 fn main() {
     let args = common::parse_args();

@@ -18,7 +18,7 @@ use core::time::Duration;
 use std::process::ExitCode;
 
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::SCENE_NAMES;
+use bevy_ips::scenes::{SCENE_NAMES, Scene, SceneParams};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
 use bevy_ips::{DEFAULT_TIMESTEP, IpsSystems};
 use bevy_ips::{headless_app, run_ticks};

@@ -8,6 +8,7 @@
 mod common;
 
 use bevy_ips::prelude::*;
+use bevy_ips::scenes::{Scene, SceneParams};
 
 /// Pool size per system (emission rate is a tenth of it per second).
 const N: usize = 2000;

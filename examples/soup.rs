@@ -9,6 +9,7 @@
 mod common;
 
 use bevy_ips::prelude::*;
+use bevy_ips::scenes::{Scene, SceneParams};
 
 /// Particles per system.
 const N: usize = 2000;

@@ -69,14 +69,6 @@ pub enum IpsError {
         /// The shared name.
         name: String,
     },
-    /// A detection method that cannot serve the rules in use (e.g. an exact-contact rule under the
-    /// probabilistic method).
-    MethodMismatch {
-        /// The method that was chosen.
-        method: String,
-        /// Why it does not fit.
-        reason: String,
-    },
 }
 
 impl fmt::Display for IpsError {
@@ -119,9 +111,6 @@ impl fmt::Display for IpsError {
                 f,
                 "bevy_ips: two particle systems are named '{name}'; system names must be unique"
             ),
-            IpsError::MethodMismatch { method, reason } => {
-                write!(f, "bevy_ips: detection method '{method}' {reason}")
-            }
         }
     }
 }

@@ -38,6 +38,9 @@
 //! assert!(app.world().resource::<IpsStats>().is_balanced());
 //! ```
 
+#![warn(missing_docs)]
+#![deny(unsafe_code)]
+
 /// The README's code blocks, compiled as doctests.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
@@ -66,7 +69,6 @@ pub use schedule::{IpsSystems, IpsTick};
 /// The types a game needs most.
 pub mod prelude {
     pub use crate::config::DetectionMethod;
-    pub use crate::scenes::{Scene, SceneParams};
     pub use crate::sim::presets;
     pub use crate::sim::{
         Acceleration, ColorDist, ColorOverLife, DeathCause, Drag, EdgeBehavior, EmitsInto, Emitter,

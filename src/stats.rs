@@ -216,7 +216,7 @@ fn update_stats(
 }
 
 /// Adds [`IpsStats`], the per-set clock and the diagnostics.
-pub struct StatsPlugin {
+pub(crate) struct StatsPlugin {
     /// The schedule the simulation runs in.
     pub schedule: InternedScheduleLabel,
 }

@@ -10,7 +10,7 @@ use bevy_ips::detect::{AdaptiveCells, ContactRequests, ContactSet, ParticleGrid,
 use bevy_ips::math::rng::stream_rng;
 use bevy_ips::prelude::*;
 use bevy_ips::rules::{Kernel, Outcome, ReactionBuffer, ReactionRule, ReactionRules, RuleSystems};
-use bevy_ips::scenes::SCENE_NAMES;
+use bevy_ips::scenes::{SCENE_NAMES, Scene, SceneParams};
 use bevy_ips::{IpsError, THESIS_BOUNDS};
 use common::*;
 use rand::RngExt;

@@ -13,6 +13,7 @@ use core::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ips::prelude::*;
+use bevy_ips::scenes::{Scene, SceneParams};
 use bevy_ips::sim::{SpawnResult, state_hash};
 use bevy_ips::{DEFAULT_TIMESTEP, THESIS_BOUNDS, headless_app, run_ticks};
 use common::*;

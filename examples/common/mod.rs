@@ -12,7 +12,7 @@ use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_dis
 use bevy::window::WindowResolution;
 use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, world_camera};
-use bevy_ips::scenes::{ActiveScene, reset_active_scene};
+use bevy_ips::scenes::{ActiveScene, Scene, reset_active_scene};
 
 /// The command line of an example.
 #[derive(Resource, Debug, Clone, Default)]

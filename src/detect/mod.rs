@@ -26,7 +26,7 @@ use crate::sim::{CellKeying, ParticlePool, SystemRegistry};
 
 /// Registers detection: the grid, its rebuild in `BuildGrid`, and contact finding at the start of
 /// `Interact`.
-pub struct DetectPlugin {
+pub(crate) struct DetectPlugin {
     /// The schedule the simulation runs in.
     pub schedule: InternedScheduleLabel,
 }

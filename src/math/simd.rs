@@ -52,7 +52,9 @@ macro_rules! dispatch {
                     body $(::<$($c),*>)? ($($arg),*)
                 }
                 if $crate::math::simd::avx2() {
-                    // SAFETY: `avx2()` checked that this CPU has AVX2.
+                    // SAFETY: `avx2()` checked that this CPU has AVX2. The crate's one
+                    // `unsafe`, expanded once per dispatched kernel.
+                    #[allow(unsafe_code)]
                     return unsafe { wide $(::<$($c),*>)? ($($arg),*) };
                 }
             }

@@ -1,21 +1,21 @@
 //! The single-batch particle renderer (feature `render`): every particle of every system in one
 //! instanced draw call per view.
 //!
-//! One file per render phase: [`extract`] copies the pools into one instance array (16 bytes a
-//! particle, systems in draw order), [`prepare`] uploads it into one persistent GPU buffer
-//! (reallocated only when the total capacity grows) and makes the bind groups, [`queue`] adds one
-//! `Transparent2d` item per view, [`draw`] binds and issues `draw(0..6, 0..n)`, and [`pipeline`]
+//! One private file per render phase: `extract` copies the pools into one instance array (16
+//! bytes a particle, systems in draw order), `prepare` uploads it into one persistent GPU buffer
+//! (reallocated only when the total capacity grows) and makes the bind groups, `queue` adds one
+//! `Transparent2d` item per view, `draw` binds and issues `draw(0..6, 0..n)`, and `pipeline`
 //! holds the specialised pipeline. The masks ([`textures`]) are one texture array, so the batch
 //! stays single whatever textures the systems use.
 //!
 //! Everything is set up in [`Plugin::finish`] and only when the app has a `RenderApp`, so an app
 //! without a renderer (headless, tests) runs the simulation unchanged.
 
-pub mod draw;
-pub mod extract;
-pub mod pipeline;
-pub mod prepare;
-pub mod queue;
+mod draw;
+mod extract;
+mod pipeline;
+mod prepare;
+mod queue;
 pub mod textures;
 
 use std::sync::Arc;

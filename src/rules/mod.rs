@@ -65,7 +65,7 @@ pub use crate::schedule::RuleSystems;
 use crate::schedule::{ApplySystems, IpsSystems};
 
 /// Registers the rules, the buffer, and their application.
-pub struct RulesPlugin {
+pub(crate) struct RulesPlugin {
     /// The schedule the simulation runs in.
     pub schedule: InternedScheduleLabel,
 }

@@ -50,7 +50,7 @@ impl Kernel {
 
     /// The thesis's snow kernel: the own cell plus the `rows` rows below and `2·half_width + 1`
     /// columns around it, partners weighted `1 / r²` for the row `r` below, totals unweighted
-    /// (THESIS.md §4: heat rises, so fire below melts snow).
+    /// (the thesis's fire and snow: heat rises, so fire below melts snow).
     pub fn below(rows: i32, half_width: i32) -> Self {
         let mut k = Self::own_cell();
         for r in 1..=rows {

@@ -4,10 +4,17 @@
 //! a scale factor `scale` that multiplies pool capacities and emission rates, and `world_scale`
 //! that multiplies both half-extents of the world.
 
+mod active;
+mod chemistry;
+
+pub use active::{ActiveScene, reset_active_scene};
+use chemistry::annihilate_all;
+pub use chemistry::{fire_and_snow_chemistry, fire_and_snow_rules};
+
 use bevy::prelude::*;
 
 use crate::config::{DetectionMethod, IpsConfig, MethodKind, THESIS_BOUNDS};
-use crate::rules::{Kernel, LifeLoss, Outcome, ReactionRule, ReactionRules};
+use crate::rules::{Kernel, Outcome, ReactionRule, ReactionRules};
 use crate::sim::{Preset, presets};
 
 /// Inputs of a scene constructor.
@@ -235,7 +242,7 @@ impl Scene {
         }
     }
 
-    /// Fire and snow (THESIS.md §4): fire 5000 at 400/s, rain 1000 (made only by reactions),
+    /// The thesis's fire and snow: fire 5000 at 400/s, rain 1000 (made only by reactions),
     /// steam 500, snow 3000 at 50/s; the thesis's four probabilistic rules, plus an exact-contact
     /// variant of the same chemistry for the exact methods.
     pub fn fire_and_snow(params: SceneParams) -> Scene {
@@ -310,144 +317,4 @@ impl Scene {
             .map(|p| p.spawn_in(world))
             .collect()
     }
-}
-
-/// Every pair of different systems in `names` annihilates: exact (contact) and probabilistic
-/// (`P = others / total` in the own cell) variants, one rule per system.
-fn annihilate_all(names: &[&str]) -> Vec<ReactionRule> {
-    let mut rules = Vec::new();
-    for a in names {
-        let others: Vec<&str> = names.iter().filter(|o| *o != a).copied().collect();
-        let weighted: Vec<(&str, f32)> = others.iter().map(|o| (*o, 1.0)).collect();
-        rules.push(
-            ReactionRule::on_contact(format!("{a} dies"), *a, &others, Outcome::Die)
-                .only_for(MethodKind::Exact),
-        );
-        rules.push(
-            ReactionRule::probabilistic(
-                format!("{a} dies"),
-                *a,
-                &weighted,
-                Kernel::own_cell(),
-                Outcome::Die,
-            )
-            .only_for(MethodKind::Probabilistic),
-        );
-    }
-    rules
-}
-
-/// The chemistry of fire and snow (THESIS.md §4). Probabilistic, with own-cell counts `F, R, St,
-/// Sn` and `T = F + R + St + Sn`:
-/// - fire dies with `P = (R + Sn) / T`;
-/// - rain, with `P = F / T`, loses `P · lifetime` of life and turns into steam at 0;
-/// - steam turns into rain with `P = Sn / T`;
-/// - snow turns into rain with `P = eff / effT` over the own cell and the 4 × 9 cells below
-///   (fire weighted `1/r²`, steam `1/(2r²)`).
-///
-/// Exact: fire dies on touching rain or snow; rain touching fire loses half its lifetime and turns
-/// into steam at 0; steam touching snow turns into rain; snow touching fire or steam turns into
-/// rain.
-pub fn fire_and_snow_rules() -> Vec<ReactionRule> {
-    fire_and_snow_chemistry(&[])
-}
-
-/// [`fire_and_snow_rules`] with more heat sources: the systems in `heat` boil rain and melt snow
-/// like fire does (weight 1) but are not put out themselves (the demo's torch).
-pub fn fire_and_snow_chemistry(heat: &[&str]) -> Vec<ReactionRule> {
-    use MethodKind::{Exact, Probabilistic};
-    let hot: Vec<&str> = core::iter::once("fire")
-        .chain(heat.iter().copied())
-        .collect();
-    let weighted = |extra: &[(&'static str, f32)]| -> Vec<(&str, f32)> {
-        hot.iter()
-            .map(|h| (*h, 1.0))
-            .chain(extra.iter().copied())
-            .collect()
-    };
-    let melts_snow: Vec<&str> = hot.iter().copied().chain(["steam"]).collect();
-    let own = Kernel::own_cell;
-    let to = |s: &str| Outcome::TurnInto(s.to_string());
-    let boil = |amount| Outcome::LoseLife {
-        amount,
-        then: Some("steam".into()),
-    };
-    vec![
-        ReactionRule::probabilistic(
-            "fire dies",
-            "fire",
-            &[("rain", 1.0), ("snow", 1.0)],
-            own(),
-            Outcome::Die,
-        )
-        .only_for(Probabilistic),
-        ReactionRule::probabilistic(
-            "rain evaporates",
-            "rain",
-            &weighted(&[]),
-            own(),
-            boil(LifeLoss::ProbabilityTimesLifetime),
-        )
-        .only_for(Probabilistic),
-        ReactionRule::probabilistic(
-            "steam condenses",
-            "steam",
-            &[("snow", 1.0)],
-            own(),
-            to("rain"),
-        )
-        .only_for(Probabilistic),
-        ReactionRule::probabilistic(
-            "snow melts",
-            "snow",
-            &weighted(&[("steam", 0.5)]),
-            Kernel::below(4, 4),
-            to("rain"),
-        )
-        .only_for(Probabilistic),
-        ReactionRule::on_contact("fire dies", "fire", &["rain", "snow"], Outcome::Die)
-            .only_for(Exact),
-        ReactionRule::on_contact(
-            "rain evaporates",
-            "rain",
-            &hot,
-            boil(LifeLoss::FractionOfLifetime(0.5)),
-        )
-        .only_for(Exact),
-        ReactionRule::on_contact("steam condenses", "steam", &["snow"], to("rain")).only_for(Exact),
-        ReactionRule::on_contact("snow melts", "snow", &melts_snow, to("rain")).only_for(Exact),
-    ]
-}
-
-/// The scene an app is running, kept so that it can be reset (the examples' `R` key and the
-/// panel's reset button).
-#[derive(Resource, Debug, Clone)]
-pub struct ActiveScene(pub Scene);
-
-/// Despawns every particle system and emitter, clears the rules, the statistics and the tick, and
-/// spawns the [`ActiveScene`] again (with the current seed): a fresh start without restarting the
-/// app.
-pub fn reset_active_scene(world: &mut World) {
-    let Some(scene) = world.get_resource::<ActiveScene>().map(|s| s.0.clone()) else {
-        return;
-    };
-    let doomed: Vec<Entity> = world
-        .query_filtered::<Entity, Or<(With<crate::sim::ParticleSystem>, With<crate::sim::Emitter>)>>()
-        .iter(world)
-        .collect();
-    for e in doomed {
-        world.despawn(e);
-    }
-    world.resource_mut::<ReactionRules>().clear();
-    if let Some(mut stats) = world.get_resource_mut::<crate::stats::IpsStats>() {
-        *stats = default();
-    }
-    if let Some(mut counts) = world.get_resource_mut::<crate::rules::ReactionCounts>() {
-        *counts = default();
-    }
-    if let Some(mut contacts) = world.get_resource_mut::<crate::detect::ContactSet>() {
-        contacts.reset_count();
-    }
-    world.resource_mut::<crate::schedule::IpsTick>().0 = 0;
-    scene.spawn_in(world);
 }

@@ -32,7 +32,7 @@ use crate::schedule::IpsSystems;
 
 /// Registers the simulation systems: the registry refresh and emission in `Emit`, integration in
 /// `Integrate`.
-pub struct SimPlugin {
+pub(crate) struct SimPlugin {
     /// The schedule the simulation runs in.
     pub schedule: InternedScheduleLabel,
 }

@@ -1,4 +1,4 @@
-//! The thesis's particle systems with their exact parameters (THESIS.md §3), as [`Preset`]s a game
+//! The thesis's particle systems with the exact parameters of its code, as [`Preset`]s a game
 //! spawns in one call and tunes with builder methods.
 
 use bevy::prelude::*;

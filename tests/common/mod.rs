@@ -6,6 +6,7 @@ use core::time::Duration;
 use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::prelude::*;
+use bevy_ips::scenes::{Scene, SceneParams};
 use bevy_ips::sim::state_hash;
 use bevy_ips::{headless_app, run_ticks};
 

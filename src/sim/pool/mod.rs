@@ -2,131 +2,14 @@
 
 use bevy::prelude::*;
 
+mod reorder;
+mod types;
+
+pub(crate) use reorder::{PoolScratch, max_of};
+pub use types::{DeathCause, OverflowPolicy, Particle, PoolCounters, SpawnResult};
+
 use super::cells::CellKeys;
 use crate::error::{IpsError, positive};
-
-/// Why a particle died. Every death is counted by cause in [`PoolCounters`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
-pub enum DeathCause {
-    /// Its remaining life reached zero.
-    Age,
-    /// It left the world bounds of a system whose edge behaviour is [`EdgeBehavior::Die`](crate::sim::EdgeBehavior::Die).
-    Bounds,
-    /// A reaction rule killed it (or turned it into another system).
-    Reaction,
-    /// The pool was full and the [`OverflowPolicy::ReplaceOldest`] policy overwrote it.
-    Replaced,
-    /// Its state became non-finite (NaN or infinite position or velocity); it is removed before it
-    /// can reach the grid.
-    Invalid,
-}
-
-impl DeathCause {
-    /// Every cause, in the order of [`PoolCounters::died`].
-    pub const ALL: [DeathCause; 5] = [
-        DeathCause::Age,
-        DeathCause::Bounds,
-        DeathCause::Reaction,
-        DeathCause::Replaced,
-        DeathCause::Invalid,
-    ];
-
-    /// A short lower-case name, used in JSON output and diagnostics.
-    pub fn name(self) -> &'static str {
-        match self {
-            DeathCause::Age => "age",
-            DeathCause::Bounds => "bounds",
-            DeathCause::Reaction => "reaction",
-            DeathCause::Replaced => "replaced",
-            DeathCause::Invalid => "invalid",
-        }
-    }
-
-    fn index(self) -> usize {
-        self as usize
-    }
-}
-
-/// What a full pool does with a new particle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
-pub enum OverflowPolicy {
-    /// Drop the new particle; counted in [`PoolCounters::dropped`]. The default: live particles are
-    /// never overwritten behind the game's back (the seed program's ring buffer did that).
-    #[default]
-    DropNew,
-    /// Replace the oldest live particle (largest age); the victim is counted as a death by
-    /// [`DeathCause::Replaced`]. Finding the oldest scans the pool, O(alive) per replaced spawn.
-    ReplaceOldest,
-}
-
-impl OverflowPolicy {
-    /// Every policy, for pickers.
-    pub const ALL: [OverflowPolicy; 2] = [OverflowPolicy::DropNew, OverflowPolicy::ReplaceOldest];
-
-    /// A short lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            OverflowPolicy::DropNew => "drop new",
-            OverflowPolicy::ReplaceOldest => "replace oldest",
-        }
-    }
-}
-
-/// Running totals of one pool. `spawned == alive + died.sum()` holds at all times.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
-pub struct PoolCounters {
-    /// Particles that entered the pool (including those that replaced another).
-    pub spawned: u64,
-    /// Deaths by cause, indexed as [`DeathCause::ALL`].
-    pub died: [u64; 5],
-    /// Spawns refused because the pool was full under [`OverflowPolicy::DropNew`].
-    pub dropped: u64,
-    /// Spawns refused because the particle was invalid (non-finite position or velocity,
-    /// non-positive lifetime).
-    pub rejected: u64,
-}
-
-impl PoolCounters {
-    /// Deaths of one cause.
-    pub fn died_of(&self, cause: DeathCause) -> u64 {
-        self.died[cause.index()]
-    }
-
-    /// All deaths.
-    pub fn died_total(&self) -> u64 {
-        self.died.iter().sum()
-    }
-}
-
-/// One particle's state, used to spawn into a pool and to read one back.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Particle {
-    /// Centre, in world units.
-    pub position: Vec2,
-    /// World units per second.
-    pub velocity: Vec2,
-    /// Side of the particle's square (its contact circle has radius `size / 2`).
-    pub size: f32,
-    /// Seconds of life left.
-    pub life: f32,
-    /// Total lifetime in seconds; `life / lifetime` is the opacity and the colour-over-life factor.
-    pub lifetime: f32,
-    /// Base colour, sRGB with alpha, 8 bits a channel.
-    pub color: [u8; 4],
-}
-
-/// The outcome of [`ParticlePool::spawn`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SpawnResult {
-    /// Written at this index.
-    Spawned(usize),
-    /// The pool was full; the oldest particle at this index was replaced.
-    Replaced(usize),
-    /// The pool was full; the new particle was dropped.
-    Dropped,
-    /// The particle was invalid and was not spawned.
-    Rejected,
-}
 
 /// The particles of one particle system: fixed capacity, structure of arrays, alive particles
 /// dense in `0..len()`.
@@ -438,136 +321,10 @@ impl ParticlePool {
         self.counters.died[cause.index()] += 1;
     }
 
-    /// Removes every particle `i` for which `cause[i]` is `Some`, keeping the order of the others,
-    /// and counts each death. `cause.len()` must equal `len()`.
-    pub(crate) fn compact(&mut self, cause: &[Option<DeathCause>]) {
-        debug_assert_eq!(cause.len(), self.len());
-        let start = cause
-            .iter()
-            .position(Option::is_some)
-            .unwrap_or(cause.len());
-        self.compact_from(start, |_, _, _, i| cause[i]);
-    }
-
-    /// Removes every particle at or after `start` for which `cause(position, velocity, life,
-    /// index)` is `Some`, keeping the order of the others, and counts each death. Particles
-    /// before `start` are kept untouched.
-    ///
-    /// Cell keys that match the particles (one per particle) are compacted with them, so that
-    /// the integrator's keys survive its own deaths; their validity is left to the caller.
-    pub(crate) fn compact_from(
-        &mut self,
-        start: usize,
-        mut cause: impl FnMut(Vec2, Vec2, f32, usize) -> Option<DeathCause>,
-    ) {
-        let n = self.len();
-        let keys = &mut self.cell_keys.keys;
-        let with_keys = keys.len() == n;
-        let start = start.min(n);
-        let mut w = start;
-        for r in start..n {
-            match cause(self.position[r], self.velocity[r], self.life[r], r) {
-                Some(c) => self.counters.died[c.index()] += 1,
-                None => {
-                    if w != r {
-                        if with_keys {
-                            keys[w] = keys[r];
-                        }
-                        self.position[w] = self.position[r];
-                        self.velocity[w] = self.velocity[r];
-                        self.size[w] = self.size[r];
-                        self.life[w] = self.life[r];
-                        self.lifetime[w] = self.lifetime[r];
-                        self.color[w] = self.color[r];
-                    }
-                    w += 1;
-                }
-            }
-        }
-        if with_keys {
-            keys.truncate(w);
-        }
-        self.truncate(w);
-    }
-
-    fn truncate(&mut self, n: usize) {
-        self.cell_keys.geometry = None;
-        if n == 0 {
-            self.size_bound = 0.0;
-        }
-        self.position.truncate(n);
-        self.velocity.truncate(n);
-        self.size.truncate(n);
-        self.life.truncate(n);
-        self.lifetime.truncate(n);
-        self.color.truncate(n);
-    }
-
     /// Removes every particle without counting deaths, and resets the counters: a fresh start.
     pub fn reset(&mut self) {
         self.truncate(0);
         self.counters = PoolCounters::default();
-    }
-
-    /// Reorders the live particles by `order` (a permutation of `0..len()`), e.g. the grid's cell
-    /// order, so that particles near each other in space are near each other in memory.
-    pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PoolScratch) {
-        debug_assert_eq!(order.len(), self.len());
-        self.cell_keys.geometry = None;
-        self.permute_in_place(order, scratch);
-        // The sizes were just read: make the bound exact.
-        self.size_bound = max_of(&self.size);
-    }
-
-    /// Applies `order` in place, cycle by cycle: every array at once, one element held aside
-    /// per cycle, so no second copy of the pool is needed. Once the pools are in cell order
-    /// almost every particle is a fixed point and the cycles are short shifts of neighbours, so
-    /// the walk stays in cache.
-    fn permute_in_place(&mut self, order: &[u32], scratch: &mut PoolScratch) {
-        let n = order.len();
-        let done = &mut scratch.done;
-        done.clear();
-        done.resize(n.div_ceil(64), 0);
-        let (pos, vel, size) = (
-            &mut self.position[..],
-            &mut self.velocity[..],
-            &mut self.size[..],
-        );
-        let (life, lifetime, color) = (
-            &mut self.life[..],
-            &mut self.lifetime[..],
-            &mut self.color[..],
-        );
-        for start in 0..n {
-            let first = order[start] as usize;
-            if first == start || done[start / 64] & (1 << (start % 64)) != 0 {
-                continue;
-            }
-            let held = (
-                pos[start],
-                vel[start],
-                size[start],
-                life[start],
-                lifetime[start],
-                color[start],
-            );
-            let mut d = start;
-            loop {
-                done[d / 64] |= 1 << (d % 64);
-                let s = order[d] as usize;
-                if s == start {
-                    (pos[d], vel[d], size[d], life[d], lifetime[d], color[d]) = held;
-                    break;
-                }
-                pos[d] = pos[s];
-                vel[d] = vel[s];
-                size[d] = size[s];
-                life[d] = life[s];
-                lifetime[d] = lifetime[s];
-                color[d] = color[s];
-                d = s;
-            }
-        }
     }
 
     /// Feeds every live particle's exact bits into `hasher` (for the state hash).
@@ -591,34 +348,4 @@ impl ParticlePool {
         hasher.write_u64(c.dropped);
         hasher.write_u64(c.rejected);
     }
-}
-
-/// The scratch of [`ParticlePool::permute`]: one bit a particle (which slots a cycle has
-/// filled), kept between ticks so that reordering allocates nothing once warm.
-#[derive(Default, Debug)]
-pub(crate) struct PoolScratch {
-    done: Vec<u64>,
-}
-
-impl PoolScratch {
-    /// Bytes held.
-    pub(crate) fn bytes(&self) -> usize {
-        8 * self.done.capacity()
-    }
-}
-
-/// The largest of `values` (0 for none; NaN is ignored), in eight independent lanes so that the
-/// loop vectorises.
-pub(crate) fn max_of(values: &[f32]) -> f32 {
-    let mut lanes = [0.0f32; 8];
-    let chunks = values.chunks_exact(8);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for (m, &v) in lanes.iter_mut().zip(c) {
-            *m = if v > *m { v } else { *m };
-        }
-    }
-    rest.iter()
-        .chain(&lanes)
-        .fold(0.0, |m, &v| if v > m { v } else { m })
 }

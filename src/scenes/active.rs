@@ -1,0 +1,39 @@
+//! The scene an app is running, and its reset.
+
+use bevy::prelude::*;
+
+use super::Scene;
+use crate::rules::ReactionRules;
+
+/// The scene an app is running, kept so that it can be reset (the examples' `R` key and the
+/// panel's reset button).
+#[derive(Resource, Debug, Clone)]
+pub struct ActiveScene(pub Scene);
+
+/// Despawns every particle system and emitter, clears the rules, the statistics and the tick, and
+/// spawns the [`ActiveScene`] again (with the current seed): a fresh start without restarting the
+/// app.
+pub fn reset_active_scene(world: &mut World) {
+    let Some(scene) = world.get_resource::<ActiveScene>().map(|s| s.0.clone()) else {
+        return;
+    };
+    let doomed: Vec<Entity> = world
+        .query_filtered::<Entity, Or<(With<crate::sim::ParticleSystem>, With<crate::sim::Emitter>)>>()
+        .iter(world)
+        .collect();
+    for e in doomed {
+        world.despawn(e);
+    }
+    world.resource_mut::<ReactionRules>().clear();
+    if let Some(mut stats) = world.get_resource_mut::<crate::stats::IpsStats>() {
+        *stats = default();
+    }
+    if let Some(mut counts) = world.get_resource_mut::<crate::rules::ReactionCounts>() {
+        *counts = default();
+    }
+    if let Some(mut contacts) = world.get_resource_mut::<crate::detect::ContactSet>() {
+        contacts.reset_count();
+    }
+    world.resource_mut::<crate::schedule::IpsTick>().0 = 0;
+    scene.spawn_in(world);
+}

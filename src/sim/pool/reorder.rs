@@ -1,0 +1,164 @@
+//! Removing many particles at once and reordering a pool, keeping what the grid needs: the
+//! order-keeping compaction, the in-place permutation by cycles and its scratch.
+
+use bevy::prelude::*;
+
+use super::{DeathCause, ParticlePool};
+
+impl ParticlePool {
+    /// Removes every particle `i` for which `cause[i]` is `Some`, keeping the order of the others,
+    /// and counts each death. `cause.len()` must equal `len()`.
+    pub(crate) fn compact(&mut self, cause: &[Option<DeathCause>]) {
+        debug_assert_eq!(cause.len(), self.len());
+        let start = cause
+            .iter()
+            .position(Option::is_some)
+            .unwrap_or(cause.len());
+        self.compact_from(start, |_, _, _, i| cause[i]);
+    }
+
+    /// Removes every particle at or after `start` for which `cause(position, velocity, life,
+    /// index)` is `Some`, keeping the order of the others, and counts each death. Particles
+    /// before `start` are kept untouched.
+    ///
+    /// Cell keys that match the particles (one per particle) are compacted with them, so that
+    /// the integrator's keys survive its own deaths; their validity is left to the caller.
+    pub(crate) fn compact_from(
+        &mut self,
+        start: usize,
+        mut cause: impl FnMut(Vec2, Vec2, f32, usize) -> Option<DeathCause>,
+    ) {
+        let n = self.len();
+        let keys = &mut self.cell_keys.keys;
+        let with_keys = keys.len() == n;
+        let start = start.min(n);
+        let mut w = start;
+        for r in start..n {
+            match cause(self.position[r], self.velocity[r], self.life[r], r) {
+                Some(c) => self.counters.died[c.index()] += 1,
+                None => {
+                    if w != r {
+                        if with_keys {
+                            keys[w] = keys[r];
+                        }
+                        self.position[w] = self.position[r];
+                        self.velocity[w] = self.velocity[r];
+                        self.size[w] = self.size[r];
+                        self.life[w] = self.life[r];
+                        self.lifetime[w] = self.lifetime[r];
+                        self.color[w] = self.color[r];
+                    }
+                    w += 1;
+                }
+            }
+        }
+        if with_keys {
+            keys.truncate(w);
+        }
+        self.truncate(w);
+    }
+
+    pub(super) fn truncate(&mut self, n: usize) {
+        self.cell_keys.geometry = None;
+        if n == 0 {
+            self.size_bound = 0.0;
+        }
+        self.position.truncate(n);
+        self.velocity.truncate(n);
+        self.size.truncate(n);
+        self.life.truncate(n);
+        self.lifetime.truncate(n);
+        self.color.truncate(n);
+    }
+
+    /// Reorders the live particles by `order` (a permutation of `0..len()`), e.g. the grid's cell
+    /// order, so that particles near each other in space are near each other in memory.
+    pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PoolScratch) {
+        debug_assert_eq!(order.len(), self.len());
+        self.cell_keys.geometry = None;
+        self.permute_in_place(order, scratch);
+        // The sizes were just read: make the bound exact.
+        self.size_bound = max_of(&self.size);
+    }
+
+    /// Applies `order` in place, cycle by cycle: every array at once, one element held aside
+    /// per cycle, so no second copy of the pool is needed. Once the pools are in cell order
+    /// almost every particle is a fixed point and the cycles are short shifts of neighbours, so
+    /// the walk stays in cache.
+    fn permute_in_place(&mut self, order: &[u32], scratch: &mut PoolScratch) {
+        let n = order.len();
+        let done = &mut scratch.done;
+        done.clear();
+        done.resize(n.div_ceil(64), 0);
+        let (pos, vel, size) = (
+            &mut self.position[..],
+            &mut self.velocity[..],
+            &mut self.size[..],
+        );
+        let (life, lifetime, color) = (
+            &mut self.life[..],
+            &mut self.lifetime[..],
+            &mut self.color[..],
+        );
+        for start in 0..n {
+            let first = order[start] as usize;
+            if first == start || done[start / 64] & (1 << (start % 64)) != 0 {
+                continue;
+            }
+            let held = (
+                pos[start],
+                vel[start],
+                size[start],
+                life[start],
+                lifetime[start],
+                color[start],
+            );
+            let mut d = start;
+            loop {
+                done[d / 64] |= 1 << (d % 64);
+                let s = order[d] as usize;
+                if s == start {
+                    (pos[d], vel[d], size[d], life[d], lifetime[d], color[d]) = held;
+                    break;
+                }
+                pos[d] = pos[s];
+                vel[d] = vel[s];
+                size[d] = size[s];
+                life[d] = life[s];
+                lifetime[d] = lifetime[s];
+                color[d] = color[s];
+                d = s;
+            }
+        }
+    }
+}
+
+/// The scratch of [`ParticlePool::permute`]: one bit a particle (which slots a cycle has
+/// filled), kept between ticks so that reordering allocates nothing once warm.
+#[derive(Default, Debug)]
+pub(crate) struct PoolScratch {
+    done: Vec<u64>,
+}
+
+impl PoolScratch {
+    /// Bytes held.
+    pub(crate) fn bytes(&self) -> usize {
+        8 * self.done.capacity()
+    }
+}
+
+/// The largest of `values` (0 for none; NaN is ignored), in eight independent lanes so that the
+/// loop vectorises.
+pub(crate) fn max_of(values: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; 8];
+    let chunks = values.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (m, &v) in lanes.iter_mut().zip(c) {
+            *m = if v > *m { v } else { *m };
+        }
+    }
+    rest.iter()
+        .chain(&lanes)
+        .fold(0.0, |m, &v| if v > m { v } else { m })
+}

@@ -11,6 +11,7 @@
 //! Space pause, R restart. Options: `--frames N`, `--screenshot FILE`, `--method NAME`,
 //! `--seed S`.
 
+mod cli;
 mod common;
 
 use bevy::prelude::*;
@@ -38,7 +39,10 @@ struct Game {
 }
 
 fn main() {
-    let args = common::parse_args();
+    let args = common::parse_args(
+        "demo",
+        "Usage: demo [OPTIONS]\n\nCampfire in a storm: carry the torch (mouse or WASD) to keep the campfire burning. Keys: M next method, Space pause, R restart.",
+    );
     let mut app = common::example_app("demo", scene(), args, DetectionMethod::Probabilistic);
     app.init_resource::<Game>()
         .add_systems(Update, (storm, campfire, title).chain());

@@ -5,13 +5,17 @@
 //! Keys: M next detection method (starts probabilistic, the thesis's choice), Space pause,
 //! R reset. Options: `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
 
+mod cli;
 mod common;
 
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::{Scene, SceneParams};
 
 fn main() {
-    let args = common::parse_args();
+    let args = common::parse_args(
+        "fire_and_snow",
+        "Usage: fire_and_snow [OPTIONS]\n\nThe thesis's fire and snow: snow melts into rain above the fire, rain boils into steam, steam condenses. Keys: M next method, Space pause, R reset.",
+    );
     let scene = Scene::fire_and_snow(SceneParams::default());
     common::example_app("fire_and_snow", scene, args, DetectionMethod::Probabilistic).run();
 }

@@ -20,8 +20,37 @@ use std::process::ExitCode;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::{SCENE_NAMES, Scene, SceneParams};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
+use bevy_ips::stats::SystemStats;
 use bevy_ips::{DEFAULT_TIMESTEP, IpsSystems};
 use bevy_ips::{headless_app, run_ticks};
+use serde_json::{Map, Value, json};
+
+mod cli;
+
+use cli::{Cli, Long};
+
+const USAGE: &str = "\
+Usage: headless --scene NAME [OPTIONS]
+
+Runs one scene without a window and prints a JSON summary as its last line.
+
+Options:
+  --scene NAME        fire, rain, snow, soup2, soup3, random_emissions, random_emissions3,
+                      fire_and_rain, fire_and_snow (required)
+  --method NAME       naive, grid, adaptive, probabilistic, independent (default: grid, or
+                      independent for a scene without interactions)
+  --n N               particles per system, soup and random emissions (default 1000)
+  --scale S           multiplies pool capacities and emission rates (default 1)
+  --steps K           ticks to run (default 600)
+  --seed S            the seed (default 0)
+  --world-scale W     multiplies both half-extents of the world (default 1)
+  --list-methods      print each method and whether it is exact, then exit
+  --help              print this and exit";
+
+/// The most particles per system, scale and world scale the runner accepts (a pool of the
+/// resulting size must still fit in memory).
+const MAX_N: f64 = 16_000_000.0;
+const MAX_SCALE: f64 = 1000.0;
 
 struct Args {
     scene: String,
@@ -34,7 +63,9 @@ struct Args {
     world_scale: f32,
 }
 
-fn parse() -> Result<Args, String> {
+/// Reads the command line; a bad option prints one line and exits with code 2.
+fn parse() -> Args {
+    let mut cli = Cli::from_env("headless", USAGE);
     let mut a = Args {
         scene: String::new(),
         method: None,
@@ -45,51 +76,37 @@ fn parse() -> Result<Args, String> {
         seed: 0,
         world_scale: 1.0,
     };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = |name: &str| it.next().ok_or_else(|| format!("{name} needs a value"));
-        match flag.as_str() {
-            "--scene" => a.scene = value("--scene")?,
-            "--method" => {
-                let m = value("--method")?;
-                a.method = Some(DetectionMethod::from_name(&m).ok_or_else(|| {
-                    let names: Vec<&str> = DetectionMethod::ALL.iter().map(|m| m.name()).collect();
-                    format!("unknown method '{m}' (known: {})", names.join(", "))
-                })?);
+    while let Some(arg) = cli.next() {
+        match arg {
+            Long("scene") => a.scene = cli.raw("scene"),
+            Long("method") => a.method = Some(cli.method("method")),
+            Long("scale") => a.scale = cli.positive("scale", MAX_SCALE) as f32,
+            Long("list-methods") => a.list_methods = true,
+            Long("n") => a.n = cli.positive("n", MAX_N) as usize,
+            Long("steps") => a.steps = cli.value("steps"),
+            Long("seed") => a.seed = cli.value("seed"),
+            Long("world-scale") => a.world_scale = cli.positive("world-scale", MAX_SCALE) as f32,
+            other => {
+                let other = other.unexpected();
+                cli.fail(other)
             }
-            "--scale" => a.scale = number(&value("--scale")?, "--scale")?,
-            "--list-methods" => a.list_methods = true,
-            "--n" => a.n = number(&value("--n")?, "--n")?,
-            "--steps" => a.steps = number(&value("--steps")?, "--steps")?,
-            "--seed" => a.seed = number(&value("--seed")?, "--seed")?,
-            "--world-scale" => a.world_scale = number(&value("--world-scale")?, "--world-scale")?,
-            other => return Err(format!("unknown option '{other}'")),
         }
     }
-    if a.list_methods {
-        return Ok(a);
-    }
-    if a.scene.is_empty() {
-        return Err(format!(
+    if !a.list_methods && a.scene.is_empty() {
+        cli.fail(format!(
             "--scene is required (one of {})",
             SCENE_NAMES.join(", ")
         ));
     }
     if a.n == 0 {
-        return Err("--n must be at least 1".into());
+        cli.fail("--n must be at least 1");
     }
-    if !(a.scale.is_finite() && a.scale > 0.0) {
-        return Err(format!("--scale must be > 0, got {}", a.scale));
-    }
-    if !(a.world_scale.is_finite() && a.world_scale > 0.0) {
-        return Err(format!("--world-scale must be > 0, got {}", a.world_scale));
-    }
-    Ok(a)
+    a
 }
 
-fn number<T: std::str::FromStr>(s: &str, name: &str) -> Result<T, String> {
-    s.parse()
-        .map_err(|_| format!("{name}: '{s}' is not a valid number"))
+/// Milliseconds to four decimals, as a JSON number.
+fn rounded(ms: f64) -> Value {
+    ((ms * 1e4).round() / 1e4).into()
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -101,13 +118,7 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 fn main() -> ExitCode {
-    let args = match parse() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("headless: {e}");
-            return ExitCode::from(2);
-        }
-    };
+    let args = parse();
     if args.list_methods {
         for m in DetectionMethod::DETECTING {
             let kind = if m.is_exact() {
@@ -156,53 +167,54 @@ fn main() -> ExitCode {
 
     let hash = state_hash_hex(app.world_mut());
     let stats = app.world().resource::<IpsStats>();
-    let map = |f: &dyn Fn(&bevy_ips::stats::SystemStats) -> String| {
-        let items: Vec<String> = stats
+    let per_system = |f: &dyn Fn(&SystemStats) -> Value| -> Map<String, Value> {
+        stats
             .systems
             .iter()
-            .map(|s| format!("\"{}\":{}", s.name, f(s)))
-            .collect();
-        format!("{{{}}}", items.join(","))
+            .map(|s| (s.name.clone(), f(s)))
+            .collect()
     };
-    let alive = map(&|s| s.alive.to_string());
-    let spawned = map(&|s| s.counters.spawned.to_string());
-    let dropped = map(&|s| s.counters.dropped.to_string());
-    let died = map(&|s| {
-        let causes: Vec<String> = DeathCause::ALL
+    let died = per_system(&|s| {
+        let causes: Map<String, Value> = DeathCause::ALL
             .iter()
-            .map(|c| format!("\"{}\":{}", c.name(), s.died(*c)))
+            .map(|c| (c.name().to_string(), s.died(*c).into()))
             .collect();
-        format!("{{{}}}", causes.join(","))
+        causes.into()
     });
-    let transforms: Vec<String> = stats
-        .transforms
-        .iter()
-        .map(|t| format!("\"{}>{}\":{}", t.from, t.to, t.total))
-        .collect();
-    let reactions: Vec<String> = stats
+    let reactions: Map<String, Value> = stats
         .reactions
         .iter()
-        .map(|r| format!("\"{}\":{}", r.name, r.total))
+        .map(|r| (r.name.clone(), r.total.into()))
         .collect();
-    let sets: Vec<String> = IpsSystems::ALL
+    let transforms: Map<String, Value> = stats
+        .transforms
+        .iter()
+        .map(|t| (format!("{}>{}", t.from, t.to), t.total.into()))
+        .collect();
+    let sets: Map<String, Value> = IpsSystems::ALL
         .iter()
         .zip(set_ms.iter_mut())
-        .map(|(s, v)| format!("\"{}\":{:.4}", s.name(), median(v)))
+        .map(|(s, v)| (s.name().to_string(), rounded(median(v))))
         .collect();
-    println!(
-        "{{\"scene\":\"{}\",\"method\":\"{}\",\"n\":{},\"scale\":{},\"steps\":{},\"seed\":{},\"world_scale\":{},\"alive\":{alive},\"spawned\":{spawned},\"died\":{died},\"dropped\":{dropped},\"contacts\":{},\"reactions\":{{{}}},\"transforms\":{{{}}},\"state_hash\":\"{hash}\",\"ms_per_step\":{:.4},\"ms_per_set\":{{{}}}}}",
-        args.scene,
-        method.name(),
-        args.n,
-        args.scale,
-        args.steps,
-        args.seed,
-        args.world_scale,
-        stats.total_contacts,
-        reactions.join(","),
-        transforms.join(","),
-        median(&mut step_ms),
-        sets.join(","),
-    );
+    let line = json!({
+        "scene": args.scene,
+        "method": method.name(),
+        "n": args.n,
+        "scale": args.scale,
+        "steps": args.steps,
+        "seed": args.seed,
+        "world_scale": args.world_scale,
+        "alive": per_system(&|s| s.alive.into()),
+        "spawned": per_system(&|s| s.counters.spawned.into()),
+        "died": died,
+        "dropped": per_system(&|s| s.counters.dropped.into()),
+        "contacts": stats.total_contacts,
+        "reactions": reactions,
+        "transforms": transforms,
+        "state_hash": hash,
+        "ms_per_step": rounded(median(&mut step_ms)),
+        "ms_per_set": sets,
+    });
+    println!("{line}");
     ExitCode::SUCCESS
 }

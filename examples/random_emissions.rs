@@ -5,6 +5,7 @@
 //! Keys: M next detection method, Space pause, R reset. Options: `--frames N`,
 //! `--screenshot FILE`, `--method NAME`, `--seed S`.
 
+mod cli;
 mod common;
 
 use bevy_ips::prelude::*;
@@ -14,7 +15,10 @@ use bevy_ips::scenes::{Scene, SceneParams};
 const N: usize = 2000;
 
 fn main() {
-    let args = common::parse_args();
+    let args = common::parse_args(
+        "random_emissions",
+        "Usage: random_emissions [OPTIONS]\n\nThe thesis's random emissions: red and yellow annihilate. Keys: M next method, Space pause, R reset.",
+    );
     let scene = Scene::random_emissions(
         2,
         SceneParams {

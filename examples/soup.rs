@@ -6,6 +6,7 @@
 //! Keys: M next detection method, Space pause, R reset. Options: `--frames N`,
 //! `--screenshot FILE`, `--method NAME`, `--seed S`.
 
+mod cli;
 mod common;
 
 use bevy_ips::prelude::*;
@@ -15,7 +16,10 @@ use bevy_ips::scenes::{Scene, SceneParams};
 const N: usize = 2000;
 
 fn main() {
-    let args = common::parse_args();
+    let args = common::parse_args(
+        "soup",
+        "Usage: soup [OPTIONS]\n\nThe thesis's particle soup: three systems, contacts detected only. Keys: M next method, Space pause, R reset.",
+    );
     let scene = Scene::soup(
         3,
         SceneParams {

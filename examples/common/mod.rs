@@ -14,6 +14,8 @@ use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, world_camera};
 use bevy_ips::scenes::{ActiveScene, Scene, reset_active_scene};
 
+use crate::cli::{Cli, Long};
+
 /// The command line of an example.
 #[derive(Resource, Debug, Clone, Default)]
 pub struct ExampleArgs {
@@ -27,40 +29,31 @@ pub struct ExampleArgs {
     pub seed: u64,
 }
 
-/// Parses the shared options; a bad one prints a line and exits with code 2.
-pub fn parse_args() -> ExampleArgs {
+/// The options every windowed example takes.
+pub const USAGE_OPTIONS: &str = "\
+Options:
+  --frames N         exit after N frames (printing the JSON line)
+  --screenshot FILE  save a PNG of the last frame
+  --method NAME      start with this detection method (naive, grid, adaptive, probabilistic,
+                     independent)
+  --seed S           the seed (default 0)
+  --help             print this and exit";
+
+/// Parses the shared options of the example `name`; a bad one prints a line and exits with
+/// code 2, `--help` prints `usage` (then [`USAGE_OPTIONS`]) and exits 0.
+pub fn parse_args(name: &'static str, usage: &'static str) -> ExampleArgs {
+    let mut cli = Cli::from_env(name, format!("{usage}\n\n{USAGE_OPTIONS}"));
     let mut a = ExampleArgs::default();
-    let mut it = std::env::args().skip(1);
-    let fail = |msg: String| -> ! {
-        eprintln!("{msg}");
-        std::process::exit(2)
-    };
-    while let Some(flag) = it.next() {
-        let mut value = || {
-            it.next()
-                .unwrap_or_else(|| fail(format!("{flag} needs a value")))
-        };
-        match flag.as_str() {
-            "--frames" => {
-                let v = value();
-                a.frames = Some(
-                    v.parse()
-                        .unwrap_or_else(|_| fail(format!("--frames: '{v}'"))),
-                );
+    while let Some(arg) = cli.next() {
+        match arg {
+            Long("frames") => a.frames = Some(cli.value("frames")),
+            Long("screenshot") => a.screenshot = Some(PathBuf::from(cli.raw("screenshot"))),
+            Long("method") => a.method = Some(cli.method("method")),
+            Long("seed") => a.seed = cli.value("seed"),
+            other => {
+                let other = other.unexpected();
+                cli.fail(other)
             }
-            "--screenshot" => a.screenshot = Some(PathBuf::from(value())),
-            "--method" => {
-                let v = value();
-                a.method = Some(
-                    DetectionMethod::from_name(&v)
-                        .unwrap_or_else(|| fail(format!("unknown method '{v}'"))),
-                );
-            }
-            "--seed" => {
-                let v = value();
-                a.seed = v.parse().unwrap_or_else(|_| fail(format!("--seed: '{v}'")));
-            }
-            other => fail(format!("unknown option '{other}'")),
         }
     }
     a
@@ -200,19 +193,19 @@ fn run_control(
             return;
         }
     }
-    let alive: Vec<String> = stats
+    let alive: serde_json::Map<String, serde_json::Value> = stats
         .systems
         .iter()
-        .map(|s| format!("\"{}\":{}", s.name, s.alive))
+        .map(|s| (s.name.clone(), s.alive.into()))
         .collect();
-    println!(
-        "{{\"example\":\"{}\",\"frames\":{},\"fps\":{:.2},\"draws\":{},\"instances\":{},\"alive\":{{{}}}}}",
-        run.name,
-        frames,
-        run.fps,
-        render.draws(),
-        render.instances(),
-        alive.join(",")
-    );
+    let line = serde_json::json!({
+        "example": run.name,
+        "frames": frames,
+        "fps": (run.fps * 100.0).round() / 100.0,
+        "draws": render.draws(),
+        "instances": render.instances(),
+        "alive": alive,
+    });
+    println!("{line}");
     exit.write(AppExit::Success);
 }

@@ -1,0 +1,162 @@
+//! The benchmark: the thesis's experiments (its tables 3.1–3.3, fire and rain, fire and snow) and
+//! far beyond them, simulation only (no rendering), printed beside the thesis's own figures.
+//!
+//! ```text
+//! cargo run --release --example bench                      # the full sweep (minutes)
+//! cargo run --release --example bench -- --quick           # under a minute
+//! cargo run --release --example bench -- --json --scene soup2 --n 100000 --method grid
+//! cargo run --release --example bench -- --csv out.csv --plot docs/soup.png
+//! ```
+//!
+//! Filters: `--scene NAME` (soup2, soup3, random_emissions, fire_and_rain, fire_and_snow),
+//! `--method NAME`, `--n N`, `--scale S`, `--steps K`, `--world-scale W`, `--quick`. Output: a
+//! markdown table on stdout, `--csv FILE`, `--json` (one object per line per measurement),
+//! `--plot FILE.png` (ms per step against particles per system, log-log, per method: the
+//! thesis's figures 3.1/3.2 for this run). Progress goes to stderr.
+//!
+//! The thesis's figures are frames per second *including drawing* on a desktop GPU (Ryzen 5 3600,
+//! RX 580); ours are *simulation* milliseconds per step on this machine. Compare shapes and
+//! ratios, not absolute values.
+
+mod cases;
+#[path = "../cli/mod.rs"]
+mod cli;
+mod plot;
+mod report;
+mod runner;
+
+use std::process::ExitCode;
+
+use bevy_ips::prelude::*;
+use cli::{Cli, Long};
+
+use cases::cases;
+use plot::plot;
+use report::{csv, json, table};
+use runner::run;
+
+struct Args {
+    scene: Option<String>,
+    method: Option<DetectionMethod>,
+    n: Option<usize>,
+    scale: Option<f32>,
+    steps: Option<u64>,
+    world_scale: Option<f32>,
+    quick: bool,
+    json: bool,
+    csv: Option<String>,
+    plot: Option<String>,
+}
+
+const USAGE: &str = "\
+Usage: bench [OPTIONS]
+
+Measures every detection method on the thesis's scenes and beyond (simulation only).
+
+Options:
+  --scene NAME      only soup2, soup3, random_emissions, fire_and_rain or fire_and_snow
+  --method NAME     only this method
+  --n N             only this many particles per system
+  --scale S         only this scale (fire and rain, fire and snow)
+  --steps K         timed steps per case
+  --world-scale W   the world's scale for the filtered case
+  --quick           a sub-minute subset
+  --json            one JSON object per line per measurement instead of the table
+  --csv FILE        also write the table as CSV
+  --plot FILE       also plot ms per step against particles per system (PNG)
+  --help            print this and exit";
+
+/// The scenes the bench knows.
+const SCENES: [&str; 5] = [
+    "soup2",
+    "soup3",
+    "random_emissions",
+    "fire_and_rain",
+    "fire_and_snow",
+];
+
+/// Reads the command line; a bad option prints one line and exits with code 2.
+fn parse() -> Args {
+    let mut cli = Cli::from_env("bench", USAGE);
+    let mut a = Args {
+        scene: None,
+        method: None,
+        n: None,
+        scale: None,
+        steps: None,
+        world_scale: None,
+        quick: false,
+        json: false,
+        csv: None,
+        plot: None,
+    };
+    while let Some(arg) = cli.next() {
+        match arg {
+            Long("scene") => a.scene = Some(cli.raw("scene")),
+            Long("method") => a.method = Some(cli.method("method")),
+            Long("n") => a.n = Some(cli.positive("n", 16e6) as usize),
+            Long("scale") => a.scale = Some(cli.positive("scale", 1000.0) as f32),
+            Long("steps") => a.steps = Some(cli.positive("steps", 1e6) as u64),
+            Long("world-scale") => a.world_scale = Some(cli.positive("world-scale", 1000.0) as f32),
+            Long("quick") => a.quick = true,
+            Long("json") => a.json = true,
+            Long("csv") => a.csv = Some(cli.raw("csv")),
+            Long("plot") => a.plot = Some(cli.raw("plot")),
+            other => {
+                let other = other.unexpected();
+                cli.fail(other)
+            }
+        }
+    }
+    if let Some(s) = &a.scene
+        && !SCENES.contains(&s.as_str())
+    {
+        cli.fail(format!(
+            "unknown bench scene '{s}' (known: {})",
+            SCENES.join(", ")
+        ));
+    }
+    a
+}
+
+fn main() -> ExitCode {
+    let args = parse();
+    let cases = cases(&args);
+    if cases.is_empty() {
+        eprintln!("bench: no measurement matches the filters");
+        return ExitCode::from(2);
+    }
+    let mut rows = Vec::with_capacity(cases.len());
+    for (k, case) in cases.iter().enumerate() {
+        eprintln!(
+            "[{}/{}] {} n={} scale={} method={} ...",
+            k + 1,
+            cases.len(),
+            case.scene,
+            case.n,
+            case.scale,
+            case.method.name()
+        );
+        let row = run(case);
+        if args.json {
+            println!("{}", json(&row));
+        }
+        rows.push(row);
+    }
+    if !args.json {
+        println!("{}", table(&rows));
+    }
+    if let Some(path) = &args.csv
+        && let Err(e) = std::fs::write(path, csv(&rows))
+    {
+        eprintln!("bench: cannot write {path}: {e}");
+        return ExitCode::from(1);
+    }
+    if let Some(path) = &args.plot
+        && let Err(e) = plot(&rows, path)
+    {
+        eprintln!("bench: cannot plot {path}: {e}");
+        return ExitCode::from(1);
+    }
+    ExitCode::SUCCESS
+}

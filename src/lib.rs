@@ -26,16 +26,26 @@
 //!
 //! ## Example
 //! ```
+//! use core::time::Duration;
+//!
 //! use bevy::prelude::*;
+//! use bevy::time::TimeUpdateStrategy;
 //! use bevy_ips::prelude::*;
 //!
 //! let mut app = App::new();
 //! app.add_plugins((MinimalPlugins, IpsPlugin::default().with_seed(7)))
+//!     // One 60 Hz tick per update, whatever the wall clock does.
+//!     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(1.0 / 60.0)))
 //!     .add_systems(Startup, |mut commands: Commands| {
 //!         presets::fire().spawn(&mut commands);
 //!     });
-//! app.update();
-//! assert!(app.world().resource::<IpsStats>().is_balanced());
+//! for _ in 0..60 {
+//!     app.update();
+//! }
+//! let stats = app.world().resource::<IpsStats>();
+//! assert!(stats.tick >= 58, "about one tick per update");
+//! assert!(stats.system("fire").unwrap().alive > 0);
+//! assert!(stats.is_balanced(), "spawned = alive + died");
 //! ```
 
 #![warn(missing_docs)]

@@ -126,12 +126,72 @@ fn stamp<const K: usize>(mut clock: ResMut<SetClock>) {
     clock.stamps[K] = Some(Instant::now());
 }
 
+/// The diagnostic paths of one system, built once per name (not every tick).
+struct SystemPaths {
+    name: String,
+    alive: DiagnosticPath,
+    spawned: DiagnosticPath,
+    died: DiagnosticPath,
+    dropped: DiagnosticPath,
+    died_of: [DiagnosticPath; 5],
+}
+
+impl SystemPaths {
+    fn new(name: &str) -> Self {
+        let path = |what: &str| DiagnosticPath::new(format!("ips/{name}/{what}"));
+        Self {
+            name: name.to_string(),
+            alive: path("alive"),
+            spawned: path("spawned"),
+            died: path("died"),
+            dropped: path("dropped"),
+            died_of: DeathCause::ALL.map(|c| path(&format!("died/{}", c.name()))),
+        }
+    }
+}
+
+/// The per-system and per-rule paths, kept between ticks and rebuilt only for a name that
+/// changed.
+#[derive(Default)]
+struct PathCache {
+    systems: Vec<SystemPaths>,
+    rules: Vec<(String, DiagnosticPath)>,
+}
+
+impl PathCache {
+    fn sync(&mut self, stats: &IpsStats) {
+        self.systems.truncate(stats.systems.len());
+        for (k, s) in stats.systems.iter().enumerate() {
+            match self.systems.get(k) {
+                Some(p) if p.name == s.name => {}
+                Some(_) => self.systems[k] = SystemPaths::new(&s.name),
+                None => self.systems.push(SystemPaths::new(&s.name)),
+            }
+        }
+        self.rules.truncate(stats.reactions.len());
+        for (k, r) in stats.reactions.iter().enumerate() {
+            let path = || {
+                (
+                    r.name.clone(),
+                    DiagnosticPath::new(format!("ips/rule/{}", r.name)),
+                )
+            };
+            match self.rules.get(k) {
+                Some((name, _)) if *name == r.name => {}
+                Some(_) => self.rules[k] = path(),
+                None => self.rules.push(path()),
+            }
+        }
+    }
+}
+
 /// After the tick advanced: records the set times and publishes the diagnostics.
 fn finish_tick(
     mut clock: ResMut<SetClock>,
     mut stats: ResMut<IpsStats>,
     tick: Res<IpsTick>,
     store: Option<ResMut<DiagnosticsStore>>,
+    mut cache: Local<PathCache>,
 ) {
     let now = Instant::now();
     clock.stamps[5] = Some(now);
@@ -155,30 +215,19 @@ fn finish_tick(
     for (k, p) in paths::SET_MS.iter().enumerate() {
         put(p, stats.set_ms[k]);
     }
-    for s in &stats.systems {
+    cache.sync(&stats);
+    for (s, p) in stats.systems.iter().zip(&cache.systems) {
         let c = &s.counters;
-        put(
-            &DiagnosticPath::new(format!("ips/{}/alive", s.name)),
-            s.alive as f64,
-        );
-        put(
-            &DiagnosticPath::new(format!("ips/{}/spawned", s.name)),
-            c.spawned as f64,
-        );
-        put(
-            &DiagnosticPath::new(format!("ips/{}/died", s.name)),
-            c.died_total() as f64,
-        );
-        put(
-            &DiagnosticPath::new(format!("ips/{}/dropped", s.name)),
-            c.dropped as f64,
-        );
+        put(&p.alive, s.alive as f64);
+        put(&p.spawned, c.spawned as f64);
+        put(&p.died, c.died_total() as f64);
+        put(&p.dropped, c.dropped as f64);
+        for (cause, path) in DeathCause::ALL.iter().zip(&p.died_of) {
+            put(path, c.died_of(*cause) as f64);
+        }
     }
-    for r in &stats.reactions {
-        put(
-            &DiagnosticPath::new(format!("ips/rule/{}", r.name)),
-            r.last as f64,
-        );
+    for (r, (_, path)) in stats.reactions.iter().zip(&cache.rules) {
+        put(path, r.last as f64);
     }
 }
 

@@ -12,6 +12,7 @@ mod panel;
 use core::time::Duration;
 
 use bevy::prelude::*;
+use bevy_ips::detect::ParticleGrid;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::{Scene, SceneParams};
 use bevy_ips::sim::{SpawnResult, state_hash};
@@ -150,9 +151,16 @@ fn emission_over_ten_seconds_matches_the_rate() {
 
 #[test]
 fn first_tick_emits_no_startup_burst() {
-    let mut app = emitter_app(600.0);
-    // Let wall-clock time pass before the first tick: it must not matter.
-    std::thread::sleep(Duration::from_millis(50));
+    // Two seconds of simulated time pass before the emitter exists: it must not catch up on
+    // them, only emit for the tick it is alive in.
+    let mut app = app(1);
+    tick(&mut app, 120);
+    let mut p = Preset::new("e", 100_000);
+    p.emitter = Some((
+        Emitter::new(EmitterShape::Point { spread: Vec2::ZERO }, 600.0),
+        Vec2::ZERO,
+    ));
+    p.spawn_in(app.world_mut());
     tick(&mut app, 1);
     assert_eq!(
         pool(&app, "e").counters().spawned,
@@ -334,6 +342,11 @@ fn non_finite_state_is_removed_before_the_grid() {
         .x = f32::INFINITY;
     tick(&mut app, 1);
     assert_eq!(pool(&app, "one").counters().died_of(DeathCause::Invalid), 1);
+    // The grid built in the same tick holds no particle of the system.
+    let grid = app.world().resource::<ParticleGrid>();
+    assert_eq!(grid.systems(), 1);
+    let in_grid: u32 = (0..grid.cells()).map(|c| grid.count(0, c)).sum();
+    assert_eq!(in_grid, 0, "the invalid particle reached the grid");
 }
 
 // ---------------------------------------------------------------- determinism
@@ -347,6 +360,32 @@ fn fire_and_rain_hash(seed: u64, frame: Duration, ticks: u64) -> (u64, u64) {
     run_ticks(&mut app, ticks, |_| {});
     let tick = app.world().resource::<IpsTick>().0;
     (state_hash(app.world_mut()), tick)
+}
+
+#[test]
+fn the_statistics_change_no_simulation_result() {
+    let run = |stats: bool| {
+        let scene = Scene::fire_and_snow(SceneParams::default());
+        let config = scene.config(IpsConfig {
+            seed: 11,
+            method: DetectionMethod::Grid,
+            ..default()
+        });
+        let mut app = App::new();
+        app.add_plugins((
+            bevy::app::TaskPoolPlugin::default(),
+            bevy::time::TimePlugin,
+            IpsPlugin::default().with_config(config).with_stats(stats),
+        ))
+        .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+            Duration::from_secs_f64(DEFAULT_TIMESTEP),
+        ));
+        scene.spawn_in(app.world_mut());
+        run_ticks(&mut app, 600, |_| {});
+        assert_eq!(app.world().contains_resource::<IpsStats>(), stats);
+        state_hash(app.world_mut())
+    };
+    assert_eq!(run(true), run(false));
 }
 
 #[test]

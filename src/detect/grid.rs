@@ -79,8 +79,7 @@ impl ParticleGrid {
         self.sorted
     }
 
-    /// Bytes the grid holds per particle for `particles` particles in `systems` systems, counting
-    /// every array it keeps (for the memory report).
+    /// Bytes the grid holds, counting every array it keeps (for the memory report).
     pub fn bytes(&self) -> usize {
         let per_system: usize = self
             .systems

@@ -50,6 +50,7 @@ pub struct IpsPlugin {
     schedule: InternedScheduleLabel,
     /// The configuration inserted as the [`IpsConfig`] resource.
     pub config: IpsConfig,
+    stats: bool,
 }
 
 impl Default for IpsPlugin {
@@ -64,6 +65,7 @@ impl IpsPlugin {
         Self {
             schedule: schedule.intern(),
             config: IpsConfig::default(),
+            stats: true,
         }
     }
 
@@ -103,6 +105,14 @@ impl IpsPlugin {
         self
     }
 
+    /// Whether to keep [`IpsStats`](crate::stats::IpsStats), the per-set clock and the
+    /// diagnostics (default on). The simulation never reads them: without them it gives the same
+    /// state, a little cheaper.
+    pub fn with_stats(mut self, stats: bool) -> Self {
+        self.stats = stats;
+        self
+    }
+
     /// The schedule the simulation runs in.
     pub fn schedule(&self) -> InternedScheduleLabel {
         self.schedule
@@ -129,8 +139,10 @@ impl Plugin for IpsPlugin {
                 SimPlugin { schedule },
                 DetectPlugin { schedule },
                 RulesPlugin { schedule },
-                StatsPlugin { schedule },
             ));
+        if self.stats {
+            app.add_plugins(StatsPlugin { schedule });
+        }
         #[cfg(feature = "render")]
         app.add_plugins(crate::render::IpsRenderPlugin);
     }

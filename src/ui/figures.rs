@@ -26,7 +26,12 @@ pub struct PanelFigures {
 pub const PLOT_FRAMES: usize = 180;
 
 /// `Update`: samples the frame time and, once a second, the contact and reaction rates.
-pub fn sample_figures(time: Res<Time<Real>>, stats: Res<IpsStats>, mut f: ResMut<PanelFigures>) {
+pub fn sample_figures(
+    time: Res<Time<Real>>,
+    stats: Option<Res<IpsStats>>,
+    mut f: ResMut<PanelFigures>,
+) {
+    let Some(stats) = stats else { return };
     let dt = time.delta_secs();
     if dt <= 0.0 {
         return;

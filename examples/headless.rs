@@ -18,7 +18,7 @@ use core::time::Duration;
 use std::process::ExitCode;
 
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{SCENE_NAMES, Scene, SceneParams};
+use bevy_ips::scenes::{Scene, SceneParams, scene_names};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
 use bevy_ips::stats::SystemStats;
 use bevy_ips::{DEFAULT_TIMESTEP, IpsSystems};
@@ -93,10 +93,8 @@ fn parse() -> Args {
         }
     }
     if !a.list_methods && a.scene.is_empty() {
-        cli.fail(format!(
-            "--scene is required (one of {})",
-            SCENE_NAMES.join(", ")
-        ));
+        let known: Vec<&str> = scene_names().collect();
+        cli.fail(format!("--scene is required (one of {})", known.join(", ")));
     }
     if a.n == 0 {
         cli.fail("--n must be at least 1");

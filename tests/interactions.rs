@@ -10,7 +10,7 @@ use bevy_ips::detect::{AdaptiveCells, ContactRequests, ContactSet, ParticleGrid,
 use bevy_ips::math::rng::stream_rng;
 use bevy_ips::prelude::*;
 use bevy_ips::rules::{Kernel, Outcome, ReactionBuffer, ReactionRule, ReactionRules, RuleSystems};
-use bevy_ips::scenes::{SCENE_NAMES, Scene, SceneParams};
+use bevy_ips::scenes::{Scene, SceneParams, scene_names};
 use bevy_ips::{IpsError, THESIS_BOUNDS};
 use common::*;
 use rand::RngExt;
@@ -534,7 +534,7 @@ fn every_scene_and_method_is_deterministic() {
         n: 300,
         ..default()
     };
-    for name in SCENE_NAMES {
+    for name in scene_names() {
         let scene = Scene::by_name(name, params).unwrap();
         for method in DetectionMethod::ALL {
             if scene.supports(method).is_err() {

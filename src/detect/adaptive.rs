@@ -169,16 +169,14 @@ impl AdaptiveCells {
         let layout = fine_layout(bounds, d, n / 4 + 64);
         if same {
             self.a.build(a_pos, a_size, &layout);
-        } else if n >= 50_000 {
-            // The two sides are independent: sort them on two threads.
-            let (fa, fb) = (&mut self.a, &mut self.b);
-            bevy::tasks::ComputeTaskPool::get().scope(|scope| {
-                scope.spawn(async move { fa.build(a_pos, a_size, &layout) });
-                scope.spawn(async move { fb.build(b_pos, b_size, &layout) });
-            });
         } else {
-            self.a.build(a_pos, a_size, &layout);
-            self.b.build(b_pos, b_size, &layout);
+            // The two sides are independent: sort them on two threads when large.
+            let (fa, fb) = (&mut self.a, &mut self.b);
+            crate::math::par::join(
+                n,
+                || fa.build(a_pos, a_size, &layout),
+                || fb.build(b_pos, b_size, &layout),
+            );
         }
         Some(FineGrid { layout, half_b })
     }

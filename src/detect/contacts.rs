@@ -8,6 +8,7 @@ use super::exact::grid_contacts_range;
 use super::grid::ParticleGrid;
 use super::naive::naive_contacts;
 use crate::config::DetectionMethod;
+use crate::math::par::ordered_chunks;
 use crate::sim::{ParticlePool, SystemRegistry};
 
 /// The contacts between two systems (registry indices `a <= b`): `(i, j)` with `i` in `a`, `j`
@@ -126,7 +127,7 @@ pub fn find_contacts(
         DetectionMethod::Grid => {
             if grid.is_sorted() && !pa.is_empty() && !pb.is_empty() {
                 let mut parts = core::mem::take(&mut table.parts);
-                in_chunks(n, out, &mut parts, |r, o| {
+                ordered_chunks(n, out, &mut parts, |r, o| {
                     grid_contacts_range(grid, a, pa, b, pb, r, o)
                 });
                 table.parts = parts;
@@ -148,42 +149,10 @@ pub fn find_contacts(
             };
             let mut parts = core::mem::take(&mut table.parts);
             let cells = &*table;
-            in_chunks(n, out, &mut parts, |r, o| cells.scan(&g, same, r, o));
+            ordered_chunks(n, out, &mut parts, |r, o| cells.scan(&g, same, r, o));
             table.parts = parts;
         }
         DetectionMethod::Probabilistic | DetectionMethod::Independent => {}
-    }
-}
-
-/// Particles of `a` per parallel chunk of a contact search.
-const CONTACT_CHUNK: usize = 16 * 1024;
-
-/// Runs `scan` over `0..n` in chunks, in parallel when large, appending to `out` in chunk order.
-/// `parts` holds one buffer per chunk, kept between ticks.
-fn in_chunks(
-    n: usize,
-    out: &mut Vec<(u32, u32)>,
-    parts: &mut Vec<Vec<(u32, u32)>>,
-    scan: impl Fn(core::ops::Range<usize>, &mut Vec<(u32, u32)>) + Sync,
-) {
-    if n < 2 * CONTACT_CHUNK {
-        scan(0..n, out);
-        return;
-    }
-    let chunks = n.div_ceil(CONTACT_CHUNK);
-    parts.resize_with(chunks.max(parts.len()), Vec::new);
-    bevy::tasks::ComputeTaskPool::get().scope(|scope| {
-        for (k, part) in parts.iter_mut().take(chunks).enumerate() {
-            let scan = &scan;
-            let r = k * CONTACT_CHUNK..((k + 1) * CONTACT_CHUNK).min(n);
-            scope.spawn(async move {
-                part.clear();
-                scan(r, part);
-            });
-        }
-    });
-    for part in parts.iter().take(chunks) {
-        out.extend_from_slice(part);
     }
 }
 

@@ -164,7 +164,7 @@ impl ParticleGrid {
             build_system(cells_of, pool, &geometry, sort);
         };
         let total: usize = pools.iter().map(|p| p.len()).sum();
-        if total >= PARALLEL_MIN && pools.len() > 1 {
+        if total >= crate::math::par::PARALLEL_MIN && pools.len() > 1 {
             // One task per system on Bevy's compute pool.
             bevy::tasks::ComputeTaskPool::get().scope(|scope| {
                 for (cells_of, pool) in self.systems.iter_mut().zip(pools.iter_mut()) {
@@ -179,9 +179,6 @@ impl ParticleGrid {
         }
     }
 }
-
-/// Below this many particles in all the grid is built on one thread.
-const PARALLEL_MIN: usize = 50_000;
 
 fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, sort: bool) {
     let n = pool.len();

@@ -5,10 +5,8 @@
 //! parallel with the same result. Draws are made a block at a time (a loop that vectorises, in
 //! AVX2 where the CPU has it), then compared with each particle's cell probability (a gather).
 
+use crate::math::par::{chunked_sum, ordered_chunks};
 use crate::math::rng::CounterRng;
-
-/// Particles of a system per parallel chunk of probability draws.
-const DRAW_CHUNK: usize = 32 * 1024;
 
 /// Particles per block of draws.
 const BLOCK: usize = 256;
@@ -66,36 +64,14 @@ pub(crate) fn draw_triggers(
     parts: &mut Vec<Vec<(u32, f32)>>,
 ) {
     fired.clear();
-    if keys.len() < 2 * DRAW_CHUNK {
-        list_fired(keys, prob, rng, 0, fired);
-        return;
-    }
-    let chunks = keys.len().div_ceil(DRAW_CHUNK);
-    parts.resize_with(chunks.max(parts.len()), Vec::new);
-    bevy::tasks::ComputeTaskPool::get().scope(|scope| {
-        for (c, (chunk, part)) in keys.chunks(DRAW_CHUNK).zip(parts.iter_mut()).enumerate() {
-            scope.spawn(async move {
-                part.clear();
-                list_fired(chunk, prob, rng, (c * DRAW_CHUNK) as u32, part);
-            });
-        }
+    ordered_chunks(keys.len(), fired, parts, |r, part| {
+        list_fired(&keys[r.clone()], prob, rng, r.start as u32, part);
     });
-    for part in parts.iter().take(chunks) {
-        fired.extend_from_slice(part);
-    }
 }
 
 /// How many particles [`draw_triggers`] would list.
 pub(crate) fn count_triggers(keys: &[u32], prob: &[f32], rng: &CounterRng) -> u64 {
-    if keys.len() < 2 * DRAW_CHUNK {
-        return count_fired(keys, prob, rng, 0);
-    }
-    bevy::tasks::ComputeTaskPool::get()
-        .scope(|scope| {
-            for (c, chunk) in keys.chunks(DRAW_CHUNK).enumerate() {
-                scope.spawn(async move { count_fired(chunk, prob, rng, (c * DRAW_CHUNK) as u32) });
-            }
-        })
-        .into_iter()
-        .sum()
+    chunked_sum(keys.len(), |r| {
+        count_fired(&keys[r.clone()], prob, rng, r.start as u32)
+    })
 }

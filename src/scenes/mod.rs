@@ -52,18 +52,27 @@ pub struct Scene {
     pub rules: Vec<ReactionRule>,
 }
 
-/// The names [`Scene::by_name`] knows.
-pub const SCENE_NAMES: &[&str] = &[
-    "fire",
-    "rain",
-    "snow",
-    "soup2",
-    "soup3",
-    "random_emissions",
-    "random_emissions3",
-    "fire_and_rain",
-    "fire_and_snow",
+/// A scene constructor.
+pub type SceneFn = fn(SceneParams) -> Scene;
+
+/// Every named scene and its constructor: the one list that [`Scene::by_name`] and
+/// [`scene_names`] (and so the runner) read.
+pub const SCENES: &[(&str, SceneFn)] = &[
+    ("fire", Scene::fire),
+    ("rain", Scene::rain),
+    ("snow", Scene::snow),
+    ("soup2", |p| Scene::soup(2, p)),
+    ("soup3", |p| Scene::soup(3, p)),
+    ("random_emissions", |p| Scene::random_emissions(2, p)),
+    ("random_emissions3", |p| Scene::random_emissions(3, p)),
+    ("fire_and_rain", Scene::fire_and_rain),
+    ("fire_and_snow", Scene::fire_and_snow),
 ];
+
+/// The names [`Scene::by_name`] knows, in [`SCENES`] order.
+pub fn scene_names() -> impl Iterator<Item = &'static str> {
+    SCENES.iter().map(|(name, _)| *name)
+}
 
 /// Random-emission colours: red, yellow, cyan.
 pub const RANDOM_COLORS: [(&str, Vec3); 3] = [
@@ -93,20 +102,15 @@ fn world(params: &SceneParams) -> Rect {
 impl Scene {
     /// The scene called `name`, or an error listing the known names.
     pub fn by_name(name: &str, params: SceneParams) -> Result<Scene, String> {
-        match name {
-            "fire" => Ok(Self::fire(params)),
-            "rain" => Ok(Self::rain(params)),
-            "snow" => Ok(Self::snow(params)),
-            "soup2" => Ok(Self::soup(2, params)),
-            "soup3" => Ok(Self::soup(3, params)),
-            "random_emissions" => Ok(Self::random_emissions(2, params)),
-            "random_emissions3" => Ok(Self::random_emissions(3, params)),
-            "fire_and_rain" => Ok(Self::fire_and_rain(params)),
-            "fire_and_snow" => Ok(Self::fire_and_snow(params)),
-            _ => Err(format!(
-                "unknown scene '{name}' (known: {})",
-                SCENE_NAMES.join(", ")
-            )),
+        match SCENES.iter().find(|(n, _)| *n == name) {
+            Some((_, build)) => Ok(build(params)),
+            None => {
+                let known: Vec<&str> = scene_names().collect();
+                Err(format!(
+                    "unknown scene '{name}' (known: {})",
+                    known.join(", ")
+                ))
+            }
         }
     }
 

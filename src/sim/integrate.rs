@@ -9,6 +9,7 @@ use super::pool::{DeathCause, ParticlePool};
 use super::system::{Acceleration, Drag, EdgeBehavior};
 use crate::config::IpsConfig;
 use crate::math::CellGeometry;
+use crate::math::par::{CHUNK, PARALLEL_MIN};
 
 /// Matching slices of positions, velocities, lives, lifetimes and cell keys.
 type Chunk<'a> = (
@@ -18,10 +19,6 @@ type Chunk<'a> = (
     &'a [f32],
     &'a mut [u32],
 );
-
-/// Pools at least this large are integrated in parallel chunks on Bevy's compute task pool.
-const PARALLEL_MIN: usize = 32 * 1024;
-const CHUNK: usize = 16 * 1024;
 
 /// The per-system motion parameters of one tick.
 #[derive(Debug, Clone, Copy)]

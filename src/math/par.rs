@@ -1,0 +1,75 @@
+//! The one way the crate splits work over Bevy's compute task pool: fixed chunks of
+//! [`CHUNK`] items, in parallel only from [`PARALLEL_MIN`] items on, results joined in chunk
+//! order. The result never depends on the chunking: per-chunk outputs are appended in order, and
+//! the work inside a chunk is keyed by item index, never by thread.
+
+use core::ops::Range;
+
+use bevy::tasks::ComputeTaskPool;
+
+/// Items per parallel chunk.
+pub const CHUNK: usize = 16 * 1024;
+
+/// Below this many items, work runs on the calling thread (a task costs more than it saves).
+pub const PARALLEL_MIN: usize = 2 * CHUNK;
+
+/// Runs `work(range, part)` over `0..n` and appends every part to `out` in range order: in
+/// [`CHUNK`]s on the compute pool from [`PARALLEL_MIN`] items on, in one piece below. `parts`
+/// holds one buffer per chunk, kept by the caller between ticks so that nothing is allocated
+/// once warm.
+pub(crate) fn ordered_chunks<T: Copy + Send>(
+    n: usize,
+    out: &mut Vec<T>,
+    parts: &mut Vec<Vec<T>>,
+    work: impl Fn(Range<usize>, &mut Vec<T>) + Sync,
+) {
+    if n < PARALLEL_MIN {
+        work(0..n, out);
+        return;
+    }
+    let chunks = n.div_ceil(CHUNK);
+    parts.resize_with(chunks.max(parts.len()), Vec::new);
+    ComputeTaskPool::get().scope(|scope| {
+        for (k, part) in parts.iter_mut().take(chunks).enumerate() {
+            let work = &work;
+            scope.spawn(async move {
+                part.clear();
+                work(k * CHUNK..((k + 1) * CHUNK).min(n), part);
+            });
+        }
+    });
+    for part in parts.iter().take(chunks) {
+        out.extend_from_slice(part);
+    }
+}
+
+/// The sum of `work(range)` over [`CHUNK`]s of `0..n`, in parallel from [`PARALLEL_MIN`] items
+/// on.
+pub(crate) fn chunked_sum(n: usize, work: impl Fn(Range<usize>) -> u64 + Sync) -> u64 {
+    if n < PARALLEL_MIN {
+        return work(0..n);
+    }
+    let work = &work;
+    ComputeTaskPool::get()
+        .scope(|scope| {
+            for k in 0..n.div_ceil(CHUNK) {
+                scope.spawn(async move { work(k * CHUNK..((k + 1) * CHUNK).min(n)) });
+            }
+        })
+        .into_iter()
+        .sum()
+}
+
+/// Runs `a` and `b`, on two tasks of the compute pool when `items` is at least
+/// [`PARALLEL_MIN`].
+pub(crate) fn join(items: usize, a: impl FnOnce() + Send, b: impl FnOnce() + Send) {
+    if items < PARALLEL_MIN {
+        a();
+        b();
+        return;
+    }
+    ComputeTaskPool::get().scope(|scope| {
+        scope.spawn(async move { a() });
+        scope.spawn(async move { b() });
+    });
+}

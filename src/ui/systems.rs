@@ -171,20 +171,16 @@ fn motion_controls(
             finite_vec("Drag::old", d.old)
         });
     }
-    let mut edge = world
-        .get::<EdgeBehavior>(entity)
-        .copied()
-        .unwrap_or_default();
-    if widgets::choice(
+    let label = |e: EdgeBehavior| e.name().to_string();
+    pick_component(
         ui,
+        world,
+        entity,
         ("ips-edge", name),
         "at the edge",
-        &mut edge,
         &EdgeBehavior::ALL,
-        |e| e.name().to_string(),
-    ) {
-        world.entity_mut(entity).insert(edge);
-    }
+        label,
+    );
 }
 
 /// The colour a particle fades to and the texture.
@@ -194,19 +190,32 @@ fn look_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity, name: &st
     {
         world.entity_mut(entity).insert(ColorOverLife { old });
     }
-    let mut texture = world
-        .get::<ParticleTexture>(entity)
-        .copied()
-        .unwrap_or_default();
-    if widgets::choice(
+    let label = |t: ParticleTexture| t.name().to_string();
+    pick_component(
         ui,
+        world,
+        entity,
         ("ips-texture", name),
         "texture",
-        &mut texture,
         &ParticleTexture::ALL,
-        |t| t.name().to_string(),
-    ) {
-        world.entity_mut(entity).insert(texture);
+        label,
+    );
+}
+
+/// A drop-down over the values of a small enum component; a system without the component shows
+/// its default and gets the component when another value is picked.
+fn pick_component<C: Component + Copy + PartialEq + Default>(
+    ui: &mut egui::Ui,
+    world: &mut World,
+    entity: Entity,
+    id: impl core::hash::Hash + core::fmt::Debug,
+    name: &str,
+    options: &[C],
+    label: impl Fn(C) -> String,
+) {
+    let mut value = world.get::<C>(entity).copied().unwrap_or_default();
+    if widgets::choice(ui, id, name, &mut value, options, label) {
+        world.entity_mut(entity).insert(value);
     }
 }
 

@@ -91,68 +91,81 @@ pub(crate) fn run_builtin_rules(
         let rid = RuleId(id as u16);
         match &rule.trigger {
             Trigger::Contact { within } => {
-                scratch.hits.clear();
-                for &(p, _) in &r.partners {
-                    let Some(list) = contacts.between(r.subject, p) else {
-                        continue;
-                    };
-                    let partner = pools.get(registry.entity(p)).ok();
-                    for (i, j) in list {
-                        if let (Some(w), Some(partner)) = (within, partner)
-                            && subject.positions()[i as usize]
-                                .distance_squared(partner.positions()[j as usize])
-                                > w * w
-                        {
-                            continue;
-                        }
-                        scratch.hits.push(i);
-                        if p == r.subject {
-                            scratch.hits.push(j);
-                        }
-                    }
-                }
-                // Each subject particle fires once, however many partners it touches: mark it in
-                // a bitset, then visit the marks in index order.
-                let words = subject.len().div_ceil(64);
-                scratch.marks.clear();
-                scratch.marks.resize(words, 0);
-                for &i in &scratch.hits {
-                    scratch.marks[i as usize / 64] |= 1 << (i % 64);
-                }
-                for (w, &bits) in scratch.marks.iter().enumerate() {
-                    let mut bits = bits;
-                    while bits != 0 {
-                        let i = (w * 64) as u32 + bits.trailing_zeros();
-                        bits &= bits - 1;
-                        emit(&mut buffer, r, rid, subject, i, 1.0);
-                    }
+                let partner = |p: usize| pools.get(registry.entity(p)).ok();
+                contact_hits(r, *within, subject, &partner, &contacts, scratch);
+                for i in marked(&mut scratch.marks, &scratch.hits, subject.len()) {
+                    emit(&mut buffer, r, rid, subject, i, 1.0);
                 }
             }
             Trigger::Probability { kernel } => {
-                let detect_only = !r.kill && r.lose.is_none();
                 scratch.field.compute(&grid, r, kernel);
-                let field = &scratch.field;
                 let rng = CounterRng::new(config.seed, tick.0, 0x5255_4c45_0000 + id as u64);
                 let keys = grid.keys(r.subject);
-                if detect_only {
+                let prob = &scratch.field.prob;
+                if !r.kill && r.lose.is_none() {
                     // Detect only: the same draws, counted without listing them.
-                    let n = count_triggers(keys, &field.prob, &rng);
-                    buffer.detected_n(rid, n);
+                    buffer.detected_n(rid, count_triggers(keys, prob, &rng));
                     continue;
                 }
-                draw_triggers(
-                    keys,
-                    &field.prob,
-                    &rng,
-                    &mut scratch.fired,
-                    &mut scratch.parts,
-                );
+                draw_triggers(keys, prob, &rng, &mut scratch.fired, &mut scratch.parts);
                 for &(i, p) in &scratch.fired {
                     emit(&mut buffer, r, rid, subject, i, p);
                 }
             }
         }
     }
+}
+
+/// The subject particles of rule `r` in this tick's contacts (a particle once per contact, both
+/// sides of a same-system pair), into `scratch.hits`. With `within`, only contacts whose centres
+/// are at most that far apart.
+fn contact_hits<'a>(
+    r: &ResolvedRule,
+    within: Option<f32>,
+    subject: &ParticlePool,
+    partner: &impl Fn(usize) -> Option<&'a ParticlePool>,
+    contacts: &ContactSet,
+    scratch: &mut RuleScratch,
+) {
+    scratch.hits.clear();
+    for &(p, _) in &r.partners {
+        let Some(list) = contacts.between(r.subject, p) else {
+            continue;
+        };
+        let partner = partner(p);
+        for (i, j) in list {
+            if let (Some(w), Some(partner)) = (within, partner)
+                && subject.positions()[i as usize].distance_squared(partner.positions()[j as usize])
+                    > w * w
+            {
+                continue;
+            }
+            scratch.hits.push(i);
+            if p == r.subject {
+                scratch.hits.push(j);
+            }
+        }
+    }
+}
+
+/// Each of `hits` once, in index order, however often it appears: marked in the bitset `marks`
+/// (kept between ticks) for a pool of `len` particles.
+fn marked<'m>(marks: &'m mut Vec<u64>, hits: &[u32], len: usize) -> impl Iterator<Item = u32> + 'm {
+    marks.clear();
+    marks.resize(len.div_ceil(64), 0);
+    for &i in hits {
+        marks[i as usize / 64] |= 1 << (i % 64);
+    }
+    marks.iter().enumerate().flat_map(|(w, &bits)| {
+        let mut bits = bits;
+        core::iter::from_fn(move || {
+            (bits != 0).then(|| {
+                let i = (w * 64) as u32 + bits.trailing_zeros();
+                bits &= bits - 1;
+                i
+            })
+        })
+    })
 }
 
 fn emit(

@@ -242,3 +242,98 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
     }
     s.max_size = pool.size_bound();
 }
+
+#[cfg(test)]
+mod tests {
+    use bevy::prelude::*;
+    use rand::{RngExt, SeedableRng};
+
+    use super::ParticleGrid;
+    use crate::detect::{grid_contacts, naive_contacts};
+    use crate::sim::{Particle, ParticlePool};
+
+    const BOUNDS: Rect = Rect {
+        min: Vec2::new(-1.0, -0.5),
+        max: Vec2::new(1.0, 0.5),
+    };
+
+    /// `n` particles uniformly over `BOUNDS` and a little beyond it (clamped into edge cells),
+    /// sizes up to `max_size`.
+    fn pool(n: usize, max_size: f32, seed: u64) -> ParticlePool {
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut pool = ParticlePool::new(n);
+        for _ in 0..n {
+            let position = Vec2::new(rng.random_range(-1.1..1.1), rng.random_range(-0.6..0.6));
+            pool.spawn(Particle {
+                position,
+                velocity: Vec2::ZERO,
+                size: rng.random_range(0.0..max_size),
+                life: 1.0,
+                lifetime: 1.0,
+                color: [255; 4],
+            });
+        }
+        pool
+    }
+
+    #[test]
+    fn counts_and_sorted_ranges_match_the_keys() {
+        let (mut a, mut b) = (pool(3000, 0.02, 1), pool(500, 0.05, 2));
+        let mut grid = ParticleGrid::default();
+        grid.rebuild(BOUNDS, 0.05, &mut [&mut a, &mut b], true);
+        assert!(grid.is_sorted());
+        for (s, p) in [&a, &b].into_iter().enumerate() {
+            let mut counts = vec![0u32; grid.cells()];
+            for (i, pos) in p.positions().iter().enumerate() {
+                let key = grid.cell_of(*pos);
+                assert_eq!(grid.key(s, i), key, "the stored key is the position's");
+                counts[key] += 1;
+            }
+            for (c, &n) in counts.iter().enumerate() {
+                assert_eq!(grid.count(s, c), n);
+                let range = grid.range(s, c).unwrap();
+                assert_eq!(range.len(), n as usize);
+                assert!(
+                    range.clone().all(|i| grid.key(s, i) == c),
+                    "cell {c} is contiguous"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn an_unsorted_build_counts_without_moving_particles() {
+        let mut a = pool(2000, 0.02, 3);
+        let before = a.positions().to_vec();
+        let mut grid = ParticleGrid::default();
+        grid.rebuild(BOUNDS, 0.05, &mut [&mut a], false);
+        assert_eq!(a.positions(), &before[..]);
+        assert!(grid.range(0, 0).is_none());
+        let total: u32 = (0..grid.cells()).map(|c| grid.count(0, c)).sum();
+        assert_eq!(total as usize, a.len());
+    }
+
+    #[test]
+    fn grid_contacts_are_the_naive_pairs() {
+        for (cell, seed) in [(0.01, 4), (0.05, 5), (0.3, 6)] {
+            let (mut a, mut b) = (pool(1500, 0.03, seed), pool(1500, 0.06, seed + 10));
+            let mut grid = ParticleGrid::default();
+            grid.rebuild(BOUNDS, cell, &mut [&mut a, &mut b], true);
+            let mut found: Vec<(u32, u32)> = Vec::new();
+            grid_contacts(&grid, 0, &a, 1, &b, &mut found);
+            let mut naive: Vec<(u32, u32)> = Vec::new();
+            naive_contacts(
+                a.positions(),
+                a.sizes(),
+                b.positions(),
+                b.sizes(),
+                false,
+                &mut naive,
+            );
+            found.sort_unstable();
+            naive.sort_unstable();
+            assert!(!naive.is_empty());
+            assert_eq!(found, naive, "cell {cell}");
+        }
+    }
+}

@@ -230,3 +230,68 @@ fn spawn_pending(
         pool.spawn(p);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{ApplyScratch, particle_outcome};
+    use crate::rules::buffer::{Effect, Reaction, RuleId};
+
+    fn reaction(rule: u16, effect: Effect) -> Reaction {
+        Reaction {
+            system: 0,
+            index: 0,
+            rule: RuleId(rule),
+            effect,
+        }
+    }
+
+    fn scratch(rules: usize) -> ApplyScratch {
+        ApplyScratch {
+            applied: vec![0; rules],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_first_kill_wins_over_life_losses() {
+        let group = [
+            reaction(2, Effect::Kill { into: Some(1) }),
+            reaction(3, Effect::Kill { into: None }),
+            reaction(
+                4,
+                Effect::LoseLife {
+                    amount: 5.0,
+                    into: None,
+                },
+            ),
+        ];
+        let (mut life, mut s) = (10.0, scratch(5));
+        assert_eq!(
+            particle_outcome(&group, &mut life, &mut s),
+            Some((RuleId(2), Some(1)))
+        );
+        assert_eq!(life, 10.0, "a killed particle loses no life");
+        assert_eq!(s.applied, [0, 0, 1, 0, 0], "only the winning rule reacted");
+    }
+
+    #[test]
+    fn life_losses_add_up_once_per_rule_and_kill_at_zero() {
+        let lose = |rule, amount, into| reaction(rule, Effect::LoseLife { amount, into });
+        // Rule 1 twice (two partners touching): it counts once.
+        let group = [
+            lose(1, 0.75, Some(2)),
+            lose(1, 0.75, Some(2)),
+            lose(3, 0.5, None),
+        ];
+        let (mut life, mut s) = (2.0, scratch(4));
+        assert_eq!(particle_outcome(&group, &mut life, &mut s), None);
+        assert_eq!(life, 0.75);
+        assert_eq!(s.applied, [0, 1, 0, 1]);
+        let (mut life, mut s) = (1.25, scratch(4));
+        assert_eq!(
+            particle_outcome(&group, &mut life, &mut s),
+            Some((RuleId(1), Some(2))),
+            "at zero life it dies and turns into the first rule's target"
+        );
+    }
+}

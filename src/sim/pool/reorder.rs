@@ -162,3 +162,97 @@ pub(crate) fn max_of(values: &[f32]) -> f32 {
         .chain(&lanes)
         .fold(0.0, |m, &v| if v > m { v } else { m })
 }
+
+#[cfg(test)]
+mod tests {
+    use bevy::prelude::*;
+    use rand::{RngExt, SeedableRng};
+
+    use super::super::{DeathCause, Particle, ParticlePool};
+
+    /// A pool of `n` particles whose fields all encode their spawn index `i`.
+    fn numbered(n: usize) -> ParticlePool {
+        let mut pool = ParticlePool::new(n.max(1));
+        for i in 0..n {
+            let f = i as f32;
+            pool.spawn(Particle {
+                position: Vec2::new(f, -f),
+                velocity: Vec2::new(2.0 * f, 1.0),
+                size: 0.001 * (i % 7) as f32,
+                life: 1.0 + f,
+                lifetime: 2.0 + f,
+                color: [i as u8, 0, 0, 255],
+            });
+        }
+        pool
+    }
+
+    /// The spawn index every slot holds, checked to be the same in every array.
+    fn indices(pool: &ParticlePool) -> Vec<usize> {
+        (0..pool.len())
+            .map(|k| {
+                let i = pool.positions()[k].x as usize;
+                let f = i as f32;
+                assert_eq!(pool.positions()[k], Vec2::new(f, -f));
+                assert_eq!(pool.velocities()[k], Vec2::new(2.0 * f, 1.0));
+                assert_eq!(pool.sizes()[k], 0.001 * (i % 7) as f32);
+                assert_eq!((pool.lives()[k], pool.lifetimes()[k]), (1.0 + f, 2.0 + f));
+                assert_eq!(pool.colors()[k][0], i as u8);
+                i
+            })
+            .collect()
+    }
+
+    #[test]
+    fn compact_keeps_the_order_of_survivors_and_counts_each_death() {
+        let mut pool = numbered(6);
+        let causes = [
+            None,
+            Some(DeathCause::Age),
+            None,
+            Some(DeathCause::Reaction),
+            Some(DeathCause::Reaction),
+            None,
+        ];
+        pool.compact(&causes);
+        assert_eq!(indices(&pool), [0, 2, 5]);
+        let c = pool.counters();
+        assert_eq!(
+            (c.died_of(DeathCause::Age), c.died_of(DeathCause::Reaction)),
+            (1, 2)
+        );
+        assert_eq!(c.spawned, 6);
+    }
+
+    #[test]
+    fn permute_moves_every_array_together_and_keeps_the_size_bound_exact() {
+        let n = 5000;
+        let mut pool = numbered(n);
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        // A random permutation, and one made of short shifts (what cell order usually is).
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
+        for k in (1..n).rev() {
+            order.swap(k, rng.random_range(0..=k));
+        }
+        let mut scratch = super::PoolScratch::default();
+        pool.permute(&order, &mut scratch);
+        let expected: Vec<usize> = order.iter().map(|&o| o as usize).collect();
+        assert_eq!(indices(&pool), expected);
+        assert_eq!(pool.size_bound(), pool.max_size());
+        // Applying the inverse restores the spawn order.
+        let mut inverse = vec![0u32; n];
+        for (dest, &src) in order.iter().enumerate() {
+            inverse[src as usize] = dest as u32;
+        }
+        pool.permute(&inverse, &mut scratch);
+        assert_eq!(indices(&pool), (0..n).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn max_of_ignores_nan_and_is_zero_for_nothing() {
+        assert_eq!(super::max_of(&[]), 0.0);
+        let mut v: Vec<f32> = (0..37).map(|i| i as f32 * 0.5).collect();
+        v[20] = f32::NAN;
+        assert_eq!(super::max_of(&v), 18.0);
+    }
+}

@@ -6,7 +6,6 @@ use bevy::prelude::*;
 use super::contact::ContactSink;
 use super::window::{Pending, Runs, WINDOW_BLOCK, Window, scan_window, windows};
 use crate::math::{CellGeometry, keys_into};
-use crate::sim::max_of;
 
 /// Particles whose fine-cell keys are computed together.
 const KEY_BLOCK: usize = 256;
@@ -125,8 +124,9 @@ impl AdaptiveCells {
 /// the true neighbour density however concentrated a system is and whatever cell size the game
 /// configured. Particles of `a` are visited in cell order (empty cells cost nothing); each row of
 /// a particle's window is one contiguous run of `b`'s sorted copy.
+#[cfg(test)]
 #[allow(clippy::too_many_arguments)]
-pub fn adaptive_contacts(
+pub(crate) fn adaptive_contacts(
     cells: &mut AdaptiveCells,
     bounds: Rect,
     a_pos: &[Vec2],
@@ -136,7 +136,7 @@ pub fn adaptive_contacts(
     same: bool,
     out: &mut impl ContactSink,
 ) {
-    let (a_max, b_max) = (max_of(a_size), max_of(b_size));
+    let (a_max, b_max) = (crate::sim::max_of(a_size), crate::sim::max_of(b_size));
     if let Some(g) = cells.build(bounds, a_pos, a_size, a_max, b_pos, b_size, b_max, same) {
         cells.scan(&g, same, 0..a_pos.len(), out);
     }
@@ -257,4 +257,58 @@ fn scan_fine<const SAME: bool>(
 pub(crate) struct FineGrid {
     layout: CellGeometry,
     half_b: f32,
+}
+
+#[cfg(test)]
+mod tests {
+    use bevy::prelude::*;
+    use rand::{RngExt, SeedableRng};
+
+    use super::{AdaptiveCells, adaptive_contacts};
+    use crate::detect::naive::naive_contacts;
+
+    /// `n` positions in a few tight clusters (the case adaptive cells are for) and sizes.
+    fn clustered(n: usize, seed: u64) -> (Vec<Vec2>, Vec<f32>) {
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let centres = [
+            Vec2::new(-0.5, 0.1),
+            Vec2::new(0.3, -0.2),
+            Vec2::new(0.9, 0.4),
+        ];
+        (0..n)
+            .map(|i| {
+                let c = centres[i % 3];
+                let p = c + Vec2::new(rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05));
+                (p, rng.random_range(0.0..0.02))
+            })
+            .unzip()
+    }
+
+    #[test]
+    fn adaptive_contacts_are_the_naive_pairs() {
+        let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);
+        let mut cells = AdaptiveCells::default();
+        for seed in 0..3 {
+            let (ap, asz) = clustered(1200, seed);
+            let (bp, bsz) = clustered(800, seed + 7);
+            for same in [false, true] {
+                let (bp, bsz) = if same { (&ap, &asz) } else { (&bp, &bsz) };
+                let mut found: Vec<(u32, u32)> = Vec::new();
+                adaptive_contacts(&mut cells, bounds, &ap, &asz, bp, bsz, same, &mut found);
+                let mut naive: Vec<(u32, u32)> = Vec::new();
+                naive_contacts(&ap, &asz, bp, bsz, same, &mut naive);
+                // A same-system pair may come in either order.
+                let canonical = |v: &mut Vec<(u32, u32)>| {
+                    if same {
+                        v.iter_mut().for_each(|p| *p = (p.0.min(p.1), p.0.max(p.1)));
+                    }
+                    v.sort_unstable();
+                };
+                canonical(&mut found);
+                canonical(&mut naive);
+                assert!(!naive.is_empty());
+                assert_eq!(found, naive, "seed {seed}, same {same}");
+            }
+        }
+    }
 }

@@ -23,14 +23,3 @@ impl ContactSink for Vec<(u32, u32)> {
         Vec::push(self, (i, j));
     }
 }
-
-/// A sink that only counts.
-#[derive(Debug, Default, Clone, Copy)]
-pub struct CountSink(pub u64);
-
-impl ContactSink for CountSink {
-    #[inline]
-    fn push(&mut self, _: u32, _: u32) {
-        self.0 += 1;
-    }
-}

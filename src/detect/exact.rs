@@ -18,7 +18,8 @@ use crate::sim::ParticlePool;
 ///
 /// # Panics
 /// If the grid is not sorted.
-pub fn grid_contacts(
+#[cfg(test)]
+pub(crate) fn grid_contacts(
     grid: &ParticleGrid,
     a: usize,
     pa: &ParticlePool,
@@ -30,7 +31,7 @@ pub fn grid_contacts(
 }
 
 /// [`grid_contacts`] for the particles `range` of `a` only (the parallel path splits `a`).
-pub fn grid_contacts_range(
+pub(crate) fn grid_contacts_range(
     grid: &ParticleGrid,
     a: usize,
     pa: &ParticlePool,

@@ -249,7 +249,8 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     use super::ParticleGrid;
-    use crate::detect::{grid_contacts, naive_contacts};
+    use crate::detect::exact::grid_contacts;
+    use crate::detect::naive::naive_contacts;
     use crate::sim::{Particle, ParticlePool};
 
     const BOUNDS: Rect = Rect {

@@ -10,12 +10,9 @@ mod naive;
 mod window;
 
 pub use crate::config::{DetectionMethod, MethodKind};
-pub use adaptive::{AdaptiveCells, FineCells, adaptive_contacts};
-pub use contact::{ContactSink, CountSink, touching};
+pub use adaptive::AdaptiveCells;
 pub use contacts::{ContactRequests, ContactSet, PairContacts, find_contacts};
-pub use exact::{grid_contacts, grid_contacts_range};
 pub use grid::ParticleGrid;
-pub use naive::naive_contacts;
 
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;

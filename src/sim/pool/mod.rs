@@ -5,7 +5,9 @@ use bevy::prelude::*;
 mod reorder;
 mod types;
 
-pub(crate) use reorder::{PoolScratch, max_of};
+pub(crate) use reorder::PoolScratch;
+#[cfg(test)]
+pub(crate) use reorder::max_of;
 pub use types::{DeathCause, OverflowPolicy, Particle, PoolCounters, SpawnResult};
 
 use super::cells::CellKeys;

@@ -4,7 +4,7 @@
 use bevy::prelude::*;
 
 use super::contact::ContactSink;
-use super::window::{Pending, Runs, WINDOW_BLOCK, Window, scan_window, windows};
+use super::window::{Runs, scan_range};
 use crate::math::{CellGeometry, keys_into};
 
 /// Particles whose fine-cell keys are computed together.
@@ -210,46 +210,17 @@ fn scan_fine<const SAME: bool>(
     range: core::ops::Range<usize>,
     out: &mut impl ContactSink,
 ) {
-    let layout = &g.layout;
-    let cols = layout.cols as usize;
     let runs = Runs {
         start: &fb.start,
         pos: &fb.pos,
         ext: &fb.radius,
         ext_scale: 1.0,
     };
-    let mut pending = Pending::new();
-    let mut win = [Window::default(); WINDOW_BLOCK];
-    let index = &fb.index;
-    for first in range.clone().step_by(WINDOW_BLOCK) {
-        let end = (first + WINDOW_BLOCK).min(range.end);
-        let win = &mut win[..end - first];
-        // The same per-particle windows as the grid method (see `grid_contacts`).
-        windows(
-            layout,
-            &fa.pos[first..end],
-            &fa.radius[first..end],
-            1.0,
-            g.half_b,
-            win,
-        );
-        for (k, w) in win.iter().enumerate() {
-            let i = first + k;
-            scan_window::<SAME>(
-                i,
-                fa.pos[i],
-                fa.radius[i],
-                w,
-                cols,
-                &runs,
-                fa.index[i],
-                |j| index[j],
-                &mut pending,
-                out,
-            );
-        }
-    }
-    pending.flush(out);
+    let (id_a, id_b) = (|i: usize| fa.index[i], |j: usize| fb.index[j]);
+    let (pos, radius) = (&fa.pos[..], &fa.radius[..]);
+    scan_range::<SAME>(
+        &g.layout, pos, radius, 1.0, id_a, &runs, g.half_b, id_b, range, out,
+    );
 }
 
 /// A fine grid built for one pair of systems.

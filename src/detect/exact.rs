@@ -2,7 +2,7 @@
 
 use super::contact::ContactSink;
 use super::grid::ParticleGrid;
-use super::window::{Pending, Runs, WINDOW_BLOCK, Window, scan_window, windows};
+use super::window::{Runs, scan_range};
 use crate::sim::ParticlePool;
 
 /// Every contacting pair between systems `a` and `b` (registry indices) on a sorted grid. With
@@ -59,44 +59,25 @@ fn scan<const SAME: bool>(
     range: core::ops::Range<usize>,
     out: &mut impl ContactSink,
 ) {
-    let cols = grid.cols() as usize;
-    let geometry = grid.geometry();
-    let half_b = 0.5 * grid.max_size(b);
     let runs = Runs {
         start: grid.starts(b),
         pos: pb.positions(),
         ext: pb.sizes(),
         ext_scale: 0.5,
     };
-    let (apos, asz) = (pa.positions(), pa.sizes());
-    let mut pending = Pending::new();
-    let mut win = [Window::default(); WINDOW_BLOCK];
-    for first in range.clone().step_by(WINDOW_BLOCK) {
-        let end = (first + WINDOW_BLOCK).min(range.end);
-        let win = &mut win[..end - first];
-        windows(
-            &geometry,
-            &apos[first..end],
-            &asz[first..end],
-            0.5,
-            half_b,
-            win,
-        );
-        for (k, w) in win.iter().enumerate() {
-            let i = first + k;
-            scan_window::<SAME>(
-                i,
-                apos[i],
-                0.5 * asz[i],
-                w,
-                cols,
-                &runs,
-                i as u32,
-                |j| j as u32,
-                &mut pending,
-                out,
-            );
-        }
-    }
-    pending.flush(out);
+    let (pos, size) = (pa.positions(), pa.sizes());
+    let half_b = 0.5 * grid.max_size(b);
+    let id = |k: usize| k as u32;
+    scan_range::<SAME>(
+        &grid.geometry(),
+        pos,
+        size,
+        0.5,
+        id,
+        &runs,
+        half_b,
+        id,
+        range,
+        out,
+    );
 }

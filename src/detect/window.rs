@@ -84,6 +84,46 @@ impl Pending {
     }
 }
 
+/// The contacts of the particles `range` of side `a` (positions, extents times `a_scale` = radii)
+/// against the cell runs `b` on `geometry`, where `half_b` bounds `b`'s radii; `id_a(i)` and
+/// `id_b(j)` give the pool index of an entry. The one scan loop of the grid-based exact methods:
+/// the grid scans the pools themselves, adaptive its cell-sorted copies.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn scan_range<const SAME: bool>(
+    geometry: &CellGeometry,
+    a_pos: &[Vec2],
+    a_ext: &[f32],
+    a_scale: f32,
+    id_a: impl Fn(usize) -> u32,
+    b: &Runs,
+    half_b: f32,
+    id_b: impl Fn(usize) -> u32 + Copy,
+    range: core::ops::Range<usize>,
+    out: &mut impl ContactSink,
+) {
+    let cols = geometry.cols as usize;
+    let mut pending = Pending::new();
+    let mut win = [Window::default(); WINDOW_BLOCK];
+    for first in range.clone().step_by(WINDOW_BLOCK) {
+        let end = (first + WINDOW_BLOCK).min(range.end);
+        let win = &mut win[..end - first];
+        windows(
+            geometry,
+            &a_pos[first..end],
+            &a_ext[first..end],
+            a_scale,
+            half_b,
+            win,
+        );
+        for (k, w) in win.iter().enumerate() {
+            let i = first + k;
+            let r = a_scale * a_ext[i];
+            scan_window::<SAME>(i, a_pos[i], r, w, cols, b, id_a(i), id_b, &mut pending, out);
+        }
+    }
+    pending.flush(out);
+}
+
 /// Tests particle `i` of `a` against every particle of `b` in its window. `SAME`: `a` and `b`
 /// are one layout, and only pairs `(i, j > i)` are tested (own cell after `i`, cells to the right,
 /// rows above), so each unordered pair is found once. `id_a` and `id_b` map layout positions to

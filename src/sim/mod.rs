@@ -16,10 +16,10 @@ pub use cells::CellKeying;
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
-pub use pool::{DeathCause, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnResult};
 pub(crate) use pool::PoolScratch;
 #[cfg(test)]
 pub(crate) use pool::max_of;
+pub use pool::{DeathCause, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnResult};
 pub use presets::Preset;
 pub use registry::{RegistryEntry, SystemRegistry};
 pub use system::{

@@ -5,10 +5,8 @@ use bevy::prelude::*;
 
 use super::contact::ContactSink;
 use super::window::{Runs, scan_range};
+use crate::math::counting::{count_cells, scatter_order};
 use crate::math::{CellGeometry, keys_into};
-
-/// Particles whose fine-cell keys are computed together.
-const KEY_BLOCK: usize = 256;
 
 /// One system counting-sorted into a fine grid: sorted copies of the positions and radii (so the
 /// contact loop reads memory in order and the pool is left untouched) and each particle's pool
@@ -28,60 +26,19 @@ impl FineCells {
             + 8 * self.pos.capacity()
     }
 
+    /// Sorts copies of `pos` and the radii `size / 2` into the cells of `g` (stable), with each
+    /// copy's pool index. The keys are computed twice (count, then scatter), a block at a time,
+    /// rather than stored: 4 bytes a particle less.
     fn build(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry) {
         let n = pos.len();
-        let cells = g.cells();
-        self.start.clear();
-        self.start.resize(cells + 1, 0);
-        // The keys are computed twice (count, then scatter), a block at a time, rather than
-        // stored: 4 bytes a particle less.
-        let mut keys = [0u32; KEY_BLOCK];
-        let start = &mut self.start[..];
-        for block in pos.chunks(KEY_BLOCK) {
-            let keys = &mut keys[..block.len()];
-            keys_into(g, block, keys);
-            for &k in keys.iter() {
-                start[k as usize + 1] += 1;
-            }
-        }
-        let mut acc = 0;
-        for v in self.start.iter_mut() {
-            acc += *v;
-            *v = acc;
-        }
+        let by_key = |r: core::ops::Range<usize>, out: &mut [u32]| keys_into(g, &pos[r], out);
+        count_cells(n, g.cells(), &by_key, &mut self.start);
+        scatter_order(n, &by_key, &mut self.start, &mut self.index);
         self.pos.clear();
-        self.pos.resize(n, Vec2::ZERO);
+        self.pos.extend(self.index.iter().map(|&i| pos[i as usize]));
         self.radius.clear();
-        self.radius.resize(n, 0.0);
-        self.index.clear();
-        self.index.resize(n, 0);
-        // Scatter with start[k] as the cursor, then shift it back.
-        let (start, out_pos, radius, index) = (
-            &mut self.start[..],
-            &mut self.pos[..],
-            &mut self.radius[..],
-            &mut self.index[..],
-        );
-        for (b, (block, sizes)) in pos
-            .chunks(KEY_BLOCK)
-            .zip(size.chunks(KEY_BLOCK))
-            .enumerate()
-        {
-            let keys = &mut keys[..block.len()];
-            keys_into(g, block, keys);
-            for (k, ((p, &sz), &key)) in block.iter().zip(sizes).zip(keys.iter()).enumerate() {
-                let key = key as usize;
-                let d = start[key] as usize;
-                out_pos[d] = *p;
-                radius[d] = 0.5 * sz;
-                index[d] = (b * KEY_BLOCK + k) as u32;
-                start[key] += 1;
-            }
-        }
-        for k in (1..=cells).rev() {
-            self.start[k] = self.start[k - 1];
-        }
-        self.start[0] = 0;
+        self.radius
+            .extend(self.index.iter().map(|&i| 0.5 * size[i as usize]));
     }
 }
 

@@ -4,6 +4,7 @@ use core::ops::Range;
 
 use bevy::prelude::*;
 
+use crate::math::counting::{count_cells, scatter_order};
 use crate::math::{CellGeometry, keys_into};
 use crate::sim::{ParticlePool, PoolScratch};
 
@@ -195,37 +196,13 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
         s.key.resize(n, 0);
         keys_into(g, pool.positions(), &mut s.key);
     }
-    // Counts: `start[c]` is the number in cell `c`, then an inclusive prefix sum makes it the end
-    // of cell `c`'s range.
-    s.start.clear();
-    s.start.resize(cells + 1, 0);
-    // Local slices: the counts cannot alias the key array or the vectors' headers, so the loop
-    // keeps both pointers in registers.
-    let (start, key) = (&mut s.start[..], &s.key[..]);
-    for &k in key {
-        start[k as usize] += 1;
-    }
-    let mut acc = 0u32;
-    for v in s.start[..cells].iter_mut() {
-        acc += *v;
-        *v = acc;
-    }
-    s.start[cells] = n as u32;
+    let key = &s.key;
+    let by_key = |r: core::ops::Range<usize>, out: &mut [u32]| out.copy_from_slice(&key[r]);
+    count_cells(n, cells, &by_key, &mut s.start);
     if sort && n > 0 {
-        // Scatter from the back, each cell's end counting down to its start: `order[destination]
-        // = source`, stable within a cell. Afterwards `start[c]` is the start of cell `c`.
+        // `order[destination] = source`, into the pool's key buffer.
         let mut order = core::mem::take(&mut pool.cell_keys.keys);
-        order.clear();
-        order.resize(n, 0);
-        let mut identity = true;
-        let (start, key) = (&mut s.start[..], &s.key[..]);
-        for (i, &k) in key.iter().enumerate().rev() {
-            let d = &mut start[k as usize];
-            *d -= 1;
-            order[*d as usize] = i as u32;
-            identity &= *d as usize == i;
-        }
-        if !identity {
+        if !scatter_order(n, &by_key, &mut s.start, &mut order) {
             pool.permute(&order, &mut s.scratch);
             // The keys in the new order, gathered in place over the order (each entry is read
             // before it is overwritten); the old keys' buffer goes back to the pool.
@@ -235,10 +212,6 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
             core::mem::swap(&mut order, &mut s.key);
         }
         pool.cell_keys.keys = order;
-    } else {
-        // Ends to starts: shift right by one.
-        s.start.copy_within(..cells, 1);
-        s.start[0] = 0;
     }
     s.max_size = pool.size_bound();
 }

@@ -1,9 +1,10 @@
 //! The bottom layer, pure functions and plain data with no Bevy systems: the uniform grid's cell
 //! geometry and keys ([`CellGeometry`]), seeded randomness ([`rng`]), the run-time SIMD dispatch
-//! of the hot loops ([`simd`]) and the ordered parallel-chunk helpers ([`par`]). It imports nothing of the
+//! of the hot loops ([`simd`]) and the ordered parallel-chunk helpers ([`par`]) and the counting sort ([`counting`]). It imports nothing of the
 //! crate.
 
 mod cells;
+pub mod counting;
 pub mod par;
 pub mod rng;
 pub mod simd;

@@ -76,12 +76,14 @@ pub use error::IpsError;
 pub use plugin::{IpsPlugin, headless_app, run_ticks};
 pub use schedule::{IpsSystems, IpsTick};
 
-/// The types a game needs most.
+/// The types a game needs most, made to be glob-imported beside `bevy::prelude::*`: no name here
+/// is one of Bevy's (the velocity drag is [`sim::Drag`], not here, because Bevy's picking
+/// prelude has a `Drag` event).
 pub mod prelude {
     pub use crate::config::DetectionMethod;
     pub use crate::sim::presets;
     pub use crate::sim::{
-        Acceleration, ColorDist, ColorOverLife, DeathCause, Drag, EdgeBehavior, EmitsInto, Emitter,
+        Acceleration, ColorDist, ColorOverLife, DeathCause, EdgeBehavior, EmitsInto, Emitter,
         EmitterShape, Emitters, OverflowPolicy, Particle, ParticlePool, ParticleSystem,
         ParticleTemplate, ParticleTexture, Preset, SystemRegistry, UniformF32,
     };

@@ -1,0 +1,108 @@
+//! Cell keys: the integrator's keys always match the positions.
+
+use super::*;
+
+/// Mismatches between the grid's keys and the pools' positions, seen right after `BuildGrid`.
+#[derive(Resource, Default)]
+struct KeyCheck {
+    checked: usize,
+    wrong: usize,
+    bound_below_max: usize,
+}
+
+fn check_keys(
+    grid: Res<ParticleGrid>,
+    registry: Res<SystemRegistry>,
+    pools: Query<&ParticlePool>,
+    mut check: ResMut<KeyCheck>,
+) {
+    for s in 0..grid.systems() {
+        let pool = pools.get(registry.entity(s)).unwrap();
+        let keys = grid.keys(s);
+        assert_eq!(keys.len(), pool.len());
+        for (k, p) in keys.iter().zip(pool.positions()) {
+            check.checked += 1;
+            check.wrong += (*k as usize != grid.cell_of(*p)) as usize;
+        }
+        check.bound_below_max += (grid.max_size(s) < pool.max_size()) as usize;
+    }
+}
+
+/// Every third tick, between `Integrate` and `BuildGrid`, a game system nudges some particles and
+/// spawns one: the keys the integrator wrote are then stale and must not be used.
+fn nudge(mut pools: Query<&mut ParticlePool>, tick: Res<IpsTick>) {
+    if !tick.0.is_multiple_of(3) {
+        return;
+    }
+    for mut pool in &mut pools {
+        for p in pool.positions_mut().iter_mut().step_by(5) {
+            p.x += 0.13;
+        }
+        if tick.0.is_multiple_of(2) {
+            pool.spawn(still(Vec2::new(0.3, -0.2), 0.05));
+        }
+    }
+}
+
+#[test]
+fn grid_keys_always_match_the_positions() {
+    for method in [
+        DetectionMethod::Grid,
+        DetectionMethod::Adaptive,
+        DetectionMethod::Probabilistic,
+    ] {
+        for nudged in [false, true] {
+            let scene = Scene::by_name("fire_and_snow", SceneParams::default()).unwrap();
+            let mut app = app_with(scene.config(IpsConfig {
+                seed: 3,
+                method,
+                ..Default::default()
+            }));
+            scene.spawn_in(app.world_mut());
+            app.init_resource::<KeyCheck>().add_systems(
+                FixedUpdate,
+                check_keys
+                    .after(IpsSystems::BuildGrid)
+                    .before(IpsSystems::Interact),
+            );
+            if nudged {
+                app.add_systems(
+                    FixedUpdate,
+                    nudge
+                        .after(IpsSystems::Integrate)
+                        .before(IpsSystems::BuildGrid),
+                );
+            }
+            tick(&mut app, 240);
+            let check = app.world().resource::<KeyCheck>();
+            assert!(check.checked > 100_000, "{method:?}: {}", check.checked);
+            assert_eq!(check.wrong, 0, "{method:?}, nudged {nudged}");
+            assert_eq!(check.bound_below_max, 0, "{method:?}, nudged {nudged}");
+        }
+    }
+}
+
+#[test]
+fn wide_and_baseline_loops_give_the_same_state() {
+    // The AVX2 versions of the hot loops (picked at run time) and the baseline ones do the same
+    // operations in the same order: the state is bit-identical. (On a CPU without AVX2 both runs
+    // take the baseline and the test compares it with itself.)
+    let run = |baseline: bool| {
+        bevy_ips::math::simd::force_baseline(baseline);
+        let mut hashes = Vec::new();
+        for (scene, method) in [
+            ("fire_and_snow", DetectionMethod::Probabilistic),
+            ("fire_and_rain", DetectionMethod::Grid),
+            ("soup2", DetectionMethod::Probabilistic),
+        ] {
+            let params = SceneParams {
+                n: 40_000,
+                ..Default::default()
+            };
+            hashes.push(scene_hash(scene, params, method, 11, 90));
+        }
+        bevy_ips::math::simd::force_baseline(false);
+        hashes
+    };
+    assert_eq!(run(true), run(false));
+}

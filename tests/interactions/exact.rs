@@ -1,0 +1,188 @@
+//! Exact methods against naive: every layout, cell size and pair of systems.
+
+use super::*;
+
+/// A layout kind for the agreement test.
+#[derive(Clone, Copy, Debug)]
+enum Layout {
+    Uniform,
+    CellBorders,
+    WorldEdges,
+    Large,
+    OneCell,
+}
+
+fn layout(kind: Layout, n: usize, seed: u64, cell: f32) -> ParticlePool {
+    let mut rng = stream_rng(seed, kind as u64, n as u64);
+    let b = THESIS_BOUNDS;
+    let mut pool = ParticlePool::new(n);
+    for _ in 0..n {
+        let u = |rng: &mut rand::rngs::Xoshiro256PlusPlus| rng.random::<f32>();
+        let (pos, size) = match kind {
+            Layout::Uniform => (
+                Vec2::new(
+                    b.min.x + u(&mut rng) * b.width(),
+                    b.min.y + u(&mut rng) * b.height(),
+                ),
+                0.005 + 0.03 * u(&mut rng),
+            ),
+            Layout::CellBorders => {
+                // Exactly on grid lines, or a hair either side.
+                let cx = (u(&mut rng) * 80.0).floor();
+                let cy = (u(&mut rng) * 44.0).floor();
+                let jitter = [0.0, 1e-6, -1e-6][(u(&mut rng) * 3.0) as usize % 3];
+                (
+                    b.min + Vec2::new(cx * cell + jitter, cy * cell + u(&mut rng) * cell),
+                    0.02 + 0.03 * u(&mut rng),
+                )
+            }
+            Layout::WorldEdges => (
+                // Around and beyond the edges.
+                Vec2::new(
+                    if u(&mut rng) < 0.5 { b.min.x } else { b.max.x } + (u(&mut rng) - 0.5) * 0.3,
+                    b.min.y + u(&mut rng) * b.height() + (u(&mut rng) - 0.5) * 0.5,
+                ),
+                0.01 + 0.04 * u(&mut rng),
+            ),
+            Layout::Large => (
+                Vec2::new(
+                    b.min.x + u(&mut rng) * b.width(),
+                    b.min.y + u(&mut rng) * b.height(),
+                ),
+                // Some much larger than a cell.
+                if u(&mut rng) < 0.1 {
+                    0.2 + 0.3 * u(&mut rng)
+                } else {
+                    0.01
+                },
+            ),
+            Layout::OneCell => (
+                Vec2::new(
+                    0.3 + u(&mut rng) * cell * 0.99,
+                    -0.2 + u(&mut rng) * cell * 0.99,
+                ),
+                0.002 + 0.01 * u(&mut rng),
+            ),
+        };
+        pool.spawn(still(pos, size));
+    }
+    pool
+}
+
+/// The contacts as a set of position pairs (independent of the pool order).
+fn contact_set(
+    method: DetectionMethod,
+    pools: &[ParticlePool],
+    a: usize,
+    b: usize,
+    cell: f32,
+) -> BTreeSet<(u64, u64)> {
+    let mut pools: Vec<ParticlePool> = pools.to_vec();
+    let mut grid = ParticleGrid::default();
+    let mut refs: Vec<&mut ParticlePool> = pools.iter_mut().collect();
+    grid.rebuild(
+        THESIS_BOUNDS,
+        cell,
+        &mut refs,
+        method == DetectionMethod::Grid,
+    );
+    let mut out = Vec::new();
+    let mut table = AdaptiveCells::default();
+    find_contacts(
+        method,
+        &grid,
+        THESIS_BOUNDS,
+        &mut table,
+        a,
+        &pools[a],
+        b,
+        &pools[b],
+        &mut out,
+    );
+    let key = |p: Vec2| ((p.x.to_bits() as u64) << 32) | p.y.to_bits() as u64;
+    let set: BTreeSet<(u64, u64)> = out
+        .iter()
+        .map(|&(i, j)| {
+            let (pi, pj) = (
+                pools[a].positions()[i as usize],
+                pools[b].positions()[j as usize],
+            );
+            if a == b {
+                (key(pi).min(key(pj)), key(pi).max(key(pj)))
+            } else {
+                (key(pi), key(pj))
+            }
+        })
+        .collect();
+    assert_eq!(set.len(), out.len(), "{method:?} reported a pair twice");
+    set
+}
+
+#[test]
+fn every_exact_method_finds_exactly_the_naive_contacts() {
+    let exact: Vec<DetectionMethod> = DetectionMethod::DETECTING
+        .into_iter()
+        .filter(|m| m.is_exact())
+        .collect();
+    let mut checked = 0;
+    for kind in [
+        Layout::Uniform,
+        Layout::CellBorders,
+        Layout::WorldEdges,
+        Layout::Large,
+        Layout::OneCell,
+    ] {
+        for seed in 0..6u64 {
+            for cell in [1.0 / 24.0, 0.013, 0.2] {
+                let n = if matches!(kind, Layout::OneCell) {
+                    150
+                } else {
+                    600
+                };
+                let pools = [
+                    layout(kind, n, seed, cell),
+                    layout(kind, n / 2 + 7, seed + 100, cell),
+                ];
+                for (a, b) in [(0, 1), (1, 0), (0, 0), (1, 1)] {
+                    let reference = contact_set(DetectionMethod::Naive, &pools, a, b, cell);
+                    for &m in &exact {
+                        let got = contact_set(m, &pools, a, b, cell);
+                        assert_eq!(
+                            got, reference,
+                            "{m:?} on {kind:?}, seed {seed}, cell {cell}, pair ({a},{b})"
+                        );
+                    }
+                    checked += reference.len();
+                }
+            }
+        }
+    }
+    assert!(checked > 10_000, "the layouts produce contacts ({checked})");
+}
+
+#[test]
+fn soup_contacts_agree_across_methods_through_the_plugin() {
+    let mut counts = Vec::new();
+    for m in DetectionMethod::DETECTING
+        .into_iter()
+        .filter(|m| m.is_exact())
+    {
+        let scene = Scene::soup(
+            3,
+            SceneParams {
+                n: 800,
+                ..default()
+            },
+        );
+        let mut app = app_with(scene.config(IpsConfig {
+            seed: 4,
+            method: m,
+            ..default()
+        }));
+        scene.spawn_in(app.world_mut());
+        tick(&mut app, 30);
+        counts.push((m, app.world().resource::<IpsStats>().total_contacts));
+    }
+    assert!(counts[0].1 > 0);
+    assert!(counts.iter().all(|c| c.1 == counts[0].1), "{counts:?}");
+}

@@ -1,0 +1,26 @@
+//! The core: pools, emitters, integration, bounds, determinism, accounting, config errors.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod accounting;
+mod config;
+mod determinism;
+mod emitters;
+mod integration;
+/// The modules of `src/` stay in layers.
+mod layers;
+/// The tuning panel, driven by synthetic input.
+#[cfg(feature = "egui")]
+mod panel;
+mod pools;
+
+use core::time::Duration;
+
+use bevy::prelude::*;
+use bevy_ips::detect::ParticleGrid;
+use bevy_ips::prelude::*;
+use bevy_ips::scenes::{Scene, SceneParams};
+use bevy_ips::sim::{SpawnResult, state_hash};
+use bevy_ips::{DEFAULT_TIMESTEP, THESIS_BOUNDS, headless_app, run_ticks};
+use common::*;

@@ -5,7 +5,7 @@ use bevy::prelude::*;
 
 use super::contact::ContactSink;
 use super::window::{Runs, scan_range};
-use crate::math::counting::{count_cells, scatter_order};
+use crate::math::counting::{Computed, count_cells, scatter_order};
 use crate::math::{CellGeometry, keys_into};
 
 /// One system counting-sorted into a fine grid: sorted copies of the positions and radii (so the
@@ -31,9 +31,12 @@ impl FineCells {
     /// rather than stored: 4 bytes a particle less.
     fn build(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry) {
         let n = pos.len();
-        let by_key = |r: core::ops::Range<usize>, out: &mut [u32]| keys_into(g, &pos[r], out);
-        count_cells(n, g.cells(), &by_key, &mut self.start);
-        scatter_order(n, &by_key, &mut self.start, &mut self.index);
+        let keys = Computed {
+            n,
+            write: |r: core::ops::Range<usize>, out: &mut [u32]| keys_into(g, &pos[r], out),
+        };
+        count_cells(&keys, g.cells(), &mut self.start);
+        scatter_order(&keys, &mut self.start, &mut self.index);
         self.pos.clear();
         self.pos.extend(self.index.iter().map(|&i| pos[i as usize]));
         self.radius.clear();

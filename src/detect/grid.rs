@@ -196,13 +196,12 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
         s.key.resize(n, 0);
         keys_into(g, pool.positions(), &mut s.key);
     }
-    let key = &s.key;
-    let by_key = |r: core::ops::Range<usize>, out: &mut [u32]| out.copy_from_slice(&key[r]);
-    count_cells(n, cells, &by_key, &mut s.start);
+    let key = &s.key[..];
+    count_cells(key, cells, &mut s.start);
     if sort && n > 0 {
         // `order[destination] = source`, into the pool's key buffer.
         let mut order = core::mem::take(&mut pool.cell_keys.keys);
-        if !scatter_order(n, &by_key, &mut s.start, &mut order) {
+        if !scatter_order(key, &mut s.start, &mut order) {
             pool.permute(&order, &mut s.scratch);
             // The keys in the new order, gathered in place over the order (each entry is read
             // before it is overwritten); the old keys' buffer goes back to the pool.

@@ -4,32 +4,66 @@
 
 use core::ops::Range;
 
-/// Items whose keys are written a block at a time.
+/// Items whose keys are computed a block at a time.
 pub const KEY_BLOCK: usize = 256;
 
-/// Counts `n` items into `start` (`cells + 1` entries), so that afterwards `start[c]..start[c + 1]`
-/// is where cell `c`'s items go in cell order. `keys(range, out)` writes the keys of the items
-/// `range` into `out` (at most [`KEY_BLOCK`] at a time), so a caller may compute keys instead of
-/// storing them.
-pub(crate) fn count_cells(
-    n: usize,
-    cells: usize,
-    keys: &impl Fn(Range<usize>, &mut [u32]),
-    start: &mut Vec<u32>,
-) {
-    start.clear();
-    start.resize(cells + 1, 0);
-    let mut block = [0u32; KEY_BLOCK];
-    // Local slices: the counts cannot alias the keys, so the loop keeps both in registers.
-    let counts = &mut start[1..];
-    for first in (0..n).step_by(KEY_BLOCK) {
-        let range = first..(first + KEY_BLOCK).min(n);
-        let block = &mut block[..range.len()];
-        keys(range, block);
-        for &k in block.iter() {
-            counts[k as usize] += 1;
+/// Where the keys of the items come from: stored (a slice, read in one run) or computed a
+/// [`KEY_BLOCK`] at a time (so a caller need not store them).
+pub(crate) trait Keys {
+    /// Number of items.
+    fn len(&self) -> usize;
+    /// Calls `f(first, keys)` for consecutive runs of keys, the first item of each run first.
+    fn each_run(&self, f: impl FnMut(usize, &[u32]));
+}
+
+impl Keys for [u32] {
+    fn len(&self) -> usize {
+        <[u32]>::len(self)
+    }
+
+    #[inline]
+    fn each_run(&self, mut f: impl FnMut(usize, &[u32])) {
+        f(0, self);
+    }
+}
+
+/// Keys computed by `write(range, out)` for `0..n`, a block at a time.
+pub(crate) struct Computed<F: Fn(Range<usize>, &mut [u32])> {
+    /// Number of items.
+    pub n: usize,
+    /// Writes the keys of the items `range` into `out`.
+    pub write: F,
+}
+
+impl<F: Fn(Range<usize>, &mut [u32])> Keys for Computed<F> {
+    fn len(&self) -> usize {
+        self.n
+    }
+
+    #[inline]
+    fn each_run(&self, mut f: impl FnMut(usize, &[u32])) {
+        let mut block = [0u32; KEY_BLOCK];
+        for first in (0..self.n).step_by(KEY_BLOCK) {
+            let range = first..(first + KEY_BLOCK).min(self.n);
+            let block = &mut block[..range.len()];
+            (self.write)(range, block);
+            f(first, block);
         }
     }
+}
+
+/// Counts the items into `start` (`cells + 1` entries), so that afterwards
+/// `start[c]..start[c + 1]` is where cell `c`'s items go in cell order.
+pub(crate) fn count_cells(keys: &(impl Keys + ?Sized), cells: usize, start: &mut Vec<u32>) {
+    start.clear();
+    start.resize(cells + 1, 0);
+    // A local slice: the counts cannot alias the keys, so the loop keeps both in registers.
+    let counts = &mut start[1..];
+    keys.each_run(|_, run| {
+        for &k in run {
+            counts[k as usize] += 1;
+        }
+    });
     let mut acc = 0u32;
     for v in start.iter_mut() {
         acc += *v;
@@ -37,30 +71,27 @@ pub(crate) fn count_cells(
     }
 }
 
-/// After [`count_cells`] with the same `keys`: writes `order[d] = i`, item `i`'s place `d` in
-/// cell order (stable within a cell), and returns whether that order is the identity. `start`
-/// is used as the cursor and is left as it was.
+/// After [`count_cells`] with the same keys: writes `order[d] = i`, item `i`'s place `d` in cell
+/// order (stable within a cell), and returns whether that order is the identity. `start` is used
+/// as the cursor and is left as it was.
 pub(crate) fn scatter_order(
-    n: usize,
-    keys: &impl Fn(Range<usize>, &mut [u32]),
+    keys: &(impl Keys + ?Sized),
     start: &mut [u32],
     order: &mut Vec<u32>,
 ) -> bool {
     order.clear();
-    order.resize(n, 0);
-    let mut block = [0u32; KEY_BLOCK];
+    order.resize(keys.len(), 0);
     let mut identity = true;
-    for first in (0..n).step_by(KEY_BLOCK) {
-        let range = first..(first + KEY_BLOCK).min(n);
-        let block = &mut block[..range.len()];
-        keys(range.clone(), block);
-        for (i, &k) in range.zip(block.iter()) {
-            let d = &mut start[k as usize];
+    let order = &mut order[..];
+    keys.each_run(|first, run| {
+        for (k, &key) in run.iter().enumerate() {
+            let i = first + k;
+            let d = &mut start[key as usize];
             order[*d as usize] = i as u32;
             identity &= *d as usize == i;
             *d += 1;
         }
-    }
+    });
     // Each cell's cursor ended at the next cell's start: shift back by one.
     start.copy_within(..start.len() - 1, 1);
     start[0] = 0;
@@ -69,16 +100,15 @@ pub(crate) fn scatter_order(
 
 #[cfg(test)]
 mod tests {
-    use super::{count_cells, scatter_order};
+    use super::{Computed, count_cells, scatter_order};
 
     #[test]
     fn a_stable_sort_by_key() {
         let keys: Vec<u32> = (0..1000u32).map(|i| (i * 7919 + 3) % 13).collect();
-        let by_key = |r: core::ops::Range<usize>, out: &mut [u32]| out.copy_from_slice(&keys[r]);
         let (mut start, mut order) = (Vec::new(), Vec::new());
-        count_cells(keys.len(), 13, &by_key, &mut start);
+        count_cells(&keys[..], 13, &mut start);
         assert_eq!(start.len(), 14);
-        assert!(!scatter_order(keys.len(), &by_key, &mut start, &mut order));
+        assert!(!scatter_order(&keys[..], &mut start, &mut order));
         let mut expected: Vec<u32> = (0..1000).collect();
         expected.sort_by_key(|&i| keys[i as usize]);
         assert_eq!(order, expected, "stable: equal keys keep their order");
@@ -88,8 +118,16 @@ mod tests {
         }
         // Already in order: the identity, and said so.
         let sorted: Vec<u32> = expected.iter().map(|&i| keys[i as usize]).collect();
-        let by_key = |r: core::ops::Range<usize>, out: &mut [u32]| out.copy_from_slice(&sorted[r]);
-        count_cells(sorted.len(), 13, &by_key, &mut start);
-        assert!(scatter_order(sorted.len(), &by_key, &mut start, &mut order));
+        count_cells(&sorted[..], 13, &mut start);
+        assert!(scatter_order(&sorted[..], &mut start, &mut order));
+        // Computed keys, a block at a time, give the same order as stored ones.
+        let computed = Computed {
+            n: keys.len(),
+            write: |r: core::ops::Range<usize>, out: &mut [u32]| out.copy_from_slice(&keys[r]),
+        };
+        let (mut start2, mut order2) = (Vec::new(), Vec::new());
+        count_cells(&computed, 13, &mut start2);
+        scatter_order(&computed, &mut start2, &mut order2);
+        assert_eq!(order2, expected);
     }
 }

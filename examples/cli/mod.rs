@@ -3,6 +3,7 @@
 //! and exits with code 2 (`--help` prints the example's usage and exits 0).
 #![allow(dead_code)]
 
+use std::io::Write as _;
 use std::process::exit;
 use std::str::FromStr;
 
@@ -33,7 +34,8 @@ impl Cli {
     pub fn next(&mut self) -> Option<lexopt::Arg<'_>> {
         match self.parser.next() {
             Ok(Some(Long("help"))) | Ok(Some(Short('h'))) => {
-                println!("{}", self.usage.trim_end());
+                // A closed pipe (`--help | head`) is not an error worth a panic.
+                let _ = writeln!(std::io::stdout(), "{}", self.usage.trim_end());
                 exit(0)
             }
             Ok(arg) => arg,

@@ -10,7 +10,10 @@
 //! scene without interactions), `--n N` (particles per system: soup and random emissions,
 //! default 1000), `--scale S` (multiplies pool capacities and emission rates, default 1),
 //! `--steps K` (default 600), `--seed S` (default 0), `--world-scale W` (default 1),
-//! `--list-methods` (print each method and whether it is exact or probabilistic, then exit).
+//! `--hz H` (ticks per simulated second, default 60), `--threads N` (compute threads, default
+//! all cores), `--simd off` (only the baseline loops), `--list-methods` (print each method and
+//! whether it is exact or probabilistic, then exit). The JSON line carries `peak_rss_mb`, the
+//! process's peak resident memory (Linux; `null` elsewhere).
 //! A bad option, or a method that makes no sense for the scene, prints one line to stderr and
 //! exits with code 2.
 
@@ -22,7 +25,7 @@ use bevy_ips::scenes::{Scene, SceneParams, scene_names};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
 use bevy_ips::stats::SystemStats;
 use bevy_ips::{DEFAULT_TIMESTEP, IpsSystems};
-use bevy_ips::{headless_app, run_ticks};
+use bevy_ips::{headless_app, headless_app_on_threads, run_ticks};
 use serde_json::{Map, Value, json};
 
 mod cli;
@@ -44,6 +47,9 @@ Options:
   --steps K           ticks to run (default 600)
   --seed S            the seed (default 0)
   --world-scale W     multiplies both half-extents of the world (default 1)
+  --hz H              ticks per simulated second (default 60); --steps stays a tick count
+  --threads N         compute threads (default: every core)
+  --simd on|off       off: run only the baseline loops, not the AVX2 ones (default on)
   --list-methods      print each method and whether it is exact, then exit
   --help              print this and exit";
 
@@ -51,6 +57,9 @@ Options:
 /// resulting size must still fit in memory).
 const MAX_N: f64 = 16_000_000.0;
 const MAX_SCALE: f64 = 1000.0;
+/// The fastest tick rate and the most threads the runner accepts.
+const MAX_HZ: f64 = 100_000.0;
+const MAX_THREADS: f64 = 1024.0;
 
 struct Args {
     scene: String,
@@ -61,6 +70,9 @@ struct Args {
     steps: u64,
     seed: u64,
     world_scale: f32,
+    hz: f64,
+    threads: Option<usize>,
+    simd: bool,
 }
 
 /// Reads the command line; a bad option prints one line and exits with code 2.
@@ -75,6 +87,9 @@ fn parse() -> Args {
         steps: 600,
         seed: 0,
         world_scale: 1.0,
+        hz: 1.0 / DEFAULT_TIMESTEP,
+        threads: None,
+        simd: true,
     };
     while let Some(arg) = cli.next() {
         match arg {
@@ -86,6 +101,15 @@ fn parse() -> Args {
             Long("steps") => a.steps = cli.value("steps"),
             Long("seed") => a.seed = cli.value("seed"),
             Long("world-scale") => a.world_scale = cli.positive("world-scale", MAX_SCALE) as f32,
+            Long("hz") => a.hz = cli.positive("hz", MAX_HZ),
+            Long("threads") => a.threads = Some(cli.positive("threads", MAX_THREADS) as usize),
+            Long("simd") => {
+                a.simd = match cli.raw("simd").as_str() {
+                    "on" => true,
+                    "off" => false,
+                    other => cli.fail(format!("--simd must be on or off, got '{other}'")),
+                }
+            }
             other => {
                 let other = other.unexpected();
                 cli.fail(other)
@@ -98,6 +122,9 @@ fn parse() -> Args {
     }
     if a.n == 0 {
         cli.fail("--n must be at least 1");
+    }
+    if a.threads == Some(0) {
+        cli.fail("--threads must be at least 1");
     }
     a
 }
@@ -113,6 +140,15 @@ fn median(v: &mut [f64]) -> f64 {
     }
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
+}
+
+/// The process's peak resident memory in MiB (`VmHWM` in `/proc/self/status`), where the system
+/// reports it.
+fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some((kib / 1024.0 * 10.0).round() / 10.0)
 }
 
 fn main() -> ExitCode {
@@ -145,12 +181,19 @@ fn main() -> ExitCode {
         eprintln!("headless: {e}");
         return ExitCode::from(2);
     }
+    let timestep = 1.0 / args.hz;
     let config = scene.config(IpsConfig {
         seed: args.seed,
         method,
+        timestep: Some(timestep),
         ..Default::default()
     });
-    let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
+    bevy_ips::math::simd::force_baseline(!args.simd);
+    let frame = Duration::from_secs_f64(timestep);
+    let mut app = match args.threads {
+        Some(t) => headless_app_on_threads(config, frame, t),
+        None => headless_app(config, frame),
+    };
     scene.spawn_in(app.world_mut());
 
     let mut step_ms = Vec::with_capacity(args.steps as usize);
@@ -202,6 +245,9 @@ fn main() -> ExitCode {
         "steps": args.steps,
         "seed": args.seed,
         "world_scale": args.world_scale,
+        "hz": args.hz,
+        "threads": args.threads,
+        "simd": args.simd,
         "alive": per_system(&|s| s.alive.into()),
         "spawned": per_system(&|s| s.counters.spawned.into()),
         "died": died,
@@ -212,6 +258,7 @@ fn main() -> ExitCode {
         "state_hash": hash,
         "ms_per_step": rounded(median(&mut step_ms)),
         "ms_per_set": sets,
+        "peak_rss_mb": peak_rss_mb(),
     });
     println!("{line}");
     ExitCode::SUCCESS

@@ -30,6 +30,32 @@ pub enum IpsError {
         /// The value that was given.
         value: f64,
     },
+    /// A numeric field above the largest value the crate accepts (e.g. a capacity beyond what
+    /// its `u32` indices hold, an emission rate no pool could take).
+    TooLarge {
+        /// Which field, e.g. `"ParticlePool::capacity"`.
+        field: &'static str,
+        /// The value that was given.
+        value: f64,
+        /// The largest value accepted.
+        max: f64,
+    },
+    /// Storage for a value could not be reserved (the allocation was refused).
+    OutOfMemory {
+        /// Which field, e.g. `"ParticlePool::capacity"`.
+        field: &'static str,
+        /// The value that was given.
+        value: f64,
+        /// The bytes it needed.
+        bytes: f64,
+    },
+    /// A setting that cannot be used together with the others.
+    Unsupported {
+        /// Which field, e.g. `"ReactionRule::partner_outcome"`.
+        field: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
     /// A range whose minimum is above its maximum.
     EmptyRange {
         /// Which field, e.g. `"ParticleTemplate::lifetime"`.
@@ -84,6 +110,21 @@ impl fmt::Display for IpsError {
             IpsError::NotFinite { field, value } => {
                 write!(f, "bevy_ips: {field} must be finite, got {value}")
             }
+            IpsError::TooLarge { field, value, max } => {
+                write!(f, "bevy_ips: {field} must be at most {max}, got {value}")
+            }
+            IpsError::OutOfMemory {
+                field,
+                value,
+                bytes,
+            } => write!(
+                f,
+                "bevy_ips: {field} {value} needs {:.1} MiB, which could not be reserved",
+                bytes / (1024.0 * 1024.0)
+            ),
+            IpsError::Unsupported { field, reason } => {
+                write!(f, "bevy_ips: {field} is not allowed here: it {reason}")
+            }
             IpsError::EmptyRange { field, min, max } => write!(
                 f,
                 "bevy_ips: {field} must have min <= max (both finite), got {min}..{max}"
@@ -124,6 +165,15 @@ pub(crate) fn positive(field: &'static str, value: f64) -> Result<(), IpsError> 
     } else {
         Err(IpsError::NotPositive { field, value })
     }
+}
+
+/// Checks that `value` is finite and at most `max`.
+pub(crate) fn at_most(field: &'static str, value: f64, max: f64) -> Result<(), IpsError> {
+    finite(field, value)?;
+    if value > max {
+        return Err(IpsError::TooLarge { field, value, max });
+    }
+    Ok(())
 }
 
 /// Checks that `value` is finite.

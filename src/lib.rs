@@ -73,7 +73,7 @@ pub mod ui;
 
 pub use config::{DEFAULT_TIMESTEP, IpsConfig, THESIS_BOUNDS, THESIS_CELL_SIZE};
 pub use error::IpsError;
-pub use plugin::{IpsPlugin, headless_app, run_ticks};
+pub use plugin::{IpsPlugin, headless_app, headless_app_on_threads, run_ticks};
 pub use schedule::{IpsSystems, IpsTick};
 
 /// The types a game needs most, made to be glob-imported beside `bevy::prelude::*`: no name here

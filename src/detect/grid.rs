@@ -70,7 +70,7 @@ impl ParticleGrid {
         self.geometry.cell_size
     }
 
-    /// Number of systems in the grid (the registry's order).
+    /// Number of systems in the grid: system `k` is registry index `k`.
     pub fn systems(&self) -> usize {
         self.systems.len()
     }
@@ -147,29 +147,35 @@ impl ParticleGrid {
         self.systems[system].max_size
     }
 
-    /// Rebuilds the grid over `bounds` with `cell_size` from `pools` (registry order). When
-    /// `sort` is set the pools are reordered into cell order. A pool's cell keys from the
-    /// integrator are taken when they are valid for this grid, instead of computed again.
+    /// Rebuilds the grid over `bounds` with `cell_size` from `pools` (registry order; `None`
+    /// for a system without a pool, which gets empty cells). When `sort` is set the pools are
+    /// reordered into cell order. A pool's cell keys from the integrator are taken when they are
+    /// valid for this grid, instead of computed again.
     pub fn rebuild(
         &mut self,
         bounds: Rect,
         cell_size: f32,
-        pools: &mut [&mut ParticlePool],
+        pools: &mut [Option<&mut ParticlePool>],
         sort: bool,
     ) {
         self.geometry = CellGeometry::new(bounds, cell_size);
         self.sorted = sort;
         self.systems.resize_with(pools.len(), SystemCells::default);
         let geometry = self.geometry;
-        let build = move |cells_of: &mut SystemCells, pool: &mut ParticlePool| {
-            build_system(cells_of, pool, &geometry, sort);
-        };
-        let total: usize = pools.iter().map(|p| p.len()).sum();
+        let build =
+            move |cells_of: &mut SystemCells, pool: &mut Option<&mut ParticlePool>| match pool {
+                Some(pool) => build_system(cells_of, pool, &geometry, sort),
+                None => {
+                    cells_of.key.clear();
+                    count_cells(&[][..] as &[u32], geometry.cells(), &mut cells_of.start);
+                    cells_of.max_size = 0.0;
+                }
+            };
+        let total: usize = pools.iter().flatten().map(|p| p.len()).sum();
         if total >= crate::math::par::PARALLEL_MIN && pools.len() > 1 {
             // One task per system on Bevy's compute pool.
             bevy::tasks::ComputeTaskPool::get().scope(|scope| {
                 for (cells_of, pool) in self.systems.iter_mut().zip(pools.iter_mut()) {
-                    let pool: &mut ParticlePool = pool;
                     scope.spawn(async move { build(cells_of, pool) });
                 }
             });
@@ -253,7 +259,7 @@ mod tests {
     fn counts_and_sorted_ranges_match_the_keys() {
         let (mut a, mut b) = (pool(3000, 0.02, 1), pool(500, 0.05, 2));
         let mut grid = ParticleGrid::default();
-        grid.rebuild(BOUNDS, 0.05, &mut [&mut a, &mut b], true);
+        grid.rebuild(BOUNDS, 0.05, &mut [Some(&mut a), Some(&mut b)], true);
         assert!(grid.is_sorted());
         for (s, p) in [&a, &b].into_iter().enumerate() {
             let mut counts = vec![0u32; grid.cells()];
@@ -279,7 +285,7 @@ mod tests {
         let mut a = pool(2000, 0.02, 3);
         let before = a.positions().to_vec();
         let mut grid = ParticleGrid::default();
-        grid.rebuild(BOUNDS, 0.05, &mut [&mut a], false);
+        grid.rebuild(BOUNDS, 0.05, &mut [Some(&mut a)], false);
         assert_eq!(a.positions(), &before[..]);
         assert!(grid.range(0, 0).is_none());
         let total: u32 = (0..grid.cells()).map(|c| grid.count(0, c)).sum();
@@ -291,7 +297,7 @@ mod tests {
         for (cell, seed) in [(0.01, 4), (0.05, 5), (0.3, 6)] {
             let (mut a, mut b) = (pool(1500, 0.03, seed), pool(1500, 0.06, seed + 10));
             let mut grid = ParticleGrid::default();
-            grid.rebuild(BOUNDS, cell, &mut [&mut a, &mut b], true);
+            grid.rebuild(BOUNDS, cell, &mut [Some(&mut a), Some(&mut b)], true);
             let mut found: Vec<(u32, u32)> = Vec::new();
             grid_contacts(&grid, 0, &a, 1, &b, &mut found);
             let mut naive: Vec<(u32, u32)> = Vec::new();

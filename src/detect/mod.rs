@@ -66,12 +66,16 @@ fn build_grid(
         keying.set_if_neq(CellKeying(None));
         return;
     }
-    let mut list: Vec<(usize, Mut<ParticlePool>)> = pools
-        .iter_mut()
-        .filter_map(|(e, p)| registry.index_of_entity(e).map(|i| (i, p)))
-        .collect();
-    list.sort_unstable_by_key(|(i, _)| *i);
-    let mut refs: Vec<&mut ParticlePool> = list.iter_mut().map(|(_, p)| &mut **p).collect();
+    // One slot per registered system, in registry order, so that grid system `k` is registry
+    // index `k` even when a system has lost its pool (an empty slot).
+    let mut slots: Vec<Option<Mut<ParticlePool>>> = (0..registry.len()).map(|_| None).collect();
+    for (e, p) in pools.iter_mut() {
+        if let Some(i) = registry.index_of_entity(e) {
+            slots[i] = Some(p);
+        }
+    }
+    let mut refs: Vec<Option<&mut ParticlePool>> =
+        slots.iter_mut().map(|p| p.as_deref_mut()).collect();
     // The grid method needs the pools in cell order every tick; the other methods only profit
     // from it (memory order close to spatial order makes every scatter and gather coherent), so
     // they re-sort every `RESORT_EVERY` ticks.

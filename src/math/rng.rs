@@ -33,7 +33,7 @@ pub fn stream_rng(seed: u64, a: u64, b: u64) -> Xoshiro256PlusPlus {
 }
 
 /// Counter-based uniform draws for one (seed, tick, stream): `draw(i)` is a pure function of
-/// those and the particle index `i`.
+/// those and the counter `i` (a particle's spawn serial, never its place in the pool).
 ///
 /// A draw is 24 bits of a 32-bit integer hash (Wellons's `lowbias32`, a bijection with low bias)
 /// of the index combined with the key; 32-bit arithmetic vectorises where 64-bit multiplies do
@@ -70,10 +70,10 @@ impl CounterRng {
         self.draw(i) as f32 * (1.0 / DRAW_SCALE)
     }
 
-    /// `out[k] = uniform(start + k)`: a branch-free loop that vectorises.
+    /// `out[k] = uniform(ids[k])`: a branch-free loop that vectorises.
     #[inline(always)]
-    pub fn uniforms(&self, start: u32, out: &mut [f32]) {
-        for (u, i) in out.iter_mut().zip(start..) {
+    pub fn uniforms(&self, ids: &[u32], out: &mut [f32]) {
+        for (u, &i) in out.iter_mut().zip(ids) {
             *u = self.uniform(i);
         }
     }

@@ -13,13 +13,21 @@ use crate::schedule::IpsTick;
 /// advances by `frame` of virtual time per `update()` whatever the wall clock does. With `frame`
 /// equal to the config's timestep every update runs exactly one simulation tick.
 pub fn headless_app(config: IpsConfig, frame: Duration) -> App {
-    let mut app = App::new();
     // Bevy's default gives the compute pool only the cores left after one IO and one async
     // thread: one thread on a 2-core machine. The simulation is compute work, so give it every
     // core (the IO and async threads sleep).
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    headless_app_on_threads(config, frame, cores)
+}
+
+/// [`headless_app`] with exactly `threads` compute threads (at least 1), for checking that the
+/// result does not depend on the thread count. Bevy's task pools are global: the first app of a
+/// process decides their size.
+pub fn headless_app_on_threads(config: IpsConfig, frame: Duration, threads: usize) -> App {
+    let mut app = App::new();
     let mut options = bevy::app::TaskPoolOptions::default();
-    options.compute.min_threads = cores;
+    options.compute.min_threads = threads.max(1);
+    options.compute.max_threads = threads.max(1);
     app.add_plugins((
         bevy::app::TaskPoolPlugin {
             task_pool_options: options,

@@ -6,7 +6,7 @@ use bevy::prelude::*;
 
 mod headless;
 
-pub use headless::{headless_app, run_ticks};
+pub use headless::{headless_app, headless_app_on_threads, run_ticks};
 
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::detect::DetectPlugin;

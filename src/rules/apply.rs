@@ -4,7 +4,7 @@ use bevy::prelude::*;
 use rand::rngs::Xoshiro256PlusPlus;
 
 use super::buffer::{Effect, Reaction, ReactionBuffer, RuleId};
-use super::counts::ReactionCounts;
+use super::counts::{ReactionCounts, RuleMemory};
 use crate::config::IpsConfig;
 use crate::math::rng::stream_rng;
 use crate::schedule::IpsTick;
@@ -20,21 +20,22 @@ struct PendingSpawn {
     target: usize,
     /// The system of the particle it replaces (`usize::MAX` for a free spawn).
     source: usize,
-    /// The index of the particle it replaces (a hash of the position for a free spawn).
-    index: u32,
+    /// The spawn rank of the particle it replaces ([`ParticlePool::spawn_rank`]; a hash of the
+    /// position for a free spawn): an identity, so the order does not depend on the pool's.
+    order: u32,
     /// Where it appears.
     position: Vec2,
 }
 
 impl PendingSpawn {
-    /// Target first, so that each target's spawns draw from one stream; then rank, source, index
-    /// and position, a total order.
+    /// Target first, so that each target's spawns draw from one stream; then rank, source, the
+    /// replaced particle's identity and position, a total order.
     fn sort_key(&self) -> (usize, u32, usize, u32, u32, u32) {
         (
             self.target,
             self.rank,
             self.source,
-            self.index,
+            self.order,
             self.position.x.to_bits(),
             self.position.y.to_bits(),
         )
@@ -50,11 +51,22 @@ pub(crate) struct ApplyScratch {
     transforms: Vec<(usize, usize)>,
 }
 
+impl ApplyScratch {
+    /// Bytes held.
+    fn bytes(&self) -> usize {
+        self.causes.iter().map(Vec::capacity).sum::<usize>()
+            + core::mem::size_of::<PendingSpawn>() * self.spawns.capacity()
+            + 8 * self.applied.capacity()
+            + 16 * self.transforms.capacity()
+    }
+}
+
 type Pools<'w, 's> = Query<'w, 's, (&'static mut ParticlePool, &'static ParticleTemplate)>;
 
-/// Applies every reaction of the tick: kills (once per particle, first rule wins), summed life
-/// losses (death and transformation at 0), then the spawns of transformations and free spawns
-/// through each pool's overflow policy. Updates the [`ReactionCounts`].
+/// Applies every reaction of the tick: each particle's first rule in rank order decides (a kill,
+/// or a life loss with death and transformation at 0), then the spawns of transformations and
+/// free spawns through each pool's overflow policy. Updates the [`ReactionCounts`].
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn apply_reactions(
     config: Res<IpsConfig>,
     tick: Res<IpsTick>,
@@ -63,6 +75,7 @@ pub(crate) fn apply_reactions(
     mut buffer: ResMut<ReactionBuffer>,
     mut counts: ResMut<ReactionCounts>,
     mut scratch: Local<ApplyScratch>,
+    mut memory: ResMut<RuleMemory>,
 ) {
     let buffer = &mut *buffer;
     let scratch = &mut *scratch;
@@ -93,7 +106,7 @@ pub(crate) fn apply_reactions(
                 rank: rank(f.rule),
                 target: f.system,
                 source: usize::MAX,
-                index: f.position.x.to_bits() ^ f.position.y.to_bits().rotate_left(16),
+                order: f.position.x.to_bits() ^ f.position.y.to_bits().rotate_left(16),
                 position: f.position,
             });
             scratch.applied[f.rule.0 as usize] += 1;
@@ -107,6 +120,9 @@ pub(crate) fn apply_reactions(
         &scratch.transforms,
         &registry,
     );
+    memory.apply = scratch.bytes()
+        + core::mem::size_of::<Reaction>() * buffer.reactions.capacity()
+        + core::mem::size_of::<super::buffer::FreeSpawn>() * buffer.spawns.capacity();
 }
 
 /// The total order of a tick's reactions: by particle, then rule rank, then effect.
@@ -147,7 +163,7 @@ fn apply_effects(
         if i >= pool.len() {
             continue;
         }
-        let position = pool.positions()[i];
+        let (position, order) = (pool.positions()[i], pool.spawn_rank(i));
         let Some((rule, into)) = particle_outcome(group, &mut pool.lives_mut()[i], scratch) else {
             continue;
         };
@@ -157,7 +173,7 @@ fn apply_effects(
                 rank: rank(rule),
                 target,
                 source: sys,
-                index: idx,
+                order,
                 position,
             });
             scratch.transforms.push((sys, target));
@@ -172,40 +188,27 @@ fn apply_effects(
     }
 }
 
-/// What the reactions in `group` (one particle's, sorted) do to it: the first kill wins;
-/// otherwise its life losses add up (one per rule) and it dies at zero life. Returns the rule
-/// that decided its death and the system it turns into, or `None` if it lives.
+/// What the reactions in `group` (one particle's, sorted by rank) do to it: the first rule
+/// decides, whatever the others wrote — its kill, or its life loss (once, however many times the
+/// rule wrote it), with death at zero life. Returns the rule and the system it turns into if it
+/// dies, `None` if it lives.
 fn particle_outcome(
     group: &[Reaction],
     life: &mut f32,
     scratch: &mut ApplyScratch,
 ) -> Option<(RuleId, Option<usize>)> {
-    if let Some(k) = group
-        .iter()
-        .find(|r| matches!(r.effect, Effect::Kill { .. }))
-    {
-        let Effect::Kill { into } = k.effect else {
-            unreachable!()
-        };
-        scratch.applied[k.rule.0 as usize] += 1;
-        return Some((k.rule, into));
+    let first = group.first()?;
+    if !first.pair_partner {
+        scratch.applied[first.rule.0 as usize] += 1;
     }
-    let mut total = 0.0f32;
-    let mut last_rule = None;
-    let mut into = None;
-    for r in group {
-        if last_rule == Some(r.rule) {
-            continue;
-        }
-        last_rule = Some(r.rule);
-        if let Effect::LoseLife { amount, into: t } = r.effect {
-            total += amount.max(0.0);
-            into = into.or(t);
-            scratch.applied[r.rule.0 as usize] += 1;
+    // The group is sorted by (rank, effect): a kill of the first rule comes before its losses.
+    match first.effect {
+        Effect::Kill { into } => Some((first.rule, into)),
+        Effect::LoseLife { amount, into } => {
+            *life -= amount.max(0.0);
+            (*life <= 0.0).then_some((first.rule, into))
         }
     }
-    *life -= total;
-    (*life <= 0.0).then_some((group[0].rule, into))
 }
 
 /// Creates the pending spawns in [`PendingSpawn::sort_key`] order, each target drawing from one
@@ -242,6 +245,7 @@ mod tests {
             index: 0,
             rule: RuleId(rule),
             effect,
+            pair_partner: false,
         }
     }
 
@@ -252,46 +256,56 @@ mod tests {
         }
     }
 
+    fn lose(rule: u16, amount: f32, into: Option<usize>) -> Reaction {
+        reaction(rule, Effect::LoseLife { amount, into })
+    }
+
     #[test]
-    fn the_first_kill_wins_over_life_losses() {
+    fn the_first_rule_wins_whatever_the_others_do() {
+        // A life loss ranked first beats a later kill.
+        let group = [
+            lose(1, 0.5, None),
+            reaction(2, Effect::Kill { into: Some(1) }),
+            lose(3, 5.0, None),
+        ];
+        let (mut life, mut s) = (2.0, scratch(4));
+        assert_eq!(particle_outcome(&group, &mut life, &mut s), None);
+        assert_eq!(life, 1.5, "only the first rule's loss");
+        assert_eq!(s.applied, [0, 1, 0, 0], "only the winning rule reacted");
+        // A kill ranked first: no life is lost.
         let group = [
             reaction(2, Effect::Kill { into: Some(1) }),
-            reaction(3, Effect::Kill { into: None }),
-            reaction(
-                4,
-                Effect::LoseLife {
-                    amount: 5.0,
-                    into: None,
-                },
-            ),
+            lose(4, 5.0, None),
         ];
         let (mut life, mut s) = (10.0, scratch(5));
         assert_eq!(
             particle_outcome(&group, &mut life, &mut s),
             Some((RuleId(2), Some(1)))
         );
-        assert_eq!(life, 10.0, "a killed particle loses no life");
-        assert_eq!(s.applied, [0, 0, 1, 0, 0], "only the winning rule reacted");
+        assert_eq!(life, 10.0);
     }
 
     #[test]
-    fn life_losses_add_up_once_per_rule_and_kill_at_zero() {
-        let lose = |rule, amount, into| reaction(rule, Effect::LoseLife { amount, into });
-        // Rule 1 twice (two partners touching): it counts once.
-        let group = [
-            lose(1, 0.75, Some(2)),
-            lose(1, 0.75, Some(2)),
-            lose(3, 0.5, None),
-        ];
-        let (mut life, mut s) = (2.0, scratch(4));
+    fn a_rule_written_twice_counts_once_and_kills_at_zero() {
+        // Rule 1 twice (two partners touching): it counts and takes life once.
+        let group = [lose(1, 0.75, Some(2)), lose(1, 0.75, Some(2))];
+        let (mut life, mut s) = (2.0, scratch(2));
         assert_eq!(particle_outcome(&group, &mut life, &mut s), None);
-        assert_eq!(life, 0.75);
-        assert_eq!(s.applied, [0, 1, 0, 1]);
-        let (mut life, mut s) = (1.25, scratch(4));
+        assert_eq!((life, s.applied[1]), (1.25, 1));
+        let (mut life, mut s) = (0.5, scratch(2));
         assert_eq!(
             particle_outcome(&group, &mut life, &mut s),
             Some((RuleId(1), Some(2))),
-            "at zero life it dies and turns into the first rule's target"
+            "at zero life it dies and turns into the rule's target"
         );
+    }
+
+    #[test]
+    fn a_pair_partner_is_applied_but_not_counted() {
+        let mut partner = reaction(0, Effect::Kill { into: None });
+        partner.pair_partner = true;
+        let (mut life, mut s) = (1.0, scratch(1));
+        assert!(particle_outcome(&[partner], &mut life, &mut s).is_some());
+        assert_eq!(s.applied, [0]);
     }
 }

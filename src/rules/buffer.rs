@@ -35,6 +35,9 @@ pub struct Reaction {
     pub rule: RuleId,
     /// What happens.
     pub effect: Effect,
+    /// The partner side of a consuming pair: applied like any reaction, but the rule's reaction
+    /// is counted once, on the subject's side.
+    pub pair_partner: bool,
 }
 
 /// A particle to create that no particle turns into (e.g. a user rule's sparks).
@@ -50,10 +53,11 @@ pub struct FreeSpawn {
 
 /// The reactions written during `Interact` by the built-in rules and by user rule systems.
 ///
-/// Nothing is applied until `Apply`, so every rule reads the same state. Then a particle killed by
-/// several rules dies once (the rule that comes first wins: built-in rules in their order, then
-/// user rules by name), life losses of one particle add up, and the order of writing does not
-/// matter: the result is the same whatever order the rule systems ran in.
+/// Nothing is applied until `Apply`, so every rule reads the same state. Then a particle reacts
+/// to one rule: the first in rank order (built-in rules in their order, then user rules by name)
+/// decides what happens to it, whatever the others wrote, and the order of writing does not
+/// matter: the result is the same whatever order the rule systems ran in. Indices are this
+/// tick's pool indices (as in the [`ContactSet`](crate::detect::ContactSet)).
 #[derive(Resource, Debug, Default)]
 pub struct ReactionBuffer {
     pub(crate) reactions: Vec<Reaction>,
@@ -108,6 +112,18 @@ impl ReactionBuffer {
             index,
             rule,
             effect,
+            pair_partner: false,
+        });
+    }
+
+    /// Queues the partner side of a consuming pair (not counted as a reaction of its own).
+    pub(crate) fn push_partner(&mut self, system: usize, index: u32, rule: RuleId, effect: Effect) {
+        self.reactions.push(Reaction {
+            system,
+            index,
+            rule,
+            effect,
+            pair_partner: true,
         });
     }
 

@@ -4,10 +4,12 @@
 use bevy::prelude::*;
 
 use super::buffer::{Effect, ReactionBuffer, RuleId};
+use super::counts::RuleMemory;
 use super::draws::{count_triggers, draw_triggers};
 use super::field::TriggerField;
+use super::matching::{Candidate, Claims, match_pairs};
 use super::rule::{LifeLoss, Trigger};
-use super::rules::{ReactionRules, ResolvedRule};
+use super::rules::{ReactionRules, ResolvedEffect, ResolvedRule};
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::detect::{ContactRequests, ContactSet, ParticleGrid};
 use crate::math::rng::CounterRng;
@@ -19,9 +21,23 @@ use crate::sim::{ParticlePool, SystemRegistry};
 pub(crate) struct RuleScratch {
     hits: Vec<u32>,
     marks: Vec<u64>,
-    fired: Vec<(u32, f32)>,
-    parts: Vec<Vec<(u32, f32)>>,
+    fired: Vec<(u32, u32)>,
+    parts: Vec<Vec<(u32, u32)>>,
     field: TriggerField,
+    claims: Claims,
+    candidates: Vec<Candidate>,
+}
+
+impl RuleScratch {
+    /// Bytes held (for the memory report).
+    pub(crate) fn bytes(&self) -> usize {
+        4 * (self.hits.capacity())
+            + 8 * (self.marks.capacity() + self.fired.capacity())
+            + self.parts.iter().map(|p| 8 * p.capacity()).sum::<usize>()
+            + self.field.bytes()
+            + self.claims.bytes()
+            + core::mem::size_of::<Candidate>() * self.candidates.capacity()
+    }
 }
 
 /// `BuildGrid`: resolves the rules if they or the systems changed, tells detection which pairs
@@ -61,11 +77,15 @@ pub(crate) fn prepare_rules(
     }
 }
 
-/// `Interact`: every built-in rule that runs under the current method writes its reactions.
+/// `Interact`: every built-in rule that runs under the current method writes its reactions, in
+/// rank order; a particle reacts to the first rule that takes it ([`Claims`]), consuming rules are
+/// matched one-to-one, and probabilistic triggers draw by spawn serial at the per-tick
+/// probability of the current timestep.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_builtin_rules(
     config: Res<IpsConfig>,
     tick: Res<IpsTick>,
+    time: Res<Time>,
     method: Res<DetectionMethod>,
     registry: Res<SystemRegistry>,
     grid: Res<ParticleGrid>,
@@ -74,45 +94,119 @@ pub(crate) fn run_builtin_rules(
     pools: Query<&ParticlePool>,
     mut buffer: ResMut<ReactionBuffer>,
     mut scratch: Local<RuleScratch>,
+    mut memory: ResMut<RuleMemory>,
 ) {
     let kind = method.kind();
     if kind.is_none() || grid.systems() != registry.len() {
         return;
     }
     let scratch = &mut *scratch;
+    let pool_of = |s: usize| {
+        registry
+            .entries()
+            .get(s)
+            .and_then(|e| pools.get(e.entity).ok())
+    };
+    scratch
+        .claims
+        .reset((0..registry.len()).map(|s| pool_of(s).map_or(0, ParticlePool::len)));
     scratch.field.new_tick();
+    let dt = time.delta_secs_f64();
     for (id, rule, r) in rules.resolved() {
         if !ReactionRules::runs_under(rule, kind) {
             continue;
         }
-        let Ok(subject) = pools.get(registry.entity(r.subject)) else {
+        let Some(subject) = pool_of(r.subject) else {
             continue;
         };
         let rid = RuleId(id as u16);
         match &rule.trigger {
             Trigger::Contact { within } => {
-                let partner = |p: usize| pools.get(registry.entity(p)).ok();
-                contact_hits(r, *within, subject, &partner, &contacts, scratch);
-                for i in marked(&mut scratch.marks, &scratch.hits, subject.len()) {
-                    emit(&mut buffer, r, rid, subject, i, 1.0);
-                }
-            }
-            Trigger::Probability { kernel } => {
-                scratch.field.compute(&grid, r, kernel);
-                let rng = CounterRng::new(config.seed, tick.0, 0x5255_4c45_0000 + id as u64);
-                let keys = grid.keys(r.subject);
-                let prob = &scratch.field.prob;
-                if !r.kill && r.lose.is_none() {
-                    // Detect only: the same draws, counted without listing them.
-                    buffer.detected_n(rid, count_triggers(keys, prob, &rng));
+                if let Some(partner_effect) = &r.partner {
+                    let (effect, buffer) = (&r.effect, &mut *buffer);
+                    match_pairs(
+                        r,
+                        *within,
+                        subject,
+                        &pool_of,
+                        &contacts,
+                        &mut scratch.claims,
+                        &mut scratch.candidates,
+                        |p, i, j| {
+                            if let Some(e) = effect_of(effect, subject, i, 1.0) {
+                                buffer.push(r.subject, i, rid, e);
+                            }
+                            if let Some(e) =
+                                pool_of(p).and_then(|pp| effect_of(partner_effect, pp, j, 1.0))
+                            {
+                                buffer.push_partner(p, j, rid, e);
+                            }
+                            if !effect.changes() {
+                                buffer.detected(rid);
+                            }
+                        },
+                    );
                     continue;
                 }
-                draw_triggers(keys, prob, &rng, &mut scratch.fired, &mut scratch.parts);
-                for &(i, p) in &scratch.fired {
-                    emit(&mut buffer, r, rid, subject, i, p);
+                contact_hits(r, *within, subject, &pool_of, &contacts, scratch);
+                let changes = r.effect.changes();
+                for i in marked(&mut scratch.marks, &scratch.hits, subject.len()) {
+                    if !changes {
+                        buffer.detected(rid);
+                    } else if scratch.claims.take(r.subject, i)
+                        && let Some(e) = effect_of(&r.effect, subject, i, 1.0)
+                    {
+                        buffer.push(r.subject, i, rid, e);
+                    }
+                }
+            }
+            Trigger::Probability {
+                kernel,
+                reference_hz,
+            } => {
+                scratch.field.compute(&grid, r, kernel);
+                scratch.field.per_tick(reference_ticks(*reference_hz, dt));
+                let rng = CounterRng::new(config.seed, tick.0, 0x5255_4c45_0000 + id as u64);
+                let (keys, ids) = (grid.keys(r.subject), subject.ids());
+                if keys.len() != ids.len() {
+                    continue;
+                }
+                let prob = &scratch.field.prob;
+                if !r.effect.changes() {
+                    // Detect only: the same draws, counted without listing them.
+                    buffer.detected_n(rid, count_triggers(keys, ids, prob, &rng));
+                    continue;
+                }
+                draw_triggers(
+                    keys,
+                    ids,
+                    prob,
+                    &rng,
+                    &mut scratch.fired,
+                    &mut scratch.parts,
+                );
+                for &(i, cell) in &scratch.fired {
+                    let p = scratch.field.reference(cell);
+                    if scratch.claims.take(r.subject, i)
+                        && let Some(e) = effect_of(&r.effect, subject, i, p)
+                    {
+                        buffer.push(r.subject, i, rid, e);
+                    }
                 }
             }
         }
+    }
+    memory.interact = scratch.bytes();
+}
+
+/// How many ticks of a `reference_hz` clock a step of `dt` seconds spans; exactly 1 when it is
+/// within a millionth of 1 (a 60 Hz timestep is not exact in binary).
+fn reference_ticks(reference_hz: f32, dt: f64) -> f32 {
+    let ticks = reference_hz as f64 * dt;
+    if (ticks - 1.0).abs() < 1e-6 {
+        1.0
+    } else {
+        ticks as f32
     }
 }
 
@@ -123,18 +217,17 @@ fn contact_hits<'a>(
     r: &ResolvedRule,
     within: Option<f32>,
     subject: &ParticlePool,
-    partner: &impl Fn(usize) -> Option<&'a ParticlePool>,
+    pool_of: &impl Fn(usize) -> Option<&'a ParticlePool>,
     contacts: &ContactSet,
     scratch: &mut RuleScratch,
 ) {
     scratch.hits.clear();
     for &(p, _) in &r.partners {
-        let Some(list) = contacts.between(r.subject, p) else {
+        let (Some(list), Some(partner)) = (contacts.between(r.subject, p), pool_of(p)) else {
             continue;
         };
-        let partner = partner(p);
         for (i, j) in list {
-            if let (Some(w), Some(partner)) = (within, partner)
+            if let Some(w) = within
                 && subject.positions()[i as usize].distance_squared(partner.positions()[j as usize])
                     > w * w
             {
@@ -168,33 +261,21 @@ fn marked<'m>(marks: &'m mut Vec<u64>, hits: &[u32], len: usize) -> impl Iterato
     })
 }
 
-fn emit(
-    buffer: &mut ReactionBuffer,
-    r: &ResolvedRule,
-    rid: RuleId,
-    subject: &ParticlePool,
-    i: u32,
-    p: f32,
-) {
-    if r.kill {
-        buffer.push(r.subject, i, rid, Effect::Kill { into: r.into });
-    } else if let Some(loss) = r.lose {
-        let lifetime = subject.lifetimes()[i as usize];
-        let amount = match loss {
-            LifeLoss::Seconds(s) => s,
-            LifeLoss::FractionOfLifetime(f) => f * lifetime,
-            LifeLoss::ProbabilityTimesLifetime => p * lifetime,
-        };
-        buffer.push(
-            r.subject,
-            i,
-            rid,
-            Effect::LoseLife {
-                amount,
-                into: r.into,
-            },
-        );
-    } else {
-        buffer.detected(rid);
+/// What `effect` does to particle `i` of `pool`, `p` being the trigger's probability per
+/// reference tick (1 for contacts); `None` for a detect-only effect.
+fn effect_of(effect: &ResolvedEffect, pool: &ParticlePool, i: u32, p: f32) -> Option<Effect> {
+    if effect.kill {
+        return Some(Effect::Kill { into: effect.into });
     }
+    let loss = effect.lose?;
+    let lifetime = pool.lifetimes()[i as usize];
+    let amount = match loss {
+        LifeLoss::Seconds(s) => s,
+        LifeLoss::FractionOfLifetime(f) => f * lifetime,
+        LifeLoss::ProbabilityTimesLifetime => p * lifetime,
+    };
+    Some(Effect::LoseLife {
+        amount,
+        into: effect.into,
+    })
 }

@@ -81,3 +81,19 @@ impl ReactionCounts {
         }
     }
 }
+
+/// Bytes held by the rules' scratch, which grows with particles and contacts: matching, claims,
+/// draws, probability fields (written in `Interact`), the reaction buffer and the application's
+/// scratch (written in `Apply`). Read by the memory report.
+#[derive(Resource, Debug, Default, Clone, Copy)]
+pub struct RuleMemory {
+    pub(crate) interact: usize,
+    pub(crate) apply: usize,
+}
+
+impl RuleMemory {
+    /// Bytes in all.
+    pub fn bytes(&self) -> usize {
+        self.interact + self.apply
+    }
+}

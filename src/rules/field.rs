@@ -24,8 +24,12 @@ pub(crate) struct TriggerField {
     total_ready: bool,
     /// The weighted count of a rule's partners in each cell.
     partner: Vec<f32>,
-    /// The trigger probability in each cell.
+    /// The trigger probability in each cell (per tick, after [`per_tick`](Self::per_tick)).
     pub prob: Vec<f32>,
+    /// The probability per reference tick in each cell, kept when `per_tick` changed `prob`.
+    reference: Vec<f32>,
+    /// Whether `reference` holds this rule's values.
+    scaled: bool,
 }
 
 /// `out[c] += w * count[c]`, where the counts are the differences of `starts`.
@@ -70,6 +74,41 @@ crate::math::simd::dispatch! {
 }
 
 impl TriggerField {
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        4 * (self.total.capacity()
+            + self.partner.capacity()
+            + self.prob.capacity()
+            + self.reference.capacity())
+    }
+
+    /// Turns the probabilities per reference tick into probabilities per tick of a step that
+    /// spans `ticks` reference ticks: `1 − (1 − P)^ticks`. Exactly `P` when `ticks` is 1.
+    pub fn per_tick(&mut self, ticks: f32) {
+        self.scaled = ticks != 1.0;
+        if !self.scaled {
+            return;
+        }
+        self.reference.clear();
+        self.reference.extend_from_slice(&self.prob);
+        for p in &mut self.prob {
+            *p = 1.0 - (1.0 - *p).powf(ticks);
+        }
+    }
+
+    /// The probability per reference tick in `cell` (what [`LifeLoss::ProbabilityTimesLifetime`]
+    /// reads).
+    ///
+    /// [`LifeLoss::ProbabilityTimesLifetime`]: super::LifeLoss::ProbabilityTimesLifetime
+    pub fn reference(&self, cell: u32) -> f32 {
+        let values = if self.scaled {
+            &self.reference
+        } else {
+            &self.prob
+        };
+        values[cell as usize]
+    }
+
     /// Starts a tick: the totals are counted again when a general kernel first needs them.
     pub fn new_tick(&mut self) {
         self.total_ready = false;

@@ -46,13 +46,14 @@ mod builtin;
 mod counts;
 mod draws;
 mod field;
+mod matching;
 mod rule;
 #[allow(clippy::module_inception)]
 mod rules;
 
 pub use buffer::{Effect, FreeSpawn, Reaction, ReactionBuffer, RuleId};
-pub use counts::{ReactionCounts, RuleStats, TransformStats};
-pub use rule::{Kernel, KernelTap, LifeLoss, Outcome, ReactionRule, Trigger};
+pub use counts::{ReactionCounts, RuleMemory, RuleStats, TransformStats};
+pub use rule::{Kernel, KernelTap, LifeLoss, Outcome, ReactionRule, THESIS_HZ, Trigger};
 pub use rules::ReactionRules;
 
 #[doc(no_inline)]
@@ -75,6 +76,7 @@ impl Plugin for RulesPlugin {
         app.init_resource::<ReactionRules>()
             .init_resource::<ReactionCounts>()
             .init_resource::<ReactionBuffer>()
+            .init_resource::<RuleMemory>()
             .add_systems(
                 self.schedule,
                 (

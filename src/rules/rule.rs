@@ -3,7 +3,14 @@
 use bevy::prelude::*;
 
 use crate::config::MethodKind;
-use crate::error::{IpsError, finite, positive};
+use crate::error::{IpsError, at_most, finite, positive};
+
+/// The tick rate the thesis's probabilities are given for (60 Hz): the default
+/// `reference_hz` of [`Trigger::Probability`].
+pub const THESIS_HZ: f32 = 60.0;
+
+/// The highest `reference_hz` accepted (a probability per microsecond).
+const MAX_REFERENCE_HZ: f64 = 1e6;
 
 /// Checks that `value` is finite and `>= 0`.
 fn non_negative(field: &'static str, value: f32) -> Result<(), IpsError> {
@@ -78,9 +85,19 @@ pub enum Trigger {
     },
     /// Probabilistic: fires with probability `P` from the cell counts over `kernel`
     /// (see [`Kernel`]). Works under every method (counts are always available).
+    ///
+    /// `P` is a probability **per tick of a `reference_hz` clock** (the thesis's 60 Hz by
+    /// default), so the chemistry runs at the same pace per simulated second whatever the fixed
+    /// rate: at a timestep `dt` a particle fires with `1 − (1 − P)^(reference_hz · dt)`, the
+    /// probability of at least one firing in the `reference_hz · dt` reference ticks the step
+    /// spans. At `dt = 1 / reference_hz` that is exactly `P`, so the thesis scenes behave as in
+    /// the thesis at 60 Hz; a thesis probability `p` per tick at rate `f` maps to `P = p`,
+    /// `reference_hz = f`.
     Probability {
         /// The cells read and their weights.
         kernel: Kernel,
+        /// The tick rate `P` is given for, in Hz (`> 0`).
+        reference_hz: f32,
     },
 }
 
@@ -91,7 +108,10 @@ pub enum LifeLoss {
     Seconds(f32),
     /// A fraction of the particle's lifetime.
     FractionOfLifetime(f32),
-    /// `P · lifetime`, with `P` the trigger's probability (the thesis's rain; 1 for contacts).
+    /// `P · lifetime`, with `P` the trigger's probability per reference tick (the thesis's rain;
+    /// 1 for contacts). At another fixed rate the particle fires more or less often
+    /// ([`Trigger::Probability`]) but loses the same `P · lifetime` each time, so its expected
+    /// loss per second keeps the thesis's pace.
     ProbabilityTimesLifetime,
 }
 
@@ -117,6 +137,23 @@ pub enum Outcome {
 
 /// A reaction rule: when `trigger` fires for a particle of `subject` (against `partners`),
 /// `outcome` happens to it. Rules are data kept in [`ReactionRules`](super::ReactionRules).
+///
+/// # One-sided and consuming rules
+/// - A **one-sided** rule (`partner_outcome: None`) changes only its subject: *every* subject
+///   particle the trigger fires for reacts, however many partners it touches or how many subjects
+///   one partner touches (snow melts near fire; the fire is not used up).
+/// - A **consuming** rule (a contact rule with a `partner_outcome`) changes both particles of a
+///   contact (annihilation; `a → x` and `b → y`), so each particle takes part in **at most one**
+///   of its reactions per tick. The tick's contact pairs are put in a canonical order — by the
+///   subject's spawn order, then the partner system, then the partner's spawn order — and matched
+///   greedily: a pair reacts when neither particle has reacted yet. The order uses only particle
+///   identities, so the matching is the same under every exact method, pool order and thread
+///   count. One raindrop touching three fire particles puts out one of them (the oldest).
+///
+/// # Precedence
+/// A particle reacts to **one** rule per tick: the first in rank order (the order of
+/// [`ReactionRules`](super::ReactionRules), then user rules by name) that fires for it, whatever
+/// the outcomes of later rules. Detect-only rules only count and never take a particle.
 #[derive(Debug, Clone, PartialEq, Reflect)]
 pub struct ReactionRule {
     /// Unique name, used in statistics.
@@ -129,6 +166,9 @@ pub struct ReactionRule {
     pub trigger: Trigger,
     /// What happens.
     pub outcome: Outcome,
+    /// What happens to the partner particle of the contact; `Some` makes the rule consuming
+    /// (matched one-to-one, see [above](Self#one-sided-and-consuming-rules)). Contact triggers only.
+    pub partner_outcome: Option<Outcome>,
     /// Run only under exact or only under probabilistic methods (`None`: always). Scenes carry
     /// an exact and a probabilistic variant of their chemistry this way.
     pub only_for: Option<MethodKind>,
@@ -150,8 +190,25 @@ impl ReactionRule {
             partners: partners.iter().map(|p| (p.to_string(), 1.0)).collect(),
             trigger: Trigger::Contact { within: None },
             outcome,
+            partner_outcome: None,
             only_for: None,
             enabled: true,
+        }
+    }
+
+    /// A consuming contact rule: when a `subject` particle touches a particle of `partners`,
+    /// `outcome` happens to the subject and `partner_outcome` to the partner, each particle in at
+    /// most one such reaction per tick.
+    pub fn on_contact_pair(
+        name: impl Into<String>,
+        subject: impl Into<String>,
+        partners: &[&str],
+        outcome: Outcome,
+        partner_outcome: Outcome,
+    ) -> Self {
+        Self {
+            partner_outcome: Some(partner_outcome),
+            ..Self::on_contact(name, subject, partners, outcome)
         }
     }
 
@@ -167,8 +224,12 @@ impl ReactionRule {
             name: name.into(),
             subject: subject.into(),
             partners: partners.iter().map(|(p, w)| (p.to_string(), *w)).collect(),
-            trigger: Trigger::Probability { kernel },
+            trigger: Trigger::Probability {
+                kernel,
+                reference_hz: THESIS_HZ,
+            },
             outcome,
+            partner_outcome: None,
             only_for: None,
             enabled: true,
         }
@@ -180,16 +241,22 @@ impl ReactionRule {
         self
     }
 
-    /// Both `a` and `b` die when they touch: two rules sharing one contact search.
-    pub fn annihilate(a: &str, b: &str) -> [ReactionRule; 2] {
-        [
-            Self::on_contact(format!("{a}+{b}:{a}"), a, &[b], Outcome::Die),
-            Self::on_contact(format!("{a}+{b}:{b}"), b, &[a], Outcome::Die),
-        ]
+    /// A particle of `a` and a particle of `b` that touch both die, one-to-one: a consuming rule
+    /// named `"{a}+{b}"` (each particle is used up by at most one partner per tick).
+    pub fn annihilate(a: &str, b: &str) -> ReactionRule {
+        Self::on_contact_pair(format!("{a}+{b}"), a, &[b], Outcome::Die, Outcome::Die)
+    }
+
+    /// Whether the rule is consuming: it changes the partner too, so it is matched one-to-one.
+    pub fn is_consuming(&self) -> bool {
+        self.partner_outcome
+            .as_ref()
+            .is_some_and(|o| *o != Outcome::Detect)
     }
 
     /// The probabilistic counterpart of [`annihilate`](Self::annihilate): each dies with
-    /// probability `other / total` in its own cell.
+    /// probability `other / total` in its own cell (two one-sided rules: cells have counts, not
+    /// pairs).
     pub fn annihilate_probabilistic(a: &str, b: &str) -> [ReactionRule; 2] {
         [
             Self::probabilistic(
@@ -210,7 +277,8 @@ impl ReactionRule {
     }
 
     /// Checks the rule's numbers: partner weights, kernel weights and life losses finite and
-    /// `>= 0`, `within` finite and `> 0`. System names are checked when the rules are resolved
+    /// `>= 0`, `within` finite and `> 0`, `reference_hz` finite and in `(0, 10⁶]`, a partner
+    /// outcome only on a contact trigger. System names are checked when the rules are resolved
     /// against the registry.
     pub fn validate(&self) -> Result<(), IpsError> {
         for (_, w) in &self.partners {
@@ -221,36 +289,73 @@ impl ReactionRule {
                 positive("Trigger::Contact::within", *w as f64)?
             }
             Trigger::Contact { within: None } => {}
-            Trigger::Probability { kernel } => {
+            Trigger::Probability {
+                kernel,
+                reference_hz,
+            } => {
+                positive("Trigger::Probability::reference_hz", *reference_hz as f64)?;
+                at_most(
+                    "Trigger::Probability::reference_hz",
+                    *reference_hz as f64,
+                    MAX_REFERENCE_HZ,
+                )?;
                 for tap in &kernel.taps {
                     non_negative("KernelTap::partner_weight", tap.partner_weight)?;
                     non_negative("KernelTap::total_weight", tap.total_weight)?;
                 }
+                if self.partner_outcome.is_some() {
+                    return Err(IpsError::Unsupported {
+                        field: "ReactionRule::partner_outcome",
+                        reason: "needs a contact trigger (a probabilistic trigger has no partner \
+                                 particle)",
+                    });
+                }
             }
         }
-        if let Outcome::LoseLife { amount, .. } = &self.outcome {
-            match *amount {
-                LifeLoss::Seconds(s) => non_negative("LifeLoss::Seconds", s)?,
-                LifeLoss::FractionOfLifetime(f) => non_negative("LifeLoss::FractionOfLifetime", f)?,
-                LifeLoss::ProbabilityTimesLifetime => {}
-            }
+        validate_outcome(&self.outcome)?;
+        if let Some(o) = &self.partner_outcome {
+            validate_outcome(o)?;
         }
         Ok(())
     }
 
-    /// The system this rule's outcome turns particles into, if any.
+    /// The systems this rule's outcomes turn particles into: the subject's, then the partner's.
+    pub fn targets(&self) -> impl Iterator<Item = &str> {
+        outcome_target(&self.outcome)
+            .into_iter()
+            .chain(self.partner_outcome.as_ref().and_then(outcome_target))
+    }
+
+    /// The system this rule's outcome turns its subject particles into, if any.
     pub fn target(&self) -> Option<&str> {
-        match &self.outcome {
-            Outcome::TurnInto(x) => Some(x.as_str()),
-            Outcome::LoseLife { then: Some(x), .. } => Some(x.as_str()),
-            _ => None,
-        }
+        outcome_target(&self.outcome)
     }
 
     /// Every system name the rule uses.
     pub fn system_names(&self) -> impl Iterator<Item = &str> {
         core::iter::once(self.subject.as_str())
             .chain(self.partners.iter().map(|(p, _)| p.as_str()))
-            .chain(self.target())
+            .chain(self.targets())
     }
+}
+
+/// The system `outcome` turns particles into, if any.
+fn outcome_target(outcome: &Outcome) -> Option<&str> {
+    match outcome {
+        Outcome::TurnInto(x) => Some(x.as_str()),
+        Outcome::LoseLife { then: Some(x), .. } => Some(x.as_str()),
+        _ => None,
+    }
+}
+
+/// Checks an outcome's life loss.
+fn validate_outcome(outcome: &Outcome) -> Result<(), IpsError> {
+    if let Outcome::LoseLife { amount, .. } = outcome {
+        match *amount {
+            LifeLoss::Seconds(s) => non_negative("LifeLoss::Seconds", s)?,
+            LifeLoss::FractionOfLifetime(f) => non_negative("LifeLoss::FractionOfLifetime", f)?,
+            LifeLoss::ProbabilityTimesLifetime => {}
+        }
+    }
+    Ok(())
 }

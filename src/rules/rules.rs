@@ -7,14 +7,29 @@ use crate::config::MethodKind;
 use crate::error::IpsError;
 use crate::sim::SystemRegistry;
 
+/// An outcome with its system name turned into a registry index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ResolvedEffect {
+    pub kill: bool,
+    pub into: Option<usize>,
+    pub lose: Option<LifeLoss>,
+}
+
+impl ResolvedEffect {
+    /// Whether it changes the particle (otherwise the rule only detects).
+    pub fn changes(&self) -> bool {
+        self.kill || self.lose.is_some()
+    }
+}
+
 /// A rule with its system names turned into registry indices.
 #[derive(Debug, Clone)]
 pub(crate) struct ResolvedRule {
     pub subject: usize,
     pub partners: Vec<(usize, f32)>,
-    pub kill: bool,
-    pub into: Option<usize>,
-    pub lose: Option<LifeLoss>,
+    pub effect: ResolvedEffect,
+    /// The partner's effect of a consuming rule.
+    pub partner: Option<ResolvedEffect>,
 }
 
 /// The app's built-in reaction rules. Add rules at start-up or at any time; names are resolved
@@ -146,23 +161,35 @@ fn resolve(rule: &ReactionRule, registry: &SystemRegistry) -> Result<ResolvedRul
         .iter()
         .map(|(p, w)| registry.resolve(p, &context).map(|i| (i, *w)))
         .collect::<Result<Vec<_>, _>>()?;
-    let (kill, into, lose) = match &rule.outcome {
-        Outcome::Detect => (false, None, None),
-        Outcome::Die => (true, None, None),
-        Outcome::TurnInto(x) => (true, Some(registry.resolve(x, &context)?), None),
-        Outcome::LoseLife { amount, then } => {
-            let into = then
-                .as_ref()
-                .map(|x| registry.resolve(x, &context))
-                .transpose()?;
-            (false, into, Some(*amount))
-        }
+    let effect = resolve_outcome(&rule.outcome, registry, &context)?;
+    let partner = match &rule.partner_outcome {
+        Some(o) if rule.is_consuming() => Some(resolve_outcome(o, registry, &context)?),
+        _ => None,
     };
     Ok(ResolvedRule {
         subject,
         partners,
-        kill,
-        into,
-        lose,
+        effect,
+        partner,
     })
+}
+
+fn resolve_outcome(
+    outcome: &Outcome,
+    registry: &SystemRegistry,
+    context: &str,
+) -> Result<ResolvedEffect, IpsError> {
+    let (kill, into, lose) = match outcome {
+        Outcome::Detect => (false, None, None),
+        Outcome::Die => (true, None, None),
+        Outcome::TurnInto(x) => (true, Some(registry.resolve(x, context)?), None),
+        Outcome::LoseLife { amount, then } => {
+            let into = then
+                .as_ref()
+                .map(|x| registry.resolve(x, context))
+                .transpose()?;
+            (false, into, Some(*amount))
+        }
+    };
+    Ok(ResolvedEffect { kill, into, lose })
 }

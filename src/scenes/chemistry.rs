@@ -4,17 +4,22 @@
 use crate::config::MethodKind;
 use crate::rules::{Kernel, LifeLoss, Outcome, ReactionRule};
 
-/// Every pair of different systems in `names` annihilates: exact (contact) and probabilistic
-/// (`P = others / total` in the own cell) variants, one rule per system.
+/// Every pair of different systems in `names` annihilates. Exact: one consuming rule per pair of
+/// systems (`"a+b"`, both die, matched one-to-one). Probabilistic: one rule per system, dying with
+/// `P = others / total` in its own cell.
 pub(super) fn annihilate_all(names: &[&str]) -> Vec<ReactionRule> {
     let mut rules = Vec::new();
+    for (k, a) in names.iter().enumerate() {
+        for b in &names[k + 1..] {
+            rules.push(ReactionRule::annihilate(a, b).only_for(MethodKind::Exact));
+        }
+    }
     for a in names {
-        let others: Vec<&str> = names.iter().filter(|o| *o != a).copied().collect();
-        let weighted: Vec<(&str, f32)> = others.iter().map(|o| (*o, 1.0)).collect();
-        rules.push(
-            ReactionRule::on_contact(format!("{a} dies"), *a, &others, Outcome::Die)
-                .only_for(MethodKind::Exact),
-        );
+        let weighted: Vec<(&str, f32)> = names
+            .iter()
+            .filter(|o| *o != a)
+            .map(|o| (*o, 1.0))
+            .collect();
         rules.push(
             ReactionRule::probabilistic(
                 format!("{a} dies"),

@@ -73,7 +73,11 @@ fn rule_controls(
         changed |= widgets::number(ui, &name, weight, 0.0..=1000.0, 0.01);
     }
     changed |= trigger_controls(ui, &mut rule.trigger);
-    changed |= outcome_controls(ui, &mut rule.outcome, systems, index);
+    changed |= outcome_controls(ui, &mut rule.outcome, systems, (index, "subject"));
+    if let Some(partner) = &mut rule.partner_outcome {
+        ui.label("the partner (consuming: one-to-one):");
+        changed |= outcome_controls(ui, partner, systems, (index, "partner"));
+    }
     changed
 }
 
@@ -92,12 +96,15 @@ fn trigger_controls(ui: &mut egui::Ui, trigger: &mut Trigger) -> bool {
             }
             toggled || edited
         }
-        Trigger::Probability { kernel } => {
+        Trigger::Probability {
+            kernel,
+            reference_hz,
+        } => {
             ui.label(format!(
                 "probabilistic, kernel of {} cells",
                 kernel.taps.len()
             ));
-            false
+            widgets::number(ui, "P per tick at Hz", reference_hz, 1.0..=1e6, 1.0)
         }
     }
 }
@@ -107,7 +114,7 @@ fn outcome_controls(
     ui: &mut egui::Ui,
     outcome: &mut Outcome,
     systems: &[String],
-    index: usize,
+    salt: (usize, &'static str),
 ) -> bool {
     match outcome {
         Outcome::Detect => {
@@ -119,7 +126,7 @@ fn outcome_controls(
             false
         }
         Outcome::TurnInto(target) => {
-            target_choice(ui, ("ips-into", index), "turns into", target, systems)
+            target_choice(ui, ("ips-into", salt), "turns into", target, systems)
         }
         Outcome::LoseLife { amount, then } => {
             let mut changed = match amount {
@@ -137,7 +144,7 @@ fn outcome_controls(
             options.extend(systems.iter().cloned());
             if target_choice(
                 ui,
-                ("ips-then", index),
+                ("ips-then", salt),
                 "at zero life turns into",
                 &mut target,
                 &options,

@@ -79,7 +79,7 @@ fn contact_set(
 ) -> BTreeSet<(u64, u64)> {
     let mut pools: Vec<ParticlePool> = pools.to_vec();
     let mut grid = ParticleGrid::default();
-    let mut refs: Vec<&mut ParticlePool> = pools.iter_mut().collect();
+    let mut refs: Vec<Option<&mut ParticlePool>> = pools.iter_mut().map(Some).collect();
     grid.rebuild(
         THESIS_BOUNDS,
         cell,

@@ -38,8 +38,8 @@ fn a_particle_killed_by_two_rules_dies_once() {
 
 #[test]
 fn annihilation_kills_both_and_the_first_rule_wins() {
-    let mut rules = ReactionRule::annihilate("a", "b").to_vec();
-    // b also turns into c (the annihilation rule for b comes first and wins).
+    let mut rules = vec![ReactionRule::annihilate("a", "b")];
+    // b also turns into c (the annihilation rule comes first and wins).
     rules.push(ReactionRule::on_contact(
         "b to c",
         "b",

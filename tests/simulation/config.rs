@@ -88,7 +88,8 @@ fn counter_draws_are_uniform_and_independent() {
     let rng = CounterRng::new(1, 2, 3);
     // The block form is the scalar form, and every draw is in [0, 1).
     let mut block = vec![0.0f32; 1000];
-    rng.uniforms(500, &mut block);
+    let ids: Vec<u32> = (500..1500).collect();
+    rng.uniforms(&ids, &mut block);
     for (k, &u) in block.iter().enumerate() {
         assert_eq!(u, rng.uniform(500 + k as u32));
         assert!((0.0..1.0).contains(&u));

@@ -19,11 +19,23 @@ use crate::error::{IpsError, positive};
 /// Spawning writes at `len()` (O(1)); [`kill`](Self::kill) swap-removes (O(1)); bulk deaths in the
 /// integrator use an order-keeping compaction, which keeps neighbours in memory near each other and
 /// makes the grid's sort close to sequential. Storage is reserved for `capacity` particles up front
-/// and never reallocated by spawning. 32 bytes a particle.
+/// and never reallocated by spawning. 36 bytes a particle (with its identity).
+///
+/// # Identity
+/// Every particle gets a **serial** when it is spawned ([`ids`](Self::ids)): the pool's spawn
+/// counter, which only the pool's own spawns advance. Pools are reordered (the grid sorts them by
+/// cell), so a particle's index says nothing stable about it; everything that must not depend on
+/// the detection method or the thread count — random draws, reaction matching, the order in which
+/// reaction products are created, the draw order and the state hash — is keyed on the serial.
+/// Serials wrap after 2³² spawns; orderings use [`spawn_rank`](Self::spawn_rank), which counts
+/// back from the newest spawn, so they stay exact as long as no live particle is older than 2³²
+/// later spawns of its system.
 #[derive(Component, Debug, Clone)]
 pub struct ParticlePool {
     capacity: usize,
     overflow: OverflowPolicy,
+    pub(crate) id: Vec<u32>,
+    next_id: u32,
     pub(crate) position: Vec<Vec2>,
     pub(crate) velocity: Vec<Vec2>,
     pub(crate) size: Vec<f32>,
@@ -45,7 +57,11 @@ impl Default for ParticlePool {
 
 impl ParticlePool {
     /// Bytes of storage per particle slot.
-    pub const BYTES_PER_PARTICLE: usize = 8 + 8 + 4 + 4 + 4 + 4;
+    pub const BYTES_PER_PARTICLE: usize = 8 + 8 + 4 + 4 + 4 + 4 + 4;
+
+    /// The largest capacity a pool accepts: particle indices are `u32` throughout the crate
+    /// (contacts, cell ranges, reactions).
+    pub const MAX_CAPACITY: usize = u32::MAX as usize;
 
     /// A pool for up to `capacity` particles that drops new particles when full.
     ///
@@ -55,22 +71,27 @@ impl ParticlePool {
         Self::try_new(capacity, OverflowPolicy::DropNew).unwrap_or_else(|e| panic!("{e}"))
     }
 
-    /// A pool for up to `capacity` particles, or an error if `capacity` is zero.
+    /// A pool for up to `capacity` particles, or an error if `capacity` is zero, above
+    /// [`MAX_CAPACITY`](Self::MAX_CAPACITY), or more than the memory can hold (the storage is
+    /// reserved up front, and a refused reservation is an error, not an abort).
     pub fn try_new(capacity: usize, overflow: OverflowPolicy) -> Result<Self, IpsError> {
-        positive("ParticlePool::capacity", capacity as f64)?;
-        Ok(Self {
-            capacity,
+        let mut pool = Self {
+            capacity: 1,
             overflow,
-            position: Vec::with_capacity(capacity),
-            velocity: Vec::with_capacity(capacity),
-            size: Vec::with_capacity(capacity),
-            life: Vec::with_capacity(capacity),
-            lifetime: Vec::with_capacity(capacity),
-            color: Vec::with_capacity(capacity),
+            id: Vec::new(),
+            next_id: 0,
+            position: Vec::new(),
+            velocity: Vec::new(),
+            size: Vec::new(),
+            life: Vec::new(),
+            lifetime: Vec::new(),
+            color: Vec::new(),
             counters: PoolCounters::default(),
             cell_keys: CellKeys::default(),
             size_bound: 0.0,
-        })
+        };
+        pool.set_capacity(capacity)?;
+        Ok(pool)
     }
 
     /// Sets the overflow policy (builder style).
@@ -99,24 +120,52 @@ impl ParticlePool {
     /// Growing reserves storage at once. Shrinking below the number alive keeps every live
     /// particle; the pool is then over capacity, refuses spawns (by its overflow policy) until
     /// enough have died, and releases the spare storage on a later call.
+    ///
+    /// A capacity that is zero, above [`MAX_CAPACITY`](Self::MAX_CAPACITY) or that the memory
+    /// cannot hold is refused with an error and the pool is left as it was.
     pub fn set_capacity(&mut self, capacity: usize) -> Result<(), IpsError> {
         positive("ParticlePool::capacity", capacity as f64)?;
-        self.capacity = capacity;
+        if capacity > Self::MAX_CAPACITY {
+            return Err(IpsError::TooLarge {
+                field: "ParticlePool::capacity",
+                value: capacity as f64,
+                max: Self::MAX_CAPACITY as f64,
+            });
+        }
         let keep = capacity.max(self.len());
-        let extra = keep - self.len();
-        self.position.reserve_exact(extra);
-        self.velocity.reserve_exact(extra);
-        self.size.reserve_exact(extra);
-        self.life.reserve_exact(extra);
-        self.lifetime.reserve_exact(extra);
-        self.color.reserve_exact(extra);
+        self.reserve_storage(keep)
+            .map_err(|_| IpsError::OutOfMemory {
+                field: "ParticlePool::capacity",
+                value: capacity as f64,
+                bytes: keep.saturating_mul(Self::BYTES_PER_PARTICLE) as f64,
+            })?;
+        self.capacity = capacity;
         if self.position.capacity() > keep {
             self.shrink_storage(keep);
         }
         Ok(())
     }
 
+    /// Reserves room for `keep` particles in every array; on failure, releases what it took.
+    fn reserve_storage(&mut self, keep: usize) -> Result<(), std::collections::TryReserveError> {
+        let extra = keep - self.len();
+        let result = (|| {
+            self.id.try_reserve_exact(extra)?;
+            self.position.try_reserve_exact(extra)?;
+            self.velocity.try_reserve_exact(extra)?;
+            self.size.try_reserve_exact(extra)?;
+            self.life.try_reserve_exact(extra)?;
+            self.lifetime.try_reserve_exact(extra)?;
+            self.color.try_reserve_exact(extra)
+        })();
+        if result.is_err() {
+            self.shrink_storage(self.capacity.max(self.len()));
+        }
+        result
+    }
+
     fn shrink_storage(&mut self, keep: usize) {
+        self.id.shrink_to(keep);
         self.position.shrink_to(keep);
         self.velocity.shrink_to(keep);
         self.size.shrink_to(keep);
@@ -130,7 +179,8 @@ impl ParticlePool {
     /// grid.
     pub fn storage_bytes(&self) -> usize {
         8 * (self.position.capacity() + self.velocity.capacity())
-            + 4 * (self.size.capacity()
+            + 4 * (self.id.capacity()
+                + self.size.capacity()
                 + self.life.capacity()
                 + self.lifetime.capacity()
                 + self.color.capacity()
@@ -155,6 +205,24 @@ impl ParticlePool {
     /// Running totals (spawned, died by cause, dropped).
     pub fn counters(&self) -> &PoolCounters {
         &self.counters
+    }
+
+    /// The spawn serial of every live particle (see [Identity](Self#identity)).
+    pub fn ids(&self) -> &[u32] {
+        &self.id
+    }
+
+    /// The serial the next spawn gets: how many particles this pool has created, modulo 2³².
+    pub fn next_id(&self) -> u32 {
+        self.next_id
+    }
+
+    /// Particle `i`'s place in spawn order, counted so that it survives serial wrap-around:
+    /// smaller is older; the newest particle has `u32::MAX`. Orderings that must not depend on
+    /// the pool's order (matching, reaction spawns, drawing) sort by it.
+    #[inline]
+    pub fn spawn_rank(&self, i: usize) -> u32 {
+        self.id[i].wrapping_sub(self.next_id)
     }
 
     /// Centres of the live particles.
@@ -253,6 +321,8 @@ impl ParticlePool {
         if !self.is_full() {
             self.size_bound = self.size_bound.max(p.size);
             let i = self.len();
+            let id = self.take_id();
+            self.id.push(id);
             self.position.push(p.position);
             self.velocity.push(p.velocity);
             self.size.push(p.size);
@@ -272,6 +342,8 @@ impl ParticlePool {
                     self.counters.dropped += 1;
                     return SpawnResult::Dropped;
                 };
+                let id = self.take_id();
+                self.id[i] = id;
                 self.write(i, &p);
                 self.counters.died[DeathCause::Replaced.index()] += 1;
                 self.counters.spawned += 1;
@@ -280,16 +352,24 @@ impl ParticlePool {
         }
     }
 
-    /// Index of the particle with the largest age (`lifetime - life`); ties go to the lower index.
+    /// A fresh serial.
+    fn take_id(&mut self) -> u32 {
+        let id = self.next_id;
+        self.next_id = id.wrapping_add(1);
+        id
+    }
+
+    /// Index of the particle with the largest age (`lifetime - life`); ties go to the one spawned
+    /// first, so the choice does not depend on the pool's order.
     pub fn oldest(&self) -> Option<usize> {
-        let mut best: Option<(usize, f32)> = None;
+        let mut best: Option<(usize, f32, u32)> = None;
         for (i, (l, t)) in self.life.iter().zip(&self.lifetime).enumerate() {
-            let age = t - l;
-            if best.is_none_or(|(_, a)| age > a) {
-                best = Some((i, age));
+            let (age, rank) = (t - l, self.spawn_rank(i));
+            if best.is_none_or(|(_, a, r)| age > a || (age == a && rank < r)) {
+                best = Some((i, age, rank));
             }
         }
-        best.map(|(i, _)| i)
+        best.map(|(i, ..)| i)
     }
 
     fn write(&mut self, i: usize, p: &Particle) {
@@ -314,6 +394,7 @@ impl ParticlePool {
             self.len()
         );
         self.cell_keys.geometry = None;
+        self.id.swap_remove(i);
         self.position.swap_remove(i);
         self.velocity.swap_remove(i);
         self.size.swap_remove(i);
@@ -326,22 +407,32 @@ impl ParticlePool {
     /// Removes every particle without counting deaths, and resets the counters: a fresh start.
     pub fn reset(&mut self) {
         self.truncate(0);
+        self.next_id = 0;
         self.counters = PoolCounters::default();
     }
 
-    /// Feeds every live particle's exact bits into `hasher` (for the state hash).
+    /// Feeds the pool's exact state into `hasher` (for the state hash): every live particle's
+    /// bits together with its serial, combined so that the pool's order does not matter, then
+    /// the spawn counter and the counters.
     pub fn hash_into(&self, hasher: &mut impl core::hash::Hasher) {
+        use core::hash::{BuildHasher, Hasher as _};
         hasher.write_usize(self.len());
-        for v in self.position.iter().chain(&self.velocity) {
-            hasher.write_u32(v.x.to_bits());
-            hasher.write_u32(v.y.to_bits());
+        let mut sum = 0u64;
+        for i in 0..self.len() {
+            let mut h = bevy::platform::hash::FixedHasher.build_hasher();
+            h.write_u32(self.id[i]);
+            for v in [self.position[i], self.velocity[i]] {
+                h.write_u32(v.x.to_bits());
+                h.write_u32(v.y.to_bits());
+            }
+            for f in [self.size[i], self.life[i], self.lifetime[i]] {
+                h.write_u32(f.to_bits());
+            }
+            h.write_u32(u32::from_le_bytes(self.color[i]));
+            sum = sum.wrapping_add(crate::math::rng::mix64(h.finish()));
         }
-        for f in self.size.iter().chain(&self.life).chain(&self.lifetime) {
-            hasher.write_u32(f.to_bits());
-        }
-        for c in &self.color {
-            hasher.write_u32(u32::from_le_bytes(*c));
-        }
+        hasher.write_u64(sum);
+        hasher.write_u32(self.next_id);
         let c = &self.counters;
         hasher.write_u64(c.spawned);
         for d in c.died {

@@ -41,6 +41,7 @@ impl ParticlePool {
                         if with_keys {
                             keys[w] = keys[r];
                         }
+                        self.id[w] = self.id[r];
                         self.position[w] = self.position[r];
                         self.velocity[w] = self.velocity[r];
                         self.size[w] = self.size[r];
@@ -63,6 +64,7 @@ impl ParticlePool {
         if n == 0 {
             self.size_bound = 0.0;
         }
+        self.id.truncate(n);
         self.position.truncate(n);
         self.velocity.truncate(n);
         self.size.truncate(n);
@@ -90,7 +92,8 @@ impl ParticlePool {
         let done = &mut scratch.done;
         done.clear();
         done.resize(n.div_ceil(64), 0);
-        let (pos, vel, size) = (
+        let (id, pos, vel, size) = (
+            &mut self.id[..],
             &mut self.position[..],
             &mut self.velocity[..],
             &mut self.size[..],
@@ -106,6 +109,7 @@ impl ParticlePool {
                 continue;
             }
             let held = (
+                id[start],
                 pos[start],
                 vel[start],
                 size[start],
@@ -118,9 +122,18 @@ impl ParticlePool {
                 done[d / 64] |= 1 << (d % 64);
                 let s = order[d] as usize;
                 if s == start {
-                    (pos[d], vel[d], size[d], life[d], lifetime[d], color[d]) = held;
+                    (
+                        id[d],
+                        pos[d],
+                        vel[d],
+                        size[d],
+                        life[d],
+                        lifetime[d],
+                        color[d],
+                    ) = held;
                     break;
                 }
+                id[d] = id[s];
                 pos[d] = pos[s];
                 vel[d] = vel[s];
                 size[d] = size[s];

@@ -1,0 +1,131 @@
+//! Who reacts this tick: the [`Claims`] that make a particle react to one rule only, and the
+//! one-to-one matching of consuming rules over the tick's contact pairs.
+
+use super::rules::ResolvedRule;
+use crate::detect::ContactSet;
+use crate::sim::ParticlePool;
+
+/// The particles that have reacted this tick, one bit each per system (registry index): a rule
+/// takes a particle only if no rule before it in rank order did.
+#[derive(Default)]
+pub(crate) struct Claims {
+    bits: Vec<Vec<u64>>,
+}
+
+impl Claims {
+    /// Starts a tick for systems of `lens` particles (registry order).
+    pub fn reset(&mut self, lens: impl ExactSizeIterator<Item = usize>) {
+        self.bits.resize_with(lens.len(), Vec::new);
+        for (bits, n) in self.bits.iter_mut().zip(lens) {
+            bits.clear();
+            bits.resize(n.div_ceil(64), 0);
+        }
+    }
+
+    /// Whether particle `i` of `system` has reacted.
+    #[inline]
+    pub fn is_taken(&self, system: usize, i: u32) -> bool {
+        self.bits
+            .get(system)
+            .and_then(|b| b.get(i as usize / 64))
+            .is_none_or(|w| w & (1 << (i % 64)) != 0)
+    }
+
+    /// Takes particle `i` of `system`: `true` if it had not reacted yet.
+    #[inline]
+    pub fn take(&mut self, system: usize, i: u32) -> bool {
+        let Some(w) = self
+            .bits
+            .get_mut(system)
+            .and_then(|b| b.get_mut(i as usize / 64))
+        else {
+            return false;
+        };
+        let bit = 1 << (i % 64);
+        let free = *w & bit == 0;
+        *w |= bit;
+        free
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        self.bits.iter().map(|b| 8 * b.capacity()).sum()
+    }
+}
+
+/// A contact of a consuming rule: its canonical key and the two particles' pool indices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) struct Candidate {
+    /// The subject's spawn rank, then the partner's (see [`ParticlePool::spawn_rank`]).
+    ranks: u64,
+    /// The partner's system.
+    partner: u32,
+    /// The subject's index.
+    i: u32,
+    /// The partner's index.
+    j: u32,
+}
+
+impl Candidate {
+    /// The order pairs are matched in: the subject's spawn order, then the partner system, then
+    /// the partner's spawn order. Identities only, never pool indices.
+    fn key(&self) -> (u32, u32, u32) {
+        ((self.ranks >> 32) as u32, self.partner, self.ranks as u32)
+    }
+}
+
+/// Matches the contacts of the consuming rule `r` one-to-one: the pairs (subject against each
+/// partner system, centres at most `within` apart if set) in canonical order, each taken when
+/// neither particle has reacted yet. Calls `react(partner_system, i, j)` for every matched pair.
+/// `candidates` is scratch kept between ticks.
+pub(crate) fn match_pairs<'a>(
+    r: &ResolvedRule,
+    within: Option<f32>,
+    subject: &ParticlePool,
+    pool_of: &impl Fn(usize) -> Option<&'a ParticlePool>,
+    contacts: &ContactSet,
+    claims: &mut Claims,
+    candidates: &mut Vec<Candidate>,
+    mut react: impl FnMut(usize, u32, u32),
+) {
+    candidates.clear();
+    let s = r.subject;
+    for &(p, _) in &r.partners {
+        let (Some(list), Some(partner)) = (contacts.between(s, p), pool_of(p)) else {
+            continue;
+        };
+        for (i, j) in list {
+            if let Some(w) = within
+                && subject.positions()[i as usize].distance_squared(partner.positions()[j as usize])
+                    > w * w
+            {
+                continue;
+            }
+            let (mut i, mut j) = (i, j);
+            let (mut ri, mut rj) = (
+                subject.spawn_rank(i as usize),
+                partner.spawn_rank(j as usize),
+            );
+            // A system against itself: the older particle is the subject.
+            if p == s && rj < ri {
+                (i, j, ri, rj) = (j, i, rj, ri);
+            }
+            candidates.push(Candidate {
+                ranks: (ri as u64) << 32 | rj as u64,
+                partner: p as u32,
+                i,
+                j,
+            });
+        }
+    }
+    candidates.sort_unstable_by_key(Candidate::key);
+    for c in candidates.iter() {
+        let p = c.partner as usize;
+        if claims.is_taken(s, c.i) || claims.is_taken(p, c.j) {
+            continue;
+        }
+        claims.take(s, c.i);
+        claims.take(p, c.j);
+        react(p, c.i, c.j);
+    }
+}

@@ -123,6 +123,12 @@ fn parse() -> Args {
     if a.n == 0 {
         cli.fail("--n must be at least 1");
     }
+    if a.n as f64 * a.scale as f64 > MAX_N {
+        cli.fail(format!(
+            "--n {} times --scale {} must be at most {MAX_N} particles per system",
+            a.n, a.scale
+        ));
+    }
     if a.threads == Some(0) {
         cli.fail("--threads must be at least 1");
     }
@@ -194,7 +200,10 @@ fn main() -> ExitCode {
         Some(t) => headless_app_on_threads(config, frame, t),
         None => headless_app(config, frame),
     };
-    scene.spawn_in(app.world_mut());
+    if let Err(e) = scene.try_spawn_in(app.world_mut()) {
+        eprintln!("headless: {e}");
+        return ExitCode::from(2);
+    }
 
     let mut step_ms = Vec::with_capacity(args.steps as usize);
     let mut set_ms: Vec<Vec<f64>> = vec![Vec::new(); 5];

@@ -9,7 +9,8 @@ use bevy::platform::time::Instant;
 use bevy::prelude::*;
 
 use crate::detect::ContactSet;
-use crate::rules::ReactionCounts;
+use crate::detect::ParticleGrid;
+use crate::rules::{ReactionCounts, RuleMemory};
 pub use crate::rules::{RuleStats, TransformStats};
 use crate::schedule::{ApplySystems, IpsSystems, IpsTick, TickSystems};
 use crate::sim::{DeathCause, ParticlePool, PoolCounters, SystemRegistry};
@@ -293,4 +294,23 @@ impl Plugin for StatsPlugin {
             ),
         );
     }
+}
+
+/// Bytes the simulation holds in buffers that grow with particles or contacts: every pool's
+/// storage and cell keys, the grid (with its reordering scratch), the contact lists and fine
+/// grids, and the rules' scratch (matching, claims, draws, probability fields, the reaction
+/// buffer, the application's scratch). Capacities, not lengths: what is really reserved.
+pub fn simulation_bytes(world: &mut World) -> usize {
+    let mut q = world.query::<&ParticlePool>();
+    let pools: usize = q.iter(world).map(ParticlePool::storage_bytes).sum();
+    let grid = world
+        .get_resource::<ParticleGrid>()
+        .map_or(0, ParticleGrid::bytes);
+    let contacts = world
+        .get_resource::<ContactSet>()
+        .map_or(0, ContactSet::bytes);
+    let rules = world
+        .get_resource::<RuleMemory>()
+        .map_or(0, RuleMemory::bytes);
+    pools + grid + contacts + rules
 }

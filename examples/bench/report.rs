@@ -53,8 +53,8 @@ pub fn table(rows: &[Row]) -> String {
     let mut s = String::new();
     s.push_str("Simulation only, milliseconds per step on this machine (median; min–max for random emissions). ");
     s.push_str("The thesis column is its FPS *including drawing* on a desktop GPU, for comparison of shape, not value.\n\n");
-    s.push_str("| scene | systems | N | scale | world | method | steps | median ms | min–max ms | steps/s | contacts/step | alive | B/particle | thesis FPS |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| scene | systems | N | scale | world | method | steps | median ms | min–max ms | steps/s | contacts/step | alive | B/particle | draw order ms | thesis FPS |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         let c = &r.case;
         let steps_per_s = if r.median > 0.0 {
@@ -64,7 +64,7 @@ pub fn table(rows: &[Row]) -> String {
         };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.scene,
             c.systems,
             if c.n == 0 {
@@ -98,6 +98,7 @@ pub fn table(rows: &[Row]) -> String {
             } else {
                 format!("{:.1}", r.bytes_per_particle)
             },
+            fmt_ms(r.draw_order_ms),
             thesis(c),
         );
     }
@@ -122,6 +123,7 @@ pub fn json(r: &Row) -> String {
         "contacts": r.contacts,
         "alive": r.alive,
         "bytes_per_particle": num(r.bytes_per_particle),
+        "draw_order_ms": num(r.draw_order_ms),
     });
     if let Some(s) = &r.skipped {
         line["skipped"] = s.clone().into();
@@ -131,13 +133,13 @@ pub fn json(r: &Row) -> String {
 
 pub fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
-        "scene,systems,n,scale,world_scale,method,steps,median_ms,min_ms,max_ms,contacts,alive,bytes_per_particle,thesis_fps\n",
+        "scene,systems,n,scale,world_scale,method,steps,median_ms,min_ms,max_ms,contacts,alive,bytes_per_particle,draw_order_ms,thesis_fps\n",
     );
     for r in rows {
         let c = &r.case;
         let _ = writeln!(
             s,
-            "{},{},{},{},{:.4},{},{},{:.4},{:.4},{:.4},{},{},{:.2},{}",
+            "{},{},{},{},{:.4},{},{},{:.4},{:.4},{:.4},{},{},{:.2},{:.4},{}",
             c.scene,
             c.systems,
             c.n,
@@ -151,6 +153,7 @@ pub fn csv(rows: &[Row]) -> String {
             r.contacts,
             r.alive,
             r.bytes_per_particle,
+            r.draw_order_ms,
             thesis(c),
         );
     }

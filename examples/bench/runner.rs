@@ -4,9 +4,10 @@ use core::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
-use bevy_ips::detect::{ContactSet, ParticleGrid};
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::{Scene, SceneParams};
+use bevy_ips::sim::SpawnOrderScratch;
+use bevy_ips::stats::simulation_bytes;
 use bevy_ips::{headless_app, run_ticks};
 
 use super::cases::Case;
@@ -25,6 +26,7 @@ pub struct Row {
     pub contacts: u64,
     pub alive: usize,
     pub bytes_per_particle: f64,
+    pub draw_order_ms: f64,
     pub skipped: Option<String>,
 }
 
@@ -72,6 +74,7 @@ pub fn run(case: &Case) -> Row {
                 contacts: 0,
                 alive: alive_now,
                 bytes_per_particle: f64::NAN,
+                draw_order_ms: f64::NAN,
                 skipped: Some(format!("skipped: {pairs:.1e} pair tests a step")),
             };
         }
@@ -107,6 +110,7 @@ pub fn run(case: &Case) -> Row {
         contacts,
         alive,
         bytes_per_particle: bytes_per_particle(&mut app),
+        draw_order_ms: draw_order_ms(&mut app),
         skipped: None,
     }
 }
@@ -124,20 +128,36 @@ pub fn naive_pairs(app: &App) -> f64 {
     pairs
 }
 
-/// Bytes of pool storage, grid and contact tables per live particle.
+/// Every buffer that grows with particles or contacts ([`simulation_bytes`]) per live particle.
 pub fn bytes_per_particle(app: &mut App) -> f64 {
     let world = app.world_mut();
-    let mut q = world.query::<&ParticlePool>();
-    let (mut bytes, mut alive) = (0usize, 0usize);
-    for p in q.iter(world) {
-        bytes += p.storage_bytes();
-        alive += p.len();
-    }
-    bytes += world.resource::<ParticleGrid>().bytes();
-    bytes += world.resource::<ContactSet>().bytes();
+    let alive: usize = world
+        .query::<&ParticlePool>()
+        .iter(world)
+        .map(ParticlePool::len)
+        .sum();
+    let bytes = simulation_bytes(world);
     if alive == 0 {
         0.0
     } else {
         bytes as f64 / alive as f64
     }
+}
+
+/// Milliseconds to put every pool in spawn order (what the renderer draws by), the median of
+/// five.
+pub fn draw_order_ms(app: &mut App) -> f64 {
+    let world = app.world_mut();
+    let (mut order, mut scratch) = (Vec::new(), SpawnOrderScratch::default());
+    let mut ms: Vec<f64> = (0..5)
+        .map(|_| {
+            let start = std::time::Instant::now();
+            for pool in world.query::<&ParticlePool>().iter(world) {
+                pool.spawn_order_into(&mut order, &mut scratch);
+            }
+            start.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    ms.sort_by(f64::total_cmp);
+    ms[2]
 }

@@ -71,3 +71,23 @@ impl IpsConfig {
         Ok(())
     }
 }
+
+/// The last configuration that passed [`IpsConfig::validate`].
+#[derive(Resource, Debug, Clone)]
+pub(crate) struct LastGoodConfig(pub IpsConfig);
+
+/// First in every tick: a changed [`IpsConfig`] (the panel or the game writes it at run time) is
+/// validated; a bad one is refused with a logged error naming the field and the value, and the
+/// last good configuration is put back whole, so nothing runs on half an edit.
+pub(crate) fn guard_config(mut config: ResMut<IpsConfig>, mut last: ResMut<LastGoodConfig>) {
+    if !config.is_changed() || *config == last.0 {
+        return;
+    }
+    match config.validate() {
+        Ok(()) => last.0 = config.clone(),
+        Err(e) => {
+            error!("{e} (the edit of IpsConfig is refused; the last valid one stays)");
+            *config.bypass_change_detection() = last.0.clone();
+        }
+    }
+}

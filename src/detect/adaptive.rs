@@ -98,7 +98,7 @@ pub(crate) fn adaptive_contacts(
 ) {
     let (a_max, b_max) = (crate::sim::max_of(a_size), crate::sim::max_of(b_size));
     if let Some(g) = cells.build(bounds, a_pos, a_size, a_max, b_pos, b_size, b_max, same) {
-        cells.scan(&g, same, 0..a_pos.len(), out);
+        cells.scan(&g, same, a_pos, a_size, 0..a_pos.len(), out);
     }
 }
 
@@ -127,38 +127,44 @@ impl AdaptiveCells {
         // About four particles a cell at most: finer grids cost more in per-cell work than they
         // save (a cap of n/2 cells measured the same as n/4, with twice the count arrays).
         let layout = fine_layout(bounds, d, n / 4 + 64);
+        // Only the searched side is sorted: `a` is read from its pool, whose order is already
+        // close to spatial (the pools are put in coarse-cell order every few ticks), which saves
+        // a sorted copy of 16 bytes a particle. A system against itself needs its sorted copy
+        // (each pair is found once by looking forward in cell order).
         if same {
             self.a.build(a_pos, a_size, &layout);
         } else {
-            // The two sides are independent: sort them on two threads when large.
-            let (fa, fb) = (&mut self.a, &mut self.b);
-            crate::math::par::join(
-                n,
-                || fa.build(a_pos, a_size, &layout),
-                || fb.build(b_pos, b_size, &layout),
-            );
+            self.b.build(b_pos, b_size, &layout);
         }
         Some(FineGrid { layout, half_b })
     }
 
-    /// The contacts of the sorted particles `range` of `a` (see [`adaptive_contacts`]).
+    /// The contacts of the particles `range` of `a` (see [`adaptive_contacts`]): of its sorted
+    /// copy for a system against itself, of its pool (`a_pos`, `a_size`) otherwise.
     pub(crate) fn scan(
         &self,
         g: &FineGrid,
         same: bool,
+        a_pos: &[Vec2],
+        a_size: &[f32],
         range: core::ops::Range<usize>,
         out: &mut impl ContactSink,
     ) {
-        let (fa, fb) = if same {
-            (&self.a, &self.a)
-        } else {
-            (&self.a, &self.b)
-        };
         if same {
-            scan_fine::<true>(g, fa, fb, range, out);
-        } else {
-            scan_fine::<false>(g, fa, fb, range, out);
+            scan_fine::<true>(g, &self.a, &self.a, range, out);
+            return;
         }
+        let fb = &self.b;
+        let runs = Runs {
+            start: &fb.start,
+            pos: &fb.pos,
+            ext: &fb.radius,
+            ext_scale: 1.0,
+        };
+        let (id_a, id_b) = (|i: usize| i as u32, |j: usize| fb.index[j]);
+        scan_range::<false>(
+            &g.layout, a_pos, a_size, 0.5, id_a, &runs, g.half_b, id_b, range, out,
+        );
     }
 }
 

@@ -149,7 +149,10 @@ pub fn find_contacts(
             };
             let mut parts = core::mem::take(&mut table.parts);
             let cells = &*table;
-            ordered_chunks(n, out, &mut parts, |r, o| cells.scan(&g, same, r, o));
+            let (pos, size) = (pa.positions(), pa.sizes());
+            ordered_chunks(n, out, &mut parts, |r, o| {
+                cells.scan(&g, same, pos, size, r, o)
+            });
             table.parts = parts;
         }
         DetectionMethod::Probabilistic | DetectionMethod::Independent => {}

@@ -59,17 +59,3 @@ pub(crate) fn chunked_sum(n: usize, work: impl Fn(Range<usize>) -> u64 + Sync) -
         .into_iter()
         .sum()
 }
-
-/// Runs `a` and `b`, on two tasks of the compute pool when `items` is at least
-/// [`PARALLEL_MIN`].
-pub(crate) fn join(items: usize, a: impl FnOnce() + Send, b: impl FnOnce() + Send) {
-    if items < PARALLEL_MIN {
-        a();
-        b();
-        return;
-    }
-    ComputeTaskPool::get().scope(|scope| {
-        scope.spawn(async move { a() });
-        scope.spawn(async move { b() });
-    });
-}

@@ -5,7 +5,9 @@ use bevy::render::Extract;
 use bytemuck::{Pod, Zeroable};
 
 use super::ParticleRenderSettings;
-use crate::sim::{ColorOverLife, ParticlePool, ParticleTexture, SystemRegistry, from_rgba8};
+use crate::sim::{
+    ColorOverLife, ParticlePool, ParticleTexture, SpawnOrderScratch, SystemRegistry, from_rgba8,
+};
 
 /// One particle as the GPU sees it: 16 bytes.
 #[repr(C)]
@@ -54,13 +56,23 @@ fn half_bits(v: f32) -> u16 {
     (h + round).min(0x7bff) as u16
 }
 
+/// The spawn order of the pool being extracted, kept between frames.
+#[derive(Default)]
+pub struct DrawOrderScratch {
+    order: Vec<u32>,
+    scratch: SpawnOrderScratch,
+}
+
 /// Copies every pool (in [`SystemRegistry`] order, which is draw order) into
-/// [`ExtractedParticles`], with the colour over life and the opacity applied.
+/// [`ExtractedParticles`], with the colour over life and the opacity applied. Within a system,
+/// particles go in spawn order (oldest first, [`ParticlePool::spawn_order_into`]), so the grid's
+/// re-sorting of the pools never changes which overlapping particle is drawn on top.
 pub fn extract_particles(
     registry: Extract<Option<Res<SystemRegistry>>>,
     settings: Extract<Option<Res<ParticleRenderSettings>>>,
     systems: Extract<Query<(&ParticlePool, &ParticleTexture, Option<&ColorOverLife>)>>,
     mut out: ResMut<ExtractedParticles>,
+    mut draw: Local<DrawOrderScratch>,
 ) {
     out.instances.clear();
     out.capacity = 0;
@@ -80,7 +92,10 @@ pub fn extract_particles(
         let lifetimes = pool.lifetimes();
         let colors = pool.colors();
         out.instances.reserve(pool.len());
-        for i in 0..pool.len() {
+        let DrawOrderScratch { order, scratch } = &mut *draw;
+        pool.spawn_order_into(order, scratch);
+        for &i in order.iter() {
+            let i = i as usize;
             let f = (lives[i] / lifetimes[i]).clamp(0.0, 1.0);
             let mut c = colors[i];
             if let Some(col) = over_life {

@@ -53,31 +53,25 @@ impl Claims {
     }
 }
 
-/// A contact of a consuming rule: its canonical key and the two particles' pool indices.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+/// A contact of a consuming rule: the two particles' spawn ranks (the canonical key) and pool
+/// indices. 16 bytes a contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Candidate {
-    /// The subject's spawn rank, then the partner's (see [`ParticlePool::spawn_rank`]).
+    /// The subject's spawn rank in the high half, the partner's in the low half (see
+    /// [`ParticlePool::spawn_rank`]).
     ranks: u64,
-    /// The partner's system.
-    partner: u32,
     /// The subject's index.
     i: u32,
     /// The partner's index.
     j: u32,
 }
 
-impl Candidate {
-    /// The order pairs are matched in: the subject's spawn order, then the partner system, then
-    /// the partner's spawn order. Identities only, never pool indices.
-    fn key(&self) -> (u32, u32, u32) {
-        ((self.ranks >> 32) as u32, self.partner, self.ranks as u32)
-    }
-}
-
-/// Matches the contacts of the consuming rule `r` one-to-one: the pairs (subject against each
-/// partner system, centres at most `within` apart if set) in canonical order, each taken when
-/// neither particle has reacted yet. Calls `react(partner_system, i, j)` for every matched pair.
-/// `candidates` is scratch kept between ticks.
+/// Matches the contacts of the consuming rule `r` one-to-one: partner systems in the rule's
+/// order; against each, the pairs (centres at most `within` apart if set) in canonical order —
+/// the subject's spawn order, then the partner's — each taken when neither particle has reacted
+/// yet. Identities only, never pool indices. Calls `react(partner_system, i, j)` for every
+/// matched pair. `candidates` is scratch kept between ticks.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn match_pairs<'a>(
     r: &ResolvedRule,
     within: Option<f32>,
@@ -88,12 +82,12 @@ pub(crate) fn match_pairs<'a>(
     candidates: &mut Vec<Candidate>,
     mut react: impl FnMut(usize, u32, u32),
 ) {
-    candidates.clear();
     let s = r.subject;
     for &(p, _) in &r.partners {
         let (Some(list), Some(partner)) = (contacts.between(s, p), pool_of(p)) else {
             continue;
         };
+        candidates.clear();
         for (i, j) in list {
             if let Some(w) = within
                 && subject.positions()[i as usize].distance_squared(partner.positions()[j as usize])
@@ -112,20 +106,18 @@ pub(crate) fn match_pairs<'a>(
             }
             candidates.push(Candidate {
                 ranks: (ri as u64) << 32 | rj as u64,
-                partner: p as u32,
                 i,
                 j,
             });
         }
-    }
-    candidates.sort_unstable_by_key(Candidate::key);
-    for c in candidates.iter() {
-        let p = c.partner as usize;
-        if claims.is_taken(s, c.i) || claims.is_taken(p, c.j) {
-            continue;
+        candidates.sort_unstable_by_key(|c| c.ranks);
+        for c in candidates.iter() {
+            if claims.is_taken(s, c.i) || claims.is_taken(p, c.j) {
+                continue;
+            }
+            claims.take(s, c.i);
+            claims.take(p, c.j);
+            react(p, c.i, c.j);
         }
-        claims.take(s, c.i);
-        claims.take(p, c.j);
-        react(p, c.i, c.j);
     }
 }

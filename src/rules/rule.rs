@@ -144,9 +144,9 @@ pub enum Outcome {
 ///   one partner touches (snow melts near fire; the fire is not used up).
 /// - A **consuming** rule (a contact rule with a `partner_outcome`) changes both particles of a
 ///   contact (annihilation; `a → x` and `b → y`), so each particle takes part in **at most one**
-///   of its reactions per tick. The tick's contact pairs are put in a canonical order — by the
-///   subject's spawn order, then the partner system, then the partner's spawn order — and matched
-///   greedily: a pair reacts when neither particle has reacted yet. The order uses only particle
+///   of its reactions per tick. The tick's contact pairs are put in a canonical order — partner
+///   systems in the rule's order; against each, by the subject's spawn order, then the partner's
+///   — and matched greedily: a pair reacts when neither particle has reacted yet. The order uses only particle
 ///   identities, so the matching is the same under every exact method, pool order and thread
 ///   count. One raindrop touching three fire particles puts out one of them (the oldest).
 ///

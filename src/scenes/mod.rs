@@ -14,6 +14,7 @@ pub use chemistry::{fire_and_snow_chemistry, fire_and_snow_rules};
 use bevy::prelude::*;
 
 use crate::config::{DetectionMethod, IpsConfig, MethodKind, THESIS_BOUNDS};
+use crate::error::IpsError;
 use crate::rules::{Kernel, Outcome, ReactionRule, ReactionRules};
 use crate::sim::{Preset, presets};
 
@@ -312,13 +313,30 @@ impl Scene {
     }
 
     /// Spawns every system of the scene into `world` and adds its rules.
+    ///
+    /// # Panics
+    /// If the scene is invalid (see [`try_spawn_in`](Self::try_spawn_in)).
     pub fn spawn_in(self, world: &mut World) -> Vec<Entity> {
+        self.try_spawn_in(world).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`spawn_in`](Self::spawn_in), or an error with nothing spawned: every preset and rule is
+    /// checked and every pool reserved before anything enters the world.
+    pub fn try_spawn_in(self, world: &mut World) -> Result<Vec<Entity>, IpsError> {
+        let pools = self
+            .systems
+            .iter()
+            .map(Preset::build_pool)
+            .collect::<Result<Vec<_>, _>>()?;
+        self.rules.iter().try_for_each(ReactionRule::validate)?;
         world
             .get_resource_or_init::<ReactionRules>()
             .extend(self.rules);
-        self.systems
+        Ok(self
+            .systems
             .into_iter()
-            .map(|p| p.spawn_in(world))
-            .collect()
+            .zip(pools)
+            .map(|(p, pool)| p.spawn_with_in(pool, world))
+            .collect())
     }
 }

@@ -5,11 +5,11 @@ use bevy::prelude::*;
 use rand::RngExt;
 use rand::rngs::Xoshiro256PlusPlus;
 
-use super::pool::ParticlePool;
+use super::pool::{OverflowPolicy, ParticlePool};
 use super::system::ParticleSystem;
 use super::template::ParticleTemplate;
 use crate::config::IpsConfig;
-use crate::error::{IpsError, finite};
+use crate::error::{IpsError, at_most, finite};
 use crate::math::rng::stream_rng;
 
 /// The relationship from an emitter to the particle system it feeds.
@@ -77,9 +77,14 @@ impl EmitterShape {
 #[derive(Component, Debug, Clone, Reflect)]
 #[require(Transform)]
 pub struct Emitter {
-    /// Particles per second (`>= 0`; 0 means bursts and prefill only). Negative or non-finite
-    /// rates are refused by [`try_new`](Self::try_new) and [`set_rate`](Self::set_rate); one written
-    /// directly is reported once and the emitter skipped.
+    /// Particles per second (`0..=`[`MAX_RATE`](Self::MAX_RATE); 0 means bursts and prefill
+    /// only). Negative, non-finite or larger rates are refused by [`try_new`](Self::try_new) and
+    /// [`set_rate`](Self::set_rate); one written directly is reported once and the emitter
+    /// skipped.
+    ///
+    /// Whatever the rate, a tick creates at most as many particles as the pool has room for
+    /// (its capacity under [`OverflowPolicy::ReplaceOldest`](super::OverflowPolicy)); the rest
+    /// are counted as dropped without being drawn.
     pub rate: f32,
     /// Where particles appear.
     pub shape: EmitterShape,
@@ -100,12 +105,13 @@ impl Emitter {
     /// An emitter with `shape` emitting `rate` particles per second.
     ///
     /// # Panics
-    /// If `rate` is negative or not finite; use [`try_new`](Self::try_new) to get an error instead.
+    /// If `rate` is negative, not finite or above [`MAX_RATE`](Self::MAX_RATE); use
+    /// [`try_new`](Self::try_new) to get an error instead.
     pub fn new(shape: EmitterShape, rate: f32) -> Self {
         Self::try_new(shape, rate).unwrap_or_else(|e| panic!("{e}"))
     }
 
-    /// Like [`new`](Self::new), returning an error for a negative or non-finite rate.
+    /// Like [`new`](Self::new), returning an error for a bad rate.
     pub fn try_new(shape: EmitterShape, rate: f32) -> Result<Self, IpsError> {
         let e = Self {
             rate,
@@ -135,15 +141,12 @@ impl Emitter {
         self
     }
 
+    /// The highest rate accepted, particles per second.
+    pub const MAX_RATE: f32 = 1e9;
+
     /// Sets the rate, with the same checks as [`try_new`](Self::try_new).
     pub fn set_rate(&mut self, rate: f32) -> Result<(), IpsError> {
-        finite("Emitter::rate", rate as f64)?;
-        if rate < 0.0 {
-            return Err(IpsError::NotPositive {
-                field: "Emitter::rate",
-                value: rate as f64,
-            });
-        }
+        check_rate(rate)?;
         self.rate = rate;
         Ok(())
     }
@@ -164,13 +167,7 @@ impl Emitter {
 
     /// Checks the rate, the shape and the template override.
     pub fn validate(&self) -> Result<(), IpsError> {
-        finite("Emitter::rate", self.rate as f64)?;
-        if self.rate < 0.0 {
-            return Err(IpsError::NotPositive {
-                field: "Emitter::rate",
-                value: self.rate as f64,
-            });
-        }
+        check_rate(self.rate)?;
         let check = |field, v: Vec2| {
             finite(field, v.x as f64)?;
             finite(field, v.y as f64)
@@ -196,13 +193,26 @@ impl Emitter {
         let mut n = core::mem::take(&mut self.burst) as usize;
         if self.prefill && !self.prefilled {
             self.prefilled = true;
-            n += free;
+            n = n.saturating_add(free);
         }
         self.accumulator += self.rate * dt;
         let whole = self.accumulator.floor();
         self.accumulator -= whole;
-        n + whole as usize
+        // `as` saturates: a huge step cannot overflow.
+        n.saturating_add(whole as usize)
     }
+}
+
+/// Checks a rate: finite, `>= 0` and at most [`Emitter::MAX_RATE`].
+fn check_rate(rate: f32) -> Result<(), IpsError> {
+    finite("Emitter::rate", rate as f64)?;
+    if rate < 0.0 {
+        return Err(IpsError::Negative {
+            field: "Emitter::rate",
+            value: rate as f64,
+        });
+    }
+    at_most("Emitter::rate", rate as f64, Emitter::MAX_RATE as f64)
 }
 
 /// `Emit`: every enabled emitter adds its particles to its target pool.
@@ -247,7 +257,15 @@ pub(crate) fn emit_particles(
             continue;
         };
         let free = pool.capacity().saturating_sub(pool.len());
-        let n = emitter.take_count(dt, free);
+        let wanted = emitter.take_count(dt, free);
+        // No draws for spawns that cannot happen: a full pool drops them, and replacing more
+        // than a pool's worth in one tick would overwrite this tick's own particles.
+        let room = match pool.overflow() {
+            OverflowPolicy::DropNew => free,
+            OverflowPolicy::ReplaceOldest => pool.capacity(),
+        };
+        let n = wanted.min(room);
+        pool.count_dropped((wanted - n) as u64);
         if n == 0 {
             continue;
         }

@@ -10,6 +10,7 @@ use super::system::{Acceleration, Drag, EdgeBehavior};
 use crate::config::IpsConfig;
 use crate::math::CellGeometry;
 use crate::math::par::{CHUNK, PARALLEL_MIN};
+use bevy::ecs::entity::{EntityHashMap, EntityHashSet};
 
 /// Matching slices of positions, velocities, lives, lifetimes and cell keys.
 type Chunk<'a> = (
@@ -294,31 +295,74 @@ fn bounce_axis(p: f32, v: f32, min: f32, max: f32) -> (f32, f32) {
     (p, v)
 }
 
+/// The forces last seen valid on each system: an invalid edit (a NaN acceleration, a negative
+/// drag) is refused with one logged error and the system keeps moving by these.
+#[derive(Default)]
+pub(crate) struct LastGoodForces {
+    good: EntityHashMap<(Vec2, Option<Drag>)>,
+    /// Systems whose forces are bad now (logged once until they are good again).
+    bad: EntityHashSet,
+}
+
+/// What integration reads and writes of a particle system.
+type SystemMotion = (
+    Entity,
+    &'static mut ParticlePool,
+    Option<&'static Acceleration>,
+    Option<&'static Drag>,
+    &'static EdgeBehavior,
+);
+
 /// `Integrate`: runs [`integrate_pool`] on every particle system.
 pub(crate) fn integrate_particles(
     config: Res<IpsConfig>,
     keying: Res<CellKeying>,
     time: Res<Time>,
-    mut systems: Query<(
-        &mut ParticlePool,
-        Option<&Acceleration>,
-        Option<&Drag>,
-        &EdgeBehavior,
-    )>,
+    mut systems: Query<SystemMotion>,
+    mut last_good: Local<LastGoodForces>,
 ) {
     let dt = time.delta_secs();
     if dt <= 0.0 {
         return;
     }
-    for (mut pool, acceleration, drag, edge) in &mut systems {
+    for (entity, mut pool, acceleration, drag, edge) in &mut systems {
+        let (acceleration, drag) = forces(entity, acceleration, drag, &mut last_good);
         let motion = Motion {
-            acceleration: acceleration.map_or(Vec2::ZERO, |a| a.0),
-            drag: drag.copied(),
+            acceleration,
+            drag,
             edge: *edge,
             bounds: config.bounds,
             cells: keying.0,
         };
         integrate_pool(&mut pool, &motion, dt);
+    }
+}
+
+/// The system's acceleration and drag if they are valid (remembered as the last good ones);
+/// otherwise the last good ones, with an error logged when the bad value first appears.
+fn forces(
+    entity: Entity,
+    acceleration: Option<&Acceleration>,
+    drag: Option<&Drag>,
+    last_good: &mut LastGoodForces,
+) -> (Vec2, Option<Drag>) {
+    let checked = acceleration
+        .map_or(Ok(()), Acceleration::validate)
+        .and_then(|_| drag.map_or(Ok(()), Drag::validate));
+    let now = (acceleration.map_or(Vec2::ZERO, |a| a.0), drag.copied());
+    match checked {
+        Ok(()) => {
+            last_good.good.insert(entity, now);
+            last_good.bad.remove(&entity);
+            now
+        }
+        Err(e) => {
+            if last_good.bad.insert(entity) {
+                error!("{e} (particle system {entity} keeps its last valid forces)");
+            }
+            let kept = last_good.good.get(&entity).copied();
+            kept.unwrap_or((Vec2::ZERO, None))
+        }
     }
 }
 

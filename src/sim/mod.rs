@@ -19,7 +19,10 @@ pub use integrate::{Motion, integrate_pool};
 pub(crate) use pool::PoolScratch;
 #[cfg(test)]
 pub(crate) use pool::max_of;
-pub use pool::{DeathCause, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnResult};
+pub use pool::{
+    DeathCause, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnOrderScratch,
+    SpawnResult,
+};
 pub use presets::Preset;
 pub use registry::{RegistryEntry, SystemRegistry};
 pub use system::{
@@ -41,7 +44,13 @@ pub(crate) struct SimPlugin {
 
 impl Plugin for SimPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<SystemRegistry>()
+        let config = app
+            .world()
+            .get_resource::<crate::config::IpsConfig>()
+            .cloned()
+            .unwrap_or_default();
+        app.insert_resource(crate::config::LastGoodConfig(config))
+            .init_resource::<SystemRegistry>()
             .init_resource::<CellKeying>()
             .register_type::<ParticleSystem>()
             .register_type::<Emitter>()
@@ -49,7 +58,11 @@ impl Plugin for SimPlugin {
             .add_systems(
                 self.schedule,
                 (
-                    (registry::update_registry, emitter::emit_particles)
+                    (
+                        crate::config::guard_config,
+                        registry::update_registry,
+                        emitter::emit_particles,
+                    )
                         .chain()
                         .in_set(IpsSystems::Emit),
                     integrate::integrate_particles.in_set(IpsSystems::Integrate),

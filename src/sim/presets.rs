@@ -9,6 +9,7 @@ use super::system::{
     Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem, ParticleTexture,
 };
 use super::template::{ColorDist, ParticleTemplate, UniformF32};
+use crate::error::IpsError;
 
 /// A particle system ready to spawn: the system entity's components and, optionally, one emitter.
 #[derive(Debug, Clone)]
@@ -108,10 +109,54 @@ impl Preset {
     /// entity.
     ///
     /// # Panics
-    /// If the capacity is zero (the message says so).
+    /// If the preset is invalid (see [`try_spawn`](Self::try_spawn)); the message says why.
     pub fn spawn(self, commands: &mut Commands) -> Entity {
-        let pool = ParticlePool::try_new(self.capacity, self.overflow)
-            .unwrap_or_else(|e| panic!("{e} (preset '{}')", self.system.name));
+        let name = self.system.name.clone();
+        self.try_spawn(commands)
+            .unwrap_or_else(|e| panic!("{e} (preset '{name}')"))
+    }
+
+    /// Checks everything but the pool's memory: the capacity, the template, the forces and the
+    /// emitter.
+    pub fn validate(&self) -> Result<(), IpsError> {
+        crate::error::positive("ParticlePool::capacity", self.capacity as f64)?;
+        crate::error::at_most(
+            "ParticlePool::capacity",
+            self.capacity as f64,
+            ParticlePool::MAX_CAPACITY as f64,
+        )?;
+        self.template.validate()?;
+        if let Some(a) = &self.acceleration {
+            a.validate()?;
+        }
+        if let Some(d) = &self.drag {
+            d.validate()?;
+        }
+        if let Some((e, pos)) = &self.emitter {
+            e.validate()?;
+            crate::error::finite("Preset::emitter position", pos.x as f64)?;
+            crate::error::finite("Preset::emitter position", pos.y as f64)?;
+        }
+        Ok(())
+    }
+
+    /// Reserves the pool, or the reason it cannot be made (checked by [`validate`] first).
+    ///
+    /// [`validate`]: Self::validate
+    pub fn build_pool(&self) -> Result<ParticlePool, IpsError> {
+        self.validate()?;
+        ParticlePool::try_new(self.capacity, self.overflow)
+    }
+
+    /// [`spawn`](Self::spawn), or an error (nothing spawned) if the preset is invalid or its pool
+    /// cannot be reserved.
+    pub fn try_spawn(self, commands: &mut Commands) -> Result<Entity, IpsError> {
+        let pool = self.build_pool()?;
+        Ok(self.spawn_with(pool, commands))
+    }
+
+    /// Spawns the system with a pool already made by [`build_pool`](Self::build_pool).
+    pub fn spawn_with(self, pool: ParticlePool, commands: &mut Commands) -> Entity {
         let mut e = commands.spawn((self.system, pool, self.template, self.edge, self.texture));
         if let Some(a) = self.acceleration {
             e.insert(a);
@@ -135,10 +180,19 @@ impl Preset {
 
     /// [`spawn`](Self::spawn) on a `World` directly.
     pub fn spawn_in(self, world: &mut World) -> Entity {
+        let name = self.system.name.clone();
+        let pool = self
+            .build_pool()
+            .unwrap_or_else(|e| panic!("{e} (preset '{name}')"));
+        self.spawn_with_in(pool, world)
+    }
+
+    /// [`spawn_with`](Self::spawn_with) on a `World` directly.
+    pub fn spawn_with_in(self, pool: ParticlePool, world: &mut World) -> Entity {
         let mut queue = bevy::ecs::world::CommandQueue::default();
         let id = {
             let mut commands = Commands::new(&mut queue, world);
-            self.spawn(&mut commands)
+            self.spawn_with(pool, &mut commands)
         };
         queue.apply(world);
         id
@@ -166,7 +220,7 @@ pub fn fire() -> Preset {
     });
     p.system.draw_order = 2;
     p.emitter = Some((
-        Emitter::new(
+        emitter(
             EmitterShape::Point {
                 spread: Vec2::new(0.1, 0.03),
             },
@@ -241,7 +295,7 @@ pub fn random(name: &'static str, bounds: Rect, capacity: usize, rate: f32, rgb:
         color: ColorDist::Fixed(rgb),
     };
     p.emitter = Some((
-        Emitter::new(
+        emitter(
             EmitterShape::Rect {
                 half_extents: bounds.half_size(),
             },
@@ -276,11 +330,19 @@ pub fn soup(name: &'static str, bounds: Rect, n: usize, rgb: Vec3) -> Preset {
 
 /// An emitter along the top edge of `bounds` at `rate` per second (place it at the origin).
 pub fn top_edge(bounds: Rect, rate: f32) -> Emitter {
-    Emitter::new(
+    emitter(
         EmitterShape::Line {
             start: Vec2::new(bounds.min.x, bounds.max.y),
             end: Vec2::new(bounds.max.x, bounds.max.y),
         },
         rate,
     )
+}
+
+/// An emitter whose rate is checked when the preset is spawned ([`Preset::validate`]), so that a
+/// scaled-up scene reports a bad rate as an error instead of panicking while it is built.
+fn emitter(shape: EmitterShape, rate: f32) -> Emitter {
+    let mut e = Emitter::new(shape, 0.0);
+    e.rate = rate;
+    e
 }

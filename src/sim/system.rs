@@ -4,6 +4,8 @@ use std::borrow::Cow;
 
 use bevy::prelude::*;
 
+use crate::error::{IpsError, finite};
+
 use super::pool::ParticlePool;
 use super::template::ParticleTemplate;
 
@@ -43,6 +45,14 @@ impl ParticleSystem {
 #[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
 pub struct Acceleration(pub Vec2);
 
+impl Acceleration {
+    /// Checks that both components are finite.
+    pub fn validate(&self) -> Result<(), IpsError> {
+        finite("Acceleration.x", self.0.x as f64)?;
+        finite("Acceleration.y", self.0.y as f64)
+    }
+}
+
 /// Velocity drag whose coefficient depends on age: `dv = -v * k * dt` with
 /// `k = lerp(old, young, life / lifetime)` per axis.
 ///
@@ -54,6 +64,29 @@ pub struct Drag {
     pub young: Vec2,
     /// Coefficient per axis for a particle at the end of its life (per second).
     pub old: Vec2,
+}
+
+impl Drag {
+    /// Checks that every coefficient is finite and `>= 0` (a negative drag would make
+    /// velocities grow without bound).
+    pub fn validate(&self) -> Result<(), IpsError> {
+        let fields = [
+            ("Drag::young.x", self.young.x),
+            ("Drag::young.y", self.young.y),
+            ("Drag::old.x", self.old.x),
+            ("Drag::old.y", self.old.y),
+        ];
+        for (field, v) in fields {
+            finite(field, v as f64)?;
+            if v < 0.0 {
+                return Err(IpsError::Negative {
+                    field,
+                    value: v as f64,
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Colour over life: the drawn colour is `lerp(old, base, life / lifetime)` per channel, where

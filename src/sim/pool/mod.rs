@@ -2,9 +2,11 @@
 
 use bevy::prelude::*;
 
+mod order;
 mod reorder;
 mod types;
 
+pub use order::SpawnOrderScratch;
 pub(crate) use reorder::PoolScratch;
 #[cfg(test)]
 pub(crate) use reorder::max_of;
@@ -350,6 +352,11 @@ impl ParticlePool {
                 SpawnResult::Replaced(i)
             }
         }
+    }
+
+    /// Counts `n` spawns refused because the pool was full (emission bounded by the room).
+    pub(crate) fn count_dropped(&mut self, n: u64) {
+        self.counters.dropped += n;
     }
 
     /// A fresh serial.

@@ -172,9 +172,9 @@ impl ParticleGrid {
                 }
             };
         let total: usize = pools.iter().flatten().map(|p| p.len()).sum();
-        if total >= crate::math::par::PARALLEL_MIN && pools.len() > 1 {
+        if crate::math::par::parallel(total) && pools.len() > 1 {
             // One task per system on Bevy's compute pool.
-            bevy::tasks::ComputeTaskPool::get().scope(|scope| {
+            crate::math::par::compute_pool().scope(|scope| {
                 for (cells_of, pool) in self.systems.iter_mut().zip(pools.iter_mut()) {
                     scope.spawn(async move { build(cells_of, pool) });
                 }

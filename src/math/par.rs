@@ -4,6 +4,7 @@
 //! the work inside a chunk is keyed by item index, never by thread.
 
 use core::ops::Range;
+use core::sync::atomic::{AtomicBool, Ordering};
 
 use bevy::tasks::ComputeTaskPool;
 
@@ -12,6 +13,27 @@ pub const CHUNK: usize = 16 * 1024;
 
 /// Below this many items, work runs on the calling thread (a task costs more than it saves).
 pub const PARALLEL_MIN: usize = 2 * CHUNK;
+
+static SERIAL: AtomicBool = AtomicBool::new(false);
+
+/// Runs all the crate's work on the calling thread, in one piece (`true`), or lets large work
+/// split into chunks on the compute pool (`false`, the default): for tests that check that the
+/// result does not depend on the splitting or the thread count.
+pub fn force_serial(on: bool) {
+    SERIAL.store(on, Ordering::Relaxed);
+}
+
+/// Bevy's compute pool, started with Bevy's defaults if no app has started it (the crate's
+/// functions also work outside an app).
+pub(crate) fn compute_pool() -> &'static ComputeTaskPool {
+    ComputeTaskPool::get_or_init(bevy::tasks::TaskPool::default)
+}
+
+/// Whether `n` items are worth splitting over the compute pool.
+#[inline]
+pub(crate) fn parallel(n: usize) -> bool {
+    n >= PARALLEL_MIN && !SERIAL.load(Ordering::Relaxed)
+}
 
 /// Runs `work(range, part)` over `0..n` and appends every part to `out` in range order: in
 /// [`CHUNK`]s on the compute pool from [`PARALLEL_MIN`] items on, in one piece below. `parts`
@@ -23,13 +45,13 @@ pub(crate) fn ordered_chunks<T: Copy + Send>(
     parts: &mut Vec<Vec<T>>,
     work: impl Fn(Range<usize>, &mut Vec<T>) + Sync,
 ) {
-    if n < PARALLEL_MIN {
+    if !parallel(n) {
         work(0..n, out);
         return;
     }
     let chunks = n.div_ceil(CHUNK);
     parts.resize_with(chunks.max(parts.len()), Vec::new);
-    ComputeTaskPool::get().scope(|scope| {
+    compute_pool().scope(|scope| {
         for (k, part) in parts.iter_mut().take(chunks).enumerate() {
             let work = &work;
             scope.spawn(async move {
@@ -46,11 +68,11 @@ pub(crate) fn ordered_chunks<T: Copy + Send>(
 /// The sum of `work(range)` over [`CHUNK`]s of `0..n`, in parallel from [`PARALLEL_MIN`] items
 /// on.
 pub(crate) fn chunked_sum(n: usize, work: impl Fn(Range<usize>) -> u64 + Sync) -> u64 {
-    if n < PARALLEL_MIN {
+    if !parallel(n) {
         return work(0..n);
     }
     let work = &work;
-    ComputeTaskPool::get()
+    compute_pool()
         .scope(|scope| {
             for k in 0..n.div_ceil(CHUNK) {
                 scope.spawn(async move { work(k * CHUNK..((k + 1) * CHUNK).min(n)) });

@@ -2,14 +2,14 @@
 //! invalid (non-finite) state.
 
 use bevy::prelude::*;
-use bevy::tasks::{ComputeTaskPool, ParallelSliceMut};
+use bevy::tasks::ParallelSliceMut;
 
 use super::cells::CellKeying;
 use super::pool::{DeathCause, ParticlePool};
 use super::system::{Acceleration, Drag, EdgeBehavior};
 use crate::config::IpsConfig;
 use crate::math::CellGeometry;
-use crate::math::par::{CHUNK, PARALLEL_MIN};
+use crate::math::par::CHUNK;
 use bevy::ecs::entity::{EntityHashMap, EntityHashSet};
 
 /// Matching slices of positions, velocities, lives, lifetimes and cell keys.
@@ -56,7 +56,11 @@ pub fn integrate_pool(pool: &mut ParticlePool, motion: &Motion, dt: f32) {
     if n == 0 {
         return;
     }
-    let chunk = if n >= PARALLEL_MIN { CHUNK } else { n };
+    let chunk = if crate::math::par::parallel(n) {
+        CHUNK
+    } else {
+        n
+    };
     pool.cell_keys.geometry = None;
     let keys = &mut pool.cell_keys.keys;
     if motion.cells.is_some() {
@@ -134,7 +138,7 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         (cs.len(), first)
     };
     let groups = if chunks.len() > 1 {
-        chunks.par_splat_map_mut(ComputeTaskPool::get(), None, |_, cs| first_in(cs))
+        chunks.par_splat_map_mut(crate::math::par::compute_pool(), None, |_, cs| first_in(cs))
     } else {
         vec![first_in(&mut chunks)]
     };

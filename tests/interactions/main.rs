@@ -1,5 +1,6 @@
 //! Interactions: exact methods agree with naive, probabilities match their formulas, reactions
-//! apply once and balance, user rules, rule errors, and every scene is deterministic.
+//! apply once and balance, user rules, rule errors, every scene is deterministic, and results
+//! depend only on the seed (not the method, the thread count, the SIMD paths or the tick rate).
 
 #[path = "../common/mod.rs"]
 mod common;
@@ -7,8 +8,10 @@ mod common;
 mod cell_keys;
 mod exact;
 mod probabilistic;
+mod properties;
 mod reactions;
 mod scenes;
+mod semantics;
 
 use std::collections::BTreeSet;
 
@@ -18,6 +21,6 @@ use bevy_ips::math::rng::stream_rng;
 use bevy_ips::prelude::*;
 use bevy_ips::rules::{Kernel, Outcome, ReactionBuffer, ReactionRule, ReactionRules, RuleSystems};
 use bevy_ips::scenes::{Scene, SceneParams, scene_names};
-use bevy_ips::{IpsError, THESIS_BOUNDS};
+use bevy_ips::{IpsError, THESIS_BOUNDS, headless_app};
 use common::*;
 use rand::RngExt;

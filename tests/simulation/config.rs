@@ -1,6 +1,8 @@
 //! Bad configuration and input: errors that name the field and the value.
 
 use super::*;
+use bevy_ips::IpsError;
+use bevy_ips::sim::Drag;
 
 fn build(config: IpsConfig) {
     let mut app = App::new();
@@ -117,4 +119,82 @@ fn counter_draws_are_uniform_and_independent() {
     }
     assert!(chi2(&near) < 103.4, "neighbours {}", chi2(&near));
     assert!(chi2(&later) < 103.4, "next tick {}", chi2(&later));
+}
+
+#[test]
+fn a_capacity_beyond_the_index_type_or_the_memory_is_an_error_not_an_abort() {
+    let too_big = ParticlePool::MAX_CAPACITY + 1;
+    let e = ParticlePool::try_new(too_big, OverflowPolicy::DropNew)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("ParticlePool::capacity") && e.contains("4294967296"),
+        "{e}"
+    );
+    // The largest accepted capacity needs about 150 GB: refused as out of memory where the
+    // system does not overcommit that much, and never an abort.
+    match ParticlePool::try_new(ParticlePool::MAX_CAPACITY, OverflowPolicy::DropNew) {
+        Ok(pool) => assert_eq!(pool.len(), 0),
+        Err(e) => assert!(matches!(e, IpsError::OutOfMemory { .. }), "{e}"),
+    }
+    let mut pool = ParticlePool::new(10);
+    assert!(pool.set_capacity(too_big).is_err());
+    assert_eq!(pool.capacity(), 10, "a refused resize changes nothing");
+}
+
+#[test]
+fn a_bad_run_time_config_edit_is_refused_whole() {
+    let mut app = common::app(1);
+    presets::fire().spawn_in(app.world_mut());
+    tick(&mut app, 2);
+    let good = app.world().resource::<IpsConfig>().clone();
+    for edit in [
+        |c: &mut IpsConfig| c.cell_size = 0.0,
+        |c: &mut IpsConfig| c.bounds = Rect::new(0.0, 0.0, 0.0, 1.0),
+        |c: &mut IpsConfig| c.bounds.max.x = f32::NAN,
+        |c: &mut IpsConfig| {
+            c.seed = 99;
+            c.cell_size = -1.0
+        },
+    ] {
+        edit(&mut app.world_mut().resource_mut::<IpsConfig>());
+        tick(&mut app, 2);
+        assert_eq!(*app.world().resource::<IpsConfig>(), good);
+        let fire = pool(&app, "fire");
+        assert!(fire.len() > 0 && fire.counters().died_of(DeathCause::Invalid) == 0);
+    }
+    // A good edit is kept.
+    app.world_mut().resource_mut::<IpsConfig>().cell_size = 0.1;
+    tick(&mut app, 1);
+    assert_eq!(app.world().resource::<IpsConfig>().cell_size, 0.1);
+}
+
+#[test]
+fn bad_forces_keep_the_last_good_ones() {
+    let mut app = common::app(1);
+    let rain = presets::rain(THESIS_BOUNDS).spawn_in(app.world_mut());
+    tick(&mut app, 30);
+    for bad in [
+        (Acceleration(Vec2::new(f32::NAN, 0.0)), None),
+        (
+            Acceleration(Vec2::ZERO),
+            Some(Drag {
+                young: Vec2::splat(-1.0),
+                old: Vec2::ZERO,
+            }),
+        ),
+        (Acceleration(Vec2::splat(f32::INFINITY)), None),
+    ] {
+        let mut e = app.world_mut().entity_mut(rain);
+        e.insert(bad.0);
+        if let Some(d) = bad.1 {
+            e.insert(d);
+        }
+        tick(&mut app, 10);
+        let p = pool(&app, "rain");
+        assert!(p.positions().iter().all(|v| v.is_finite()));
+        assert!(p.velocities().iter().all(|v| v.is_finite()));
+        assert_eq!(p.counters().died_of(DeathCause::Invalid), 0);
+        assert!(p.len() > 0);
+    }
 }

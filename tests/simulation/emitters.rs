@@ -104,3 +104,43 @@ fn presets_have_the_thesis_parameters() {
         UniformF32::new(1.0, 3.0)
     );
 }
+
+#[test]
+fn rates_beyond_the_bound_are_refused_naming_the_field_and_value() {
+    let shape = EmitterShape::Point { spread: Vec2::ZERO };
+    for rate in [1e12f32, f32::MAX, f32::INFINITY] {
+        let e = Emitter::try_new(shape, rate).unwrap_err().to_string();
+        assert!(e.contains("Emitter::rate"), "{e}");
+        assert!(e.contains(&format!("{}", rate as f64)), "{e}");
+    }
+    assert!(Emitter::try_new(shape, Emitter::MAX_RATE).is_ok());
+}
+
+#[test]
+fn emission_is_bounded_by_the_room_and_counts_the_rest_as_dropped() {
+    // The highest rate into a pool of 10: 16.7 million a tick are wanted, 10 fit; the rest are
+    // dropped without being drawn (a loop over them would take minutes), and the books balance.
+    let mut app = common::app(1);
+    let mut p = Preset::new("full", 10);
+    p.template.lifetime = UniformF32::constant(1000.0);
+    p.emitter = Some((
+        Emitter::new(
+            EmitterShape::Point { spread: Vec2::ZERO },
+            Emitter::MAX_RATE,
+        ),
+        Vec2::ZERO,
+    ));
+    p.spawn_in(app.world_mut());
+    let mut q = app.world_mut().query::<&mut Emitter>();
+    q.single_mut(app.world_mut()).unwrap().burst(u32::MAX);
+    tick(&mut app, 3);
+    let c = *pool(&app, "full").counters();
+    assert_eq!(c.spawned, 10);
+    let wanted = 3.0 * Emitter::MAX_RATE as f64 / 60.0 + u32::MAX as f64;
+    // The accumulator is an f32: at 16.7 million a tick it is exact to a few particles.
+    assert!(
+        (c.dropped as f64 - (wanted - 10.0)).abs() < 1e-6 * wanted,
+        "dropped {}",
+        c.dropped
+    );
+}

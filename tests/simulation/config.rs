@@ -161,7 +161,7 @@ fn a_bad_run_time_config_edit_is_refused_whole() {
         tick(&mut app, 2);
         assert_eq!(*app.world().resource::<IpsConfig>(), good);
         let fire = pool(&app, "fire");
-        assert!(fire.len() > 0 && fire.counters().died_of(DeathCause::Invalid) == 0);
+        assert!(!fire.is_empty() && fire.counters().died_of(DeathCause::Invalid) == 0);
     }
     // A good edit is kept.
     app.world_mut().resource_mut::<IpsConfig>().cell_size = 0.1;
@@ -195,6 +195,6 @@ fn bad_forces_keep_the_last_good_ones() {
         assert!(p.positions().iter().all(|v| v.is_finite()));
         assert!(p.velocities().iter().all(|v| v.is_finite()));
         assert_eq!(p.counters().died_of(DeathCause::Invalid), 0);
-        assert!(p.len() > 0);
+        assert!(!p.is_empty());
     }
 }

@@ -10,7 +10,7 @@
 //! scene without interactions), `--n N` (particles per system: soup and random emissions,
 //! default 1000), `--scale S` (multiplies pool capacities and emission rates, default 1),
 //! `--steps K` (default 600), `--seed S` (default 0), `--world-scale W` (default 1),
-//! `--hz H` (ticks per simulated second, default 60), `--threads N` (compute threads, default
+//! `--hz H` (ticks per simulated second, default 60), `--cell SIZE` (the grid cell), `--threads N` (compute threads, default
 //! all cores), `--simd off` (only the baseline loops), `--list-methods` (print each method and
 //! whether it is exact or probabilistic, then exit). The JSON line carries `peak_rss_mb`, the
 //! process's peak resident memory (Linux; `null` elsewhere).
@@ -48,6 +48,7 @@ Options:
   --seed S            the seed (default 0)
   --world-scale W     multiplies both half-extents of the world (default 1)
   --hz H              ticks per simulated second (default 60); --steps stays a tick count
+  --cell SIZE         the grid cell in world units (default 1/24, the thesis's)
   --threads N         compute threads (default: every core)
   --simd on|off       off: run only the baseline loops, not the AVX2 ones (default on)
   --list-methods      print each method and whether it is exact, then exit
@@ -71,6 +72,7 @@ struct Args {
     seed: u64,
     world_scale: f32,
     hz: f64,
+    cell: Option<f32>,
     threads: Option<usize>,
     simd: bool,
 }
@@ -88,6 +90,7 @@ fn parse() -> Args {
         seed: 0,
         world_scale: 1.0,
         hz: 1.0 / DEFAULT_TIMESTEP,
+        cell: None,
         threads: None,
         simd: true,
     };
@@ -102,6 +105,7 @@ fn parse() -> Args {
             Long("seed") => a.seed = cli.value("seed"),
             Long("world-scale") => a.world_scale = cli.positive("world-scale", MAX_SCALE) as f32,
             Long("hz") => a.hz = cli.positive("hz", MAX_HZ),
+            Long("cell") => a.cell = Some(cli.positive("cell", MAX_SCALE) as f32),
             Long("threads") => a.threads = Some(cli.positive("threads", MAX_THREADS) as usize),
             Long("simd") => {
                 a.simd = match cli.raw("simd").as_str() {
@@ -188,12 +192,20 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let timestep = 1.0 / args.hz;
-    let config = scene.config(IpsConfig {
+    let mut config = scene.config(IpsConfig {
         seed: args.seed,
         method,
         timestep: Some(timestep),
         ..Default::default()
     });
+    if let Some(cell) = args.cell {
+        config.cell_size = cell;
+    }
+    if let Err(e) = config.validate() {
+        eprintln!("headless: {e}");
+        return ExitCode::from(2);
+    }
+    let config_cell = config.cell_size;
     bevy_ips::math::simd::force_baseline(!args.simd);
     let frame = Duration::from_secs_f64(timestep);
     let mut app = match args.threads {
@@ -255,6 +267,7 @@ fn main() -> ExitCode {
         "seed": args.seed,
         "world_scale": args.world_scale,
         "hz": args.hz,
+        "cell": format!("{config_cell}").parse::<f64>().unwrap_or(f64::NAN),
         "threads": args.threads,
         "simd": args.simd,
         "alive": per_system(&|s| s.alive.into()),

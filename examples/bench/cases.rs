@@ -1,6 +1,7 @@
 //! What the bench measures: the cases, from the thesis's tables and beyond, filtered by the
 //! command line.
 
+use bevy_ips::THESIS_CELL_SIZE;
 use bevy_ips::prelude::*;
 
 use super::Args;
@@ -10,6 +11,11 @@ pub const SOUP_N: [usize; 8] = [100, 200, 500, 1000, 2000, 5000, 10000, 20000];
 pub const SOUP_BEYOND: [usize; 2] = [100_000, 1_000_000];
 /// Random-emission sizes of table 3.3.
 pub const RANDOM_N: [usize; 6] = [100, 500, 1000, 2000, 5000, 10000];
+/// Dense soups: the thesis world (no density scaling) with many particles per cell, and the
+/// world scale of each size (1M in a world 3.16 times wider: about 4.4M contacts a tick).
+pub const DENSE: [(usize, f32); 3] = [(10_000, 1.0), (100_000, 1.0), (1_000_000, 3.16)];
+/// The dense soups' cells: the thesis's, and the particles' diameter.
+pub const DENSE_CELLS: [f32; 2] = [THESIS_CELL_SIZE, 0.01];
 
 #[derive(Clone, Debug)]
 pub struct Case {
@@ -21,6 +27,10 @@ pub struct Case {
     pub method: DetectionMethod,
     pub warmup: u64,
     pub steps: u64,
+    /// The grid cell.
+    pub cell: f32,
+    /// A dense soup (not on the constant-density curve).
+    pub dense: bool,
 }
 
 /// The soup world scale that keeps the thesis's density at N = 10000.
@@ -49,6 +59,8 @@ pub fn soup_case(
         method,
         warmup: 2,
         steps,
+        cell: THESIS_CELL_SIZE,
+        dense: false,
     }
 }
 
@@ -99,6 +111,8 @@ pub fn cases(a: &Args) -> Vec<Case> {
                 method: m,
                 warmup: if a.quick { 60 } else { 300 },
                 steps: if a.quick { 60 } else { 300 },
+                cell: THESIS_CELL_SIZE,
+                dense: false,
             });
         }
     }
@@ -114,12 +128,18 @@ pub fn cases(a: &Args) -> Vec<Case> {
                     method: m,
                     warmup: if a.quick { 120 } else { 600 },
                     steps: if a.quick { 30 } else { 120 },
+                    cell: THESIS_CELL_SIZE,
+                    dense: false,
                 });
             }
         }
     }
+    if !a.quick {
+        out.extend(dense_cases(&all_methods, &soup_steps));
+    }
     out.retain(|c| {
-        a.scene.as_ref().is_none_or(|s| s == c.scene)
+        (!a.dense || c.dense)
+            && a.scene.as_ref().is_none_or(|s| s == c.scene)
             && a.method.is_none_or(|m| m == c.method)
             && a.n.is_none_or(|n| n == c.n || c.n == 0)
             && a.scale.is_none_or(|s| s == c.scale)
@@ -147,6 +167,38 @@ pub fn cases(a: &Args) -> Vec<Case> {
         }
         if let Some(w) = a.world_scale {
             c.world_scale = w;
+        }
+        if let Some(cell) = a.cell {
+            c.cell = cell;
+        }
+    }
+    // `--cell` makes the dense cases of the two cells the same: keep one of each.
+    let mut seen = Vec::new();
+    out.retain(|c| {
+        let key = format!("{c:?}");
+        let new = !seen.contains(&key);
+        seen.push(key);
+        new
+    });
+    out
+}
+
+/// The dense soups, 2 and 3 systems, with each of [`DENSE_CELLS`].
+fn dense_cases(methods: &[DetectionMethod], steps: &dyn Fn(usize) -> u64) -> Vec<Case> {
+    let mut out = Vec::new();
+    for systems in [2, 3] {
+        let scene = if systems == 2 { "soup2" } else { "soup3" };
+        for (n, world_scale) in DENSE {
+            for cell in DENSE_CELLS {
+                for &method in methods {
+                    out.push(Case {
+                        world_scale,
+                        cell,
+                        dense: true,
+                        ..soup_case(scene, systems, n, method, steps(n))
+                    });
+                }
+            }
         }
     }
     out

@@ -42,6 +42,8 @@ struct Args {
     scale: Option<f32>,
     steps: Option<u64>,
     world_scale: Option<f32>,
+    cell: Option<f32>,
+    dense: bool,
     quick: bool,
     json: bool,
     csv: Option<String>,
@@ -60,6 +62,9 @@ Options:
   --scale S         only this scale (fire and rain, fire and snow)
   --steps K         timed steps per case
   --world-scale W   the world's scale for the filtered case
+  --cell SIZE       the grid cell of every case (default: the thesis's 1/24; the dense cases
+                    run with it and with the particles' diameter, 0.01)
+  --dense           only the dense soups (many particles a cell, the thesis world)
   --quick           a sub-minute subset
   --json            one JSON object per line per measurement instead of the table
   --csv FILE        also write the table as CSV
@@ -85,6 +90,8 @@ fn parse() -> Args {
         scale: None,
         steps: None,
         world_scale: None,
+        cell: None,
+        dense: false,
         quick: false,
         json: false,
         csv: None,
@@ -98,6 +105,8 @@ fn parse() -> Args {
             Long("scale") => a.scale = Some(cli.positive("scale", 1000.0) as f32),
             Long("steps") => a.steps = Some(cli.positive("steps", 1e6) as u64),
             Long("world-scale") => a.world_scale = Some(cli.positive("world-scale", 1000.0) as f32),
+            Long("cell") => a.cell = Some(cli.positive("cell", 1000.0) as f32),
+            Long("dense") => a.dense = true,
             Long("quick") => a.quick = true,
             Long("json") => a.json = true,
             Long("csv") => a.csv = Some(cli.raw("csv")),
@@ -129,12 +138,14 @@ fn main() -> ExitCode {
     let mut rows = Vec::with_capacity(cases.len());
     for (k, case) in cases.iter().enumerate() {
         eprintln!(
-            "[{}/{}] {} n={} scale={} method={} ...",
+            "[{}/{}] {}{} n={} scale={} cell={} method={} ...",
             k + 1,
             cases.len(),
             case.scene,
+            if case.dense { " dense" } else { "" },
             case.n,
             case.scale,
+            case.cell,
             case.method.name()
         );
         let row = run(case);

@@ -21,7 +21,9 @@ pub fn plot(rows: &[Row], path: &str) -> Result<(), Box<dyn std::error::Error>> 
     for (panel, (systems, scene)) in panels.iter().zip([(2, "soup2"), (3, "soup3")]) {
         let pts: Vec<&Row> = rows
             .iter()
-            .filter(|r| r.case.scene == scene && r.median.is_finite() && r.median > 0.0)
+            .filter(|r| {
+                r.case.scene == scene && !r.case.dense && r.median.is_finite() && r.median > 0.0
+            })
             .collect();
         if pts.is_empty() {
             continue;

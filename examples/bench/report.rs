@@ -49,12 +49,30 @@ pub fn fmt_ms(v: f64) -> String {
     }
 }
 
+/// Nanoseconds of the whole step per contact found (NaN without contacts).
+pub fn ns_per_contact(r: &Row) -> f64 {
+    let per_step = r.contacts as f64 / r.case.steps.max(1) as f64;
+    if per_step > 0.0 {
+        r.median * 1e6 / per_step
+    } else {
+        f64::NAN
+    }
+}
+
+fn fmt_ns(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.1}")
+    } else {
+        "—".into()
+    }
+}
+
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::new();
     s.push_str("Simulation only, milliseconds per step on this machine (median; min–max for random emissions). ");
     s.push_str("The thesis column is its FPS *including drawing* on a desktop GPU, for comparison of shape, not value.\n\n");
-    s.push_str("| scene | systems | N | scale | world | method | steps | median ms | min–max ms | steps/s | contacts/step | alive | B/particle | draw order ms | thesis FPS |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| scene | systems | N | scale | world | method | steps | median ms | min–max ms | steps/s | cell | contacts/step | ns/contact | alive | B/particle | draw order ms | thesis FPS |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         let c = &r.case;
         let steps_per_s = if r.median > 0.0 {
@@ -64,8 +82,9 @@ pub fn table(rows: &[Row]) -> String {
         };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {}{} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {:.4} | {} | {} | {} | {} | {} | {} |",
             c.scene,
+            if c.dense { " dense" } else { "" },
             c.systems,
             if c.n == 0 {
                 "—".to_string()
@@ -87,11 +106,13 @@ pub fn table(rows: &[Row]) -> String {
             } else {
                 format!("{steps_per_s:.0}")
             },
+            c.cell,
             if r.skipped.is_some() {
                 "—".into()
             } else {
                 format!("{:.0}", r.contacts as f64 / c.steps as f64)
             },
+            fmt_ns(ns_per_contact(r)),
             r.alive,
             if r.bytes_per_particle.is_nan() {
                 "—".into()
@@ -117,10 +138,14 @@ pub fn json(r: &Row) -> String {
         "world_scale": num(c.world_scale as f64),
         "method": c.method.name(),
         "steps": c.steps,
+        "cell": num(c.cell as f64),
+        "dense": c.dense,
         "median_ms": num(r.median),
         "min_ms": num(r.min),
         "max_ms": num(r.max),
         "contacts": r.contacts,
+        "contacts_per_step": num(r.contacts as f64 / c.steps.max(1) as f64),
+        "ns_per_contact": num(ns_per_contact(r)),
         "alive": r.alive,
         "bytes_per_particle": num(r.bytes_per_particle),
         "draw_order_ms": num(r.draw_order_ms),
@@ -133,14 +158,16 @@ pub fn json(r: &Row) -> String {
 
 pub fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
-        "scene,systems,n,scale,world_scale,method,steps,median_ms,min_ms,max_ms,contacts,alive,bytes_per_particle,draw_order_ms,thesis_fps\n",
+        "scene,dense,cell,systems,n,scale,world_scale,method,steps,median_ms,min_ms,max_ms,contacts,alive,bytes_per_particle,draw_order_ms,thesis_fps\n",
     );
     for r in rows {
         let c = &r.case;
         let _ = writeln!(
             s,
-            "{},{},{},{},{:.4},{},{},{:.4},{:.4},{:.4},{},{},{:.2},{:.4},{}",
+            "{},{},{:.4},{},{},{},{:.4},{},{},{:.4},{:.4},{:.4},{},{},{:.2},{:.4},{}",
             c.scene,
+            c.dense,
+            c.cell,
             c.systems,
             c.n,
             c.scale,

@@ -55,6 +55,7 @@ pub fn run(case: &Case) -> Row {
         scene.config(IpsConfig {
             seed: 1,
             method: warm_method,
+            cell_size: case.cell,
             ..default()
         }),
         Duration::from_secs_f64(DEFAULT_TIMESTEP),

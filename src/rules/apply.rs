@@ -8,7 +8,7 @@ use super::counts::{ReactionCounts, RuleMemory};
 use crate::config::IpsConfig;
 use crate::math::rng::stream_rng;
 use crate::schedule::IpsTick;
-use crate::sim::{DeathCause, ParticlePool, ParticleTemplate, SystemRegistry};
+use crate::sim::{DeathCause, OverflowPolicy, ParticlePool, ParticleTemplate, SystemRegistry};
 
 /// A particle to create: a transformation's product or a free spawn. Spawns are made in the
 /// order of [`sort_key`](Self::sort_key).
@@ -227,6 +227,11 @@ fn spawn_pending(
         };
         if current.as_ref().is_none_or(|(t, _)| *t != s.target) {
             current = Some((s.target, stream_rng(seed, tick_key, s.target as u64)));
+        }
+        // A full pool that drops new particles takes none: count it without a draw.
+        if pool.is_full() && pool.overflow() == OverflowPolicy::DropNew {
+            pool.count_dropped(1);
+            continue;
         }
         let rng = &mut current.as_mut().unwrap().1;
         let p = template.sample(s.position, rng);

@@ -247,8 +247,7 @@ fn update_stats(
         stats.total_contacts = contacts.found_since_start();
     }
     if let Some(counts) = counts {
-        stats.reactions.clone_from(&counts.reactions);
-        stats.transforms.clone_from(&counts.transforms);
+        copy_reactions(&counts, stats);
     }
     stats
         .systems
@@ -262,6 +261,26 @@ fn update_stats(
             s.capacity = pool.capacity();
             s.counters = *pool.counters();
         }
+    }
+}
+
+/// Copies the reaction counts field by field, so that the names' buffers are reused (a derived
+/// `clone_from` clones each name anew: two allocations a rule a tick).
+fn copy_reactions(counts: &ReactionCounts, stats: &mut IpsStats) {
+    stats
+        .reactions
+        .resize_with(counts.reactions.len(), Default::default);
+    for (to, from) in stats.reactions.iter_mut().zip(&counts.reactions) {
+        to.name.clone_from(&from.name);
+        (to.last, to.total) = (from.last, from.total);
+    }
+    stats
+        .transforms
+        .resize_with(counts.transforms.len(), Default::default);
+    for (to, from) in stats.transforms.iter_mut().zip(&counts.transforms) {
+        to.from.clone_from(&from.from);
+        to.to.clone_from(&from.to);
+        to.total = from.total;
     }
 }
 

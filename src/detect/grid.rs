@@ -158,19 +158,11 @@ impl ParticleGrid {
         pools: &mut [Option<&mut ParticlePool>],
         sort: bool,
     ) {
-        self.geometry = CellGeometry::new(bounds, cell_size);
-        self.sorted = sort;
-        self.systems.resize_with(pools.len(), SystemCells::default);
+        self.begin(bounds, cell_size, pools.len(), sort);
         let geometry = self.geometry;
-        let build =
-            move |cells_of: &mut SystemCells, pool: &mut Option<&mut ParticlePool>| match pool {
-                Some(pool) => build_system(cells_of, pool, &geometry, sort),
-                None => {
-                    cells_of.key.clear();
-                    count_cells(&[][..] as &[u32], geometry.cells(), &mut cells_of.start);
-                    cells_of.max_size = 0.0;
-                }
-            };
+        let build = move |cells_of: &mut SystemCells, pool: &mut Option<&mut ParticlePool>| {
+            cells_of.build(pool.as_deref_mut(), &geometry, sort);
+        };
         let total: usize = pools.iter().flatten().map(|p| p.len()).sum();
         if crate::math::par::parallel(total) && pools.len() > 1 {
             // One task per system on Bevy's compute pool.
@@ -182,6 +174,35 @@ impl ParticleGrid {
         } else {
             for (cells_of, pool) in self.systems.iter_mut().zip(pools.iter_mut()) {
                 build(cells_of, pool);
+            }
+        }
+    }
+}
+
+impl ParticleGrid {
+    /// Starts a rebuild over `bounds` with `cell_size` for `systems` systems.
+    pub(crate) fn begin(&mut self, bounds: Rect, cell_size: f32, systems: usize, sort: bool) {
+        self.geometry = CellGeometry::new(bounds, cell_size);
+        self.sorted = sort;
+        self.systems.resize_with(systems, SystemCells::default);
+    }
+
+    /// Builds system `index` from `pool` (`None`: empty cells), after [`begin`](Self::begin).
+    pub(crate) fn build_one(&mut self, index: usize, pool: Option<&mut ParticlePool>) {
+        let (geometry, sort) = (self.geometry, self.sorted);
+        self.systems[index].build(pool, &geometry, sort);
+    }
+}
+
+impl SystemCells {
+    /// Builds the cells of one system (`None`: a system without a pool, empty cells).
+    fn build(&mut self, pool: Option<&mut ParticlePool>, g: &CellGeometry, sort: bool) {
+        match pool {
+            Some(pool) => build_system(self, pool, g, sort),
+            None => {
+                self.key.clear();
+                count_cells(&[][..] as &[u32], g.cells(), &mut self.start);
+                self.max_size = 0.0;
             }
         }
     }

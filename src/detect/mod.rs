@@ -53,6 +53,7 @@ pub const RESORT_EVERY: u64 = 16;
 /// `BuildGrid`: rebuilds the grid from every pool (registry order). The pools are put in cell
 /// order every tick under [`DetectionMethod::Grid`] and every [`RESORT_EVERY`] ticks otherwise;
 /// under [`DetectionMethod::Independent`] nothing is built.
+#[allow(clippy::too_many_arguments)]
 fn build_grid(
     config: Res<IpsConfig>,
     method: Res<DetectionMethod>,
@@ -61,9 +62,32 @@ fn build_grid(
     mut pools: Query<(Entity, &mut ParticlePool)>,
     mut grid: ResMut<ParticleGrid>,
     mut keying: ResMut<CellKeying>,
+    mut built: Local<Vec<bool>>,
 ) {
     if *method == DetectionMethod::Independent {
         keying.set_if_neq(CellKeying(None));
+        return;
+    }
+    // The grid method needs the pools in cell order every tick; the other methods only profit
+    // from it (memory order close to spatial order makes every scatter and gather coherent), so
+    // they re-sort every `RESORT_EVERY` ticks.
+    let sort = *method == DetectionMethod::Grid || tick.0.is_multiple_of(RESORT_EVERY);
+    let total: usize = pools.iter().map(|(_, p)| p.len()).sum();
+    if !crate::math::par::parallel(total) {
+        // One system after the other, straight from the query: nothing allocated.
+        grid.begin(config.bounds, config.cell_size, registry.len(), sort);
+        built.clear();
+        built.resize(registry.len(), false);
+        for (e, mut p) in pools.iter_mut() {
+            if let Some(i) = registry.index_of_entity(e) {
+                grid.build_one(i, Some(&mut p));
+                built[i] = true;
+            }
+        }
+        for (i, _) in built.iter().enumerate().filter(|(_, b)| !**b) {
+            grid.build_one(i, None);
+        }
+        keying.set_if_neq(CellKeying(Some(grid.geometry())));
         return;
     }
     // One slot per registered system, in registry order, so that grid system `k` is registry
@@ -76,10 +100,6 @@ fn build_grid(
     }
     let mut refs: Vec<Option<&mut ParticlePool>> =
         slots.iter_mut().map(|p| p.as_deref_mut()).collect();
-    // The grid method needs the pools in cell order every tick; the other methods only profit
-    // from it (memory order close to spatial order makes every scatter and gather coherent), so
-    // they re-sort every `RESORT_EVERY` ticks.
-    let sort = *method == DetectionMethod::Grid || tick.0.is_multiple_of(RESORT_EVERY);
     grid.rebuild(config.bounds, config.cell_size, &mut refs, sort);
     // Next tick the integrator writes the keys for this grid as it moves the particles.
     keying.set_if_neq(CellKeying(Some(grid.geometry())));

@@ -49,6 +49,8 @@ pub(crate) struct ApplyScratch {
     spawns: Vec<PendingSpawn>,
     applied: Vec<u64>,
     transforms: Vec<(usize, usize)>,
+    ranks: Vec<u32>,
+    user: Vec<usize>,
 }
 
 impl ApplyScratch {
@@ -79,7 +81,8 @@ pub(crate) fn apply_reactions(
 ) {
     let buffer = &mut *buffer;
     let scratch = &mut *scratch;
-    let ranks = buffer.ranks();
+    buffer.ranks_into(&mut scratch.ranks, &mut scratch.user);
+    let ranks = core::mem::take(&mut scratch.ranks);
     let rank = |r: RuleId| ranks.get(r.0 as usize).copied().unwrap_or(u32::MAX);
     scratch.applied.clear();
     scratch.applied.resize(buffer.names.len(), 0);
@@ -120,6 +123,7 @@ pub(crate) fn apply_reactions(
         &scratch.transforms,
         &registry,
     );
+    scratch.ranks = ranks;
     memory.apply = scratch.bytes()
         + core::mem::size_of::<Reaction>() * buffer.reactions.capacity()
         + core::mem::size_of::<super::buffer::FreeSpawn>() * buffer.spawns.capacity();

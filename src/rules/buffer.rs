@@ -155,17 +155,17 @@ impl ReactionBuffer {
         &self.reactions
     }
 
-    /// The order in which rules win: built-in rules by index, then user rules by name.
-    pub(crate) fn ranks(&self) -> Vec<u32> {
-        let mut user: Vec<usize> = (self.builtin..self.names.len()).collect();
+    /// The order in which rules win, into `rank` (by rule id): built-in rules by index, then
+    /// user rules by name. `user` is scratch; both are kept by the caller between ticks.
+    pub(crate) fn ranks_into(&self, rank: &mut Vec<u32>, user: &mut Vec<usize>) {
+        user.clear();
+        user.extend(self.builtin..self.names.len());
         user.sort_by(|a, b| self.names[*a].cmp(&self.names[*b]));
-        let mut rank = vec![0u32; self.names.len()];
-        for (i, r) in rank.iter_mut().enumerate().take(self.builtin) {
-            *r = i as u32;
-        }
-        for (k, i) in user.into_iter().enumerate() {
+        rank.clear();
+        rank.extend(0..self.builtin.min(self.names.len()) as u32);
+        rank.resize(self.names.len(), 0);
+        for (k, &i) in user.iter().enumerate() {
             rank[i] = (self.builtin + k) as u32;
         }
-        rank
     }
 }

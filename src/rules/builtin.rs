@@ -48,10 +48,11 @@ pub(crate) fn prepare_rules(
     mut rules: ResMut<ReactionRules>,
     mut requests: ResMut<ContactRequests>,
     mut buffer: ResMut<ReactionBuffer>,
+    mut pairs: Local<Vec<(usize, usize)>>,
 ) {
     let changed = rules.refresh(&registry);
     let kind = method.kind();
-    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    pairs.clear();
     for (_, rule, r) in rules.resolved() {
         if matches!(rule.trigger, Trigger::Contact { .. }) && ReactionRules::runs_under(rule, kind)
         {
@@ -62,8 +63,8 @@ pub(crate) fn prepare_rules(
     }
     pairs.sort_unstable();
     pairs.dedup();
-    if requests.from_rules != pairs {
-        requests.from_rules = pairs;
+    if requests.from_rules != *pairs {
+        requests.from_rules.clone_from(&pairs);
     }
     if changed || buffer.builtin != rules.rules().len() {
         let user: Vec<String> = buffer.names[buffer.builtin.min(buffer.names.len())..].to_vec();

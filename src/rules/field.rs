@@ -51,8 +51,8 @@ crate::math::simd::dispatch! {
     /// block (AVX2 where the CPU has it).
     fn own_cell_pass(
         prob: &mut [f32],
-        partners: &[(&[u32], f32)],
-        systems: &[&[u32]],
+        grid: &ParticleGrid,
+        partners: &[(usize, f32)],
         pw: f32,
         tw: f32,
     ) {
@@ -60,11 +60,11 @@ crate::math::simd::dispatch! {
             let (c0, len) = (b * BLOCK, out.len());
             let (mut pa, mut to) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
             let (pa, to) = (&mut pa[..len], &mut to[..len]);
-            for &(starts, w) in partners {
-                add_counts(pa, &starts[c0..=c0 + len], w);
+            for &(p, w) in partners {
+                add_counts(pa, &grid.starts(p)[c0..=c0 + len], w);
             }
-            for starts in systems {
-                add_counts(to, &starts[c0..=c0 + len], 1.0);
+            for s in 0..grid.systems() {
+                add_counts(to, &grid.starts(s)[c0..=c0 + len], 1.0);
             }
             for ((o, &a), &t) in out.iter_mut().zip(pa.iter()).zip(to.iter()) {
                 *o = ratio(pw * a, tw * t);
@@ -133,13 +133,7 @@ impl TriggerField {
     fn own_cell(&mut self, grid: &ParticleGrid, r: &ResolvedRule, pw: f32, tw: f32) {
         self.prob.clear();
         self.prob.resize(grid.cells(), 0.0);
-        let partners: Vec<(&[u32], f32)> = r
-            .partners
-            .iter()
-            .map(|&(p, w)| (grid.starts(p), w))
-            .collect();
-        let systems: Vec<&[u32]> = (0..grid.systems()).map(|s| grid.starts(s)).collect();
-        own_cell_pass(&mut self.prob, &partners, &systems, pw, tw);
+        own_cell_pass(&mut self.prob, grid, &r.partners, pw, tw);
     }
 
     /// `prob[c]` = the probability that a subject particle in cell `c` fires under `kernel`:

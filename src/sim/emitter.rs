@@ -239,11 +239,17 @@ pub(crate) fn emit_particles(
         Option<&Emitters>,
     )>,
     mut warned: Local<bevy::platform::collections::HashSet<Entity>>,
+    mut order: Local<Vec<Entity>>,
 ) {
     let dt = time.delta_secs();
-    let mut list: Vec<_> = emitters.iter_mut().collect();
-    list.sort_unstable_by_key(|(e, ..)| *e);
-    for (entity, mut emitter, transform, parent, target) in list {
+    // Entity order, in a buffer kept between ticks.
+    order.clear();
+    order.extend(emitters.iter().map(|(e, ..)| e));
+    order.sort_unstable();
+    for &entity in order.iter() {
+        let Ok((entity, mut emitter, transform, parent, target)) = emitters.get_mut(entity) else {
+            continue;
+        };
         if !emitter.enabled {
             continue;
         }

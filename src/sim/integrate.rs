@@ -110,6 +110,20 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         cell_keys,
         ..
     } = pool;
+    let cells = motion.cells.unwrap_or_default();
+    let step = |c: &mut Chunk| step_chunk::<EDGE, DRAG, KEYS>(c, motion, &cells, dt);
+    if chunk >= position.len() {
+        // One piece: no chunk list (nothing is allocated on the serial path).
+        let keys: &mut [u32] = &mut cell_keys.keys;
+        let mut c: Chunk = (
+            &mut position[..],
+            &mut velocity[..],
+            &mut life[..],
+            &lifetime[..],
+            keys,
+        );
+        return (step(&mut c) > 0).then_some(0);
+    }
     // Without keys (an empty key array) every chunk gets an empty key slice.
     let key_chunks = cell_keys
         .keys
@@ -123,8 +137,6 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         .zip(key_chunks)
         .map(|((((p, v), l), t), k)| (p, v, l, t, k))
         .collect();
-    let cells = motion.cells.unwrap_or_default();
-    let step = |c: &mut Chunk| step_chunk::<EDGE, DRAG, KEYS>(c, motion, &cells, dt);
     // Each group of chunks gives its length and its first chunk with a death; the groups come
     // back in order, so the offsets add up.
     // (Every chunk is stepped: no short-circuit.)
@@ -137,11 +149,8 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         }
         (cs.len(), first)
     };
-    let groups = if chunks.len() > 1 {
-        chunks.par_splat_map_mut(crate::math::par::compute_pool(), None, |_, cs| first_in(cs))
-    } else {
-        vec![first_in(&mut chunks)]
-    };
+    let groups =
+        chunks.par_splat_map_mut(crate::math::par::compute_pool(), None, |_, cs| first_in(cs));
     let mut offset = 0;
     for (len, first) in groups {
         if let Some(k) = first {

@@ -15,7 +15,7 @@ use super::cases::Case;
 /// Pair tests above which naive is skipped (its cost is then estimated, not measured).
 pub const NAIVE_MAX_PAIRS: f64 = 2e9;
 /// Above this many pair tests a step, naive is measured over a few steps only.
-pub const NAIVE_FEW_STEPS_ABOVE: f64 = 5e7;
+pub const NAIVE_FEW_STEPS_ABOVE: f64 = 5e8;
 
 #[derive(Clone, Debug)]
 pub struct Row {

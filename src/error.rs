@@ -167,6 +167,18 @@ pub(crate) fn positive(field: &'static str, value: f64) -> Result<(), IpsError> 
     }
 }
 
+/// Checks that `value` is finite and `>= 0`.
+pub(crate) fn non_negative(field: &'static str, value: f32) -> Result<(), IpsError> {
+    finite(field, value as f64)?;
+    if value < 0.0 {
+        return Err(IpsError::Negative {
+            field,
+            value: value as f64,
+        });
+    }
+    Ok(())
+}
+
 /// Checks that `value` is finite and at most `max`.
 pub(crate) fn at_most(field: &'static str, value: f64, max: f64) -> Result<(), IpsError> {
     finite(field, value)?;

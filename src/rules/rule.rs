@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 
 use crate::config::MethodKind;
-use crate::error::{IpsError, at_most, finite, positive};
+use crate::error::{IpsError, at_most, non_negative, positive};
 
 /// The tick rate the thesis's probabilities are given for (60 Hz): the default
 /// `reference_hz` of [`Trigger::Probability`].
@@ -11,18 +11,6 @@ pub const THESIS_HZ: f32 = 60.0;
 
 /// The highest `reference_hz` accepted (a probability per microsecond).
 const MAX_REFERENCE_HZ: f64 = 1e6;
-
-/// Checks that `value` is finite and `>= 0`.
-fn non_negative(field: &'static str, value: f32) -> Result<(), IpsError> {
-    finite(field, value as f64)?;
-    if value < 0.0 {
-        return Err(IpsError::Negative {
-            field,
-            value: value as f64,
-        });
-    }
-    Ok(())
-}
 
 /// A cell of a probabilistic kernel: an offset from the particle's cell and two weights.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]

@@ -9,7 +9,7 @@ use super::pool::{OverflowPolicy, ParticlePool};
 use super::system::ParticleSystem;
 use super::template::ParticleTemplate;
 use crate::config::IpsConfig;
-use crate::error::{IpsError, at_most, finite};
+use crate::error::{IpsError, at_most, finite, non_negative};
 use crate::math::rng::stream_rng;
 
 /// The relationship from an emitter to the particle system it feeds.
@@ -205,13 +205,7 @@ impl Emitter {
 
 /// Checks a rate: finite, `>= 0` and at most [`Emitter::MAX_RATE`].
 fn check_rate(rate: f32) -> Result<(), IpsError> {
-    finite("Emitter::rate", rate as f64)?;
-    if rate < 0.0 {
-        return Err(IpsError::Negative {
-            field: "Emitter::rate",
-            value: rate as f64,
-        });
-    }
+    non_negative("Emitter::rate", rate)?;
     at_most("Emitter::rate", rate as f64, Emitter::MAX_RATE as f64)
 }
 

@@ -4,7 +4,7 @@ use std::borrow::Cow;
 
 use bevy::prelude::*;
 
-use crate::error::{IpsError, finite};
+use crate::error::{IpsError, finite, non_negative};
 
 use super::pool::ParticlePool;
 use super::template::ParticleTemplate;
@@ -76,16 +76,9 @@ impl Drag {
             ("Drag::old.x", self.old.x),
             ("Drag::old.y", self.old.y),
         ];
-        for (field, v) in fields {
-            finite(field, v as f64)?;
-            if v < 0.0 {
-                return Err(IpsError::Negative {
-                    field,
-                    value: v as f64,
-                });
-            }
-        }
-        Ok(())
+        fields
+            .into_iter()
+            .try_for_each(|(field, v)| non_negative(field, v))
     }
 }
 

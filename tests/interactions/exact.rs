@@ -69,55 +69,6 @@ fn layout(kind: Layout, n: usize, seed: u64, cell: f32) -> ParticlePool {
     pool
 }
 
-/// The contacts as a set of position pairs (independent of the pool order).
-fn contact_set(
-    method: DetectionMethod,
-    pools: &[ParticlePool],
-    a: usize,
-    b: usize,
-    cell: f32,
-) -> BTreeSet<(u64, u64)> {
-    let mut pools: Vec<ParticlePool> = pools.to_vec();
-    let mut grid = ParticleGrid::default();
-    let mut refs: Vec<Option<&mut ParticlePool>> = pools.iter_mut().map(Some).collect();
-    grid.rebuild(
-        THESIS_BOUNDS,
-        cell,
-        &mut refs,
-        method == DetectionMethod::Grid,
-    );
-    let mut out = Vec::new();
-    let mut table = AdaptiveCells::default();
-    find_contacts(
-        method,
-        &grid,
-        THESIS_BOUNDS,
-        &mut table,
-        a,
-        &pools[a],
-        b,
-        &pools[b],
-        &mut out,
-    );
-    let key = |p: Vec2| ((p.x.to_bits() as u64) << 32) | p.y.to_bits() as u64;
-    let set: BTreeSet<(u64, u64)> = out
-        .iter()
-        .map(|&(i, j)| {
-            let (pi, pj) = (
-                pools[a].positions()[i as usize],
-                pools[b].positions()[j as usize],
-            );
-            if a == b {
-                (key(pi).min(key(pj)), key(pi).max(key(pj)))
-            } else {
-                (key(pi), key(pj))
-            }
-        })
-        .collect();
-    assert_eq!(set.len(), out.len(), "{method:?} reported a pair twice");
-    set
-}
-
 #[test]
 fn every_exact_method_finds_exactly_the_naive_contacts() {
     let exact: Vec<DetectionMethod> = DetectionMethod::DETECTING
@@ -144,9 +95,9 @@ fn every_exact_method_finds_exactly_the_naive_contacts() {
                     layout(kind, n / 2 + 7, seed + 100, cell),
                 ];
                 for (a, b) in [(0, 1), (1, 0), (0, 0), (1, 1)] {
-                    let reference = contact_set(DetectionMethod::Naive, &pools, a, b, cell);
+                    let reference = contacts(DetectionMethod::Naive, &pools, a, b, cell);
                     for &m in &exact {
-                        let got = contact_set(m, &pools, a, b, cell);
+                        let got = contacts(m, &pools, a, b, cell);
                         assert_eq!(
                             got, reference,
                             "{m:?} on {kind:?}, seed {seed}, cell {cell}, pair ({a},{b})"

@@ -81,48 +81,6 @@ fn layout(kind: u8, n: usize, seed: u64, cell: f32, size_scale: f32) -> Particle
     pool
 }
 
-/// The contacts between pools `a` and `b` under `method`, as pairs of spawn serials (which
-/// survive the grid's reordering; coincident particles stay distinct). Asserts no pair twice.
-fn contacts(
-    method: DetectionMethod,
-    pools: &[ParticlePool],
-    a: usize,
-    b: usize,
-    cell: f32,
-) -> BTreeSet<(u32, u32)> {
-    let mut pools: Vec<ParticlePool> = pools.to_vec();
-    let mut grid = ParticleGrid::default();
-    let mut refs: Vec<Option<&mut ParticlePool>> = pools.iter_mut().map(Some).collect();
-    grid.rebuild(
-        THESIS_BOUNDS,
-        cell,
-        &mut refs,
-        method == DetectionMethod::Grid,
-    );
-    let (mut out, mut table) = (Vec::new(), AdaptiveCells::default());
-    let (pa, pb) = (&pools[a], &pools[b]);
-    find_contacts(
-        method,
-        &grid,
-        THESIS_BOUNDS,
-        &mut table,
-        a,
-        pa,
-        b,
-        pb,
-        &mut out,
-    );
-    let set: BTreeSet<(u32, u32)> = out
-        .iter()
-        .map(|&(i, j)| {
-            let (x, y) = (pa.ids()[i as usize], pb.ids()[j as usize]);
-            if a == b { (x.min(y), x.max(y)) } else { (x, y) }
-        })
-        .collect();
-    assert_eq!(set.len(), out.len(), "{method:?} reported a pair twice");
-    set
-}
-
 const CELLS: [f32; 3] = [1.0 / 24.0, 0.013, 0.2];
 
 proptest! {

@@ -110,7 +110,9 @@ pub fn table(rows: &[Row]) -> String {
             if r.skipped.is_some() {
                 "—".into()
             } else {
-                format!("{:.0}", r.contacts as f64 / c.steps as f64)
+                let per_step = r.contacts as f64 / c.steps as f64;
+                let decimals = if per_step < 10.0 { 1 } else { 0 };
+                format!("{per_step:.decimals$}")
             },
             fmt_ns(ns_per_contact(r)),
             r.alive,

@@ -3,7 +3,6 @@
 
 use bevy::prelude::*;
 
-use super::contact::ContactSink;
 use super::window::{Runs, scan_range};
 use crate::math::counting::{Computed, count_cells, scatter_order};
 use crate::math::{CellGeometry, keys_into};
@@ -94,7 +93,7 @@ pub(crate) fn adaptive_contacts(
     b_pos: &[Vec2],
     b_size: &[f32],
     same: bool,
-    out: &mut impl ContactSink,
+    out: &mut Vec<(u32, u32)>,
 ) {
     let (a_max, b_max) = (crate::sim::max_of(a_size), crate::sim::max_of(b_size));
     if let Some(g) = cells.build(bounds, a_pos, a_size, a_max, b_pos, b_size, b_max, same) {
@@ -148,7 +147,7 @@ impl AdaptiveCells {
         a_pos: &[Vec2],
         a_size: &[f32],
         range: core::ops::Range<usize>,
-        out: &mut impl ContactSink,
+        out: &mut Vec<(u32, u32)>,
     ) {
         if same {
             scan_fine::<true>(g, &self.a, &self.a, range, out);
@@ -160,10 +159,18 @@ impl AdaptiveCells {
             pos: &fb.pos,
             ext: &fb.radius,
             ext_scale: 1.0,
+            index: &fb.index,
         };
-        let (id_a, id_b) = (|i: usize| i as u32, |j: usize| fb.index[j]);
-        scan_range::<false>(
-            &g.layout, a_pos, a_size, 0.5, id_a, &runs, g.half_b, id_b, range, out,
+        scan_range::<false, false, true>(
+            &g.layout,
+            a_pos,
+            a_size,
+            0.5,
+            &[],
+            &runs,
+            g.half_b,
+            range,
+            out,
         );
     }
 }
@@ -174,18 +181,18 @@ fn scan_fine<const SAME: bool>(
     fa: &FineCells,
     fb: &FineCells,
     range: core::ops::Range<usize>,
-    out: &mut impl ContactSink,
+    out: &mut Vec<(u32, u32)>,
 ) {
     let runs = Runs {
         start: &fb.start,
         pos: &fb.pos,
         ext: &fb.radius,
         ext_scale: 1.0,
+        index: &fb.index,
     };
-    let (id_a, id_b) = (|i: usize| fa.index[i], |j: usize| fb.index[j]);
     let (pos, radius) = (&fa.pos[..], &fa.radius[..]);
-    scan_range::<SAME>(
-        &g.layout, pos, radius, 1.0, id_a, &runs, g.half_b, id_b, range, out,
+    scan_range::<SAME, true, true>(
+        &g.layout, pos, radius, 1.0, &fa.index, &runs, g.half_b, range, out,
     );
 }
 

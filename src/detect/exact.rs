@@ -1,6 +1,5 @@
 //! The exact method on the uniform grid.
 
-use super::contact::ContactSink;
 use super::grid::ParticleGrid;
 use super::window::{Runs, scan_range};
 use crate::sim::ParticlePool;
@@ -25,7 +24,7 @@ pub(crate) fn grid_contacts(
     pa: &ParticlePool,
     b: usize,
     pb: &ParticlePool,
-    out: &mut impl ContactSink,
+    out: &mut Vec<(u32, u32)>,
 ) {
     grid_contacts_range(grid, a, pa, b, pb, 0..pa.len(), out);
 }
@@ -38,7 +37,7 @@ pub(crate) fn grid_contacts_range(
     b: usize,
     pb: &ParticlePool,
     range: core::ops::Range<usize>,
-    out: &mut impl ContactSink,
+    out: &mut Vec<(u32, u32)>,
 ) {
     assert!(grid.is_sorted(), "grid_contacts needs a sorted grid");
     if pa.is_empty() || pb.is_empty() {
@@ -57,26 +56,25 @@ fn scan<const SAME: bool>(
     pa: &ParticlePool,
     pb: &ParticlePool,
     range: core::ops::Range<usize>,
-    out: &mut impl ContactSink,
+    out: &mut Vec<(u32, u32)>,
 ) {
     let runs = Runs {
         start: grid.starts(b),
         pos: pb.positions(),
         ext: pb.sizes(),
         ext_scale: 0.5,
+        index: &[],
     };
     let (pos, size) = (pa.positions(), pa.sizes());
     let half_b = 0.5 * grid.max_size(b);
-    let id = |k: usize| k as u32;
-    scan_range::<SAME>(
+    scan_range::<SAME, false, false>(
         &grid.geometry(),
         pos,
         size,
         0.5,
-        id,
+        &[],
         &runs,
         half_b,
-        id,
         range,
         out,
     );

@@ -19,7 +19,6 @@ use crate::sim::{ParticlePool, SystemRegistry};
 /// Scratch kept between ticks so that rules allocate nothing once warm.
 #[derive(Default)]
 pub(crate) struct RuleScratch {
-    hits: Vec<u32>,
     marks: Vec<u64>,
     fired: Vec<(u32, u32)>,
     parts: Vec<Vec<(u32, u32)>>,
@@ -31,8 +30,7 @@ pub(crate) struct RuleScratch {
 impl RuleScratch {
     /// Bytes held (for the memory report).
     pub(crate) fn bytes(&self) -> usize {
-        4 * (self.hits.capacity())
-            + 8 * (self.marks.capacity() + self.fired.capacity())
+        8 * (self.marks.capacity() + self.fired.capacity())
             + self.parts.iter().map(|p| 8 * p.capacity()).sum::<usize>()
             + self.field.bytes()
             + self.claims.bytes()
@@ -149,12 +147,16 @@ pub(crate) fn run_builtin_rules(
                     );
                     continue;
                 }
-                contact_hits(r, *within, subject, &pool_of, &contacts, scratch);
-                let changes = r.effect.changes();
-                for i in marked(&mut scratch.marks, &scratch.hits, subject.len()) {
-                    if !changes {
-                        buffer.detected(rid);
-                    } else if scratch.claims.take(r.subject, i)
+                let marks = &mut scratch.marks;
+                mark_contact_hits(r, *within, subject, &pool_of, &contacts, marks);
+                if !r.effect.changes() {
+                    // Detect only: the particles that fired, counted without listing them.
+                    let fired: u32 = marks.iter().map(|w| w.count_ones()).sum();
+                    buffer.detected_n(rid, fired as u64);
+                    continue;
+                }
+                for i in marked(marks) {
+                    if scratch.claims.take(r.subject, i)
                         && let Some(e) = effect_of(&r.effect, subject, i, 1.0)
                     {
                         buffer.push(r.subject, i, rid, e);
@@ -211,22 +213,26 @@ fn reference_ticks(reference_hz: f32, dt: f64) -> f32 {
     }
 }
 
-/// The subject particles of rule `r` in this tick's contacts (a particle once per contact, both
-/// sides of a same-system pair), into `scratch.hits`. With `within`, only contacts whose centres
-/// are at most that far apart.
-fn contact_hits<'a>(
+/// Marks the subject particles of rule `r` in this tick's contacts (both sides of a
+/// same-system pair) in the bitset `marks` (kept between ticks), one bit a particle however many
+/// contacts it has. With `within`, only contacts whose centres are at most that far apart. The
+/// contacts are read once, straight into the bits: no list of hits.
+fn mark_contact_hits<'a>(
     r: &ResolvedRule,
     within: Option<f32>,
     subject: &ParticlePool,
     pool_of: &impl Fn(usize) -> Option<&'a ParticlePool>,
     contacts: &ContactSet,
-    scratch: &mut RuleScratch,
+    marks: &mut Vec<u64>,
 ) {
-    scratch.hits.clear();
+    marks.clear();
+    marks.resize(subject.len().div_ceil(64), 0);
+    let mut mark = |i: u32| marks[i as usize / 64] |= 1 << (i % 64);
     for &(p, _) in &r.partners {
         let (Some(list), Some(partner)) = (contacts.between(r.subject, p), pool_of(p)) else {
             continue;
         };
+        let same = p == r.subject;
         for (i, j) in list {
             if let Some(w) = within
                 && subject.positions()[i as usize].distance_squared(partner.positions()[j as usize])
@@ -234,22 +240,16 @@ fn contact_hits<'a>(
             {
                 continue;
             }
-            scratch.hits.push(i);
-            if p == r.subject {
-                scratch.hits.push(j);
+            mark(i);
+            if same {
+                mark(j);
             }
         }
     }
 }
 
-/// Each of `hits` once, in index order, however often it appears: marked in the bitset `marks`
-/// (kept between ticks) for a pool of `len` particles.
-fn marked<'m>(marks: &'m mut Vec<u64>, hits: &[u32], len: usize) -> impl Iterator<Item = u32> + 'm {
-    marks.clear();
-    marks.resize(len.div_ceil(64), 0);
-    for &i in hits {
-        marks[i as usize / 64] |= 1 << (i % 64);
-    }
+/// The marked particles of `marks`, in index order.
+fn marked(marks: &[u64]) -> impl Iterator<Item = u32> + '_ {
     marks.iter().enumerate().flat_map(|(w, &bits)| {
         let mut bits = bits;
         core::iter::from_fn(move || {

@@ -34,7 +34,9 @@
 //!
 //! let mut app = App::new();
 //! app.add_plugins((MinimalPlugins, IpsPlugin::default().with_seed(7)))
-//!     // One 60 Hz tick per update, whatever the wall clock does.
+//!     // The game's fixed rate (the plugin leaves it alone) and one tick per update, whatever
+//!     // the wall clock does.
+//!     .insert_resource(Time::<Fixed>::from_hz(60.0))
 //!     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(1.0 / 60.0)))
 //!     .add_systems(Startup, |mut commands: Commands| {
 //!         presets::fire().spawn(&mut commands);

@@ -5,6 +5,8 @@
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
+use crate::config::IpsConfig;
+
 /// The stages of one simulation tick, chained in this order in the plugin's schedule.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum IpsSystems {
@@ -72,6 +74,60 @@ fn advance_tick(mut tick: ResMut<IpsTick>) {
     tick.0 += 1;
 }
 
+/// How many simulation ticks this frame has run, and the ticks skipped so far because a frame
+/// owed more than [`IpsConfig::max_ticks_per_frame`](crate::config::IpsConfig).
+#[derive(Resource, Debug, Clone, Default, PartialEq, Reflect)]
+pub struct TickBudget {
+    this_frame: u32,
+    admitted: bool,
+    skipped_ticks: u64,
+    skipped_seconds: f64,
+}
+
+impl TickBudget {
+    /// Ticks run in the current frame.
+    pub fn this_frame(&self) -> u32 {
+        self.this_frame
+    }
+
+    /// Ticks skipped since start.
+    pub fn skipped_ticks(&self) -> u64 {
+        self.skipped_ticks
+    }
+
+    /// Simulated seconds skipped since start (the skipped ticks' timesteps).
+    pub fn skipped_seconds(&self) -> f64 {
+        self.skipped_seconds
+    }
+}
+
+/// The set before [`IpsSystems::Emit`] that decides whether this fixed step runs a tick.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(crate) struct TickGate;
+
+/// `First`: a new frame, no ticks run in it yet.
+fn new_frame(mut budget: ResMut<TickBudget>) {
+    budget.this_frame = 0;
+}
+
+/// [`TickGate`]: admits the step as a tick while the frame has run fewer than
+/// `max_ticks_per_frame`; otherwise counts it as skipped.
+fn admit_tick(config: Res<IpsConfig>, time: Res<Time>, mut budget: ResMut<TickBudget>) {
+    let budget = &mut *budget;
+    budget.admitted = budget.this_frame < config.max_ticks_per_frame;
+    if budget.admitted {
+        budget.this_frame += 1;
+    } else {
+        budget.skipped_ticks += 1;
+        budget.skipped_seconds += time.delta_secs_f64();
+    }
+}
+
+/// Whether the current step runs a simulation tick (the run condition of every set of the tick).
+pub(crate) fn tick_admitted(budget: Res<TickBudget>) -> bool {
+    budget.admitted
+}
+
 /// Configures the sets in the simulation's schedule and adds [`IpsTick`] with its advance.
 pub(crate) struct SchedulePlugin {
     /// The schedule the simulation runs in.
@@ -83,11 +139,28 @@ impl Plugin for SchedulePlugin {
         use IpsSystems::*;
         let schedule = self.schedule;
         app.init_resource::<IpsTick>()
+            .init_resource::<TickBudget>()
             .register_type::<IpsTick>()
+            .register_type::<TickBudget>()
             .configure_sets(
                 schedule,
-                (Emit, Integrate, BuildGrid, Interact, Apply, TickSystems).chain(),
+                (
+                    TickGate,
+                    Emit,
+                    Integrate,
+                    BuildGrid,
+                    Interact,
+                    Apply,
+                    TickSystems,
+                )
+                    .chain(),
             )
+            .configure_sets(
+                schedule,
+                (Emit, Integrate, BuildGrid, Interact, Apply, TickSystems).run_if(tick_admitted),
+            )
+            .add_systems(First, new_frame)
+            .add_systems(schedule, admit_tick.in_set(TickGate))
             .configure_sets(schedule, RuleSystems.in_set(Interact))
             .configure_sets(
                 schedule,

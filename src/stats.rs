@@ -12,7 +12,9 @@ use crate::detect::ContactSet;
 use crate::detect::ParticleGrid;
 use crate::rules::{ReactionCounts, RuleMemory};
 pub use crate::rules::{RuleStats, TransformStats};
-use crate::schedule::{ApplySystems, IpsSystems, IpsTick, TickSystems};
+use crate::schedule::{
+    ApplySystems, IpsSystems, IpsTick, TickBudget, TickGate, TickSystems, tick_admitted,
+};
 use crate::sim::{DeathCause, ParticlePool, PoolCounters, SystemRegistry};
 
 /// Accounting of one particle system.
@@ -58,6 +60,12 @@ pub struct IpsStats {
     pub reactions: Vec<RuleStats>,
     /// Transformations of particles from one system into another since start.
     pub transforms: Vec<TransformStats>,
+    /// Ticks skipped since start because a frame owed more than
+    /// [`IpsConfig::max_ticks_per_frame`](crate::IpsConfig::max_ticks_per_frame) (as of the last
+    /// tick run; [`TickBudget`] has the live count).
+    pub skipped_ticks: u64,
+    /// The simulated seconds those ticks would have covered.
+    pub skipped_seconds: f64,
 }
 
 impl IpsStats {
@@ -239,9 +247,12 @@ fn update_stats(
     pools: Query<&ParticlePool>,
     contacts: Option<Res<ContactSet>>,
     counts: Option<Res<ReactionCounts>>,
+    budget: Res<TickBudget>,
     mut stats: ResMut<IpsStats>,
 ) {
     let stats = &mut *stats;
+    stats.skipped_ticks = budget.skipped_ticks();
+    stats.skipped_seconds = budget.skipped_seconds();
     if let Some(contacts) = contacts {
         stats.contacts = contacts.total();
         stats.total_contacts = contacts.found_since_start();
@@ -303,14 +314,15 @@ impl Plugin for StatsPlugin {
         app.add_systems(
             self.schedule,
             (
-                stamp::<0>.before(Emit),
+                stamp::<0>.after(TickGate).before(Emit),
                 stamp::<1>.after(Emit).before(Integrate),
                 stamp::<2>.after(Integrate).before(BuildGrid),
                 stamp::<3>.after(BuildGrid).before(Interact),
                 stamp::<4>.after(Interact).before(Apply),
                 update_stats.in_set(ApplySystems::Record),
                 finish_tick.after(TickSystems),
-            ),
+            )
+                .run_if(tick_admitted),
         );
     }
 }

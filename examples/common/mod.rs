@@ -77,6 +77,8 @@ pub fn example_app(
         ..default()
     }))
     .insert_resource(ClearColor(Color::srgb(0.1, 0.1, 0.1)))
+    // The game's fixed rate: 60 Hz, the thesis's (the plugin leaves `Time<Fixed>` alone).
+    .insert_resource(Time::<Fixed>::from_seconds(bevy_ips::DEFAULT_TIMESTEP))
     .add_plugins(IpsPlugin::default().with_config(scene.config(IpsConfig {
         seed: args.seed,
         method: args.method.unwrap_or(method),

@@ -18,8 +18,11 @@ pub const THESIS_BOUNDS: Rect = Rect {
 /// The thesis grid cell: 15 px = 1/24 unit (86 × 48 cells over the thesis world).
 pub const THESIS_CELL_SIZE: f32 = 1.0 / 24.0;
 
-/// The default fixed timestep: 60 Hz.
+/// The fixed timestep the examples and the headless app run at: 60 Hz, the thesis's.
 pub const DEFAULT_TIMESTEP: f64 = 1.0 / 60.0;
+
+/// The default bound on simulation ticks in one frame ([`IpsConfig::max_ticks_per_frame`]).
+pub const DEFAULT_MAX_TICKS_PER_FRAME: u32 = 4;
 
 /// The simulation's settings, validated when the plugin is built and kept as a resource (the
 /// panel edits it at run time; the grid reads the cell size and bounds every tick).
@@ -31,9 +34,16 @@ pub struct IpsConfig {
     pub bounds: Rect,
     /// Side of a grid cell in world units.
     pub cell_size: f32,
-    /// The fixed timestep in seconds that the plugin sets on `Time<Fixed>`, or `None` to leave
-    /// Bevy's (or the game's) setting alone.
+    /// A fixed timestep in seconds for the plugin to set on `Time<Fixed>`, or `None` (the
+    /// default) to leave the game's rate alone: the simulation then ticks at whatever rate the
+    /// game's `FixedUpdate` runs, and probabilities are per second whatever it is.
     pub timestep: Option<f64>,
+    /// At most this many simulation ticks in one frame (at least 1). When a frame owes more
+    /// (a slow frame, a hitch), the rest are skipped and counted
+    /// ([`TickBudget`](crate::schedule::TickBudget), [`IpsStats`](crate::stats::IpsStats)), so a
+    /// tick that runs long never makes the game fall further and further behind. The rest of
+    /// the game's `FixedUpdate` is not affected.
+    pub max_ticks_per_frame: u32,
     /// The interaction detection method at start-up (the [`DetectionMethod`] resource holds the
     /// live choice).
     pub method: DetectionMethod,
@@ -45,7 +55,8 @@ impl Default for IpsConfig {
             seed: 0,
             bounds: THESIS_BOUNDS,
             cell_size: THESIS_CELL_SIZE,
-            timestep: Some(DEFAULT_TIMESTEP),
+            timestep: None,
+            max_ticks_per_frame: DEFAULT_MAX_TICKS_PER_FRAME,
             method: DetectionMethod::default(),
         }
     }
@@ -58,6 +69,10 @@ impl IpsConfig {
         if let Some(ts) = self.timestep {
             positive("IpsConfig::timestep", ts)?;
         }
+        positive(
+            "IpsConfig::max_ticks_per_frame",
+            self.max_ticks_per_frame as f64,
+        )?;
         let b = self.bounds;
         if !(b.min.is_finite() && b.max.is_finite() && b.min.x < b.max.x && b.min.y < b.max.y) {
             return Err(IpsError::EmptyBounds);

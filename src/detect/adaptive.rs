@@ -3,7 +3,7 @@
 
 use bevy::prelude::*;
 
-use super::window::{Runs, scan_range};
+use super::window::{Runs, Side, scan_range};
 use crate::math::counting::{Computed, count_cells, scatter_order};
 use crate::math::{CellGeometry, keys_into};
 
@@ -19,6 +19,19 @@ pub struct FineCells {
 }
 
 impl FineCells {
+    /// The sorted copy as the scan reads it (radii, reported as pool indices).
+    fn runs(&self) -> Runs<'_> {
+        Runs {
+            start: &self.start,
+            side: Side {
+                pos: &self.pos,
+                ext: &self.radius,
+                ext_scale: 1.0,
+                index: &self.index,
+            },
+        }
+    }
+
     /// Bytes held (for the memory report).
     pub fn bytes(&self) -> usize {
         4 * (self.start.capacity() + self.radius.capacity() + self.index.capacity())
@@ -154,24 +167,13 @@ impl AdaptiveCells {
             return;
         }
         let fb = &self.b;
-        let runs = Runs {
-            start: &fb.start,
-            pos: &fb.pos,
-            ext: &fb.radius,
-            ext_scale: 1.0,
-            index: &fb.index,
+        let a = Side {
+            pos: a_pos,
+            ext: a_size,
+            ext_scale: 0.5,
+            index: &[],
         };
-        scan_range::<false, false, true>(
-            &g.layout,
-            a_pos,
-            a_size,
-            0.5,
-            &[],
-            &runs,
-            g.half_b,
-            range,
-            out,
-        );
+        scan_range::<false, false, true>(&g.layout, a, &fb.runs(), g.half_b, range, out);
     }
 }
 
@@ -183,17 +185,8 @@ fn scan_fine<const SAME: bool>(
     range: core::ops::Range<usize>,
     out: &mut Vec<(u32, u32)>,
 ) {
-    let runs = Runs {
-        start: &fb.start,
-        pos: &fb.pos,
-        ext: &fb.radius,
-        ext_scale: 1.0,
-        index: &fb.index,
-    };
-    let (pos, radius) = (&fa.pos[..], &fa.radius[..]);
-    scan_range::<SAME, true, true>(
-        &g.layout, pos, radius, 1.0, &fa.index, &runs, g.half_b, range, out,
-    );
+    let a = fa.runs().side;
+    scan_range::<SAME, true, true>(&g.layout, a, &fb.runs(), g.half_b, range, out);
 }
 
 /// A fine grid built for one pair of systems.

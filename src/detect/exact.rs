@@ -1,7 +1,7 @@
 //! The exact method on the uniform grid.
 
 use super::grid::ParticleGrid;
-use super::window::{Runs, scan_range};
+use super::window::{Runs, Side, scan_range};
 use crate::sim::ParticlePool;
 
 /// Every contacting pair between systems `a` and `b` (registry indices) on a sorted grid. With
@@ -60,22 +60,19 @@ fn scan<const SAME: bool>(
 ) {
     let runs = Runs {
         start: grid.starts(b),
-        pos: pb.positions(),
-        ext: pb.sizes(),
+        side: Side {
+            pos: pb.positions(),
+            ext: pb.sizes(),
+            ext_scale: 0.5,
+            index: &[],
+        },
+    };
+    let a = Side {
+        pos: pa.positions(),
+        ext: pa.sizes(),
         ext_scale: 0.5,
         index: &[],
     };
-    let (pos, size) = (pa.positions(), pa.sizes());
     let half_b = 0.5 * grid.max_size(b);
-    scan_range::<SAME, false, false>(
-        &grid.geometry(),
-        pos,
-        size,
-        0.5,
-        &[],
-        &runs,
-        half_b,
-        range,
-        out,
-    );
+    scan_range::<SAME, false, false>(&grid.geometry(), a, &runs, half_b, range, out);
 }

@@ -5,18 +5,26 @@ use bevy::prelude::*;
 use super::contact::touching;
 use crate::math::CellGeometry;
 
-/// One side of a cell-sorted layout: `start[c]..start[c + 1]` is cell `c`'s run in `pos`/`ext`.
-pub(crate) struct Runs<'a> {
-    /// Cell starts (`cells + 1` entries).
-    pub start: &'a [u32],
-    /// Positions in cell order.
+/// Particles as the scan reads them: positions, extents (times `ext_scale` = radii) and the
+/// index each entry is reported as (read only when the scan maps the side; else empty).
+#[derive(Clone, Copy)]
+pub(crate) struct Side<'a> {
+    /// Positions.
     pub pos: &'a [Vec2],
-    /// Sizes or radii in cell order (multiplied by `ext_scale` to give radii).
+    /// Sizes or radii (multiplied by `ext_scale` to give radii).
     pub ext: &'a [f32],
     /// 0.5 for sizes, 1 for radii.
     pub ext_scale: f32,
-    /// The reported index of each entry (read only when the scan maps `b`; else empty).
+    /// The reported index of each entry.
     pub index: &'a [u32],
+}
+
+/// A cell-sorted side: `start[c]..start[c + 1]` is cell `c`'s run in `side`.
+pub(crate) struct Runs<'a> {
+    /// Cell starts (`cells + 1` entries).
+    pub start: &'a [u32],
+    /// The particles in cell order.
+    pub side: Side<'a>,
 }
 
 /// Where particle `i` (at `p`, radius `r`) searches: cells `lo..=hi`, its own cell `own`.
@@ -107,25 +115,22 @@ impl Pending {
 }
 
 crate::math::simd::dispatch! {
-    /// The contacts of the particles `range` of side `a` (positions, extents times `a_scale` =
-    /// radii) against the cell runs `b` on `geometry`, where `half_b` bounds `b`'s radii. An entry
-    /// is reported as its position in its layout, or with `MAP_A` / `MAP_B` as `a_index[i]` /
-    /// `b.index[j]`. The one scan loop of the grid-based exact methods (the grid scans the pools
+    /// The contacts of the particles `range` of side `a` against the cell runs `b` on
+    /// `geometry`, where `half_b` bounds `b`'s radii. An entry is reported as its position in
+    /// its side, or with `MAP_A` / `MAP_B` as its side's `index`. The one scan loop of the grid-based exact methods (the grid scans the pools
     /// themselves, adaptive its cell-sorted copies), in AVX2 where the CPU has it: the tests are
     /// the same operations either way, so the contacts are too.
     pub(crate) fn scan_range<const SAME: bool, const MAP_A: bool, const MAP_B: bool>(
         geometry: &CellGeometry,
-        a_pos: &[Vec2],
-        a_ext: &[f32],
-        a_scale: f32,
-        a_index: &[u32],
+        a: Side,
         b: &Runs,
         half_b: f32,
         range: core::ops::Range<usize>,
         out: &mut Vec<(u32, u32)>,
     ) {
         let cols = geometry.cols as usize;
-        let id_b = |j: usize| if MAP_B { b.index[j] } else { j as u32 };
+        let id_b = |j: usize| if MAP_B { b.side.index[j] } else { j as u32 };
+        let (a_pos, a_ext, a_scale) = (a.pos, a.ext, a.ext_scale);
         let mut pending = Pending::new();
         let mut win = [Window::default(); WINDOW_BLOCK];
         for first in range.clone().step_by(WINDOW_BLOCK) {
@@ -142,7 +147,7 @@ crate::math::simd::dispatch! {
             for (k, w) in win.iter().enumerate() {
                 let i = first + k;
                 let r = a_scale * a_ext[i];
-                let id_a = if MAP_A { a_index[i] } else { i as u32 };
+                let id_a = if MAP_A { a.index[i] } else { i as u32 };
                 scan_window::<SAME>(i, a_pos[i], r, w, cols, b, id_a, id_b, &mut pending, out);
             }
         }
@@ -205,13 +210,18 @@ fn scan_run(
     out: &mut Vec<(u32, u32)>,
 ) {
     let mut base = from;
-    let whole = b.pos.len().min(b.ext.len()).saturating_sub(LANES - 1);
+    let whole = b
+        .side
+        .pos
+        .len()
+        .min(b.side.ext.len())
+        .saturating_sub(LANES - 1);
     while base < to && base < whole {
-        let q: &[Vec2; LANES] = b.pos[base..base + LANES].try_into().unwrap();
-        let e: &[f32; LANES] = b.ext[base..base + LANES].try_into().unwrap();
+        let q: &[Vec2; LANES] = b.side.pos[base..base + LANES].try_into().unwrap();
+        let e: &[f32; LANES] = b.side.ext[base..base + LANES].try_into().unwrap();
         let mut mask = 0u32;
         for k in 0..LANES {
-            let hit = touching(p, r, q[k], b.ext_scale * e[k]) & (base + k < to);
+            let hit = touching(p, r, q[k], b.side.ext_scale * e[k]) & (base + k < to);
             mask |= (hit as u32) << k;
         }
         pending.reserve(LANES, out);
@@ -219,7 +229,7 @@ fn scan_run(
         base += LANES;
     }
     for j in base..to {
-        let hit = touching(p, r, b.pos[j], b.ext_scale * b.ext[j]);
+        let hit = touching(p, r, b.side.pos[j], b.side.ext_scale * b.side.ext[j]);
         pending.push(hit, (id_a, id_b(j)), out);
     }
 }

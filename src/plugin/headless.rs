@@ -6,12 +6,13 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
 use super::IpsPlugin;
-use crate::config::IpsConfig;
+use crate::config::{DEFAULT_TIMESTEP, IpsConfig};
 use crate::schedule::IpsTick;
 
 /// An app with only the task pools, time and [`IpsPlugin`] (in `FixedUpdate`), whose clock
-/// advances by `frame` of virtual time per `update()` whatever the wall clock does. With `frame`
-/// equal to the config's timestep every update runs exactly one simulation tick.
+/// advances by `frame` of virtual time per `update()` whatever the wall clock does. Its fixed
+/// rate is the config's timestep, or [`DEFAULT_TIMESTEP`] (60 Hz) when that is `None`; with
+/// `frame` equal to it every update runs exactly one simulation tick.
 pub fn headless_app(config: IpsConfig, frame: Duration) -> App {
     // Bevy's default gives the compute pool only the cores left after one IO and one async
     // thread: one thread on a 2-core machine. The simulation is compute work, so give it every
@@ -36,6 +37,9 @@ pub fn headless_app_on_threads(config: IpsConfig, frame: Duration, threads: usiz
         bevy::diagnostic::DiagnosticsPlugin,
     ))
     .insert_resource(TimeUpdateStrategy::ManualDuration(frame))
+    .insert_resource(Time::<Fixed>::from_seconds(
+        config.timestep.unwrap_or(DEFAULT_TIMESTEP),
+    ))
     .add_plugins(IpsPlugin::default().with_config(config));
     app.finish();
     app.cleanup();

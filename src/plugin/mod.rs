@@ -40,8 +40,17 @@ use crate::stats::StatsPlugin;
 /// With the `render` feature it adds [`IpsRenderPlugin`](crate::render::IpsRenderPlugin), whose
 /// systems run in the render world (`ExtractSchedule`: `extract_particles`; `Render`:
 /// `prepare_particle_buffer`, `prepare_particle_bind_groups`, `queue_particles`) and only when the
-/// app has a renderer. It also sets `Time<Fixed>` to the config's timestep, and adds Bevy's
-/// `TransformPlugin` if the app has none (emitters under a parent read its `GlobalTransform`).
+/// app has a renderer. It adds Bevy's `TransformPlugin` if the app has none (emitters under a
+/// parent read its `GlobalTransform`).
+///
+/// # The game's clock
+/// The plugin leaves `Time<Fixed>` alone: the simulation ticks at the game's fixed rate (Bevy's
+/// default is 64 Hz; the examples set 60 Hz, the thesis's), and every probability is per second,
+/// so the chemistry does not depend on it. [`with_timestep`](Self::with_timestep) asks the
+/// plugin to set the rate. At most
+/// [`IpsConfig::max_ticks_per_frame`](crate::IpsConfig::max_ticks_per_frame) ticks run in one
+/// frame; the steps past that are skipped by the simulation (not by the rest of the game's
+/// `FixedUpdate`) and counted in [`TickBudget`](crate::schedule::TickBudget).
 ///
 /// # Panics
 /// When built with an invalid [`IpsConfig`]: the message names the field and the value.
@@ -93,7 +102,8 @@ impl IpsPlugin {
         self
     }
 
-    /// Sets the fixed timestep in seconds (`None`: leave `Time<Fixed>` alone).
+    /// Sets `Time<Fixed>` to this timestep in seconds when the plugin is added (`None`, the
+    /// default: leave the game's rate alone).
     pub fn with_timestep(mut self, timestep: Option<f64>) -> Self {
         self.config.timestep = timestep;
         self
@@ -102,6 +112,13 @@ impl IpsPlugin {
     /// Sets the detection method at start-up.
     pub fn with_method(mut self, method: DetectionMethod) -> Self {
         self.config.method = method;
+        self
+    }
+
+    /// At most `ticks` simulation ticks in one frame (at least 1; default
+    /// [`DEFAULT_MAX_TICKS_PER_FRAME`](crate::config::DEFAULT_MAX_TICKS_PER_FRAME)).
+    pub fn with_max_ticks_per_frame(mut self, ticks: u32) -> Self {
+        self.config.max_ticks_per_frame = ticks;
         self
     }
 

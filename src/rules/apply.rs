@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 use rand::rngs::Xoshiro256PlusPlus;
 
-use super::buffer::{Effect, Reaction, ReactionBuffer, RuleId};
+use super::buffer::{Effect, Notice, Reaction, ReactionBuffer, RuleId};
 use super::counts::{ReactionCounts, RuleMemory};
 use crate::config::IpsConfig;
 use crate::math::rng::stream_rng;
@@ -99,7 +99,18 @@ pub(crate) fn apply_reactions(
         buffer
             .reactions
             .sort_unstable_by_key(|r| reaction_key(r, rank(r.rule)));
-        apply_effects(&buffer.reactions, &registry, &mut pools, scratch, &rank);
+        let tell = Tell {
+            notify: &buffer.notify,
+            notices: &mut buffer.notices,
+        };
+        apply_effects(
+            &buffer.reactions,
+            &registry,
+            &mut pools,
+            scratch,
+            &rank,
+            tell,
+        );
         buffer.reactions.clear();
     }
     for f in buffer.spawns.drain(..) {
@@ -113,6 +124,15 @@ pub(crate) fn apply_reactions(
                 position: f.position,
             });
             scratch.applied[f.rule.0 as usize] += 1;
+            if buffer.notify.get(f.rule.0 as usize) == Some(&true) {
+                buffer.notices.push(Notice {
+                    rule: f.rule,
+                    system: f.system,
+                    position: f.position,
+                    died: false,
+                    into: None,
+                });
+            }
         }
     }
     let seed = (config.seed, tick.0 ^ 0x5350_4157_4e00_0000);
@@ -138,14 +158,22 @@ fn reaction_key(r: &Reaction, rank: u32) -> (usize, u32, u32, u8, u32, Option<us
     (r.system, r.index, rank, tag, amount, into)
 }
 
+/// The rules that notify the game, and where their reactions are recorded.
+struct Tell<'a> {
+    notify: &'a [bool],
+    notices: &'a mut Vec<Notice>,
+}
+
 /// Marks the deaths and subtracts the life losses of the sorted `list`, queues the
-/// transformations' spawns, then removes the dead from every pool.
+/// transformations' spawns, records the reactions of rules that notify, then removes the dead
+/// from every pool.
 fn apply_effects(
     list: &[Reaction],
     registry: &SystemRegistry,
     pools: &mut Pools,
     scratch: &mut ApplyScratch,
     rank: &impl Fn(RuleId) -> u32,
+    tell: Tell,
 ) {
     let systems = registry.len();
     scratch.causes.resize_with(systems, Vec::new);
@@ -168,7 +196,18 @@ fn apply_effects(
             continue;
         }
         let (position, order) = (pool.positions()[i], pool.spawn_rank(i));
-        let Some((rule, into)) = particle_outcome(group, &mut pool.lives_mut()[i], scratch) else {
+        let outcome = particle_outcome(group, &mut pool.lives_mut()[i], scratch);
+        let first = &group[0];
+        if !first.pair_partner && tell.notify.get(first.rule.0 as usize) == Some(&true) {
+            tell.notices.push(Notice {
+                rule: first.rule,
+                system: sys,
+                position,
+                died: outcome.is_some(),
+                into: outcome.and_then(|(_, into)| into),
+            });
+        }
+        let Some((rule, into)) = outcome else {
             continue;
         };
         scratch.causes[sys][i] = Some(DeathCause::Reaction);

@@ -65,6 +65,22 @@ pub struct ReactionBuffer {
     pub(crate) names: Vec<String>,
     pub(crate) builtin: usize,
     pub(crate) detected: Vec<u64>,
+    pub(crate) notify: Vec<bool>,
+    pub(crate) notices: Vec<Notice>,
+}
+
+/// A reaction the game is told about (a rule that notifies), recorded where it happened.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Notice {
+    pub rule: RuleId,
+    /// The reacting particle's system (registry index).
+    pub system: usize,
+    /// Its position.
+    pub position: Vec2,
+    /// Whether it died.
+    pub died: bool,
+    /// The system it turned into.
+    pub into: Option<usize>,
 }
 
 impl ReactionBuffer {
@@ -76,6 +92,34 @@ impl ReactionBuffer {
         }
         self.names.push(name.to_string());
         RuleId((self.names.len() - 1) as u16)
+    }
+
+    /// Makes the reactions of rule `id` notify the game (or stop), like
+    /// [`ReactionRule::notify`](super::ReactionRule::notify) for a user rule: its kills, life
+    /// losses and spawns become [`IpsReaction`](super::IpsReaction) messages.
+    pub fn set_notify(&mut self, id: RuleId, on: bool) {
+        let i = id.0 as usize;
+        if self.notify.len() <= i {
+            self.notify.resize(i + 1, false);
+        }
+        self.notify[i] = on;
+    }
+
+    /// Whether rule `id` notifies the game.
+    pub fn notifies(&self, id: RuleId) -> bool {
+        self.notify.get(id.0 as usize).copied().unwrap_or(false)
+    }
+
+    /// Records a reaction the game is told about (a detect-only reaction of a notifying rule,
+    /// which the buffer only counts).
+    pub(crate) fn notice(&mut self, rule: RuleId, system: usize, position: Vec2) {
+        self.notices.push(Notice {
+            rule,
+            system,
+            position,
+            died: false,
+            into: None,
+        });
     }
 
     /// The name of rule `id`.

@@ -65,14 +65,22 @@ pub(crate) fn prepare_rules(
         requests.from_rules.clone_from(&pairs);
     }
     if changed || buffer.builtin != rules.rules().len() {
-        let user: Vec<String> = buffer.names[buffer.builtin.min(buffer.names.len())..].to_vec();
+        // User rules keep their names and their notify switches; their ids may move.
+        let first_user = buffer.builtin.min(buffer.names.len());
+        let user: Vec<(String, bool)> = (first_user..buffer.names.len())
+            .map(|k| (buffer.names[k].clone(), buffer.notifies(RuleId(k as u16))))
+            .collect();
         buffer.names = rules.rules().iter().map(|r| r.name.clone()).collect();
         buffer.builtin = buffer.names.len();
-        for u in user {
-            if !buffer.names.contains(&u) {
-                buffer.names.push(u);
-            }
+        buffer.notify.clear();
+        for (u, on) in user {
+            let id = buffer.rule(&u);
+            buffer.set_notify(id, on);
         }
+    }
+    // The built-in rules' switches, every tick (the panel or the game may flip `notify`).
+    for (k, r) in rules.rules().iter().enumerate() {
+        buffer.set_notify(RuleId(k as u16), r.notify);
     }
 }
 
@@ -123,6 +131,7 @@ pub(crate) fn run_builtin_rules(
             Trigger::Contact { within } => {
                 if let Some(partner_effect) = &r.partner {
                     let (effect, buffer) = (&r.effect, &mut *buffer);
+                    let notify = rule.notify;
                     match_pairs(
                         r,
                         *within,
@@ -142,6 +151,9 @@ pub(crate) fn run_builtin_rules(
                             }
                             if !effect.changes() {
                                 buffer.detected(rid);
+                                if notify {
+                                    buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+                                }
                             }
                         },
                     );
@@ -150,9 +162,15 @@ pub(crate) fn run_builtin_rules(
                 let marks = &mut scratch.marks;
                 mark_contact_hits(r, *within, subject, &pool_of, &contacts, marks);
                 if !r.effect.changes() {
-                    // Detect only: the particles that fired, counted without listing them.
+                    // Detect only: the particles that fired, counted without listing them
+                    // unless the game is told about each.
                     let fired: u32 = marks.iter().map(|w| w.count_ones()).sum();
                     buffer.detected_n(rid, fired as u64);
+                    if rule.notify {
+                        for i in marked(marks) {
+                            buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+                        }
+                    }
                     continue;
                 }
                 for i in marked(marks) {
@@ -175,7 +193,7 @@ pub(crate) fn run_builtin_rules(
                     continue;
                 }
                 let prob = &scratch.field.prob;
-                if !r.effect.changes() {
+                if !r.effect.changes() && !rule.notify {
                     // Detect only: the same draws, counted without listing them.
                     buffer.detected_n(rid, count_triggers(keys, ids, prob, &rng));
                     continue;
@@ -188,6 +206,14 @@ pub(crate) fn run_builtin_rules(
                     &mut scratch.fired,
                     &mut scratch.parts,
                 );
+                if !r.effect.changes() {
+                    // Detect only, told to the game: each firing at its particle.
+                    buffer.detected_n(rid, scratch.fired.len() as u64);
+                    for &(i, _) in &scratch.fired {
+                        buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+                    }
+                    continue;
+                }
                 for &(i, cell) in &scratch.fired {
                     let p = scratch.field.reference(cell);
                     if scratch.claims.take(r.subject, i)

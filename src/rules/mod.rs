@@ -47,12 +47,14 @@ mod counts;
 mod draws;
 mod field;
 mod matching;
+mod notify;
 mod rule;
 #[allow(clippy::module_inception)]
 mod rules;
 
 pub use buffer::{Effect, FreeSpawn, Reaction, ReactionBuffer, RuleId};
 pub use counts::{ReactionCounts, RuleMemory, RuleStats, TransformStats};
+pub use notify::{IpsReaction, IpsReactionEvent};
 pub use rule::{Kernel, KernelTap, LifeLoss, Outcome, ReactionRule, THESIS_HZ, Trigger};
 pub use rules::ReactionRules;
 
@@ -77,12 +79,15 @@ impl Plugin for RulesPlugin {
             .init_resource::<ReactionCounts>()
             .init_resource::<ReactionBuffer>()
             .init_resource::<RuleMemory>()
+            .add_message::<IpsReaction>()
             .add_systems(
                 self.schedule,
                 (
                     builtin::prepare_rules.in_set(IpsSystems::BuildGrid),
                     builtin::run_builtin_rules.in_set(RuleSystems),
-                    apply::apply_reactions.in_set(ApplySystems::Reactions),
+                    (apply::apply_reactions, notify::tell_reactions)
+                        .chain()
+                        .in_set(ApplySystems::Reactions),
                 ),
             );
     }

@@ -162,6 +162,11 @@ pub struct ReactionRule {
     pub only_for: Option<MethodKind>,
     /// When false the rule is kept but does not run (the tuning panel's on/off switch).
     pub enabled: bool,
+    /// Whether each reaction of the rule is told to the game: an
+    /// [`IpsReaction`](super::IpsReaction) message and an
+    /// [`IpsReactionEvent`](super::IpsReactionEvent) on the system's entity. Off by default: a
+    /// rule that does not notify costs nothing extra.
+    pub notify: bool,
 }
 
 impl ReactionRule {
@@ -181,6 +186,7 @@ impl ReactionRule {
             partner_outcome: None,
             only_for: None,
             enabled: true,
+            notify: false,
         }
     }
 
@@ -220,7 +226,15 @@ impl ReactionRule {
             partner_outcome: None,
             only_for: None,
             enabled: true,
+            notify: false,
         }
+    }
+
+    /// Tells the game about every reaction of the rule (builder style): see
+    /// [`notify`](Self#structfield.notify).
+    pub fn notify(mut self) -> Self {
+        self.notify = true;
+        self
     }
 
     /// Restricts the rule to one kind of method (builder style).

@@ -7,6 +7,8 @@ mod common;
 
 mod cell_keys;
 mod exact;
+/// Reactions told to the game.
+mod messages;
 mod probabilistic;
 mod properties;
 mod reactions;

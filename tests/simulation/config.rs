@@ -198,3 +198,14 @@ fn bad_forces_keep_the_last_good_ones() {
         assert!(!p.is_empty());
     }
 }
+
+#[test]
+#[should_panic(
+    expected = "IpsConfig::max_ticks_per_frame must be finite and greater than zero, got 0"
+)]
+fn zero_ticks_a_frame_panics_with_the_field() {
+    build(IpsConfig {
+        max_ticks_per_frame: 0,
+        ..default()
+    });
+}

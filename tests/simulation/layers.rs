@@ -11,15 +11,16 @@ const LAYERS: &[(&str, u32)] = &[
     ("math", 0),
     ("error", 1),
     ("config", 2),
-    ("schedule", 2),
-    ("sim", 3),
-    ("detect", 4),
-    ("rules", 5),
-    ("stats", 6),
-    ("scenes", 7),
-    ("render", 7),
-    ("plugin", 8),
-    ("ui", 9),
+    // The tick gate reads the config's frame budget.
+    ("schedule", 3),
+    ("sim", 4),
+    ("detect", 5),
+    ("rules", 6),
+    ("stats", 7),
+    ("scenes", 8),
+    ("render", 8),
+    ("plugin", 9),
+    ("ui", 10),
 ];
 
 /// Modules that may use only the modules listed beside them (besides the layer rule).

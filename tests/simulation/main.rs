@@ -4,6 +4,8 @@
 mod common;
 
 mod accounting;
+/// The game's clock.
+mod clock;
 mod config;
 mod determinism;
 mod emitters;

@@ -11,6 +11,13 @@ use super::template::ParticleTemplate;
 use crate::config::IpsConfig;
 use crate::error::{IpsError, at_most, finite, non_negative};
 use crate::math::rng::stream_rng;
+use crate::schedule::IpsTick;
+
+/// Marks an emitter entity to despawn once its queued burst has been emitted (or dropped): a
+/// one-shot emitter ([`Emitter::one_shot`]). Its random stream is keyed by the tick too, so two
+/// one-shots never repeat each other's pattern.
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
+pub struct OneShot;
 
 /// The relationship from an emitter to the particle system it feeds.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
@@ -94,6 +101,9 @@ pub struct Emitter {
     pub enabled: bool,
     /// Fill the target pool to capacity on the first tick.
     pub prefill: bool,
+    /// Added to every new particle's velocity: what the particles inherit from what emits
+    /// them (a moving torch, a ricochet), in world units per second.
+    pub velocity: Vec2,
     burst: u32,
     accumulator: f32,
     prefilled: bool,
@@ -119,6 +129,7 @@ impl Emitter {
             template: None,
             enabled: true,
             prefill: false,
+            velocity: Vec2::ZERO,
             burst: 0,
             accumulator: 0.0,
             prefilled: false,
@@ -133,6 +144,32 @@ impl Emitter {
         let mut e = Self::new(shape, 0.0);
         e.prefill = true;
         e
+    }
+
+    /// An emitter that emits `count` particles over `shape` on its first tick and is then
+    /// despawned: put it beside [`OneShot`] (see [`one_shot`](Self::one_shot)).
+    pub fn once(shape: EmitterShape, count: u32) -> Self {
+        let mut e = Self::new(shape, 0.0);
+        e.burst = count;
+        e
+    }
+
+    /// A one-shot emitter entity's components: [`once`](Self::once) and the [`OneShot`] marker
+    /// that despawns it when its burst is out. Spawn it with [`EmitsInto`] and a `Transform`.
+    pub fn one_shot(shape: EmitterShape, count: u32) -> (Self, OneShot) {
+        (Self::once(shape, count), OneShot)
+    }
+
+    /// Adds `velocity` to every new particle's (builder style): see
+    /// [`velocity`](Self#structfield.velocity).
+    pub fn with_velocity(mut self, velocity: Vec2) -> Self {
+        self.velocity = velocity;
+        self
+    }
+
+    /// Particles queued for the next tick's burst.
+    pub fn queued(&self) -> u32 {
+        self.burst
     }
 
     /// Uses `template` instead of the system's own distributions (builder style).
@@ -182,6 +219,7 @@ impl Emitter {
                 check("EmitterShape::Line::end", end)?
             }
         }
+        check("Emitter::velocity", self.velocity)?;
         if let Some(t) = &self.template {
             t.validate()?;
         }
@@ -218,12 +256,14 @@ fn check_rate(rate: f32) -> Result<(), IpsError> {
 pub(crate) fn emit_particles(
     config: Res<IpsConfig>,
     time: Res<Time>,
+    tick: Res<IpsTick>,
     mut emitters: Query<(
         Entity,
         &mut Emitter,
         &Transform,
         Option<&ChildOf>,
         &EmitsInto,
+        Has<OneShot>,
     )>,
     parents: Query<&GlobalTransform>,
     mut systems: Query<(
@@ -241,7 +281,8 @@ pub(crate) fn emit_particles(
     order.extend(emitters.iter().map(|(e, ..)| e));
     order.sort_unstable();
     for &entity in order.iter() {
-        let Ok((entity, mut emitter, transform, parent, target)) = emitters.get_mut(entity) else {
+        let Ok((entity, mut emitter, transform, parent, target, once)) = emitters.get_mut(entity)
+        else {
             continue;
         };
         if !emitter.enabled {
@@ -278,24 +319,40 @@ pub(crate) fn emit_particles(
             None => local,
         }
         .truncate();
-        let shape = emitter.shape;
+        let (shape, velocity) = (emitter.shape, emitter.velocity);
         let seed = config.seed;
         let rng = emitter.rng.get_or_insert_with(|| {
             let place = feeders
                 .and_then(|f| f.entities().iter().position(|&e| e == entity))
                 .unwrap_or(0);
             let name = system.map_or("", |s| &s.name);
-            stream_rng(seed, name_key(name), 0xE417_0000 + place as u64)
+            let when = if once { tick.0 << 24 } else { 0 };
+            stream_rng(seed, name_key(name), (0xE417_0000 + place as u64) ^ when)
         });
         for _ in 0..n {
-            let p = template.sample(origin + shape.sample(rng), rng);
+            let mut p = template.sample(origin + shape.sample(rng), rng);
+            if velocity != Vec2::ZERO {
+                p.velocity += velocity;
+            }
             pool.spawn(p);
         }
     }
 }
 
+/// `Emit`, after emission: one-shot emitters whose burst is out are despawned.
+pub(crate) fn despawn_spent(
+    spent: Query<(Entity, &Emitter), With<OneShot>>,
+    mut commands: Commands,
+) {
+    for (e, emitter) in &spent {
+        if emitter.enabled && emitter.burst == 0 {
+            commands.entity(e).despawn();
+        }
+    }
+}
+
 /// A stable 64-bit key of a system name (Bevy's fixed-seed hasher, as for the state hash).
-fn name_key(name: &str) -> u64 {
+pub(crate) fn name_key(name: &str) -> u64 {
     use core::hash::BuildHasher;
     bevy::platform::hash::FixedHasher.hash_one(name)
 }

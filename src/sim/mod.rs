@@ -2,6 +2,7 @@
 //! the system registry and the state hash. Knows nothing of rendering or
 //! detection.
 
+mod burst;
 mod cells;
 mod emitter;
 mod hash;
@@ -12,8 +13,9 @@ mod registry;
 mod system;
 mod template;
 
+pub use burst::{BurstQueue, IpsBurst, IpsCommandsExt};
 pub use cells::CellKeying;
-pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters};
+pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
 pub(crate) use pool::PoolScratch;
@@ -52,6 +54,8 @@ impl Plugin for SimPlugin {
         app.insert_resource(crate::config::LastGoodConfig(config))
             .init_resource::<SystemRegistry>()
             .init_resource::<CellKeying>()
+            .init_resource::<BurstQueue>()
+            .register_type::<OneShot>()
             .register_type::<ParticleSystem>()
             .register_type::<Emitter>()
             .register_type::<ParticleTemplate>()
@@ -62,6 +66,8 @@ impl Plugin for SimPlugin {
                         crate::config::guard_config,
                         registry::update_registry,
                         emitter::emit_particles,
+                        burst::emit_bursts,
+                        emitter::despawn_spent,
                     )
                         .chain()
                         .in_set(IpsSystems::Emit),

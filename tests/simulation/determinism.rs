@@ -38,6 +38,8 @@ fn prelude_names_do_not_clash_with_bevys(
     _: DetectionMethod,
     _: IpsStats,
     _: IpsConfig,
+    _: IpsBurst,
+    _: OneShot,
     _: IpsError,
     _: IpsPlugin,
     _: IpsSystems,

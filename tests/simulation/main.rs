@@ -4,6 +4,8 @@
 mod common;
 
 mod accounting;
+/// Spawning from gameplay.
+mod bursts;
 /// The game's clock.
 mod clock;
 mod config;

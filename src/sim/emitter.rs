@@ -247,6 +247,16 @@ fn check_rate(rate: f32) -> Result<(), IpsError> {
     at_most("Emitter::rate", rate as f64, Emitter::MAX_RATE as f64)
 }
 
+/// What emission reads of an emitter entity.
+type EmitterItem = (
+    Entity,
+    &'static mut Emitter,
+    &'static Transform,
+    Option<&'static ChildOf>,
+    &'static EmitsInto,
+    Has<OneShot>,
+);
+
 /// `Emit`: every enabled emitter adds its particles to its target pool.
 ///
 /// Emitters are visited in entity order, so the result depends only on the seed and the order in
@@ -254,17 +264,8 @@ fn check_rate(rate: f32) -> Result<(), IpsError> {
 /// place among that system's emitters, not by its entity id, so unrelated entities and resources
 /// (which shift the ids) do not change the simulation.
 pub(crate) fn emit_particles(
-    config: Res<IpsConfig>,
-    time: Res<Time>,
-    tick: Res<IpsTick>,
-    mut emitters: Query<(
-        Entity,
-        &mut Emitter,
-        &Transform,
-        Option<&ChildOf>,
-        &EmitsInto,
-        Has<OneShot>,
-    )>,
+    (config, time, tick): (Res<IpsConfig>, Res<Time>, Res<IpsTick>),
+    mut emitters: Query<EmitterItem>,
     parents: Query<&GlobalTransform>,
     mut systems: Query<(
         &mut ParticlePool,

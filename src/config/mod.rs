@@ -63,6 +63,19 @@ impl Default for IpsConfig {
 }
 
 impl IpsConfig {
+    /// The config in units `k` times smaller: bounds and cell size times `k` (the seed, rates
+    /// and method as they are).
+    pub fn scaled(self, k: f32) -> Self {
+        Self {
+            bounds: Rect {
+                min: self.bounds.min * k,
+                max: self.bounds.max * k,
+            },
+            cell_size: self.cell_size * k,
+            ..self
+        }
+    }
+
     /// Checks every field; the error names the field and the value.
     pub fn validate(&self) -> Result<(), IpsError> {
         positive("IpsConfig::cell_size", self.cell_size as f64)?;

@@ -237,6 +237,19 @@ impl ReactionRule {
         self
     }
 
+    /// The rule in units `k` times smaller: a contact's `within` distance times `k` (kernels
+    /// count cells and life losses are seconds, so they stay). See
+    /// [`Preset::scaled`](crate::sim::Preset::scaled).
+    pub fn scaled(mut self, k: f32) -> Self {
+        if let Trigger::Contact {
+            within: Some(w), ..
+        } = &mut self.trigger
+        {
+            *w *= k;
+        }
+        self
+    }
+
     /// Restricts the rule to one kind of method (builder style).
     pub fn only_for(mut self, kind: MethodKind) -> Self {
         self.only_for = Some(kind);

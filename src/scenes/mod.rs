@@ -291,6 +291,26 @@ impl Scene {
         }
     }
 
+    /// The scene in units `k` times smaller (`k` pixels per thesis unit): bounds, every
+    /// preset ([`Preset::scaled`](crate::sim::Preset::scaled)) and every rule. Run it with
+    /// `scaled.config(base.scaled(k))`-style settings: [`config`](Self::config) takes the
+    /// scaled bounds, and the cell must be scaled too (`IpsConfig::scaled`).
+    ///
+    /// # Panics
+    /// If `k` is not finite and positive.
+    pub fn scaled(mut self, k: f32) -> Scene {
+        if let Err(e) = crate::sim::check_scale("Scene::scaled", k) {
+            panic!("{e}");
+        }
+        self.bounds = Rect {
+            min: self.bounds.min * k,
+            max: self.bounds.max * k,
+        };
+        self.systems = self.systems.into_iter().map(|p| p.scaled(k)).collect();
+        self.rules = self.rules.into_iter().map(|r| r.scaled(k)).collect();
+        self
+    }
+
     /// `base` with this scene's bounds.
     pub fn config(&self, base: IpsConfig) -> IpsConfig {
         IpsConfig {

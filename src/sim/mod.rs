@@ -12,6 +12,7 @@ pub mod presets;
 mod registry;
 mod system;
 mod template;
+mod units;
 
 pub use burst::{BurstQueue, IpsBurst, IpsCommandsExt};
 pub use cells::CellKeying;
@@ -31,6 +32,7 @@ pub use system::{
     Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem, ParticleTexture,
 };
 pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8};
+pub use units::check_scale;
 
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;

@@ -14,6 +14,8 @@ mod properties;
 mod reactions;
 mod scenes;
 mod semantics;
+/// The game's units.
+mod units;
 
 use std::collections::BTreeSet;
 

@@ -87,7 +87,6 @@ impl Preset {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::sim::presets;
 
     #[test]

@@ -1,8 +1,11 @@
 //! The simulation's settings: [`IpsConfig`] with its validation, the thesis constants, and the
 //! [`DetectionMethod`] a config names. Every layer above reads it; it imports only the crate's error type and [`math`](crate::math).
 
+mod follow;
 mod method;
 
+pub use follow::BoundsFollow;
+pub(crate) use follow::follow_bounds;
 pub use method::{DetectionMethod, MethodKind};
 
 use bevy::prelude::*;

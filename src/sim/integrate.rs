@@ -84,6 +84,8 @@ pub fn integrate_pool(pool: &mut ParticlePool, motion: &Motion, dt: f32) {
         (EdgeBehavior::Bounce, true) => run!(EDGE_BOUNCE, true),
         (EdgeBehavior::Wrap, false) => run!(EDGE_WRAP, false),
         (EdgeBehavior::Wrap, true) => run!(EDGE_WRAP, true),
+        (EdgeBehavior::Keep, false) => run!(EDGE_KEEP, false),
+        (EdgeBehavior::Keep, true) => run!(EDGE_KEEP, true),
     };
     if let Some(first) = first_death {
         let (bounds, expired, die) = (motion.bounds, expiry(dt), motion.edge == EdgeBehavior::Die);
@@ -164,6 +166,7 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
 const EDGE_DIE: u8 = 0;
 const EDGE_BOUNCE: u8 = 1;
 const EDGE_WRAP: u8 = 2;
+const EDGE_KEEP: u8 = 3;
 
 /// Life left at or below this is death by age: a thousandth of a tick absorbs the f32 rounding of
 /// `life -= dt`, so that a 1 s particle dies on tick 60 at 60 Hz, not tick 61.

@@ -58,6 +58,7 @@ impl Plugin for SimPlugin {
             .init_resource::<CellKeying>()
             .init_resource::<BurstQueue>()
             .register_type::<OneShot>()
+            .register_type::<crate::config::BoundsFollow>()
             .register_type::<ParticleSystem>()
             .register_type::<Emitter>()
             .register_type::<ParticleTemplate>()
@@ -65,6 +66,7 @@ impl Plugin for SimPlugin {
                 self.schedule,
                 (
                     (
+                        crate::config::follow_bounds,
                         crate::config::guard_config,
                         registry::update_registry,
                         emitter::emit_particles,

@@ -109,6 +109,11 @@ pub enum EdgeBehavior {
     Bounce,
     /// It re-enters from the opposite edge.
     Wrap,
+    /// It never dies at an edge: it lives on outside the bounds until its lifetime ends. The
+    /// grid counts a particle outside in the nearest border cell, so many particles far outside
+    /// crowd the border cells: their contacts are still exact, but cost more there (and a
+    /// probabilistic rule sees them as in that cell).
+    Keep,
 }
 
 /// The alpha-mask texture a system's particles are drawn with (one layer of the renderer's texture
@@ -124,8 +129,12 @@ pub enum ParticleTexture {
 
 impl EdgeBehavior {
     /// Every behaviour, for pickers.
-    pub const ALL: [EdgeBehavior; 3] =
-        [EdgeBehavior::Die, EdgeBehavior::Bounce, EdgeBehavior::Wrap];
+    pub const ALL: [EdgeBehavior; 4] = [
+        EdgeBehavior::Die,
+        EdgeBehavior::Bounce,
+        EdgeBehavior::Wrap,
+        EdgeBehavior::Keep,
+    ];
 
     /// A short lower-case name.
     pub fn name(self) -> &'static str {
@@ -133,6 +142,7 @@ impl EdgeBehavior {
             EdgeBehavior::Die => "die",
             EdgeBehavior::Bounce => "bounce",
             EdgeBehavior::Wrap => "wrap",
+            EdgeBehavior::Keep => "keep",
         }
     }
 }

@@ -11,6 +11,8 @@ mod clock;
 mod config;
 mod determinism;
 mod emitters;
+/// Bounds that follow the game.
+mod follow;
 mod integration;
 /// The modules of `src/` stay in layers.
 mod layers;

@@ -10,6 +10,7 @@ use bevy::prelude::*;
 
 use crate::detect::ContactSet;
 use crate::detect::ParticleGrid;
+use crate::rules::colliders::ColliderContacts;
 use crate::rules::{ReactionCounts, RuleMemory};
 pub use crate::rules::{RuleStats, TransformStats};
 use crate::schedule::{
@@ -60,6 +61,9 @@ pub struct IpsStats {
     pub reactions: Vec<RuleStats>,
     /// Transformations of particles from one system into another since start.
     pub transforms: Vec<TransformStats>,
+    /// Particle–collider contacts in the last tick and since start
+    /// ([`ColliderContacts`](crate::rules::colliders::ColliderContacts)).
+    pub collider_hits: (u64, u64),
     /// Ticks skipped since start because a frame owed more than
     /// [`IpsConfig::max_ticks_per_frame`](crate::IpsConfig::max_ticks_per_frame) (as of the last
     /// tick run; [`TickBudget`] has the live count).
@@ -247,10 +251,13 @@ fn update_stats(
     pools: Query<&ParticlePool>,
     contacts: Option<Res<ContactSet>>,
     counts: Option<Res<ReactionCounts>>,
-    budget: Res<TickBudget>,
+    (budget, colliders): (Res<TickBudget>, Option<Res<ColliderContacts>>),
     mut stats: ResMut<IpsStats>,
 ) {
     let stats = &mut *stats;
+    if let Some(c) = colliders {
+        stats.collider_hits = (c.last(), c.total());
+    }
     stats.skipped_ticks = budget.skipped_ticks();
     stats.skipped_seconds = budget.skipped_seconds();
     if let Some(contacts) = contacts {

@@ -43,6 +43,7 @@
 mod apply;
 mod buffer;
 mod builtin;
+pub mod colliders;
 mod counts;
 mod draws;
 mod field;
@@ -79,13 +80,22 @@ impl Plugin for RulesPlugin {
             .init_resource::<ReactionCounts>()
             .init_resource::<ReactionBuffer>()
             .init_resource::<RuleMemory>()
+            .init_resource::<colliders::ColliderRules>()
+            .init_resource::<colliders::ColliderContacts>()
+            .register_type::<colliders::IpsCollider>()
             .add_message::<IpsReaction>()
+            .add_message::<colliders::IpsColliderHit>()
             .add_systems(
                 self.schedule,
                 (
                     builtin::prepare_rules.in_set(IpsSystems::BuildGrid),
                     builtin::run_builtin_rules.in_set(RuleSystems),
-                    (apply::apply_reactions, notify::tell_reactions)
+                    colliders::run_collider_rules.in_set(RuleSystems),
+                    (
+                        colliders::apply_collider_moves,
+                        apply::apply_reactions,
+                        notify::tell_reactions,
+                    )
                         .chain()
                         .in_set(ApplySystems::Reactions),
                 ),

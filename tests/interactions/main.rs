@@ -6,6 +6,8 @@
 mod common;
 
 mod cell_keys;
+/// Game entities as partners.
+mod colliders;
 mod exact;
 /// Reactions told to the game.
 mod messages;

@@ -94,6 +94,7 @@ fn scene() -> Scene {
         bounds: b,
         systems: vec![campfire, torch, rain, snow, steam],
         rules,
+        ..default()
     }
 }
 

@@ -20,7 +20,9 @@
 use core::time::Duration;
 use std::process::ExitCode;
 
+use bevy::prelude::*;
 use bevy_ips::prelude::*;
+use bevy_ips::rules::IpsReaction;
 use bevy_ips::scenes::{Scene, SceneParams, scene_names};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
 use bevy_ips::stats::SystemStats;
@@ -216,6 +218,13 @@ fn main() -> ExitCode {
         eprintln!("headless: {e}");
         return ExitCode::from(2);
     }
+    // Gameplay's ears: every reaction message of the rules that notify, read as a game would.
+    app.init_resource::<Heard>().add_systems(
+        Last,
+        |mut reader: MessageReader<IpsReaction>, mut heard: ResMut<Heard>| {
+            heard.0 += reader.read().count() as u64;
+        },
+    );
 
     let mut step_ms = Vec::with_capacity(args.steps as usize);
     let mut set_ms: Vec<Vec<f64>> = vec![Vec::new(); 5];
@@ -275,6 +284,8 @@ fn main() -> ExitCode {
         "died": died,
         "dropped": per_system(&|s| s.counters.dropped.into()),
         "contacts": stats.total_contacts,
+        "messages": app.world().resource::<Heard>().0,
+        "collider_hits": stats.collider_hits.1,
         "reactions": reactions,
         "transforms": transforms,
         "state_hash": hash,
@@ -285,3 +296,7 @@ fn main() -> ExitCode {
     println!("{line}");
     ExitCode::SUCCESS
 }
+
+/// Reaction messages heard.
+#[derive(Resource, Default)]
+struct Heard(u64);

@@ -16,6 +16,15 @@ use bevy_ips::scenes::{ActiveScene, Scene, reset_active_scene};
 
 use crate::cli::{Cli, Long};
 
+/// Insert before the app starts for a plain pixel-unit `Camera2d` (a game's default camera)
+/// instead of the camera that frames the scene's bounds.
+#[derive(Resource, Debug, Clone, Copy, Default)]
+pub struct PlainCamera;
+
+/// Fields an example adds to its JSON line (its own counters), kept up to date as it runs.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct ExtraJson(pub serde_json::Map<String, serde_json::Value>);
+
 /// The command line of an example.
 #[derive(Resource, Debug, Clone, Default)]
 pub struct ExampleArgs {
@@ -92,10 +101,18 @@ pub fn example_app(
     let bounds = scene.bounds;
     app.insert_resource(ActiveScene(scene))
         .insert_resource(RunState::new(name, args))
-        .add_systems(Startup, move |mut commands: Commands| {
-            commands.spawn(world_camera(bounds));
-            commands.queue(|world: &mut World| reset_active_scene(world));
-        })
+        .init_resource::<ExtraJson>()
+        .add_systems(
+            Startup,
+            move |mut commands: Commands, plain: Option<Res<PlainCamera>>| {
+                if plain.is_some() {
+                    commands.spawn(Camera2d);
+                } else {
+                    commands.spawn(world_camera(bounds));
+                }
+                commands.queue(|world: &mut World| reset_active_scene(world));
+            },
+        )
         .add_systems(Update, (keys, run_control));
     app
 }
@@ -162,6 +179,7 @@ fn run_control(
     mut exit: MessageWriter<AppExit>,
     stats: Res<IpsStats>,
     render: Res<ParticleRenderStats>,
+    extra: Res<ExtraJson>,
 ) {
     run.frame += 1;
     if run.frame == 60 {
@@ -200,7 +218,7 @@ fn run_control(
         .iter()
         .map(|s| (s.name.clone(), s.alive.into()))
         .collect();
-    let line = serde_json::json!({
+    let mut line = serde_json::json!({
         "example": run.name,
         "frames": frames,
         "fps": (run.fps * 100.0).round() / 100.0,
@@ -208,6 +226,9 @@ fn run_control(
         "instances": render.instances(),
         "alive": alive,
     });
+    if let Some(map) = line.as_object_mut() {
+        map.extend(extra.0.clone());
+    }
     println!("{line}");
     exit.write(AppExit::Success);
 }

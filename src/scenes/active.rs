@@ -18,13 +18,21 @@ pub fn reset_active_scene(world: &mut World) {
         return;
     };
     let doomed: Vec<Entity> = world
-        .query_filtered::<Entity, Or<(With<crate::sim::ParticleSystem>, With<crate::sim::Emitter>)>>()
+        .query_filtered::<Entity, Or<(
+            With<crate::sim::ParticleSystem>,
+            With<crate::sim::Emitter>,
+            With<super::SceneEntity>,
+        )>>()
         .iter(world)
         .collect();
     for e in doomed {
         world.despawn(e);
     }
     world.resource_mut::<ReactionRules>().clear();
+    if let Some(mut colliders) = world.get_resource_mut::<crate::rules::colliders::ColliderRules>()
+    {
+        *colliders = default();
+    }
     if let Some(mut stats) = world.get_resource_mut::<crate::stats::IpsStats>() {
         *stats = default();
     }

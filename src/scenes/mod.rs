@@ -6,16 +6,19 @@
 
 mod active;
 mod chemistry;
+pub mod shelter;
+mod spawn;
 
 pub use active::{ActiveScene, reset_active_scene};
 use chemistry::annihilate_all;
 pub use chemistry::{fire_and_snow_chemistry, fire_and_snow_rules};
+pub use spawn::SceneEntity;
 
 use bevy::prelude::*;
 
-use crate::config::{DetectionMethod, IpsConfig, MethodKind, THESIS_BOUNDS};
-use crate::error::IpsError;
-use crate::rules::{Kernel, Outcome, ReactionRule, ReactionRules};
+use crate::config::{DetectionMethod, MethodKind, THESIS_BOUNDS};
+use crate::rules::colliders::{ColliderRule, IpsCollider};
+use crate::rules::{Kernel, Outcome, ReactionRule};
 use crate::sim::{Preset, presets};
 
 /// Inputs of a scene constructor.
@@ -39,8 +42,9 @@ impl Default for SceneParams {
     }
 }
 
-/// A scene: the world it needs and the particle systems it spawns.
-#[derive(Debug, Clone)]
+/// A scene: the world it needs, the particle systems it spawns, their rules, and the game
+/// entities (colliders) that take part.
+#[derive(Debug, Clone, Default)]
 pub struct Scene {
     /// The scene's name, as the runner takes it.
     pub name: &'static str,
@@ -51,6 +55,12 @@ pub struct Scene {
     /// The reaction rules: an exact and a probabilistic variant of the scene's chemistry, each
     /// marked with [`ReactionRule::only_for`].
     pub rules: Vec<ReactionRule>,
+    /// Game entities that particles hit, each with its place.
+    pub colliders: Vec<(IpsCollider, Transform)>,
+    /// What the colliders do to particles.
+    pub collider_rules: Vec<ColliderRule>,
+    /// The grid cell the scene is made for (`None`: the config's).
+    pub cell_size: Option<f32>,
 }
 
 /// A scene constructor.
@@ -68,6 +78,7 @@ pub const SCENES: &[(&str, SceneFn)] = &[
     ("random_emissions3", |p| Scene::random_emissions(3, p)),
     ("fire_and_rain", Scene::fire_and_rain),
     ("fire_and_snow", Scene::fire_and_snow),
+    ("shelter", Scene::shelter),
 ];
 
 /// The names [`Scene::by_name`] knows, in [`SCENES`] order.
@@ -135,6 +146,7 @@ impl Scene {
             bounds,
             systems: vec![Self::scale(fire, params.scale)],
             rules: Vec::new(),
+            ..default()
         }
     }
 
@@ -146,6 +158,7 @@ impl Scene {
             bounds,
             systems: vec![Self::scale(presets::rain(bounds), params.scale)],
             rules: Vec::new(),
+            ..default()
         }
     }
 
@@ -157,6 +170,7 @@ impl Scene {
             bounds,
             systems: vec![Self::scale(presets::snow(bounds), params.scale)],
             rules: Vec::new(),
+            ..default()
         }
     }
 
@@ -201,6 +215,7 @@ impl Scene {
                 .map(|(name, c)| presets::soup(name, bounds, n, *c))
                 .collect(),
             rules,
+            ..default()
         }
     }
 
@@ -228,6 +243,7 @@ impl Scene {
                 .map(|(name, c)| presets::random(name, bounds, n, n as f32 / 10.0, *c))
                 .collect(),
             rules: annihilate_all(&names),
+            ..default()
         }
     }
 
@@ -244,6 +260,7 @@ impl Scene {
                 Self::scale(presets::rain(bounds), params.scale),
             ],
             rules: annihilate_all(&["fire", "rain"]),
+            ..default()
         }
     }
 
@@ -266,6 +283,7 @@ impl Scene {
             bounds,
             systems,
             rules: fire_and_snow_rules(),
+            ..default()
         }
     }
 
@@ -289,74 +307,5 @@ impl Scene {
         } else {
             DetectionMethod::Grid
         }
-    }
-
-    /// The scene in units `k` times smaller (`k` pixels per thesis unit): bounds, every
-    /// preset ([`Preset::scaled`](crate::sim::Preset::scaled)) and every rule. Run it with
-    /// `scaled.config(base.scaled(k))`-style settings: [`config`](Self::config) takes the
-    /// scaled bounds, and the cell must be scaled too (`IpsConfig::scaled`).
-    ///
-    /// # Panics
-    /// If `k` is not finite and positive.
-    pub fn scaled(mut self, k: f32) -> Scene {
-        if let Err(e) = crate::sim::check_scale("Scene::scaled", k) {
-            panic!("{e}");
-        }
-        self.bounds = Rect {
-            min: self.bounds.min * k,
-            max: self.bounds.max * k,
-        };
-        self.systems = self.systems.into_iter().map(|p| p.scaled(k)).collect();
-        self.rules = self.rules.into_iter().map(|r| r.scaled(k)).collect();
-        self
-    }
-
-    /// `base` with this scene's bounds.
-    pub fn config(&self, base: IpsConfig) -> IpsConfig {
-        IpsConfig {
-            bounds: self.bounds,
-            ..base
-        }
-    }
-
-    /// Spawns every system of the scene and adds its rules to [`ReactionRules`] (which the
-    /// command adds if the app has none).
-    pub fn spawn(self, commands: &mut Commands) -> Vec<Entity> {
-        let rules = self.rules;
-        commands.queue(move |world: &mut World| {
-            world.get_resource_or_init::<ReactionRules>().extend(rules);
-        });
-        self.systems
-            .into_iter()
-            .map(|p| p.spawn(commands))
-            .collect()
-    }
-
-    /// Spawns every system of the scene into `world` and adds its rules.
-    ///
-    /// # Panics
-    /// If the scene is invalid (see [`try_spawn_in`](Self::try_spawn_in)).
-    pub fn spawn_in(self, world: &mut World) -> Vec<Entity> {
-        self.try_spawn_in(world).unwrap_or_else(|e| panic!("{e}"))
-    }
-
-    /// [`spawn_in`](Self::spawn_in), or an error with nothing spawned: every preset and rule is
-    /// checked and every pool reserved before anything enters the world.
-    pub fn try_spawn_in(self, world: &mut World) -> Result<Vec<Entity>, IpsError> {
-        let pools = self
-            .systems
-            .iter()
-            .map(Preset::build_pool)
-            .collect::<Result<Vec<_>, _>>()?;
-        self.rules.iter().try_for_each(ReactionRule::validate)?;
-        world
-            .get_resource_or_init::<ReactionRules>()
-            .extend(self.rules);
-        Ok(self
-            .systems
-            .into_iter()
-            .zip(pools)
-            .map(|(p, pool)| p.spawn_with_in(pool, world))
-            .collect())
     }
 }

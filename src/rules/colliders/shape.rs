@@ -42,6 +42,18 @@ impl IpsCollider {
         }
     }
 
+    /// The collider in units `k` times smaller: its extents times `k` (see
+    /// [`Preset::scaled`](crate::sim::Preset::scaled)).
+    pub fn scaled(mut self, k: f32) -> Self {
+        self.shape = match self.shape {
+            ColliderShape::Circle { radius } => ColliderShape::Circle { radius: radius * k },
+            ColliderShape::Rect { half_size } => ColliderShape::Rect {
+                half_size: half_size * k,
+            },
+        };
+        self
+    }
+
     /// A rectangle of `half_size` in `group`.
     pub fn rect(group: impl Into<Cow<'static, str>>, half_size: Vec2) -> Self {
         Self {

@@ -1,0 +1,228 @@
+//! The shelter: bevy_ips in a plain pixel-unit 2D game.
+//!
+//! A default `Camera2d` (one world unit a pixel), sprites for a house and a campfire, and the
+//! thesis's rain scaled to pixels. The house's roof is a collider that stops the rain; the rain
+//! puts the campfire out; the torch (follow the mouse, or WASD / the arrow keys) is a collider
+//! that boils the rain it touches into steam. Nothing here plays a sound: the reactions' messages
+//! drive the counters on screen, as they would drive a game's sounds and score.
+//!
+//! Keys: M next detection method, Space pause, R restart. Options: `--frames N`,
+//! `--screenshot FILE`, `--method NAME`, `--seed S`; the JSON line adds `"messages"` (gameplay
+//! messages received) and `"collider_hits"`.
+
+mod cli;
+mod common;
+
+use bevy::prelude::*;
+use bevy::window::PrimaryWindow;
+use bevy_ips::prelude::*;
+use bevy_ips::rules::IpsReaction;
+use bevy_ips::rules::colliders::{ColliderShape, IpsCollider, IpsColliderHit};
+use bevy_ips::scenes::shelter::{CAMPFIRE, HOUSE, SHELTER_UNITS};
+use bevy_ips::scenes::{Scene, SceneParams};
+
+/// Torch speed with the keys, pixels per second.
+const TORCH_SPEED: f32 = 500.0;
+
+/// What the game heard.
+#[derive(Resource, Default)]
+struct Heard {
+    /// Raindrops that hit the campfire (each a sizzle).
+    sizzles: u64,
+    /// Raindrops the torch boiled.
+    boiled: u64,
+    /// Every reaction message.
+    messages: u64,
+}
+
+fn main() {
+    let args = common::parse_args(
+        "shelter",
+        "Usage: shelter [OPTIONS]\n\nRain, a house whose roof stops it, a campfire it puts out and a torch (mouse or WASD) that boils it. Keys: M next method, Space pause, R restart.",
+    );
+    let scene = Scene::shelter(SceneParams::default());
+    let mut app = common::example_app("shelter", scene, args, DetectionMethod::Grid);
+    app.insert_resource(common::PlainCamera)
+        .init_resource::<Heard>()
+        .add_systems(Startup, scenery)
+        .add_systems(Update, (dress_colliders, listen))
+        .add_systems(bevy_egui::EguiPrimaryContextPass, counters)
+        .add_systems(
+            PostUpdate,
+            move_torch.after(bevy_egui::EguiPostUpdateSet::ProcessOutput),
+        );
+    app.run();
+}
+
+/// The house's walls, the ground and the campfire's logs (the roof and the torch are drawn on
+/// their colliders).
+fn scenery(mut commands: Commands) {
+    let px = |v: Vec2| v * SHELTER_UNITS;
+    let sprite = |color: Color, size: Vec2, at: Vec2, z: f32| {
+        (
+            Sprite::from_color(color, size),
+            Transform::from_translation(at.extend(z)),
+        )
+    };
+    let walls_top = px(HOUSE) - Vec2::new(0.0, 10.0);
+    let ground = -SHELTER_UNITS;
+    let height = walls_top.y - ground;
+    commands.spawn(sprite(
+        Color::srgb(0.45, 0.33, 0.25),
+        Vec2::new(0.62 * SHELTER_UNITS, height),
+        Vec2::new(walls_top.x, ground + height / 2.0),
+        -1.0,
+    ));
+    commands.spawn(sprite(
+        Color::srgb(0.2, 0.25, 0.2),
+        Vec2::new(2.0 * 640.0, 24.0),
+        Vec2::new(0.0, ground + 12.0),
+        -1.0,
+    ));
+    commands.spawn(sprite(
+        Color::srgb(0.35, 0.2, 0.1),
+        Vec2::new(70.0, 14.0),
+        px(CAMPFIRE) - Vec2::new(0.0, 16.0),
+        -0.5,
+    ));
+}
+
+/// A sprite on every collider that has none (the scene respawns them on a reset): the roof's
+/// slopes as rectangles, the torch as a glowing disc.
+fn dress_colliders(
+    bare: Query<(Entity, &IpsCollider), Without<Sprite>>,
+    mut images: ResMut<Assets<Image>>,
+    mut disc: Local<Option<Handle<Image>>>,
+    mut commands: Commands,
+) {
+    for (e, c) in &bare {
+        let sprite = match c.shape {
+            ColliderShape::Rect { half_size } => {
+                Sprite::from_color(Color::srgb(0.55, 0.15, 0.1), half_size * 2.0)
+            }
+            ColliderShape::Circle { radius } => Sprite {
+                image: disc.get_or_insert_with(|| images.add(disc_image())).clone(),
+                color: Color::srgba(1.0, 0.6, 0.15, 0.8),
+                custom_size: Some(Vec2::splat(radius * 2.0)),
+                ..default()
+            },
+        };
+        commands.entity(e).insert(sprite);
+    }
+}
+
+/// A white disc with a soft edge, 64 pixels across.
+fn disc_image() -> Image {
+    use bevy::asset::RenderAssetUsages;
+    use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
+    let n = 64u32;
+    let mut data = Vec::with_capacity((n * n * 4) as usize);
+    for y in 0..n {
+        for x in 0..n {
+            let d = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) / (n as f32 / 2.0) - Vec2::ONE;
+            let alpha = ((1.0 - d.length()) * 6.0).clamp(0.0, 1.0);
+            data.extend([255, 255, 255, (alpha * 255.0) as u8]);
+        }
+    }
+    let size = Extent3d {
+        width: n,
+        height: n,
+        depth_or_array_layers: 1,
+    };
+    Image::new(
+        size,
+        TextureDimension::D2,
+        data,
+        TextureFormat::Rgba8UnormSrgb,
+        RenderAssetUsages::RENDER_WORLD,
+    )
+}
+
+/// Counts the reaction messages, as a game would play its sounds.
+fn listen(
+    mut reactions: MessageReader<IpsReaction>,
+    mut hits: MessageReader<IpsColliderHit>,
+    mut heard: ResMut<Heard>,
+    stats: Res<IpsStats>,
+    mut extra: ResMut<common::ExtraJson>,
+) {
+    for r in reactions.read() {
+        heard.messages += 1;
+        if r.rule_name.starts_with("fire") {
+            heard.sizzles += 1;
+        }
+    }
+    for h in hits.read() {
+        heard.messages += 1;
+        if &*h.rule == "torch boils rain" {
+            heard.boiled += 1;
+        }
+    }
+    extra.0.insert("messages".into(), heard.messages.into());
+    extra
+        .0
+        .insert("collider_hits".into(), stats.collider_hits.1.into());
+}
+
+/// The counters on screen.
+fn counters(
+    mut contexts: bevy_egui::EguiContexts,
+    heard: Res<Heard>,
+    stats: Res<IpsStats>,
+) -> Result {
+    let fire = stats.system("fire").map_or(0, |s| s.alive);
+    bevy_egui::egui::Window::new("Shelter")
+        .anchor(bevy_egui::egui::Align2::RIGHT_TOP, [-8.0, 8.0])
+        .resizable(false)
+        .show(contexts.ctx_mut()?, |ui| {
+            ui.label(format!("campfire: {fire} flames"));
+            ui.label(format!("sizzles: {}", heard.sizzles));
+            ui.label(format!("boiled by the torch: {}", heard.boiled));
+            ui.label(format!(
+                "rain on the roof: {}",
+                stats.reactions_of("roof stops rain")
+            ));
+        });
+    Ok(())
+}
+
+/// The torch follows the pointer (not over the panels) or moves with WASD / the arrow keys.
+fn move_torch(
+    keys: Res<ButtonInput<KeyCode>>,
+    time: Res<Time>,
+    window: Single<&Window, With<PrimaryWindow>>,
+    camera: Single<(&Camera, &GlobalTransform)>,
+    mut torches: Query<(&IpsCollider, &mut Transform)>,
+    wants: Res<bevy_egui::input::EguiWantsInput>,
+) {
+    let Some((_, mut t)) = torches.iter_mut().find(|(c, _)| c.group == "torch") else {
+        return;
+    };
+    let (camera, cam_t) = *camera;
+    if !wants.wants_any_pointer_input()
+        && let Some(cursor) = window.cursor_position()
+        && let Ok(world) = camera.viewport_to_world_2d(cam_t, cursor)
+    {
+        t.translation = world.extend(t.translation.z);
+        return;
+    }
+    if wants.wants_any_keyboard_input() {
+        return;
+    }
+    let mut d = Vec2::ZERO;
+    for (k, v) in [
+        (KeyCode::KeyA, -Vec2::X),
+        (KeyCode::ArrowLeft, -Vec2::X),
+        (KeyCode::KeyD, Vec2::X),
+        (KeyCode::ArrowRight, Vec2::X),
+        (KeyCode::KeyW, Vec2::Y),
+        (KeyCode::ArrowUp, Vec2::Y),
+        (KeyCode::KeyS, -Vec2::Y),
+        (KeyCode::ArrowDown, -Vec2::Y),
+    ] {
+        if keys.pressed(k) {
+            d += v;
+        }
+    }
+    t.translation += (d.normalize_or_zero() * TORCH_SPEED * time.delta_secs()).extend(0.0);
+}

@@ -1,0 +1,118 @@
+//! Putting a [`Scene`] in the world: its config, its scaled form, and spawning its systems,
+//! rules and colliders.
+
+use bevy::prelude::*;
+
+use super::Scene;
+use crate::config::IpsConfig;
+use crate::error::IpsError;
+use crate::rules::ReactionRule;
+use crate::rules::ReactionRules;
+use crate::rules::colliders::{ColliderRules, IpsCollider};
+use crate::sim::Preset;
+
+/// Marks the entities a scene spawned besides its particle systems (its colliders), so that a
+/// reset removes them with the systems.
+#[derive(Component, Debug, Clone, Copy, Default)]
+pub struct SceneEntity;
+
+impl Scene {
+    /// The scene in units `k` times smaller (`k` pixels per thesis unit): bounds, the cell it
+    /// is made for, every preset ([`Preset::scaled`]), rule and collider. Run it with
+    /// `scaled.config(base.scaled(k))`: [`config`](Self::config) takes the scaled bounds.
+    ///
+    /// # Panics
+    /// If `k` is not finite and positive.
+    pub fn scaled(mut self, k: f32) -> Scene {
+        if let Err(e) = crate::sim::check_scale("Scene::scaled", k) {
+            panic!("{e}");
+        }
+        self.bounds = Rect {
+            min: self.bounds.min * k,
+            max: self.bounds.max * k,
+        };
+        self.cell_size = self.cell_size.map(|c| c * k);
+        self.systems = self.systems.into_iter().map(|p| p.scaled(k)).collect();
+        self.rules = self.rules.into_iter().map(|r| r.scaled(k)).collect();
+        for (c, t) in &mut self.colliders {
+            *c = c.clone().scaled(k);
+            t.translation *= k;
+        }
+        self
+    }
+
+    /// `base` with this scene's bounds (and its cell, if it has one).
+    pub fn config(&self, base: IpsConfig) -> IpsConfig {
+        IpsConfig {
+            bounds: self.bounds,
+            cell_size: self.cell_size.unwrap_or(base.cell_size),
+            ..base
+        }
+    }
+
+    /// Spawns every system of the scene and its colliders, and adds its rules to
+    /// [`ReactionRules`] and [`ColliderRules`] (which the command adds if the app has none).
+    pub fn spawn(self, commands: &mut Commands) -> Vec<Entity> {
+        let (rules, collider_rules) = (self.rules, self.collider_rules);
+        commands.queue(move |world: &mut World| {
+            world.get_resource_or_init::<ReactionRules>().extend(rules);
+            let mut colliders = world.get_resource_or_init::<ColliderRules>();
+            for r in collider_rules {
+                if let Err(e) = colliders.add(r) {
+                    error!("{e} (the collider rule is left out)");
+                }
+            }
+        });
+        for (c, t) in self.colliders {
+            commands.spawn(collider_bundle(c, t));
+        }
+        self.systems
+            .into_iter()
+            .map(|p| p.spawn(commands))
+            .collect()
+    }
+
+    /// Spawns every system of the scene into `world` and adds its rules.
+    ///
+    /// # Panics
+    /// If the scene is invalid (see [`try_spawn_in`](Self::try_spawn_in)).
+    pub fn spawn_in(self, world: &mut World) -> Vec<Entity> {
+        self.try_spawn_in(world).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`spawn_in`](Self::spawn_in), or an error with nothing spawned: every preset and rule is
+    /// checked and every pool reserved before anything enters the world.
+    pub fn try_spawn_in(self, world: &mut World) -> Result<Vec<Entity>, IpsError> {
+        let pools = self
+            .systems
+            .iter()
+            .map(Preset::build_pool)
+            .collect::<Result<Vec<_>, _>>()?;
+        self.rules.iter().try_for_each(ReactionRule::validate)?;
+        self.collider_rules.iter().try_for_each(|r| r.validate())?;
+        world
+            .get_resource_or_init::<ReactionRules>()
+            .extend(self.rules);
+        let mut colliders = world.get_resource_or_init::<ColliderRules>();
+        for r in self.collider_rules {
+            colliders.add(r)?;
+        }
+        for (c, t) in self.colliders {
+            world.spawn(collider_bundle(c, t));
+        }
+        Ok(self
+            .systems
+            .into_iter()
+            .zip(pools)
+            .map(|(p, pool)| p.spawn_with_in(pool, world))
+            .collect())
+    }
+}
+
+/// A scene's collider entity: placed now (its `GlobalTransform` too, so the first tick sees it).
+fn collider_bundle(
+    c: IpsCollider,
+    t: Transform,
+) -> (IpsCollider, Transform, GlobalTransform, SceneEntity) {
+    (c, t, GlobalTransform::from(t), SceneEntity)
+}

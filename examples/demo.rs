@@ -7,9 +7,16 @@
 //! and melt the snow before they reach it. The campfire feeds on its own heat, so once it weakens
 //! it dies fast. Keep it burning as long as you can.
 //!
+//! Left alone, the storm puts the fire out within about a minute; "best" keeps the longest
+//! survival across restarts. The game runs on the simulation's clock (ticks of `Time<Fixed>`),
+//! so a slow frame does not shorten the fight.
+//!
 //! Keys: move the torch with the mouse, or with WASD / the arrow keys; M next detection method,
 //! Space pause, R restart. Options: `--frames N`, `--screenshot FILE`, `--method NAME`,
-//! `--seed S`.
+//! `--seed S`, and `--autoplay idle|guard`: the torch plays itself (idle: parked in a corner;
+//! guard: held under the heaviest rain coming down on the fire), each frame advancing a fixed
+//! 1/25 s, so the run is the same on any machine. The JSON line adds `"heat"` (0 when the fire is
+//! out), `"survived_s"` and `"best_s"`.
 
 mod cli;
 mod common;
@@ -24,14 +31,29 @@ use bevy_ips::scenes::{Scene, fire_and_snow_chemistry};
 const FULL_HEAT: f32 = 2200.0;
 /// The campfire's emission at full heat.
 const CAMPFIRE_RATE: f32 = 450.0;
+/// Seconds of kindling: the fire is lit at full rate before its heat counts.
+const KINDLING_S: f32 = 5.0;
 /// Below this many particles the campfire is out.
 const OUT_BELOW: usize = 60;
 /// Torch speed with the keys, world units per second.
 const TORCH_SPEED: f32 = 1.6;
 
+/// How the torch moves by itself.
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
+enum Autoplay {
+    /// Parked in the top-right corner, far from the fire.
+    Idle,
+    /// Held under the heaviest rain coming down on the fire.
+    Guard,
+}
+
+/// The frame time of an autoplayed run: a fixed step, so the run is the same on any machine.
+const AUTOPLAY_FRAME: f64 = 1.0 / 25.0;
+
 /// The game's state.
 #[derive(Resource, Default)]
 struct Game {
+    /// Simulated seconds since the fire was lit.
     elapsed: f32,
     heat: f32,
     out: bool,
@@ -39,21 +61,42 @@ struct Game {
 }
 
 fn main() {
-    let args = common::parse_args(
+    let mut autoplay = None;
+    let args = common::parse_args_with(
         "demo",
-        "Usage: demo [OPTIONS]\n\nCampfire in a storm: carry the torch (mouse or WASD) to keep the campfire burning. Keys: M next method, Space pause, R restart.",
+        "Usage: demo [OPTIONS]\n\nCampfire in a storm: carry the torch (mouse or WASD) to keep the campfire burning. Keys: M next method, Space pause, R restart.\n\n  --autoplay idle|guard  the torch plays itself, each frame a fixed 1/25 s",
+        |cli, flag| {
+            if flag != "autoplay" {
+                return false;
+            }
+            autoplay = Some(match cli.raw("autoplay").as_str() {
+                "idle" => Autoplay::Idle,
+                "guard" => Autoplay::Guard,
+                other => cli.fail(format!("--autoplay: expected idle or guard, got '{other}'")),
+            });
+            true
+        },
     );
     let mut app = common::example_app("demo", scene(), args, DetectionMethod::Probabilistic);
-    app.init_resource::<Game>()
-        .add_systems(Update, (storm, campfire, title).chain());
-    #[cfg(feature = "egui")]
-    app.add_systems(bevy_egui::EguiPrimaryContextPass, game_window)
-        .add_systems(
+    app.init_resource::<Game>().add_systems(
+        FixedUpdate,
+        (storm, campfire).chain().before(IpsSystems::Emit),
+    );
+    app.add_systems(Update, (title, report));
+    if let Some(a) = autoplay {
+        app.insert_resource(a)
+            .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+                core::time::Duration::from_secs_f64(AUTOPLAY_FRAME),
+            ))
+            .add_systems(FixedUpdate, play.before(IpsSystems::Emit));
+    }
+    app.add_systems(bevy_egui::EguiPrimaryContextPass, game_window);
+    if autoplay.is_none() {
+        app.add_systems(
             PostUpdate,
             move_torch.after(bevy_egui::EguiPostUpdateSet::ProcessOutput),
         );
-    #[cfg(not(feature = "egui"))]
-    app.add_systems(Update, move_torch.before(storm));
+    }
     app.run();
 }
 
@@ -169,7 +212,7 @@ fn move_torch(
     t.translation = p.extend(0.0);
 }
 
-/// The clouds drift and the storm grows.
+/// The clouds drift and the storm grows, on the simulation's clock (one call a tick).
 fn storm(
     time: Res<Time>,
     mut game: ResMut<Game>,
@@ -180,18 +223,24 @@ fn storm(
         game.elapsed += time.delta_secs();
     }
     let t = game.elapsed;
-    let strength = 1.0 + t / 30.0;
+    let strength = storm_strength(t);
     if let Some((mut e, mut tr)) = emitter_of("rain", &registry, &mut emitters) {
-        tr.translation.x = 1.1 * (0.31 * t).sin();
-        e.rate = 120.0 * strength;
+        tr.translation.x = 0.5 * (0.31 * t).sin();
+        e.rate = 150.0 * strength;
     }
     if let Some((mut e, mut tr)) = emitter_of("snow", &registry, &mut emitters) {
-        tr.translation.x = -1.1 * (0.23 * t + 1.0).sin();
+        tr.translation.x = -0.9 * (0.23 * t + 1.0).sin();
         e.rate = 25.0 * strength;
     }
 }
 
-/// The campfire feeds on its own heat.
+/// How many times stronger than at the start the storm is after `t` seconds.
+fn storm_strength(t: f32) -> f32 {
+    1.0 + t / 24.0
+}
+
+/// The campfire feeds on its own heat: its flames come at a rate that falls with the heat, so
+/// once weakened it dies fast.
 fn campfire(
     stats: Res<IpsStats>,
     mut game: ResMut<Game>,
@@ -207,17 +256,74 @@ fn campfire(
         };
     }
     game.heat = (alive as f32 / FULL_HEAT).min(1.0);
-    if game.elapsed > 5.0 && alive < OUT_BELOW && !game.out {
+    if game.elapsed > KINDLING_S && alive < OUT_BELOW && !game.out {
         game.out = true;
+        game.heat = 0.0;
         game.best = game.best.max(game.elapsed);
     }
     if let Some((mut e, _)) = emitter_of("fire", &registry, &mut emitters) {
+        // Kindling: the first seconds burn at the full rate whatever the heat.
+        let kindling = if game.elapsed < KINDLING_S { 1.0 } else { 0.05 };
         e.rate = if game.out {
             0.0
         } else {
-            CAMPFIRE_RATE * (0.15 + 0.85 * game.heat.sqrt())
+            CAMPFIRE_RATE * game.heat.powf(0.75).max(kindling)
         };
     }
+}
+
+/// The torch by itself (`--autoplay`), one move a tick: parked in a corner, or guarding the fire
+/// from the heaviest rain above it.
+fn play(
+    mode: Res<Autoplay>,
+    time: Res<Time>,
+    registry: Res<SystemRegistry>,
+    pools: Query<&ParticlePool>,
+    mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
+) {
+    let target = match *mode {
+        Autoplay::Idle => Vec2::new(1.6, 0.85),
+        Autoplay::Guard => {
+            let rain = registry
+                .index_of("rain")
+                .and_then(|i| pools.get(registry.entity(i)).ok());
+            Vec2::new(rain.map_or(0.0, heaviest_rain_x), -0.45)
+        }
+    };
+    let Some((_, mut t)) = emitter_of("torch", &registry, &mut emitters) else {
+        return;
+    };
+    let at = t.translation.truncate();
+    let step = (target - at).clamp_length_max(TORCH_SPEED * time.delta_secs());
+    t.translation = (at + step).extend(0.0);
+}
+
+/// The x of the heaviest rain coming down on the fire: of the drops above it (within 0.6 of its
+/// x, between y = −0.5 and 0.5), the centre of the 0.1-wide column with the most.
+fn heaviest_rain_x(rain: &ParticlePool) -> f32 {
+    let mut columns = [0u32; 12];
+    for p in rain.positions() {
+        if p.y > -0.5 && p.y < 0.5 && p.x.abs() < 0.6 {
+            let k = ((p.x + 0.6) / 0.1) as usize;
+            columns[k.min(11)] += 1;
+        }
+    }
+    let (k, _) = columns
+        .iter()
+        .enumerate()
+        .max_by_key(|(k, n)| (**n, core::cmp::Reverse(k.abs_diff(6))))
+        .unwrap_or((6, &0));
+    -0.55 + 0.1 * k as f32
+}
+
+/// The game's figures in the JSON line.
+fn report(game: Res<Game>, mut extra: ResMut<common::ExtraJson>) {
+    let round = |x: f32| (x as f64 * 100.0).round() / 100.0;
+    extra.0.insert("heat".into(), round(game.heat).into());
+    extra
+        .0
+        .insert("survived_s".into(), round(game.elapsed).into());
+    extra.0.insert("best_s".into(), round(game.best).into());
 }
 
 fn status(game: &Game) -> String {
@@ -257,7 +363,7 @@ fn game_window(game: Res<Game>, mut contexts: bevy_egui::EguiContexts) -> Result
             ui.label(format!(
                 "best {:.1} s · storm ×{:.1}",
                 game.best,
-                1.0 + game.elapsed / 30.0
+                storm_strength(game.elapsed)
             ));
             ui.label("Hold the torch (mouse or WASD) over the fire.");
         });

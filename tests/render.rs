@@ -20,6 +20,7 @@ const EXAMPLES: &[&str] = &[
     "fire_and_rain",
     "fire_and_snow",
     "demo",
+    "shelter",
 ];
 
 fn main() {
@@ -49,6 +50,7 @@ fn main() {
             );
         }
         check("fire_and_snow_screenshot", fire_and_snow_screenshot());
+        check("shelter_hears_its_reactions", shelter_hears_its_reactions());
     }
     println!("\n{passed} passed, {failed} failed");
     if failed > 0 {
@@ -154,6 +156,16 @@ fn example_runs(name: &str) -> Result<(), String> {
     }
     if field(&line, "draws") != Some(1.0) {
         return Err(format!("{name}: expected one particle draw call: {line}"));
+    }
+    Ok(())
+}
+
+/// The shelter's JSON line: the gameplay messages it heard and the collider hits.
+fn shelter_hears_its_reactions() -> Result<(), String> {
+    let line = run_example("shelter", &["--frames", "240"])?;
+    let (messages, hits) = (field(&line, "messages"), field(&line, "collider_hits"));
+    if !messages.is_some_and(|m| m > 0.0) || !hits.is_some_and(|h| h > 0.0) {
+        return Err(format!("no messages or no collider hits: {line}"));
     }
     Ok(())
 }

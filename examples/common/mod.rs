@@ -2,6 +2,9 @@
 //! `--method NAME`, `--seed S`), the window and camera, the keys (M: next detection method,
 //! Space: pause, R: reset), the tuning panel, and the JSON line printed on exit.
 
+// Each example uses a part of what is shared.
+#![allow(dead_code)]
+
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -51,6 +54,16 @@ Options:
 /// Parses the shared options of the example `name`; a bad one prints a line and exits with
 /// code 2, `--help` prints `usage` (then [`USAGE_OPTIONS`]) and exits 0.
 pub fn parse_args(name: &'static str, usage: &'static str) -> ExampleArgs {
+    parse_args_with(name, usage, |_, _| false)
+}
+
+/// [`parse_args`] with options of the example's own: `extra(cli, flag)` reads `--flag` (and its
+/// value from `cli`) and returns whether it knew it; an unknown one prints a line and exits 2.
+pub fn parse_args_with(
+    name: &'static str,
+    usage: &'static str,
+    mut extra: impl FnMut(&mut Cli, &str) -> bool,
+) -> ExampleArgs {
     let mut cli = Cli::from_env(name, format!("{usage}\n\n{USAGE_OPTIONS}"));
     let mut a = ExampleArgs::default();
     while let Some(arg) = cli.next() {
@@ -60,8 +73,16 @@ pub fn parse_args(name: &'static str, usage: &'static str) -> ExampleArgs {
             Long("method") => a.method = Some(cli.method("method")),
             Long("seed") => a.seed = cli.value("seed"),
             other => {
-                let other = other.unexpected();
-                cli.fail(other)
+                let flag = if let Long(f) = &other {
+                    Some(f.to_string())
+                } else {
+                    None
+                };
+                let err = other.unexpected();
+                match flag {
+                    Some(f) if extra(&mut cli, &f) => {}
+                    _ => cli.fail(err),
+                }
             }
         }
     }

@@ -261,3 +261,33 @@ fn a_particle_bounces_off_a_floor_keeping_the_restitution() {
         assert_eq!(stats.reactions_of("bounce"), 1, "one bounce");
     }
 }
+
+#[test]
+fn in_the_shelter_no_rain_falls_under_the_roof() {
+    use bevy_ips::scenes::shelter::{HOUSE, SHELTER_UNITS};
+    let scene = Scene::by_name("shelter", SceneParams::default()).unwrap();
+    let mut app = app_with(scene.config(IpsConfig {
+        seed: 3,
+        ..default()
+    }));
+    scene.spawn_in(app.world_mut());
+    let (house, under) = (HOUSE * SHELTER_UNITS, 0.05 * SHELTER_UNITS);
+    let (mut sheltered, mut beside) = (0, 0);
+    run_ticks(&mut app, 900, |app| {
+        for p in pool(app, "rain").positions() {
+            if p.y < house.y - under {
+                if (p.x - house.x).abs() < 0.38 * SHELTER_UNITS {
+                    sheltered += 1;
+                } else if (p.x - house.x).abs() < 0.9 * SHELTER_UNITS {
+                    beside += 1;
+                }
+            }
+        }
+    });
+    assert_eq!(sheltered, 0, "rain under the roof");
+    assert!(beside > 1000, "rain falls beside the house: {beside}");
+    let stats = app.world().resource::<IpsStats>();
+    assert!(stats.reactions_of("roof stops rain") > 100);
+    assert!(stats.reactions_of("torch boils rain") > 10);
+    assert!(stats.collider_hits.1 > 0);
+}

@@ -62,7 +62,7 @@ pub struct IpsStats {
     /// Transformations of particles from one system into another since start.
     pub transforms: Vec<TransformStats>,
     /// Particle–collider contacts in the last tick and since start
-    /// ([`ColliderContacts`](crate::rules::colliders::ColliderContacts)).
+    /// ([`ColliderContacts`]).
     pub collider_hits: (u64, u64),
     /// Ticks skipped since start because a frame owed more than
     /// [`IpsConfig::max_ticks_per_frame`](crate::IpsConfig::max_ticks_per_frame) (as of the last

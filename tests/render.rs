@@ -21,6 +21,7 @@ const EXAMPLES: &[&str] = &[
     "fire_and_snow",
     "demo",
     "shelter",
+    "stress",
 ];
 
 fn main() {
@@ -51,6 +52,10 @@ fn main() {
         }
         check("fire_and_snow_screenshot", fire_and_snow_screenshot());
         check("shelter_hears_its_reactions", shelter_hears_its_reactions());
+        check(
+            "a_sprite_between_two_particle_layers",
+            a_sprite_between_two_particle_layers(),
+        );
     }
     println!("\n{passed} passed, {failed} failed");
     if failed > 0 {
@@ -168,6 +173,75 @@ fn shelter_hears_its_reactions() -> Result<(), String> {
         return Err(format!("no messages or no collider hits: {line}"));
     }
     Ok(())
+}
+
+/// `stress --layers`: red particles at z = −1, a grey sprite at z = 0 over the middle, yellow
+/// particles at z = +1. Over the sprite only yellow shows; beside it both do; two draws.
+fn a_sprite_between_two_particle_layers() -> Result<(), String> {
+    let path = std::env::temp_dir().join(format!("ips_layers_{}.png", std::process::id()));
+    let line = run_example(
+        "stress",
+        &[
+            "--n",
+            "20000",
+            "--layers",
+            "--frames",
+            "90",
+            "--screenshot",
+            path.to_str().unwrap(),
+        ],
+    )?;
+    if field(&line, "draws") != Some(2.0) {
+        return Err(format!("expected one draw per layer, two: {line}"));
+    }
+    let image = load_png(&path)?;
+    let _ = std::fs::remove_file(&path);
+    let (w, h) = (image.width(), image.height());
+    let px = |x: u32, y: u32| -> [u8; 3] {
+        let c = image.get_color_at(x, y).expect("pixel").to_srgba();
+        [
+            (c.red * 255.0) as u8,
+            (c.green * 255.0) as u8,
+            (c.blue * 255.0) as u8,
+        ]
+    };
+    let red = |c: [u8; 3]| c[0] > 180 && c[1] < 70 && c[2] < 70;
+    let yellow = |c: [u8; 3]| c[0] > 180 && c[1] > 180 && c[2] < 90;
+    let count = |x0: u32, x1: u32, y0: u32, y1: u32, f: &dyn Fn([u8; 3]) -> bool| {
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| f(px(x, y)))
+            .count()
+    };
+    // The sprite covers the middle 432 × 252 pixels of 1280 × 720; look inside it with a margin.
+    let (cx, cy) = (w / 2, h / 2);
+    let inside = |f: &dyn Fn([u8; 3]) -> bool| count(cx - 200, cx + 200, cy - 110, cy + 110, f);
+    let beside = |f: &dyn Fn([u8; 3]) -> bool| count(0, cx - 240, 0, h, f);
+    let report = format!(
+        "inside: red {}, yellow {}; beside: red {}, yellow {}",
+        inside(&red),
+        inside(&yellow),
+        beside(&red),
+        beside(&yellow)
+    );
+    if inside(&red) > 0 || inside(&yellow) < 100 || beside(&red) < 100 || beside(&yellow) < 100 {
+        return Err(format!("the sprite is not between the layers ({report})"));
+    }
+    Ok(())
+}
+
+/// A PNG file as an image.
+fn load_png(path: &Path) -> Result<Image, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("no screenshot: {e}"))?;
+    Image::from_buffer(
+        &bytes,
+        ImageType::Extension("png"),
+        CompressedImageFormats::NONE,
+        true,
+        ImageSampler::Default,
+        RenderAssetUsages::MAIN_WORLD,
+    )
+    .map_err(|e| e.to_string())
 }
 
 fn fire_and_snow_screenshot() -> Result<(), String> {

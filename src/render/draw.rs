@@ -1,4 +1,4 @@
-//! Draw: bind the view and the masks, then one instanced draw for every particle.
+//! Draw: bind the view and the masks, then one instanced draw per draw group.
 
 use bevy::ecs::query::ROQueryItem;
 use bevy::ecs::system::SystemParamItem;
@@ -10,6 +10,7 @@ use bevy::render::view::ViewUniformOffset;
 
 use super::ParticleRenderStats;
 use super::prepare::{ParticleGpu, ParticleViewBindGroup};
+use super::queue::{GroupIndex, MAX_GROUPS};
 
 /// The draw function of the batch.
 pub type DrawParticles = (
@@ -62,32 +63,41 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleMasksBindGrou
     }
 }
 
-/// Issues the one draw call: 6 vertices per particle from the vertex index, one instance per
-/// particle.
+/// Issues one draw group's instanced draw: 6 vertices per particle from the vertex index, one
+/// instance per particle of the group (the last group also takes any past
+/// [`MAX_GROUPS`](super::queue::MAX_GROUPS)).
 pub struct DrawParticleBatch;
 
 impl<P: PhaseItem> RenderCommand<P> for DrawParticleBatch {
     type Param = (SRes<ParticleGpu>, SRes<ParticleRenderStats>);
     type ViewQuery = ();
-    type ItemQuery = ();
+    type ItemQuery = Read<GroupIndex>;
 
     fn render<'w>(
         _item: &P,
         _view: (),
-        _entity: Option<()>,
+        group: Option<&'w GroupIndex>,
         (gpu, stats): SystemParamItem<'w, '_, Self::Param>,
         pass: &mut TrackedRenderPass<'w>,
     ) -> RenderCommandResult {
         let gpu = gpu.into_inner();
-        let Some(buffer) = gpu.instances.buffer() else {
+        let (Some(buffer), Some(&GroupIndex(k))) = (gpu.instances.buffer(), group) else {
             return RenderCommandResult::Skip;
         };
-        if gpu.count == 0 {
+        let Some(g) = gpu.groups.get(k) else {
+            return RenderCommandResult::Skip;
+        };
+        let end = if k + 1 == MAX_GROUPS {
+            gpu.count
+        } else {
+            g.range.end.min(gpu.count)
+        };
+        if g.range.start >= end {
             return RenderCommandResult::Skip;
         }
         pass.set_vertex_buffer(0, buffer.slice(..));
-        pass.draw(0..6, 0..gpu.count);
-        stats.record_draw(gpu.count);
+        pass.draw(0..6, g.range.start..end);
+        stats.record_draw(end - g.range.start);
         RenderCommandResult::Success
     }
 }

@@ -1,12 +1,14 @@
 //! Extract: the pools of every system, in draw order, into one instance array.
 
+use bevy::camera::visibility::RenderLayers;
 use bevy::prelude::*;
 use bevy::render::Extract;
 use bytemuck::{Pod, Zeroable};
 
 use super::ParticleRenderSettings;
 use crate::sim::{
-    ColorOverLife, ParticlePool, ParticleTexture, SpawnOrderScratch, SystemRegistry, from_rgba8,
+    ColorOverLife, ParticleLayer, ParticlePool, ParticleTexture, SpawnOrderScratch, SystemRegistry,
+    from_rgba8,
 };
 
 /// One particle as the GPU sees it: 16 bytes.
@@ -21,15 +23,26 @@ pub struct ParticleInstance {
     pub color: [u8; 4],
 }
 
+/// One draw: the instances of consecutive systems that share a z and render layers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DrawGroup {
+    /// Its z among the 2D items (the renderer's base z plus the systems' layer).
+    pub z: f32,
+    /// The render layers its systems are on (cameras that see none of them skip it).
+    pub layers: RenderLayers,
+    /// Its instances.
+    pub range: core::ops::Range<u32>,
+}
+
 /// The instances of this frame and the total pool capacity (the GPU buffer's size).
 #[derive(Resource, Default)]
 pub struct ExtractedParticles {
-    /// Every live particle, systems in draw order.
+    /// Every live particle: systems by layer z, then in draw order.
     pub instances: Vec<ParticleInstance>,
+    /// The draws: one per run of systems with the same z and render layers.
+    pub groups: Vec<DrawGroup>,
     /// Sum of the pools' capacities.
     pub capacity: usize,
-    /// The batch's z.
-    pub z: f32,
 }
 
 /// Packs a size and a texture layer into two f16 halves.
@@ -56,58 +69,111 @@ fn half_bits(v: f32) -> u16 {
     (h + round).min(0x7bff) as u16
 }
 
-/// The spawn order of the pool being extracted, kept between frames.
+/// The spawn order of the pool being extracted and the systems' drawing order, kept between
+/// frames.
 #[derive(Default)]
 pub struct DrawOrderScratch {
     order: Vec<u32>,
     scratch: SpawnOrderScratch,
+    systems: Vec<(f32, usize)>,
 }
 
-/// Copies every pool (in [`SystemRegistry`] order, which is draw order) into
-/// [`ExtractedParticles`], with the colour over life and the opacity applied. Within a system,
-/// particles go in spawn order (oldest first, [`ParticlePool::spawn_order_into`]), so the grid's
-/// re-sorting of the pools never changes which overlapping particle is drawn on top.
+type SystemItem = (
+    &'static ParticlePool,
+    &'static ParticleTexture,
+    Option<&'static ColorOverLife>,
+    Option<&'static ParticleLayer>,
+    Option<&'static RenderLayers>,
+);
+
+/// Copies every pool into [`ExtractedParticles`], with the colour over life and the opacity
+/// applied: systems by their layer's z (stable, so [`SystemRegistry`] order, which is draw
+/// order, within a layer), one [`DrawGroup`] per run of systems with the same z and render
+/// layers. Within a system, particles go in spawn order (oldest first,
+/// [`ParticlePool::spawn_order_into`]), so the grid's re-sorting of the pools never changes
+/// which overlapping particle is drawn on top.
 pub fn extract_particles(
     registry: Extract<Option<Res<SystemRegistry>>>,
     settings: Extract<Option<Res<ParticleRenderSettings>>>,
-    systems: Extract<Query<(&ParticlePool, &ParticleTexture, Option<&ColorOverLife>)>>,
+    systems: Extract<Query<SystemItem>>,
     mut out: ResMut<ExtractedParticles>,
     mut draw: Local<DrawOrderScratch>,
 ) {
     out.instances.clear();
+    out.groups.clear();
     out.capacity = 0;
-    out.z = settings.as_ref().map_or(0.0, |s| s.z);
+    let base = settings.as_ref().map_or(0.0, |s| s.z);
     let Some(registry) = registry.as_ref() else {
         return;
     };
-    for entry in registry.entries() {
-        let Ok((pool, texture, over_life)) = systems.get(entry.entity) else {
+    let DrawOrderScratch {
+        order,
+        scratch,
+        systems: ordered,
+    } = &mut *draw;
+    ordered.clear();
+    for (k, entry) in registry.entries().iter().enumerate() {
+        if let Ok((.., layer, _)) = systems.get(entry.entity) {
+            ordered.push((layer.map_or(0.0, |l| l.z), k));
+        }
+    }
+    ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for &(z, k) in ordered.iter() {
+        let Ok((pool, texture, over_life, _, layers)) = systems.get(registry.entity(k)) else {
             continue;
         };
         out.capacity += pool.capacity().max(pool.len());
-        let layer = texture.layer();
-        let positions = pool.positions();
-        let sizes = pool.sizes();
-        let lives = pool.lives();
-        let lifetimes = pool.lifetimes();
-        let colors = pool.colors();
-        out.instances.reserve(pool.len());
-        let DrawOrderScratch { order, scratch } = &mut *draw;
-        pool.spawn_order_into(order, scratch);
-        for &i in order.iter() {
-            let i = i as usize;
-            let f = (lives[i] / lifetimes[i]).clamp(0.0, 1.0);
-            let mut c = colors[i];
-            if let Some(col) = over_life {
-                let rgb = col.at(from_rgba8(c), f);
-                c = crate::sim::to_rgba8(rgb);
-            }
-            c[3] = (f * c[3] as f32 + 0.5) as u8;
-            out.instances.push(ParticleInstance {
-                position: positions[i].to_array(),
-                size_layer: pack_size_layer(sizes[i], layer),
-                color: c,
-            });
+        let start = out.instances.len() as u32;
+        push_pool(
+            &mut out.instances,
+            pool,
+            texture.layer(),
+            over_life,
+            (order, scratch),
+        );
+        let end = out.instances.len() as u32;
+        let layers = layers.cloned().unwrap_or_default();
+        let z = base + z;
+        match out.groups.last_mut() {
+            Some(g) if g.z == z && g.layers == layers => g.range.end = end,
+            _ if start == end => {}
+            _ => out.groups.push(DrawGroup {
+                z,
+                layers,
+                range: start..end,
+            }),
         }
+    }
+}
+
+/// Appends the instances of `pool` in spawn order.
+fn push_pool(
+    out: &mut Vec<ParticleInstance>,
+    pool: &ParticlePool,
+    layer: u32,
+    over_life: Option<&ColorOverLife>,
+    (order, scratch): (&mut Vec<u32>, &mut SpawnOrderScratch),
+) {
+    let positions = pool.positions();
+    let sizes = pool.sizes();
+    let lives = pool.lives();
+    let lifetimes = pool.lifetimes();
+    let colors = pool.colors();
+    out.reserve(pool.len());
+    pool.spawn_order_into(order, scratch);
+    for &i in order.iter() {
+        let i = i as usize;
+        let f = (lives[i] / lifetimes[i]).clamp(0.0, 1.0);
+        let mut c = colors[i];
+        if let Some(col) = over_life {
+            let rgb = col.at(from_rgba8(c), f);
+            c = crate::sim::to_rgba8(rgb);
+        }
+        c[3] = (f * c[3] as f32 + 0.5) as u8;
+        out.push(ParticleInstance {
+            position: positions[i].to_array(),
+            size_layer: pack_size_layer(sizes[i], layer),
+            color: c,
+        });
     }
 }

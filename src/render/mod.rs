@@ -81,7 +81,8 @@ impl ParticleRenderStats {
 /// How the particles are drawn.
 #[derive(Resource, Clone, Copy, Debug, PartialEq, Reflect)]
 pub struct ParticleRenderSettings {
-    /// The z of the particle batch among other 2D items (sprites, meshes).
+    /// The base z of the particles among other 2D items (sprites, meshes): each system is drawn
+    /// at this plus its [`ParticleLayer`](crate::sim::ParticleLayer)'s z.
     pub z: f32,
 }
 
@@ -148,7 +149,10 @@ impl Plugin for IpsRenderPlugin {
             .add_render_command::<Transparent2d, draw::DrawParticles>()
             .add_systems(
                 bevy::render::RenderStartup,
-                (pipeline::init_particle_pipeline, queue::spawn_batch_entity),
+                (
+                    pipeline::init_particle_pipeline,
+                    queue::spawn_batch_entities,
+                ),
             )
             .add_systems(ExtractSchedule, extract::extract_particles)
             .add_systems(

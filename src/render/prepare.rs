@@ -24,6 +24,8 @@ pub struct ParticleGpu {
     pub instances: RawBufferVec<ParticleInstance>,
     /// Instances written this frame.
     pub count: u32,
+    /// This frame's draws (z, render layers, instance range), as extracted.
+    pub groups: Vec<super::extract::DrawGroup>,
     /// The masks bind group, made once the texture is on the GPU.
     pub masks: Option<BindGroup>,
     /// Buffer reallocations so far.
@@ -36,6 +38,7 @@ impl Default for ParticleGpu {
         Self {
             instances: RawBufferVec::new(BufferUsages::VERTEX),
             count: 0,
+            groups: Vec::new(),
             masks: None,
             reallocations: 0,
             reserved: 0,
@@ -56,6 +59,7 @@ pub fn prepare_particle_buffer(
 ) {
     let gpu = &mut *gpu;
     gpu.count = extracted.instances.len() as u32;
+    core::mem::swap(&mut gpu.groups, &mut extracted.groups);
     if gpu.count == 0 {
         return;
     }

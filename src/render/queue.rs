@@ -1,5 +1,7 @@
-//! Queue: one `Transparent2d` item per view for the whole batch.
+//! Queue: one `Transparent2d` item per view and draw group (one in all when every system shares
+//! a layer).
 
+use bevy::camera::visibility::RenderLayers;
 use bevy::core_pipeline::core_2d::Transparent2d;
 use bevy::math::FloatOrd;
 use bevy::prelude::*;
@@ -13,14 +15,25 @@ use super::extract::ExtractedParticles;
 use super::pipeline::{ParticlePipeline, ParticlePipelineKey};
 use super::prepare::ParticleGpu;
 
-/// The render-world entity the batch's phase items point at.
-#[derive(Resource)]
-pub struct ParticleBatchEntity(pub Entity);
+/// At most this many draw groups a frame (distinct layers in use); systems past it are drawn
+/// with the last group's item, at its z.
+pub const MAX_GROUPS: usize = 64;
 
-/// `RenderStartup`: spawns the batch entity.
-pub fn spawn_batch_entity(mut commands: Commands) {
-    let e = commands.spawn_empty().id();
-    commands.insert_resource(ParticleBatchEntity(e));
+/// The render-world entities the draw groups' phase items point at: entity `k` carries
+/// [`GroupIndex`] `k`.
+#[derive(Resource)]
+pub struct ParticleBatchEntities(pub Vec<Entity>);
+
+/// Which draw group a phase item draws.
+#[derive(Component, Clone, Copy, Debug)]
+pub struct GroupIndex(pub usize);
+
+/// `RenderStartup`: spawns the group entities.
+pub fn spawn_batch_entities(mut commands: Commands) {
+    let entities = (0..MAX_GROUPS)
+        .map(|k| commands.spawn(GroupIndex(k)).id())
+        .collect();
+    commands.insert_resource(ParticleBatchEntities(entities));
 }
 
 /// `Queue`: one item per view that has a 2D transparent phase.
@@ -32,15 +45,16 @@ pub fn queue_particles(
     pipeline_cache: Res<PipelineCache>,
     gpu: Res<ParticleGpu>,
     extracted: Res<ExtractedParticles>,
-    batch: Res<ParticleBatchEntity>,
+    batch: Res<ParticleBatchEntities>,
     mut phases: ResMut<ViewSortedRenderPhases<Transparent2d>>,
-    views: Query<(&ExtractedView, &Msaa)>,
+    views: Query<(&ExtractedView, &Msaa, Option<&RenderLayers>)>,
 ) {
-    if gpu.count == 0 || gpu.masks.is_none() {
+    if extracted.instances.is_empty() || gpu.masks.is_none() {
         return;
     }
     let draw = draw_functions.read().id::<DrawParticles>();
-    for (view, msaa) in &views {
+    let seen_by_default = RenderLayers::default();
+    for (view, msaa, view_layers) in &views {
         let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
             continue;
         };
@@ -49,15 +63,22 @@ pub fn queue_particles(
             samples: msaa.samples(),
         };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
-        phase.add_transient(Transparent2d {
-            sort_key: FloatOrd(extracted.z),
-            entity: (batch.0, MainEntity::from(Entity::PLACEHOLDER)),
-            pipeline: id,
-            draw_function: draw,
-            batch_range: 0..1,
-            extracted_index: usize::MAX,
-            extra_index: PhaseItemExtraIndex::None,
-            indexed: false,
-        });
+        let view_layers = view_layers.unwrap_or(&seen_by_default);
+        // This frame's groups: `Queue` runs before `Prepare` moves them to the GPU side.
+        for (k, group) in extracted.groups.iter().enumerate().take(MAX_GROUPS) {
+            if !group.layers.intersects(view_layers) {
+                continue;
+            }
+            phase.add_transient(Transparent2d {
+                sort_key: FloatOrd(group.z),
+                entity: (batch.0[k], MainEntity::from(Entity::PLACEHOLDER)),
+                pipeline: id,
+                draw_function: draw,
+                batch_range: 0..1,
+                extracted_index: usize::MAX,
+                extra_index: PhaseItemExtraIndex::None,
+                indexed: false,
+            });
+        }
     }
 }

@@ -48,7 +48,7 @@ impl Default for SceneParams {
 pub struct Scene {
     /// The scene's name, as the runner takes it.
     pub name: &'static str,
-    /// The world bounds the scene is laid out in (put them in [`IpsConfig::bounds`]).
+    /// The world bounds the scene is laid out in (put them in [`IpsConfig::bounds`](crate::IpsConfig::bounds)).
     pub bounds: Rect,
     /// The systems, with their emitters.
     pub systems: Vec<Preset>,

@@ -22,9 +22,11 @@ pub const TORCH: Vec2 = Vec2::new(0.35, -0.45);
 
 impl Scene {
     /// The shelter, in pixels ([`SHELTER_UNITS`] a thesis unit): rain over the whole world
-    /// (capacity and rate times `params.scale`), a campfire the rain puts out (rules that
-    /// notify: the game hears every drop that hits the fire), a house whose roof (two sloped
-    /// colliders) kills the rain, and a torch collider that turns rain into steam.
+    /// (capacity and rate times `params.scale`), a campfire the rain puts out (its rules notify:
+    /// `fire+rain` under exact methods, `fire dies` and `rain dies` under the probabilistic one,
+    /// so the game hears every drop that hits the fire), a house whose roof (two sloped
+    /// colliders, "roof stops rain") kills the rain, and a torch collider that turns rain into
+    /// steam ("torch boils rain", whose hits notify).
     pub fn shelter(params: SceneParams) -> Scene {
         let bounds = world(&params);
         let fire = presets::fire().at(CAMPFIRE);

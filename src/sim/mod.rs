@@ -29,7 +29,7 @@ pub use pool::{
 pub use presets::Preset;
 pub use registry::{RegistryEntry, SystemRegistry};
 pub use system::{
-    Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem, ParticleTexture,
+    Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleLayer, ParticleSystem, ParticleTexture,
 };
 pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8};
 pub use units::check_scale;
@@ -58,6 +58,7 @@ impl Plugin for SimPlugin {
             .init_resource::<CellKeying>()
             .init_resource::<BurstQueue>()
             .register_type::<OneShot>()
+            .register_type::<ParticleLayer>()
             .register_type::<crate::config::BoundsFollow>()
             .register_type::<ParticleSystem>()
             .register_type::<Emitter>()

@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use super::emitter::{EmitsInto, Emitter, EmitterShape};
 use super::pool::{OverflowPolicy, ParticlePool};
 use super::system::{
-    Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem, ParticleTexture,
+    Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleLayer, ParticleSystem, ParticleTexture,
 };
 use super::template::{ColorDist, ParticleTemplate, UniformF32};
 use crate::error::IpsError;
@@ -32,6 +32,8 @@ pub struct Preset {
     pub edge: EdgeBehavior,
     /// Alpha-mask texture.
     pub texture: ParticleTexture,
+    /// The drawing layer (`None`: z = 0 with the others).
+    pub layer: Option<ParticleLayer>,
     /// An emitter and its position, if any.
     pub emitter: Option<(Emitter, Vec2)>,
 }
@@ -49,8 +51,15 @@ impl Preset {
             color_over_life: None,
             edge: EdgeBehavior::Die,
             texture: ParticleTexture::SoftCircle,
+            layer: None,
             emitter: None,
         }
+    }
+
+    /// Draws the system at `z` among the game's 2D items ([`ParticleLayer`], builder style).
+    pub fn with_z(mut self, z: f32) -> Self {
+        self.layer = Some(ParticleLayer { z });
+        self
     }
 
     /// Sets the pool capacity.
@@ -166,6 +175,9 @@ impl Preset {
         }
         if let Some(c) = self.color_over_life {
             e.insert(c);
+        }
+        if let Some(l) = self.layer {
+            e.insert(l);
         }
         let id = e.id();
         if let Some((emitter, pos)) = self.emitter {

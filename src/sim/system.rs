@@ -41,6 +41,18 @@ impl ParticleSystem {
     }
 }
 
+/// Where a system is drawn among the game's 2D items: its particles are drawn at this z (plus
+/// the renderer's base z), so rain can fall in front of a sprite and fire burn behind it. The
+/// renderer issues one instanced draw per distinct layer in use (one in all when the systems
+/// share one, as in every thesis scene); within a layer, systems draw in their draw order.
+/// Without the component a system is at z = 0.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
+#[reflect(Component)]
+pub struct ParticleLayer {
+    /// The layer's z.
+    pub z: f32,
+}
+
 /// Constant acceleration (e.g. gravity) in world units per second squared.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
 pub struct Acceleration(pub Vec2);

@@ -40,6 +40,7 @@ fn prelude_names_do_not_clash_with_bevys(
     _: IpsConfig,
     _: IpsBurst,
     _: OneShot,
+    _: ParticleLayer,
     _: IpsError,
     _: IpsPlugin,
     _: IpsSystems,

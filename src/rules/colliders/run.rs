@@ -75,6 +75,7 @@ pub(crate) struct ColliderScratch {
     placed: Vec<(Entity, Placed)>,
     mine: Vec<usize>,
     start: Vec<u32>,
+    fill: Vec<u32>,
     list: Vec<u32>,
     names: Vec<Arc<str>>,
     warned: Vec<bool>,
@@ -215,11 +216,13 @@ fn cells_of_colliders(s: &mut ColliderScratch, grid: &ParticleGrid, system: usiz
     }
     s.list.clear();
     s.list.resize(s.start[cells] as usize, 0);
-    let mut fill = s.start.clone();
+    // The scatter's cursors, in a buffer kept between ticks.
+    s.fill.clear();
+    s.fill.extend_from_slice(&s.start);
     for &m in &s.mine {
         for c in range(&s.placed[m].1) {
-            s.list[fill[c] as usize] = m as u32;
-            fill[c] += 1;
+            s.list[s.fill[c] as usize] = m as u32;
+            s.fill[c] += 1;
         }
     }
 }

@@ -191,24 +191,9 @@ fn move_torch(
     if typing {
         return;
     }
-    let mut d = Vec2::ZERO;
-    for (k, v) in [
-        (KeyCode::KeyA, -Vec2::X),
-        (KeyCode::ArrowLeft, -Vec2::X),
-        (KeyCode::KeyD, Vec2::X),
-        (KeyCode::ArrowRight, Vec2::X),
-        (KeyCode::KeyW, Vec2::Y),
-        (KeyCode::ArrowUp, Vec2::Y),
-        (KeyCode::KeyS, -Vec2::Y),
-        (KeyCode::ArrowDown, -Vec2::Y),
-    ] {
-        if keys.pressed(k) {
-            d += v;
-        }
-    }
+    let d = common::wasd(&keys);
     let b = THESIS_BOUNDS;
-    let p = (t.translation.truncate() + d.normalize_or_zero() * TORCH_SPEED * time.delta_secs())
-        .clamp(b.min, b.max);
+    let p = (t.translation.truncate() + d * TORCH_SPEED * time.delta_secs()).clamp(b.min, b.max);
     t.translation = p.extend(0.0);
 }
 

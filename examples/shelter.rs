@@ -209,20 +209,6 @@ fn move_torch(
     if wants.wants_any_keyboard_input() {
         return;
     }
-    let mut d = Vec2::ZERO;
-    for (k, v) in [
-        (KeyCode::KeyA, -Vec2::X),
-        (KeyCode::ArrowLeft, -Vec2::X),
-        (KeyCode::KeyD, Vec2::X),
-        (KeyCode::ArrowRight, Vec2::X),
-        (KeyCode::KeyW, Vec2::Y),
-        (KeyCode::ArrowUp, Vec2::Y),
-        (KeyCode::KeyS, -Vec2::Y),
-        (KeyCode::ArrowDown, -Vec2::Y),
-    ] {
-        if keys.pressed(k) {
-            d += v;
-        }
-    }
-    t.translation += (d.normalize_or_zero() * TORCH_SPEED * time.delta_secs()).extend(0.0);
+    let d = common::wasd(&keys);
+    t.translation += (d * TORCH_SPEED * time.delta_secs()).extend(0.0);
 }

@@ -194,25 +194,12 @@ fn a_sprite_between_two_particle_layers() -> Result<(), String> {
     if field(&line, "draws") != Some(2.0) {
         return Err(format!("expected one draw per layer, two: {line}"));
     }
-    let image = load_png(&path)?;
+    let shot = Shot::load(&path)?;
     let _ = std::fs::remove_file(&path);
-    let (w, h) = (image.width(), image.height());
-    let px = |x: u32, y: u32| -> [u8; 3] {
-        let c = image.get_color_at(x, y).expect("pixel").to_srgba();
-        [
-            (c.red * 255.0) as u8,
-            (c.green * 255.0) as u8,
-            (c.blue * 255.0) as u8,
-        ]
-    };
+    let (w, h) = shot.size();
     let red = |c: [u8; 3]| c[0] > 180 && c[1] < 70 && c[2] < 70;
     let yellow = |c: [u8; 3]| c[0] > 180 && c[1] > 180 && c[2] < 90;
-    let count = |x0: u32, x1: u32, y0: u32, y1: u32, f: &dyn Fn([u8; 3]) -> bool| {
-        (y0..y1)
-            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
-            .filter(|&(x, y)| f(px(x, y)))
-            .count()
-    };
+    let count = |x0, x1, y0, y1, f: &dyn Fn([u8; 3]) -> bool| shot.count(x0, x1, y0, y1, f);
     // The sprite covers the middle 432 × 252 pixels of 1280 × 720; look inside it with a margin.
     let (cx, cy) = (w / 2, h / 2);
     let inside = |f: &dyn Fn([u8; 3]) -> bool| count(cx - 200, cx + 200, cy - 110, cy + 110, f);
@@ -230,18 +217,50 @@ fn a_sprite_between_two_particle_layers() -> Result<(), String> {
     Ok(())
 }
 
-/// A PNG file as an image.
-fn load_png(path: &Path) -> Result<Image, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("no screenshot: {e}"))?;
-    Image::from_buffer(
-        &bytes,
-        ImageType::Extension("png"),
-        CompressedImageFormats::NONE,
-        true,
-        ImageSampler::Default,
-        RenderAssetUsages::MAIN_WORLD,
-    )
-    .map_err(|e| e.to_string())
+/// A screenshot, read by pixel.
+struct Shot(Image);
+
+impl Shot {
+    /// The PNG at `path`.
+    fn load(path: &Path) -> Result<Self, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("no screenshot: {e}"))?;
+        Image::from_buffer(
+            &bytes,
+            ImageType::Extension("png"),
+            CompressedImageFormats::NONE,
+            true,
+            ImageSampler::Default,
+            RenderAssetUsages::MAIN_WORLD,
+        )
+        .map(Shot)
+        .map_err(|e| e.to_string())
+    }
+
+    /// Width and height.
+    fn size(&self) -> (u32, u32) {
+        (self.0.width(), self.0.height())
+    }
+
+    /// The sRGB colour at `(x, y)`, 8 bits a channel.
+    fn px(&self, x: u32, y: u32) -> [u8; 3] {
+        let c = self.0.get_color_at(x, y).expect("pixel").to_srgba();
+        [
+            (c.red * 255.0) as u8,
+            (c.green * 255.0) as u8,
+            (c.blue * 255.0) as u8,
+        ]
+    }
+
+    /// The pixels of `x0..x1` × `y0..y1` for which `f` holds.
+    fn count(&self, x0: u32, x1: u32, y0: u32, y1: u32, f: &dyn Fn([u8; 3]) -> bool) -> u32 {
+        let mut n = 0;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                n += f(self.px(x, y)) as u32;
+            }
+        }
+        n
+    }
 }
 
 fn fire_and_snow_screenshot() -> Result<(), String> {
@@ -253,38 +272,13 @@ fn fire_and_snow_screenshot() -> Result<(), String> {
     if field(&line, "draws") != Some(1.0) {
         return Err(format!("expected exactly one particle draw call: {line}"));
     }
-    let bytes = std::fs::read(&path).map_err(|e| format!("no screenshot: {e}"))?;
+    let shot = Shot::load(&path)?;
     let _ = std::fs::remove_file(&path);
-    let image = Image::from_buffer(
-        &bytes,
-        ImageType::Extension("png"),
-        CompressedImageFormats::NONE,
-        true,
-        ImageSampler::Default,
-        RenderAssetUsages::MAIN_WORLD,
-    )
-    .map_err(|e| e.to_string())?;
-    let (w, h) = (image.width(), image.height());
-    let px = |x: u32, y: u32| -> [u8; 3] {
-        let c = image.get_color_at(x, y).expect("pixel").to_srgba();
-        [
-            (c.red * 255.0) as u8,
-            (c.green * 255.0) as u8,
-            (c.blue * 255.0) as u8,
-        ]
-    };
+    let (w, h) = shot.size();
     let fire_like = |c: [u8; 3]| c[0] > 150 && c[2] < 80 && c[1] < c[0];
     let snow_like = |c: [u8; 3]| c.iter().all(|&v| v > 200);
     let background = |c: [u8; 3]| c.iter().all(|&v| (20..=32).contains(&v));
-    let count = |x0: u32, x1: u32, y0: u32, y1: u32, f: &dyn Fn([u8; 3]) -> bool| {
-        let mut n = 0;
-        for y in y0..y1 {
-            for x in x0..x1 {
-                n += f(px(x, y)) as u32;
-            }
-        }
-        n
-    };
+    let count = |x0, x1, y0, y1, f: &dyn Fn([u8; 3]) -> bool| shot.count(x0, x1, y0, y1, f);
     // Fire: orange-to-red near the bottom centre (the fire sits at y = -0.8 of ±1).
     let fire = count(w / 2 - 120, w / 2 + 120, h * 3 / 5, h * 19 / 20, &fire_like);
     let reds = count(w / 2 - 120, w / 2 + 120, h / 3, h * 19 / 20, &|c| {

@@ -138,6 +138,26 @@ pub fn example_app(
     app
 }
 
+/// The unit direction WASD or the arrow keys point (zero when none or opposite keys are held).
+pub fn wasd(keys: &ButtonInput<KeyCode>) -> Vec2 {
+    let mut d = Vec2::ZERO;
+    for (k, v) in [
+        (KeyCode::KeyA, -Vec2::X),
+        (KeyCode::ArrowLeft, -Vec2::X),
+        (KeyCode::KeyD, Vec2::X),
+        (KeyCode::ArrowRight, Vec2::X),
+        (KeyCode::KeyW, Vec2::Y),
+        (KeyCode::ArrowUp, Vec2::Y),
+        (KeyCode::KeyS, -Vec2::Y),
+        (KeyCode::ArrowDown, -Vec2::Y),
+    ] {
+        if keys.pressed(k) {
+            d += v;
+        }
+    }
+    d.normalize_or_zero()
+}
+
 /// Frame counting, the screenshot and the exit.
 #[derive(Resource)]
 struct RunState {

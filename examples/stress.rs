@@ -6,8 +6,10 @@
 //! `--layers` draws the red system at z = −1 and the yellow one at z = +1 with a grey sprite at
 //! z = 0 over the middle of the screen: yellow in front of it, red hidden behind it (two draws).
 //!
+//! `--blend alpha|additive|multiply` draws both systems with that blend mode.
+//!
 //! Keys: M next detection method, Space pause, R reset. Options: `--n N`, `--layers`,
-//! `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
+//! `--blend MODE`, `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
 
 mod cli;
 mod common;
@@ -19,12 +21,23 @@ use bevy_ips::scenes::{Scene, SceneParams};
 fn main() {
     let mut n = 10_000usize;
     let mut layers = false;
+    let mut blend = ParticleBlend::Alpha;
     let args = common::parse_args_with(
         "stress",
-        "Usage: stress [OPTIONS]\n\nTwo soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --layers           red behind a grey sprite, yellow in front of it",
+        "Usage: stress [OPTIONS]\n\nTwo soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --layers           red behind a grey sprite, yellow in front of it\n  --blend MODE       alpha (default), additive or multiply",
         |cli, flag| {
             if flag == "layers" {
                 layers = true;
+                return true;
+            }
+            if flag == "blend" {
+                let v: String = cli.value("blend");
+                match ParticleBlend::ALL.into_iter().find(|b| b.name() == v) {
+                    Some(b) => blend = b,
+                    None => cli.fail(format!(
+                        "--blend: expected alpha, additive or multiply, got '{v}'"
+                    )),
+                }
                 return true;
             }
             if flag != "n" {
@@ -49,6 +62,9 @@ fn main() {
         // The empty frame: no systems at all.
         scene.systems.clear();
         scene.rules.clear();
+    }
+    for p in &mut scene.systems {
+        p.blend = blend;
     }
     if layers {
         for (p, z) in scene.systems.iter_mut().zip([-1.0, 1.0]) {

@@ -89,7 +89,7 @@ pub mod prelude {
         EmitterShape, Emitters, OverflowPolicy, Particle, ParticlePool, ParticleSystem,
         ParticleTemplate, ParticleTexture, Preset, SystemRegistry, UniformF32,
     };
-    pub use crate::sim::{IpsBurst, IpsCommandsExt, OneShot, ParticleLayer};
+    pub use crate::sim::{IpsBurst, IpsCommandsExt, OneShot, ParticleBlend, ParticleLayer};
     pub use crate::stats::IpsStats;
     pub use crate::{IpsConfig, IpsError, IpsPlugin, IpsSystems, IpsTick};
 }

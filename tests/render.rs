@@ -56,6 +56,10 @@ fn main() {
             "a_sprite_between_two_particle_layers",
             a_sprite_between_two_particle_layers(),
         );
+        check(
+            "additive_adds_light_and_multiply_tints",
+            additive_adds_light_and_multiply_tints(),
+        );
     }
     println!("\n{passed} passed, {failed} failed");
     if failed > 0 {
@@ -213,6 +217,58 @@ fn a_sprite_between_two_particle_layers() -> Result<(), String> {
     );
     if inside(&red) > 0 || inside(&yellow) < 100 || beside(&red) < 100 || beside(&yellow) < 100 {
         return Err(format!("the sprite is not between the layers ({report})"));
+    }
+    Ok(())
+}
+
+/// `stress --layers --blend additive` and `--blend multiply`: the yellow particles over the grey
+/// sprite (sRGB 0.5). Additive adds light: no channel of any pixel there goes below the grey
+/// (blue stays the grey's, since yellow has none) and many get brighter. Multiply tints: no
+/// channel goes above the grey, and blue falls where particles are. Alpha blending (the layers
+/// test) darkens blue and brightens red, which neither of these allows. Both still draw two
+/// layers, each in one draw.
+fn additive_adds_light_and_multiply_tints() -> Result<(), String> {
+    let shot = |blend: &str| -> Result<Shot, String> {
+        let path = std::env::temp_dir().join(format!("ips_{blend}_{}.png", std::process::id()));
+        let args = [
+            "--n", "20000", "--layers", "--blend", blend, "--frames", "90",
+        ];
+        let mut args = args.to_vec();
+        args.extend(["--screenshot", path.to_str().unwrap()]);
+        let line = run_example("stress", &args)?;
+        if field(&line, "draws") != Some(2.0) {
+            return Err(format!("{blend}: expected two draws: {line}"));
+        }
+        let shot = Shot::load(&path)?;
+        let _ = std::fs::remove_file(&path);
+        Ok(shot)
+    };
+    let additive = shot("additive")?;
+    let (w, h) = additive.size();
+    let (cx, cy) = (w / 2, h / 2);
+    // The sprite's sRGB 0.5, as read back (within 3 levels).
+    let grey = 127;
+    let inside = |s: &Shot, f: &dyn Fn([i32; 3]) -> bool| {
+        s.count(cx - 200, cx + 200, cy - 110, cy + 110, &|c| {
+            f(c.map(i32::from))
+        })
+    };
+    let darker = |c: [i32; 3]| c.iter().any(|&v| v + 3 < grey);
+    let brighter = |c: [i32; 3]| c[0] > grey + 40 && c[1] > grey + 40;
+    let (dark, bright) = (inside(&additive, &darker), inside(&additive, &brighter));
+    if dark > 0 || bright < 100 {
+        return Err(format!(
+            "additive: over grey {grey}, {dark} pixels darker (want 0), {bright} brighter (want >= 100)"
+        ));
+    }
+    let multiply = shot("multiply")?;
+    let lighter = |c: [i32; 3]| c.iter().any(|&v| v > grey + 3);
+    let tinted = |c: [i32; 3]| c[2] + 30 < grey && c[0] + 3 >= grey;
+    let (light, tint) = (inside(&multiply, &lighter), inside(&multiply, &tinted));
+    if light > 0 || tint < 100 {
+        return Err(format!(
+            "multiply: over grey {grey}, {light} pixels lighter (want 0), {tint} tinted yellow (want >= 100)"
+        ));
     }
     Ok(())
 }

@@ -63,7 +63,7 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleMasksBindGrou
     }
 }
 
-/// Issues one draw group's instanced draw: 6 vertices per particle from the vertex index, one
+/// Issues one draw group's instanced draw: 3 vertices (one triangle) per particle, one
 /// instance per particle of the group (the last group also takes any past
 /// [`MAX_GROUPS`](super::queue::MAX_GROUPS)).
 pub struct DrawParticleBatch;
@@ -96,7 +96,7 @@ impl<P: PhaseItem> RenderCommand<P> for DrawParticleBatch {
             return RenderCommandResult::Skip;
         }
         pass.set_vertex_buffer(0, buffer.slice(..));
-        pass.draw(0..6, g.range.start..end);
+        pass.draw(0..3, g.range.start..end);
         stats.record_draw(end - g.range.start);
         RenderCommandResult::Success
     }

@@ -7,8 +7,8 @@ use bytemuck::{Pod, Zeroable};
 
 use super::ParticleRenderSettings;
 use crate::sim::{
-    ColorOverLife, ParticleLayer, ParticlePool, ParticleTexture, SpawnOrderScratch, SystemRegistry,
-    from_rgba8,
+    ColorOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleTexture, SpawnOrderScratch,
+    SystemRegistry, from_rgba8,
 };
 
 /// One particle as the GPU sees it: 16 bytes.
@@ -17,19 +17,23 @@ use crate::sim::{
 pub struct ParticleInstance {
     /// Centre, world units.
     pub position: [f32; 2],
-    /// Low half: size as f16; high half: texture layer as f16.
-    pub size_layer: u32,
+    /// Bits 0–15: size as f16; bits 16–23: texture layer; bit 24: additive (the premultiplied
+    /// colour's alpha is written as 0).
+    pub size_look: u32,
     /// sRGB colour (8 bits a channel), alpha = opacity.
     pub color: [u8; 4],
 }
 
-/// One draw: the instances of consecutive systems that share a z and render layers.
+/// One draw: the instances of consecutive systems that share a z, render layers and blend
+/// state (alpha and additive share one; multiply has its own).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DrawGroup {
     /// Its z among the 2D items (the renderer's base z plus the systems' layer).
     pub z: f32,
     /// The render layers its systems are on (cameras that see none of them skip it).
     pub layers: RenderLayers,
+    /// Drawn with the multiply blend state.
+    pub multiply: bool,
     /// Its instances.
     pub range: core::ops::Range<u32>,
 }
@@ -45,11 +49,9 @@ pub struct ExtractedParticles {
     pub capacity: usize,
 }
 
-/// Packs a size and a texture layer into two f16 halves.
-pub fn pack_size_layer(size: f32, layer: u32) -> u32 {
-    let lo = half_bits(size);
-    let hi = half_bits(layer as f32);
-    (lo as u32) | ((hi as u32) << 16)
+/// Packs a size (f16), a texture layer (8 bits, at most 255) and the additive flag.
+pub fn pack_size_look(size: f32, layer: u32, additive: bool) -> u32 {
+    half_bits(size) as u32 | (layer.min(255) << 16) | ((additive as u32) << 24)
 }
 
 /// IEEE 754 binary16 bits of a non-negative finite `v` (round to nearest, flush tiny values to
@@ -81,6 +83,7 @@ pub struct DrawOrderScratch {
 type SystemItem = (
     &'static ParticlePool,
     &'static ParticleTexture,
+    Option<&'static ParticleBlend>,
     Option<&'static ColorOverLife>,
     Option<&'static ParticleLayer>,
     Option<&'static RenderLayers>,
@@ -119,38 +122,45 @@ pub fn extract_particles(
     }
     ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
     for &(z, k) in ordered.iter() {
-        let Ok((pool, texture, over_life, _, layers)) = systems.get(registry.entity(k)) else {
+        let Ok((pool, texture, blend, over_life, _, layers)) = systems.get(registry.entity(k))
+        else {
             continue;
         };
+        let blend = blend.copied().unwrap_or_default();
         out.capacity += pool.capacity().max(pool.len());
         let start = out.instances.len() as u32;
         push_pool(
             &mut out.instances,
             pool,
-            texture.layer(),
+            pack_size_look(0.0, texture.layer(), blend == ParticleBlend::Additive),
             over_life,
             (order, scratch),
         );
         let end = out.instances.len() as u32;
         let layers = layers.cloned().unwrap_or_default();
         let z = base + z;
+        let multiply = blend == ParticleBlend::Multiply;
         match out.groups.last_mut() {
-            Some(g) if g.z == z && g.layers == layers => g.range.end = end,
+            Some(g) if g.z == z && g.layers == layers && g.multiply == multiply => {
+                g.range.end = end
+            }
             _ if start == end => {}
             _ => out.groups.push(DrawGroup {
                 z,
                 layers,
+                multiply,
                 range: start..end,
             }),
         }
     }
 }
 
-/// Appends the instances of `pool` in spawn order.
+/// Appends the instances of `pool` in spawn order; `look` is the system's packed layer and
+/// blend flag (size 0).
 fn push_pool(
     out: &mut Vec<ParticleInstance>,
     pool: &ParticlePool,
-    layer: u32,
+    look: u32,
     over_life: Option<&ColorOverLife>,
     (order, scratch): (&mut Vec<u32>, &mut SpawnOrderScratch),
 ) {
@@ -172,7 +182,7 @@ fn push_pool(
         c[3] = (f * c[3] as f32 + 0.5) as u8;
         out.push(ParticleInstance {
             position: positions[i].to_array(),
-            size_layer: pack_size_layer(sizes[i], layer),
+            size_look: look | half_bits(sizes[i]) as u32,
             color: c,
         });
     }

@@ -4,7 +4,7 @@
 //! One private file per render phase: `extract` copies the pools into one instance array (16
 //! bytes a particle, systems in draw order), `prepare` uploads it into one persistent GPU buffer
 //! (reallocated only when the total capacity grows) and makes the bind groups, `queue` adds one
-//! `Transparent2d` item per view, `draw` binds and issues `draw(0..6, 0..n)`, and `pipeline`
+//! `Transparent2d` item per view, `draw` binds and issues `draw(0..3, range)` per draw group, and `pipeline`
 //! holds the specialised pipeline. The masks ([`textures`]) are one texture array, so the batch
 //! stays single whatever textures the systems use.
 //!

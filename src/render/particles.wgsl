@@ -1,4 +1,9 @@
 // bevy_ips: every particle of every system in one instanced draw.
+//
+// One triangle per particle (three vertices, half the vertex work and triangle setup of a quad)
+// covering the particle's square; fragments outside the square are discarded. Colours leave the
+// fragment shader premultiplied, so alpha and additive systems share one blend state (ONE,
+// ONE_MINUS_SRC_ALPHA): an additive particle writes alpha 0.
 #import bevy_render::view::View
 
 @group(0) @binding(0) var<uniform> view: View;
@@ -8,17 +13,22 @@
 struct Instance {
     // Centre in world units.
     @location(0) position: vec2<f32>,
-    // Low half: size (f16); high half: texture layer (f16).
-    @location(1) size_layer: u32,
+    // Bits 0-15: size (f16); 16-23: texture layer; 24: additive.
+    @location(1) size_look: u32,
     // sRGB colour, alpha = opacity.
     @location(2) color: vec4<f32>,
 };
 
 struct VertexOutput {
     @builtin(position) clip_position: vec4<f32>,
+    // The particle's square is uv in 0..1; the triangle reaches 2.
     @location(0) uv: vec2<f32>,
+    // Linear colour and opacity.
     @location(1) color: vec4<f32>,
+    // The texture layer, or -1 for the procedural soft circle (layer 0).
     @location(2) @interpolate(flat) layer: i32,
+    // 1 for alpha blending, 0 for additive.
+    @location(3) @interpolate(flat) keep_alpha: f32,
 };
 
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
@@ -29,23 +39,38 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 
 @vertex
 fn vertex(@builtin(vertex_index) vertex_index: u32, instance: Instance) -> VertexOutput {
-    // Two triangles from the vertex index: corners (0,0) (1,0) (1,1) (0,0) (1,1) (0,1).
-    var xs = array<f32, 6>(0.0, 1.0, 1.0, 0.0, 1.0, 0.0);
-    var ys = array<f32, 6>(0.0, 0.0, 1.0, 0.0, 1.0, 1.0);
-    let corner = vec2<f32>(xs[vertex_index], ys[vertex_index]);
-    let size_layer = unpack2x16float(instance.size_layer);
-    let world = instance.position + (corner - vec2<f32>(0.5)) * size_layer.x;
+    // A right triangle with legs of twice the side: corners (0,0) (2,0) (0,2) in square units.
+    let corner = vec2<f32>(f32(vertex_index == 1u) * 2.0, f32(vertex_index == 2u) * 2.0);
+    let size = unpack2x16float(instance.size_look).x;
+    let world = instance.position + (corner - vec2<f32>(0.5)) * size;
     var out: VertexOutput;
     out.clip_position = view.clip_from_world * vec4<f32>(world, 0.0, 1.0);
     out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
     out.color = vec4<f32>(srgb_to_linear(instance.color.rgb), instance.color.a);
-    out.layer = i32(size_layer.y + 0.5);
+    let layer = i32((instance.size_look >> 16u) & 0xffu);
+    out.layer = select(layer, -1, layer == 0);
+    out.keep_alpha = f32(((instance.size_look >> 24u) & 1u) == 0u);
     return out;
 }
 
 @fragment
 fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
-    // The texture is an alpha mask: RGB from the particle, alpha = mask × opacity.
-    let mask = textureSample(masks, masks_sampler, in.uv, in.layer).a;
-    return vec4<f32>(in.color.rgb, in.color.a * mask);
+    var mask: f32;
+    if (in.layer < 0) {
+        // The soft circle: smoothstep of 1 - r, the committed mask's formula.
+        let r = length(in.uv * 2.0 - vec2<f32>(1.0));
+        if (r >= 1.0) {
+            discard;
+        }
+        let t = 1.0 - r;
+        mask = t * t * (3.0 - 2.0 * t);
+    } else {
+        if (any(in.uv > vec2<f32>(1.0)) || any(in.uv < vec2<f32>(0.0))) {
+            discard;
+        }
+        // Level 0 (the masks have no mips): no derivatives, so fine after a discard.
+        mask = textureSampleLevel(masks, masks_sampler, in.uv, in.layer, 0.0).a;
+    }
+    let a = in.color.a * mask;
+    return vec4<f32>(in.color.rgb * a, a * in.keep_alpha);
 }

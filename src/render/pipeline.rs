@@ -5,11 +5,11 @@ use bevy::mesh::VertexBufferLayout;
 use bevy::prelude::*;
 use bevy::render::render_resource::binding_types::{sampler, texture_2d_array, uniform_buffer};
 use bevy::render::render_resource::{
-    BindGroupLayoutDescriptor, BindGroupLayoutEntries, BlendState, ColorTargetState, ColorWrites,
-    CompareFunction, DepthBiasState, DepthStencilState, FragmentState, MultisampleState,
-    PrimitiveState, RenderPipelineDescriptor, SamplerBindingType, ShaderStages,
-    SpecializedRenderPipeline, StencilFaceState, StencilState, TextureFormat, TextureSampleType,
-    VertexAttribute, VertexFormat, VertexState, VertexStepMode,
+    BindGroupLayoutDescriptor, BindGroupLayoutEntries, BlendComponent, BlendFactor, BlendOperation,
+    BlendState, ColorTargetState, ColorWrites, CompareFunction, DepthBiasState, DepthStencilState,
+    FragmentState, MultisampleState, PrimitiveState, RenderPipelineDescriptor, SamplerBindingType,
+    ShaderStages, SpecializedRenderPipeline, StencilFaceState, StencilState, TextureFormat,
+    TextureSampleType, VertexAttribute, VertexFormat, VertexState, VertexStepMode,
 };
 use bevy::render::view::ViewUniform;
 
@@ -29,13 +29,37 @@ pub struct ParticlePipeline {
     shader: Handle<Shader>,
 }
 
-/// What the pipeline is specialised on: the view's colour format and sample count.
+/// What the pipeline is specialised on: the view's colour format and sample count, and the
+/// blend state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ParticlePipelineKey {
     /// The view target's format.
     pub format: TextureFormat,
     /// MSAA samples.
     pub samples: u32,
+    /// Multiply blending (else premultiplied alpha, which also draws additive systems).
+    pub multiply: bool,
+}
+
+/// Premultiplied alpha (`src + dst · (1 − src.a)`: alpha and additive systems), or multiply
+/// (`dst · src + dst · (1 − src.a)` with a premultiplied `src`, so `dst · (1 − a + colour · a)`;
+/// the target's alpha kept).
+fn blend_state(multiply: bool) -> BlendState {
+    if !multiply {
+        return BlendState::PREMULTIPLIED_ALPHA_BLENDING;
+    }
+    BlendState {
+        color: BlendComponent {
+            src_factor: BlendFactor::Dst,
+            dst_factor: BlendFactor::OneMinusSrcAlpha,
+            operation: BlendOperation::Add,
+        },
+        alpha: BlendComponent {
+            src_factor: BlendFactor::Zero,
+            dst_factor: BlendFactor::One,
+            operation: BlendOperation::Add,
+        },
+    }
 }
 
 /// `RenderStartup`: makes the layouts.
@@ -98,7 +122,7 @@ impl SpecializedRenderPipeline for ParticlePipeline {
                 shader: self.shader.clone(),
                 targets: vec![Some(ColorTargetState {
                     format: key.format,
-                    blend: Some(BlendState::ALPHA_BLENDING),
+                    blend: Some(blend_state(key.multiply)),
                     write_mask: ColorWrites::ALL,
                 })],
                 ..default()

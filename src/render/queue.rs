@@ -58,11 +58,18 @@ pub fn queue_particles(
         let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
             continue;
         };
-        let key = ParticlePipelineKey {
+        let mut key = ParticlePipelineKey {
             format: view.target_format,
             samples: msaa.samples(),
+            multiply: false,
         };
-        let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
+        let premultiplied = pipelines.specialize(&pipeline_cache, &pipeline, key);
+        key.multiply = true;
+        let multiply = extracted
+            .groups
+            .iter()
+            .any(|g| g.multiply)
+            .then(|| pipelines.specialize(&pipeline_cache, &pipeline, key));
         let view_layers = view_layers.unwrap_or(&seen_by_default);
         // This frame's groups: `Queue` runs before `Prepare` moves them to the GPU side.
         for (k, group) in extracted.groups.iter().enumerate().take(MAX_GROUPS) {
@@ -72,7 +79,10 @@ pub fn queue_particles(
             phase.add_transient(Transparent2d {
                 sort_key: FloatOrd(group.z),
                 entity: (batch.0[k], MainEntity::from(Entity::PLACEHOLDER)),
-                pipeline: id,
+                pipeline: match (group.multiply, multiply) {
+                    (true, Some(id)) => id,
+                    _ => premultiplied,
+                },
                 draw_function: draw,
                 batch_range: 0..1,
                 extracted_index: usize::MAX,

@@ -1,9 +1,14 @@
 //! The particle alpha masks: generated here, committed as PNGs under `assets/textures/`, and
-//! embedded into the renderer as one two-layer texture array (so all systems draw in one batch).
+//! embedded into the renderer as one texture array, a layer per [`ParticleTexture`] in
+//! [`ParticleTexture::ALL`]'s order (so all systems draw in one batch). The soft circle's layer is
+//! there for completeness: the shader draws that mask procedurally, which is cheaper than a
+//! texture read on a software rasteriser and looks the same.
 
 use bevy::asset::RenderAssetUsages;
 use bevy::image::{CompressedImageFormats, Image, ImageSampler, ImageType};
 use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
+
+use crate::sim::ParticleTexture;
 
 /// Side of each mask in pixels.
 pub const MASK_SIZE: u32 = 64;
@@ -94,14 +99,22 @@ pub fn decode(png: &[u8]) -> Vec<u8> {
     image.data.expect("decoded image has pixels")
 }
 
-/// The texture array of every mask, layer `i` = [`ParticleTexture::layer`](crate::sim::ParticleTexture::layer).
+/// The committed PNG of a mask.
+pub fn mask_png(texture: ParticleTexture) -> &'static [u8] {
+    match texture {
+        ParticleTexture::SoftCircle => SOFT_CIRCLE_PNG,
+        ParticleTexture::Snowflake => SNOWFLAKE_PNG,
+    }
+}
+
+/// The texture array of every mask, layer `i` = [`ParticleTexture::layer`].
 pub fn mask_array() -> Image {
-    let mut data = decode(SOFT_CIRCLE_PNG);
-    data.extend(decode(SNOWFLAKE_PNG));
+    let all = ParticleTexture::ALL;
+    let data: Vec<u8> = all.iter().flat_map(|&t| decode(mask_png(t))).collect();
     let mut image = Image::new(
         Extent3d {
             width: MASK_SIZE,
-            height: MASK_SIZE * 2,
+            height: MASK_SIZE * all.len() as u32,
             depth_or_array_layers: 1,
         },
         TextureDimension::D2,
@@ -111,7 +124,7 @@ pub fn mask_array() -> Image {
     );
     image.sampler = ImageSampler::linear();
     image
-        .reinterpret_stacked_2d_as_array(2)
-        .expect("two square layers stacked vertically");
+        .reinterpret_stacked_2d_as_array(all.len() as u32)
+        .expect("square layers stacked vertically");
     image
 }

@@ -7,6 +7,7 @@ mod cells;
 mod emitter;
 mod hash;
 mod integrate;
+mod look;
 mod pool;
 pub mod presets;
 mod registry;
@@ -19,6 +20,7 @@ pub use cells::CellKeying;
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
+pub use look::{ParticleBlend, ParticleLayer, ParticleTexture};
 pub(crate) use pool::PoolScratch;
 #[cfg(test)]
 pub(crate) use pool::max_of;
@@ -28,9 +30,7 @@ pub use pool::{
 };
 pub use presets::Preset;
 pub use registry::{RegistryEntry, SystemRegistry};
-pub use system::{
-    Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleLayer, ParticleSystem, ParticleTexture,
-};
+pub use system::{Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem};
 pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8};
 pub use units::check_scale;
 
@@ -59,6 +59,8 @@ impl Plugin for SimPlugin {
             .init_resource::<BurstQueue>()
             .register_type::<OneShot>()
             .register_type::<ParticleLayer>()
+            .register_type::<ParticleBlend>()
+            .register_type::<ParticleTexture>()
             .register_type::<crate::config::BoundsFollow>()
             .register_type::<ParticleSystem>()
             .register_type::<Emitter>()

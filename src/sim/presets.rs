@@ -4,10 +4,9 @@
 use bevy::prelude::*;
 
 use super::emitter::{EmitsInto, Emitter, EmitterShape};
+use super::look::{ParticleBlend, ParticleLayer, ParticleTexture};
 use super::pool::{OverflowPolicy, ParticlePool};
-use super::system::{
-    Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleLayer, ParticleSystem, ParticleTexture,
-};
+use super::system::{Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem};
 use super::template::{ColorDist, ParticleTemplate, UniformF32};
 use crate::error::IpsError;
 
@@ -32,6 +31,8 @@ pub struct Preset {
     pub edge: EdgeBehavior,
     /// Alpha-mask texture.
     pub texture: ParticleTexture,
+    /// How it blends with what is behind it.
+    pub blend: ParticleBlend,
     /// The drawing layer (`None`: z = 0 with the others).
     pub layer: Option<ParticleLayer>,
     /// An emitter and its position, if any.
@@ -51,6 +52,7 @@ impl Preset {
             color_over_life: None,
             edge: EdgeBehavior::Die,
             texture: ParticleTexture::SoftCircle,
+            blend: ParticleBlend::Alpha,
             layer: None,
             emitter: None,
         }
@@ -59,6 +61,12 @@ impl Preset {
     /// Draws the system at `z` among the game's 2D items ([`ParticleLayer`], builder style).
     pub fn with_z(mut self, z: f32) -> Self {
         self.layer = Some(ParticleLayer { z });
+        self
+    }
+
+    /// Draws the system with `blend` (e.g. [`ParticleBlend::Additive`] for fire that glows).
+    pub fn with_blend(mut self, blend: ParticleBlend) -> Self {
+        self.blend = blend;
         self
     }
 
@@ -166,7 +174,14 @@ impl Preset {
 
     /// Spawns the system with a pool already made by [`build_pool`](Self::build_pool).
     pub fn spawn_with(self, pool: ParticlePool, commands: &mut Commands) -> Entity {
-        let mut e = commands.spawn((self.system, pool, self.template, self.edge, self.texture));
+        let mut e = commands.spawn((
+            self.system,
+            pool,
+            self.template,
+            self.edge,
+            self.texture,
+            self.blend,
+        ));
         if let Some(a) = self.acceleration {
             e.insert(a);
         }

@@ -6,17 +6,24 @@ use bevy::prelude::*;
 
 use crate::error::{IpsError, finite, non_negative};
 
+use super::look::{ParticleBlend, ParticleTexture};
 use super::pool::ParticlePool;
 use super::template::ParticleTemplate;
 
 /// Marks an entity as one particle system. Its particles live in the [`ParticlePool`] beside it;
 /// its behaviour comes from the other components here ([`Acceleration`], [`Drag`],
-/// [`ColorOverLife`], [`EdgeBehavior`], [`ParticleTexture`]) and its spawn distributions from its
+/// [`ColorOverLife`], [`EdgeBehavior`], [`ParticleTexture`], [`ParticleBlend`]) and its spawn distributions from its
 /// [`ParticleTemplate`]. Emitters feed it through [`EmitsInto`](crate::sim::EmitsInto).
 ///
 /// The name must be unique: reaction rules name systems.
 #[derive(Component, Debug, Clone, PartialEq, Eq, Reflect)]
-#[require(ParticlePool, ParticleTemplate, EdgeBehavior, ParticleTexture)]
+#[require(
+    ParticlePool,
+    ParticleTemplate,
+    EdgeBehavior,
+    ParticleTexture,
+    ParticleBlend
+)]
 pub struct ParticleSystem {
     /// Unique name, used by rules, statistics and the panel.
     pub name: Cow<'static, str>,
@@ -39,18 +46,6 @@ impl ParticleSystem {
         self.draw_order = draw_order;
         self
     }
-}
-
-/// Where a system is drawn among the game's 2D items: its particles are drawn at this z (plus
-/// the renderer's base z), so rain can fall in front of a sprite and fire burn behind it. The
-/// renderer issues one instanced draw per distinct layer in use (one in all when the systems
-/// share one, as in every thesis scene); within a layer, systems draw in their draw order.
-/// Without the component a system is at z = 0.
-#[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
-#[reflect(Component)]
-pub struct ParticleLayer {
-    /// The layer's z.
-    pub z: f32,
 }
 
 /// Constant acceleration (e.g. gravity) in world units per second squared.
@@ -128,17 +123,6 @@ pub enum EdgeBehavior {
     Keep,
 }
 
-/// The alpha-mask texture a system's particles are drawn with (one layer of the renderer's texture
-/// array, so every system still draws in one batch).
-#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
-pub enum ParticleTexture {
-    /// A soft round dot (fire, rain, steam, random).
-    #[default]
-    SoftCircle,
-    /// A six-armed snowflake (snow).
-    Snowflake,
-}
-
 impl EdgeBehavior {
     /// Every behaviour, for pickers.
     pub const ALL: [EdgeBehavior; 4] = [
@@ -156,23 +140,5 @@ impl EdgeBehavior {
             EdgeBehavior::Wrap => "wrap",
             EdgeBehavior::Keep => "keep",
         }
-    }
-}
-
-impl ParticleTexture {
-    /// Every texture, in layer order, for pickers.
-    pub const ALL: [ParticleTexture; 2] = [ParticleTexture::SoftCircle, ParticleTexture::Snowflake];
-
-    /// A short lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            ParticleTexture::SoftCircle => "soft circle",
-            ParticleTexture::Snowflake => "snowflake",
-        }
-    }
-
-    /// The texture-array layer of this texture.
-    pub fn layer(self) -> u32 {
-        self as u32
     }
 }

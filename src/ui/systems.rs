@@ -15,8 +15,8 @@ use super::{emitters, widgets};
 use crate::config::IpsConfig;
 use crate::error::IpsError;
 use crate::sim::{
-    Acceleration, ColorDist, ColorOverLife, Drag, EdgeBehavior, OverflowPolicy, ParticlePool,
-    ParticleSystem, ParticleTemplate, ParticleTexture,
+    Acceleration, ColorDist, ColorOverLife, Drag, EdgeBehavior, OverflowPolicy, ParticleBlend,
+    ParticlePool, ParticleSystem, ParticleTemplate, ParticleTexture,
 };
 
 /// The largest capacity the panel offers (32 bytes a particle: 128 MiB a pool).
@@ -183,7 +183,7 @@ fn motion_controls(
     );
 }
 
-/// The colour a particle fades to and the texture.
+/// The colour a particle fades to, the texture and the blend mode.
 fn look_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity, name: &str) {
     if let Some(&ColorOverLife { mut old }) = world.get::<ColorOverLife>(entity)
         && widgets::color(ui, "colour at death", &mut old)
@@ -197,7 +197,17 @@ fn look_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity, name: &st
         entity,
         ("ips-texture", name),
         "texture",
-        &ParticleTexture::ALL,
+        ParticleTexture::ALL,
+        label,
+    );
+    let label = |b: ParticleBlend| b.name().to_string();
+    pick_component(
+        ui,
+        world,
+        entity,
+        ("ips-blend", name),
+        "blend",
+        &ParticleBlend::ALL,
         label,
     );
 }

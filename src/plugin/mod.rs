@@ -177,6 +177,17 @@ impl Plugin for IpsPlugin {
             app.add_plugins(StatsPlugin { schedule });
         }
         #[cfg(feature = "render")]
-        app.add_plugins(crate::render::IpsRenderPlugin);
+        {
+            use crate::render::ParticleRenderSettings;
+            if !app.world().contains_resource::<ParticleRenderSettings>() {
+                // Ticks in another schedule are frames: nothing to interpolate between.
+                let interpolate = schedule == FixedUpdate.intern();
+                app.insert_resource(ParticleRenderSettings {
+                    interpolate,
+                    ..default()
+                });
+            }
+            app.add_plugins(crate::render::IpsRenderPlugin);
+        }
     }
 }

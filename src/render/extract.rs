@@ -98,6 +98,7 @@ type SystemItem = (
 pub fn extract_particles(
     registry: Extract<Option<Res<SystemRegistry>>>,
     settings: Extract<Option<Res<ParticleRenderSettings>>>,
+    fixed: Extract<Option<Res<Time<Fixed>>>>,
     systems: Extract<Query<SystemItem>>,
     mut out: ResMut<ExtractedParticles>,
     mut draw: Local<DrawOrderScratch>,
@@ -106,6 +107,10 @@ pub fn extract_particles(
     out.groups.clear();
     out.capacity = 0;
     let base = settings.as_ref().map_or(0.0, |s| s.z);
+    let lag = match (settings.as_ref(), fixed.as_ref()) {
+        (Some(s), Some(f)) => s.lag(f),
+        _ => 0.0,
+    };
     let Some(registry) = registry.as_ref() else {
         return;
     };
@@ -134,6 +139,7 @@ pub fn extract_particles(
             pool,
             pack_size_look(0.0, texture.layer(), blend == ParticleBlend::Additive),
             over_life,
+            lag,
             (order, scratch),
         );
         let end = out.instances.len() as u32;
@@ -156,15 +162,18 @@ pub fn extract_particles(
 }
 
 /// Appends the instances of `pool` in spawn order; `look` is the system's packed layer and
-/// blend flag (size 0).
-fn push_pool(
+/// blend flag (size 0); each particle is drawn `lag` seconds back along its velocity, or at its
+/// birth place if it is younger ([`ParticleRenderSettings::interpolate`]).
+pub(crate) fn push_pool(
     out: &mut Vec<ParticleInstance>,
     pool: &ParticlePool,
     look: u32,
     over_life: Option<&ColorOverLife>,
+    lag: f32,
     (order, scratch): (&mut Vec<u32>, &mut SpawnOrderScratch),
 ) {
     let positions = pool.positions();
+    let velocities = pool.velocities();
     let sizes = pool.sizes();
     let lives = pool.lives();
     let lifetimes = pool.lifetimes();
@@ -180,10 +189,79 @@ fn push_pool(
             c = crate::sim::to_rgba8(rgb);
         }
         c[3] = (f * c[3] as f32 + 0.5) as u8;
+        let back = lag.min(lifetimes[i] - lives[i]).max(0.0);
         out.push(ParticleInstance {
-            position: positions[i].to_array(),
+            position: (positions[i] - velocities[i] * back).to_array(),
             size_look: look | half_bits(sizes[i]) as u32,
             color: c,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use core::time::Duration;
+
+    use super::*;
+    use crate::sim::{Particle, Preset};
+    use crate::{IpsConfig, headless_app};
+
+    /// A 60 Hz simulation shown at 144 frames a second: one particle moving right at 0.6 units a
+    /// second. Returns, per frame, the simulated and the drawn x.
+    fn frames(interpolate: bool) -> Vec<(f32, f32)> {
+        let mut app = headless_app(IpsConfig::default(), Duration::from_secs_f64(1.0 / 144.0));
+        app.world_mut()
+            .resource_mut::<ParticleRenderSettings>()
+            .interpolate = interpolate;
+        let system = Preset::new("dot", 4).spawn_in(app.world_mut());
+        app.world_mut()
+            .get_mut::<ParticlePool>(system)
+            .unwrap()
+            .spawn(Particle {
+                position: Vec2::ZERO,
+                velocity: Vec2::new(0.6, 0.0),
+                size: 0.01,
+                life: 10.0,
+                lifetime: 10.0,
+                color: [255; 4],
+            });
+        let (mut order, mut scratch, mut out) = (Vec::new(), SpawnOrderScratch::default(), vec![]);
+        (0..60)
+            .map(|_| {
+                app.update();
+                let world = app.world();
+                let lag = world
+                    .resource::<ParticleRenderSettings>()
+                    .lag(world.resource::<Time<Fixed>>());
+                let pool = world.get::<ParticlePool>(system).unwrap();
+                out.clear();
+                push_pool(&mut out, pool, 0, None, lag, (&mut order, &mut scratch));
+                (pool.positions()[0].x, out[0].position[0])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn interpolated_particles_move_every_frame_between_ticks() {
+        let on = frames(true);
+        // From the third tick on (the particle is older than one tick), skipping the first frames.
+        let steady = &on[8..];
+        let still = steady.windows(2).filter(|w| w[1].0 == w[0].0).count();
+        assert!(
+            still > 20,
+            "frames shorter than ticks: the simulation stands still between ticks ({still} of {})",
+            steady.len()
+        );
+        for w in steady.windows(2) {
+            assert!(w[1].1 > w[0].1, "the drawn position stopped: {w:?}");
+        }
+        // Never ahead of the simulation, and at most one tick (0.01) behind.
+        assert!(
+            steady
+                .iter()
+                .all(|&(sim, drawn)| drawn <= sim && sim - drawn <= 0.6 / 60.0 + 1e-6)
+        );
+        // Off, the particle is drawn where the simulation has it (still between ticks).
+        assert!(frames(false).iter().all(|&(sim, drawn)| sim == drawn));
     }
 }

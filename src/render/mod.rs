@@ -80,15 +80,41 @@ impl ParticleRenderStats {
 
 /// How the particles are drawn.
 #[derive(Resource, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Resource)]
 pub struct ParticleRenderSettings {
     /// The base z of the particles among other 2D items (sprites, meshes): each system is drawn
     /// at this plus its [`ParticleLayer`](crate::sim::ParticleLayer)'s z.
     pub z: f32,
+    /// Draw each particle where it was `1 − overstep` of a tick ago, `overstep` being
+    /// `Time<Fixed>::overstep_fraction()`: between its last two ticks' positions, so a 60 Hz
+    /// simulation moves smoothly on a 144 Hz display (the picture is at most one tick behind
+    /// the simulation). The position is taken back along the particle's velocity, which is the
+    /// last tick's step for a particle moving freely and within `a·dt²/2` of it under a force
+    /// (a fraction of a pixel at game speeds); it costs no memory. A particle is never drawn
+    /// before its birth place. On by default when the simulation runs in `FixedUpdate`
+    /// ([`IpsPlugin`](crate::IpsPlugin) turns it off for any other schedule, whose ticks are
+    /// frames).
+    pub interpolate: bool,
 }
 
 impl Default for ParticleRenderSettings {
     fn default() -> Self {
-        Self { z: 0.0 }
+        Self {
+            z: 0.0,
+            interpolate: true,
+        }
+    }
+}
+
+impl ParticleRenderSettings {
+    /// How far back in time, in seconds, this frame draws the particles: `(1 − overstep) · dt`
+    /// with interpolation on, else 0. `fixed` is the simulation's clock.
+    pub fn lag(&self, fixed: &Time<Fixed>) -> f32 {
+        if !self.interpolate {
+            return 0.0;
+        }
+        let dt = fixed.timestep().as_secs_f32();
+        ((1.0 - fixed.overstep_fraction()) * dt).clamp(0.0, dt)
     }
 }
 
@@ -117,6 +143,7 @@ impl Plugin for IpsRenderPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<ParticleRenderStats>()
             .init_resource::<ParticleRenderSettings>()
+            .register_type::<ParticleRenderSettings>()
             .register_diagnostic(Diagnostic::new(DRAWS))
             .register_diagnostic(Diagnostic::new(INSTANCES))
             .add_systems(Last, publish_render_diagnostics);

@@ -6,9 +6,10 @@ use bevy::render::Extract;
 use bytemuck::{Pod, Zeroable};
 
 use super::ParticleRenderSettings;
+use super::color;
 use crate::sim::{
-    ColorOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleTexture, SpawnOrderScratch,
-    SystemRegistry, from_rgba8,
+    ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleTexture,
+    SizeOverLife, SpawnOrderScratch, SystemRegistry,
 };
 
 /// One particle as the GPU sees it: 16 bytes.
@@ -80,11 +81,23 @@ pub struct DrawOrderScratch {
     systems: Vec<(f32, usize)>,
 }
 
+/// A system's curves over life, each optional.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Curves<'a> {
+    pub color: Option<&'a ColorOverLife>,
+    pub opacity: Option<&'a OpacityOverLife>,
+    pub size: Option<&'a SizeOverLife>,
+}
+
 type SystemItem = (
     &'static ParticlePool,
     &'static ParticleTexture,
     Option<&'static ParticleBlend>,
-    Option<&'static ColorOverLife>,
+    (
+        Option<&'static ColorOverLife>,
+        Option<&'static OpacityOverLife>,
+        Option<&'static SizeOverLife>,
+    ),
     Option<&'static ParticleLayer>,
     Option<&'static RenderLayers>,
 );
@@ -127,9 +140,15 @@ pub fn extract_particles(
     }
     ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
     for &(z, k) in ordered.iter() {
-        let Ok((pool, texture, blend, over_life, _, layers)) = systems.get(registry.entity(k))
+        let Ok((pool, texture, blend, (color, opacity, size), _, layers)) =
+            systems.get(registry.entity(k))
         else {
             continue;
+        };
+        let curves = Curves {
+            color,
+            opacity,
+            size,
         };
         let blend = blend.copied().unwrap_or_default();
         out.capacity += pool.capacity().max(pool.len());
@@ -138,7 +157,7 @@ pub fn extract_particles(
             &mut out.instances,
             pool,
             pack_size_look(0.0, texture.layer(), blend == ParticleBlend::Additive),
-            over_life,
+            curves,
             lag,
             (order, scratch),
         );
@@ -168,7 +187,7 @@ pub(crate) fn push_pool(
     out: &mut Vec<ParticleInstance>,
     pool: &ParticlePool,
     look: u32,
-    over_life: Option<&ColorOverLife>,
+    curves: Curves,
     lag: f32,
     (order, scratch): (&mut Vec<u32>, &mut SpawnOrderScratch),
 ) {
@@ -182,20 +201,30 @@ pub(crate) fn push_pool(
     pool.spawn_order_into(order, scratch);
     for &i in order.iter() {
         let i = i as usize;
-        let f = (lives[i] / lifetimes[i]).clamp(0.0, 1.0);
-        let mut c = colors[i];
-        if let Some(col) = over_life {
-            let rgb = col.at(from_rgba8(c), f);
-            c = crate::sim::to_rgba8(rgb);
-        }
-        c[3] = (f * c[3] as f32 + 0.5) as u8;
-        let back = lag.min(lifetimes[i] - lives[i]).max(0.0);
+        let (life, lifetime) = (lives[i], lifetimes[i]);
+        let (color, size) = looks(curves, colors[i], sizes[i], life, lifetime);
+        let back = lag.min(lifetime - life).max(0.0);
         out.push(ParticleInstance {
             position: (positions[i] - velocities[i] * back).to_array(),
-            size_look: look | half_bits(sizes[i]) as u32,
-            color: c,
+            size_look: look | half_bits(size) as u32,
+            color,
         });
     }
+}
+
+/// A particle's drawn colour (8-bit sRGB, alpha = opacity) and size from its own colour and size
+/// and its remaining life: without curves, its own colour at opacity `life / lifetime` (the
+/// thesis's) and its own size.
+fn looks(curves: Curves, own: [u8; 4], size: f32, life: f32, lifetime: f32) -> ([u8; 4], f32) {
+    let f = (life / lifetime).clamp(0.0, 1.0);
+    let t = 1.0 - f;
+    let mut c = match curves.color {
+        None => own,
+        Some(curve) => color::to_srgb8(curve.at(color::to_linear(own), t)),
+    };
+    let opacity = curves.opacity.map_or(f, |o| o.at(t)).clamp(0.0, 1.0);
+    c[3] = (opacity * c[3] as f32 + 0.5) as u8;
+    (c, size * curves.size.map_or(1.0, |s| s.at(t)))
 }
 
 #[cfg(test)]
@@ -203,39 +232,46 @@ mod tests {
     use core::time::Duration;
 
     use super::*;
-    use crate::sim::{Particle, Preset};
-    use crate::{IpsConfig, headless_app};
+    use crate::sim::{EdgeBehavior, Motion, Particle, integrate_pool};
 
-    /// A 60 Hz simulation shown at 144 frames a second: one particle moving right at 0.6 units a
-    /// second. Returns, per frame, the simulated and the drawn x.
+    /// A 60 Hz simulation shown at 144 frames a second, stepped as Bevy's fixed loop steps it:
+    /// one particle moving right at 0.6 units a second. Returns, per frame, the simulated and
+    /// the drawn x.
     fn frames(interpolate: bool) -> Vec<(f32, f32)> {
-        let mut app = headless_app(IpsConfig::default(), Duration::from_secs_f64(1.0 / 144.0));
-        app.world_mut()
-            .resource_mut::<ParticleRenderSettings>()
-            .interpolate = interpolate;
-        let system = Preset::new("dot", 4).spawn_in(app.world_mut());
-        app.world_mut()
-            .get_mut::<ParticlePool>(system)
-            .unwrap()
-            .spawn(Particle {
-                position: Vec2::ZERO,
-                velocity: Vec2::new(0.6, 0.0),
-                size: 0.01,
-                life: 10.0,
-                lifetime: 10.0,
-                color: [255; 4],
-            });
+        let settings = ParticleRenderSettings {
+            interpolate,
+            ..Default::default()
+        };
+        let mut fixed = Time::<Fixed>::from_hz(60.0);
+        let dt = fixed.timestep();
+        let motion = Motion {
+            acceleration: Vec2::ZERO,
+            drag: None,
+            edge: EdgeBehavior::Keep,
+            bounds: Rect::new(-10.0, -10.0, 10.0, 10.0),
+            cells: None,
+        };
+        let mut pool = ParticlePool::new(4);
+        pool.spawn(Particle {
+            position: Vec2::ZERO,
+            velocity: Vec2::new(0.6, 0.0),
+            size: 0.01,
+            life: 10.0,
+            lifetime: 10.0,
+            color: [255; 4],
+        });
         let (mut order, mut scratch, mut out) = (Vec::new(), SpawnOrderScratch::default(), vec![]);
         (0..60)
             .map(|_| {
-                app.update();
-                let world = app.world();
-                let lag = world
-                    .resource::<ParticleRenderSettings>()
-                    .lag(world.resource::<Time<Fixed>>());
-                let pool = world.get::<ParticlePool>(system).unwrap();
+                fixed.accumulate_overstep(Duration::from_secs_f64(1.0 / 144.0));
+                while fixed.overstep() >= dt {
+                    fixed.discard_overstep(dt);
+                    integrate_pool(&mut pool, &motion, dt.as_secs_f32());
+                }
                 out.clear();
-                push_pool(&mut out, pool, 0, None, lag, (&mut order, &mut scratch));
+                let lag = settings.lag(&fixed);
+                let curves = Curves::default();
+                push_pool(&mut out, &pool, 0, curves, lag, (&mut order, &mut scratch));
                 (pool.positions()[0].x, out[0].position[0])
             })
             .collect()
@@ -244,8 +280,8 @@ mod tests {
     #[test]
     fn interpolated_particles_move_every_frame_between_ticks() {
         let on = frames(true);
-        // From the third tick on (the particle is older than one tick), skipping the first frames.
-        let steady = &on[8..];
+        // Once the particle is older than a tick.
+        let steady = &on[4..];
         let still = steady.windows(2).filter(|w| w[1].0 == w[0].0).count();
         assert!(
             still > 20,
@@ -256,11 +292,8 @@ mod tests {
             assert!(w[1].1 > w[0].1, "the drawn position stopped: {w:?}");
         }
         // Never ahead of the simulation, and at most one tick (0.01) behind.
-        assert!(
-            steady
-                .iter()
-                .all(|&(sim, drawn)| drawn <= sim && sim - drawn <= 0.6 / 60.0 + 1e-6)
-        );
+        let behind = |&(sim, drawn): &(f32, f32)| drawn <= sim && sim - drawn <= 0.6 / 60.0 + 1e-6;
+        assert!(steady.iter().all(behind));
         // Off, the particle is drawn where the simulation has it (still between ticks).
         assert!(frames(false).iter().all(|&(sim, drawn)| sim == drawn));
     }

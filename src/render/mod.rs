@@ -11,6 +11,7 @@
 //! Everything is set up in [`Plugin::finish`] and only when the app has a `RenderApp`, so an app
 //! without a renderer (headless, tests) runs the simulation unchanged.
 
+mod color;
 mod draw;
 mod extract;
 mod pipeline;

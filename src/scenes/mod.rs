@@ -87,17 +87,17 @@ pub fn scene_names() -> impl Iterator<Item = &'static str> {
 }
 
 /// Random-emission colours: red, yellow, cyan.
-pub const RANDOM_COLORS: [(&str, Vec3); 3] = [
-    ("red", Vec3::new(1.0, 0.0, 0.0)),
-    ("yellow", Vec3::new(1.0, 1.0, 0.0)),
-    ("cyan", Vec3::new(0.0, 1.0, 1.0)),
+pub const RANDOM_COLORS: [(&str, Color); 3] = [
+    ("red", Color::srgb(1.0, 0.0, 0.0)),
+    ("yellow", Color::srgb(1.0, 1.0, 0.0)),
+    ("cyan", Color::srgb(0.0, 1.0, 1.0)),
 ];
 
 /// Soup colours: red, yellow, magenta (the thesis's).
-pub const SOUP_COLORS: [(&str, Vec3); 3] = [
-    ("red", Vec3::new(1.0, 0.0, 0.0)),
-    ("yellow", Vec3::new(1.0, 1.0, 0.0)),
-    ("magenta", Vec3::new(1.0, 0.0, 1.0)),
+pub const SOUP_COLORS: [(&str, Color); 3] = [
+    ("red", Color::srgb(1.0, 0.0, 0.0)),
+    ("yellow", Color::srgb(1.0, 1.0, 0.0)),
+    ("magenta", Color::srgb(1.0, 0.0, 1.0)),
 ];
 
 fn scaled(n: usize, scale: f32) -> usize {

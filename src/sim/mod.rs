@@ -8,6 +8,7 @@ mod emitter;
 mod hash;
 mod integrate;
 mod look;
+mod over_life;
 mod pool;
 pub mod presets;
 mod registry;
@@ -21,6 +22,7 @@ pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
 pub use look::{ParticleBlend, ParticleLayer, ParticleTexture};
+pub use over_life::{ColorOverLife, LifeColor, OpacityOverLife, SizeOverLife};
 pub(crate) use pool::PoolScratch;
 #[cfg(test)]
 pub(crate) use pool::max_of;
@@ -30,7 +32,7 @@ pub use pool::{
 };
 pub use presets::Preset;
 pub use registry::{RegistryEntry, SystemRegistry};
-pub use system::{Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem};
+pub use system::{Acceleration, Drag, EdgeBehavior, ParticleSystem};
 pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8};
 pub use units::check_scale;
 
@@ -61,6 +63,9 @@ impl Plugin for SimPlugin {
             .register_type::<ParticleLayer>()
             .register_type::<ParticleBlend>()
             .register_type::<ParticleTexture>()
+            .register_type::<ColorOverLife>()
+            .register_type::<OpacityOverLife>()
+            .register_type::<SizeOverLife>()
             .register_type::<crate::config::BoundsFollow>()
             .register_type::<ParticleSystem>()
             .register_type::<Emitter>()

@@ -5,8 +5,9 @@ use bevy::prelude::*;
 
 use super::emitter::{EmitsInto, Emitter, EmitterShape};
 use super::look::{ParticleBlend, ParticleLayer, ParticleTexture};
+use super::over_life::{ColorOverLife, OpacityOverLife, SizeOverLife};
 use super::pool::{OverflowPolicy, ParticlePool};
-use super::system::{Acceleration, ColorOverLife, Drag, EdgeBehavior, ParticleSystem};
+use super::system::{Acceleration, Drag, EdgeBehavior, ParticleSystem};
 use super::template::{ColorDist, ParticleTemplate, UniformF32};
 use crate::error::IpsError;
 
@@ -25,8 +26,12 @@ pub struct Preset {
     pub acceleration: Option<Acceleration>,
     /// Drag, if any.
     pub drag: Option<Drag>,
-    /// Colour over life, if any.
+    /// Colour over life, if any (else the particle's own colour).
     pub color_over_life: Option<ColorOverLife>,
+    /// Opacity over life, if any (else the thesis's `life / lifetime`).
+    pub opacity_over_life: Option<OpacityOverLife>,
+    /// Drawn size over life, if any (else the particle's size).
+    pub size_over_life: Option<SizeOverLife>,
     /// Behaviour at the world edge.
     pub edge: EdgeBehavior,
     /// Alpha-mask texture.
@@ -50,6 +55,8 @@ impl Preset {
             acceleration: None,
             drag: None,
             color_over_life: None,
+            opacity_over_life: None,
+            size_over_life: None,
             edge: EdgeBehavior::Die,
             texture: ParticleTexture::SoftCircle,
             blend: ParticleBlend::Alpha,
@@ -104,9 +111,9 @@ impl Preset {
         self
     }
 
-    /// Sets the base colour (fixed).
-    pub fn with_color(mut self, rgb: Vec3) -> Self {
-        self.template.color = ColorDist::Fixed(rgb);
+    /// Sets the particles' own colour (fixed).
+    pub fn with_color(mut self, color: impl Into<Color>) -> Self {
+        self.template.color = ColorDist::Fixed(color.into());
         self
     }
 
@@ -191,6 +198,12 @@ impl Preset {
         if let Some(c) = self.color_over_life {
             e.insert(c);
         }
+        if let Some(o) = self.opacity_over_life {
+            e.insert(o);
+        }
+        if let Some(s) = self.size_over_life {
+            e.insert(s);
+        }
         if let Some(l) = self.layer {
             e.insert(l);
         }
@@ -226,6 +239,13 @@ impl Preset {
     }
 }
 
+/// The thesis's fire colour, `(1, 0.8·(1 − t), 0)` in sRGB at age fraction `t`, as a gradient
+/// of 17 stops (a linear-light gradient between them: within 0.01 of the formula).
+pub fn thesis_fire_colors() -> ColorOverLife {
+    ColorOverLife::from_fn(17, |t| Color::srgb(1.0, 0.8 * (1.0 - t), 0.0).into())
+        .expect("finite stops in 0..=1")
+}
+
 /// Fire: pool 5000, 400/s at (0, −0.8), spread ±(0.1, 0.03); velocity x `U(−0.2, 0.2)`, y
 /// `U(0.05, 0.1)`; size `U(0.01, 0.03)`; lifetime `U(3, 10)` s; drag `dv.x = −v.x (3 − f) dt`;
 /// colour (1, 0.8·f, 0) with `f = remaining/lifetime`; no gravity.
@@ -236,15 +256,13 @@ pub fn fire() -> Preset {
         velocity_y: UniformF32::new(0.05, 0.1),
         size: UniformF32::new(0.01, 0.03),
         lifetime: UniformF32::new(3.0, 10.0),
-        color: ColorDist::Fixed(Vec3::new(1.0, 0.8, 0.0)),
+        color: ColorDist::Fixed(Color::srgb(1.0, 0.8, 0.0)),
     };
     p.drag = Some(Drag {
         young: Vec2::new(2.0, 0.0),
         old: Vec2::new(3.0, 0.0),
     });
-    p.color_over_life = Some(ColorOverLife {
-        old: Vec3::new(1.0, 0.0, 0.0),
-    });
+    p.color_over_life = Some(thesis_fire_colors());
     p.system.draw_order = 2;
     p.emitter = Some((
         emitter(
@@ -268,7 +286,7 @@ pub fn rain(bounds: Rect) -> Preset {
         velocity_y: UniformF32::new(-1.0, -0.7),
         size: UniformF32::new(0.005, 0.01),
         lifetime: UniformF32::constant(10.0),
-        color: ColorDist::Fixed(Vec3::new(0.2, 0.42, 0.65)),
+        color: ColorDist::Fixed(Color::srgb(0.2, 0.42, 0.65)),
     };
     p.acceleration = Some(Acceleration(Vec2::new(0.0, -0.8)));
     p.system.draw_order = 1;
@@ -286,7 +304,7 @@ pub fn snow(bounds: Rect) -> Preset {
         velocity_y: UniformF32::new(-0.3, -0.1),
         size: UniformF32::new(0.02, 0.04),
         lifetime: UniformF32::constant(30.0),
-        color: ColorDist::Fixed(Vec3::ONE),
+        color: ColorDist::Fixed(Color::WHITE),
     };
     p.acceleration = Some(Acceleration(Vec2::new(0.0, -0.01)));
     p.texture = ParticleTexture::Snowflake;
@@ -304,22 +322,28 @@ pub fn steam() -> Preset {
         velocity_y: UniformF32::new(0.1, 0.2),
         size: UniformF32::new(0.01, 0.03),
         lifetime: UniformF32::new(1.0, 3.0),
-        color: ColorDist::Fixed(Vec3::splat(0.9)),
+        color: ColorDist::Fixed(Color::srgb(0.9, 0.9, 0.9)),
     };
     p.system.draw_order = 4;
     p
 }
 
 /// Random emissions: `capacity` pool, emitting `rate`/s uniformly over `bounds`; velocity
-/// `U(−0.1, 0.1)²`; size `U(0.01, 0.04)`; lifetime 30 s; colour `rgb`.
-pub fn random(name: &'static str, bounds: Rect, capacity: usize, rate: f32, rgb: Vec3) -> Preset {
+/// `U(−0.1, 0.1)²`; size `U(0.01, 0.04)`; lifetime 30 s; colour `color`.
+pub fn random(
+    name: &'static str,
+    bounds: Rect,
+    capacity: usize,
+    rate: f32,
+    color: Color,
+) -> Preset {
     let mut p = Preset::new(name, capacity);
     p.template = ParticleTemplate {
         velocity_x: UniformF32::symmetric(0.1),
         velocity_y: UniformF32::symmetric(0.1),
         size: UniformF32::new(0.01, 0.04),
         lifetime: UniformF32::constant(30.0),
-        color: ColorDist::Fixed(rgb),
+        color: ColorDist::Fixed(color),
     };
     p.emitter = Some((
         emitter(
@@ -334,16 +358,16 @@ pub fn random(name: &'static str, bounds: Rect, capacity: usize, rate: f32, rgb:
 }
 
 /// Particle soup: a pool of `n` filled at once uniformly over `bounds`; velocity
-/// `U(−0.05, 0.05)²`; size 0.01; lifetime 1000 s; colour `rgb`. Soup particles bounce at the world
+/// `U(−0.05, 0.05)²`; size 0.01; lifetime 1000 s; colour `color`. Soup particles bounce at the world
 /// edge so the count stays constant, as the thesis intended (its code let them leave).
-pub fn soup(name: &'static str, bounds: Rect, n: usize, rgb: Vec3) -> Preset {
+pub fn soup(name: &'static str, bounds: Rect, n: usize, color: Color) -> Preset {
     let mut p = Preset::new(name, n);
     p.template = ParticleTemplate {
         velocity_x: UniformF32::symmetric(0.05),
         velocity_y: UniformF32::symmetric(0.05),
         size: UniformF32::constant(0.01),
         lifetime: UniformF32::constant(1000.0),
-        color: ColorDist::Fixed(rgb),
+        color: ColorDist::Fixed(color),
     };
     p.edge = EdgeBehavior::Bounce;
     p.emitter = Some((

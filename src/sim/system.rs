@@ -12,7 +12,8 @@ use super::template::ParticleTemplate;
 
 /// Marks an entity as one particle system. Its particles live in the [`ParticlePool`] beside it;
 /// its behaviour comes from the other components here ([`Acceleration`], [`Drag`],
-/// [`ColorOverLife`], [`EdgeBehavior`], [`ParticleTexture`], [`ParticleBlend`]) and its spawn distributions from its
+/// [`ColorOverLife`](super::ColorOverLife), [`EdgeBehavior`], [`ParticleTexture`],
+/// [`ParticleBlend`]) and its spawn distributions from its
 /// [`ParticleTemplate`]. Emitters feed it through [`EmitsInto`](crate::sim::EmitsInto).
 ///
 /// The name must be unique: reaction rules name systems.
@@ -86,22 +87,6 @@ impl Drag {
         fields
             .into_iter()
             .try_for_each(|(field, v)| non_negative(field, v))
-    }
-}
-
-/// Colour over life: the drawn colour is `lerp(old, base, life / lifetime)` per channel, where
-/// `base` is the particle's own colour. The thesis fire (green = 0.8 * remaining/lifetime) is base
-/// `(1, 0.8, 0)` with `old = (1, 0, 0)`. Without this component the base colour is drawn as is.
-#[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
-pub struct ColorOverLife {
-    /// The colour a particle reaches at the end of its life (sRGB, 0..1).
-    pub old: Vec3,
-}
-
-impl ColorOverLife {
-    /// The drawn colour (sRGB, 0..1) of a particle with base colour `base` and life fraction `f`.
-    pub fn at(&self, base: Vec3, f: f32) -> Vec3 {
-        self.old.lerp(base, f)
     }
 }
 

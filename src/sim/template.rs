@@ -61,35 +61,48 @@ impl UniformF32 {
     }
 }
 
-/// How a new particle's base colour is chosen.
+/// How a new particle's own colour is chosen (kept per particle as 8-bit sRGB with alpha).
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
 pub enum ColorDist {
-    /// Always this colour (sRGB, 0..1).
-    Fixed(Vec3),
-    /// A uniform mix `lerp(a, b, u)` with one `u ~ U(0, 1)` for all channels.
-    Mix(Vec3, Vec3),
+    /// Always this colour.
+    Fixed(Color),
+    /// A uniform mix of `a` and `b` with one `u ~ U(0, 1)` for all channels, in sRGB (the
+    /// thesis's mix; a [`ColorOverLife`](crate::sim::ColorOverLife) gradient mixes in linear).
+    Mix(Color, Color),
 }
 
 impl ColorDist {
-    /// Draws a colour as 8-bit sRGB, opaque.
+    /// Draws a colour as 8-bit sRGB with alpha.
     pub fn sample(&self, rng: &mut impl Rng) -> [u8; 4] {
         let c = match *self {
-            ColorDist::Fixed(c) => c,
-            ColorDist::Mix(a, b) => a.lerp(b, rng.random::<f32>()),
+            ColorDist::Fixed(c) => c.to_srgba(),
+            ColorDist::Mix(a, b) => a.to_srgba().mix(&b.to_srgba(), rng.random::<f32>()),
         };
         to_rgba8(c)
     }
+
+    /// Checks that every channel is finite (a NaN colour would draw nothing, silently).
+    pub fn validate(&self) -> Result<(), IpsError> {
+        let (a, b) = match *self {
+            ColorDist::Fixed(c) => (c, c),
+            ColorDist::Mix(a, b) => (a, b),
+        };
+        [a.to_srgba(), b.to_srgba()]
+            .iter()
+            .flat_map(|c| c.to_f32_array())
+            .try_for_each(|v| crate::error::finite("ParticleTemplate::color", v as f64))
+    }
 }
 
-/// Converts an sRGB colour in `0..=1` to 8-bit channels, opaque.
-pub fn to_rgba8(c: Vec3) -> [u8; 4] {
+/// An sRGB colour as 8-bit channels (each clamped to `0..=1`, rounded).
+pub fn to_rgba8(c: Srgba) -> [u8; 4] {
     let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-    [q(c.x), q(c.y), q(c.z), 255]
+    [q(c.red), q(c.green), q(c.blue), q(c.alpha)]
 }
 
-/// Converts 8-bit sRGB channels back to `0..=1`.
-pub fn from_rgba8(c: [u8; 4]) -> Vec3 {
-    Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32) / 255.0
+/// 8-bit sRGB channels back as a colour.
+pub fn from_rgba8(c: [u8; 4]) -> Srgba {
+    Srgba::rgba_u8(c[0], c[1], c[2], c[3])
 }
 
 /// The distributions of a system's new particles: velocity per axis, size, lifetime and colour.
@@ -116,7 +129,7 @@ impl Default for ParticleTemplate {
             velocity_y: UniformF32::constant(0.0),
             size: UniformF32::constant(0.01),
             lifetime: UniformF32::constant(1.0),
-            color: ColorDist::Fixed(Vec3::ONE),
+            color: ColorDist::Fixed(Color::WHITE),
         }
     }
 }
@@ -136,7 +149,7 @@ impl ParticleTemplate {
             });
         }
         crate::error::positive("ParticleTemplate::lifetime.min", self.lifetime.min as f64)?;
-        Ok(())
+        self.color.validate()
     }
 
     /// Draws a new particle at `position`.

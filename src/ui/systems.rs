@@ -185,10 +185,10 @@ fn motion_controls(
 
 /// The colour a particle fades to, the texture and the blend mode.
 fn look_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity, name: &str) {
-    if let Some(&ColorOverLife { mut old }) = world.get::<ColorOverLife>(entity)
-        && widgets::color(ui, "colour at death", &mut old)
+    if let Some(mut curve) = world.get::<ColorOverLife>(entity).cloned()
+        && color_stops(ui, &mut curve)
     {
-        world.entity_mut(entity).insert(ColorOverLife { old });
+        world.entity_mut(entity).insert(curve);
     }
     let label = |t: ParticleTexture| t.name().to_string();
     pick_component(
@@ -210,6 +210,28 @@ fn look_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity, name: &st
         &ParticleBlend::ALL,
         label,
     );
+}
+
+/// One button per colour stop of the colour over life, in time order (a stop that is the
+/// particle's own colour shows as "own"); true when one changed.
+fn color_stops(ui: &mut egui::Ui, curve: &mut ColorOverLife) -> bool {
+    ui.horizontal_wrapped(|ui| {
+        let label = ui.label("colour over life").id;
+        let mut changed = false;
+        for stop in curve.0.samples.iter_mut() {
+            if stop.base != 0.0 {
+                ui.label("own");
+                continue;
+            }
+            let mut c = Color::from(stop.tint);
+            if widgets::color_button(ui, &mut c, label) {
+                *stop = c.into();
+                changed = true;
+            }
+        }
+        changed
+    })
+    .inner
 }
 
 /// A drop-down over the values of a small enum component; a system without the component shows

@@ -89,20 +89,24 @@ pub(super) fn vec2(
     .inner
 }
 
-/// A colour button (sRGB, 0..1) that opens egui's colour picker.
-pub(super) fn color(ui: &mut egui::Ui, name: &str, value: &mut Vec3) -> bool {
+/// A colour button (sRGB) that opens egui's colour picker; the alpha is kept.
+pub(super) fn color(ui: &mut egui::Ui, name: &str, value: &mut Color) -> bool {
     ui.horizontal(|ui| {
         let label = ui.label(name);
-        let [r, g, b, _] = to_rgba8(*value);
-        let mut rgb = [r, g, b];
-        let response = egui::color_picker::color_edit_button_srgb(ui, &mut rgb);
-        let response = response.labelled_by(label.id);
-        if response.changed() {
-            *value = from_rgba8([rgb[0], rgb[1], rgb[2], 255]);
-        }
-        response.changed()
+        color_button(ui, value, label.id)
     })
     .inner
+}
+
+/// A bare colour button labelled by the widget `label`.
+pub(super) fn color_button(ui: &mut egui::Ui, value: &mut Color, label: egui::Id) -> bool {
+    let [r, g, b, a] = to_rgba8(value.to_srgba());
+    let mut rgb = [r, g, b];
+    let response = egui::color_picker::color_edit_button_srgb(ui, &mut rgb).labelled_by(label);
+    if response.changed() {
+        *value = from_rgba8([rgb[0], rgb[1], rgb[2], a]).into();
+    }
+    response.changed()
 }
 
 /// A drop-down choosing one of `options` by name; `id` keeps it apart from its namesakes in other

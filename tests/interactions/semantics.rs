@@ -124,7 +124,7 @@ fn still_template() -> ParticleTemplate {
         velocity_y: UniformF32::constant(0.0),
         size: UniformF32::constant(0.001),
         lifetime: UniformF32::constant(1000.0),
-        color: ColorDist::Fixed(Vec3::ONE),
+        color: ColorDist::Fixed(Color::WHITE),
     }
 }
 

@@ -69,7 +69,7 @@ fn bursts_and_prefill() {
     assert_eq!(pool(&app, "b").len(), 7);
 
     let mut app = common::app(3);
-    presets::soup("s", THESIS_BOUNDS, 123, Vec3::ONE).spawn_in(app.world_mut());
+    presets::soup("s", THESIS_BOUNDS, 123, Color::WHITE).spawn_in(app.world_mut());
     tick(&mut app, 5);
     assert_eq!(pool(&app, "s").len(), 123);
 }

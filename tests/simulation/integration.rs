@@ -61,9 +61,17 @@ fn fire_drag_and_colour_follow_the_thesis() {
     assert_eq!(drag.old.lerp(drag.young, 1.0).x, 2.0);
     assert_eq!(drag.old.lerp(drag.young, 0.0).x, 3.0);
     let col = presets::fire().color_over_life.unwrap();
-    let base = Vec3::new(1.0, 0.8, 0.0);
-    // green = 0.8 * remaining / lifetime
-    assert!((col.at(base, 0.25).y - 0.2).abs() < 1e-6);
+    let own = Color::srgb(1.0, 0.8, 0.0).to_linear();
+    // sRGB green = 0.8 * remaining / lifetime at every age, red 1, blue 0.
+    for k in 0..=100 {
+        let t = k as f32 / 100.0;
+        let c = Srgba::from(col.at(own, t));
+        assert!((c.green - 0.8 * (1.0 - t)).abs() < 0.01, "t {t}: {c:?}");
+        assert!(
+            (c.red - 1.0).abs() < 1e-4 && c.blue.abs() < 1e-4,
+            "t {t}: {c:?}"
+        );
+    }
 }
 
 #[test]

@@ -1,0 +1,233 @@
+//! Curves over a particle's life for how it is drawn: colour (a gradient with any number of
+//! stops, mixed in linear RGB), opacity and drawn size. Each is a `bevy_math` curve over the age
+//! fraction `t = 1 − life/lifetime` (0 at birth, 1 at death), held as its `UnevenCore` (the
+//! stops, public and reflected, so an inspector can edit them) and sampled clamped. They change only
+//! the picture: detection and the state hash use the pool's own size and colour.
+
+use bevy::math::StableInterpolate;
+use bevy::math::curve::cores::UnevenCore;
+use bevy::prelude::*;
+
+use crate::error::IpsError;
+
+/// A colour stop's value: `tint + base · own`, in linear RGB with alpha, where `own` is the
+/// particle's own (spawned) colour. [`LifeColor::OWN`] is the particle's colour, a `Color` is
+/// that colour whatever the particle's, and mixes between them fade one into the other.
+#[derive(Clone, Copy, Debug, PartialEq, Reflect)]
+pub struct LifeColor {
+    /// The colour added, linear.
+    pub tint: LinearRgba,
+    /// How much of the particle's own colour is added.
+    pub base: f32,
+}
+
+impl LifeColor {
+    /// The particle's own colour.
+    pub const OWN: LifeColor = LifeColor {
+        tint: LinearRgba::NONE,
+        base: 1.0,
+    };
+
+    /// The drawn colour of a particle whose own colour is `own`.
+    pub fn apply(&self, own: LinearRgba) -> LinearRgba {
+        self.tint + own * self.base
+    }
+
+    fn validate(&self) -> Result<(), IpsError> {
+        let t = self.tint;
+        [t.red, t.green, t.blue, t.alpha, self.base]
+            .into_iter()
+            .try_for_each(|v| crate::error::finite("ColorOverLife stop colour", v as f64))
+    }
+}
+
+impl<C: Into<Color>> From<C> for LifeColor {
+    fn from(color: C) -> Self {
+        LifeColor {
+            tint: color.into().to_linear(),
+            base: 0.0,
+        }
+    }
+}
+
+impl StableInterpolate for LifeColor {
+    fn interpolate_stable(&self, other: &Self, t: f32) -> Self {
+        LifeColor {
+            tint: self.tint.interpolate_stable(&other.tint, t),
+            base: self.base.interpolate_stable(&other.base, t),
+        }
+    }
+}
+
+/// The curve core through `stops` (time in `0..=1`, values accepted by `check`); one stop is a
+/// constant.
+fn core_of<T: Clone>(
+    field: &'static str,
+    stops: Vec<(f32, T)>,
+    check: impl Fn(&T) -> Result<(), IpsError>,
+) -> Result<UnevenCore<T>, IpsError> {
+    let Some(first) = stops.first().cloned() else {
+        return Err(IpsError::Unsupported {
+            field,
+            reason: "has no stop (a curve needs one at least)",
+        });
+    };
+    for (t, v) in &stops {
+        crate::error::non_negative(field, *t)?;
+        crate::error::at_most(field, *t as f64, 1.0)?;
+        check(v)?;
+    }
+    let stops = if stops.len() == 1 {
+        vec![(0.0, first.1.clone()), (1.0, first.1)]
+    } else {
+        stops
+    };
+    UnevenCore::new(stops).map_err(|_| IpsError::Unsupported {
+        field,
+        reason: "has all its stops at one time",
+    })
+}
+
+/// `core` at `t`, clamped to its first and last stops.
+fn sample<T: StableInterpolate>(core: &UnevenCore<T>, t: f32) -> T {
+    core.sample_with(t, T::interpolate_stable)
+}
+
+/// The drawn colour over life: a gradient of [`LifeColor`] stops mixed in linear RGB. Without
+/// this component a particle is drawn in its own colour.
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(Component)]
+pub struct ColorOverLife(pub UnevenCore<LifeColor>);
+
+impl ColorOverLife {
+    /// A gradient through `stops` (age fraction in `0..=1`, a colour or [`LifeColor::OWN`]); one
+    /// stop is a constant colour. Refused: no stop, a time outside `0..=1`, a non-finite colour.
+    pub fn new<C: Into<LifeColor>>(
+        stops: impl IntoIterator<Item = (f32, C)>,
+    ) -> Result<Self, IpsError> {
+        let stops = stops.into_iter().map(|(t, c)| (t, c.into())).collect();
+        core_of("ColorOverLife", stops, LifeColor::validate).map(Self)
+    }
+
+    /// From the particle's own colour at birth to `old` at death.
+    pub fn fade_to(old: impl Into<Color>) -> Self {
+        let stops = [(0.0, LifeColor::OWN), (1.0, old.into().into())];
+        Self::new(stops).expect("two stops at 0 and 1")
+    }
+
+    /// `n` (at least 2) evenly spaced stops of `f(t)`: a gradient that follows a formula.
+    pub fn from_fn(n: usize, f: impl Fn(f32) -> LifeColor) -> Result<Self, IpsError> {
+        let n = n.max(2);
+        Self::new((0..n).map(|k| {
+            let t = k as f32 / (n - 1) as f32;
+            (t, f(t))
+        }))
+    }
+
+    /// The drawn colour at age fraction `t` of a particle whose own colour is `own`.
+    pub fn at(&self, own: LinearRgba, t: f32) -> LinearRgba {
+        sample(&self.0, t).apply(own)
+    }
+}
+
+/// A scalar curve over life; see [`OpacityOverLife`] and [`SizeOverLife`].
+fn scalar_curve(
+    field: &'static str,
+    stops: impl IntoIterator<Item = (f32, f32)>,
+) -> Result<UnevenCore<f32>, IpsError> {
+    core_of(field, stops.into_iter().collect(), |v| {
+        crate::error::non_negative(field, *v)
+    })
+}
+
+/// The opacity over life (times the colour's alpha). Without this component it is the thesis's
+/// `life / lifetime`, i.e. `1 − t`.
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(Component)]
+pub struct OpacityOverLife(pub UnevenCore<f32>);
+
+impl OpacityOverLife {
+    /// Through `stops` (age fraction in `0..=1`, opacity `>= 0`).
+    pub fn new(stops: impl IntoIterator<Item = (f32, f32)>) -> Result<Self, IpsError> {
+        scalar_curve("OpacityOverLife", stops).map(Self)
+    }
+
+    /// The opacity at age fraction `t`.
+    pub fn at(&self, t: f32) -> f32 {
+        sample(&self.0, t)
+    }
+}
+
+/// The drawn size over life, as a factor of the particle's size (detection keeps the size).
+/// Without this component the factor is 1.
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(Component)]
+pub struct SizeOverLife(pub UnevenCore<f32>);
+
+impl SizeOverLife {
+    /// Through `stops` (age fraction in `0..=1`, factor `>= 0`).
+    pub fn new(stops: impl IntoIterator<Item = (f32, f32)>) -> Result<Self, IpsError> {
+        scalar_curve("SizeOverLife", stops).map(Self)
+    }
+
+    /// The size factor at age fraction `t`.
+    pub fn at(&self, t: f32) -> f32 {
+        sample(&self.0, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: LinearRgba, b: LinearRgba) -> bool {
+        (a.to_vec4() - b.to_vec4()).abs().max_element() < 1e-6
+    }
+
+    #[test]
+    fn a_gradient_mixes_its_stops_in_linear_light() {
+        let red = LinearRgba::RED;
+        let blue = LinearRgba::BLUE;
+        let white = LinearRgba::WHITE;
+        let g = ColorOverLife::new([(0.0, red), (0.5, blue), (1.0, white)]).unwrap();
+        let own = LinearRgba::GREEN;
+        assert!(close(g.at(own, 0.0), red));
+        assert!(close(g.at(own, 0.25), red.mix(&blue, 0.5)));
+        assert!(close(g.at(own, 0.75), blue.mix(&white, 0.5)));
+        // Clamped outside 0..1.
+        assert!(close(g.at(own, 2.0), white));
+        // Mixed in linear: the half-way red–blue is 0.5 linear, not 0.5 sRGB.
+        assert!((g.at(own, 0.25).red - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_own_stop_is_the_particles_colour() {
+        let g = ColorOverLife::fade_to(Color::BLACK);
+        let own = LinearRgba::new(0.2, 0.4, 0.8, 1.0);
+        assert!(close(g.at(own, 0.0), own));
+        assert!(close(g.at(own, 0.5), own * 0.5 + LinearRgba::BLACK * 0.5));
+        assert!(close(g.at(own, 1.0), LinearRgba::BLACK));
+    }
+
+    #[test]
+    fn one_stop_is_a_constant_and_bad_stops_are_refused_by_field() {
+        let c = OpacityOverLife::new([(0.3, 0.7)]).unwrap();
+        assert_eq!((c.at(0.0), c.at(1.0)), (0.7, 0.7));
+        let s = SizeOverLife::new([(0.0, 1.0), (1.0, 3.0)]).unwrap();
+        assert_eq!(s.at(0.5), 2.0);
+        let none: [(f32, f32); 0] = [];
+        let errors = [
+            OpacityOverLife::new(none).unwrap_err(),
+            OpacityOverLife::new([(1.5, 1.0)]).unwrap_err(),
+            SizeOverLife::new([(0.0, -1.0)]).unwrap_err(),
+            ColorOverLife::new([(0.0, Color::srgb(f32::NAN, 0.0, 0.0))]).unwrap_err(),
+            OpacityOverLife::new([(0.5, 1.0), (0.5, 0.0)]).unwrap_err(),
+        ];
+        let text: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
+        assert!(text[0].contains("OpacityOverLife") && text[0].contains("no stop"));
+        assert!(text[1].contains("OpacityOverLife") && text[1].contains("1.5"));
+        assert!(text[2].contains("SizeOverLife") && text[2].contains("-1"));
+        assert!(text[3].contains("ColorOverLife") && text[3].contains("NaN"));
+        assert!(text[4].contains("one time"), "{}", text[4]);
+    }
+}

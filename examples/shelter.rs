@@ -45,7 +45,10 @@ fn main() {
     app.insert_resource(common::PlainCamera)
         .init_resource::<Heard>()
         .add_systems(Startup, scenery)
-        .add_systems(Update, (dress_colliders, listen))
+        .add_systems(
+            Update,
+            (dress_colliders, listen, embers, embers_follow_the_fire),
+        )
         .add_systems(bevy_egui::EguiPrimaryContextPass, counters)
         .add_systems(
             PostUpdate,
@@ -85,6 +88,61 @@ fn scenery(mut commands: Commands) {
         px(CAMPFIRE) - Vec2::new(0.0, 16.0),
         -0.5,
     ));
+}
+
+/// Marks the embers' emitter.
+#[derive(Component)]
+struct Embers;
+
+/// Sparks rising from the campfire, in the game's own look: its star sheet
+/// (`assets/textures/ember_sheet.png`, pale to dark red) played over each spark's life, tumbling,
+/// drawn as light (additive), shrinking and fading as they cool. They take no part in the
+/// interactions: a system with no rules is only drawn. Spawned whenever there is none (a reset
+/// removes every system and emitter).
+fn embers(
+    mut commands: Commands,
+    assets: Res<AssetServer>,
+    systems: Query<&ParticleSystem>,
+    mut pending: Local<bool>,
+) {
+    if systems.iter().any(|s| s.name == "embers") {
+        *pending = false;
+        return;
+    }
+    if std::mem::replace(&mut *pending, true) {
+        return;
+    }
+    let mut p = Preset::new("embers", 400).with_blend(ParticleBlend::Additive);
+    p.template = ParticleTemplate {
+        velocity_x: UniformF32::symmetric(40.0),
+        velocity_y: UniformF32::new(120.0, 240.0),
+        size: UniformF32::new(20.0, 36.0),
+        lifetime: UniformF32::new(1.0, 2.2),
+        color: ColorDist::Fixed(Color::WHITE),
+    };
+    p.rotation = Some(ParticleRotation::tumbling(4.0));
+    p.size_over_life = SizeOverLife::new([(0.0, 1.0), (1.0, 0.4)]).ok();
+    p.opacity_over_life = OpacityOverLife::new([(0.0, 1.0), (0.6, 0.9), (1.0, 0.0)]).ok();
+    let system = p.spawn(&mut commands);
+    let sheet = assets.load("textures/ember_sheet.png");
+    commands
+        .entity(system)
+        .insert(ParticleImage::sheet(sheet, 4, 1));
+    let spread = Vec2::new(25.0, 5.0);
+    commands.spawn((
+        Embers,
+        Emitter::new(EmitterShape::Point { spread }, 0.0),
+        Transform::from_translation((CAMPFIRE * SHELTER_UNITS).extend(0.0)),
+        EmitsInto(system),
+    ));
+}
+
+/// The embers fly as the fire burns: one a second for every 25 flames.
+fn embers_follow_the_fire(stats: Res<IpsStats>, mut emitters: Query<&mut Emitter, With<Embers>>) {
+    let flames = stats.system("fire").map_or(0, |s| s.alive);
+    for mut e in &mut emitters {
+        e.rate = flames as f32 / 25.0;
+    }
 }
 
 /// A sprite on every collider that has none (the scene respawns them on a reset): the roof's

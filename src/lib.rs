@@ -83,6 +83,8 @@ pub use schedule::{IpsSystems, IpsTick};
 /// prelude has a `Drag` event).
 pub mod prelude {
     pub use crate::config::DetectionMethod;
+    #[cfg(feature = "render")]
+    pub use crate::render::images::ParticleImage;
     pub use crate::sim::presets;
     pub use crate::sim::{
         Acceleration, ColorDist, ColorOverLife, DeathCause, EdgeBehavior, EmitsInto, Emitter,
@@ -90,6 +92,7 @@ pub mod prelude {
         ParticleTemplate, ParticleTexture, Preset, SystemRegistry, UniformF32,
     };
     pub use crate::sim::{IpsBurst, IpsCommandsExt, OneShot, ParticleBlend, ParticleLayer};
+    pub use crate::sim::{LifeColor, OpacityOverLife, ParticleRotation, SizeOverLife};
     pub use crate::stats::IpsStats;
     pub use crate::{IpsConfig, IpsError, IpsPlugin, IpsSystems, IpsTick};
 }

@@ -60,6 +60,10 @@ fn main() {
             "additive_adds_light_and_multiply_tints",
             additive_adds_light_and_multiply_tints(),
         );
+        check(
+            "a_game_image_colours_the_particles",
+            a_game_image_colours_the_particles(),
+        );
     }
     println!("\n{passed} passed, {failed} failed");
     if failed > 0 {
@@ -126,8 +130,10 @@ fn example_path(name: &str) -> PathBuf {
 
 fn run_example(name: &str, args: &[&str]) -> Result<String, String> {
     let path = example_path(name);
+    // Assets (the game images some runs use) from the crate's `assets/`, as under `cargo run`.
     let out = Command::new(&path)
         .args(args)
+        .env("BEVY_ASSET_ROOT", env!("CARGO_MANIFEST_DIR"))
         .output()
         .map_err(|e| format!("cannot run {}: {e}", path.display()))?;
     let stdout = String::from_utf8_lossy(&out.stdout).to_string();
@@ -268,6 +274,48 @@ fn additive_adds_light_and_multiply_tints() -> Result<(), String> {
     if light > 0 || tint < 100 {
         return Err(format!(
             "multiply: over grey {grey}, {light} pixels lighter (want 0), {tint} tinted yellow (want >= 100)"
+        ));
+    }
+    Ok(())
+}
+
+/// `stress --image textures/ember_sheet.png --sheet 4x1`: white particles drawn with the game's
+/// star sheet show its first frame's pale yellow (255, 240, 180), young as they are; none shows
+/// the systems' own red or yellow (whose blue is 0), so no system fell back to its mask. Still
+/// one draw: the frames are layers of the one texture array.
+fn a_game_image_colours_the_particles() -> Result<(), String> {
+    let path = std::env::temp_dir().join(format!("ips_image_{}.png", std::process::id()));
+    let line = run_example(
+        "stress",
+        &[
+            "--n",
+            "20000",
+            "--image",
+            "textures/ember_sheet.png",
+            "--sheet",
+            "4x1",
+            "--frames",
+            "60",
+            "--screenshot",
+            path.to_str().unwrap(),
+        ],
+    )?;
+    if field(&line, "draws") != Some(1.0) {
+        return Err(format!("expected one draw: {line}"));
+    }
+    let shot = Shot::load(&path)?;
+    let _ = std::fs::remove_file(&path);
+    let (w, h) = shot.size();
+    let pale = |c: [u8; 3]| c[0] > 200 && c[1] > 185 && (120..230).contains(&c[2]);
+    let unimaged = |c: [u8; 3]| c[0] > 150 && c[2] < 60;
+    // Right of the panel.
+    let (pale, unimaged) = (
+        shot.count(360, w, 0, h, &pale),
+        shot.count(360, w, 0, h, &unimaged),
+    );
+    if pale < 100 || unimaged > 0 {
+        return Err(format!(
+            "{pale} pixels in the sheet's first colour (want >= 100), {unimaged} in the systems' own (want 0)"
         ));
     }
     Ok(())

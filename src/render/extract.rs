@@ -5,24 +5,41 @@ use bevy::prelude::*;
 use bevy::render::Extract;
 use bytemuck::{Pod, Zeroable};
 
+use bevy::ecs::query::QueryData;
+
 use super::ParticleRenderSettings;
 use super::color;
+use super::images::{ImageLayers, ParticleImage};
 use crate::sim::{
-    ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleTexture,
-    SizeOverLife, SpawnOrderScratch, SystemRegistry,
+    ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
+    ParticleTexture, SizeOverLife, SpawnOrderScratch, SystemRegistry,
 };
 
-/// One particle as the GPU sees it: 16 bytes.
+/// One particle as the GPU sees it: 20 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
 pub struct ParticleInstance {
     /// Centre, world units.
     pub position: [f32; 2],
-    /// Bits 0–15: size as f16; bits 16–23: texture layer; bit 24: additive (the premultiplied
-    /// colour's alpha is written as 0).
-    pub size_look: u32,
+    /// Bits 0–15: drawn size as f16; bits 16–31: angle as a fraction of a turn (u16).
+    pub size_angle: u32,
+    /// Bits 0–7: texture-array layer; bit 8: additive (the premultiplied colour's alpha is
+    /// written as 0).
+    pub look: u32,
     /// sRGB colour (8 bits a channel), alpha = opacity.
     pub color: [u8; 4],
+}
+
+/// Packs a drawn size (f16, non-negative, saturating) and an angle in radians.
+pub fn pack_size_angle(size: f32, angle: f32) -> u32 {
+    let size = half::f16::from_f32(size.clamp(0.0, 65504.0)).to_bits() as u32;
+    let turn = (angle / core::f32::consts::TAU).rem_euclid(1.0);
+    size | (((turn * 65536.0) as u32 & 0xffff) << 16)
+}
+
+/// Packs a texture layer (at most 255) and the additive flag.
+pub fn pack_look(layer: u32, additive: bool) -> u32 {
+    layer.min(255) | ((additive as u32) << 8)
 }
 
 /// One draw: the instances of consecutive systems that share a z, render layers and blend
@@ -50,28 +67,6 @@ pub struct ExtractedParticles {
     pub capacity: usize,
 }
 
-/// Packs a size (f16), a texture layer (8 bits, at most 255) and the additive flag.
-pub fn pack_size_look(size: f32, layer: u32, additive: bool) -> u32 {
-    half_bits(size) as u32 | (layer.min(255) << 16) | ((additive as u32) << 24)
-}
-
-/// IEEE 754 binary16 bits of a non-negative finite `v` (round to nearest, flush tiny values to
-/// zero): enough for sizes and small layer indices.
-fn half_bits(v: f32) -> u16 {
-    let bits = v.max(0.0).to_bits();
-    let exp = ((bits >> 23) & 0xff) as i32 - 127 + 15;
-    if exp <= 0 {
-        return 0;
-    }
-    if exp >= 31 {
-        return 0x7bff;
-    }
-    let mant = (bits >> 13) & 0x3ff;
-    let round = (bits >> 12) & 1;
-    let h = ((exp as u32) << 10) | mant;
-    (h + round).min(0x7bff) as u16
-}
-
 /// The spawn order of the pool being extracted and the systems' drawing order, kept between
 /// frames.
 #[derive(Default)]
@@ -89,30 +84,45 @@ pub(crate) struct Curves<'a> {
     pub size: Option<&'a SizeOverLife>,
 }
 
-type SystemItem = (
-    &'static ParticlePool,
-    &'static ParticleTexture,
-    Option<&'static ParticleBlend>,
-    (
-        Option<&'static ColorOverLife>,
-        Option<&'static OpacityOverLife>,
-        Option<&'static SizeOverLife>,
-    ),
-    Option<&'static ParticleLayer>,
-    Option<&'static RenderLayers>,
-);
+/// How one system's particles are drawn.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Look<'a> {
+    /// The mask's layer (when there is no image, or it is not in the array yet).
+    pub mask: u32,
+    pub additive: bool,
+    /// The image and the layer of its sheet's frame 0.
+    pub image: Option<(&'a ParticleImage, u32)>,
+    pub rotation: Option<&'a ParticleRotation>,
+    pub curves: Curves<'a>,
+}
 
-/// Copies every pool into [`ExtractedParticles`], with the colour over life and the opacity
-/// applied: systems by their layer's z (stable, so [`SystemRegistry`] order, which is draw
-/// order, within a layer), one [`DrawGroup`] per run of systems with the same z and render
-/// layers. Within a system, particles go in spawn order (oldest first,
+/// What the extraction reads of a system.
+#[derive(QueryData)]
+pub struct SystemLook {
+    pool: &'static ParticlePool,
+    texture: &'static ParticleTexture,
+    blend: Option<&'static ParticleBlend>,
+    color: Option<&'static ColorOverLife>,
+    opacity: Option<&'static OpacityOverLife>,
+    size: Option<&'static SizeOverLife>,
+    image: Option<&'static ParticleImage>,
+    rotation: Option<&'static ParticleRotation>,
+    layer: Option<&'static ParticleLayer>,
+    render_layers: Option<&'static RenderLayers>,
+}
+
+/// Copies every pool into [`ExtractedParticles`], with the curves over life, images and
+/// rotation applied: systems by their layer's z (stable, so [`SystemRegistry`] order, which is
+/// draw order, within a layer), one [`DrawGroup`] per run of systems with the same z, render
+/// layers and blend state. Within a system, particles go in spawn order (oldest first,
 /// [`ParticlePool::spawn_order_into`]), so the grid's re-sorting of the pools never changes
 /// which overlapping particle is drawn on top.
 pub fn extract_particles(
     registry: Extract<Option<Res<SystemRegistry>>>,
     settings: Extract<Option<Res<ParticleRenderSettings>>>,
     fixed: Extract<Option<Res<Time<Fixed>>>>,
-    systems: Extract<Query<SystemItem>>,
+    images: Extract<Option<Res<ImageLayers>>>,
+    systems: Extract<Query<SystemLook>>,
     mut out: ResMut<ExtractedParticles>,
     mut draw: Local<DrawOrderScratch>,
 ) {
@@ -134,60 +144,62 @@ pub fn extract_particles(
     } = &mut *draw;
     ordered.clear();
     for (k, entry) in registry.entries().iter().enumerate() {
-        if let Ok((.., layer, _)) = systems.get(entry.entity) {
-            ordered.push((layer.map_or(0.0, |l| l.z), k));
+        if let Ok(s) = systems.get(entry.entity) {
+            ordered.push((s.layer.map_or(0.0, |l| l.z), k));
         }
     }
     ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
     for &(z, k) in ordered.iter() {
-        let Ok((pool, texture, blend, (color, opacity, size), _, layers)) =
-            systems.get(registry.entity(k))
-        else {
+        let Ok(s) = systems.get(registry.entity(k)) else {
             continue;
         };
-        let curves = Curves {
-            color,
-            opacity,
-            size,
+        let blend = s.blend.copied().unwrap_or_default();
+        let look = Look {
+            mask: s.texture.layer(),
+            additive: blend == ParticleBlend::Additive,
+            image: s
+                .image
+                .and_then(|i| Some((i, images.as_ref()?.first_layer(i)?))),
+            rotation: s.rotation,
+            curves: Curves {
+                color: s.color,
+                opacity: s.opacity,
+                size: s.size,
+            },
         };
-        let blend = blend.copied().unwrap_or_default();
-        out.capacity += pool.capacity().max(pool.len());
+        out.capacity += s.pool.capacity().max(s.pool.len());
         let start = out.instances.len() as u32;
-        push_pool(
-            &mut out.instances,
-            pool,
-            pack_size_look(0.0, texture.layer(), blend == ParticleBlend::Additive),
-            curves,
-            lag,
-            (order, scratch),
-        );
+        push_pool(&mut out.instances, s.pool, &look, lag, (order, scratch));
         let end = out.instances.len() as u32;
-        let layers = layers.cloned().unwrap_or_default();
-        let z = base + z;
-        let multiply = blend == ParticleBlend::Multiply;
-        match out.groups.last_mut() {
-            Some(g) if g.z == z && g.layers == layers && g.multiply == multiply => {
-                g.range.end = end
-            }
-            _ if start == end => {}
-            _ => out.groups.push(DrawGroup {
-                z,
-                layers,
-                multiply,
-                range: start..end,
-            }),
-        }
+        let group = DrawGroup {
+            z: base + z,
+            layers: s.render_layers.cloned().unwrap_or_default(),
+            multiply: blend == ParticleBlend::Multiply,
+            range: start..end,
+        };
+        add_to_groups(&mut out.groups, group);
     }
 }
 
-/// Appends the instances of `pool` in spawn order; `look` is the system's packed layer and
-/// blend flag (size 0); each particle is drawn `lag` seconds back along its velocity, or at its
-/// birth place if it is younger ([`ParticleRenderSettings::interpolate`]).
+/// Extends the last group with `group`'s range when they share z, render layers and blend
+/// state; otherwise starts a new one (none for an empty range).
+fn add_to_groups(groups: &mut Vec<DrawGroup>, group: DrawGroup) {
+    match groups.last_mut() {
+        Some(g) if g.z == group.z && g.layers == group.layers && g.multiply == group.multiply => {
+            g.range.end = group.range.end
+        }
+        _ if group.range.is_empty() => {}
+        _ => groups.push(group),
+    }
+}
+
+/// Appends the instances of `pool` in spawn order, drawn with `look`; each particle is drawn
+/// `lag` seconds back along its velocity, or at its birth place if it is younger
+/// ([`ParticleRenderSettings::interpolate`]).
 pub(crate) fn push_pool(
     out: &mut Vec<ParticleInstance>,
     pool: &ParticlePool,
-    look: u32,
-    curves: Curves,
+    look: &Look,
     lag: f32,
     (order, scratch): (&mut Vec<u32>, &mut SpawnOrderScratch),
 ) {
@@ -197,32 +209,38 @@ pub(crate) fn push_pool(
     let lives = pool.lives();
     let lifetimes = pool.lifetimes();
     let colors = pool.colors();
+    let ids = pool.ids();
     out.reserve(pool.len());
     pool.spawn_order_into(order, scratch);
     for &i in order.iter() {
         let i = i as usize;
         let (life, lifetime) = (lives[i], lifetimes[i]);
-        let (color, size) = looks(curves, colors[i], sizes[i], life, lifetime);
-        let back = lag.min(lifetime - life).max(0.0);
+        let age = lifetime - life;
+        let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
+        let (color, size) = looks(look.curves, colors[i], sizes[i], t);
+        let angle = look.rotation.map_or(0.0, |r| r.at(ids[i], age));
+        let layer = look.image.map_or(look.mask, |(image, first)| {
+            first + image.frames.start + image.frame_at(t)
+        });
+        let back = lag.min(age).max(0.0);
         out.push(ParticleInstance {
             position: (positions[i] - velocities[i] * back).to_array(),
-            size_look: look | half_bits(size) as u32,
+            size_angle: pack_size_angle(size, angle),
+            look: pack_look(layer, look.additive),
             color,
         });
     }
 }
 
 /// A particle's drawn colour (8-bit sRGB, alpha = opacity) and size from its own colour and size
-/// and its remaining life: without curves, its own colour at opacity `life / lifetime` (the
+/// at age fraction `t`: without curves, its own colour at opacity `1 − t = life / lifetime` (the
 /// thesis's) and its own size.
-fn looks(curves: Curves, own: [u8; 4], size: f32, life: f32, lifetime: f32) -> ([u8; 4], f32) {
-    let f = (life / lifetime).clamp(0.0, 1.0);
-    let t = 1.0 - f;
+fn looks(curves: Curves, own: [u8; 4], size: f32, t: f32) -> ([u8; 4], f32) {
     let mut c = match curves.color {
         None => own,
         Some(curve) => color::to_srgb8(curve.at(color::to_linear(own), t)),
     };
-    let opacity = curves.opacity.map_or(f, |o| o.at(t)).clamp(0.0, 1.0);
+    let opacity = curves.opacity.map_or(1.0 - t, |o| o.at(t)).clamp(0.0, 1.0);
     c[3] = (opacity * c[3] as f32 + 0.5) as u8;
     (c, size * curves.size.map_or(1.0, |s| s.at(t)))
 }
@@ -270,8 +288,8 @@ mod tests {
                 }
                 out.clear();
                 let lag = settings.lag(&fixed);
-                let curves = Curves::default();
-                push_pool(&mut out, &pool, 0, curves, lag, (&mut order, &mut scratch));
+                let look = Look::default();
+                push_pool(&mut out, &pool, &look, lag, (&mut order, &mut scratch));
                 (pool.positions()[0].x, out[0].position[0])
             })
             .collect()

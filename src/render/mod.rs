@@ -14,6 +14,7 @@
 mod color;
 mod draw;
 mod extract;
+pub mod images;
 mod pipeline;
 mod prepare;
 mod queue;
@@ -161,11 +162,15 @@ impl Plugin for IpsRenderPlugin {
             include_str!("particles.wgsl"),
             "bevy_ips/render/particles.wgsl",
         ));
-        let Some(mut images) = app.world_mut().get_resource_mut::<Assets<Image>>() else {
+        let Some(mut image_assets) = app.world_mut().get_resource_mut::<Assets<Image>>() else {
             return;
         };
-        let masks = images.add(textures::mask_array());
+        let masks = image_assets.add(images::mask_array());
         let stats = app.world().resource::<ParticleRenderStats>().clone();
+        app.insert_resource(prepare::ParticleMasks(masks.clone()))
+            .init_resource::<images::ImageLayers>()
+            .register_type::<images::ParticleImage>()
+            .add_systems(PostUpdate, images::update_image_layers);
         let render_app = app.sub_app_mut(RenderApp);
         render_app
             .insert_resource(stats)

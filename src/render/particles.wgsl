@@ -7,16 +7,19 @@
 #import bevy_render::view::View
 
 @group(0) @binding(0) var<uniform> view: View;
+// Every layer: the built-in masks, then the game's images and sheet frames.
 @group(1) @binding(0) var masks: texture_2d_array<f32>;
 @group(1) @binding(1) var masks_sampler: sampler;
 
 struct Instance {
     // Centre in world units.
     @location(0) position: vec2<f32>,
-    // Bits 0-15: size (f16); 16-23: texture layer; 24: additive.
-    @location(1) size_look: u32,
+    // Bits 0-15: size (f16); 16-31: angle as a fraction of a turn.
+    @location(1) size_angle: u32,
+    // Bits 0-7: texture layer; bit 8: additive.
+    @location(2) look: u32,
     // sRGB colour, alpha = opacity.
-    @location(2) color: vec4<f32>,
+    @location(3) color: vec4<f32>,
 };
 
 struct VertexOutput {
@@ -41,21 +44,25 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 fn vertex(@builtin(vertex_index) vertex_index: u32, instance: Instance) -> VertexOutput {
     // A right triangle with legs of twice the side: corners (0,0) (2,0) (0,2) in square units.
     let corner = vec2<f32>(f32(vertex_index == 1u) * 2.0, f32(vertex_index == 2u) * 2.0);
-    let size = unpack2x16float(instance.size_look).x;
-    let world = instance.position + (corner - vec2<f32>(0.5)) * size;
+    let size = unpack2x16float(instance.size_angle).x;
+    let angle = f32(instance.size_angle >> 16u) * (6.283185307 / 65536.0);
+    let c = cos(angle);
+    let s = sin(angle);
+    let local = (corner - vec2<f32>(0.5)) * size;
+    let world = instance.position + vec2<f32>(c * local.x - s * local.y, s * local.x + c * local.y);
     var out: VertexOutput;
     out.clip_position = view.clip_from_world * vec4<f32>(world, 0.0, 1.0);
     out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
     out.color = vec4<f32>(srgb_to_linear(instance.color.rgb), instance.color.a);
-    let layer = i32((instance.size_look >> 16u) & 0xffu);
+    let layer = i32(instance.look & 0xffu);
     out.layer = select(layer, -1, layer == 0);
-    out.keep_alpha = f32(((instance.size_look >> 24u) & 1u) == 0u);
+    out.keep_alpha = f32(((instance.look >> 8u) & 1u) == 0u);
     return out;
 }
 
 @fragment
 fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
-    var mask: f32;
+    var texel = vec4<f32>(1.0);
     if (in.layer < 0) {
         // The soft circle: smoothstep of 1 - r, the committed mask's formula.
         let r = length(in.uv * 2.0 - vec2<f32>(1.0));
@@ -63,14 +70,15 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
             discard;
         }
         let t = 1.0 - r;
-        mask = t * t * (3.0 - 2.0 * t);
+        texel.a = t * t * (3.0 - 2.0 * t);
     } else {
         if (any(in.uv > vec2<f32>(1.0)) || any(in.uv < vec2<f32>(0.0))) {
             discard;
         }
-        // Level 0 (the masks have no mips): no derivatives, so fine after a discard.
-        mask = textureSampleLevel(masks, masks_sampler, in.uv, in.layer, 0.0).a;
+        // Level 0 (the array has no mips): no derivatives, so fine after a discard. Masks are
+        // white; a game image's colours multiply the particle's.
+        texel = textureSampleLevel(masks, masks_sampler, in.uv, in.layer, 0.0);
     }
-    let a = in.color.a * mask;
-    return vec4<f32>(in.color.rgb * a, a * in.keep_alpha);
+    let a = in.color.a * texel.a;
+    return vec4<f32>(in.color.rgb * texel.rgb * a, a * in.keep_alpha);
 }

@@ -104,9 +104,14 @@ impl SpecializedRenderPipeline for ParticlePipeline {
                     shader_location: 1,
                 },
                 VertexAttribute {
-                    format: VertexFormat::Unorm8x4,
+                    format: VertexFormat::Uint32,
                     offset: 12,
                     shader_location: 2,
+                },
+                VertexAttribute {
+                    format: VertexFormat::Unorm8x4,
+                    offset: 16,
+                    shader_location: 3,
                 },
             ],
         };

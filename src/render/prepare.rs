@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::{
-    BindGroup, BindGroupEntries, BufferUsages, PipelineCache, RawBufferVec,
+    BindGroup, BindGroupEntries, BufferUsages, PipelineCache, RawBufferVec, TextureViewId,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::texture::GpuImage;
@@ -26,8 +26,11 @@ pub struct ParticleGpu {
     pub count: u32,
     /// This frame's draws (z, render layers, instance range), as extracted.
     pub groups: Vec<super::extract::DrawGroup>,
-    /// The masks bind group, made once the texture is on the GPU.
+    /// The masks bind group, made once the texture is on the GPU (and again when the array is
+    /// rebuilt for the game's images).
     pub masks: Option<BindGroup>,
+    /// The texture view the masks bind group was made for.
+    masks_view: Option<TextureViewId>,
     /// Buffer reallocations so far.
     pub reallocations: u64,
     reserved: usize,
@@ -40,6 +43,7 @@ impl Default for ParticleGpu {
             count: 0,
             groups: Vec::new(),
             masks: None,
+            masks_view: None,
             reallocations: 0,
             reserved: 0,
         }
@@ -89,9 +93,10 @@ pub fn prepare_particle_bind_groups(
     images: Res<RenderAssets<GpuImage>>,
     mut gpu: ResMut<ParticleGpu>,
 ) {
-    if gpu.masks.is_none()
-        && let Some(image) = images.get(&masks.0)
+    if let Some(image) = images.get(&masks.0)
+        && gpu.masks_view != Some(image.texture_view.id())
     {
+        gpu.masks_view = Some(image.texture_view.id());
         gpu.masks = Some(device.create_bind_group(
             "ips_particle_masks",
             &pipeline_cache.get_bind_group_layout(&pipeline.masks_layout),

@@ -1,12 +1,12 @@
 //! The particle alpha masks: generated here, committed as PNGs under `assets/textures/`, and
-//! embedded into the renderer as one texture array, a layer per [`ParticleTexture`] in
-//! [`ParticleTexture::ALL`]'s order (so all systems draw in one batch). The soft circle's layer is
+//! embedded into the renderer's one texture array ([`images`](super::images)), a layer per
+//! [`ParticleTexture`] in [`ParticleTexture::ALL`]'s order (so all systems draw in one batch). The soft circle's layer is
 //! there for completeness: the shader draws that mask procedurally, which is cheaper than a
 //! texture read on a software rasteriser and looks the same.
 
 use bevy::asset::RenderAssetUsages;
 use bevy::image::{CompressedImageFormats, Image, ImageSampler, ImageType};
-use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
+use bevy::render::render_resource::TextureFormat;
 
 use crate::sim::ParticleTexture;
 
@@ -105,26 +105,4 @@ pub fn mask_png(texture: ParticleTexture) -> &'static [u8] {
         ParticleTexture::SoftCircle => SOFT_CIRCLE_PNG,
         ParticleTexture::Snowflake => SNOWFLAKE_PNG,
     }
-}
-
-/// The texture array of every mask, layer `i` = [`ParticleTexture::layer`].
-pub fn mask_array() -> Image {
-    let all = ParticleTexture::ALL;
-    let data: Vec<u8> = all.iter().flat_map(|&t| decode(mask_png(t))).collect();
-    let mut image = Image::new(
-        Extent3d {
-            width: MASK_SIZE,
-            height: MASK_SIZE * all.len() as u32,
-            depth_or_array_layers: 1,
-        },
-        TextureDimension::D2,
-        data,
-        TextureFormat::Rgba8Unorm,
-        RenderAssetUsages::RENDER_WORLD,
-    );
-    image.sampler = ImageSampler::linear();
-    image
-        .reinterpret_stacked_2d_as_array(all.len() as u32)
-        .expect("square layers stacked vertically");
-    image
 }

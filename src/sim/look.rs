@@ -3,6 +3,10 @@
 
 use bevy::prelude::*;
 
+use super::template::UniformF32;
+use crate::error::IpsError;
+use crate::math::rng::CounterRng;
+
 /// Declares [`ParticleTexture`] with its list in layer order: the enum, `ALL` and `layer()` come
 /// from one list, so a new mask cannot get a layer that draws another one.
 macro_rules! particle_textures {
@@ -93,6 +97,48 @@ pub struct ParticleLayer {
     pub z: f32,
 }
 
+/// Particles drawn turned: each starts at an angle drawn from `angle` and turns at a rate drawn
+/// from `spin`. Both are drawn per particle from its spawn serial by a counter hash, so rotation
+/// needs no memory in the pool, never touches the simulation's random streams (the state hash is
+/// the same with or without it) and is the same on every run. Without this component particles
+/// are drawn upright.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Component)]
+pub struct ParticleRotation {
+    /// Angle at birth, radians counter-clockwise.
+    pub angle: UniformF32,
+    /// Turning rate, radians per second.
+    pub spin: UniformF32,
+}
+
+impl ParticleRotation {
+    /// Uniform random angles, turning at `spin` radians a second (`U(−spin, spin)`, so both
+    /// ways).
+    pub fn tumbling(spin: f32) -> Self {
+        Self {
+            angle: UniformF32::new(0.0, core::f32::consts::TAU),
+            spin: UniformF32::symmetric(spin),
+        }
+    }
+
+    /// Checks both ranges (finite, `min <= max`).
+    pub fn validate(&self) -> Result<(), IpsError> {
+        self.angle.validate("ParticleRotation::angle")?;
+        self.spin.validate("ParticleRotation::spin")
+    }
+
+    /// The drawn angle, radians, of the particle with spawn serial `serial` at `age` seconds.
+    pub fn at(&self, serial: u32, age: f32) -> f32 {
+        let pick = |r: &UniformF32, rng: &CounterRng| r.min + (r.max - r.min) * rng.uniform(serial);
+        pick(&self.angle, &ANGLES) + pick(&self.spin, &SPINS) * age
+    }
+}
+
+/// The key of the rotation draws (fixed: a particle's angle does not depend on the run's seed).
+const ROTATION_KEY: u64 = 0x726f_7461_7469_6f6e;
+const ANGLES: CounterRng = CounterRng::new(ROTATION_KEY, 0, 0);
+const SPINS: CounterRng = CounterRng::new(ROTATION_KEY, 0, 1);
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,5 +149,23 @@ mod tests {
             assert_eq!(t.layer(), k as u32, "{}", t.name());
         }
         assert_eq!(ParticleTexture::default().layer(), 0);
+    }
+
+    #[test]
+    fn rotation_is_drawn_per_serial_within_its_ranges() {
+        let r = ParticleRotation {
+            angle: UniformF32::new(1.0, 2.0),
+            spin: UniformF32::new(-3.0, 3.0),
+        };
+        let angles: Vec<f32> = (0..2000).map(|s| r.at(s, 0.0)).collect();
+        assert!(angles.iter().all(|a| (1.0..2.0).contains(a)));
+        let mean = angles.iter().sum::<f32>() / angles.len() as f32;
+        // U(1, 2): mean 1.5, standard error 0.29/sqrt(2000) = 0.0065.
+        assert!((mean - 1.5).abs() < 0.03, "mean {mean}");
+        // The same serial, the same angle; it turns at a constant rate.
+        assert_eq!(r.at(7, 0.0), angles[7]);
+        let rate = r.at(7, 1.0) - r.at(7, 0.0);
+        assert!((r.at(7, 2.0) - r.at(7, 0.0) - 2.0 * rate).abs() < 1e-5);
+        assert!(rate.abs() <= 3.0);
     }
 }

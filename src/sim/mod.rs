@@ -21,7 +21,7 @@ pub use cells::CellKeying;
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
-pub use look::{ParticleBlend, ParticleLayer, ParticleTexture};
+pub use look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
 pub use over_life::{ColorOverLife, LifeColor, OpacityOverLife, SizeOverLife};
 pub(crate) use pool::PoolScratch;
 #[cfg(test)]
@@ -63,6 +63,7 @@ impl Plugin for SimPlugin {
             .register_type::<ParticleLayer>()
             .register_type::<ParticleBlend>()
             .register_type::<ParticleTexture>()
+            .register_type::<ParticleRotation>()
             .register_type::<ColorOverLife>()
             .register_type::<OpacityOverLife>()
             .register_type::<SizeOverLife>()

@@ -4,7 +4,7 @@
 use bevy::prelude::*;
 
 use super::emitter::{EmitsInto, Emitter, EmitterShape};
-use super::look::{ParticleBlend, ParticleLayer, ParticleTexture};
+use super::look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
 use super::over_life::{ColorOverLife, OpacityOverLife, SizeOverLife};
 use super::pool::{OverflowPolicy, ParticlePool};
 use super::system::{Acceleration, Drag, EdgeBehavior, ParticleSystem};
@@ -40,6 +40,8 @@ pub struct Preset {
     pub blend: ParticleBlend,
     /// The drawing layer (`None`: z = 0 with the others).
     pub layer: Option<ParticleLayer>,
+    /// Rotation when drawn (`None`: upright).
+    pub rotation: Option<ParticleRotation>,
     /// An emitter and its position, if any.
     pub emitter: Option<(Emitter, Vec2)>,
 }
@@ -61,6 +63,7 @@ impl Preset {
             texture: ParticleTexture::SoftCircle,
             blend: ParticleBlend::Alpha,
             layer: None,
+            rotation: None,
             emitter: None,
         }
     }
@@ -156,6 +159,12 @@ impl Preset {
         if let Some(d) = &self.drag {
             d.validate()?;
         }
+        if let Some(r) = &self.rotation {
+            r.validate()?;
+        }
+        if let Some(z) = self.layer {
+            crate::error::finite("ParticleLayer::z", z.z as f64)?;
+        }
         if let Some((e, pos)) = &self.emitter {
             e.validate()?;
             crate::error::finite("Preset::emitter position", pos.x as f64)?;
@@ -206,6 +215,9 @@ impl Preset {
         }
         if let Some(l) = self.layer {
             e.insert(l);
+        }
+        if let Some(r) = self.rotation {
+            e.insert(r);
         }
         let id = e.id();
         if let Some((emitter, pos)) = self.emitter {

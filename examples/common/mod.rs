@@ -14,7 +14,7 @@ use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 use bevy::window::WindowResolution;
 use bevy_ips::prelude::*;
-use bevy_ips::render::{ParticleRenderStats, world_camera};
+use bevy_ips::render::{ParticleRenderStats, RenderPhase, world_camera};
 use bevy_ips::scenes::{ActiveScene, Scene, reset_active_scene};
 
 use crate::cli::{Cli, Long};
@@ -265,6 +265,8 @@ fn run_control(
         "fps": (run.fps * 100.0).round() / 100.0,
         "draws": render.draws(),
         "instances": render.instances(),
+        "extract_ms": (render.mean_ms(RenderPhase::Extract) * 1000.0).round() / 1000.0,
+        "prepare_ms": (render.mean_ms(RenderPhase::Prepare) * 1000.0).round() / 1000.0,
         "alive": alive,
     });
     if let Some(map) = line.as_object_mut() {

@@ -123,8 +123,26 @@ pub fn extract_particles(
     fixed: Extract<Option<Res<Time<Fixed>>>>,
     images: Extract<Option<Res<ImageLayers>>>,
     systems: Extract<Query<SystemLook>>,
+    stats: Res<super::ParticleRenderStats>,
     mut out: ResMut<ExtractedParticles>,
     mut draw: Local<DrawOrderScratch>,
+) {
+    let started = std::time::Instant::now();
+    extract_into(
+        &registry, &settings, &fixed, &images, &systems, &mut out, &mut draw,
+    );
+    stats.record_phase(super::RenderPhase::Extract, started.elapsed());
+}
+
+/// The body of [`extract_particles`].
+fn extract_into(
+    registry: &Option<Res<SystemRegistry>>,
+    settings: &Option<Res<ParticleRenderSettings>>,
+    fixed: &Option<Res<Time<Fixed>>>,
+    images: &Option<Res<ImageLayers>>,
+    systems: &Query<SystemLook>,
+    out: &mut ExtractedParticles,
+    draw: &mut DrawOrderScratch,
 ) {
     out.instances.clear();
     out.groups.clear();
@@ -141,7 +159,7 @@ pub fn extract_particles(
         order,
         scratch,
         systems: ordered,
-    } = &mut *draw;
+    } = draw;
     ordered.clear();
     for (k, entry) in registry.entries().iter().enumerate() {
         if let Ok(s) = systems.get(entry.entity) {

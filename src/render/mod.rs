@@ -32,8 +32,8 @@ use bevy::render::render_resource::SpecializedRenderPipelines;
 use bevy::render::{ExtractSchedule, Render, RenderApp, RenderSystems};
 
 /// Particles drawn and particle draw calls issued, counted by the draw command in the render
-/// world and readable from the main world (also published as the [`DRAWS`] and [`INSTANCES`]
-/// diagnostics).
+/// world, and the CPU time of extraction and upload, readable from the main world (also
+/// published as the [`DRAWS`], [`INSTANCES`], [`EXTRACT_MS`] and [`PREPARE_MS`] diagnostics).
 #[derive(Resource, Clone, Default, Debug)]
 pub struct ParticleRenderStats(Arc<RenderCounters>);
 
@@ -44,6 +44,20 @@ struct RenderCounters {
     last_draws: AtomicU64,
     last_instances: AtomicU64,
     frames: AtomicU64,
+    /// Nanoseconds of the last frame's extraction and upload, and their sums since the start.
+    last_extract_ns: AtomicU64,
+    last_prepare_ns: AtomicU64,
+    total_extract_ns: AtomicU64,
+    total_prepare_ns: AtomicU64,
+}
+
+/// A phase of the renderer's CPU side that [`ParticleRenderStats`] times.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RenderPhase {
+    /// Copying the pools into instance data (the render world's `ExtractSchedule`).
+    Extract,
+    /// Uploading the instances to the GPU buffer (`PrepareResources`).
+    Prepare,
 }
 
 impl ParticleRenderStats {
@@ -60,6 +74,35 @@ impl ParticleRenderStats {
     /// Frames the renderer has completed.
     pub fn frames(&self) -> u64 {
         self.0.frames.load(Ordering::Relaxed)
+    }
+
+    /// Milliseconds `phase` took in the last rendered frame.
+    pub fn last_ms(&self, phase: RenderPhase) -> f64 {
+        let (last, _) = self.phase(phase);
+        last.load(Ordering::Relaxed) as f64 * 1e-6
+    }
+
+    /// Mean milliseconds a frame of `phase` since the renderer started.
+    pub fn mean_ms(&self, phase: RenderPhase) -> f64 {
+        let (_, total) = self.phase(phase);
+        let frames = self.frames().max(1);
+        total.load(Ordering::Relaxed) as f64 * 1e-6 / frames as f64
+    }
+
+    fn phase(&self, phase: RenderPhase) -> (&AtomicU64, &AtomicU64) {
+        let c = &self.0;
+        match phase {
+            RenderPhase::Extract => (&c.last_extract_ns, &c.total_extract_ns),
+            RenderPhase::Prepare => (&c.last_prepare_ns, &c.total_prepare_ns),
+        }
+    }
+
+    /// Records that `phase` took `elapsed` this frame.
+    pub(crate) fn record_phase(&self, phase: RenderPhase, elapsed: core::time::Duration) {
+        let ns = elapsed.as_nanos().min(u64::MAX as u128) as u64;
+        let (last, total) = self.phase(phase);
+        last.store(ns, Ordering::Relaxed);
+        total.fetch_add(ns, Ordering::Relaxed);
     }
 
     pub(crate) fn record_draw(&self, instances: u32) {
@@ -148,6 +191,8 @@ impl Plugin for IpsRenderPlugin {
             .register_type::<ParticleRenderSettings>()
             .register_diagnostic(Diagnostic::new(DRAWS))
             .register_diagnostic(Diagnostic::new(INSTANCES))
+            .register_diagnostic(Diagnostic::new(EXTRACT_MS).with_suffix(" ms"))
+            .register_diagnostic(Diagnostic::new(PREPARE_MS).with_suffix(" ms"))
             .add_systems(Last, publish_render_diagnostics);
     }
 
@@ -209,7 +254,14 @@ pub const DRAWS: DiagnosticPath = DiagnosticPath::const_new("ips/render/draws");
 /// Particles drawn in the last rendered frame, as a Bevy diagnostic.
 pub const INSTANCES: DiagnosticPath = DiagnosticPath::const_new("ips/render/instances");
 
+/// Milliseconds the last frame spent extracting the pools into instance data.
+pub const EXTRACT_MS: DiagnosticPath = DiagnosticPath::const_new("ips/render/extract_ms");
+/// Milliseconds the last frame spent uploading the instances.
+pub const PREPARE_MS: DiagnosticPath = DiagnosticPath::const_new("ips/render/prepare_ms");
+
 fn publish_render_diagnostics(stats: Res<ParticleRenderStats>, mut diagnostics: Diagnostics) {
     diagnostics.add_measurement(&DRAWS, || stats.draws() as f64);
     diagnostics.add_measurement(&INSTANCES, || stats.instances() as f64);
+    diagnostics.add_measurement(&EXTRACT_MS, || stats.last_ms(RenderPhase::Extract));
+    diagnostics.add_measurement(&PREPARE_MS, || stats.last_ms(RenderPhase::Prepare));
 }

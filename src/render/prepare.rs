@@ -60,8 +60,20 @@ pub fn prepare_particle_buffer(
     queue: Res<RenderQueue>,
     mut extracted: ResMut<ExtractedParticles>,
     mut gpu: ResMut<ParticleGpu>,
+    stats: Res<super::ParticleRenderStats>,
 ) {
-    let gpu = &mut *gpu;
+    let started = std::time::Instant::now();
+    upload(&device, &queue, &mut extracted, &mut gpu);
+    stats.record_phase(super::RenderPhase::Prepare, started.elapsed());
+}
+
+/// The body of [`prepare_particle_buffer`].
+fn upload(
+    device: &RenderDevice,
+    queue: &RenderQueue,
+    extracted: &mut ExtractedParticles,
+    gpu: &mut ParticleGpu,
+) {
     gpu.count = extracted.instances.len() as u32;
     core::mem::swap(&mut gpu.groups, &mut extracted.groups);
     if gpu.count == 0 {
@@ -71,12 +83,12 @@ pub fn prepare_particle_buffer(
     // reallocated when a pool grows.
     let want = extracted.capacity.max(extracted.instances.len()).max(1);
     if want > gpu.reserved {
-        gpu.instances.reserve(want, &device);
+        gpu.instances.reserve(want, device);
         gpu.reserved = want;
         gpu.reallocations += 1;
     }
     core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
-    gpu.instances.write_buffer(&device, &queue);
+    gpu.instances.write_buffer(device, queue);
     core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
 }
 

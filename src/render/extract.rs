@@ -6,6 +6,7 @@ use bevy::render::Extract;
 use bytemuck::{Pod, Zeroable};
 
 use bevy::ecs::query::QueryData;
+use bevy::ecs::system::SystemParam;
 
 use super::ParticleRenderSettings;
 use super::color;
@@ -118,32 +119,35 @@ pub struct SystemLook {
 /// [`ParticlePool::spawn_order_into`]), so the grid's re-sorting of the pools never changes
 /// which overlapping particle is drawn on top.
 pub fn extract_particles(
-    registry: Extract<Option<Res<SystemRegistry>>>,
-    settings: Extract<Option<Res<ParticleRenderSettings>>>,
-    fixed: Extract<Option<Res<Time<Fixed>>>>,
-    images: Extract<Option<Res<ImageLayers>>>,
-    systems: Extract<Query<SystemLook>>,
+    main: MainWorld,
     stats: Res<super::ParticleRenderStats>,
     mut out: ResMut<ExtractedParticles>,
     mut draw: Local<DrawOrderScratch>,
 ) {
     let started = std::time::Instant::now();
-    extract_into(
-        &registry, &settings, &fixed, &images, &systems, &mut out, &mut draw,
-    );
+    extract_into(&main, &mut out, &mut draw);
     stats.record_phase(super::RenderPhase::Extract, started.elapsed());
 }
 
+/// What the extraction reads of the main world.
+#[derive(SystemParam)]
+pub struct MainWorld<'w, 's> {
+    registry: Extract<'w, 's, Option<Res<'static, SystemRegistry>>>,
+    settings: Extract<'w, 's, Option<Res<'static, ParticleRenderSettings>>>,
+    fixed: Extract<'w, 's, Option<Res<'static, Time<Fixed>>>>,
+    images: Extract<'w, 's, Option<Res<'static, ImageLayers>>>,
+    systems: Extract<'w, 's, Query<'static, 'static, SystemLook>>,
+}
+
 /// The body of [`extract_particles`].
-fn extract_into(
-    registry: &Option<Res<SystemRegistry>>,
-    settings: &Option<Res<ParticleRenderSettings>>,
-    fixed: &Option<Res<Time<Fixed>>>,
-    images: &Option<Res<ImageLayers>>,
-    systems: &Query<SystemLook>,
-    out: &mut ExtractedParticles,
-    draw: &mut DrawOrderScratch,
-) {
+fn extract_into(main: &MainWorld, out: &mut ExtractedParticles, draw: &mut DrawOrderScratch) {
+    let MainWorld {
+        registry,
+        settings,
+        fixed,
+        images,
+        systems,
+    } = main;
     out.instances.clear();
     out.groups.clear();
     out.capacity = 0;

@@ -26,8 +26,8 @@ struct VertexOutput {
     @builtin(position) clip_position: vec4<f32>,
     // The particle's square is uv in 0..1; the triangle reaches 2.
     @location(0) uv: vec2<f32>,
-    // Linear colour and opacity.
-    @location(1) color: vec4<f32>,
+    // Linear colour and opacity (one per particle: flat, nothing to interpolate).
+    @location(1) @interpolate(flat) color: vec4<f32>,
     // The texture layer, or -1 for the procedural soft circle (layer 0).
     @location(2) @interpolate(flat) layer: i32,
     // 1 for alpha blending, 0 for additive.
@@ -42,8 +42,16 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 
 @vertex
 fn vertex(@builtin(vertex_index) vertex_index: u32, instance: Instance) -> VertexOutput {
-    // A right triangle with legs of twice the side: corners (0,0) (2,0) (0,2) in square units.
-    let corner = vec2<f32>(f32(vertex_index == 1u) * 2.0, f32(vertex_index == 2u) * 2.0);
+    let layer = i32(instance.look & 0xffu);
+    // In square units (the particle's square is 0..1): for a texture, a right triangle with legs
+    // of twice the side, corners (0,0) (2,0) (0,2); for the procedural circle, the equilateral
+    // triangle around the circle (35% less area to rasterise), corners 1 from the centre.
+    var corner = vec2<f32>(f32(vertex_index == 1u) * 2.0, f32(vertex_index == 2u) * 2.0);
+    if (layer == 0) {
+        var cx = array<f32, 3>(0.5, -0.3660254, 1.3660254);
+        var cy = array<f32, 3>(1.5, 0.0, 0.0);
+        corner = vec2<f32>(cx[vertex_index], cy[vertex_index]);
+    }
     let size = unpack2x16float(instance.size_angle).x;
     let angle = f32(instance.size_angle >> 16u) * (6.283185307 / 65536.0);
     let c = cos(angle);
@@ -54,7 +62,6 @@ fn vertex(@builtin(vertex_index) vertex_index: u32, instance: Instance) -> Verte
     out.clip_position = view.clip_from_world * vec4<f32>(world, 0.0, 1.0);
     out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
     out.color = vec4<f32>(srgb_to_linear(instance.color.rgb), instance.color.a);
-    let layer = i32(instance.look & 0xffu);
     out.layer = select(layer, -1, layer == 0);
     out.keep_alpha = f32(((instance.look >> 8u) & 1u) == 0u);
     return out;

@@ -104,10 +104,12 @@ fn main() {
 fn scene() -> Scene {
     let b = THESIS_BOUNDS;
     let campfire = presets::fire().at(Vec2::new(0.0, -0.8)).with_capacity(6000);
+    // The torch's flame is drawn as light.
     let mut torch = presets::fire()
         .named("torch")
         .with_capacity(1500)
-        .with_draw_order(5);
+        .with_draw_order(5)
+        .with_blend(ParticleBlend::Additive);
     torch.template.lifetime = UniformF32::new(0.4, 1.2);
     torch.template.velocity_y = UniformF32::new(0.1, 0.3);
     torch.template.size = UniformF32::new(0.015, 0.035);

@@ -65,6 +65,21 @@ pub(crate) fn ordered_chunks<T: Copy + Send>(
     }
 }
 
+/// Runs `work(first, chunk)` over [`CHUNK`]-sized pieces of `out` (`first`: the index of the
+/// piece's first item), on the compute pool from [`PARALLEL_MIN`] items on, in one piece below.
+pub(crate) fn for_chunks_mut<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [T]) + Sync) {
+    if !parallel(out.len()) {
+        work(0, out);
+        return;
+    }
+    let work = &work;
+    compute_pool().scope(|scope| {
+        for (k, chunk) in out.chunks_mut(CHUNK).enumerate() {
+            scope.spawn(async move { work(k * CHUNK, chunk) });
+        }
+    });
+}
+
 /// The sum of `work(range)` over [`CHUNK`]s of `0..n`, in parallel from [`PARALLEL_MIN`] items
 /// on.
 pub(crate) fn chunked_sum(n: usize, work: impl Fn(Range<usize>) -> u64 + Sync) -> u64 {

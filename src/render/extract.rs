@@ -11,6 +11,7 @@ use bevy::ecs::system::SystemParam;
 use super::ParticleRenderSettings;
 use super::color;
 use super::images::{ImageLayers, ParticleImage};
+use crate::math::par::for_chunks_mut;
 use crate::sim::{
     ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
     ParticleTexture, SizeOverLife, SpawnOrderScratch, SystemRegistry,
@@ -232,26 +233,30 @@ pub(crate) fn push_pool(
     let lifetimes = pool.lifetimes();
     let colors = pool.colors();
     let ids = pool.ids();
-    out.reserve(pool.len());
     pool.spawn_order_into(order, scratch);
-    for &i in order.iter() {
-        let i = i as usize;
-        let (life, lifetime) = (lives[i], lifetimes[i]);
-        let age = lifetime - life;
-        let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
-        let (color, size) = looks(look.curves, colors[i], sizes[i], t);
-        let angle = look.rotation.map_or(0.0, |r| r.at(ids[i], age));
-        let layer = look.image.map_or(look.mask, |(image, first)| {
-            first + image.frames.start + image.frame_at(t)
-        });
-        let back = lag.min(age).max(0.0);
-        out.push(ParticleInstance {
-            position: (positions[i] - velocities[i] * back).to_array(),
-            size_angle: pack_size_angle(size, angle),
-            look: pack_look(layer, look.additive),
-            color,
-        });
-    }
+    let start = out.len();
+    out.resize(start + order.len(), ParticleInstance::default());
+    // In parallel chunks of the spawn order: each instance depends only on its particle.
+    for_chunks_mut(&mut out[start..], |first, chunk| {
+        for (slot, &i) in chunk.iter_mut().zip(&order[first..]) {
+            let i = i as usize;
+            let (life, lifetime) = (lives[i], lifetimes[i]);
+            let age = lifetime - life;
+            let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
+            let (color, size) = looks(look.curves, colors[i], sizes[i], t);
+            let angle = look.rotation.map_or(0.0, |r| r.at(ids[i], age));
+            let layer = look.image.map_or(look.mask, |(image, first)| {
+                first + image.frames.start + image.frame_at(t)
+            });
+            let back = lag.min(age).max(0.0);
+            *slot = ParticleInstance {
+                position: (positions[i] - velocities[i] * back).to_array(),
+                size_angle: pack_size_angle(size, angle),
+                look: pack_look(layer, look.additive),
+                color,
+            };
+        }
+    });
 }
 
 /// A particle's drawn colour (8-bit sRGB, alpha = opacity) and size from its own colour and size

@@ -135,7 +135,7 @@ fn scene() -> Scene {
     // and snow cannot put out.
     let rules = fire_and_snow_chemistry(&["torch"]);
     Scene {
-        name: "demo",
+        name: "demo".into(),
         bounds: b,
         systems: vec![campfire, torch, rain, snow, steam],
         rules,

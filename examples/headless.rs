@@ -23,6 +23,7 @@ use std::process::ExitCode;
 use bevy::prelude::*;
 use bevy_ips::prelude::*;
 use bevy_ips::rules::IpsReaction;
+use bevy_ips::scenes::effect::{effect_to_ron, parse_effect};
 use bevy_ips::scenes::{Scene, SceneParams, scene_names};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
 use bevy_ips::stats::SystemStats;
@@ -35,13 +36,15 @@ mod cli;
 use cli::{Cli, Long};
 
 const USAGE: &str = "\
-Usage: headless --scene NAME [OPTIONS]
+Usage: headless (--scene NAME | --effect FILE) [OPTIONS]
 
 Runs one scene without a window and prints a JSON summary as its last line.
 
 Options:
   --scene NAME        fire, rain, snow, soup2, soup3, random_emissions, random_emissions3,
-                      fire_and_rain, fire_and_snow (required)
+                      fire_and_rain, fire_and_snow, shelter (this or --effect)
+  --effect FILE       an effect file (.ips.ron) instead of a named scene
+  --save FILE         write the scene or effect as an effect file, then run it
   --method NAME       naive, grid, adaptive, probabilistic, independent (default: grid, or
                       independent for a scene without interactions)
   --n N               particles per system, soup and random emissions (default 1000)
@@ -66,6 +69,10 @@ const MAX_THREADS: f64 = 1024.0;
 
 struct Args {
     scene: String,
+    /// An effect file to run instead of a named scene.
+    effect: Option<String>,
+    /// Where to write the scene or effect as an effect file before running.
+    save: Option<String>,
     method: Option<DetectionMethod>,
     scale: f32,
     list_methods: bool,
@@ -84,6 +91,8 @@ fn parse() -> Args {
     let mut cli = Cli::from_env("headless", USAGE);
     let mut a = Args {
         scene: String::new(),
+        effect: None,
+        save: None,
         method: None,
         scale: 1.0,
         list_methods: false,
@@ -99,6 +108,8 @@ fn parse() -> Args {
     while let Some(arg) = cli.next() {
         match arg {
             Long("scene") => a.scene = cli.raw("scene"),
+            Long("effect") => a.effect = Some(cli.raw("effect")),
+            Long("save") => a.save = Some(cli.raw("save")),
             Long("method") => a.method = Some(cli.method("method")),
             Long("scale") => a.scale = cli.positive("scale", MAX_SCALE) as f32,
             Long("list-methods") => a.list_methods = true,
@@ -122,9 +133,15 @@ fn parse() -> Args {
             }
         }
     }
-    if !a.list_methods && a.scene.is_empty() {
+    if !a.list_methods && a.scene.is_empty() && a.effect.is_none() {
         let known: Vec<&str> = scene_names().collect();
-        cli.fail(format!("--scene is required (one of {})", known.join(", ")));
+        cli.fail(format!(
+            "--scene NAME (one of {}) or --effect FILE is required",
+            known.join(", ")
+        ));
+    }
+    if a.effect.is_some() && !a.scene.is_empty() {
+        cli.fail("--scene and --effect are alternatives: give one");
     }
     if a.n == 0 {
         cli.fail("--n must be at least 1");
@@ -181,13 +198,20 @@ fn main() -> ExitCode {
         scale: args.scale,
         world_scale: args.world_scale,
     };
-    let scene = match Scene::by_name(&args.scene, params) {
+    let scene = match load_scene(&args, params) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("headless: {e}");
             return ExitCode::from(2);
         }
     };
+    if let Some(out) = &args.save
+        && let Err(e) = std::fs::write(out, effect_to_ron(&scene))
+    {
+        eprintln!("headless: --save {out}: {e}");
+        return ExitCode::from(2);
+    }
+    let scene_name = scene.name.clone();
     let method = args.method.unwrap_or_else(|| scene.default_method());
     if let Err(e) = scene.supports(method) {
         eprintln!("headless: {e}");
@@ -268,7 +292,7 @@ fn main() -> ExitCode {
         .map(|(s, v)| (s.name().to_string(), rounded(median(v))))
         .collect();
     let line = json!({
-        "scene": args.scene,
+        "scene": &*scene_name,
         "method": method.name(),
         "n": args.n,
         "scale": args.scale,
@@ -300,3 +324,13 @@ fn main() -> ExitCode {
 /// Reaction messages heard.
 #[derive(Resource, Default)]
 struct Heard(u64);
+
+/// The named scene, or the effect file read and checked (an unreadable or invalid file is one
+/// line naming the file and the place).
+fn load_scene(args: &Args, params: SceneParams) -> Result<Scene, String> {
+    let Some(path) = &args.effect else {
+        return Scene::by_name(&args.scene, params);
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+    parse_effect(path, &text).map_err(|e| e.to_string())
+}

@@ -26,6 +26,8 @@ pub enum DetectionMethod {
 
 /// Whether a method finds pairs or probabilities.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum MethodKind {
     /// Finds every contacting pair.
     Exact,

@@ -14,6 +14,8 @@ const MAX_REFERENCE_HZ: f64 = 1e6;
 
 /// A cell of a probabilistic kernel: an offset from the particle's cell and two weights.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct KernelTap {
     /// Offset in cells (x right, y up).
     pub offset: IVec2,
@@ -26,6 +28,8 @@ pub struct KernelTap {
 /// The cells a probabilistic trigger reads:
 /// `P = Σ_taps partner_weight · Σ_partners w_p · count_p / Σ_taps total_weight · count_all`.
 #[derive(Debug, Clone, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct Kernel {
     /// The taps.
     pub taps: Vec<KernelTap>,
@@ -63,6 +67,8 @@ impl Kernel {
 
 /// When a rule fires for a particle of its subject system.
 #[derive(Debug, Clone, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum Trigger {
     /// Exact: the particle touches a particle of a partner system (circles of radius size/2).
     /// With `within`, the centres must also be at most that far apart (a deeper contact).
@@ -91,6 +97,8 @@ pub enum Trigger {
 
 /// How much life a particle loses.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum LifeLoss {
     /// A fixed number of seconds.
     Seconds(f32),
@@ -105,6 +113,8 @@ pub enum LifeLoss {
 
 /// What happens to the subject particle when the rule fires.
 #[derive(Debug, Clone, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum Outcome {
     /// Nothing: the rule only detects (contacts and triggers are counted; the soup scenes).
     Detect,
@@ -143,6 +153,8 @@ pub enum Outcome {
 /// [`ReactionRules`](super::ReactionRules), then user rules by name) that fires for it, whatever
 /// the outcomes of later rules. Detect-only rules only count and never take a particle.
 #[derive(Debug, Clone, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct ReactionRule {
     /// Unique name, used in statistics.
     pub name: String,

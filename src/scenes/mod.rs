@@ -6,6 +6,8 @@
 
 mod active;
 mod chemistry;
+#[cfg(feature = "effects")]
+pub mod effect;
 pub mod shelter;
 mod spawn;
 
@@ -45,21 +47,27 @@ impl Default for SceneParams {
 /// A scene: the world it needs, the particle systems it spawns, their rules, and the game
 /// entities (colliders) that take part.
 #[derive(Debug, Clone, Default)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct Scene {
     /// The scene's name, as the runner takes it.
-    pub name: &'static str,
+    pub name: std::borrow::Cow<'static, str>,
     /// The world bounds the scene is laid out in (put them in [`IpsConfig::bounds`](crate::IpsConfig::bounds)).
     pub bounds: Rect,
     /// The systems, with their emitters.
     pub systems: Vec<Preset>,
     /// The reaction rules: an exact and a probabilistic variant of the scene's chemistry, each
     /// marked with [`ReactionRule::only_for`].
+    #[cfg_attr(feature = "effects", serde(default))]
     pub rules: Vec<ReactionRule>,
     /// Game entities that particles hit, each with its place.
+    #[cfg_attr(feature = "effects", serde(default))]
     pub colliders: Vec<(IpsCollider, Transform)>,
     /// What the colliders do to particles.
+    #[cfg_attr(feature = "effects", serde(default))]
     pub collider_rules: Vec<ColliderRule>,
     /// The grid cell the scene is made for (`None`: the config's).
+    #[cfg_attr(feature = "effects", serde(default))]
     pub cell_size: Option<f32>,
 }
 
@@ -142,7 +150,7 @@ impl Scene {
         let bounds = world(&params);
         let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
         Scene {
-            name: "fire",
+            name: "fire".into(),
             bounds,
             systems: vec![Self::scale(fire, params.scale)],
             rules: Vec::new(),
@@ -154,7 +162,7 @@ impl Scene {
     pub fn rain(params: SceneParams) -> Scene {
         let bounds = world(&params);
         Scene {
-            name: "rain",
+            name: "rain".into(),
             bounds,
             systems: vec![Self::scale(presets::rain(bounds), params.scale)],
             rules: Vec::new(),
@@ -166,7 +174,7 @@ impl Scene {
     pub fn snow(params: SceneParams) -> Scene {
         let bounds = world(&params);
         Scene {
-            name: "snow",
+            name: "snow".into(),
             bounds,
             systems: vec![Self::scale(presets::snow(bounds), params.scale)],
             rules: Vec::new(),
@@ -207,7 +215,7 @@ impl Scene {
             );
         }
         Scene {
-            name: if systems == 2 { "soup2" } else { "soup3" },
+            name: if systems == 2 { "soup2" } else { "soup3" }.into(),
             bounds,
             systems: SOUP_COLORS
                 .iter()
@@ -232,9 +240,9 @@ impl Scene {
             .collect();
         Scene {
             name: if systems == 2 {
-                "random_emissions"
+                "random_emissions".into()
             } else {
-                "random_emissions3"
+                "random_emissions3".into()
             },
             bounds,
             systems: RANDOM_COLORS
@@ -253,7 +261,7 @@ impl Scene {
         let bounds = world(&params);
         let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
         Scene {
-            name: "fire_and_rain",
+            name: "fire_and_rain".into(),
             bounds,
             systems: vec![
                 Self::scale(fire, params.scale),
@@ -279,7 +287,7 @@ impl Scene {
             Self::scale(presets::snow(bounds), params.scale),
         ];
         Scene {
-            name: "fire_and_snow",
+            name: "fire_and_snow".into(),
             bounds,
             systems,
             rules: fire_and_snow_rules(),

@@ -47,7 +47,7 @@ impl Scene {
             r.notify = true;
         }
         Scene {
-            name: "shelter",
+            name: "shelter".into(),
             bounds,
             systems: vec![
                 Self::scale(fire, params.scale),

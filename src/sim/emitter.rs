@@ -39,6 +39,8 @@ impl Emitters {
 /// Where, relative to the emitter's position (its `Transform`, under its parent's
 /// `GlobalTransform` if it has one), new particles appear.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum EmitterShape {
     /// At the emitter, offset by `U(-spread, spread)` per axis.
     Point {
@@ -83,6 +85,8 @@ impl EmitterShape {
 /// The first tick emits `rate * dt`, never a burst for start-up time.
 #[derive(Component, Debug, Clone, Reflect)]
 #[require(Transform)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct Emitter {
     /// Particles per second (`0..=`[`MAX_RATE`](Self::MAX_RATE); 0 means bursts and prefill
     /// only). Negative, non-finite or larger rates are refused by [`try_new`](Self::try_new) and
@@ -104,10 +108,15 @@ pub struct Emitter {
     /// Added to every new particle's velocity: what the particles inherit from what emits
     /// them (a moving torch, a ricochet), in world units per second.
     pub velocity: Vec2,
+    /// Particles still to emit at once (a burst; see [`once`](Self::once)).
+    #[cfg_attr(feature = "effects", serde(default))]
     burst: u32,
+    #[cfg_attr(feature = "effects", serde(skip))]
     accumulator: f32,
+    #[cfg_attr(feature = "effects", serde(skip))]
     prefilled: bool,
     #[reflect(ignore)]
+    #[cfg_attr(feature = "effects", serde(skip))]
     rng: Option<Xoshiro256PlusPlus>,
 }
 

@@ -14,6 +14,7 @@ macro_rules! particle_textures {
         /// The alpha-mask texture a system's particles are drawn with (one layer of the
         /// renderer's texture array, so every system still draws in one batch).
         #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Reflect)]
+        #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
         #[reflect(Component)]
         pub enum ParticleTexture {
             $($(#[$doc])* $variant,)+
@@ -57,6 +58,8 @@ impl ParticleTexture {
 /// blend state) wherever it sits among the others.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Reflect)]
 #[reflect(Component)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum ParticleBlend {
     /// Ordinary transparency: `colour · a + behind · (1 − a)`. The thesis's, and the default.
     #[default]
@@ -92,6 +95,8 @@ impl ParticleBlend {
 /// Without the component a system is at z = 0.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
 #[reflect(Component)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct ParticleLayer {
     /// The layer's z.
     pub z: f32,
@@ -104,6 +109,8 @@ pub struct ParticleLayer {
 /// are drawn upright.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
 #[reflect(Component)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct ParticleRotation {
     /// Angle at birth, radians counter-clockwise.
     pub angle: UniformF32,

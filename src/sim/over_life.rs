@@ -14,6 +14,8 @@ use crate::error::IpsError;
 /// particle's own (spawned) colour. [`LifeColor::OWN`] is the particle's colour, a `Color` is
 /// that colour whatever the particle's, and mixes between them fade one into the other.
 #[derive(Clone, Copy, Debug, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct LifeColor {
     /// The colour added, linear.
     pub tint: LinearRgba,
@@ -97,6 +99,8 @@ fn sample<T: StableInterpolate>(core: &UnevenCore<T>, t: f32) -> T {
 /// this component a particle is drawn in its own colour.
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct ColorOverLife(pub UnevenCore<LifeColor>);
 
 impl ColorOverLife {
@@ -144,6 +148,8 @@ fn scalar_curve(
 /// `life / lifetime`, i.e. `1 − t`.
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct OpacityOverLife(pub UnevenCore<f32>);
 
 impl OpacityOverLife {
@@ -162,6 +168,8 @@ impl OpacityOverLife {
 /// Without this component the factor is 1.
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct SizeOverLife(pub UnevenCore<f32>);
 
 impl SizeOverLife {

@@ -13,6 +13,8 @@ use crate::error::IpsError;
 
 /// A particle system ready to spawn: the system entity's components and, optionally, one emitter.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct Preset {
     /// Name and draw order.
     pub system: ParticleSystem,

@@ -25,6 +25,8 @@ use super::template::ParticleTemplate;
     ParticleTexture,
     ParticleBlend
 )]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct ParticleSystem {
     /// Unique name, used by rules, statistics and the panel.
     pub name: Cow<'static, str>,
@@ -51,6 +53,8 @@ impl ParticleSystem {
 
 /// Constant acceleration (e.g. gravity) in world units per second squared.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct Acceleration(pub Vec2);
 
 impl Acceleration {
@@ -67,6 +71,8 @@ impl Acceleration {
 /// The thesis fire, `dv.x = -v.x * (3 - remaining/lifetime) * dt`, is `young = (2, 0)`,
 /// `old = (3, 0)`.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct Drag {
     /// Coefficient per axis for a newborn particle (per second).
     pub young: Vec2,
@@ -92,6 +98,8 @@ impl Drag {
 
 /// What happens to a particle whose centre leaves the world bounds.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum EdgeBehavior {
     /// It dies (counted as [`DeathCause::Bounds`](crate::sim::DeathCause::Bounds)). The thesis's
     /// behaviour, and the default.

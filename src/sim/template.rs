@@ -7,6 +7,8 @@ use crate::error::IpsError;
 
 /// A uniform distribution over `min..=max` (equal bounds give a constant).
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct UniformF32 {
     /// Lower bound.
     pub min: f32,
@@ -63,6 +65,8 @@ impl UniformF32 {
 
 /// How a new particle's own colour is chosen (kept per particle as 8-bit sRGB with alpha).
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum ColorDist {
     /// Always this colour.
     Fixed(Color),
@@ -109,6 +113,8 @@ pub fn from_rgba8(c: [u8; 4]) -> Srgba {
 /// Emitters use it (unless they carry their own) and so do reactions that turn a particle into this
 /// system.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct ParticleTemplate {
     /// Horizontal velocity, world units per second.
     pub velocity_x: UniformF32,

@@ -37,7 +37,12 @@ pub fn scene_hash(
     seed: u64,
     ticks: u64,
 ) -> u64 {
-    let scene = Scene::by_name(name, params).unwrap();
+    run_scene_hash(Scene::by_name(name, params).unwrap(), method, seed, ticks)
+}
+
+/// Runs `scene` for `ticks` and returns its state hash.
+#[allow(dead_code)]
+pub fn run_scene_hash(scene: Scene, method: DetectionMethod, seed: u64, ticks: u64) -> u64 {
     let mut app = app_with(scene.config(IpsConfig {
         seed,
         method,

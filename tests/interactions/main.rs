@@ -8,6 +8,8 @@ mod common;
 mod cell_keys;
 /// Game entities as partners.
 mod colliders;
+/// The scenes as effect files.
+mod effects;
 mod exact;
 /// Reactions told to the game.
 mod messages;

@@ -6,6 +6,8 @@ use crate::error::{IpsError, non_negative, positive};
 
 /// What a particle that touches a collider does.
 #[derive(Debug, Clone, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum ColliderOutcome {
     /// Nothing happens to it: the contact is only counted (and told, with `notify`).
     Detect,
@@ -51,6 +53,8 @@ impl ColliderOutcome {
 /// motion at the start of `Apply`, before the reactions. With `notify`, every contact is an
 /// [`IpsColliderHit`](super::IpsColliderHit) message and an event on the collider's entity.
 #[derive(Debug, Clone, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct ColliderRule {
     /// Unique name (statistics, messages).
     pub name: String,

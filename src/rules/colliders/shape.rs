@@ -7,6 +7,8 @@ use bevy::prelude::*;
 /// The shape of a collider, in its entity's frame: the entity's `GlobalTransform` places it
 /// (translation, rotation about z, and scale on the extents).
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum ColliderShape {
     /// A disc of `radius`.
     Circle {
@@ -26,6 +28,8 @@ pub enum ColliderShape {
 #[derive(Component, Debug, Clone, PartialEq, Reflect)]
 #[reflect(Component)]
 #[require(Transform)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub struct IpsCollider {
     /// The name rules know it by (several entities may share one: "walls").
     pub group: Cow<'static, str>,

@@ -47,6 +47,8 @@ impl DeathCause {
 
 /// What a full pool does with a new particle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
 pub enum OverflowPolicy {
     /// Drop the new particle; counted in [`PoolCounters::dropped`]. The default: live particles are
     /// never overwritten behind the game's back (the seed program's ring buffer did that).

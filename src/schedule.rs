@@ -67,6 +67,7 @@ pub struct TickSystems;
 
 /// Simulation ticks completed so far (the counter that per-tick random draws are keyed on).
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
+#[reflect(Resource)]
 pub struct IpsTick(pub u64);
 
 /// After `Apply`: one more tick completed.
@@ -77,6 +78,7 @@ fn advance_tick(mut tick: ResMut<IpsTick>) {
 /// How many simulation ticks this frame has run, and the ticks skipped so far because a frame
 /// owed more than [`IpsConfig::max_ticks_per_frame`](crate::config::IpsConfig).
 #[derive(Resource, Debug, Clone, Default, PartialEq, Reflect)]
+#[reflect(Resource)]
 pub struct TickBudget {
     this_frame: u32,
     admitted: bool,

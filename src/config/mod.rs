@@ -30,6 +30,7 @@ pub const DEFAULT_MAX_TICKS_PER_FRAME: u32 = 4;
 /// The simulation's settings, validated when the plugin is built and kept as a resource (the
 /// panel edits it at run time; the grid reads the cell size and bounds every tick).
 #[derive(Resource, Debug, Clone, PartialEq, Reflect)]
+#[reflect(Resource)]
 pub struct IpsConfig {
     /// The seed every random stream is derived from.
     pub seed: u64,

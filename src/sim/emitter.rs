@@ -17,6 +17,7 @@ use crate::schedule::IpsTick;
 /// one-shot emitter ([`Emitter::one_shot`]). Its random stream is keyed by the tick too, so two
 /// one-shots never repeat each other's pattern.
 #[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component)]
 pub struct OneShot;
 
 /// The relationship from an emitter to the particle system it feeds.
@@ -87,6 +88,7 @@ impl EmitterShape {
 #[require(Transform)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[reflect(Component)]
 pub struct Emitter {
     /// Particles per second (`0..=`[`MAX_RATE`](Self::MAX_RATE); 0 means bursts and prefill
     /// only). Negative, non-finite or larger rates are refused by [`try_new`](Self::try_new) and

@@ -71,6 +71,9 @@ impl Plugin for SimPlugin {
             .register_type::<ParticleSystem>()
             .register_type::<Emitter>()
             .register_type::<ParticleTemplate>()
+            .register_type::<Acceleration>()
+            .register_type::<Drag>()
+            .register_type::<EdgeBehavior>()
             .add_systems(
                 self.schedule,
                 (

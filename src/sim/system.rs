@@ -27,6 +27,7 @@ use super::template::ParticleTemplate;
 )]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[reflect(Component)]
 pub struct ParticleSystem {
     /// Unique name, used by rules, statistics and the panel.
     pub name: Cow<'static, str>,
@@ -55,6 +56,7 @@ impl ParticleSystem {
 #[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[reflect(Component)]
 pub struct Acceleration(pub Vec2);
 
 impl Acceleration {
@@ -73,6 +75,7 @@ impl Acceleration {
 #[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[reflect(Component)]
 pub struct Drag {
     /// Coefficient per axis for a newborn particle (per second).
     pub young: Vec2,
@@ -100,6 +103,7 @@ impl Drag {
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[reflect(Component)]
 pub enum EdgeBehavior {
     /// It dies (counted as [`DeathCause::Bounds`](crate::sim::DeathCause::Bounds)). The thesis's
     /// behaviour, and the default.

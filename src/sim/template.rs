@@ -115,6 +115,7 @@ pub fn from_rgba8(c: [u8; 4]) -> Srgba {
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[reflect(Component)]
 pub struct ParticleTemplate {
     /// Horizontal velocity, world units per second.
     pub velocity_x: UniformF32,

@@ -20,6 +20,8 @@ mod layers;
 #[cfg(feature = "egui")]
 mod panel;
 mod pools;
+/// Reflection for inspectors.
+mod reflect;
 
 use core::time::Duration;
 

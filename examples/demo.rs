@@ -25,7 +25,6 @@ use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
 use bevy_ips::THESIS_BOUNDS;
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{Scene, fire_and_snow_chemistry};
 
 /// Campfire particles at full heat.
 const FULL_HEAT: f32 = 2200.0;
@@ -77,7 +76,8 @@ fn main() {
             true
         },
     );
-    let mut app = common::example_app("demo", scene(), args, DetectionMethod::Probabilistic);
+    let start = common::Start::Effect("demo.ips.ron");
+    let mut app = common::example_app("demo", start, args, DetectionMethod::Probabilistic);
     app.init_resource::<Game>().add_systems(
         FixedUpdate,
         (storm, campfire).chain().before(IpsSystems::Emit),
@@ -98,49 +98,6 @@ fn main() {
         );
     }
     app.run();
-}
-
-/// The demo's systems and chemistry.
-fn scene() -> Scene {
-    let b = THESIS_BOUNDS;
-    let campfire = presets::fire().at(Vec2::new(0.0, -0.8)).with_capacity(6000);
-    // The torch's flame is drawn as light.
-    let mut torch = presets::fire()
-        .named("torch")
-        .with_capacity(1500)
-        .with_draw_order(5)
-        .with_blend(ParticleBlend::Additive);
-    torch.template.lifetime = UniformF32::new(0.4, 1.2);
-    torch.template.velocity_y = UniformF32::new(0.1, 0.3);
-    torch.template.size = UniformF32::new(0.015, 0.035);
-    torch = torch.with_rate(600.0).at(Vec2::new(0.6, -0.2));
-    if let Some((e, _)) = &mut torch.emitter {
-        e.shape = EmitterShape::Point {
-            spread: Vec2::splat(0.02),
-        };
-    }
-    let mut rain = presets::rain(b).with_capacity(4000);
-    let mut snow = presets::snow(b).with_capacity(4000);
-    for (p, half) in [(&mut rain, 0.45), (&mut snow, 0.6)] {
-        if let Some((e, pos)) = &mut p.emitter {
-            e.shape = EmitterShape::Line {
-                start: Vec2::new(-half, 0.0),
-                end: Vec2::new(half, 0.0),
-            };
-            *pos = Vec2::new(0.0, b.max.y);
-        }
-    }
-    let steam = presets::steam().with_capacity(1500);
-    // The thesis's fire-and-snow chemistry, with the torch as a second heat source that rain
-    // and snow cannot put out.
-    let rules = fire_and_snow_chemistry(&["torch"]);
-    Scene {
-        name: "demo".into(),
-        bounds: b,
-        systems: vec![campfire, torch, rain, snow, steam],
-        rules,
-        ..default()
-    }
 }
 
 /// The emitter feeding the system called `name`.

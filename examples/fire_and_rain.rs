@@ -10,13 +10,12 @@ mod cli;
 mod common;
 
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{Scene, SceneParams};
 
 fn main() {
     let args = common::parse_args(
         "fire_and_rain",
         "Usage: fire_and_rain [OPTIONS]\n\nThe thesis's fire and rain, annihilating on contact. Keys: M next method, Space pause, R reset.",
     );
-    let scene = Scene::fire_and_rain(SceneParams::default());
-    common::example_app("fire_and_rain", scene, args, DetectionMethod::Adaptive).run();
+    let start = common::Start::Effect("fire_and_rain.ips.ron");
+    common::example_app("fire_and_rain", start, args, DetectionMethod::Adaptive).run();
 }

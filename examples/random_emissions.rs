@@ -1,5 +1,5 @@
 //! The thesis's random emissions (its table 3.3): red and yellow particles appear all over the
-//! world at 200 per second each (pools of 2000); two of different colours that touch both
+//! world at 100 per second each (pools of 1000); two of different colours that touch both
 //! vanish; particles that leave the world die. The counts fluctuate around a balance.
 //!
 //! Keys: M next detection method, Space pause, R reset. Options: `--frames N`,
@@ -9,22 +9,12 @@ mod cli;
 mod common;
 
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{Scene, SceneParams};
-
-/// Pool size per system (emission rate is a tenth of it per second).
-const N: usize = 2000;
 
 fn main() {
     let args = common::parse_args(
         "random_emissions",
         "Usage: random_emissions [OPTIONS]\n\nThe thesis's random emissions: red and yellow annihilate. Keys: M next method, Space pause, R reset.",
     );
-    let scene = Scene::random_emissions(
-        2,
-        SceneParams {
-            n: N,
-            ..Default::default()
-        },
-    );
-    common::example_app("random_emissions", scene, args, DetectionMethod::Grid).run();
+    let start = common::Start::Effect("random_emissions.ips.ron");
+    common::example_app("random_emissions", start, args, DetectionMethod::Grid).run();
 }

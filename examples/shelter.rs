@@ -19,7 +19,6 @@ use bevy_ips::prelude::*;
 use bevy_ips::rules::IpsReaction;
 use bevy_ips::rules::colliders::{ColliderShape, IpsCollider, IpsColliderHit};
 use bevy_ips::scenes::shelter::{CAMPFIRE, HOUSE, SHELTER_UNITS};
-use bevy_ips::scenes::{Scene, SceneParams};
 
 /// Torch speed with the keys, pixels per second.
 const TORCH_SPEED: f32 = 500.0;
@@ -40,8 +39,8 @@ fn main() {
         "shelter",
         "Usage: shelter [OPTIONS]\n\nRain, a house whose roof stops it, a campfire it puts out and a torch (mouse or WASD) that boils it. Keys: M next method, Space pause, R restart.",
     );
-    let scene = Scene::shelter(SceneParams::default());
-    let mut app = common::example_app("shelter", scene, args, DetectionMethod::Grid);
+    let start = common::Start::Effect("shelter.ips.ron");
+    let mut app = common::example_app("shelter", start, args, DetectionMethod::Grid);
     app.insert_resource(common::PlainCamera)
         .init_resource::<Heard>()
         .add_systems(Startup, scenery)

@@ -10,22 +10,12 @@ mod cli;
 mod common;
 
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{Scene, SceneParams};
-
-/// Particles per system.
-const N: usize = 2000;
 
 fn main() {
     let args = common::parse_args(
         "soup",
         "Usage: soup [OPTIONS]\n\nThe thesis's particle soup: three systems, contacts detected only. Keys: M next method, Space pause, R reset.",
     );
-    let scene = Scene::soup(
-        3,
-        SceneParams {
-            n: N,
-            ..Default::default()
-        },
-    );
-    common::example_app("soup", scene, args, DetectionMethod::Grid).run();
+    let start = common::Start::Effect("soup3.ips.ron");
+    common::example_app("soup", start, args, DetectionMethod::Grid).run();
 }

@@ -122,7 +122,8 @@ fn main() {
             p.layer = Some(ParticleLayer { z });
         }
     }
-    let mut app = common::example_app("stress", scene, args, DetectionMethod::Independent);
+    let start = common::Start::Scene(scene);
+    let mut app = common::example_app("stress", start, args, DetectionMethod::Independent);
     if let Some((path, grid)) = o.image {
         // The scene is spawned again on a reset: give every new system the image.
         app.add_systems(

@@ -60,6 +60,8 @@ pub struct ReadmeDoctests;
 
 pub mod config;
 pub mod detect;
+#[cfg(feature = "effects")]
+pub mod effects;
 mod error;
 pub mod math;
 mod plugin;

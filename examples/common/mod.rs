@@ -1,11 +1,12 @@
 //! What every windowed example shares: the command line (`--frames N`, `--screenshot FILE`,
-//! `--method NAME`, `--seed S`), the window and camera, the keys (M: next detection method,
-//! Space: pause, R: reset), the tuning panel, and the JSON line printed on exit.
+//! `--method NAME`, `--seed S`, `--effect FILE`), the effect file it runs (hot-reloaded when it
+//! changes on disk), the window and camera, the keys (M: next detection method, Space: pause,
+//! R: reset), the tuning panel, and the JSON line printed on exit.
 
 // Each example uses a part of what is shared.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -15,6 +16,10 @@ use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_dis
 use bevy::window::WindowResolution;
 use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, RenderPhase, world_camera};
+use bevy::asset::AssetPath;
+use bevy::asset::io::AssetSourceBuilder;
+use bevy_ips::effects::{EffectStats, IpsEffect, restart_effects};
+use bevy_ips::scenes::effect::parse_effect;
 use bevy_ips::scenes::{ActiveScene, Scene, reset_active_scene};
 
 use crate::cli::{Cli, Long};
@@ -39,7 +44,22 @@ pub struct ExampleArgs {
     pub method: Option<DetectionMethod>,
     /// The seed.
     pub seed: u64,
+    /// Run this effect file instead of the example's own.
+    pub effect: Option<PathBuf>,
 }
+
+/// What an example runs when `--effect` does not say.
+pub enum Start {
+    /// An effect file under `assets/effects/`.
+    Effect(&'static str),
+    /// A scene built in code (for options an effect file cannot take, like the stress test's
+    /// particle count).
+    Scene(Scene),
+}
+
+/// The asset source an example's effect file is read (and watched, and saved) through: its
+/// folder, wherever it is.
+const EFFECT_SOURCE: &str = "ips_effect";
 
 /// The options every windowed example takes.
 pub const USAGE_OPTIONS: &str = "\
@@ -49,6 +69,8 @@ Options:
   --method NAME      start with this detection method (naive, grid, adaptive, probabilistic,
                      independent)
   --seed S           the seed (default 0)
+  --effect FILE      run this effect file (.ips.ron) instead of the example's own; saving the
+                     file while the example runs changes the effect in place
   --help             print this and exit";
 
 /// Parses the shared options of the example `name`; a bad one prints a line and exits with
@@ -72,6 +94,7 @@ pub fn parse_args_with(
             Long("screenshot") => a.screenshot = Some(PathBuf::from(cli.raw("screenshot"))),
             Long("method") => a.method = Some(cli.method("method")),
             Long("seed") => a.seed = cli.value("seed"),
+            Long("effect") => a.effect = Some(PathBuf::from(cli.raw("effect"))),
             other => {
                 let flag = if let Long(f) = &other {
                     Some(f.to_string())
@@ -89,15 +112,51 @@ pub fn parse_args_with(
     a
 }
 
-/// An app with a 1280×720 window showing `scene`, the plugin, the panel (feature `egui`), the
-/// keys and the exit logic.
+/// The effect file `path` read and checked, or exit 2 with the one line that says why.
+fn read_effect(name: &str, path: &Path) -> Scene {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| {
+        eprintln!("{name}: {file}: {e}");
+        std::process::exit(2)
+    });
+    parse_effect(&file, &text).unwrap_or_else(|e| {
+        eprintln!("{name}: {e}");
+        std::process::exit(2)
+    })
+}
+
+/// The file to run and its scene: `--effect`, else the example's own.
+fn effect_file(name: &str, start: Start, args: &ExampleArgs) -> (Scene, Option<PathBuf>) {
+    let path = match (&args.effect, start) {
+        (Some(path), _) => path.clone(),
+        (None, Start::Effect(file)) => Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/effects")
+            .join(file),
+        (None, Start::Scene(scene)) => return (scene, None),
+    };
+    (read_effect(name, &path), Some(path))
+}
+
+/// An app with a 1280×720 window running `start` (or the `--effect` file), the plugin, the
+/// panel (feature `egui`), the keys and the exit logic.
 pub fn example_app(
     name: &'static str,
-    scene: Scene,
+    start: Start,
     args: ExampleArgs,
     method: DetectionMethod,
 ) -> App {
+    let (scene, file) = effect_file(name, start, &args);
     let mut app = App::new();
+    if let Some(path) = &file {
+        // The file's folder as an asset source: read, watched and written wherever it is.
+        let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
+        let folder = std::fs::canonicalize(folder.unwrap_or(Path::new(".")))
+            .unwrap_or_else(|e| common_fail(name, &format!("{}: {e}", path.display())));
+        app.register_asset_source(
+            EFFECT_SOURCE,
+            AssetSourceBuilder::platform_default(&folder.to_string_lossy(), None),
+        );
+    }
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
         primary_window: Some(Window {
             title: format!("bevy_ips: {name}"),
@@ -120,22 +179,49 @@ pub fn example_app(
         bevy_ips::ui::IpsEguiPlugin,
     ));
     let bounds = scene.bounds;
-    app.insert_resource(ActiveScene(scene))
-        .insert_resource(RunState::new(name, args))
+    let asset = file.as_ref().map(|path| {
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        AssetPath::from(name.into_owned()).with_source(EFFECT_SOURCE)
+    });
+    if asset.is_none() {
+        app.insert_resource(ActiveScene(scene));
+    }
+    app.insert_resource(RunState::new(name, args))
         .init_resource::<ExtraJson>()
         .add_systems(
             Startup,
-            move |mut commands: Commands, plain: Option<Res<PlainCamera>>| {
+            move |mut commands: Commands,
+                  plain: Option<Res<PlainCamera>>,
+                  server: Res<AssetServer>| {
                 if plain.is_some() {
                     commands.spawn(Camera2d);
                 } else {
                     commands.spawn(world_camera(bounds));
                 }
-                commands.queue(|world: &mut World| reset_active_scene(world));
+                match &asset {
+                    Some(path) => {
+                        commands.spawn(IpsEffect::new(server.load(path.clone())).with_world());
+                    }
+                    None => commands.queue(|world: &mut World| reset_active_scene(world)),
+                }
             },
         )
         .add_systems(Update, (keys, run_control));
     app
+}
+
+fn common_fail(name: &str, line: &str) -> ! {
+    eprintln!("{name}: {line}");
+    std::process::exit(2)
+}
+
+/// Starts the run again: the scene, or the effect files.
+pub fn restart(world: &mut World) {
+    if world.contains_resource::<ActiveScene>() {
+        reset_active_scene(world);
+    } else {
+        restart_effects(world);
+    }
 }
 
 /// The unit direction WASD or the arrow keys point (zero when none or opposite keys are held).
@@ -210,7 +296,7 @@ fn keys(
         }
     }
     if input.just_pressed(KeyCode::KeyR) {
-        commands.queue(|world: &mut World| reset_active_scene(world));
+        commands.queue(restart);
     }
 }
 
@@ -221,6 +307,7 @@ fn run_control(
     stats: Res<IpsStats>,
     render: Res<ParticleRenderStats>,
     extra: Res<ExtraJson>,
+    effects: Option<Res<EffectStats>>,
 ) {
     run.frame += 1;
     if run.frame == 60 {
@@ -268,6 +355,8 @@ fn run_control(
         "extract_ms": (render.mean_ms(RenderPhase::Extract) * 1000.0).round() / 1000.0,
         "prepare_ms": (render.mean_ms(RenderPhase::Prepare) * 1000.0).round() / 1000.0,
         "alive": alive,
+        "reloads": effects.as_ref().map_or(0, |e| e.reloads),
+        "effect_errors": effects.as_ref().map_or(0, |e| e.failures),
     });
     if let Some(map) = line.as_object_mut() {
         map.extend(extra.0.clone());

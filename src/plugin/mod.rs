@@ -190,4 +190,12 @@ impl Plugin for IpsPlugin {
             app.add_plugins(crate::render::IpsRenderPlugin);
         }
     }
+
+    fn finish(&self, app: &mut App) {
+        // Effect assets need the asset server, which the game's plugins may add after this one.
+        #[cfg(feature = "effects")]
+        if app.world().contains_resource::<bevy::asset::AssetServer>() {
+            crate::effects::IpsEffectsPlugin.build(app);
+        }
+    }
 }

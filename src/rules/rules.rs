@@ -39,6 +39,10 @@ pub(crate) struct ResolvedRule {
 #[derive(Resource, Debug, Default)]
 pub struct ReactionRules {
     rules: Vec<ReactionRule>,
+    /// The entity (an effect) each rule belongs to, if any: what [`remove_owned`] removes.
+    ///
+    /// [`remove_owned`]: Self::remove_owned
+    owners: Vec<Option<Entity>>,
     resolved: Vec<Option<ResolvedRule>>,
     errors: Vec<IpsError>,
     generation: Option<u64>,
@@ -48,21 +52,51 @@ pub struct ReactionRules {
 impl ReactionRules {
     /// Adds a rule.
     pub fn add(&mut self, rule: ReactionRule) -> &mut Self {
-        self.rules.push(rule);
-        self.dirty = true;
-        self
+        self.extend_owned(None, [rule])
     }
 
     /// Adds several rules.
     pub fn extend(&mut self, rules: impl IntoIterator<Item = ReactionRule>) -> &mut Self {
-        self.rules.extend(rules);
+        self.extend_owned(None, rules)
+    }
+
+    /// Adds rules that belong to `owner` (an effect entity): [`remove_owned`](Self::remove_owned)
+    /// takes them out again, leaving every other rule in its order.
+    pub fn extend_owned(
+        &mut self,
+        owner: Option<Entity>,
+        rules: impl IntoIterator<Item = ReactionRule>,
+    ) -> &mut Self {
+        for rule in rules {
+            self.rules.push(rule);
+            self.owners.push(owner);
+        }
         self.dirty = true;
         self
+    }
+
+    /// Removes the rules that belong to `owner`.
+    pub fn remove_owned(&mut self, owner: Entity) {
+        let mut owners = self.owners.iter();
+        self.rules
+            .retain(|_| owners.next().is_some_and(|o| *o != Some(owner)));
+        self.owners.retain(|o| *o != Some(owner));
+        self.dirty = true;
+    }
+
+    /// The rules that belong to `owner`, in order.
+    pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &ReactionRule> {
+        self.rules
+            .iter()
+            .zip(&self.owners)
+            .filter(move |(_, o)| **o == Some(owner))
+            .map(|(r, _)| r)
     }
 
     /// Removes every rule.
     pub fn clear(&mut self) {
         self.rules.clear();
+        self.owners.clear();
         self.dirty = true;
     }
 

@@ -33,6 +33,13 @@ pub fn reset_active_scene(world: &mut World) {
     {
         *colliders = default();
     }
+    reset_run_counters(world);
+    scene.spawn_in(world);
+}
+
+/// Clears the statistics, the reaction counts, the contact count and the tick: what a fresh
+/// start of a scene or an effect begins from.
+pub fn reset_run_counters(world: &mut World) {
     if let Some(mut stats) = world.get_resource_mut::<crate::stats::IpsStats>() {
         *stats = default();
     }
@@ -43,5 +50,4 @@ pub fn reset_active_scene(world: &mut World) {
         contacts.reset_count();
     }
     world.resource_mut::<crate::schedule::IpsTick>().0 = 0;
-    scene.spawn_in(world);
 }

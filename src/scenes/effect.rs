@@ -126,6 +126,7 @@ impl Scene {
             }
             names.push(name);
         }
+        names.extend(self.uses.iter().map(|u| &**u));
         let known = |context: &str, name: &str| {
             if names.contains(&name) {
                 Ok(())

@@ -6,12 +6,13 @@
 
 mod active;
 mod chemistry;
+mod demo;
 #[cfg(feature = "effects")]
 pub mod effect;
 pub mod shelter;
 mod spawn;
 
-pub use active::{ActiveScene, reset_active_scene};
+pub use active::{ActiveScene, reset_active_scene, reset_run_counters};
 use chemistry::annihilate_all;
 pub use chemistry::{fire_and_snow_chemistry, fire_and_snow_rules};
 pub use spawn::SceneEntity;
@@ -69,6 +70,13 @@ pub struct Scene {
     /// The grid cell the scene is made for (`None`: the config's).
     #[cfg_attr(feature = "effects", serde(default))]
     pub cell_size: Option<f32>,
+    /// Systems of other effects (or of the game) that this scene's rules name: a rule may name
+    /// a system only if the scene has it or lists it here, so a misspelt name is still an error.
+    #[cfg_attr(
+        feature = "effects",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
+    pub uses: Vec<std::borrow::Cow<'static, str>>,
 }
 
 /// A scene constructor.
@@ -87,6 +95,7 @@ pub const SCENES: &[(&str, SceneFn)] = &[
     ("fire_and_rain", Scene::fire_and_rain),
     ("fire_and_snow", Scene::fire_and_snow),
     ("shelter", Scene::shelter),
+    ("demo", Scene::demo),
 ];
 
 /// The names [`Scene::by_name`] knows, in [`SCENES`] order.

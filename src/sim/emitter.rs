@@ -199,6 +199,29 @@ impl Emitter {
         Ok(())
     }
 
+    /// Takes `other`'s settings (rate, shape, template, enabled, prefill, velocity) and keeps
+    /// this emitter's running state (its accumulator, queued burst and random stream): how a
+    /// reloaded effect changes an emitter in place.
+    pub fn set_settings(&mut self, other: &Emitter) {
+        self.rate = other.rate;
+        self.shape = other.shape;
+        self.template = other.template;
+        self.enabled = other.enabled;
+        self.prefill = other.prefill;
+        self.velocity = other.velocity;
+    }
+
+    /// Whether `other` has the same settings (everything [`set_settings`](Self::set_settings)
+    /// copies).
+    pub fn same_settings(&self, other: &Emitter) -> bool {
+        self.rate == other.rate
+            && self.shape == other.shape
+            && self.template == other.template
+            && self.enabled == other.enabled
+            && self.prefill == other.prefill
+            && self.velocity == other.velocity
+    }
+
     /// Queues `n` particles to be emitted on the next tick, on top of the rate.
     pub fn burst(&mut self, n: u32) {
         self.burst = self.burst.saturating_add(n);

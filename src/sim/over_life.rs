@@ -184,6 +184,19 @@ impl SizeOverLife {
     }
 }
 
+/// Curves over life are equal when their stops are (`UnevenCore` has no `PartialEq`): what a
+/// reloaded effect compares to know whether a curve changed.
+macro_rules! stops_eq {
+    ($($t:ty),*) => {$(
+        impl PartialEq for $t {
+            fn eq(&self, other: &Self) -> bool {
+                self.0.times == other.0.times && self.0.samples == other.0.samples
+            }
+        }
+    )*};
+}
+stops_eq!(ColorOverLife, OpacityOverLife, SizeOverLife);
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -19,8 +19,10 @@ const LAYERS: &[(&str, u32)] = &[
     ("stats", 7),
     ("scenes", 8),
     ("render", 8),
-    ("plugin", 9),
-    ("ui", 10),
+    // Effect assets spawn scenes.
+    ("effects", 9),
+    ("plugin", 10),
+    ("ui", 11),
 ];
 
 /// Modules that may use only the modules listed beside them (besides the layer rule).

@@ -117,14 +117,43 @@ impl ColliderRule {
 #[derive(Resource, Debug, Default, Clone)]
 pub struct ColliderRules {
     rules: Vec<ColliderRule>,
+    /// The entity (an effect) each rule belongs to, if any.
+    owners: Vec<Option<Entity>>,
 }
 
 impl ColliderRules {
     /// Adds `rule`, or refuses it with an error naming the field and the value.
     pub fn add(&mut self, rule: ColliderRule) -> Result<&mut Self, IpsError> {
+        self.add_owned(None, rule)
+    }
+
+    /// [`add`](Self::add) a rule that belongs to `owner` (an effect entity).
+    pub fn add_owned(
+        &mut self,
+        owner: Option<Entity>,
+        rule: ColliderRule,
+    ) -> Result<&mut Self, IpsError> {
         rule.validate()?;
         self.rules.push(rule);
+        self.owners.push(owner);
         Ok(self)
+    }
+
+    /// Removes the rules that belong to `owner`.
+    pub fn remove_owned(&mut self, owner: Entity) {
+        let mut owners = self.owners.iter();
+        self.rules
+            .retain(|_| owners.next().is_some_and(|o| *o != Some(owner)));
+        self.owners.retain(|o| *o != Some(owner));
+    }
+
+    /// The rules that belong to `owner`, in order.
+    pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &ColliderRule> {
+        self.rules
+            .iter()
+            .zip(&self.owners)
+            .filter(move |(_, o)| **o == Some(owner))
+            .map(|(r, _)| r)
     }
 
     /// The rules, in the order added.

@@ -148,6 +148,31 @@ impl ParticlePool {
         Ok(())
     }
 
+    /// Kills the oldest particles (cause [`DeathCause::Replaced`]) until no more are alive than
+    /// the capacity; returns how many died. After [`set_capacity`](Self::set_capacity) shrank
+    /// the pool, this keeps the live particles that fit (the youngest), as a reloaded effect
+    /// does.
+    pub fn drop_over_capacity(&mut self) -> usize {
+        let excess = self.len().saturating_sub(self.capacity);
+        if excess == 0 {
+            return 0;
+        }
+        // Oldest first (age, then spawn rank), as `oldest` orders them.
+        let mut order: Vec<(f32, u32, usize)> = (0..self.len())
+            .map(|i| (self.lifetime[i] - self.life[i], self.spawn_rank(i), i))
+            .collect();
+        order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let mut doomed: Vec<usize> = order[..excess].iter().map(|(.., i)| *i).collect();
+        doomed.sort_unstable_by(|a, b| b.cmp(a));
+        for i in doomed {
+            self.kill(i, DeathCause::Replaced);
+        }
+        if self.position.capacity() > self.capacity {
+            self.shrink_storage(self.capacity);
+        }
+        excess
+    }
+
     /// Reserves room for `keep` particles in every array; on failure, releases what it took.
     fn reserve_storage(&mut self, keep: usize) -> Result<(), std::collections::TryReserveError> {
         let extra = keep - self.len();

@@ -1,0 +1,126 @@
+//! The running state of an effect as a [`Scene`] again (what the panel's Save writes), and
+//! writing it back to its file.
+
+use bevy::prelude::*;
+
+use super::apply::emitter_of;
+use super::asset::IpsEffectAsset;
+use super::instance::{EffectParts, EffectState, IpsEffect};
+use crate::config::IpsConfig;
+use crate::rules::ReactionRules;
+use crate::rules::colliders::{ColliderRules, IpsCollider};
+use crate::scenes::Scene;
+use crate::scenes::effect::effect_to_ron;
+use crate::sim::{
+    Acceleration, ColorOverLife, Drag, EdgeBehavior, Emitter, OpacityOverLife, ParticleBlend,
+    ParticleLayer, ParticlePool, ParticleRotation, ParticleSystem, ParticleTemplate,
+    ParticleTexture, Preset, SizeOverLife,
+};
+
+/// The effect on `effect` as it runs now: its systems with their live settings (in the order of
+/// its file), emitters at their places relative to the effect, its rules and colliders as the
+/// game or the panel left them, and its world (from [`IpsConfig`] if the effect sets the world).
+/// `None` if the entity runs no effect yet.
+pub fn capture_effect(world: &World, effect: Entity) -> Option<Scene> {
+    let applied = world.get::<EffectState>(effect)?.applied()?;
+    let mut scene = applied.clone();
+    let parts = world.get::<EffectParts>(effect)?.entities().to_vec();
+    let mut systems: Vec<(Option<usize>, Preset)> = parts
+        .iter()
+        .filter_map(|&e| preset_of(world, effect, e))
+        .map(|p| {
+            let order = applied
+                .systems
+                .iter()
+                .position(|a| a.system.name == p.system.name);
+            (order, p)
+        })
+        .collect();
+    systems.sort_by(|a, b| {
+        (a.0.is_none(), a.0, &a.1.system.name).cmp(&(b.0.is_none(), b.0, &b.1.system.name))
+    });
+    scene.systems = systems.into_iter().map(|(_, p)| p).collect();
+    scene.rules = world
+        .get_resource::<ReactionRules>()
+        .map(|r| r.owned(effect).cloned().collect())
+        .unwrap_or_default();
+    scene.collider_rules = world
+        .get_resource::<ColliderRules>()
+        .map(|r| r.owned(effect).cloned().collect())
+        .unwrap_or_default();
+    scene.colliders = parts
+        .iter()
+        .filter_map(|&e| Some((world.get::<IpsCollider>(e)?.clone(), *world.get::<Transform>(e)?)))
+        .collect();
+    if world.get::<IpsEffect>(effect).is_some_and(|f| f.world) {
+        let config = world.resource::<IpsConfig>();
+        scene.bounds = config.bounds;
+        if scene.cell_size.is_some() {
+            scene.cell_size = Some(config.cell_size);
+        }
+    }
+    Some(scene)
+}
+
+/// The live settings of particle system `e` (a part of `effect`) as a preset.
+fn preset_of(world: &World, effect: Entity, e: Entity) -> Option<Preset> {
+    let system = world.get::<ParticleSystem>(e)?.clone();
+    let pool = world.get::<ParticlePool>(e)?;
+    let emitter = emitter_of(world, effect, e).and_then(|em| {
+        let emitter = world.get::<Emitter>(em)?.clone();
+        let at = world.get::<Transform>(em)?.translation.truncate();
+        Some((emitter, at))
+    });
+    Some(Preset {
+        system,
+        capacity: pool.capacity(),
+        overflow: pool.overflow(),
+        template: *world.get::<ParticleTemplate>(e)?,
+        acceleration: world.get::<Acceleration>(e).copied(),
+        drag: world.get::<Drag>(e).copied(),
+        color_over_life: world.get::<ColorOverLife>(e).cloned(),
+        opacity_over_life: world.get::<OpacityOverLife>(e).cloned(),
+        size_over_life: world.get::<SizeOverLife>(e).cloned(),
+        edge: world.get::<EdgeBehavior>(e).copied().unwrap_or_default(),
+        texture: world.get::<ParticleTexture>(e).copied().unwrap_or_default(),
+        blend: world.get::<ParticleBlend>(e).copied().unwrap_or_default(),
+        layer: world.get::<ParticleLayer>(e).copied(),
+        rotation: world.get::<ParticleRotation>(e).copied(),
+        emitter,
+    })
+}
+
+/// Writes the effect on `effect` as it runs now ([`capture_effect`]) back to the file it was
+/// loaded from, through the asset source's writer, formatted (the file's comments are not
+/// kept). The written version becomes the one [`IpsEffect::revert`] returns to. Returns the
+/// file's asset path, or a one-line reason.
+pub fn save_effect(world: &mut World, effect: Entity) -> Result<String, String> {
+    let scene = capture_effect(world, effect).ok_or("the effect has not loaded yet")?;
+    scene
+        .validate()
+        .map_err(|e| format!("the running effect is not valid: {e}"))?;
+    let handle = world
+        .get::<IpsEffect>(effect)
+        .ok_or("not an effect entity")?
+        .handle
+        .clone();
+    let server = world.resource::<AssetServer>();
+    let path = server
+        .get_path(handle.id())
+        .ok_or("the effect was not loaded from a file")?
+        .into_owned();
+    let source = server
+        .get_source(path.source())
+        .map_err(|e| e.to_string())?;
+    let writer = source.writer().map_err(|e| format!("{path}: {e}"))?;
+    let text = effect_to_ron(&scene);
+    bevy::tasks::block_on(writer.write_bytes(path.path(), text.as_bytes()))
+        .map_err(|e| format!("{path}: {e}"))?;
+    if let Some(mut state) = world.get_mut::<EffectState>(effect) {
+        state.applied = Some(scene.clone());
+    }
+    let _ = world
+        .resource_mut::<Assets<IpsEffectAsset>>()
+        .insert(handle.id(), IpsEffectAsset(scene));
+    Ok(path.to_string())
+}

@@ -10,15 +10,15 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use bevy::asset::AssetPath;
+use bevy::asset::io::AssetSourceBuilder;
 use bevy::platform::time::Instant;
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 use bevy::window::WindowResolution;
+use bevy_ips::effects::{EffectStats, IpsEffect, restart_effects};
 use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, RenderPhase, world_camera};
-use bevy::asset::AssetPath;
-use bevy::asset::io::AssetSourceBuilder;
-use bevy_ips::effects::{EffectStats, IpsEffect, restart_effects};
 use bevy_ips::scenes::effect::parse_effect;
 use bevy_ips::scenes::{ActiveScene, Scene, reset_active_scene};
 

@@ -9,8 +9,8 @@ use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::scenes::Scene;
 use crate::sim::{
-    Acceleration, ColorOverLife, Drag, EmitsInto, Emitter, Emitters, OpacityOverLife,
-    ParticlePool, ParticleSystem, Preset, SizeOverLife,
+    Acceleration, ColorOverLife, Drag, EmitsInto, Emitter, Emitters, OpacityOverLife, ParticlePool,
+    ParticleSystem, Preset, SizeOverLife,
 };
 
 /// The parts of `effect` now in the world: its systems by name, and its colliders.
@@ -58,6 +58,8 @@ pub(crate) fn apply_scene(
     previous: Option<&Scene>,
     sets_world: bool,
 ) -> Result<(), IpsError> {
+    // An asset made in code has not been through the loader's checks.
+    scene.validate()?;
     let parts = parts_of(world, effect);
     let existing = |name: &str| parts.systems.iter().find(|(n, _)| n == name).map(|p| p.1);
     let mut pools = Vec::new();
@@ -66,7 +68,9 @@ pub(crate) fn apply_scene(
             pools.push(p.build_pool()?);
         }
     }
-    if sets_world && previous.is_none_or(|q| q.bounds != scene.bounds || q.cell_size != scene.cell_size) {
+    if sets_world
+        && previous.is_none_or(|q| q.bounds != scene.bounds || q.cell_size != scene.cell_size)
+    {
         set_world(world, scene)?;
     }
     let same_rules = previous.is_some_and(|q| q.rules == scene.rules);
@@ -83,7 +87,8 @@ pub(crate) fn apply_scene(
     }
     let mut pools = pools.into_iter();
     for p in &scene.systems {
-        let before = previous.and_then(|q| q.systems.iter().find(|o| o.system.name == p.system.name));
+        let before =
+            previous.and_then(|q| q.systems.iter().find(|o| o.system.name == p.system.name));
         match existing(&p.system.name) {
             Some(e) => update_system(world, effect, e, p, before)?,
             None => {
@@ -144,7 +149,9 @@ fn apply_colliders(
 fn spawn_system(world: &mut World, effect: Entity, preset: Preset, pool: ParticlePool) {
     let system = preset.spawn_with_in(pool, world);
     world.entity_mut(system).insert(PartOfEffect(effect));
-    if let Some(emitter) = world.get::<Emitters>(system).and_then(|e| e.entities().first().copied())
+    if let Some(emitter) = world
+        .get::<Emitters>(system)
+        .and_then(|e| e.entities().first().copied())
     {
         world
             .entity_mut(emitter)

@@ -50,7 +50,12 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<Scene> {
         .unwrap_or_default();
     scene.colliders = parts
         .iter()
-        .filter_map(|&e| Some((world.get::<IpsCollider>(e)?.clone(), *world.get::<Transform>(e)?)))
+        .filter_map(|&e| {
+            Some((
+                world.get::<IpsCollider>(e)?.clone(),
+                *world.get::<Transform>(e)?,
+            ))
+        })
         .collect();
     if world.get::<IpsEffect>(effect).is_some_and(|f| f.world) {
         let config = world.resource::<IpsConfig>();

@@ -131,7 +131,13 @@ pub(crate) fn note_asset_events(
             }
         }
     }
+    // Bevy may tell one failure more than once in a frame: count each asset once.
+    let mut seen: Vec<AssetId<IpsEffectAsset>> = Vec::new();
     for f in failed.read() {
+        if seen.contains(&f.id) {
+            continue;
+        }
+        seen.push(f.id);
         let line = f.error.to_string();
         error!("{line} (running effects keep their last good version)");
         stats.failures += 1;

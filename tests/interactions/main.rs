@@ -8,6 +8,8 @@ mod common;
 mod cell_keys;
 /// Game entities as partners.
 mod colliders;
+/// Effects as assets: spawned, reloaded, despawned, saved.
+mod effect_assets;
 /// The scenes as effect files.
 mod effects;
 mod exact;

@@ -1,0 +1,445 @@
+//! Effects as assets: an `IpsEffect` spawns exactly its file's scene, changes in place when the
+//! asset changes, goes away whole when despawned, saves back what it runs, and keeps its last
+//! good version when a reload is refused.
+
+use core::time::Duration;
+use std::path::{Path, PathBuf};
+
+use bevy::asset::io::AssetSourceBuilder;
+use bevy::asset::{AssetPath, AssetPlugin};
+use bevy::time::TimeUpdateStrategy;
+use bevy_ips::DEFAULT_TIMESTEP;
+use bevy_ips::effects::{
+    EffectParts, EffectState, EffectStats, IpsEffect, IpsEffectAsset, capture_effect, save_effect,
+};
+use bevy_ips::rules::colliders::ColliderRules;
+use bevy_ips::scenes::effect::{effect_to_ron, parse_effect};
+use bevy_ips::sim::state_hash;
+
+use super::*;
+
+/// A windowless app with an asset server reading the crate's `assets/` (and, if given, the
+/// folder `extra` as the asset source `"tmp"`), whose clock stands still until [`go`].
+fn asset_app(config: IpsConfig, extra: Option<&Path>) -> App {
+    let mut app = App::new();
+    if let Some(dir) = extra {
+        app.register_asset_source(
+            "tmp",
+            AssetSourceBuilder::platform_default(&dir.to_string_lossy(), None),
+        );
+    }
+    app.add_plugins((
+        bevy::app::TaskPoolPlugin::default(),
+        bevy::time::TimePlugin,
+        AssetPlugin {
+            file_path: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
+            watch_for_changes_override: Some(false),
+            ..default()
+        },
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO))
+    .insert_resource(Time::<Fixed>::from_seconds(DEFAULT_TIMESTEP))
+    .add_plugins(IpsPlugin::default().with_config(config));
+    app.finish();
+    app.cleanup();
+    app
+}
+
+/// Lets the clock run: one tick per update from now on.
+fn go(app: &mut App) {
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+        DEFAULT_TIMESTEP,
+    )));
+}
+
+/// Updates (with the clock stopped) until `effect` runs its asset.
+fn wait_applied(app: &mut App, effect: Entity) {
+    for _ in 0..2000 {
+        app.update();
+        if app
+            .world()
+            .get::<EffectState>(effect)
+            .is_some_and(|s| s.applied().is_some())
+        {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    panic!("the effect never loaded");
+}
+
+fn config(seed: u64, method: DetectionMethod) -> IpsConfig {
+    IpsConfig {
+        seed,
+        method,
+        ..Default::default()
+    }
+}
+
+/// A temporary folder of its own for one test.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bevy_ips_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn scene(name: &str) -> Scene {
+    Scene::by_name(name, SceneParams::default()).unwrap()
+}
+
+#[test]
+fn every_effect_file_spawned_as_an_asset_is_its_scene() {
+    for name in scene_names() {
+        let code = scene(name);
+        let method = code.default_method();
+        let want = run_scene_hash(code, method, 4, 300);
+        let mut app = asset_app(config(4, method), None);
+        let handle = app
+            .world()
+            .resource::<AssetServer>()
+            .load(format!("effects/{name}.ips.ron"));
+        let effect = app
+            .world_mut()
+            .spawn(IpsEffect::new(handle).with_world())
+            .id();
+        wait_applied(&mut app, effect);
+        assert_eq!(app.world().resource::<IpsTick>().0, 0, "{name}");
+        go(&mut app);
+        tick(&mut app, 300);
+        assert_eq!(state_hash(app.world_mut()), want, "{name}");
+    }
+}
+
+/// Spawns `scene` as an effect from an asset added in code; returns the effect and its handle.
+fn spawn_added(app: &mut App, scene: Scene) -> (Entity, Handle<IpsEffectAsset>) {
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<IpsEffectAsset>>()
+        .add(IpsEffectAsset(scene));
+    let effect = app
+        .world_mut()
+        .spawn(IpsEffect::new(handle.clone()).with_world())
+        .id();
+    wait_applied(app, effect);
+    (effect, handle)
+}
+
+fn emitter_rate(app: &mut App, system: &str) -> f32 {
+    let target = system_entity(app, system);
+    let mut q = app.world_mut().query::<(&Emitter, &EmitsInto)>();
+    q.iter(app.world())
+        .find(|(_, into)| into.0 == target)
+        .map(|(e, _)| e.rate)
+        .unwrap()
+}
+
+/// The system called `name` (found in the world: the registry is rebuilt only by a tick).
+fn system_entity(app: &mut App, name: &str) -> Entity {
+    let mut q = app.world_mut().query::<(Entity, &ParticleSystem)>();
+    q.iter(app.world())
+        .find(|(_, s)| s.name == name)
+        .map(|(e, _)| e)
+        .unwrap()
+}
+
+#[test]
+fn a_changed_asset_changes_the_running_effect_in_place() {
+    let mut app = asset_app(config(1, DetectionMethod::Probabilistic), None);
+    let original = scene("fire_and_snow");
+    let (effect, handle) = spawn_added(&mut app, original.clone());
+    go(&mut app);
+    tick(&mut app, 240);
+    // A live edit of something the next version does not change.
+    let rain = system_entity(&mut app, "rain");
+    app.world_mut()
+        .entity_mut(rain)
+        .insert(Acceleration(Vec2::new(0.0, -2.0)));
+    let fire_ids: Vec<u32> = pool(&app, "fire").ids().to_vec();
+    assert!(fire_ids.len() > 500, "{}", fire_ids.len());
+    assert!(pool(&app, "snow").len() > 10, "snow to shrink");
+
+    let mut next = original.clone();
+    let fire = next
+        .systems
+        .iter_mut()
+        .find(|p| p.system.name == "fire")
+        .unwrap();
+    *fire = fire.clone().with_rate(1200.0);
+    let snow = next
+        .systems
+        .iter_mut()
+        .find(|p| p.system.name == "snow")
+        .unwrap();
+    snow.capacity = 10;
+    let mut sparks = Preset::new("sparks", 100);
+    let point = EmitterShape::Point { spread: Vec2::ZERO };
+    sparks.emitter = Some((Emitter::new(point, 50.0), Vec2::ZERO));
+    next.systems.push(sparks);
+    let _ = app
+        .world_mut()
+        .resource_mut::<Assets<IpsEffectAsset>>()
+        .insert(handle.id(), IpsEffectAsset(next));
+    // The clock stands still for the updates that apply it: the particles are the same ones.
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO));
+    for _ in 0..3 {
+        app.update();
+    }
+    assert_eq!(app.world().resource::<EffectStats>().reloads, 1);
+    assert_eq!(
+        pool(&app, "fire").ids(),
+        &fire_ids[..],
+        "the fire's particles stay"
+    );
+    assert_eq!(emitter_rate(&mut app, "fire"), 1200.0);
+    let snow = pool(&app, "snow");
+    assert_eq!(
+        (snow.capacity(), snow.len()),
+        (10, 10),
+        "the youngest that fit stay"
+    );
+    let sparks = system_entity(&mut app, "sparks");
+    assert!(
+        app.world().get::<Emitters>(sparks).is_some(),
+        "the new system has its emitter"
+    );
+    let rain_accel = app.world().get::<Acceleration>(rain).unwrap().0;
+    assert_eq!(
+        rain_accel,
+        Vec2::new(0.0, -2.0),
+        "a live edit the file did not touch stays"
+    );
+    go(&mut app);
+    tick(&mut app, 60);
+    assert!(pool(&app, "sparks").len() >= 49, "the new system runs");
+
+    // Back to the first version: the new system goes, the fire's rate comes back.
+    let _ = app
+        .world_mut()
+        .resource_mut::<Assets<IpsEffectAsset>>()
+        .insert(handle.id(), IpsEffectAsset(original.clone()));
+    tick(&mut app, 3);
+    assert_eq!(app.world().resource::<EffectStats>().reloads, 2);
+    assert!(
+        app.world()
+            .resource::<SystemRegistry>()
+            .index_of("sparks")
+            .is_none()
+    );
+    assert_eq!(emitter_rate(&mut app, "fire"), 400.0);
+    let emitters = app
+        .world_mut()
+        .query::<&Emitter>()
+        .iter(app.world())
+        .count();
+    let want = original
+        .systems
+        .iter()
+        .filter(|p| p.emitter.is_some())
+        .count();
+    assert_eq!(emitters, want, "no emitter left behind");
+
+    // Revert writes every setting of the asset again, live edits included.
+    IpsEffect::revert(app.world_mut(), effect);
+    tick(&mut app, 1);
+    let want = original
+        .systems
+        .iter()
+        .find(|p| p.system.name == "rain")
+        .and_then(|p| p.acceleration.map(|a| a.0))
+        .unwrap_or(Vec2::ZERO);
+    let now = app
+        .world()
+        .get::<Acceleration>(rain)
+        .map_or(Vec2::ZERO, |a| a.0);
+    assert_eq!(now, want);
+}
+
+#[test]
+fn despawning_an_effect_removes_what_it_spawned_and_effects_share_names() {
+    let mut app = asset_app(config(2, DetectionMethod::Grid), None);
+    let (a, _) = spawn_added(&mut app, scene("fire_and_rain"));
+    // A second effect whose rule names the first one's fire.
+    let mut snow = scene("snow");
+    snow.uses = vec!["fire".into()];
+    snow.rules = vec![ReactionRule::on_contact(
+        "snow douses fire",
+        "snow",
+        &["fire"],
+        Outcome::Die,
+    )];
+    let (b, _) = spawn_added(&mut app, snow);
+    go(&mut app);
+    tick(&mut app, 30);
+    let reg = app.world().resource::<SystemRegistry>();
+    assert_eq!(reg.len(), 3);
+    let rules = app.world().resource::<ReactionRules>();
+    assert_eq!(rules.owned(a).count(), scene("fire_and_rain").rules.len());
+    assert_eq!(rules.owned(b).count(), 1);
+    assert!(rules.errors().is_empty(), "{:?}", rules.errors());
+
+    app.world_mut().despawn(a);
+    tick(&mut app, 2);
+    let names: Vec<String> = app
+        .world()
+        .resource::<SystemRegistry>()
+        .entries()
+        .iter()
+        .map(|e| e.name.clone())
+        .collect();
+    assert_eq!(names, ["snow"]);
+    let rules = app.world().resource::<ReactionRules>();
+    assert_eq!(rules.rules().len(), 1, "only the snow's rule is left");
+    let emitters = app
+        .world_mut()
+        .query::<&Emitter>()
+        .iter(app.world())
+        .count();
+    assert_eq!(emitters, 1, "the snow's emitter only");
+    assert_eq!(
+        app.world().get::<EffectParts>(b).unwrap().entities().len(),
+        2
+    );
+
+    app.world_mut().despawn(b);
+    tick(&mut app, 1);
+    assert!(app.world().resource::<SystemRegistry>().is_empty());
+    assert!(app.world().resource::<ReactionRules>().is_empty());
+    assert!(app.world().resource::<ColliderRules>().rules().is_empty());
+}
+
+#[test]
+fn the_effect_moves_with_its_entity() {
+    let mut app = asset_app(config(3, DetectionMethod::Independent), None);
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<IpsEffectAsset>>()
+        .add(IpsEffectAsset(scene("fire")));
+    let effect = app
+        .world_mut()
+        .spawn((IpsEffect::new(handle), Transform::from_xyz(1.0, 0.5, 0.0)))
+        .id();
+    wait_applied(&mut app, effect);
+    go(&mut app);
+    tick(&mut app, 30);
+    let fire = pool(&app, "fire");
+    let mean = fire.positions().iter().sum::<Vec2>() / fire.len() as f32;
+    // The file's fire is at (0, -0.8); the entity moves it by (1, 0.5).
+    assert!(
+        (mean.x - 1.0).abs() < 0.1 && mean.y > -0.35 && mean.y < 0.0,
+        "{mean}"
+    );
+}
+
+#[test]
+fn save_writes_what_runs_and_loading_it_again_gives_the_same_effect() {
+    let dir = temp_dir("save");
+    let file = dir.join("fire_and_snow.ips.ron");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/effects/fire_and_snow.ips.ron"),
+        &file,
+    )
+    .unwrap();
+    let mut app = asset_app(config(5, DetectionMethod::Probabilistic), Some(&dir));
+    let path = AssetPath::from("fire_and_snow.ips.ron").with_source("tmp");
+    let handle = app.world().resource::<AssetServer>().load(path);
+    let effect = app
+        .world_mut()
+        .spawn(IpsEffect::new(handle).with_world())
+        .id();
+    wait_applied(&mut app, effect);
+    // Unedited, the running effect is the file.
+    let running = capture_effect(app.world(), effect).unwrap();
+    assert_eq!(
+        effect_to_ron(&running),
+        effect_to_ron(&scene("fire_and_snow"))
+    );
+
+    // A live edit (the panel's), saved.
+    let fire = system_entity(&mut app, "fire");
+    let emitter = app.world().get::<Emitters>(fire).unwrap().entities()[0];
+    app.world_mut().get_mut::<Emitter>(emitter).unwrap().rate = 777.0;
+    let written = save_effect(app.world_mut(), effect).unwrap();
+    assert!(written.ends_with("fire_and_snow.ips.ron"), "{written}");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let saved = parse_effect("saved", &text).unwrap();
+    let fire = saved
+        .systems
+        .iter()
+        .find(|p| p.system.name == "fire")
+        .unwrap();
+    assert_eq!(fire.emitter.as_ref().unwrap().0.rate, 777.0);
+    // Load → save → load: the same effect.
+    assert_eq!(
+        effect_to_ron(&saved),
+        effect_to_ron(&capture_effect(app.world(), effect).unwrap())
+    );
+    let mut again = asset_app(config(5, DetectionMethod::Probabilistic), Some(&dir));
+    let path = AssetPath::from("fire_and_snow.ips.ron").with_source("tmp");
+    let handle = again.world().resource::<AssetServer>().load(path);
+    let e2 = again
+        .world_mut()
+        .spawn(IpsEffect::new(handle).with_world())
+        .id();
+    wait_applied(&mut again, e2);
+    assert_eq!(
+        effect_to_ron(&capture_effect(again.world(), e2).unwrap()),
+        effect_to_ron(&saved)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bad_reload_keeps_the_last_good_version() {
+    let dir = temp_dir("bad_reload");
+    let file = dir.join("fire_and_rain.ips.ron");
+    let good = effect_to_ron(&scene("fire_and_rain"));
+    std::fs::write(&file, &good).unwrap();
+    let mut app = asset_app(config(6, DetectionMethod::Grid), Some(&dir));
+    let path = AssetPath::from("fire_and_rain.ips.ron").with_source("tmp");
+    let handle = app.world().resource::<AssetServer>().load(path.clone());
+    let effect = app
+        .world_mut()
+        .spawn(IpsEffect::new(handle).with_world())
+        .id();
+    wait_applied(&mut app, effect);
+    go(&mut app);
+    tick(&mut app, 60);
+    // Half a file, then a rate of NaN: both refused, the effect runs on.
+    for bad in [
+        good[..good.len() / 2].to_string(),
+        good.replacen("rate: 400.0", "rate: NaN", 1),
+    ] {
+        let failures = app.world().resource::<EffectStats>().failures;
+        std::fs::write(&file, bad).unwrap();
+        app.world().resource::<AssetServer>().reload(path.clone());
+        for _ in 0..2000 {
+            tick(&mut app, 1);
+            if app.world().resource::<EffectStats>().failures > failures {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let stats = app.world().resource::<EffectStats>();
+        assert_eq!(stats.failures, failures + 1);
+        let line = stats.last_error.clone().unwrap();
+        assert!(line.contains("fire_and_rain.ips.ron"), "{line}");
+        assert_eq!(stats.reloads, 0);
+        assert_eq!(emitter_rate(&mut app, "fire"), 400.0);
+        assert_eq!(app.world().resource::<SystemRegistry>().len(), 2);
+        let rules = scene("fire_and_rain").rules.len();
+        assert_eq!(app.world().resource::<ReactionRules>().rules().len(), rules);
+    }
+    // A good version again is applied.
+    std::fs::write(&file, good.replacen("rate: 400.0", "rate: 500.0", 1)).unwrap();
+    app.world().resource::<AssetServer>().reload(path);
+    for _ in 0..2000 {
+        tick(&mut app, 1);
+        if app.world().resource::<EffectStats>().reloads > 0 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    assert_eq!(emitter_rate(&mut app, "fire"), 500.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}

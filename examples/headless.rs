@@ -23,7 +23,7 @@ use std::process::ExitCode;
 use bevy::prelude::*;
 use bevy_ips::prelude::*;
 use bevy_ips::rules::IpsReaction;
-use bevy_ips::scenes::effect::{effect_to_ron, parse_effect};
+use bevy_ips::scenes::effect::{effect_to_ron, parse_effect_bytes};
 use bevy_ips::scenes::{Scene, SceneParams, scene_names};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
 use bevy_ips::stats::SystemStats;
@@ -331,6 +331,6 @@ fn load_scene(args: &Args, params: SceneParams) -> Result<Scene, String> {
     let Some(path) = &args.effect else {
         return Scene::by_name(&args.scene, params);
     };
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
-    parse_effect(path, &text).map_err(|e| e.to_string())
+    let bytes = std::fs::read(path).map_err(|e| format!("{path}: {e}"))?;
+    parse_effect_bytes(path, bytes).map_err(|e| e.to_string())
 }

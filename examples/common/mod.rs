@@ -19,7 +19,7 @@ use bevy::window::WindowResolution;
 use bevy_ips::effects::{EffectStats, IpsEffect, restart_effects};
 use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, RenderPhase, world_camera};
-use bevy_ips::scenes::effect::parse_effect;
+use bevy_ips::scenes::effect::parse_effect_bytes;
 use bevy_ips::scenes::{ActiveScene, Scene, reset_active_scene};
 
 use crate::cli::{Cli, Long};
@@ -115,11 +115,11 @@ pub fn parse_args_with(
 /// The effect file `path` read and checked, or exit 2 with the one line that says why.
 fn read_effect(name: &str, path: &Path) -> Scene {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| {
         eprintln!("{name}: {file}: {e}");
         std::process::exit(2)
     });
-    parse_effect(&file, &text).unwrap_or_else(|e| {
+    parse_effect_bytes(&file, bytes).unwrap_or_else(|e| {
         eprintln!("{name}: {e}");
         std::process::exit(2)
     })

@@ -66,7 +66,11 @@ pub fn parse_effect(file: &str, text: &str) -> Result<Scene, EffectError> {
     }
     let scene: Scene = ron::Options::default().from_str(text).map_err(|e| {
         let (line, column) = (e.span.start.line, e.span.start.col);
-        error(EffectPlace::At { line, column }, e.code.to_string())
+        let mut message = e.code.to_string();
+        if let Some(found) = token_at(text, line, column).filter(|t| !message.contains(t)) {
+            message.push_str(&format!(" (found '{found}')"));
+        }
+        error(EffectPlace::At { line, column }, message)
     })?;
     scene.validate().map_err(|e| {
         let text = e.to_string();
@@ -74,6 +78,37 @@ pub fn parse_effect(file: &str, text: &str) -> Result<Scene, EffectError> {
         error(EffectPlace::Field(field_of(&e)), message)
     })?;
     Ok(scene)
+}
+
+/// Reads the effect in the bytes of `file`: [`parse_effect`] after checking that they are UTF-8
+/// text (if not, the error is at the first byte that is not).
+pub fn parse_effect_bytes(file: &str, bytes: Vec<u8>) -> Result<Scene, EffectError> {
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let line = good.iter().filter(|b| **b == b'\n').count() + 1;
+        let column = good.iter().rev().take_while(|b| **b != b'\n').count() + 1;
+        EffectError {
+            file: file.to_string(),
+            place: EffectPlace::At { line, column },
+            message: "the file is not UTF-8 text".into(),
+        }
+    })?;
+    parse_effect(file, &text)
+}
+
+/// The word of `text` around `line:column` (from 1): what a syntax or type error found there.
+fn token_at(text: &str, line: usize, column: usize) -> Option<String> {
+    let chars: Vec<char> = text.lines().nth(line.checked_sub(1)?)?.chars().collect();
+    let mut at = column.checked_sub(1)?.min(chars.len());
+    // An error just before a value (a type error) points at the space before it.
+    while chars.get(at).is_some_and(|c| c.is_whitespace()) {
+        at += 1;
+    }
+    let part = |c: &char| !c.is_whitespace() && !",()[]{}:".contains(*c);
+    let start = at - chars[..at].iter().rev().take_while(|c| part(c)).count();
+    let end = at + chars[at..].iter().take_while(|c| part(c)).count();
+    let word: String = chars[start..end].iter().collect();
+    (!word.is_empty()).then_some(word)
 }
 
 /// The field an invalid value is in, as the error names it.
@@ -183,6 +218,12 @@ mod tests {
             let back = parse_effect(name, &text).unwrap_or_else(|e| panic!("{e}\n{text}"));
             assert_eq!(effect_to_ron(&back), text, "{name}");
         }
+    }
+
+    #[test]
+    fn a_binary_file_is_refused_at_its_first_bad_byte() {
+        let e = parse_effect_bytes("x.ips.ron", b"(\n  name: \xff".to_vec()).unwrap_err();
+        assert_eq!(e.to_string(), "x.ips.ron:2:9: the file is not UTF-8 text");
     }
 
     #[test]

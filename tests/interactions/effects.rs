@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use bevy_ips::scenes::effect::parse_effect;
+use bevy_ips::scenes::effect::{EffectPlace, parse_effect, parse_effect_bytes};
 
 use super::*;
 
@@ -24,4 +24,57 @@ fn every_effect_file_is_its_scene() {
         checked.push(name);
     }
     assert_eq!(checked.len(), scene_names().count());
+}
+
+/// Every file in `tests/bad_effects/`, the place its error must name (a `line:column`, or the
+/// field) and words the message must have (the value, or the name that is wrong).
+const BAD_FILES: &[(&str, &str, &str)] = &[
+    ("duplicate_system", "systems", "fire"),
+    ("empty", "1:1", "empty"),
+    ("nan_rate", "Emitter::rate", "NaN"),
+    ("negative_capacity", "13:24", "-5"),
+    ("negative_rate", "Emitter::rate", "-3"),
+    ("not_utf8", "241:25", "UTF-8"),
+    ("string_for_number", "13:22", "many"),
+    ("truncated", "241:25", "Unexpected end"),
+    ("unknown_blend", "224:20", "Glow"),
+    ("unknown_field", "13:13", "capacty"),
+    ("unknown_system", "rule 'fire+rain'", "fyre"),
+    ("zero_capacity", "ParticlePool::capacity", "0"),
+    ("zero_cell", "cell_size", "0"),
+];
+
+#[test]
+fn every_bad_file_is_refused_with_its_file_place_and_value() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_effects");
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    let listed: Vec<String> = BAD_FILES
+        .iter()
+        .map(|(f, ..)| format!("{f}.ips.ron"))
+        .collect();
+    assert_eq!(files, listed, "every bad file has its expectation");
+    for (name, place, words) in BAD_FILES {
+        let path = dir.join(format!("{name}.ips.ron"));
+        let file = path.display().to_string();
+        let bytes = std::fs::read(&path).unwrap();
+        let e = parse_effect_bytes(&file, bytes).unwrap_err();
+        let line = e.to_string();
+        println!("{name}: {line}");
+        assert!(!line.contains('\n'), "one line: {line}");
+        assert!(line.starts_with(&file), "names the file: {line}");
+        let at = match &e.place {
+            EffectPlace::At { line, column } => format!("{line}:{column}"),
+            EffectPlace::Field(f) => f.clone(),
+        };
+        if name != &"truncated" {
+            assert_eq!(&at, place, "{line}");
+        } else {
+            assert!(matches!(e.place, EffectPlace::At { .. }), "{line}");
+        }
+        assert!(line.contains(words), "{line} (wants '{words}')");
+    }
 }

@@ -107,6 +107,16 @@ fn one_emitter(
         changed = true;
     }
     changed |= shape_controls(ui, &mut edited.shape, scale);
+    changed |= widgets::vec2(
+        ui,
+        "inherited velocity",
+        &mut edited.velocity,
+        scale.reach(),
+        scale.speed(),
+    );
+    changed |= ui
+        .checkbox(&mut edited.prefill, "fill the pool at start")
+        .changed();
     if changed {
         let result = edited.validate();
         state.check(result.clone());

@@ -1,6 +1,10 @@
 //! The egui tuning panel (feature `egui`): [`IpsEguiPlugin`], added next to
 //! [`IpsPlugin`](crate::IpsPlugin) and bevy_egui's `EguiPlugin`.
 //!
+//! - **Effect files** (feature `effects`): per running [`IpsEffect`](crate::effects::IpsEffect)
+//!   its file, "edited" when what runs differs from it, **Save** (writes the running effect back
+//!   to its file, formatted; the file's comments are not kept) and **Revert** (every setting back
+//!   to the file's), the reload count and the last refused file.
 //! - **World:** live figures (FPS, particles, contacts and reactions per second, a frame-time
 //!   plot, milliseconds per [`IpsSystems`](crate::IpsSystems) set), the detection method, the
 //!   grid cell, the seed and a reset of the active scene.
@@ -8,7 +12,8 @@
 //!   on/off, rate, burst, shape and extents, and position; the pool's capacity (resized live
 //!   without losing particles) and overflow policy; the spawn distributions (velocity per axis,
 //!   size, lifetime, colour); acceleration (gravity is its `y`), drag, edge behaviour; the colour
-//!   at death and the texture.
+//!   stops over life, opacity and size over life, the texture, blend, draw order, layer z and
+//!   rotation.
 //! - **Per rule**, in rank order: on/off, partner weights, `within`, the outcome's amount and
 //!   target system, and its reactions (last tick and since start).
 //!
@@ -25,6 +30,9 @@
 //!
 //! [`tuning_ui`] draws the same panel into a `Ui` of your own (a side panel, a tab).
 
+mod curves;
+#[cfg(feature = "effects")]
+mod effects;
 mod emitters;
 mod figures;
 mod panel;

@@ -75,6 +75,8 @@ pub fn tuning_ui(ui: &mut egui::Ui, world: &mut World) {
     ui.separator();
     world.resource_scope(|world, mut state: Mut<PanelState>| {
         refusal(ui, &mut state);
+        #[cfg(feature = "effects")]
+        super::effects::effect_sections(ui, world, &mut state);
         world_controls(ui, world, &mut state);
         ui.separator();
         systems::system_sections(ui, world, &mut state);
@@ -155,8 +157,8 @@ fn world_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState) 
             let r = ui
                 .add(egui::DragValue::new(&mut edited.seed))
                 .labelled_by(label.id);
-            if world.contains_resource::<ActiveScene>() && ui.button("reset").clicked() {
-                reset_active_scene(world);
+            if ui.button("reset").clicked() {
+                restart(world);
             }
             r.changed()
         })
@@ -167,6 +169,15 @@ fn world_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState) 
             Err(e) => state.check(Err(e)),
         }
     }
+}
+
+/// Starts the run again: the active scene, and every effect.
+fn restart(world: &mut World) {
+    if world.contains_resource::<ActiveScene>() {
+        reset_active_scene(world);
+    }
+    #[cfg(feature = "effects")]
+    crate::effects::restart_effects(world);
 }
 
 /// The last frame times as a small line plot (0 to 1.2× the worst frame, at least 16.7 ms).

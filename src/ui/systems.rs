@@ -71,6 +71,7 @@ pub(super) fn system_sections(ui: &mut egui::Ui, world: &mut World, state: &mut 
                 template_controls(ui, world, state, entity, scale);
                 motion_controls(ui, world, state, entity, &name, scale);
                 look_controls(ui, world, entity, &name);
+                super::curves::drawing_controls(ui, world, state, entity);
             });
     }
 }

@@ -3,14 +3,12 @@
 //! good version when a reload is refused.
 
 use core::time::Duration;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use bevy::asset::io::AssetSourceBuilder;
-use bevy::asset::{AssetPath, AssetPlugin};
+use bevy::asset::AssetPath;
 use bevy::time::TimeUpdateStrategy;
-use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::effects::{
-    EffectParts, EffectState, EffectStats, IpsEffect, IpsEffectAsset, capture_effect, save_effect,
+    EffectParts, EffectStats, IpsEffect, IpsEffectAsset, capture_effect, save_effect,
 };
 use bevy_ips::rules::colliders::ColliderRules;
 use bevy_ips::scenes::effect::{effect_to_ron, parse_effect};
@@ -18,70 +16,12 @@ use bevy_ips::sim::state_hash;
 
 use super::*;
 
-/// A windowless app with an asset server reading the crate's `assets/` (and, if given, the
-/// folder `extra` as the asset source `"tmp"`), whose clock stands still until [`go`].
-fn asset_app(config: IpsConfig, extra: Option<&Path>) -> App {
-    let mut app = App::new();
-    if let Some(dir) = extra {
-        app.register_asset_source(
-            "tmp",
-            AssetSourceBuilder::platform_default(&dir.to_string_lossy(), None),
-        );
-    }
-    app.add_plugins((
-        bevy::app::TaskPoolPlugin::default(),
-        bevy::time::TimePlugin,
-        AssetPlugin {
-            file_path: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
-            watch_for_changes_override: Some(false),
-            ..default()
-        },
-    ))
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO))
-    .insert_resource(Time::<Fixed>::from_seconds(DEFAULT_TIMESTEP))
-    .add_plugins(IpsPlugin::default().with_config(config));
-    app.finish();
-    app.cleanup();
-    app
-}
-
-/// Lets the clock run: one tick per update from now on.
-fn go(app: &mut App) {
-    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
-        DEFAULT_TIMESTEP,
-    )));
-}
-
-/// Updates (with the clock stopped) until `effect` runs its asset.
-fn wait_applied(app: &mut App, effect: Entity) {
-    for _ in 0..2000 {
-        app.update();
-        if app
-            .world()
-            .get::<EffectState>(effect)
-            .is_some_and(|s| s.applied().is_some())
-        {
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(1));
-    }
-    panic!("the effect never loaded");
-}
-
 fn config(seed: u64, method: DetectionMethod) -> IpsConfig {
     IpsConfig {
         seed,
         method,
         ..Default::default()
     }
-}
-
-/// A temporary folder of its own for one test.
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bevy_ips_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn scene(name: &str) -> Scene {

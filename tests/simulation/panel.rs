@@ -12,7 +12,9 @@ use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::{Harness, HarnessBuilder};
 
 use bevy_ips::detect::{DetectionMethod, ParticleGrid};
+use bevy_ips::effects::IpsEffect;
 use bevy_ips::rules::ReactionRules;
+use bevy_ips::scenes::effect::parse_effect;
 use bevy_ips::scenes::{ActiveScene, Scene, SceneParams, reset_active_scene};
 use bevy_ips::sim::{
     Acceleration, EmitsInto, Emitter, ParticlePool, ParticleSystem, ParticleTemplate,
@@ -408,4 +410,89 @@ fn a_rule_switched_off_stops_reacting() {
     let before = count(&h);
     ticks(&mut h, 120);
     assert_eq!(count(&h), before, "a disabled rule reacts no more");
+}
+
+/// Fire and snow loaded from a copy of its effect file in a folder of its own (the asset source
+/// `tmp`), one tick per update once loaded; returns the harness and the copy's path.
+fn effect_panel(name: &str) -> (Harness<'static, App>, std::path::PathBuf) {
+    let dir = crate::common::temp_dir(name);
+    let file = dir.join("fire_and_snow.ips.ron");
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/effects/fire_and_snow.ips.ron"
+    );
+    std::fs::copy(shipped, &file).unwrap();
+    let config = IpsConfig {
+        method: DetectionMethod::Probabilistic,
+        ..default()
+    };
+    let mut app = crate::common::asset_app(config, Some(&dir));
+    let path = bevy::asset::AssetPath::from("fire_and_snow.ips.ron").with_source("tmp");
+    let handle = app.world().resource::<AssetServer>().load(path);
+    let effect = app
+        .world_mut()
+        .spawn(IpsEffect::new(handle).with_world())
+        .id();
+    crate::common::wait_applied(&mut app, effect);
+    crate::common::go(&mut app);
+    let mut h = panel(app);
+    ticks(&mut h, 5);
+    (h, file)
+}
+
+/// Whether a widget or a plain text (whose words are its value) says `text`.
+fn has_label(h: &Harness<'static, App>, text: &str) -> bool {
+    h.query_all_by(|n| n.label().is_some_and(|l| l == text) || n.value().is_some_and(|v| v == text))
+        .next()
+        .is_some()
+}
+
+#[test]
+fn save_writes_the_tuned_rate_to_the_file_and_revert_restores_it() {
+    let (mut h, file) = effect_panel("panel_save");
+    assert!(!has_label(&h, "edited"), "nothing tuned yet");
+    let before = emitter_of(h.state_mut(), "fire").rate;
+    open_system(&mut h, "fire");
+    drag_slider(&mut h, "rate /s", true);
+    let tuned = emitter_of(h.state_mut(), "fire").rate;
+    assert!(tuned > before * 2.0, "{before} -> {tuned}");
+    ticks(&mut h, 1);
+    assert!(
+        has_label(&h, "edited"),
+        "the panel says the effect differs from its file"
+    );
+
+    h.get_by_role_and_label(Role::Button, "Save").click();
+    settle(&mut h);
+    ticks(&mut h, 2);
+    let text = std::fs::read_to_string(&file).unwrap();
+    let saved = parse_effect("saved", &text).unwrap();
+    let fire = saved
+        .systems
+        .iter()
+        .find(|p| p.system.name == "fire")
+        .unwrap();
+    assert_eq!(
+        fire.emitter.as_ref().unwrap().0.rate,
+        tuned,
+        "the file has the tuned rate"
+    );
+    assert!(!has_label(&h, "edited"), "saved: nothing left to save");
+
+    // A change after the save, then Revert: back to the saved file.
+    let fire = entity_of(h.state_mut().world_mut(), "fire");
+    let world = h.state_mut().world_mut();
+    let emitter = world
+        .get::<bevy_ips::sim::Emitters>(fire)
+        .unwrap()
+        .entities()[0];
+    world.get_mut::<Emitter>(emitter).unwrap().rate = 1.0;
+    ticks(&mut h, 1);
+    assert!(has_label(&h, "edited"));
+    h.get_by_role_and_label(Role::Button, "Revert").click();
+    settle(&mut h);
+    ticks(&mut h, 2);
+    assert_eq!(emitter_of(h.state_mut(), "fire").rate, tuned);
+    assert!(!has_label(&h, "edited"));
+    let _ = std::fs::remove_dir_all(file.parent().unwrap());
 }

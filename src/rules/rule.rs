@@ -168,17 +168,27 @@ pub struct ReactionRule {
     pub outcome: Outcome,
     /// What happens to the partner particle of the contact; `Some` makes the rule consuming
     /// (matched one-to-one, see [above](Self#one-sided-and-consuming-rules)). Contact triggers only.
+    #[cfg_attr(feature = "effects", serde(default))]
     pub partner_outcome: Option<Outcome>,
     /// Run only under exact or only under probabilistic methods (`None`: always). Scenes carry
     /// an exact and a probabilistic variant of their chemistry this way.
+    #[cfg_attr(feature = "effects", serde(default))]
     pub only_for: Option<MethodKind>,
     /// When false the rule is kept but does not run (the tuning panel's on/off switch).
+    #[cfg_attr(feature = "effects", serde(default = "enabled_by_default"))]
     pub enabled: bool,
     /// Whether each reaction of the rule is told to the game: an
     /// [`IpsReaction`](super::IpsReaction) message and an
     /// [`IpsReactionEvent`](super::IpsReactionEvent) on the system's entity. Off by default: a
     /// rule that does not notify costs nothing extra.
+    #[cfg_attr(feature = "effects", serde(default))]
     pub notify: bool,
+}
+
+/// A rule read from a file without `enabled` runs.
+#[cfg(feature = "effects")]
+fn enabled_by_default() -> bool {
+    true
 }
 
 impl ReactionRule {

@@ -49,7 +49,7 @@ impl Default for SceneParams {
 /// entities (colliders) that take part.
 #[derive(Debug, Clone, Default)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields, default))]
 pub struct Scene {
     /// The scene's name, as the runner takes it.
     pub name: std::borrow::Cow<'static, str>,

@@ -87,7 +87,7 @@ impl EmitterShape {
 #[derive(Component, Debug, Clone, Reflect)]
 #[require(Transform)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields, default))]
 #[reflect(Component)]
 pub struct Emitter {
     /// Particles per second (`0..=`[`MAX_RATE`](Self::MAX_RATE); 0 means bursts and prefill
@@ -120,6 +120,14 @@ pub struct Emitter {
     #[reflect(ignore)]
     #[cfg_attr(feature = "effects", serde(skip))]
     rng: Option<Xoshiro256PlusPlus>,
+}
+
+/// A point emitter with no spread emitting nothing (rate 0): what an effect file's emitter
+/// starts from before its fields are read.
+impl Default for Emitter {
+    fn default() -> Self {
+        Self::new(EmitterShape::Point { spread: Vec2::ZERO }, 0.0)
+    }
 }
 
 impl Emitter {

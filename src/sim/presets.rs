@@ -14,7 +14,7 @@ use crate::error::IpsError;
 /// A particle system ready to spawn: the system entity's components and, optionally, one emitter.
 #[derive(Debug, Clone)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields, default))]
 pub struct Preset {
     /// Name and draw order.
     pub system: ParticleSystem,
@@ -46,6 +46,14 @@ pub struct Preset {
     pub rotation: Option<ParticleRotation>,
     /// An emitter and its position, if any.
     pub emitter: Option<(Emitter, Vec2)>,
+}
+
+/// A system called "particles" with a pool of 1000 and everything else as [`Preset::new`] sets
+/// it: what an effect file's system starts from before its fields are read.
+impl Default for Preset {
+    fn default() -> Self {
+        Self::new("particles", 1000)
+    }
 }
 
 impl Preset {

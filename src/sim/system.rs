@@ -33,6 +33,7 @@ pub struct ParticleSystem {
     pub name: Cow<'static, str>,
     /// Systems with a lower draw order are drawn first (behind the others). Ties are broken by
     /// name.
+    #[cfg_attr(feature = "effects", serde(default))]
     pub draw_order: i32,
 }
 

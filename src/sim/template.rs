@@ -114,7 +114,7 @@ pub fn from_rgba8(c: [u8; 4]) -> Srgba {
 /// system.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields, default))]
 #[reflect(Component)]
 pub struct ParticleTemplate {
     /// Horizontal velocity, world units per second.

@@ -191,6 +191,7 @@ impl Plugin for IpsPlugin {
         }
     }
 
+    #[cfg_attr(not(feature = "effects"), allow(unused_variables))]
     fn finish(&self, app: &mut App) {
         // Effect assets need the asset server, which the game's plugins may add after this one.
         #[cfg(feature = "effects")]

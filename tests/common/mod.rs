@@ -1,13 +1,9 @@
 //! Helpers shared by the test binaries.
 #![allow(dead_code)]
 
+#[cfg(feature = "effects")]
+pub use assets::*;
 use core::time::Duration;
-use std::path::{Path, PathBuf};
-
-use bevy::asset::AssetPlugin;
-use bevy::asset::io::AssetSourceBuilder;
-use bevy::time::TimeUpdateStrategy;
-use bevy_ips::effects::EffectState;
 
 use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
@@ -78,60 +74,75 @@ pub fn still(position: Vec2, size: f32) -> Particle {
     }
 }
 
-/// A windowless app with an asset server reading the crate's `assets/` (and, if given, the
-/// folder `extra` as the asset source `"tmp"`), whose clock stands still until [`go`].
-pub fn asset_app(config: IpsConfig, extra: Option<&Path>) -> App {
-    let mut app = App::new();
-    if let Some(dir) = extra {
-        app.register_asset_source(
-            "tmp",
-            AssetSourceBuilder::platform_default(&dir.to_string_lossy(), None),
-        );
-    }
-    app.add_plugins((
-        bevy::app::TaskPoolPlugin::default(),
-        bevy::time::TimePlugin,
-        AssetPlugin {
-            file_path: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
-            watch_for_changes_override: Some(false),
-            ..default()
-        },
-    ))
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO))
-    .insert_resource(Time::<Fixed>::from_seconds(DEFAULT_TIMESTEP))
-    .add_plugins(IpsPlugin::default().with_config(config));
-    app.finish();
-    app.cleanup();
-    app
-}
+/// Apps with an asset server, for effect files.
+#[cfg(feature = "effects")]
+mod assets {
+    use core::time::Duration;
+    use std::path::{Path, PathBuf};
 
-/// Lets the clock run: one tick per update from now on.
-pub fn go(app: &mut App) {
-    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
-        DEFAULT_TIMESTEP,
-    )));
-}
+    use bevy::asset::AssetPlugin;
+    use bevy::asset::io::AssetSourceBuilder;
+    use bevy::prelude::*;
+    use bevy::time::TimeUpdateStrategy;
+    use bevy_ips::DEFAULT_TIMESTEP;
+    use bevy_ips::effects::EffectState;
+    use bevy_ips::prelude::*;
 
-/// Updates (with the clock stopped) until `effect` runs its asset.
-pub fn wait_applied(app: &mut App, effect: Entity) {
-    for _ in 0..2000 {
-        app.update();
-        if app
-            .world()
-            .get::<EffectState>(effect)
-            .is_some_and(|s| s.applied().is_some())
-        {
-            return;
+    /// A windowless app with an asset server reading the crate's `assets/` (and, if given, the
+    /// folder `extra` as the asset source `"tmp"`), whose clock stands still until [`go`].
+    pub fn asset_app(config: IpsConfig, extra: Option<&Path>) -> App {
+        let mut app = App::new();
+        if let Some(dir) = extra {
+            app.register_asset_source(
+                "tmp",
+                AssetSourceBuilder::platform_default(&dir.to_string_lossy(), None),
+            );
         }
-        std::thread::sleep(Duration::from_millis(1));
+        app.add_plugins((
+            bevy::app::TaskPoolPlugin::default(),
+            bevy::time::TimePlugin,
+            AssetPlugin {
+                file_path: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
+                watch_for_changes_override: Some(false),
+                ..default()
+            },
+        ))
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO))
+        .insert_resource(Time::<Fixed>::from_seconds(DEFAULT_TIMESTEP))
+        .add_plugins(IpsPlugin::default().with_config(config));
+        app.finish();
+        app.cleanup();
+        app
     }
-    panic!("the effect never loaded");
-}
 
-/// A temporary folder of its own for one test.
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bevy_ips_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    /// Lets the clock run: one tick per update from now on.
+    pub fn go(app: &mut App) {
+        app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+            DEFAULT_TIMESTEP,
+        )));
+    }
+
+    /// Updates (with the clock stopped) until `effect` runs its asset.
+    pub fn wait_applied(app: &mut App, effect: Entity) {
+        for _ in 0..2000 {
+            app.update();
+            if app
+                .world()
+                .get::<EffectState>(effect)
+                .is_some_and(|s| s.applied().is_some())
+            {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        panic!("the effect never loaded");
+    }
+
+    /// A temporary folder of its own for one test.
+    pub fn temp_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("bevy_ips_{name}_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
 }

@@ -9,8 +9,10 @@ mod cell_keys;
 /// Game entities as partners.
 mod colliders;
 /// Effects as assets: spawned, reloaded, despawned, saved.
+#[cfg(feature = "effects")]
 mod effect_assets;
 /// The scenes as effect files.
+#[cfg(feature = "effects")]
 mod effects;
 mod exact;
 /// Reactions told to the game.

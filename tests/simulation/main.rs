@@ -17,7 +17,7 @@ mod integration;
 /// The modules of `src/` stay in layers.
 mod layers;
 /// The tuning panel, driven by synthetic input.
-#[cfg(feature = "egui")]
+#[cfg(all(feature = "egui", feature = "effects"))]
 mod panel;
 mod pools;
 /// Reflection for inspectors.

@@ -232,3 +232,15 @@ pub fn restart_effects(world: &mut World) {
     }
     crate::scenes::reset_run_counters(world);
 }
+
+/// In an app without an asset server an [`IpsEffect`] cannot load: say so once.
+pub fn warn_without_assets(added: Query<(), Added<IpsEffect>>, mut warned: Local<bool>) {
+    if !*warned && !added.is_empty() {
+        *warned = true;
+        warn!(
+            "an IpsEffect was spawned in an app without an asset server (AssetPlugin): it will \
+             not load; read the file with bevy_ips::scenes::effect::parse_effect and spawn the \
+             scene instead"
+        );
+    }
+}

@@ -23,6 +23,7 @@ pub use asset::{IpsEffectAsset, IpsEffectLoader};
 pub use capture::{capture_effect, save_effect};
 pub use instance::{
     EffectParts, EffectState, EffectStats, IpsEffect, PartOfEffect, restart_effects,
+    warn_without_assets,
 };
 
 use bevy::prelude::*;

@@ -197,6 +197,8 @@ impl Plugin for IpsPlugin {
         #[cfg(feature = "effects")]
         if app.world().contains_resource::<bevy::asset::AssetServer>() {
             crate::effects::IpsEffectsPlugin.build(app);
+        } else {
+            app.add_systems(PreUpdate, crate::effects::warn_without_assets);
         }
     }
 }

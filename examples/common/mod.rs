@@ -16,7 +16,7 @@ use bevy::platform::time::Instant;
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 use bevy::window::WindowResolution;
-use bevy_ips::effects::{EffectStats, IpsEffect, restart_effects};
+use bevy_ips::effects::{EffectState, EffectStats, IpsEffect, restart_effects};
 use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, RenderPhase, world_camera};
 use bevy_ips::scenes::effect::parse_effect_bytes;
@@ -170,7 +170,7 @@ pub fn example_app(
     .insert_resource(Time::<Fixed>::from_seconds(bevy_ips::DEFAULT_TIMESTEP))
     .add_plugins(IpsPlugin::default().with_config(scene.config(IpsConfig {
         seed: args.seed,
-        method: args.method.unwrap_or(method),
+        method: args.method.or(scene.method).unwrap_or(method),
         ..default()
     })));
     #[cfg(feature = "egui")]
@@ -185,6 +185,10 @@ pub fn example_app(
     });
     if asset.is_none() {
         app.insert_resource(ActiveScene(scene));
+    } else if let Some(m) = args.method {
+        // The effect sets the file's method (if it names one) when it first runs: `--method`
+        // wins over it.
+        app.add_systems(Update, cli_method_wins(m));
     }
     app.insert_resource(RunState::new(name, args))
         .init_resource::<ExtraJson>()
@@ -208,6 +212,18 @@ pub fn example_app(
         )
         .add_systems(Update, (keys, run_control));
     app
+}
+
+/// Sets `method` once, on the first frame the effect runs.
+fn cli_method_wins(
+    method: DetectionMethod,
+) -> impl FnMut(Query<&EffectState>, ResMut<DetectionMethod>, Local<bool>) {
+    move |effects, mut current, mut done| {
+        if !*done && effects.iter().any(|s| s.applied().is_some()) {
+            *done = true;
+            *current = method;
+        }
+    }
 }
 
 fn common_fail(name: &str, line: &str) -> ! {

@@ -4,6 +4,7 @@ use bevy::prelude::*;
 
 /// The interaction detection method, a resource the game (or the panel) may change at any tick.
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[reflect(Resource)]
 pub enum DetectionMethod {
     /// All pairs of particles of the two systems: O(N·M), the reference every exact method must

@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 
 use super::instance::{EffectParts, PartOfEffect};
-use crate::config::IpsConfig;
+use crate::config::{DetectionMethod, IpsConfig};
 use crate::error::IpsError;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
@@ -68,9 +68,10 @@ pub(crate) fn apply_scene(
             pools.push(p.build_pool()?);
         }
     }
-    if sets_world
-        && previous.is_none_or(|q| q.bounds != scene.bounds || q.cell_size != scene.cell_size)
-    {
+    let world_changed = |q: &Scene| {
+        q.bounds != scene.bounds || q.cell_size != scene.cell_size || q.method != scene.method
+    };
+    if sets_world && previous.is_none_or(world_changed) {
         set_world(world, scene)?;
     }
     let same_rules = previous.is_some_and(|q| q.rules == scene.rules);
@@ -100,8 +101,11 @@ pub(crate) fn apply_scene(
     Ok(())
 }
 
-/// The world's bounds and cell from the scene, checked whole.
+/// The world's bounds, cell and method from the scene, checked whole.
 fn set_world(world: &mut World, scene: &Scene) -> Result<(), IpsError> {
+    if let Some(method) = scene.method {
+        *world.resource_mut::<DetectionMethod>() = method;
+    }
     let mut config = world.resource::<IpsConfig>().clone();
     config.bounds = scene.bounds;
     if let Some(cell) = scene.cell_size {

@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use super::apply::emitter_of;
 use super::asset::IpsEffectAsset;
 use super::instance::{EffectParts, EffectState, IpsEffect};
-use crate::config::IpsConfig;
+use crate::config::{DetectionMethod, IpsConfig};
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::scenes::Scene;
@@ -62,6 +62,9 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<Scene> {
         scene.bounds = config.bounds;
         if scene.cell_size.is_some() {
             scene.cell_size = Some(config.cell_size);
+        }
+        if scene.method.is_some() {
+            scene.method = world.get_resource::<DetectionMethod>().copied();
         }
     }
     Some(scene)

@@ -70,6 +70,13 @@ pub struct Scene {
     /// The grid cell the scene is made for (`None`: the config's).
     #[cfg_attr(feature = "effects", serde(default))]
     pub cell_size: Option<f32>,
+    /// The detection method the scene is made for (`None`: [`default_method`](Self::default_method)
+    /// decides); an effect spawned with its world sets it.
+    #[cfg_attr(
+        feature = "effects",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub method: Option<DetectionMethod>,
     /// Systems of other effects (or of the game) that this scene's rules name: a rule may name
     /// a system only if the scene has it or lists it here, so a misspelt name is still an error.
     #[cfg_attr(
@@ -316,9 +323,12 @@ impl Scene {
         Ok(())
     }
 
-    /// The method a scene runs with when none is asked for: `grid`, or `independent` for a scene
-    /// without interactions.
+    /// The method a scene runs with when none is asked for: its [`method`](Self::method), else
+    /// `grid`, or `independent` for a scene without interactions.
     pub fn default_method(&self) -> DetectionMethod {
+        if let Some(m) = self.method {
+            return m;
+        }
         if self.rules.is_empty() {
             DetectionMethod::Independent
         } else {

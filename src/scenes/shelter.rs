@@ -67,6 +67,7 @@ impl Scene {
                 .notify(),
             ],
             cell_size: Some(crate::config::THESIS_CELL_SIZE),
+            method: None,
             uses: Vec::new(),
         }
         .scaled(SHELTER_UNITS)

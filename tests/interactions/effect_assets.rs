@@ -383,3 +383,34 @@ fn a_bad_reload_keeps_the_last_good_version() {
     assert_eq!(emitter_rate(&mut app, "fire"), 500.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_effect_with_its_world_sets_the_bounds_cell_and_method() {
+    let mut app = asset_app(config(7, DetectionMethod::Grid), None);
+    let mut s = scene("fire_and_rain");
+    s.bounds = Rect::new(-2.0, -1.5, 2.0, 1.5);
+    s.cell_size = Some(0.05);
+    s.method = Some(DetectionMethod::Adaptive);
+    let text = effect_to_ron(&s);
+    assert!(text.contains("method: Some(Adaptive)"), "{text}");
+    let (_, handle) = spawn_added(&mut app, parse_effect("m", &text).unwrap());
+    let config = app.world().resource::<IpsConfig>();
+    assert_eq!((config.bounds, config.cell_size), (s.bounds, 0.05));
+    assert_eq!(
+        *app.world().resource::<DetectionMethod>(),
+        DetectionMethod::Adaptive
+    );
+    // A reload that changes the method switches it.
+    s.method = Some(DetectionMethod::Probabilistic);
+    let _ = app
+        .world_mut()
+        .resource_mut::<Assets<IpsEffectAsset>>()
+        .insert(handle.id(), IpsEffectAsset(s));
+    for _ in 0..3 {
+        app.update();
+    }
+    assert_eq!(
+        *app.world().resource::<DetectionMethod>(),
+        DetectionMethod::Probabilistic
+    );
+}

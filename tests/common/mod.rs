@@ -91,6 +91,12 @@ mod assets {
     /// A windowless app with an asset server reading the crate's `assets/` (and, if given, the
     /// folder `extra` as the asset source `"tmp"`), whose clock stands still until [`go`].
     pub fn asset_app(config: IpsConfig, extra: Option<&Path>) -> App {
+        asset_app_watching(config, extra, false)
+    }
+
+    /// [`asset_app`], with Bevy's file watcher on when `watch` is (the crate's `file_watcher`
+    /// feature, which the tests have through the dev-dependency).
+    pub fn asset_app_watching(config: IpsConfig, extra: Option<&Path>, watch: bool) -> App {
         let mut app = App::new();
         if let Some(dir) = extra {
             app.register_asset_source(
@@ -103,7 +109,7 @@ mod assets {
             bevy::time::TimePlugin,
             AssetPlugin {
                 file_path: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
-                watch_for_changes_override: Some(false),
+                watch_for_changes_override: Some(watch),
                 ..default()
             },
         ))

@@ -414,3 +414,39 @@ fn an_effect_with_its_world_sets_the_bounds_cell_and_method() {
         DetectionMethod::Probabilistic
     );
 }
+
+#[test]
+fn saving_the_file_changes_the_running_effect() {
+    let dir = temp_dir("watch");
+    let file = dir.join("fire_and_rain.ips.ron");
+    let good = effect_to_ron(&scene("fire_and_rain"));
+    std::fs::write(&file, &good).unwrap();
+    let mut app = asset_app_watching(config(8, DetectionMethod::Grid), Some(&dir), true);
+    let path = AssetPath::from("fire_and_rain.ips.ron").with_source("tmp");
+    let handle = app.world().resource::<AssetServer>().load(path);
+    let effect = app
+        .world_mut()
+        .spawn(IpsEffect::new(handle).with_world())
+        .id();
+    wait_applied(&mut app, effect);
+    go(&mut app);
+    tick(&mut app, 10);
+    // The watcher starts with the asset server; give it a moment before the edit.
+    std::thread::sleep(Duration::from_millis(500));
+    std::fs::write(&file, good.replacen("rate: 400.0", "rate: 1200.0", 1)).unwrap();
+    let saved = std::time::Instant::now();
+    while app.world().resource::<EffectStats>().reloads == 0 {
+        assert!(
+            saved.elapsed().as_secs() < 30,
+            "no reload 30 s after the file was saved"
+        );
+        tick(&mut app, 1);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    println!(
+        "reloaded {:.2} s after the save",
+        saved.elapsed().as_secs_f64()
+    );
+    assert_eq!(emitter_rate(&mut app, "fire"), 1200.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}

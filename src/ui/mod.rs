@@ -14,6 +14,8 @@
 //!   size, lifetime, colour); acceleration (gravity is its `y`), drag, edge behaviour; the colour
 //!   stops over life, opacity and size over life, the texture, blend, draw order, layer z and
 //!   rotation.
+//! - **Colliders**: each collider rule's on/off, notify and amount (restitution, seconds of
+//!   life), each collider's radius or half size.
 //! - **Per rule**, in rank order: on/off, partner weights, `within`, the outcome's amount and
 //!   target system, and its reactions (last tick and since start).
 //!
@@ -30,6 +32,7 @@
 //!
 //! [`tuning_ui`] draws the same panel into a `Ui` of your own (a side panel, a tab).
 
+mod colliders;
 mod curves;
 #[cfg(feature = "effects")]
 mod effects;

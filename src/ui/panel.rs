@@ -82,6 +82,7 @@ pub fn tuning_ui(ui: &mut egui::Ui, world: &mut World) {
         systems::system_sections(ui, world, &mut state);
         ui.separator();
         rules::rule_sections(ui, world, &mut state);
+        super::colliders::collider_sections(ui, world, &mut state);
     });
 }
 

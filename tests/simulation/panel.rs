@@ -13,7 +13,8 @@ use egui_kittest::{Harness, HarnessBuilder};
 
 use bevy_ips::detect::{DetectionMethod, ParticleGrid};
 use bevy_ips::effects::IpsEffect;
-use bevy_ips::rules::ReactionRules;
+use bevy_ips::rules::colliders::ColliderRules;
+use bevy_ips::rules::{ReactionCounts, ReactionRules};
 use bevy_ips::scenes::effect::parse_effect;
 use bevy_ips::scenes::{ActiveScene, Scene, SceneParams, reset_active_scene};
 use bevy_ips::sim::{
@@ -495,4 +496,38 @@ fn save_writes_the_tuned_rate_to_the_file_and_revert_restores_it() {
     assert_eq!(emitter_of(h.state_mut(), "fire").rate, tuned);
     assert!(!has_label(&h, "edited"));
     let _ = std::fs::remove_dir_all(file.parent().unwrap());
+}
+
+#[test]
+fn a_collider_rule_switched_off_stops_its_hits() {
+    let scene = Scene::shelter(SceneParams::default());
+    let config = scene.config(IpsConfig {
+        method: DetectionMethod::Grid,
+        ..default()
+    });
+    let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
+    app.insert_resource(ActiveScene(scene));
+    reset_active_scene(app.world_mut());
+    let mut h = panel(app);
+    ticks(&mut h, 240);
+    let roof = |h: &mut Harness<'static, App>| {
+        let counts = h.state_mut().world().resource::<ReactionCounts>();
+        counts
+            .reactions
+            .iter()
+            .find(|r| r.name == "roof stops rain")
+            .map_or(0, |r| r.total)
+    };
+    let before = roof(&mut h);
+    assert!(before > 0, "the roof stops rain");
+    h.get_by_label_contains("Colliders (").click();
+    settle(&mut h);
+    h.get_by_role_and_label(Role::CheckBox, "roof stops rain: rain hits roof")
+        .click();
+    settle(&mut h);
+    let rules = h.state_mut().world().resource::<ColliderRules>();
+    assert!(!rules.rules()[0].enabled, "switched off");
+    let off = roof(&mut h);
+    ticks(&mut h, 120);
+    assert_eq!(roof(&mut h), off, "no roof hits while it is off");
 }

@@ -59,15 +59,35 @@ pub(crate) fn count_cells(keys: &(impl Keys + ?Sized), cells: usize, start: &mut
     start.resize(cells + 1, 0);
     // A local slice: the counts cannot alias the keys, so the loop keeps both in registers.
     let counts = &mut start[1..];
-    keys.each_run(|_, run| {
-        for &k in run {
-            counts[k as usize] += 1;
-        }
-    });
+    keys.each_run(|_, run| add_counts(counts, run));
     let mut acc = 0u32;
     for v in start.iter_mut() {
         acc += *v;
         *v = acc;
+    }
+}
+
+/// `counts[k] += 1` for every key of `keys`, four quarters of the keys at a time.
+///
+/// Keys close in memory are usually the same or neighbouring cells (the pools are kept near cell
+/// order), so one pass in order would wait on every increment of the same counter before the
+/// next; the quarters of the array are far apart in the grid, so their increments are
+/// independent and overlap.
+#[inline(always)]
+fn add_counts(counts: &mut [u32], keys: &[u32]) {
+    let quarter = keys.len() / 4;
+    let (a, rest) = keys.split_at(quarter);
+    let (b, rest) = rest.split_at(quarter);
+    let (c, rest) = rest.split_at(quarter);
+    let (d, tail) = rest.split_at(quarter);
+    for (((&a, &b), &c), &d) in a.iter().zip(b).zip(c).zip(d) {
+        counts[a as usize] += 1;
+        counts[b as usize] += 1;
+        counts[c as usize] += 1;
+        counts[d as usize] += 1;
+    }
+    for &k in tail {
+        counts[k as usize] += 1;
     }
 }
 

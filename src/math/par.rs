@@ -67,7 +67,6 @@ pub(crate) fn ordered_chunks<T: Copy + Send>(
 
 /// Runs `work(first, chunk)` over [`CHUNK`]-sized pieces of `out` (`first`: the index of the
 /// piece's first item), on the compute pool from [`PARALLEL_MIN`] items on, in one piece below.
-#[cfg_attr(not(feature = "render"), allow(dead_code))]
 pub(crate) fn for_chunks_mut<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [T]) + Sync) {
     if !parallel(out.len()) {
         work(0, out);

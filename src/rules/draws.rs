@@ -12,17 +12,21 @@ use crate::math::rng::CounterRng;
 const BLOCK: usize = 256;
 
 crate::math::simd::dispatch! {
-    /// How many of the particles `start..` (cells `keys`) fire.
+    /// How many of the particles `start..` (cells `keys`) fire: one fused, branch-free pass
+    /// (the draw, the cell's probability and the comparison per particle), which vectorises
+    /// with a gather of the probabilities.
     fn count_fired(keys: &[u32], ids: &[u32], prob: &[f32], rng: &CounterRng) -> u64 {
-        let mut d = [0f32; BLOCK];
+        let Some(last) = prob.len().checked_sub(1) else {
+            return 0;
+        };
         let mut fired = 0u64;
         for (keys, ids) in keys.chunks(BLOCK).zip(ids.chunks(BLOCK)) {
-            let d = &mut d[..keys.len()];
-            rng.uniforms(ids, d);
+            // A key is always a cell of the grid; the clamp only lets the compiler drop the
+            // bounds check, so that the gather vectorises.
             let hits = keys
                 .iter()
-                .zip(d.iter())
-                .map(|(&c, &u)| (u < prob[c as usize]) as u32);
+                .zip(ids)
+                .map(|(&c, &i)| (rng.uniform(i) < prob[(c as usize).min(last)]) as u32);
             fired += hits.sum::<u32>() as u64;
         }
         fired
@@ -76,4 +80,43 @@ pub(crate) fn count_triggers(keys: &[u32], ids: &[u32], prob: &[f32], rng: &Coun
     chunked_sum(keys.len(), |r| {
         count_fired(&keys[r.clone()], &ids[r.clone()], prob, rng)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+
+    use super::{count_triggers, draw_triggers};
+    use crate::math::rng::CounterRng;
+
+    /// The fused counting pass and the listing pass give the particles the definition gives:
+    /// `uniform(id) < prob[cell]`, on the wide loops and the baseline alike.
+    #[test]
+    fn counting_and_listing_agree_with_the_definition() {
+        let mut r = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
+        let cells = 1000;
+        let prob: Vec<f32> = (0..cells).map(|_| r.random_range(0.0..1.0)).collect();
+        let n = 100_003;
+        let keys: Vec<u32> = (0..n).map(|_| r.random_range(0..cells as u32)).collect();
+        let ids: Vec<u32> = (0..n as u32).map(|i| i * 7 + 3).collect();
+        let rng = CounterRng::new(1, 2, 3);
+        let expected: Vec<(u32, u32)> = (0..n)
+            .filter(|&i| rng.uniform(ids[i]) < prob[keys[i] as usize])
+            .map(|i| (i as u32, keys[i]))
+            .collect();
+        for baseline in [false, true] {
+            crate::math::simd::force_baseline(baseline);
+            let (mut fired, mut parts) = (Vec::new(), Vec::new());
+            draw_triggers(&keys, &ids, &prob, &rng, &mut fired, &mut parts);
+            let counted = count_triggers(&keys, &ids, &prob, &rng);
+            crate::math::simd::force_baseline(false);
+            assert_eq!(fired, expected, "baseline {baseline}");
+            assert_eq!(counted as usize, expected.len(), "baseline {baseline}");
+        }
+        assert_eq!(
+            count_triggers(&keys, &ids, &[], &rng),
+            0,
+            "no cells, no draws"
+        );
+    }
 }

@@ -12,9 +12,11 @@ use bevy::prelude::*;
 use super::rule::Kernel;
 use super::rules::ResolvedRule;
 use crate::detect::ParticleGrid;
+use crate::math::par::for_chunks_mut;
 
-/// Cells per block of the own-cell pass.
+/// Cells per block of the own-cell pass (a divisor of the parallel chunk).
 const BLOCK: usize = 256;
+const _: () = assert!(crate::math::par::CHUNK.is_multiple_of(BLOCK));
 
 /// Per-cell scratch of the probabilistic rules, kept between ticks.
 #[derive(Default)]
@@ -51,13 +53,14 @@ crate::math::simd::dispatch! {
     /// block (AVX2 where the CPU has it).
     fn own_cell_pass(
         prob: &mut [f32],
+        first: usize,
         grid: &ParticleGrid,
         partners: &[(usize, f32)],
         pw: f32,
         tw: f32,
     ) {
         for (b, out) in prob.chunks_mut(BLOCK).enumerate() {
-            let (c0, len) = (b * BLOCK, out.len());
+            let (c0, len) = (first + b * BLOCK, out.len());
             let (mut pa, mut to) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
             let (pa, to) = (&mut pa[..len], &mut to[..len]);
             for &(p, w) in partners {
@@ -133,7 +136,10 @@ impl TriggerField {
     fn own_cell(&mut self, grid: &ParticleGrid, r: &ResolvedRule, pw: f32, tw: f32) {
         self.prob.clear();
         self.prob.resize(grid.cells(), 0.0);
-        own_cell_pass(&mut self.prob, grid, &r.partners, pw, tw);
+        // Chunks of cells on the compute pool (a chunk is a whole number of blocks).
+        for_chunks_mut(&mut self.prob, |first, out| {
+            own_cell_pass(out, first, grid, &r.partners, pw, tw);
+        });
     }
 
     /// `prob[c]` = the probability that a subject particle in cell `c` fires under `kernel`:

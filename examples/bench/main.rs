@@ -14,6 +14,10 @@
 //! `--plot FILE.png` (ms per step against particles per system, log-log, per method: the
 //! thesis's figures 3.1/3.2 for this run). Progress goes to stderr.
 //!
+//! The cases that differ only in the method are timed together, taking turns five steps at a
+//! time (each turn begins with one untimed step), so that the ratios between methods hold when
+//! the machine's speed changes during the run.
+//!
 //! The thesis's figures are frames per second *including drawing* on a desktop GPU (Ryzen 5 3600,
 //! RX 580); ours are *simulation* milliseconds per step on this machine. Compare shapes and
 //! ratios, not absolute values.
@@ -30,10 +34,10 @@ use std::process::ExitCode;
 use bevy_ips::prelude::*;
 use cli::{Cli, Long};
 
-use cases::cases;
+use cases::{Case, cases};
 use plot::plot;
 use report::{csv, json, table};
-use runner::run;
+use runner::{Row, Running, prepare};
 
 struct Args {
     scene: Option<String>,
@@ -136,23 +140,13 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let mut rows = Vec::with_capacity(cases.len());
-    for (k, case) in cases.iter().enumerate() {
-        eprintln!(
-            "[{}/{}] {}{} n={} scale={} cell={} method={} ...",
-            k + 1,
-            cases.len(),
-            case.scene,
-            if case.dense { " dense" } else { "" },
-            case.n,
-            case.scale,
-            case.cell,
-            case.method.name()
-        );
-        let row = run(case);
-        if args.json {
-            println!("{}", json(&row));
+    for group in groups(&cases) {
+        for row in run_group(&cases, &group) {
+            if args.json {
+                println!("{}", json(&row));
+            }
+            rows.push(row);
         }
-        rows.push(row);
     }
     if !args.json {
         println!("{}", table(&rows));
@@ -170,4 +164,65 @@ fn main() -> ExitCode {
         return ExitCode::from(1);
     }
     ExitCode::SUCCESS
+}
+
+/// Timed steps a case runs before the next case of its group takes a turn.
+const ROUND: u64 = 5;
+
+/// The cases that differ only in the method, as lists of indices into `cases`, in order: they
+/// are timed together, taking turns, so that a change of the machine's speed during the run
+/// (other work beside it) falls on every method alike and the ratios between them hold.
+fn groups(cases: &[Case]) -> Vec<Vec<usize>> {
+    let key = |c: &Case| {
+        (
+            c.scene,
+            c.n,
+            c.scale.to_bits(),
+            c.world_scale.to_bits(),
+            c.cell.to_bits(),
+            c.dense,
+        )
+    };
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (i, c) in cases.iter().enumerate() {
+        match groups.iter_mut().find(|g| key(&cases[g[0]]) == key(c)) {
+            Some(g) => g.push(i),
+            None => groups.push(vec![i]),
+        }
+    }
+    groups
+}
+
+/// Runs one group: every case prepared, then [`ROUND`] steps of each in turn until all are done.
+fn run_group(cases: &[Case], group: &[usize]) -> Vec<Row> {
+    let mut running: Vec<Result<Running, Box<Row>>> = group
+        .iter()
+        .map(|&i| {
+            let case = &cases[i];
+            eprintln!(
+                "[{}/{}] {}{} n={} scale={} cell={} method={} ...",
+                i + 1,
+                cases.len(),
+                case.scene,
+                if case.dense { " dense" } else { "" },
+                case.n,
+                case.scale,
+                case.cell,
+                case.method.name()
+            );
+            prepare(case)
+        })
+        .collect();
+    let live = running.iter().filter(|r| r.is_ok()).count();
+    while running.iter().any(|r| r.as_ref().is_ok_and(|r| !r.done())) {
+        for r in running.iter_mut().flatten() {
+            if !r.done() {
+                r.advance(ROUND, live > 1);
+            }
+        }
+    }
+    running
+        .into_iter()
+        .map(|r| r.map_or_else(|row| *row, Running::finish))
+        .collect()
 }

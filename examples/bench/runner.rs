@@ -37,15 +37,24 @@ pub fn percentile(sorted: &[f64], q: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * q).round() as usize]
 }
 
-pub fn run(case: &Case) -> Row {
+/// One case under way: its app, warmed up, and the step times measured so far.
+pub struct Running {
+    case: Case,
+    app: App,
+    /// Timed steps still to run.
+    left: u64,
+    contacts_before: u64,
+    ms: Vec<f64>,
+}
+
+/// A case ready to time, or its row when it is skipped (naive above [`NAIVE_MAX_PAIRS`]).
+pub fn prepare(case: &Case) -> Result<Running, Box<Row>> {
     let params = SceneParams {
         n: case.n.max(1),
         scale: case.scale,
         world_scale: case.world_scale,
     };
     let scene = Scene::by_name(case.scene, params).expect("bench scenes exist");
-    // Naive warms up with an exact method of the same result, then switches (methods switch at
-    // run time), so that its cost is measured without waiting minutes for the scene to fill.
     let warm_method = if case.method == DetectionMethod::Naive {
         DetectionMethod::Adaptive
     } else {
@@ -62,22 +71,22 @@ pub fn run(case: &Case) -> Row {
     );
     scene.spawn_in(app.world_mut());
     run_ticks(&mut app, case.warmup, |_| {});
-    let alive_now = app.world().resource::<IpsStats>().alive();
     let mut steps = case.steps;
     if case.method == DetectionMethod::Naive {
         let pairs = naive_pairs(&app);
         if pairs > NAIVE_MAX_PAIRS {
-            return Row {
+            let alive = app.world().resource::<IpsStats>().alive();
+            return Err(Box::new(Row {
                 case: case.clone(),
                 median: f64::NAN,
                 min: f64::NAN,
                 max: f64::NAN,
                 contacts: 0,
-                alive: alive_now,
+                alive,
                 bytes_per_particle: f64::NAN,
                 draw_order_ms: f64::NAN,
                 skipped: Some(format!("skipped: {pairs:.1e} pair tests a step")),
-            };
+            }));
         }
         app.world_mut().insert_resource(DetectionMethod::Naive);
         if pairs > NAIVE_FEW_STEPS_ABOVE {
@@ -85,38 +94,67 @@ pub fn run(case: &Case) -> Row {
         }
     }
     let contacts_before = app.world().resource::<IpsStats>().total_contacts;
-    let mut ms = Vec::with_capacity(steps as usize);
-    let target = case.warmup + steps;
-    run_ticks(&mut app, target, |app| {
-        ms.push(
-            app.world()
-                .resource::<IpsStats>()
-                .set_ms
-                .iter()
-                .sum::<f64>(),
-        );
-    });
-    ms.sort_by(f64::total_cmp);
-    let stats = app.world().resource::<IpsStats>();
-    let alive = stats.alive();
-    let contacts = stats.total_contacts - contacts_before;
-    Row {
+    Ok(Running {
         case: Case {
             steps,
             ..case.clone()
         },
-        median: percentile(&ms, 0.5),
-        min: ms.first().copied().unwrap_or(0.0),
-        max: ms.last().copied().unwrap_or(0.0),
-        contacts,
-        alive,
-        bytes_per_particle: bytes_per_particle(&mut app),
-        draw_order_ms: draw_order_ms(&mut app),
-        skipped: None,
+        app,
+        left: steps,
+        contacts_before,
+        ms: Vec::with_capacity(steps as usize),
+    })
+}
+
+impl Running {
+    /// Whether every timed step has run.
+    pub fn done(&self) -> bool {
+        self.left == 0
+    }
+
+    /// Runs up to `steps` more timed steps. After another case ran (`switched`), one untimed
+    /// step first, so that no timed step pays for the other case's use of the caches.
+    pub fn advance(&mut self, steps: u64, switched: bool) {
+        if switched {
+            self.app.update();
+            // The untimed step's contacts are not this case's measurement.
+            self.contacts_before += self.last_contacts();
+        }
+        let steps = steps.min(self.left);
+        for _ in 0..steps {
+            self.app.update();
+            let set_ms = &self.app.world().resource::<IpsStats>().set_ms;
+            self.ms.push(set_ms.iter().sum::<f64>());
+        }
+        self.left -= steps;
+    }
+
+    /// The contacts of the last step.
+    fn last_contacts(&self) -> u64 {
+        self.app.world().resource::<IpsStats>().contacts
+    }
+
+    /// The case's row: median, min and max step, contacts, alive, memory.
+    pub fn finish(mut self) -> Row {
+        self.ms.sort_by(f64::total_cmp);
+        let stats = self.app.world().resource::<IpsStats>();
+        let alive = stats.alive();
+        let contacts = stats.total_contacts - self.contacts_before;
+        let ms = &self.ms;
+        Row {
+            median: percentile(ms, 0.5),
+            min: ms.first().copied().unwrap_or(0.0),
+            max: ms.last().copied().unwrap_or(0.0),
+            contacts,
+            alive,
+            bytes_per_particle: bytes_per_particle(&mut self.app),
+            draw_order_ms: draw_order_ms(&mut self.app),
+            skipped: None,
+            case: self.case,
+        }
     }
 }
 
-/// Pair tests the naive method would do in one step (all pairs of the rules' system pairs).
 pub fn naive_pairs(app: &App) -> f64 {
     let stats = app.world().resource::<IpsStats>();
     let n: Vec<f64> = stats.systems.iter().map(|s| s.alive as f64).collect();

@@ -1,11 +1,11 @@
-//! Run-time dispatch of the hot loops to AVX2.
+//! Run-time dispatch of the hot loops to AVX2 and AVX-512.
 //!
 //! The crate is built for the baseline target (SSE2 on x86-64), where the integration pass, the
 //! cell keys and the counter draws are bound by shuffles and emulated 32-bit multiplies. Each of
-//! those loops is also compiled with AVX2 enabled and picked at run time when the CPU has it, so
-//! a game gets the wide loops without building for a newer CPU. Both versions do the same
-//! operations in the same order (no fused multiply-add, no reassociation), so they give
-//! bit-identical results.
+//! those loops is also compiled with AVX2 enabled, and with AVX-512F besides, and the widest the
+//! CPU has is picked at run time, so a game gets the wide loops without building for a newer
+//! CPU. Every version does the same operations in the same order (no fused multiply-add, no
+//! reassociation), so they give bit-identical results.
 
 use core::sync::atomic::{AtomicBool, Ordering};
 
@@ -25,15 +25,30 @@ pub fn avx2() -> bool {
     }
 }
 
+/// Whether the AVX-512 versions of the hot loops run: the CPU has AVX-512F besides AVX2 and
+/// [`force_baseline`] is off. The compiler vectorises the gathers of the probability draws only
+/// with AVX-512 (with AVX2 alone it loads them one by one).
+#[inline]
+pub fn avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        avx2() && std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Runs only the baseline versions (`true`) or lets the CPU's best run (`false`, the default):
 /// for tests that compare the two, and for measuring what the wide loops bring.
 pub fn force_baseline(on: bool) {
     BASELINE_ONLY.store(on, Ordering::Relaxed);
 }
 
-/// Defines the function written inside it twice: as built, and compiled with AVX2 enabled; a
-/// call runs the AVX2 version when [`avx2`] says so. The body is one `#[inline(always)]`
-/// function, so both versions are the same code.
+/// Defines the function written inside it three times: as built, compiled with AVX2 enabled,
+/// and with AVX-512F too; a call runs the widest version [`avx512`] and [`avx2`] allow. The body
+/// is one `#[inline(always)]` function, so every version is the same code.
 macro_rules! dispatch {
     (
         $(#[$meta:meta])*
@@ -51,9 +66,18 @@ macro_rules! dispatch {
                 fn wide $(<$(const $c: $ct),*>)? ($($arg: $ty),*) $(-> $ret)? {
                     body $(::<$($c),*>)? ($($arg),*)
                 }
+                #[target_feature(enable = "avx2,avx512f")]
+                fn wider $(<$(const $c: $ct),*>)? ($($arg: $ty),*) $(-> $ret)? {
+                    body $(::<$($c),*>)? ($($arg),*)
+                }
+                if $crate::math::simd::avx512() {
+                    // SAFETY: `avx512()` checked that this CPU has AVX2 and AVX-512F. The
+                    // crate's one `unsafe` (with the next), expanded once per dispatched kernel.
+                    #[allow(unsafe_code)]
+                    return unsafe { wider $(::<$($c),*>)? ($($arg),*) };
+                }
                 if $crate::math::simd::avx2() {
-                    // SAFETY: `avx2()` checked that this CPU has AVX2. The crate's one
-                    // `unsafe`, expanded once per dispatched kernel.
+                    // SAFETY: `avx2()` checked that this CPU has AVX2.
                     #[allow(unsafe_code)]
                     return unsafe { wide $(::<$($c),*>)? ($($arg),*) };
                 }

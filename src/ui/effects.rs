@@ -45,9 +45,10 @@ fn effect_line(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState, eff
     ui.horizontal_wrapped(|ui| {
         ui.label(format!("effect {name}"));
         ui.weak(file);
-        if edited {
-            ui.colored_label(egui::Color32::YELLOW, "edited");
-        }
+    });
+    // The buttons on a line of their own, first, so that they stay where they are when
+    // "edited" appears after them.
+    ui.horizontal(|ui| {
         if ui.button("Save").clicked() {
             match save_effect(world, effect) {
                 Ok(path) => info!("tuning panel: saved effect '{name}' to {path}"),
@@ -59,6 +60,9 @@ fn effect_line(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState, eff
         }
         if ui.button("Revert").clicked() {
             IpsEffect::revert(world, effect);
+        }
+        if edited {
+            ui.colored_label(egui::Color32::YELLOW, "edited");
         }
     });
 }

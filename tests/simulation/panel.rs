@@ -452,6 +452,7 @@ fn has_label(h: &Harness<'static, App>, text: &str) -> bool {
 fn save_writes_the_tuned_rate_to_the_file_and_revert_restores_it() {
     let (mut h, file) = effect_panel("panel_save");
     assert!(!has_label(&h, "edited"), "nothing tuned yet");
+    let save_at = h.get_by_role_and_label(Role::Button, "Save").rect();
     let before = emitter_of(h.state_mut(), "fire").rate;
     open_system(&mut h, "fire");
     drag_slider(&mut h, "rate /s", true);
@@ -461,6 +462,11 @@ fn save_writes_the_tuned_rate_to_the_file_and_revert_restores_it() {
     assert!(
         has_label(&h, "edited"),
         "the panel says the effect differs from its file"
+    );
+    assert_eq!(
+        h.get_by_role_and_label(Role::Button, "Save").rect(),
+        save_at,
+        "Save stays where it was when \"edited\" appears"
     );
 
     h.get_by_role_and_label(Role::Button, "Save").click();

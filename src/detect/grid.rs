@@ -20,6 +20,47 @@ pub(crate) struct SystemCells {
     pub max_size: f32,
     /// Spare buffers for reordering the pool.
     scratch: PoolScratch,
+    /// The tick of the last re-sort under [`Order::SortIfScattered`].
+    sorted_at: Option<u64>,
+}
+
+/// Whether a rebuild puts the pools in cell order.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) enum Order {
+    /// Every pool, every tick (what the grid method's cell ranges need).
+    Sort,
+    /// No pool: only the counts.
+    #[default]
+    Keep,
+    /// A pool whose memory order has drifted far from its cells' order ([`scattered`]), at most
+    /// once every [`RESORT_EVERY`](super::RESORT_EVERY) ticks: the other methods only profit
+    /// from cell order (coherent scatters and gathers), and a re-sort of a large pool costs
+    /// tens of integration passes.
+    SortIfScattered {
+        /// This tick.
+        tick: u64,
+    },
+}
+
+/// Adjacent pairs [`scattered`] looks at, at most.
+const SAMPLES: usize = 4096;
+
+/// Whether more than a quarter of (a sample of) the adjacent particles in memory are more than
+/// four rows of cells apart: a pool in cell order has none, and particles that drifted a few
+/// cells stay close (their counters and cells' values are still in the same few kilobytes), but
+/// a pool in emission order over a wide area has almost only such pairs.
+fn scattered(keys: &[u32], cols: u32) -> bool {
+    let n = keys.len();
+    if n < 2 {
+        return false;
+    }
+    let (step, far) = ((n / SAMPLES).max(1), 4 * cols);
+    let (mut seen, mut apart) = (0usize, 0usize);
+    for i in (1..n).step_by(step) {
+        seen += 1;
+        apart += (keys[i].abs_diff(keys[i - 1]) > far) as usize;
+    }
+    4 * apart > seen
 }
 
 /// The uniform grid over the world, rebuilt in `BuildGrid` by counting sort (count per cell,
@@ -40,6 +81,7 @@ pub(crate) struct SystemCells {
 pub struct ParticleGrid {
     geometry: CellGeometry,
     sorted: bool,
+    order: Order,
     pub(crate) systems: Vec<SystemCells>,
 }
 
@@ -158,10 +200,22 @@ impl ParticleGrid {
         pools: &mut [Option<&mut ParticlePool>],
         sort: bool,
     ) {
-        self.begin(bounds, cell_size, pools.len(), sort);
+        let order = if sort { Order::Sort } else { Order::Keep };
+        self.rebuild_with(bounds, cell_size, pools, order);
+    }
+
+    /// [`rebuild`](Self::rebuild) with a choice of [`Order`].
+    pub(crate) fn rebuild_with(
+        &mut self,
+        bounds: Rect,
+        cell_size: f32,
+        pools: &mut [Option<&mut ParticlePool>],
+        order: Order,
+    ) {
+        self.begin(bounds, cell_size, pools.len(), order);
         let geometry = self.geometry;
         let build = move |cells_of: &mut SystemCells, pool: &mut Option<&mut ParticlePool>| {
-            cells_of.build(pool.as_deref_mut(), &geometry, sort);
+            cells_of.build(pool.as_deref_mut(), &geometry, order);
         };
         let total: usize = pools.iter().flatten().map(|p| p.len()).sum();
         if crate::math::par::parallel(total) && pools.len() > 1 {
@@ -181,24 +235,25 @@ impl ParticleGrid {
 
 impl ParticleGrid {
     /// Starts a rebuild over `bounds` with `cell_size` for `systems` systems.
-    pub(crate) fn begin(&mut self, bounds: Rect, cell_size: f32, systems: usize, sort: bool) {
+    pub(crate) fn begin(&mut self, bounds: Rect, cell_size: f32, systems: usize, order: Order) {
         self.geometry = CellGeometry::new(bounds, cell_size);
-        self.sorted = sort;
+        self.sorted = order == Order::Sort;
+        self.order = order;
         self.systems.resize_with(systems, SystemCells::default);
     }
 
     /// Builds system `index` from `pool` (`None`: empty cells), after [`begin`](Self::begin).
     pub(crate) fn build_one(&mut self, index: usize, pool: Option<&mut ParticlePool>) {
-        let (geometry, sort) = (self.geometry, self.sorted);
-        self.systems[index].build(pool, &geometry, sort);
+        let (geometry, order) = (self.geometry, self.order);
+        self.systems[index].build(pool, &geometry, order);
     }
 }
 
 impl SystemCells {
     /// Builds the cells of one system (`None`: a system without a pool, empty cells).
-    fn build(&mut self, pool: Option<&mut ParticlePool>, g: &CellGeometry, sort: bool) {
+    fn build(&mut self, pool: Option<&mut ParticlePool>, g: &CellGeometry, order: Order) {
         match pool {
-            Some(pool) => build_system(self, pool, g, sort),
+            Some(pool) => build_system(self, pool, g, order),
             None => {
                 self.key.clear();
                 count_cells(&[][..] as &[u32], g.cells(), &mut self.start);
@@ -208,7 +263,7 @@ impl SystemCells {
     }
 }
 
-fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, sort: bool) {
+fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, order: Order) {
     let n = pool.len();
     let cells = g.cells();
     // The key of every particle: the integrator's if they are valid for this grid (the two
@@ -225,6 +280,20 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
     }
     let key = &s.key[..];
     count_cells(key, cells, &mut s.start);
+    let sort = match order {
+        Order::Sort => true,
+        Order::Keep => false,
+        Order::SortIfScattered { tick } => {
+            let due = s
+                .sorted_at
+                .is_none_or(|at| tick.saturating_sub(at) >= super::RESORT_EVERY);
+            let now = due && scattered(key, g.cols);
+            if now {
+                s.sorted_at = Some(tick);
+            }
+            now
+        }
+    };
     if sort && n > 0 {
         // `order[destination] = source`, into the pool's key buffer.
         let mut order = core::mem::take(&mut pool.cell_keys.keys);
@@ -298,6 +367,57 @@ mod tests {
                     "cell {c} is contiguous"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn only_a_scattered_pool_counts_as_scattered() {
+        let cols = 100;
+        let sorted: Vec<u32> = (0..10_000u32).map(|i| i / 3).collect();
+        assert!(!super::scattered(&sorted, cols), "cell order");
+        // Every particle a row or three off its place: still close.
+        let drifted: Vec<u32> = sorted
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| k + (i as u32 % 4) * cols)
+            .collect();
+        assert!(!super::scattered(&drifted, cols), "drifted a few rows");
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(8);
+        let random: Vec<u32> = (0..10_000).map(|_| rng.random_range(0..10_000)).collect();
+        assert!(
+            super::scattered(&random, cols),
+            "emission order over the world"
+        );
+        assert!(!super::scattered(&[5], cols) && !super::scattered(&[], cols));
+    }
+
+    #[test]
+    fn a_scattered_pool_is_sorted_at_most_every_resort_interval() {
+        use super::Order;
+        let mut a = pool(5000, 0.02, 11);
+        let mut grid = ParticleGrid::default();
+        let keys_sorted = |grid: &ParticleGrid| grid.keys(0).is_sorted();
+        grid.rebuild_with(
+            BOUNDS,
+            0.05,
+            &mut [Some(&mut a)],
+            Order::SortIfScattered { tick: 3 },
+        );
+        assert!(keys_sorted(&grid), "emission order is scattered: sorted");
+        assert!(
+            !grid.is_sorted(),
+            "the cell ranges are only promised under Order::Sort"
+        );
+        // Another scattered pool: too soon after the last re-sort, then due again.
+        for (tick, sorted) in [(4, false), (3 + crate::detect::RESORT_EVERY, true)] {
+            let mut b = pool(5000, 0.02, 12);
+            grid.rebuild_with(
+                BOUNDS,
+                0.05,
+                &mut [Some(&mut b)],
+                Order::SortIfScattered { tick },
+            );
+            assert_eq!(keys_sorted(&grid), sorted, "tick {tick}");
         }
     }
 

@@ -12,6 +12,7 @@ mod window;
 pub use crate::config::{DetectionMethod, MethodKind};
 pub use adaptive::AdaptiveCells;
 pub use contacts::{ContactRequests, ContactSet, PairContacts, find_contacts};
+use grid::Order;
 pub use grid::ParticleGrid;
 
 use bevy::ecs::schedule::InternedScheduleLabel;
@@ -46,12 +47,13 @@ impl Plugin for DetectPlugin {
     }
 }
 
-/// How often (in ticks) the pools are put back in cell order under methods that do not need it
+/// The fewest ticks between two re-sorts of a pool under methods that do not need cell order
 /// every tick.
 pub const RESORT_EVERY: u64 = 16;
 
 /// `BuildGrid`: rebuilds the grid from every pool (registry order). The pools are put in cell
-/// order every tick under [`DetectionMethod::Grid`] and every [`RESORT_EVERY`] ticks otherwise;
+/// order every tick under [`DetectionMethod::Grid`]; under the other methods a pool is re-sorted
+/// when its memory order has drifted far from cell order, at most every [`RESORT_EVERY`] ticks;
 /// under [`DetectionMethod::Independent`] nothing is built.
 #[allow(clippy::too_many_arguments)]
 fn build_grid(
@@ -69,13 +71,16 @@ fn build_grid(
         return;
     }
     // The grid method needs the pools in cell order every tick; the other methods only profit
-    // from it (memory order close to spatial order makes every scatter and gather coherent), so
-    // they re-sort every `RESORT_EVERY` ticks.
-    let sort = *method == DetectionMethod::Grid || tick.0.is_multiple_of(RESORT_EVERY);
+    // from it (memory order close to spatial order makes every scatter and gather coherent).
+    let order = if *method == DetectionMethod::Grid {
+        Order::Sort
+    } else {
+        Order::SortIfScattered { tick: tick.0 }
+    };
     let total: usize = pools.iter().map(|(_, p)| p.len()).sum();
     if !crate::math::par::parallel(total) {
         // One system after the other, straight from the query: nothing allocated.
-        grid.begin(config.bounds, config.cell_size, registry.len(), sort);
+        grid.begin(config.bounds, config.cell_size, registry.len(), order);
         built.clear();
         built.resize(registry.len(), false);
         for (e, mut p) in pools.iter_mut() {
@@ -100,7 +105,7 @@ fn build_grid(
     }
     let mut refs: Vec<Option<&mut ParticlePool>> =
         slots.iter_mut().map(|p| p.as_deref_mut()).collect();
-    grid.rebuild(config.bounds, config.cell_size, &mut refs, sort);
+    grid.rebuild_with(config.bounds, config.cell_size, &mut refs, order);
     // Next tick the integrator writes the keys for this grid as it moves the particles.
     keying.set_if_neq(CellKeying(Some(grid.geometry())));
 }

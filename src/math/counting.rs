@@ -67,24 +67,21 @@ pub(crate) fn count_cells(keys: &(impl Keys + ?Sized), cells: usize, start: &mut
     }
 }
 
-/// `counts[k] += 1` for every key of `keys`, four quarters of the keys at a time.
+/// `counts[k] += 1` for every key of `keys`, from eight parts of the keys at a time.
 ///
 /// Keys close in memory are usually the same or neighbouring cells (the pools are kept near cell
 /// order), so one pass in order would wait on every increment of the same counter before the
-/// next; the quarters of the array are far apart in the grid, so their increments are
+/// next; the eight parts of the array are far apart in the grid, so their increments are
 /// independent and overlap.
 #[inline(always)]
 fn add_counts(counts: &mut [u32], keys: &[u32]) {
-    let quarter = keys.len() / 4;
-    let (a, rest) = keys.split_at(quarter);
-    let (b, rest) = rest.split_at(quarter);
-    let (c, rest) = rest.split_at(quarter);
-    let (d, tail) = rest.split_at(quarter);
-    for (((&a, &b), &c), &d) in a.iter().zip(b).zip(c).zip(d) {
-        counts[a as usize] += 1;
-        counts[b as usize] += 1;
-        counts[c as usize] += 1;
-        counts[d as usize] += 1;
+    const PARTS: usize = 8;
+    let part = keys.len() / PARTS;
+    let (body, tail) = keys.split_at(part * PARTS);
+    for i in 0..part {
+        for p in 0..PARTS {
+            counts[body[p * part + i] as usize] += 1;
+        }
     }
     for &k in tail {
         counts[k as usize] += 1;

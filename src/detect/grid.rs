@@ -67,10 +67,10 @@ fn scattered(keys: &[u32], cols: u32) -> bool {
 /// prefix sum, scatter): O(N + cells), flat arrays, no allocation once warm.
 ///
 /// For every system and every cell it gives the particle **count** ([`count`](Self::count)) and,
-/// when the grid is **sorted** (exact detection methods), the **index range**
-/// ([`range`](Self::range)): sorting reorders each [`ParticlePool`] into cell order (row-major,
-/// stable), so a cell's particles are one contiguous slice of the pool, a row of cells is one
-/// contiguous slice too, and next tick's sort is nearly sequential.
+/// when the grid is **sorted** (every tick under [`Grid`](super::DetectionMethod::Grid)), the
+/// **index range** ([`range`](Self::range)): sorting reorders each [`ParticlePool`] into cell
+/// order (row-major, stable), so a cell's particles are one contiguous slice of the pool, a row
+/// of cells is one contiguous slice too, and next tick's sort is nearly sequential.
 ///
 /// Edge cases, handled without missing a contact:
 /// - particles **outside the bounds** go to the nearest border cell (clamping is 1-Lipschitz, so

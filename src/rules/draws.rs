@@ -1,9 +1,10 @@
 //! Probability draws: which particles of a system fire, given each cell's probability.
 //!
 //! Every particle `i` in cell `keys[i]` fires when its counter draw `uniform(ids[i])` (keyed by
-//! its spawn serial, so the result does not depend on the pool's order) is below `prob[cell]`. Counter-based draws make chunks independent, so large systems are drawn in
-//! parallel with the same result. Draws are made a block at a time (a loop that vectorises, in
-//! AVX2 where the CPU has it), then compared with each particle's cell probability (a gather).
+//! its spawn serial, so the result does not depend on the pool's order) is below `prob[cell]`.
+//! Counter-based draws make chunks independent, so large systems are drawn in parallel with the
+//! same result. The draw, the gather of the cell's probability and the comparison are one
+//! branch-free loop over a block of particles (it vectorises; the gather only with AVX-512).
 
 use crate::math::par::{chunked_sum, ordered_chunks};
 use crate::math::rng::CounterRng;
@@ -35,7 +36,8 @@ crate::math::simd::dispatch! {
 
 crate::math::simd::dispatch! {
     /// Appends `(i, cell)` for every particle `i` of `start..` (cells `keys`, serials `ids`)
-    /// that fires.
+    /// that fires: a block's outcomes in one fused pass as in [`count_fired`], then its firing
+    /// particles written without a branch on the outcome.
     fn list_fired(
         keys: &[u32],
         ids: &[u32],
@@ -44,16 +46,22 @@ crate::math::simd::dispatch! {
         start: u32,
         out: &mut Vec<(u32, u32)>,
     ) {
-        let mut d = [0f32; BLOCK];
+        let Some(last) = prob.len().checked_sub(1) else {
+            return;
+        };
+        let (mut hit, mut fired) = ([0u32; BLOCK], [(0u32, 0u32); BLOCK]);
         for (b, (keys, ids)) in keys.chunks(BLOCK).zip(ids.chunks(BLOCK)).enumerate() {
             let first = start + (b * BLOCK) as u32;
-            let d = &mut d[..keys.len()];
-            rng.uniforms(ids, d);
-            for ((&c, &u), i) in keys.iter().zip(d.iter()).zip(first..) {
-                if u < prob[c as usize] {
-                    out.push((i, c));
-                }
+            let hit = &mut hit[..keys.len()];
+            for ((h, &c), &i) in hit.iter_mut().zip(keys).zip(ids) {
+                *h = (rng.uniform(i) < prob[(c as usize).min(last)]) as u32;
             }
+            let mut len = 0;
+            for ((&h, &c), i) in hit.iter().zip(keys).zip(first..) {
+                fired[len] = (i, c);
+                len += h as usize;
+            }
+            out.extend_from_slice(&fired[..len]);
         }
     }
 }

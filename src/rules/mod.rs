@@ -49,6 +49,7 @@ mod draws;
 mod field;
 mod matching;
 mod notify;
+mod owned;
 mod rule;
 #[allow(clippy::module_inception)]
 mod rules;

@@ -2,6 +2,7 @@
 
 use bevy::prelude::*;
 
+use super::owned::Owned;
 use super::rule::{LifeLoss, Outcome, ReactionRule, Trigger};
 use crate::config::MethodKind;
 use crate::error::IpsError;
@@ -38,11 +39,8 @@ pub(crate) struct ResolvedRule {
 /// run half-way.
 #[derive(Resource, Debug, Default)]
 pub struct ReactionRules {
-    rules: Vec<ReactionRule>,
-    /// The entity (an effect) each rule belongs to, if any: what [`remove_owned`] removes.
-    ///
-    /// [`remove_owned`]: Self::remove_owned
-    owners: Vec<Option<Entity>>,
+    /// The rules, each with the entity (an effect) it belongs to, if any.
+    rules: Owned<ReactionRule>,
     resolved: Vec<Option<ResolvedRule>>,
     errors: Vec<IpsError>,
     generation: Option<u64>,
@@ -68,8 +66,7 @@ impl ReactionRules {
         rules: impl IntoIterator<Item = ReactionRule>,
     ) -> &mut Self {
         for rule in rules {
-            self.rules.push(rule);
-            self.owners.push(owner);
+            self.rules.push(owner, rule);
         }
         self.dirty = true;
         self
@@ -77,26 +74,18 @@ impl ReactionRules {
 
     /// Removes the rules that belong to `owner`.
     pub fn remove_owned(&mut self, owner: Entity) {
-        let mut owners = self.owners.iter();
-        self.rules
-            .retain(|_| owners.next().is_some_and(|o| *o != Some(owner)));
-        self.owners.retain(|o| *o != Some(owner));
+        self.rules.remove_owned(owner);
         self.dirty = true;
     }
 
     /// The rules that belong to `owner`, in order.
     pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &ReactionRule> {
-        self.rules
-            .iter()
-            .zip(&self.owners)
-            .filter(move |(_, o)| **o == Some(owner))
-            .map(|(r, _)| r)
+        self.rules.owned(owner)
     }
 
     /// Removes every rule.
     pub fn clear(&mut self) {
         self.rules.clear();
-        self.owners.clear();
         self.dirty = true;
     }
 

@@ -3,6 +3,7 @@
 use bevy::prelude::*;
 
 use crate::error::{IpsError, non_negative, positive};
+use crate::rules::owned::Owned;
 
 /// What a particle that touches a collider does.
 #[derive(Debug, Clone, PartialEq, Reflect)]
@@ -116,9 +117,8 @@ impl ColliderRule {
 /// The collider rules of the app.
 #[derive(Resource, Debug, Default, Clone)]
 pub struct ColliderRules {
-    rules: Vec<ColliderRule>,
-    /// The entity (an effect) each rule belongs to, if any.
-    owners: Vec<Option<Entity>>,
+    /// The rules, each with the entity (an effect) it belongs to, if any.
+    rules: Owned<ColliderRule>,
 }
 
 impl ColliderRules {
@@ -134,26 +134,18 @@ impl ColliderRules {
         rule: ColliderRule,
     ) -> Result<&mut Self, IpsError> {
         rule.validate()?;
-        self.rules.push(rule);
-        self.owners.push(owner);
+        self.rules.push(owner, rule);
         Ok(self)
     }
 
     /// Removes the rules that belong to `owner`.
     pub fn remove_owned(&mut self, owner: Entity) {
-        let mut owners = self.owners.iter();
-        self.rules
-            .retain(|_| owners.next().is_some_and(|o| *o != Some(owner)));
-        self.owners.retain(|o| *o != Some(owner));
+        self.rules.remove_owned(owner);
     }
 
     /// The rules that belong to `owner`, in order.
     pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &ColliderRule> {
-        self.rules
-            .iter()
-            .zip(&self.owners)
-            .filter(move |(_, o)| **o == Some(owner))
-            .map(|(r, _)| r)
+        self.rules.owned(owner)
     }
 
     /// The rules, in the order added.

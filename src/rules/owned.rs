@@ -1,0 +1,107 @@
+//! [`Owned`]: a list whose items each remember the entity (an effect) they belong to.
+
+use core::ops::{Deref, DerefMut};
+
+use bevy::prelude::*;
+
+/// Items in the order added, each with its owner, if any: removing one owner's items leaves every
+/// other item in its order. It reads (and its items change in place) as a slice; items are
+/// added and removed only through it, so the owners stay beside their items.
+#[derive(Debug, Clone)]
+pub(crate) struct Owned<T> {
+    items: Vec<T>,
+    owners: Vec<Option<Entity>>,
+}
+
+impl<T> Default for Owned<T> {
+    fn default() -> Self {
+        Self {
+            items: Vec::new(),
+            owners: Vec::new(),
+        }
+    }
+}
+
+impl<T> Owned<T> {
+    /// Adds `item`, belonging to `owner`.
+    pub fn push(&mut self, owner: Option<Entity>, item: T) {
+        self.items.push(item);
+        self.owners.push(owner);
+    }
+
+    /// Removes the items that belong to `owner`.
+    pub fn remove_owned(&mut self, owner: Entity) {
+        let mut owners = self.owners.iter();
+        self.items
+            .retain(|_| owners.next().is_some_and(|o| *o != Some(owner)));
+        self.owners.retain(|o| *o != Some(owner));
+    }
+
+    /// The items that belong to `owner`, in order.
+    pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &T> {
+        self.items
+            .iter()
+            .zip(&self.owners)
+            .filter(move |(_, o)| **o == Some(owner))
+            .map(|(item, _)| item)
+    }
+
+    /// Removes every item.
+    pub fn clear(&mut self) {
+        self.items.clear();
+        self.owners.clear();
+    }
+}
+
+impl<T> Deref for Owned<T> {
+    type Target = [T];
+
+    fn deref(&self) -> &[T] {
+        &self.items
+    }
+}
+
+impl<T> DerefMut for Owned<T> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        &mut self.items
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use bevy::prelude::*;
+
+    use super::Owned;
+
+    #[test]
+    fn removing_an_owner_keeps_the_others_in_order() {
+        let (a, b) = (
+            Entity::from_raw_u32(1).unwrap(),
+            Entity::from_raw_u32(2).unwrap(),
+        );
+        let mut list = Owned::default();
+        for (owner, item) in [
+            (None, 0),
+            (Some(a), 1),
+            (Some(b), 2),
+            (Some(a), 3),
+            (None, 4),
+        ] {
+            list.push(owner, item);
+        }
+        assert_eq!(list.owned(a).copied().collect::<Vec<_>>(), [1, 3]);
+        list.remove_owned(a);
+        assert_eq!(&list[..], [0, 2, 4]);
+        assert_eq!(list.owned(b).copied().collect::<Vec<_>>(), [2]);
+        assert_eq!(list.owned(a).count(), 0);
+        list[1] = 20;
+        list.remove_owned(b);
+        assert_eq!(
+            &list[..],
+            [0, 4],
+            "an item changed in place keeps its owner"
+        );
+        list.clear();
+        assert!(list.is_empty());
+    }
+}

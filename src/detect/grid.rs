@@ -80,7 +80,7 @@ fn scattered(keys: &[u32], cols: u32) -> bool {
 #[derive(Resource, Debug, Default)]
 pub struct ParticleGrid {
     geometry: CellGeometry,
-    sorted: bool,
+    /// How the last rebuild ordered the pools.
     order: Order,
     pub(crate) systems: Vec<SystemCells>,
 }
@@ -119,7 +119,7 @@ impl ParticleGrid {
 
     /// Whether the pools are in cell order, so that [`range`](Self::range) is valid.
     pub fn is_sorted(&self) -> bool {
-        self.sorted
+        self.order == Order::Sort
     }
 
     /// Bytes the grid holds, counting every array it keeps (for the memory report).
@@ -163,7 +163,8 @@ impl ParticleGrid {
     /// [`is_sorted`](Self::is_sorted) (`None` otherwise).
     pub fn range(&self, system: usize, cell: usize) -> Option<Range<usize>> {
         let s = &self.systems[system].start;
-        self.sorted.then(|| s[cell] as usize..s[cell + 1] as usize)
+        self.is_sorted()
+            .then(|| s[cell] as usize..s[cell + 1] as usize)
     }
 
     /// The cell starts of `system`: `starts()[c]..starts()[c + 1]` is cell `c`'s range when
@@ -237,7 +238,6 @@ impl ParticleGrid {
     /// Starts a rebuild over `bounds` with `cell_size` for `systems` systems.
     pub(crate) fn begin(&mut self, bounds: Rect, cell_size: f32, systems: usize, order: Order) {
         self.geometry = CellGeometry::new(bounds, cell_size);
-        self.sorted = order == Order::Sort;
         self.order = order;
         self.systems.resize_with(systems, SystemCells::default);
     }

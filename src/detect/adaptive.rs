@@ -3,45 +3,65 @@
 
 use bevy::prelude::*;
 
-use super::window::{Runs, Side, scan_range};
+use super::lanes::{LaneRuns, Lanes, pad, scan_lanes};
+use super::window::Side;
 use crate::math::counting::{Computed, count_cells, scatter_order};
 use crate::math::{CellGeometry, keys_into};
 
-/// One system counting-sorted into a fine grid: sorted copies of the positions and radii (so the
-/// contact loop reads memory in order and the pool is left untouched) and each particle's pool
-/// index.
+/// One system counting-sorted into a fine grid: sorted copies of the coordinates and radii as
+/// separate arrays (so the contact loop reads memory in order, a block of candidates in one
+/// vector load, and the pool is left untouched), each particle's pool index, and the positions
+/// as pairs too where the copy is also the searching side (a system against itself).
 #[derive(Debug, Default, Clone)]
 pub struct FineCells {
     start: Vec<u32>,
-    pos: Vec<Vec2>,
+    x: Vec<f32>,
+    y: Vec<f32>,
     radius: Vec<f32>,
     index: Vec<u32>,
+    pos: Vec<Vec2>,
 }
 
 impl FineCells {
-    /// The sorted copy as the scan reads it (radii, reported as pool indices).
-    fn runs(&self) -> Runs<'_> {
-        Runs {
+    /// The sorted copy as the scan reads it: radii, reported as pool indices.
+    fn runs(&self) -> LaneRuns<'_> {
+        LaneRuns {
             start: &self.start,
-            side: Side {
-                pos: &self.pos,
-                ext: &self.radius,
-                ext_scale: 1.0,
+            lanes: Lanes {
+                x: &self.x,
+                y: &self.y,
+                r: &self.radius,
                 index: &self.index,
             },
         }
     }
 
+    /// The sorted copy as the searching side (built with `with_pos`).
+    fn side(&self) -> Side<'_> {
+        let n = self.pos.len();
+        Side {
+            pos: &self.pos,
+            ext: &self.radius[..n],
+            ext_scale: 1.0,
+            index: &self.index[..n],
+        }
+    }
+
     /// Bytes held (for the memory report).
     pub fn bytes(&self) -> usize {
-        4 * (self.start.capacity() + self.radius.capacity() + self.index.capacity())
+        4 * (self.start.capacity()
+            + self.x.capacity()
+            + self.y.capacity()
+            + self.radius.capacity()
+            + self.index.capacity())
             + 8 * self.pos.capacity()
     }
 
     /// Sorts copies of `pos` and the radii `size / 2` into the cells of `g` (stable), with each
-    /// copy's pool index. The keys are computed twice (count, then scatter), a block at a time,
-    /// rather than stored: 4 bytes a particle less.
-    fn build(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry) {
+    /// copy's pool index, padded for [`Lanes`]; the positions as pairs too `with_pos`. The keys
+    /// are computed twice (count, then scatter), a block at a time, rather than stored: 4 bytes a
+    /// particle less.
+    fn build(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry, with_pos: bool) {
         let n = pos.len();
         let keys = Computed {
             n,
@@ -49,11 +69,19 @@ impl FineCells {
         };
         count_cells(&keys, g.cells(), &mut self.start);
         scatter_order(&keys, &mut self.start, &mut self.index);
-        self.pos.clear();
-        self.pos.extend(self.index.iter().map(|&i| pos[i as usize]));
+        let sorted = |i: &u32| pos[*i as usize];
+        self.x.clear();
+        self.x.extend(self.index.iter().map(|i| sorted(i).x));
+        self.y.clear();
+        self.y.extend(self.index.iter().map(|i| sorted(i).y));
         self.radius.clear();
         self.radius
             .extend(self.index.iter().map(|&i| 0.5 * size[i as usize]));
+        self.pos.clear();
+        if with_pos {
+            self.pos.extend(self.index.iter().map(sorted));
+        }
+        pad(&mut self.x, &mut self.y, &mut self.radius, &mut self.index);
     }
 }
 
@@ -144,9 +172,9 @@ impl AdaptiveCells {
         // a sorted copy of 16 bytes a particle. A system against itself needs its sorted copy
         // (each pair is found once by looking forward in cell order).
         if same {
-            self.a.build(a_pos, a_size, &layout);
+            self.a.build(a_pos, a_size, &layout, true);
         } else {
-            self.b.build(b_pos, b_size, &layout);
+            self.b.build(b_pos, b_size, &layout, false);
         }
         Some(FineGrid { layout, half_b })
     }
@@ -173,7 +201,7 @@ impl AdaptiveCells {
             ext_scale: 0.5,
             index: &[],
         };
-        scan_range::<false, false, true>(&g.layout, a, &fb.runs(), g.half_b, range, out);
+        scan_lanes::<false, false>(&g.layout, a, &fb.runs(), g.half_b, range, out);
     }
 }
 
@@ -185,8 +213,7 @@ fn scan_fine<const SAME: bool>(
     range: core::ops::Range<usize>,
     out: &mut Vec<(u32, u32)>,
 ) {
-    let a = fa.runs().side;
-    scan_range::<SAME, true, true>(&g.layout, a, &fb.runs(), g.half_b, range, out);
+    scan_lanes::<SAME, true>(&g.layout, fa.side(), &fb.runs(), g.half_b, range, out);
 }
 
 /// A fine grid built for one pair of systems.

@@ -6,6 +6,7 @@ mod contact;
 mod contacts;
 mod exact;
 mod grid;
+mod lanes;
 mod naive;
 mod window;
 

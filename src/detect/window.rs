@@ -62,64 +62,90 @@ crate::math::simd::dispatch! {
     }
 }
 
-/// Contacts pending a flush: written unconditionally and kept when touching, so the narrow phase
-/// has no data-dependent branch.
+/// Contacts pending a flush, each packed as `a | b << 32`: written unconditionally and kept when
+/// touching, so the narrow phase has no data-dependent branch (the wide kernels store a block's
+/// pairs as one vector).
 pub(crate) struct Pending {
-    buf: [(u32, u32); 256],
+    buf: [u64; PENDING],
     len: usize,
 }
+
+/// Pairs a [`Pending`] holds before a flush.
+const PENDING: usize = 256;
 
 impl Pending {
     pub(crate) fn new() -> Self {
         Self {
-            buf: [(0, 0); 256],
+            buf: [0; PENDING],
             len: 0,
         }
     }
 
+    /// One pair, kept if `hit`.
     #[inline(always)]
-    fn push(&mut self, hit: bool, pair: (u32, u32), out: &mut Vec<(u32, u32)>) {
-        self.buf[self.len] = pair;
+    pub(crate) fn push(&mut self, hit: bool, a: u32, b: u32, out: &mut Vec<(u32, u32)>) {
+        self.buf[self.len] = pack(a, b);
         self.len += hit as usize;
-        if self.len == self.buf.len() {
+        if self.len == PENDING {
             self.flush(out);
         }
     }
 
-    /// Makes room for `n` more pairs (fewer than the buffer's size) written with
-    /// [`put_masked`](Self::put_masked), leaving the buffer short of full after them, as
+    /// Room for `LANES` more pairs written by [`put_masked`](Self::put_masked) or
+    /// [`room`](Self::room), leaving the buffer short of full after them, as
     /// [`push`](Self::push) needs.
     #[inline(always)]
-    fn reserve(&mut self, n: usize, out: &mut Vec<(u32, u32)>) {
-        if self.len + n >= self.buf.len() {
+    pub(crate) fn reserve(&mut self, out: &mut Vec<(u32, u32)>) {
+        if self.len + LANES >= PENDING {
             self.flush(out);
         }
     }
 
-    /// Writes the pairs `pair(k)` of lanes `0..LANES`, keeping those whose bit is set in `mask`,
-    /// in room made by [`reserve`](Self::reserve).
+    /// Writes the pairs `(a, b(k))` of lanes `0..LANES`, keeping those whose bit is set in
+    /// `mask`, in room made by [`reserve`](Self::reserve).
     #[inline(always)]
-    fn put_masked(&mut self, mask: u32, pair: impl Fn(usize) -> (u32, u32)) {
+    pub(crate) fn put_masked(&mut self, mask: u32, a: u32, b: impl Fn(usize) -> u32) {
         let mut len = self.len;
         for k in 0..LANES {
-            self.buf[len] = pair(k);
+            self.buf[len] = pack(a, b(k));
             len += ((mask >> k) & 1) as usize;
         }
         self.len = len;
     }
 
+    /// The next `LANES` slots, made free by [`reserve`](Self::reserve), for a kernel that
+    /// stores a block's kept pairs at their start and then calls [`kept`](Self::kept).
+    #[inline(always)]
+    pub(crate) fn room(&mut self) -> &mut [u64; LANES] {
+        let len = self.len;
+        (&mut self.buf[len..len + LANES]).try_into().unwrap()
+    }
+
+    /// Counts `n` pairs written into [`room`](Self::room).
+    #[inline(always)]
+    pub(crate) fn kept(&mut self, n: usize) {
+        self.len += n;
+    }
+
     pub(crate) fn flush(&mut self, out: &mut Vec<(u32, u32)>) {
-        out.extend_from_slice(&self.buf[..self.len]);
+        out.extend(self.buf[..self.len].iter().map(|&v| (v as u32, (v >> 32) as u32)));
         self.len = 0;
     }
+}
+
+/// A pair packed as [`Pending`] holds it.
+#[inline(always)]
+pub(crate) fn pack(a: u32, b: u32) -> u64 {
+    a as u64 | (b as u64) << 32
 }
 
 crate::math::simd::dispatch! {
     /// The contacts of the particles `range` of side `a` against the cell runs `b` on
     /// `geometry`, where `half_b` bounds `b`'s radii. An entry is reported as its position in
-    /// its side, or with `MAP_A` / `MAP_B` as its side's `index`. The one scan loop of the grid-based exact methods (the grid scans the pools
-    /// themselves, adaptive its cell-sorted copies), in AVX2 where the CPU has it: the tests are
-    /// the same operations either way, so the contacts are too.
+    /// its side, or with `MAP_A` / `MAP_B` as its side's `index`. The scan of the grid method,
+    /// over the pools themselves (adaptive's structure-of-arrays copies have their own kernels,
+    /// [`scan_lanes`](super::lanes::scan_lanes)), in AVX2 where the CPU has it: the tests are the
+    /// same operations either way, so the contacts are too.
     pub(crate) fn scan_range<const SAME: bool, const MAP_A: bool, const MAP_B: bool>(
         geometry: &CellGeometry,
         a: Side,
@@ -128,69 +154,73 @@ crate::math::simd::dispatch! {
         range: core::ops::Range<usize>,
         out: &mut Vec<(u32, u32)>,
     ) {
-        let cols = geometry.cols as usize;
         let id_b = |j: usize| if MAP_B { b.side.index[j] } else { j as u32 };
-        let (a_pos, a_ext, a_scale) = (a.pos, a.ext, a.ext_scale);
         let mut pending = Pending::new();
-        let mut win = [Window::default(); WINDOW_BLOCK];
-        for first in range.clone().step_by(WINDOW_BLOCK) {
-            let end = (first + WINDOW_BLOCK).min(range.end);
-            let win = &mut win[..end - first];
-            windows(
-                geometry,
-                &a_pos[first..end],
-                &a_ext[first..end],
-                a_scale,
-                half_b,
-                win,
-            );
-            for (k, w) in win.iter().enumerate() {
-                let i = first + k;
-                let r = a_scale * a_ext[i];
-                let id_a = if MAP_A { a.index[i] } else { i as u32 };
-                scan_window::<SAME>(i, a_pos[i], r, w, cols, b, id_a, id_b, &mut pending, out);
-            }
-        }
+        visit_rows::<SAME, MAP_A>(geometry, a, b.start, half_b, range, |p, r, id_a, from, to| {
+            scan_run(p, r, b, from, to, id_a, &id_b, &mut pending, out)
+        });
         pending.flush(out);
     }
 }
 
-/// Tests particle `i` of `a` against every particle of `b` in its window. `SAME`: `a` and `b`
-/// are one layout, and only pairs `(i, j > i)` are tested (own cell after `i`, cells to the right,
-/// rows above), so each unordered pair is found once. `id_a` is `i`'s reported index and `id_b`
-/// maps `b`'s layout positions to theirs.
-#[allow(clippy::too_many_arguments)]
+/// Calls `row(p, r, id_a, from, to)` for every row of the search window of each particle of
+/// `a` in `range` (at `p`, radius `r`, reported as `id_a`): `from..to` is the row's run of the
+/// side whose cell runs start at `start`, whose radii `half_b` bounds. The windows are computed
+/// [`WINDOW_BLOCK`] particles at a time.
+#[inline(always)]
+pub(crate) fn visit_rows<const SAME: bool, const MAP_A: bool>(
+    geometry: &CellGeometry,
+    a: Side,
+    start: &[u32],
+    half_b: f32,
+    range: core::ops::Range<usize>,
+    mut row: impl FnMut(Vec2, f32, u32, usize, usize),
+) {
+    let cols = geometry.cols as usize;
+    let mut win = [Window::default(); WINDOW_BLOCK];
+    for first in range.clone().step_by(WINDOW_BLOCK) {
+        let end = (first + WINDOW_BLOCK).min(range.end);
+        let win = &mut win[..end - first];
+        let (pos, ext) = (&a.pos[first..end], &a.ext[first..end]);
+        windows(geometry, pos, ext, a.ext_scale, half_b, win);
+        for (k, w) in win.iter().enumerate() {
+            let i = first + k;
+            let (p, r) = (a.pos[i], a.ext_scale * a.ext[i]);
+            let id_a = if MAP_A { a.index[i] } else { i as u32 };
+            scan_window::<SAME>(i, w, cols, start, |from, to| row(p, r, id_a, from, to));
+        }
+    }
+}
+
+/// Visits the rows of particle `i`'s window `w` on a grid of `cols` columns whose cell runs
+/// start at `start`, calling `row(from, to)` with each row's run of `b`. `SAME`: `a` and `b` are
+/// one layout, and only pairs `(i, j > i)` are visited (own cell after `i`, cells to the right,
+/// rows above), so each unordered pair is found once.
 #[inline(always)]
 fn scan_window<const SAME: bool>(
     i: usize,
-    p: Vec2,
-    r: f32,
     w: &Window,
     cols: usize,
-    b: &Runs,
-    id_a: u32,
-    id_b: impl Fn(usize) -> u32,
-    pending: &mut Pending,
-    out: &mut Vec<(u32, u32)>,
+    start: &[u32],
+    mut row: impl FnMut(usize, usize),
 ) {
     let y0 = if SAME { w.own.y } else { w.lo.y };
     for ny in y0..=w.hi.y {
-        let row = ny as usize * cols;
+        let first = ny as usize * cols;
         let forward = SAME && ny == w.own.y;
         let x0 = if forward { w.own.x } else { w.lo.x } as usize;
-        let b0 = b.start[row + x0] as usize;
-        let b1 = b.start[row + w.hi.x as usize + 1] as usize;
+        let b0 = start[first + x0] as usize;
+        let b1 = start[first + w.hi.x as usize + 1] as usize;
         let from = if forward { b0.max(i + 1) } else { b0 };
-        if from >= b1 {
-            continue;
+        if from < b1 {
+            row(from, b1);
         }
-        scan_run(p, r, b, from, b1, id_a, &id_b, pending, out);
     }
 }
 
 /// Lanes of the run scan: a window row of a dense soup (three cells of a few particles) is
 /// usually one block, so the loop's exit is predictable and the tests of a block are independent.
-const LANES: usize = 8;
+pub(crate) const LANES: usize = 8;
 
 /// Tests `p` (radius `r`) against `b`'s entries `from..to`, in blocks of [`LANES`] with the
 /// lanes past `to` masked off: every lane is tested and written, and the hits kept, with no
@@ -224,12 +254,12 @@ fn scan_run(
             let hit = touching(p, r, q[k], b.side.ext_scale * e[k]) & (base + k < to);
             mask |= (hit as u32) << k;
         }
-        pending.reserve(LANES, out);
-        pending.put_masked(mask, |k| (id_a, id_b(base + k)));
+        pending.reserve(out);
+        pending.put_masked(mask, id_a, |k| id_b(base + k));
         base += LANES;
     }
     for j in base..to {
         let hit = touching(p, r, b.side.pos[j], b.side.ext_scale * b.side.ext[j]);
-        pending.push(hit, (id_a, id_b(j)), out);
+        pending.push(hit, id_a, id_b(j), out);
     }
 }

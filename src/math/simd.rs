@@ -11,13 +11,15 @@ use core::sync::atomic::{AtomicBool, Ordering};
 
 static BASELINE_ONLY: AtomicBool = AtomicBool::new(false);
 
-/// Whether the AVX2 versions of the hot loops run: the CPU has AVX2 and
-/// [`force_baseline`] is off.
+/// Whether the AVX2 versions of the hot loops run: the CPU has AVX2 (and POPCNT, which every
+/// AVX2 CPU has) and [`force_baseline`] is off.
 #[inline]
 pub fn avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        !BASELINE_ONLY.load(Ordering::Relaxed) && std::arch::is_x86_feature_detected!("avx2")
+        !BASELINE_ONLY.load(Ordering::Relaxed)
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("popcnt")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

@@ -3,7 +3,8 @@
 
 use bevy::prelude::*;
 
-use super::lanes::{LaneRuns, Lanes, pad, scan_lanes};
+use super::lanes::{LaneRuns, Lanes, pad, scan_lanes, touch_lanes};
+use super::list::Piece;
 use super::window::Side;
 use crate::math::counting::{Computed, count_cells, scatter_order};
 use crate::math::{CellGeometry, keys_into};
@@ -98,19 +99,17 @@ fn fine_layout(bounds: Rect, d: f32, max_cells: usize) -> CellGeometry {
     CellGeometry::new(bounds, side)
 }
 
-/// Fine grids and search buffers kept between ticks (no allocation once warm).
+/// The fine grids of the adaptive method, kept between ticks (no allocation once warm).
 #[derive(Debug, Default)]
 pub struct AdaptiveCells {
     a: FineCells,
     b: FineCells,
-    /// Per-chunk contact buffers of the parallel searches (kept between ticks).
-    pub(crate) parts: Vec<Vec<(u32, u32)>>,
 }
 
 impl AdaptiveCells {
     /// Bytes held (for the memory report).
     pub fn bytes(&self) -> usize {
-        self.a.bytes() + self.b.bytes() + self.parts.iter().map(|p| 8 * p.capacity()).sum::<usize>()
+        self.a.bytes() + self.b.bytes()
     }
 }
 
@@ -138,7 +137,9 @@ pub(crate) fn adaptive_contacts(
 ) {
     let (a_max, b_max) = (crate::sim::max_of(a_size), crate::sim::max_of(b_size));
     if let Some(g) = cells.build(bounds, a_pos, a_size, a_max, b_pos, b_size, b_max, same) {
-        cells.scan(&g, same, a_pos, a_size, 0..a_pos.len(), out);
+        let mut piece = Piece::default();
+        cells.scan(&g, same, a_pos, a_size, 0..a_pos.len(), &mut piece);
+        out.extend(piece.pairs());
     }
 }
 
@@ -188,7 +189,7 @@ impl AdaptiveCells {
         a_pos: &[Vec2],
         a_size: &[f32],
         range: core::ops::Range<usize>,
-        out: &mut Vec<(u32, u32)>,
+        out: &mut Piece,
     ) {
         if same {
             scan_fine::<true>(g, &self.a, &self.a, range, out);
@@ -205,13 +206,35 @@ impl AdaptiveCells {
     }
 }
 
+impl AdaptiveCells {
+    /// Which of the particles `range` of `a` (another system than the one in the fine grid) touch
+    /// any of it: bit `i - range.start` of `words` (zeroed, covering the range); returns the
+    /// number of contacts.
+    pub(crate) fn touch(
+        &self,
+        g: &FineGrid,
+        a_pos: &[Vec2],
+        a_size: &[f32],
+        range: core::ops::Range<usize>,
+        words: &mut [u64],
+    ) -> u64 {
+        let a = Side {
+            pos: a_pos,
+            ext: a_size,
+            ext_scale: 0.5,
+            index: &[],
+        };
+        touch_lanes(&g.layout, a, &self.b.runs(), g.half_b, range, words)
+    }
+}
+
 /// The contacts of the sorted particles `range` of `fa` against `fb`.
 fn scan_fine<const SAME: bool>(
     g: &FineGrid,
     fa: &FineCells,
     fb: &FineCells,
     range: core::ops::Range<usize>,
-    out: &mut Vec<(u32, u32)>,
+    out: &mut Piece,
 ) {
     scan_lanes::<SAME, true>(&g.layout, fa.side(), &fb.runs(), g.half_b, range, out);
 }

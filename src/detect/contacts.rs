@@ -6,21 +6,52 @@ use bevy::prelude::*;
 use super::adaptive::AdaptiveCells;
 use super::exact::grid_contacts_range;
 use super::grid::ParticleGrid;
+use super::list::ContactList;
 use super::naive::naive_contacts;
 use crate::config::DetectionMethod;
-use crate::math::par::ordered_chunks;
+use crate::math::par::chunked_bits;
 use crate::sim::{ParticlePool, SystemRegistry};
 
 /// The contacts between two systems (registry indices `a <= b`): `(i, j)` with `i` in `a`, `j`
-/// in `b`; for `a == b`, `i < j`. Each contacting pair appears exactly once.
+/// in `b`. Each contacting pair appears exactly once (for `a == b`, in one of its two orders).
+/// A pair that only rules marking their subjects need is not listed: only which particles of `a`
+/// touch `b` is kept (and how many contacts there were).
 #[derive(Debug, Clone, Default)]
 pub struct PairContacts {
-    /// First system.
-    pub a: usize,
-    /// Second system.
-    pub b: usize,
-    /// The pairs.
-    pub pairs: Vec<(u32, u32)>,
+    a: usize,
+    b: usize,
+    listed: bool,
+    list: ContactList,
+    touched: Vec<u64>,
+    found: u64,
+}
+
+impl PairContacts {
+    /// The first system's registry index.
+    pub fn a(&self) -> usize {
+        self.a
+    }
+
+    /// The second system's registry index.
+    pub fn b(&self) -> usize {
+        self.b
+    }
+
+    /// Whether the pairs are listed (see [`pairs`](Self::pairs)).
+    pub fn is_listed(&self) -> bool {
+        self.listed
+    }
+
+    /// The pairs `(index in a, index in b)`, in the order the method found them; none when the
+    /// pair is not [listed](Self::is_listed).
+    pub fn pairs(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        self.list.iter()
+    }
+
+    /// How many contacts were found, listed or not.
+    pub fn found(&self) -> u64 {
+        self.found
+    }
 }
 
 /// Which pairs of systems need contacts: the rules' and any a game adds by name.
@@ -28,7 +59,18 @@ pub struct PairContacts {
 pub struct ContactRequests {
     /// Pairs of system names requested by game code (e.g. for a user rule system).
     pub names: Vec<(String, String)>,
-    pub(crate) from_rules: Vec<(usize, usize)>,
+    /// The rules' pairs `(a, b, listed)`: `listed` when some rule needs the pairs themselves.
+    pub(crate) from_rules: Vec<(usize, usize, bool)>,
+}
+
+/// Sorts requests `(a, b, listed)` and merges those of the same pair (listed if any is).
+pub(crate) fn merge_requests(requests: &mut Vec<(usize, usize, bool)>) {
+    requests.sort_unstable();
+    requests.dedup_by(|later, kept| {
+        let same = (later.0, later.1) == (kept.0, kept.1);
+        kept.2 |= same && later.2;
+        same
+    });
 }
 
 impl ContactRequests {
@@ -47,22 +89,37 @@ impl ContactRequests {
 pub struct ContactSet {
     pairs: Vec<PairContacts>,
     adaptive: AdaptiveCells,
+    /// Where methods without a marking scan list the pairs of an unlisted pair of systems.
+    scratch: ContactList,
     since_start: u64,
 }
 
 impl ContactSet {
     /// The contacts between systems `a` and `b` as `(index in a, index in b)`, or `None` if the
-    /// pair was not requested (or the method is not exact).
+    /// pair was not requested with its pairs listed (see [`ContactRequests::add`]), or the
+    /// method is not exact.
     pub fn between(&self, a: usize, b: usize) -> Option<impl Iterator<Item = (u32, u32)> + '_> {
         let (lo, hi) = (a.min(b), a.max(b));
-        let found = self.pairs.iter().find(|p| p.a == lo && p.b == hi)?;
+        let found = self
+            .pairs
+            .iter()
+            .find(|p| p.a == lo && p.b == hi && p.listed)?;
         let swap = a > b;
         Some(
             found
-                .pairs
-                .iter()
-                .map(move |&(i, j)| if swap { (j, i) } else { (i, j) }),
+                .pairs()
+                .map(move |(i, j)| if swap { (j, i) } else { (i, j) }),
         )
+    }
+
+    /// For a pair of systems kept unlisted, which particles of `subject` (the pair's first
+    /// system) touch `partner`: one bit a particle.
+    pub(crate) fn touched(&self, subject: usize, partner: usize) -> Option<&[u64]> {
+        let found = self
+            .pairs
+            .iter()
+            .find(|p| p.a == subject && p.b == partner && !p.listed)?;
+        Some(&found.touched)
     }
 
     /// Contacts found since start (or since [`reset_count`](Self::reset_count)), over all pairs.
@@ -82,25 +139,19 @@ impl ContactSet {
 
     /// Contacts this tick over all pairs.
     pub fn total(&self) -> u64 {
-        self.pairs.iter().map(|p| p.pairs.len() as u64).sum()
+        self.pairs.iter().map(PairContacts::found).sum()
     }
 
     /// Bytes held by the fine grids and contact lists (for the memory report).
     pub fn bytes(&self) -> usize {
-        self.adaptive.bytes()
-            + self
-                .pairs
-                .iter()
-                .map(|p| 8 * p.pairs.capacity())
-                .sum::<usize>()
+        let pair = |p: &PairContacts| p.list.bytes() + 8 * p.touched.capacity();
+        self.adaptive.bytes() + self.scratch.bytes() + self.pairs.iter().map(pair).sum::<usize>()
     }
 }
 
-/// Finds the contacts between two pools with an exact `method`. `grid` must be sorted for
-/// [`DetectionMethod::Grid`]; `bounds` is the world (for [`DetectionMethod::Adaptive`]).
-///
-/// Large searches are split into chunks of `a` run on Bevy's compute task pool; the chunks'
-/// contacts are joined in order, so the result is the same on any number of threads.
+/// Finds the contacts between two pools with an exact `method` and appends them to `out`. `grid`
+/// must be sorted for [`DetectionMethod::Grid`]; `bounds` is the world (for
+/// [`DetectionMethod::Adaptive`]). The pairs are those [`ContactSet::between`] gives.
 #[allow(clippy::too_many_arguments)]
 pub fn find_contacts(
     method: DetectionMethod,
@@ -113,24 +164,45 @@ pub fn find_contacts(
     pb: &ParticlePool,
     out: &mut Vec<(u32, u32)>,
 ) {
+    let mut list = ContactList::default();
+    find_into(method, grid, bounds, table, a, pa, b, pb, &mut list);
+    out.extend(list.iter());
+}
+
+/// [`find_contacts`] into a [`ContactList`]. Large searches are split into chunks of `a` run on
+/// Bevy's compute task pool, each chunk's contacts in its own piece, in chunk order, so the
+/// result is the same on any number of threads.
+#[allow(clippy::too_many_arguments)]
+fn find_into(
+    method: DetectionMethod,
+    grid: &ParticleGrid,
+    bounds: Rect,
+    table: &mut AdaptiveCells,
+    a: usize,
+    pa: &ParticlePool,
+    b: usize,
+    pb: &ParticlePool,
+    list: &mut ContactList,
+) {
     let same = a == b;
     let n = pa.len();
+    list.clear();
     match method {
-        DetectionMethod::Naive => naive_contacts(
-            pa.positions(),
-            pa.sizes(),
-            pb.positions(),
-            pb.sizes(),
-            same,
-            out,
-        ),
+        DetectionMethod::Naive => list.fill_one(|piece| {
+            naive_contacts(
+                pa.positions(),
+                pa.sizes(),
+                pb.positions(),
+                pb.sizes(),
+                same,
+                piece,
+            )
+        }),
         DetectionMethod::Grid => {
             if grid.is_sorted() && !pa.is_empty() && !pb.is_empty() {
-                let mut parts = core::mem::take(&mut table.parts);
-                ordered_chunks(n, out, &mut parts, |r, o| {
-                    grid_contacts_range(grid, a, pa, b, pb, r, o)
+                list.fill_chunks(n, |r, piece| {
+                    grid_contacts_range(grid, a, pa, b, pb, r, piece)
                 });
-                table.parts = parts;
             }
         }
         DetectionMethod::Adaptive => {
@@ -147,16 +219,54 @@ pub fn find_contacts(
             ) else {
                 return;
             };
-            let mut parts = core::mem::take(&mut table.parts);
             let cells = &*table;
             let (pos, size) = (pa.positions(), pa.sizes());
-            ordered_chunks(n, out, &mut parts, |r, o| {
-                cells.scan(&g, same, pos, size, r, o)
-            });
-            table.parts = parts;
+            list.fill_chunks(n, |r, piece| cells.scan(&g, same, pos, size, r, piece));
         }
         DetectionMethod::Probabilistic | DetectionMethod::Independent => {}
     }
+}
+
+/// Which particles of `pa` touch `pb` (different systems), into the bitset `touched`, with an
+/// exact `method`; returns the number of contacts. The adaptive method marks them as it scans;
+/// the others list the pairs in `scratch` and mark from the list, so every method gives the same
+/// bits.
+#[allow(clippy::too_many_arguments)]
+fn touch_into(
+    method: DetectionMethod,
+    grid: &ParticleGrid,
+    bounds: Rect,
+    table: &mut AdaptiveCells,
+    (a, pa): (usize, &ParticlePool),
+    (b, pb): (usize, &ParticlePool),
+    touched: &mut Vec<u64>,
+    scratch: &mut ContactList,
+) -> u64 {
+    let n = pa.len();
+    touched.clear();
+    touched.resize(n.div_ceil(64), 0);
+    if method == DetectionMethod::Adaptive {
+        let Some(g) = table.build(
+            bounds,
+            pa.positions(),
+            pa.sizes(),
+            pa.size_bound(),
+            pb.positions(),
+            pb.sizes(),
+            pb.size_bound(),
+            false,
+        ) else {
+            return 0;
+        };
+        let cells = &*table;
+        let (pos, size) = (pa.positions(), pa.sizes());
+        return chunked_bits(n, touched, |r, words| cells.touch(&g, pos, size, r, words));
+    }
+    find_into(method, grid, bounds, table, a, pa, b, pb, scratch);
+    for (i, _) in scratch.iter() {
+        touched[i as usize / 64] |= 1 << (i % 64);
+    }
+    scratch.len() as u64
 }
 
 /// `Interact` (first): finds the contacts of every requested pair.
@@ -169,43 +279,53 @@ pub(crate) fn detect_contacts(
     grid: Res<ParticleGrid>,
     pools: Query<&ParticlePool>,
     mut set: ResMut<ContactSet>,
-    mut wanted: Local<Vec<(usize, usize)>>,
+    mut wanted: Local<Vec<(usize, usize, bool)>>,
 ) {
     let set = &mut *set;
-    // The pairs, in a buffer kept between ticks.
+    // The pairs, in a buffer kept between ticks; the game's are always listed.
     let wanted = &mut *wanted;
     wanted.clear();
     wanted.extend_from_slice(&requests.from_rules);
     for (a, b) in &requests.names {
         if let (Some(a), Some(b)) = (registry.index_of(a), registry.index_of(b)) {
-            wanted.push((a.min(b), a.max(b)));
+            wanted.push((a.min(b), a.max(b), true));
         }
     }
-    wanted.sort_unstable();
-    wanted.dedup();
+    merge_requests(wanted);
     if !method.is_exact() {
         wanted.clear();
     }
     set.pairs.resize_with(wanted.len(), PairContacts::default);
-    for (slot, &(a, b)) in set.pairs.iter_mut().zip(wanted.iter()) {
+    for (slot, &(a, b, listed)) in set.pairs.iter_mut().zip(wanted.iter()) {
         slot.a = a;
         slot.b = b;
-        slot.pairs.clear();
+        // A system against itself is always listed (its rules mark both sides of a pair).
+        slot.listed = listed || a == b;
+        slot.list.clear();
+        slot.touched.clear();
+        slot.found = 0;
         let (Ok(pa), Ok(pb)) = (pools.get(registry.entity(a)), pools.get(registry.entity(b)))
         else {
             continue;
         };
-        find_contacts(
-            *method,
-            &grid,
-            config.bounds,
-            &mut set.adaptive,
-            a,
-            pa,
-            b,
-            pb,
-            &mut slot.pairs,
-        );
+        let bounds = config.bounds;
+        if slot.listed {
+            let (table, list) = (&mut set.adaptive, &mut slot.list);
+            find_into(*method, &grid, bounds, table, a, pa, b, pb, list);
+            slot.found = slot.list.len() as u64;
+        } else {
+            let (table, touched) = (&mut set.adaptive, &mut slot.touched);
+            slot.found = touch_into(
+                *method,
+                &grid,
+                bounds,
+                table,
+                (a, pa),
+                (b, pb),
+                touched,
+                &mut set.scratch,
+            );
+        }
     }
     set.since_start += set.total();
 }

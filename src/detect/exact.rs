@@ -1,6 +1,7 @@
 //! The exact method on the uniform grid.
 
 use super::grid::ParticleGrid;
+use super::list::Piece;
 use super::window::{Runs, Side, scan_range};
 use crate::sim::ParticlePool;
 
@@ -26,7 +27,9 @@ pub(crate) fn grid_contacts(
     pb: &ParticlePool,
     out: &mut Vec<(u32, u32)>,
 ) {
-    grid_contacts_range(grid, a, pa, b, pb, 0..pa.len(), out);
+    let mut piece = Piece::default();
+    grid_contacts_range(grid, a, pa, b, pb, 0..pa.len(), &mut piece);
+    out.extend(piece.pairs());
 }
 
 /// [`grid_contacts`] for the particles `range` of `a` only (the parallel path splits `a`).
@@ -37,7 +40,7 @@ pub(crate) fn grid_contacts_range(
     b: usize,
     pb: &ParticlePool,
     range: core::ops::Range<usize>,
-    out: &mut Vec<(u32, u32)>,
+    out: &mut Piece,
 ) {
     assert!(grid.is_sorted(), "grid_contacts needs a sorted grid");
     if pa.is_empty() || pb.is_empty() {
@@ -56,7 +59,7 @@ fn scan<const SAME: bool>(
     pa: &ParticlePool,
     pb: &ParticlePool,
     range: core::ops::Range<usize>,
-    out: &mut Vec<(u32, u32)>,
+    out: &mut Piece,
 ) {
     let runs = Runs {
         start: grid.starts(b),

@@ -7,11 +7,13 @@ mod contacts;
 mod exact;
 mod grid;
 mod lanes;
+mod list;
 mod naive;
 mod window;
 
 pub use crate::config::{DetectionMethod, MethodKind};
 pub use adaptive::AdaptiveCells;
+pub(crate) use contacts::merge_requests;
 pub use contacts::{ContactRequests, ContactSet, PairContacts, find_contacts};
 use grid::Order;
 pub use grid::ParticleGrid;

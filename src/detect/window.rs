@@ -3,6 +3,7 @@
 use bevy::prelude::*;
 
 use super::contact::touching;
+use super::list::{Piece, Writer};
 use crate::math::CellGeometry;
 
 /// Particles as the scan reads them: positions, extents (times `ext_scale` = radii) and the
@@ -62,83 +63,6 @@ crate::math::simd::dispatch! {
     }
 }
 
-/// Contacts pending a flush, each packed as `a | b << 32`: written unconditionally and kept when
-/// touching, so the narrow phase has no data-dependent branch (the wide kernels store a block's
-/// pairs as one vector).
-pub(crate) struct Pending {
-    buf: [u64; PENDING],
-    len: usize,
-}
-
-/// Pairs a [`Pending`] holds before a flush.
-const PENDING: usize = 256;
-
-impl Pending {
-    pub(crate) fn new() -> Self {
-        Self {
-            buf: [0; PENDING],
-            len: 0,
-        }
-    }
-
-    /// One pair, kept if `hit`.
-    #[inline(always)]
-    pub(crate) fn push(&mut self, hit: bool, a: u32, b: u32, out: &mut Vec<(u32, u32)>) {
-        self.buf[self.len] = pack(a, b);
-        self.len += hit as usize;
-        if self.len == PENDING {
-            self.flush(out);
-        }
-    }
-
-    /// Room for `LANES` more pairs written by [`put_masked`](Self::put_masked) or
-    /// [`room`](Self::room), leaving the buffer short of full after them, as
-    /// [`push`](Self::push) needs.
-    #[inline(always)]
-    pub(crate) fn reserve(&mut self, out: &mut Vec<(u32, u32)>) {
-        if self.len + LANES >= PENDING {
-            self.flush(out);
-        }
-    }
-
-    /// Writes the pairs `(a, b(k))` of lanes `0..LANES`, keeping those whose bit is set in
-    /// `mask`, in room made by [`reserve`](Self::reserve).
-    #[inline(always)]
-    pub(crate) fn put_masked(&mut self, mask: u32, a: u32, b: impl Fn(usize) -> u32) {
-        let mut len = self.len;
-        for k in 0..LANES {
-            self.buf[len] = pack(a, b(k));
-            len += ((mask >> k) & 1) as usize;
-        }
-        self.len = len;
-    }
-
-    /// The next `LANES` slots, made free by [`reserve`](Self::reserve), for a kernel that
-    /// stores a block's kept pairs at their start and then calls [`kept`](Self::kept).
-    #[inline(always)]
-    pub(crate) fn room(&mut self) -> &mut [u64; LANES] {
-        let len = self.len;
-        (&mut self.buf[len..len + LANES]).try_into().unwrap()
-    }
-
-    /// Counts `n` pairs written into [`room`](Self::room).
-    #[inline(always)]
-    pub(crate) fn kept(&mut self, n: usize) {
-        self.len += n;
-    }
-
-    pub(crate) fn flush(&mut self, out: &mut Vec<(u32, u32)>) {
-        out.extend(self.buf[..self.len].iter().map(|&v| (v as u32, (v >> 32) as u32)));
-        self.len = 0;
-    }
-}
-
-/// A pair packed as [`Pending`] holds it.
-#[inline(always)]
-pub(crate) fn pack(a: u32, b: u32) -> u64 {
-    a as u64 | (b as u64) << 32
-}
-
 crate::math::simd::dispatch! {
     /// The contacts of the particles `range` of side `a` against the cell runs `b` on
     /// `geometry`, where `half_b` bounds `b`'s radii. An entry is reported as its position in
@@ -152,14 +76,13 @@ crate::math::simd::dispatch! {
         b: &Runs,
         half_b: f32,
         range: core::ops::Range<usize>,
-        out: &mut Vec<(u32, u32)>,
+        out: &mut Piece,
     ) {
         let id_b = |j: usize| if MAP_B { b.side.index[j] } else { j as u32 };
-        let mut pending = Pending::new();
+        let mut out = out.append();
         visit_rows::<SAME, MAP_A>(geometry, a, b.start, half_b, range, |p, r, id_a, from, to| {
-            scan_run(p, r, b, from, to, id_a, &id_b, &mut pending, out)
+            scan_run(p, r, b, from, to, id_a, &id_b, &mut out)
         });
-        pending.flush(out);
     }
 }
 
@@ -236,8 +159,7 @@ fn scan_run(
     to: usize,
     id_a: u32,
     id_b: &impl Fn(usize) -> u32,
-    pending: &mut Pending,
-    out: &mut Vec<(u32, u32)>,
+    out: &mut Writer,
 ) {
     let mut base = from;
     let whole = b
@@ -254,12 +176,11 @@ fn scan_run(
             let hit = touching(p, r, q[k], b.side.ext_scale * e[k]) & (base + k < to);
             mask |= (hit as u32) << k;
         }
-        pending.reserve(out);
-        pending.put_masked(mask, id_a, |k| id_b(base + k));
+        out.put_masked(mask, id_a, |k| id_b(base + k));
         base += LANES;
     }
     for j in base..to {
         let hit = touching(p, r, b.side.pos[j], b.side.ext_scale * b.side.ext[j]);
-        pending.push(hit, id_a, id_b(j), out);
+        out.push(hit, id_a, id_b(j));
     }
 }

@@ -65,6 +65,53 @@ pub(crate) fn ordered_chunks<T: Copy + Send>(
     }
 }
 
+/// Runs `work(range, part)` over `0..n`, each [`CHUNK`] into its own element of `parts` (kept
+/// by the caller between ticks), on the compute pool from [`PARALLEL_MIN`] items on, in one piece
+/// below; returns how many parts were written (the first ones, in range order).
+pub(crate) fn each_chunk<P: Default + Send>(
+    n: usize,
+    parts: &mut Vec<P>,
+    work: impl Fn(Range<usize>, &mut P) + Sync,
+) -> usize {
+    let chunks = if parallel(n) { n.div_ceil(CHUNK) } else { 1 };
+    parts.resize_with(chunks.max(parts.len()), P::default);
+    if chunks == 1 {
+        work(0..n, &mut parts[0]);
+        return 1;
+    }
+    let work = &work;
+    compute_pool().scope(|scope| {
+        for (k, part) in parts.iter_mut().take(chunks).enumerate() {
+            scope.spawn(async move { work(k * CHUNK..((k + 1) * CHUNK).min(n), part) });
+        }
+    });
+    chunks
+}
+
+/// The sum of `work(range, words)` over [`CHUNK`]s of `0..n`, where `words` is the range's part
+/// of the bitset `bits` (one bit an item; [`CHUNK`] is a multiple of 64, so the parts are whole
+/// words), in parallel from [`PARALLEL_MIN`] items on.
+pub(crate) fn chunked_bits(
+    n: usize,
+    bits: &mut [u64],
+    work: impl Fn(Range<usize>, &mut [u64]) -> u64 + Sync,
+) -> u64 {
+    const _: () = assert!(CHUNK.is_multiple_of(64));
+    let bits = &mut bits[..n.div_ceil(64)];
+    if !parallel(n) {
+        return work(0..n, bits);
+    }
+    let work = &work;
+    compute_pool()
+        .scope(|scope| {
+            for (k, words) in bits.chunks_mut(CHUNK / 64).enumerate() {
+                scope.spawn(async move { work(k * CHUNK..((k + 1) * CHUNK).min(n), words) });
+            }
+        })
+        .into_iter()
+        .sum()
+}
+
 /// Runs `work(first, chunk)` over [`CHUNK`]-sized pieces of `out` (`first`: the index of the
 /// piece's first item), on the compute pool from [`PARALLEL_MIN`] items on, in one piece below.
 pub(crate) fn for_chunks_mut<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [T]) + Sync) {

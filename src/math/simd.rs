@@ -73,8 +73,8 @@ macro_rules! dispatch {
                     body $(::<$($c),*>)? ($($arg),*)
                 }
                 if $crate::math::simd::avx512() {
-                    // SAFETY: `avx512()` checked that this CPU has AVX2 and AVX-512F. The
-                    // crate's one `unsafe` (with the next), expanded once per dispatched kernel.
+                    // SAFETY: `avx512()` checked that this CPU has AVX2 and AVX-512F. (The
+                    // crate's other `unsafe` code is the contact kernels of `detect::lanes`.)
                     #[allow(unsafe_code)]
                     return unsafe { wider $(::<$($c),*>)? ($($arg),*) };
                 }

@@ -46,21 +46,26 @@ pub(crate) fn prepare_rules(
     mut rules: ResMut<ReactionRules>,
     mut requests: ResMut<ContactRequests>,
     mut buffer: ResMut<ReactionBuffer>,
-    mut pairs: Local<Vec<(usize, usize)>>,
+    mut pairs: Local<Vec<(usize, usize, bool)>>,
 ) {
     let changed = rules.refresh(&registry);
     let kind = method.kind();
     pairs.clear();
     for (_, rule, r) in rules.resolved() {
-        if matches!(rule.trigger, Trigger::Contact { .. }) && ReactionRules::runs_under(rule, kind)
-        {
-            for &(p, _) in &r.partners {
-                pairs.push((r.subject.min(p), r.subject.max(p)));
-            }
+        let Trigger::Contact { within } = rule.trigger else {
+            continue;
+        };
+        if !ReactionRules::runs_under(rule, kind) {
+            continue;
+        }
+        for &(p, _) in &r.partners {
+            // A rule that only marks its subjects (not a consuming one, no distance of its
+            // own) needs only which particles of the first system touch the second.
+            let listed = r.partner.is_some() || within.is_some() || r.subject >= p;
+            pairs.push((r.subject.min(p), r.subject.max(p), listed));
         }
     }
-    pairs.sort_unstable();
-    pairs.dedup();
+    crate::detect::merge_requests(&mut pairs);
     if requests.from_rules != *pairs {
         requests.from_rules.clone_from(&pairs);
     }
@@ -253,24 +258,34 @@ fn mark_contact_hits<'a>(
 ) {
     marks.clear();
     marks.resize(subject.len().div_ceil(64), 0);
-    let mut mark = |i: u32| marks[i as usize / 64] |= 1 << (i % 64);
     for &(p, _) in &r.partners {
+        if let Some(touched) = contacts.touched(r.subject, p) {
+            // Detection marked the subjects itself (no distance of the rule's own to check).
+            debug_assert!(within.is_none());
+            for (m, t) in marks.iter_mut().zip(touched) {
+                *m |= t;
+            }
+            continue;
+        }
         let (Some(list), Some(partner)) = (contacts.between(r.subject, p), pool_of(p)) else {
             continue;
         };
         let same = p == r.subject;
-        for (i, j) in list {
+        let mut mark = |i: u32| marks[i as usize / 64] |= 1 << (i % 64);
+        // `for_each`: the contacts are held in pieces, and internal iteration runs each piece
+        // as a plain loop.
+        list.for_each(|(i, j)| {
             if let Some(w) = within
                 && subject.positions()[i as usize].distance_squared(partner.positions()[j as usize])
                     > w * w
             {
-                continue;
+                return;
             }
             mark(i);
             if same {
                 mark(j);
             }
-        }
+        });
     }
 }
 

@@ -88,12 +88,12 @@ pub(crate) fn match_pairs<'a>(
             continue;
         };
         candidates.clear();
-        for (i, j) in list {
+        list.for_each(|(i, j)| {
             if let Some(w) = within
                 && subject.positions()[i as usize].distance_squared(partner.positions()[j as usize])
                     > w * w
             {
-                continue;
+                return;
             }
             let (mut i, mut j) = (i, j);
             let (mut ri, mut rj) = (
@@ -109,7 +109,7 @@ pub(crate) fn match_pairs<'a>(
                 i,
                 j,
             });
-        }
+        });
         candidates.sort_unstable_by_key(|c| c.ranks);
         for c in candidates.iter() {
             if claims.is_taken(s, c.i) || claims.is_taken(p, c.j) {

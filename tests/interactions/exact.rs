@@ -137,3 +137,53 @@ fn soup_contacts_agree_across_methods_through_the_plugin() {
     assert!(counts[0].1 > 0);
     assert!(counts.iter().all(|c| c.1 == counts[0].1), "{counts:?}");
 }
+
+/// Detect-only rules need only which of their subjects touch: detection marks them without
+/// listing the pairs (the adaptive method as it scans, the others from their lists). The
+/// contacts counted and the subjects that react are those of the listed pairs, serially and in
+/// parallel chunks (40,000 a system is past the parallel threshold).
+#[test]
+fn unlisted_pairs_mark_the_same_subjects_as_listed_ones() {
+    for n in [2000, 40_000] {
+        let mut seen = Vec::new();
+        for m in [
+            DetectionMethod::Naive,
+            DetectionMethod::Grid,
+            DetectionMethod::Adaptive,
+        ] {
+            if m == DetectionMethod::Naive && n > 2000 {
+                continue;
+            }
+            for listed in [false, true] {
+                let scene = Scene::soup(2, SceneParams { n, ..default() });
+                let mut app = app_with(scene.config(IpsConfig {
+                    seed: 9,
+                    method: m,
+                    ..default()
+                }));
+                scene.spawn_in(app.world_mut());
+                if listed {
+                    let mut requests = app.world_mut().resource_mut::<ContactRequests>();
+                    requests.add("red", "yellow");
+                }
+                tick(&mut app, 4);
+                let set = app.world().resource::<ContactSet>();
+                assert_eq!(set.pairs().len(), 1);
+                assert_eq!(set.pairs()[0].is_listed(), listed, "{m:?}");
+                assert_eq!(set.between(0, 1).is_some(), listed, "{m:?}");
+                let stats = app.world().resource::<IpsStats>();
+                seen.push((
+                    m,
+                    listed,
+                    stats.total_contacts,
+                    stats.reactions_of("red meets"),
+                ));
+            }
+        }
+        assert!(seen[0].2 >= seen[0].3 && seen[0].3 > 0, "{seen:?}");
+        assert!(
+            seen.iter().all(|s| (s.2, s.3) == (seen[0].2, seen[0].3)),
+            "n {n}: {seen:?}"
+        );
+    }
+}

@@ -1,0 +1,245 @@
+//! Where the exact scans write contacts: [`ContactList`], one pair of systems' contacts in
+//! pieces (one per parallel chunk of the searching side, in chunk order), each a buffer of packed
+//! pairs that the scan kernels store into directly, a vector of pairs at a time. A contact is
+//! written once and never copied: the rules read the pieces in place.
+
+use super::contact::ContactSink;
+use super::window::LANES;
+use crate::math::par::each_chunk;
+
+/// A pair `(a, b)` packed as the pieces hold it: `a | b << 32`.
+#[inline(always)]
+pub(crate) fn pack(a: u32, b: u32) -> u64 {
+    a as u64 | (b as u64) << 32
+}
+
+/// The pair packed by [`pack`].
+#[inline(always)]
+pub(crate) fn unpack(v: u64) -> (u32, u32) {
+    (v as u32, (v >> 32) as u32)
+}
+
+/// One piece of a [`ContactList`]: packed pairs `buf[..len]`, the buffer kept longer than that
+/// (and kept between ticks) so that a kernel can always store a whole block past the end.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Piece {
+    buf: Vec<u64>,
+    len: usize,
+}
+
+impl Piece {
+    /// Empties the piece (its buffer stays).
+    pub(crate) fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// The packed pairs.
+    pub(crate) fn packed(&self) -> &[u64] {
+        &self.buf[..self.len]
+    }
+
+    /// Pairs held.
+    pub(crate) fn len(&self) -> usize {
+        self.len
+    }
+
+    /// The pairs in order.
+    pub(crate) fn pairs(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        self.packed().iter().map(|&v| unpack(v))
+    }
+
+    /// A writer that appends to the piece; the count is written back when it is dropped.
+    #[inline(always)]
+    pub(crate) fn append(&mut self) -> Writer<'_> {
+        Writer {
+            len: self.len,
+            piece: self,
+        }
+    }
+
+    /// Bytes held.
+    fn bytes(&self) -> usize {
+        8 * self.buf.capacity()
+    }
+}
+
+impl ContactSink for Piece {
+    #[inline]
+    fn push(&mut self, i: u32, j: u32) {
+        self.append().push(true, i, j);
+    }
+}
+
+/// Appends to a [`Piece`], the count held apart from the piece while it writes, so that the
+/// compiler keeps it in a register instead of reloading it after every store into the buffer.
+pub(crate) struct Writer<'a> {
+    piece: &'a mut Piece,
+    len: usize,
+}
+
+impl Writer<'_> {
+    /// Makes room for [`LANES`] more pairs past the end.
+    #[inline(always)]
+    fn reserve(&mut self) {
+        if self.len + LANES > self.piece.buf.len() {
+            self.grow();
+        }
+    }
+
+    #[cold]
+    fn grow(&mut self) {
+        let buf = &mut self.piece.buf;
+        let size = (2 * buf.len()).max(self.len + LANES).max(1024);
+        buf.resize(size, 0);
+    }
+
+    /// One pair, kept if `hit` (written either way: no branch on the test).
+    #[inline(always)]
+    pub(crate) fn push(&mut self, hit: bool, a: u32, b: u32) {
+        self.reserve();
+        self.piece.buf[self.len] = pack(a, b);
+        self.len += hit as usize;
+    }
+
+    /// Writes the pairs `(a, b(k))` of lanes `0..LANES`, keeping those whose bit is set in
+    /// `mask`.
+    #[inline(always)]
+    pub(crate) fn put_masked(&mut self, mask: u32, a: u32, b: impl Fn(usize) -> u32) {
+        self.reserve();
+        let mut len = self.len;
+        for k in 0..LANES {
+            self.piece.buf[len] = pack(a, b(k));
+            len += ((mask >> k) & 1) as usize;
+        }
+        self.len = len;
+    }
+
+    /// The next [`LANES`] slots past the end, for a kernel that stores a block's kept pairs at
+    /// their start and then calls [`kept`](Self::kept).
+    #[inline(always)]
+    pub(crate) fn room(&mut self) -> &mut [u64; LANES] {
+        self.reserve();
+        let len = self.len;
+        (&mut self.piece.buf[len..len + LANES]).try_into().unwrap()
+    }
+
+    /// Counts `n` pairs written into [`room`](Self::room).
+    #[inline(always)]
+    pub(crate) fn kept(&mut self, n: usize) {
+        self.len += n;
+    }
+}
+
+impl Drop for Writer<'_> {
+    #[inline(always)]
+    fn drop(&mut self) {
+        self.piece.len = self.len;
+    }
+}
+
+/// One pair of systems' contacts: the pieces `pieces[..used]` in order.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ContactList {
+    pieces: Vec<Piece>,
+    used: usize,
+}
+
+impl ContactList {
+    /// Empties the list (the pieces' buffers stay).
+    pub(crate) fn clear(&mut self) {
+        self.used = 0;
+    }
+
+    /// The list as one piece, written by `work`.
+    pub(crate) fn fill_one(&mut self, work: impl FnOnce(&mut Piece)) {
+        if self.pieces.is_empty() {
+            self.pieces.push(Piece::default());
+        }
+        self.pieces[0].clear();
+        work(&mut self.pieces[0]);
+        self.used = 1;
+    }
+
+    /// The list written by `work(range, piece)` over `0..n` in chunks (on the compute pool when
+    /// `n` is large), one piece per chunk in order: the same pairs in the same order on any
+    /// number of threads.
+    pub(crate) fn fill_chunks(
+        &mut self,
+        n: usize,
+        work: impl Fn(core::ops::Range<usize>, &mut Piece) + Sync,
+    ) {
+        self.used = each_chunk(n, &mut self.pieces, |r, piece| {
+            piece.clear();
+            work(r, piece)
+        });
+    }
+
+    /// The pieces in order.
+    pub(crate) fn pieces(&self) -> &[Piece] {
+        &self.pieces[..self.used]
+    }
+
+    /// The pairs in order.
+    pub(crate) fn iter(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        self.pieces().iter().flat_map(Piece::pairs)
+    }
+
+    /// Pairs held.
+    pub(crate) fn len(&self) -> usize {
+        self.pieces().iter().map(Piece::len).sum()
+    }
+
+    /// Bytes held.
+    pub(crate) fn bytes(&self) -> usize {
+        self.pieces.iter().map(Piece::bytes).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ContactList, Piece, pack, unpack};
+
+    #[test]
+    fn pieces_keep_what_was_kept_in_order_and_grow() {
+        let mut p = Piece::default();
+        {
+            let mut w = p.append();
+            for k in 0..5000u32 {
+                w.push(k % 3 == 0, k, k + 1);
+            }
+            w.put_masked(0b1010_0001, 7, |l| 100 + l as u32);
+        }
+        let mut w = p.append();
+        let room = w.room();
+        room[0] = pack(1, 2);
+        w.kept(1);
+        drop(w);
+        let got: Vec<(u32, u32)> = p.packed().iter().map(|&v| unpack(v)).collect();
+        let mut want: Vec<(u32, u32)> = (0..5000)
+            .filter(|k| k % 3 == 0)
+            .map(|k| (k, k + 1))
+            .collect();
+        want.extend([(7, 100), (7, 105), (7, 107), (1, 2)]);
+        assert_eq!(got, want);
+        assert_eq!(unpack(pack(u32::MAX, 3)), (u32::MAX, 3));
+    }
+
+    #[test]
+    fn a_list_in_chunks_is_the_list_in_one_piece() {
+        let work = |r: core::ops::Range<usize>, p: &mut Piece| {
+            let mut w = p.append();
+            for i in r {
+                w.push(i % 7 < 3, i as u32, (i / 7) as u32);
+            }
+        };
+        let n = 5 * crate::math::par::CHUNK + 123;
+        let (mut chunked, mut one) = (ContactList::default(), ContactList::default());
+        chunked.fill_chunks(n, work);
+        one.fill_one(|p| work(0..n, p));
+        assert!(chunked.pieces().len() > 1);
+        assert_eq!(chunked.len(), one.len());
+        assert!(chunked.iter().eq(one.iter()));
+        chunked.clear();
+        assert_eq!(chunked.iter().count(), 0);
+    }
+}

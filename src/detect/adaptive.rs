@@ -6,7 +6,8 @@ use bevy::prelude::*;
 use super::lanes::{LaneRuns, Lanes, pad, scan_lanes, touch_lanes};
 use super::list::Piece;
 use super::window::Side;
-use crate::math::counting::{Computed, count_cells, scatter_order};
+use crate::math::counting::sort_by_cell;
+use crate::math::par::{for_chunks_mut, for_chunks_zip};
 use crate::math::{CellGeometry, keys_into};
 
 /// One system counting-sorted into a fine grid: sorted copies of the coordinates and radii as
@@ -15,6 +16,7 @@ use crate::math::{CellGeometry, keys_into};
 /// as pairs too where the copy is also the searching side (a system against itself).
 #[derive(Debug, Default, Clone)]
 pub struct FineCells {
+    keys: Vec<u32>,
     start: Vec<u32>,
     x: Vec<f32>,
     y: Vec<f32>,
@@ -50,7 +52,8 @@ impl FineCells {
 
     /// Bytes held (for the memory report).
     pub fn bytes(&self) -> usize {
-        4 * (self.start.capacity()
+        4 * (self.keys.capacity()
+            + self.start.capacity()
             + self.x.capacity()
             + self.y.capacity()
             + self.radius.capacity()
@@ -59,28 +62,30 @@ impl FineCells {
     }
 
     /// Sorts copies of `pos` and the radii `size / 2` into the cells of `g` (stable), with each
-    /// copy's pool index, padded for [`Lanes`]; the positions as pairs too `with_pos`. The keys
-    /// are computed twice (count, then scatter), a block at a time, rather than stored: 4 bytes a
-    /// particle less.
+    /// copy's pool index, padded for [`Lanes`]; the positions as pairs too `with_pos`. Every step
+    /// runs in parts on the compute pool when there are many particles.
     fn build(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry, with_pos: bool) {
         let n = pos.len();
-        let keys = Computed {
-            n,
-            write: |r: core::ops::Range<usize>, out: &mut [u32]| keys_into(g, &pos[r], out),
-        };
-        count_cells(&keys, g.cells(), &mut self.start);
-        scatter_order(&keys, &mut self.start, &mut self.index);
-        let sorted = |i: &u32| pos[*i as usize];
-        self.x.clear();
-        self.x.extend(self.index.iter().map(|i| sorted(i).x));
-        self.y.clear();
-        self.y.extend(self.index.iter().map(|i| sorted(i).y));
-        self.radius.clear();
-        self.radius
-            .extend(self.index.iter().map(|&i| 0.5 * size[i as usize]));
+        self.keys.resize(n, 0);
+        for_chunks_mut(&mut self.keys, |first, out| {
+            keys_into(g, &pos[first..first + out.len()], out)
+        });
+        sort_by_cell(&self.keys, g.cells(), &mut self.start, &mut self.index);
+        // The copies in one pass, in chunks on the compute pool; the padding after them.
+        let index = &self.index;
+        for v in [&mut self.x, &mut self.y, &mut self.radius] {
+            v.resize(n, 0.0);
+        }
+        let copies = (&mut self.x[..], &mut self.y[..], &mut self.radius[..]);
+        for_chunks_zip(copies, |first, x, y, r| {
+            for (k, ((x, y), r)) in x.iter_mut().zip(y).zip(r).enumerate() {
+                let i = index[first + k] as usize;
+                (*x, *y, *r) = (pos[i].x, pos[i].y, 0.5 * size[i]);
+            }
+        });
         self.pos.clear();
         if with_pos {
-            self.pos.extend(self.index.iter().map(sorted));
+            self.pos.extend(self.index.iter().map(|&i| pos[i as usize]));
         }
         pad(&mut self.x, &mut self.y, &mut self.radius, &mut self.index);
     }

@@ -115,9 +115,99 @@ pub(crate) fn scatter_order(
     identity
 }
 
+/// The most parts [`sort_by_cell`] splits the cells into.
+const MAX_PARTS: usize = 16;
+
+/// [`count_cells`] then [`scatter_order`] of stored `keys` (all below `cells`), split by cell
+/// range over the compute pool's threads from [`PARALLEL_MIN`](super::par::PARALLEL_MIN) items
+/// on: each thread reads every key but counts and places only the items of its own cells, so it
+/// writes only its own parts of `start` and `order`. The result is the serial sort's.
+pub(crate) fn sort_by_cell(keys: &[u32], cells: usize, start: &mut Vec<u32>, order: &mut Vec<u32>) {
+    let n = keys.len();
+    let parts = if super::par::parallel(n) {
+        super::par::threads().clamp(1, MAX_PARTS).min(cells)
+    } else {
+        1
+    };
+    if parts <= 1 {
+        count_cells(keys, cells, start);
+        scatter_order(keys, start, order);
+        return;
+    }
+    // Part `p` owns the cells `bound(p)..bound(p + 1)`.
+    let bound = |p: usize| p * cells / parts;
+    start.clear();
+    start.resize(cells + 1, 0);
+    let pool = super::par::compute_pool();
+    pool.scope(|scope| {
+        let mut rest = &mut start[1..];
+        for p in 0..parts {
+            let (mine, tail) = rest.split_at_mut(bound(p + 1) - bound(p));
+            rest = tail;
+            let first = bound(p) as u32;
+            scope.spawn(async move {
+                for &k in keys {
+                    if let Some(c) = mine.get_mut(k.wrapping_sub(first) as usize) {
+                        *c += 1;
+                    }
+                }
+            });
+        }
+    });
+    let mut acc = 0u32;
+    for v in start.iter_mut() {
+        acc += *v;
+        *v = acc;
+    }
+    order.clear();
+    order.resize(n, 0);
+    pool.scope(|scope| {
+        let (mut cursors, mut slots) = (&mut start[..cells], &mut order[..]);
+        for p in 0..parts {
+            let (mine, tail) = cursors.split_at_mut(bound(p + 1) - bound(p));
+            cursors = tail;
+            let base = mine[0];
+            let len = slots.len() - (n - cursors.first().map_or(n, |&c| c as usize));
+            let (place, rest) = slots.split_at_mut(len);
+            slots = rest;
+            let first = bound(p) as u32;
+            scope.spawn(async move {
+                for (i, &k) in keys.iter().enumerate() {
+                    if let Some(c) = mine.get_mut(k.wrapping_sub(first) as usize) {
+                        place[(*c - base) as usize] = i as u32;
+                        *c += 1;
+                    }
+                }
+            });
+        }
+    });
+    // Each cell's cursor ended at the next cell's start: shift back by one.
+    start.copy_within(..cells, 1);
+    start[0] = 0;
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{Computed, count_cells, scatter_order};
+    use super::{Computed, count_cells, scatter_order, sort_by_cell};
+
+    /// The split sort is the serial one, on keys in order, scattered, and crowded into a few
+    /// cells, past the parallel threshold.
+    #[test]
+    fn the_split_sort_is_the_serial_sort() {
+        let n = 3 * crate::math::par::PARALLEL_MIN + 17;
+        for (cells, spread) in [(1000usize, 1u64), (70_001, 7919), (5, 3)] {
+            let keys: Vec<u32> = (0..n as u64)
+                .map(|i| ((i * spread + i / 3) % cells as u64) as u32)
+                .collect();
+            let (mut start, mut order) = (Vec::new(), Vec::new());
+            sort_by_cell(&keys, cells, &mut start, &mut order);
+            let (mut s_start, mut s_order) = (Vec::new(), Vec::new());
+            count_cells(&keys[..], cells, &mut s_start);
+            scatter_order(&keys[..], &mut s_start, &mut s_order);
+            assert_eq!(start, s_start, "{cells} cells");
+            assert_eq!(order, s_order, "{cells} cells");
+        }
+    }
 
     #[test]
     fn a_stable_sort_by_key() {

@@ -29,6 +29,11 @@ pub(crate) fn compute_pool() -> &'static ComputeTaskPool {
     ComputeTaskPool::get_or_init(bevy::tasks::TaskPool::default)
 }
 
+/// The compute pool's threads.
+pub(crate) fn threads() -> usize {
+    compute_pool().thread_num()
+}
+
 /// Whether `n` items are worth splitting over the compute pool.
 #[inline]
 pub(crate) fn parallel(n: usize) -> bool {
@@ -123,6 +128,30 @@ pub(crate) fn for_chunks_mut<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [
     compute_pool().scope(|scope| {
         for (k, chunk) in out.chunks_mut(CHUNK).enumerate() {
             scope.spawn(async move { work(k * CHUNK, chunk) });
+        }
+    });
+}
+
+/// Runs `work(first, a, b, c)` over the same [`CHUNK`]-sized pieces of three slices of one
+/// length (`first`: the index of the pieces' first item), on the compute pool from
+/// [`PARALLEL_MIN`] items on, in one piece below.
+pub(crate) fn for_chunks_zip<A: Send, B: Send, C: Send>(
+    (a, b, c): (&mut [A], &mut [B], &mut [C]),
+    work: impl Fn(usize, &mut [A], &mut [B], &mut [C]) + Sync,
+) {
+    assert!(a.len() == b.len() && b.len() == c.len(), "slices of one length");
+    if !parallel(a.len()) {
+        work(0, a, b, c);
+        return;
+    }
+    let work = &work;
+    compute_pool().scope(|scope| {
+        let pieces = a
+            .chunks_mut(CHUNK)
+            .zip(b.chunks_mut(CHUNK))
+            .zip(c.chunks_mut(CHUNK));
+        for (k, ((a, b), c)) in pieces.enumerate() {
+            scope.spawn(async move { work(k * CHUNK, a, b, c) });
         }
     });
 }

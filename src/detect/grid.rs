@@ -256,7 +256,7 @@ impl SystemCells {
             Some(pool) => build_system(self, pool, g, order),
             None => {
                 self.key.clear();
-                count_cells(&[][..] as &[u32], g.cells(), &mut self.start);
+                count_cells(&[], g.cells(), &mut self.start);
                 self.max_size = 0.0;
             }
         }

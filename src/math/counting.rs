@@ -1,65 +1,15 @@
 //! The one counting sort of the crate: items by cell key, stable within a cell, in O(n + cells)
-//! over flat arrays. The uniform grid sorts the pools with it every tick under the grid method;
+//! over flat arrays of keys. The uniform grid sorts the pools with it every tick under the grid method;
 //! the adaptive method sorts copies of each pair's particles into its fine grids.
-
-use core::ops::Range;
-
-/// Items whose keys are computed a block at a time.
-pub const KEY_BLOCK: usize = 256;
-
-/// Where the keys of the items come from: stored (a slice, read in one run) or computed a
-/// [`KEY_BLOCK`] at a time (so a caller need not store them).
-pub(crate) trait Keys {
-    /// Number of items.
-    fn len(&self) -> usize;
-    /// Calls `f(first, keys)` for consecutive runs of keys, the first item of each run first.
-    fn each_run(&self, f: impl FnMut(usize, &[u32]));
-}
-
-impl Keys for [u32] {
-    fn len(&self) -> usize {
-        <[u32]>::len(self)
-    }
-
-    #[inline]
-    fn each_run(&self, mut f: impl FnMut(usize, &[u32])) {
-        f(0, self);
-    }
-}
-
-/// Keys computed by `write(range, out)` for `0..n`, a block at a time.
-pub(crate) struct Computed<F: Fn(Range<usize>, &mut [u32])> {
-    /// Number of items.
-    pub n: usize,
-    /// Writes the keys of the items `range` into `out`.
-    pub write: F,
-}
-
-impl<F: Fn(Range<usize>, &mut [u32])> Keys for Computed<F> {
-    fn len(&self) -> usize {
-        self.n
-    }
-
-    #[inline]
-    fn each_run(&self, mut f: impl FnMut(usize, &[u32])) {
-        let mut block = [0u32; KEY_BLOCK];
-        for first in (0..self.n).step_by(KEY_BLOCK) {
-            let range = first..(first + KEY_BLOCK).min(self.n);
-            let block = &mut block[..range.len()];
-            (self.write)(range, block);
-            f(first, block);
-        }
-    }
-}
 
 /// Counts the items into `start` (`cells + 1` entries), so that afterwards
 /// `start[c]..start[c + 1]` is where cell `c`'s items go in cell order.
-pub(crate) fn count_cells(keys: &(impl Keys + ?Sized), cells: usize, start: &mut Vec<u32>) {
+pub(crate) fn count_cells(keys: &[u32], cells: usize, start: &mut Vec<u32>) {
     start.clear();
     start.resize(cells + 1, 0);
     // A local slice: the counts cannot alias the keys, so the loop keeps both in registers.
     let counts = &mut start[1..];
-    keys.each_run(|_, run| add_counts(counts, run));
+    add_counts(counts, keys);
     let mut acc = 0u32;
     for v in start.iter_mut() {
         acc += *v;
@@ -91,24 +41,17 @@ fn add_counts(counts: &mut [u32], keys: &[u32]) {
 /// After [`count_cells`] with the same keys: writes `order[d] = i`, item `i`'s place `d` in cell
 /// order (stable within a cell), and returns whether that order is the identity. `start` is used
 /// as the cursor and is left as it was.
-pub(crate) fn scatter_order(
-    keys: &(impl Keys + ?Sized),
-    start: &mut [u32],
-    order: &mut Vec<u32>,
-) -> bool {
+pub(crate) fn scatter_order(keys: &[u32], start: &mut [u32], order: &mut Vec<u32>) -> bool {
     order.clear();
     order.resize(keys.len(), 0);
     let mut identity = true;
     let order = &mut order[..];
-    keys.each_run(|first, run| {
-        for (k, &key) in run.iter().enumerate() {
-            let i = first + k;
-            let d = &mut start[key as usize];
-            order[*d as usize] = i as u32;
-            identity &= *d as usize == i;
-            *d += 1;
-        }
-    });
+    for (i, &key) in keys.iter().enumerate() {
+        let d = &mut start[key as usize];
+        order[*d as usize] = i as u32;
+        identity &= *d as usize == i;
+        *d += 1;
+    }
     // Each cell's cursor ended at the next cell's start: shift back by one.
     start.copy_within(..start.len() - 1, 1);
     start[0] = 0;
@@ -188,7 +131,7 @@ pub(crate) fn sort_by_cell(keys: &[u32], cells: usize, start: &mut Vec<u32>, ord
 
 #[cfg(test)]
 mod tests {
-    use super::{Computed, count_cells, scatter_order, sort_by_cell};
+    use super::{count_cells, scatter_order, sort_by_cell};
 
     /// The split sort is the serial one, on keys in order, scattered, and crowded into a few
     /// cells, past the parallel threshold.
@@ -227,14 +170,5 @@ mod tests {
         let sorted: Vec<u32> = expected.iter().map(|&i| keys[i as usize]).collect();
         count_cells(&sorted[..], 13, &mut start);
         assert!(scatter_order(&sorted[..], &mut start, &mut order));
-        // Computed keys, a block at a time, give the same order as stored ones.
-        let computed = Computed {
-            n: keys.len(),
-            write: |r: core::ops::Range<usize>, out: &mut [u32]| out.copy_from_slice(&keys[r]),
-        };
-        let (mut start2, mut order2) = (Vec::new(), Vec::new());
-        count_cells(&computed, 13, &mut start2);
-        scatter_order(&computed, &mut start2, &mut order2);
-        assert_eq!(order2, expected);
     }
 }

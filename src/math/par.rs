@@ -139,7 +139,10 @@ pub(crate) fn for_chunks_zip<A: Send, B: Send, C: Send>(
     (a, b, c): (&mut [A], &mut [B], &mut [C]),
     work: impl Fn(usize, &mut [A], &mut [B], &mut [C]) + Sync,
 ) {
-    assert!(a.len() == b.len() && b.len() == c.len(), "slices of one length");
+    assert!(
+        a.len() == b.len() && b.len() == c.len(),
+        "slices of one length"
+    );
     if !parallel(a.len()) {
         work(0, a, b, c);
         return;

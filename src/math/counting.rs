@@ -1,6 +1,6 @@
 //! The one counting sort of the crate: items by cell key, stable within a cell, in O(n + cells)
-//! over flat arrays of keys. The uniform grid sorts the pools with it every tick under the grid method;
-//! the adaptive method sorts copies of each pair's particles into its fine grids.
+//! over flat arrays of keys. The uniform grid sorts the pools with it every tick under the grid
+//! method; the adaptive method sorts copies of each pair's particles into its fine grids.
 
 /// Counts the items into `start` (`cells + 1` entries), so that afterwards
 /// `start[c]..start[c + 1]` is where cell `c`'s items go in cell order.
@@ -61,13 +61,17 @@ pub(crate) fn scatter_order(keys: &[u32], start: &mut [u32], order: &mut Vec<u32
 /// The most parts [`sort_by_cell`] splits the cells into.
 const MAX_PARTS: usize = 16;
 
+/// From how many items [`sort_by_cell`] splits the work: every part reads every key, which
+/// measured slower than one thread at 2 × 100,000 particles and faster at 2 × 1,000,000.
+pub(crate) const SPLIT_SORT_MIN: usize = 256 * 1024;
+
 /// [`count_cells`] then [`scatter_order`] of stored `keys` (all below `cells`), split by cell
-/// range over the compute pool's threads from [`PARALLEL_MIN`](super::par::PARALLEL_MIN) items
-/// on: each thread reads every key but counts and places only the items of its own cells, so it
-/// writes only its own parts of `start` and `order`. The result is the serial sort's.
+/// range over the compute pool's threads from [`SPLIT_SORT_MIN`] items on: each thread reads
+/// every key but counts and places only the items of its own cells, so it writes only its own
+/// parts of `start` and `order`. The result is the serial sort's.
 pub(crate) fn sort_by_cell(keys: &[u32], cells: usize, start: &mut Vec<u32>, order: &mut Vec<u32>) {
     let n = keys.len();
-    let parts = if super::par::parallel(n) {
+    let parts = if super::par::parallel(n) && n >= SPLIT_SORT_MIN {
         super::par::threads().clamp(1, MAX_PARTS).min(cells)
     } else {
         1
@@ -137,7 +141,7 @@ mod tests {
     /// cells, past the parallel threshold.
     #[test]
     fn the_split_sort_is_the_serial_sort() {
-        let n = 3 * crate::math::par::PARALLEL_MIN + 17;
+        let n = super::SPLIT_SORT_MIN + 17;
         for (cells, spread) in [(1000usize, 1u64), (70_001, 7919), (5, 3)] {
             let keys: Vec<u32> = (0..n as u64)
                 .map(|i| ((i * spread + i / 3) % cells as u64) as u32)

@@ -107,12 +107,12 @@ const AVX2: u8 = 1;
 /// touch ([`Touched`]).
 pub(crate) trait Sink {
     /// One block, with the kernels of `TIER`.
-    fn block<const TIER: u8>(&mut self, k: &Block, b: &Lanes);
+    fn block<const TIER: u8>(&mut self, k: Block, b: &Lanes);
 }
 
 impl Sink for Writer<'_> {
     #[inline(always)]
-    fn block<const TIER: u8>(&mut self, k: &Block, b: &Lanes) {
+    fn block<const TIER: u8>(&mut self, k: Block, b: &Lanes) {
         match TIER {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: reached only from `scan_avx2`, which runs only where the CPU has AVX2 and
@@ -133,7 +133,7 @@ pub(crate) struct Touched<'a> {
 
 impl Sink for Touched<'_> {
     #[inline(always)]
-    fn block<const TIER: u8>(&mut self, k: &Block, b: &Lanes) {
+    fn block<const TIER: u8>(&mut self, k: Block, b: &Lanes) {
         let mask = match TIER {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as for the writer's blocks.
@@ -157,7 +157,14 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
     range: core::ops::Range<usize>,
     sink: &mut S,
 ) {
-    let lanes = &b.lanes;
+    // The four arrays cut to one length, so that the compiler checks a block's bounds once.
+    let len = b.lanes.x.len();
+    let lanes = &Lanes {
+        x: &b.lanes.x[..len],
+        y: &b.lanes.y[..len],
+        r: &b.lanes.r[..len],
+        index: &b.lanes.index[..len],
+    };
     visit_rows::<SAME, MAP_A>(
         geometry,
         a,
@@ -176,7 +183,7 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
                     base,
                     valid,
                 };
-                sink.block::<TIER>(&block, lanes);
+                sink.block::<TIER>(block, lanes);
                 base += LANES;
             }
         },
@@ -185,6 +192,7 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
 
 /// One block: particle `p` (radius `r`, reported as `id_a`) against the entries
 /// `base..base + LANES`, of which the lanes set in `valid` belong to the run.
+#[derive(Clone, Copy)]
 pub(crate) struct Block {
     p: Vec2,
     r: f32,
@@ -196,21 +204,21 @@ pub(crate) struct Block {
 impl Block {
     /// The block's `N` entries of one of the side's arrays.
     #[inline(always)]
-    fn of<'a, T, const N: usize>(&self, v: &'a [T]) -> &'a [T; N] {
+    fn of<'a, T, const N: usize>(self, v: &'a [T]) -> &'a [T; N] {
         v[self.base..self.base + N].try_into().unwrap()
     }
 }
 
 /// The portable block kernel: each lane written, the touching ones kept.
 #[inline(always)]
-fn block_baseline(k: &Block, b: &Lanes, out: &mut Writer) {
+fn block_baseline(k: Block, b: &Lanes, out: &mut Writer) {
     let ids: &[_; LANES] = k.of(b.index);
     out.put_masked(mask_baseline(k, b), k.id_a, |l| ids[l]);
 }
 
 /// The portable block test: the mask of the touching lanes in the run.
 #[inline(always)]
-fn mask_baseline(k: &Block, b: &Lanes) -> u32 {
+fn mask_baseline(k: Block, b: &Lanes) -> u32 {
     let (x, y, r): (&[_; LANES], &[_; LANES], &[_; LANES]) = (k.of(b.x), k.of(b.y), k.of(b.r));
     let mut mask = 0u32;
     for l in 0..LANES {
@@ -271,7 +279,7 @@ mod x86 {
     /// touching lanes in the run and the block's reported indices.
     #[target_feature(enable = "avx2")]
     #[inline]
-    pub(super) fn test(k: &Block, b: &super::Lanes) -> (u32, __m256i) {
+    pub(super) fn test(k: Block, b: &super::Lanes) -> (u32, __m256i) {
         let (x, y, r, ids): (&[_; LANES], &[_; LANES], &[_; LANES], &[_; LANES]) =
             (k.of(b.x), k.of(b.y), k.of(b.r), k.of(b.index));
         // SAFETY: each array is `LANES` = 8 elements of 4 bytes, the 32 bytes a load reads.
@@ -295,7 +303,7 @@ mod x86 {
     /// `a`'s index into pairs.
     #[target_feature(enable = "avx2,popcnt")]
     #[inline]
-    pub(super) fn block_avx2(k: &Block, b: &super::Lanes, out: &mut Writer) {
+    pub(super) fn block_avx2(k: Block, b: &super::Lanes, out: &mut Writer) {
         let (mask, ids) = test(k, b);
         let shifts = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
         let order = _mm256_srlv_epi32(_mm256_set1_epi32(PACK[mask as usize] as i32), shifts);
@@ -357,7 +365,7 @@ mod tests {
                         .map(|l| (9, index[l]))
                         .collect();
                     let mut piece = Piece::default();
-                    kernel(&block, &lanes, &mut piece.append());
+                    kernel(block, &lanes, &mut piece.append());
                     let out: Vec<(u32, u32)> = piece.packed().iter().map(|&v| unpack(v)).collect();
                     assert_eq!(
                         out, expected,
@@ -374,7 +382,7 @@ mod tests {
         assert!(kept > 0 && dropped > 0, "kept {kept}, dropped {dropped}");
     }
 
-    type Kernel = fn(&Block, &Lanes, &mut Writer);
+    type Kernel = fn(Block, &Lanes, &mut Writer);
 
     /// The kernels this CPU can run, with their widths.
     fn kernels() -> Vec<(Kernel, usize)> {
@@ -382,7 +390,7 @@ mod tests {
         #[cfg(target_arch = "x86_64")]
         {
             #[allow(unsafe_code)]
-            fn avx2(k: &Block, b: &Lanes, p: &mut Writer) {
+            fn avx2(k: Block, b: &Lanes, p: &mut Writer) {
                 // SAFETY: listed only where the CPU has AVX2.
                 unsafe { super::x86::block_avx2(k, b, p) }
             }

@@ -204,7 +204,7 @@ pub(crate) struct Block {
 impl Block {
     /// The block's `N` entries of one of the side's arrays.
     #[inline(always)]
-    fn of<'a, T, const N: usize>(self, v: &'a [T]) -> &'a [T; N] {
+    fn of<T, const N: usize>(self, v: &[T]) -> &[T; N] {
         v[self.base..self.base + N].try_into().unwrap()
     }
 }

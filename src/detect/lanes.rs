@@ -177,7 +177,8 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
                 // The lanes past the run's end are tested too, and dropped by `valid`.
                 let valid = (1u32 << (to - base).min(LANES)) - 1;
                 let block = Block {
-                    p,
+                    x: p.x,
+                    y: p.y,
                     r,
                     id_a,
                     base,
@@ -190,11 +191,12 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
     );
 }
 
-/// One block: particle `p` (radius `r`, reported as `id_a`) against the entries
+/// One block: the particle at `(x, y)` (radius `r`, reported as `id_a`) against the entries
 /// `base..base + LANES`, of which the lanes set in `valid` belong to the run.
 #[derive(Clone, Copy)]
 pub(crate) struct Block {
-    p: Vec2,
+    x: f32,
+    y: f32,
     r: f32,
     id_a: u32,
     base: usize,
@@ -222,7 +224,7 @@ fn mask_baseline(k: Block, b: &Lanes) -> u32 {
     let (x, y, r): (&[_; LANES], &[_; LANES], &[_; LANES]) = (k.of(b.x), k.of(b.y), k.of(b.r));
     let mut mask = 0u32;
     for l in 0..LANES {
-        mask |= (touching(k.p, k.r, Vec2::new(x[l], y[l]), r[l]) as u32) << l;
+        mask |= (touching(Vec2::new(k.x, k.y), k.r, Vec2::new(x[l], y[l]), r[l]) as u32) << l;
     }
     mask & k.valid
 }
@@ -291,8 +293,8 @@ mod x86 {
                 _mm256_loadu_si256(ids.as_ptr().cast()),
             )
         };
-        let dx = _mm256_sub_ps(_mm256_set1_ps(k.p.x), x);
-        let dy = _mm256_sub_ps(_mm256_set1_ps(k.p.y), y);
+        let dx = _mm256_sub_ps(_mm256_set1_ps(k.x), x);
+        let dy = _mm256_sub_ps(_mm256_set1_ps(k.y), y);
         let d2 = _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy));
         let reach = _mm256_add_ps(_mm256_set1_ps(k.r), r);
         let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(d2, _mm256_mul_ps(reach, reach));
@@ -353,7 +355,8 @@ mod tests {
             for (kernel, width) in kernels() {
                 for valid in 0..1u32 << width {
                     let block = Block {
-                        p,
+                        x: p.x,
+                        y: p.y,
                         r: r_a,
                         id_a: 9,
                         base: 0,

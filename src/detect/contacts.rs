@@ -4,7 +4,7 @@
 use bevy::prelude::*;
 
 use super::adaptive::AdaptiveCells;
-use super::exact::grid_contacts_range;
+use super::exact::{grid_contacts_range, grid_touch_range};
 use super::grid::ParticleGrid;
 use super::list::ContactList;
 use super::naive::naive_contacts;
@@ -228,9 +228,9 @@ fn find_into(
 }
 
 /// Which particles of `pa` touch `pb` (different systems), into the bitset `touched`, with an
-/// exact `method`; returns the number of contacts. The adaptive method marks them as it scans;
-/// the others list the pairs in `scratch` and mark from the list, so every method gives the same
-/// bits.
+/// exact `method`; returns the number of contacts. The grid and adaptive methods mark them as
+/// they scan; naive lists the pairs in `scratch` and marks from the list: every method gives the
+/// same bits.
 #[allow(clippy::too_many_arguments)]
 fn touch_into(
     method: DetectionMethod,
@@ -261,6 +261,14 @@ fn touch_into(
         let cells = &*table;
         let (pos, size) = (pa.positions(), pa.sizes());
         return chunked_bits(n, touched, |r, words| cells.touch(&g, pos, size, r, words));
+    }
+    if method == DetectionMethod::Grid {
+        if !grid.is_sorted() || pb.is_empty() {
+            return 0;
+        }
+        return chunked_bits(n, touched, |r, words| {
+            grid_touch_range(grid, (pa, b, pb), r, words)
+        });
     }
     find_into(method, grid, bounds, table, a, pa, b, pb, scratch);
     for (i, _) in scratch.iter() {

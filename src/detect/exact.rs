@@ -2,7 +2,7 @@
 
 use super::grid::ParticleGrid;
 use super::list::Piece;
-use super::window::{Runs, Side, scan_range};
+use super::window::{Runs, Side, scan_range, touch_range};
 use crate::sim::ParticlePool;
 
 /// Every contacting pair between systems `a` and `b` (registry indices) on a sorted grid. With
@@ -53,14 +53,26 @@ pub(crate) fn grid_contacts_range(
     }
 }
 
-fn scan<const SAME: bool>(
+/// Which of the particles `range` of `a` touch any of `b` (another system) on a sorted grid:
+/// bit `i - range.start` of `words`; returns the number of contacts.
+pub(crate) fn grid_touch_range(
     grid: &ParticleGrid,
-    b: usize,
-    pa: &ParticlePool,
-    pb: &ParticlePool,
+    (pa, b, pb): (&ParticlePool, usize, &ParticlePool),
     range: core::ops::Range<usize>,
-    out: &mut Piece,
-) {
+    words: &mut [u64],
+) -> u64 {
+    assert!(grid.is_sorted(), "grid_touch_range needs a sorted grid");
+    let (a, runs, half_b) = sides(grid, pa, b, pb);
+    touch_range(&grid.geometry(), a, &runs, half_b, range, words)
+}
+
+/// The pools as the scan reads them: `a`'s side, `b`'s cell runs, the bound of `b`'s radii.
+fn sides<'a>(
+    grid: &'a ParticleGrid,
+    pa: &'a ParticlePool,
+    b: usize,
+    pb: &'a ParticlePool,
+) -> (Side<'a>, Runs<'a>, f32) {
     let runs = Runs {
         start: grid.starts(b),
         side: Side {
@@ -76,6 +88,17 @@ fn scan<const SAME: bool>(
         ext_scale: 0.5,
         index: &[],
     };
-    let half_b = 0.5 * grid.max_size(b);
-    scan_range::<SAME, false, false>(&grid.geometry(), a, &runs, half_b, range, out);
+    (a, runs, 0.5 * grid.max_size(b))
+}
+
+fn scan<const SAME: bool>(
+    grid: &ParticleGrid,
+    b: usize,
+    pa: &ParticlePool,
+    pb: &ParticlePool,
+    range: core::ops::Range<usize>,
+    out: &mut Piece,
+) {
+    let (a, runs, half_b) = sides(grid, pa, b, pb);
+    scan_range::<SAME>(&grid.geometry(), a, &runs, half_b, range, out);
 }

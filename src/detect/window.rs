@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 
 use super::contact::touching;
-use super::list::{Piece, Writer};
+use super::list::Piece;
 use crate::math::CellGeometry;
 
 /// Particles as the scan reads them: positions, extents (times `ext_scale` = radii) and the
@@ -65,12 +65,11 @@ crate::math::simd::dispatch! {
 
 crate::math::simd::dispatch! {
     /// The contacts of the particles `range` of side `a` against the cell runs `b` on
-    /// `geometry`, where `half_b` bounds `b`'s radii. An entry is reported as its position in
-    /// its side, or with `MAP_A` / `MAP_B` as its side's `index`. The scan of the grid method,
-    /// over the pools themselves (adaptive's structure-of-arrays copies have their own kernels,
-    /// [`scan_lanes`](super::lanes::scan_lanes)), in AVX2 where the CPU has it: the tests are the
-    /// same operations either way, so the contacts are too.
-    pub(crate) fn scan_range<const SAME: bool, const MAP_A: bool, const MAP_B: bool>(
+    /// `geometry`, where `half_b` bounds `b`'s radii, each reported by its positions in its side.
+    /// The scan of the grid method, over the pools themselves (adaptive's structure-of-arrays
+    /// copies have their own kernels, [`scan_lanes`](super::lanes::scan_lanes)), in AVX2 where
+    /// the CPU has it: the tests are the same operations either way, so the contacts are too.
+    pub(crate) fn scan_range<const SAME: bool>(
         geometry: &CellGeometry,
         a: Side,
         b: &Runs,
@@ -78,11 +77,38 @@ crate::math::simd::dispatch! {
         range: core::ops::Range<usize>,
         out: &mut Piece,
     ) {
-        let id_b = |j: usize| if MAP_B { b.side.index[j] } else { j as u32 };
         let mut out = out.append();
-        visit_rows::<SAME, MAP_A>(geometry, a, b.start, half_b, range, |p, r, id_a, from, to| {
-            scan_run(p, r, b, from, to, id_a, &id_b, &mut out)
+        visit_rows::<SAME, false>(geometry, a, b.start, half_b, range, |p, r, id_a, from, to| {
+            run_masks(p, r, b, from, to, |base, mask| {
+                out.put_masked(mask, id_a, |k| (base + k) as u32)
+            })
         });
+    }
+}
+
+crate::math::simd::dispatch! {
+    /// Which of the particles `range` of side `a` touch any of the runs `b` (another system):
+    /// bit `i - range.start` of `words` (zeroed, covering the range); returns the number of
+    /// contacts, as [`scan_range`] would list them.
+    pub(crate) fn touch_range(
+        geometry: &CellGeometry,
+        a: Side,
+        b: &Runs,
+        half_b: f32,
+        range: core::ops::Range<usize>,
+        words: &mut [u64],
+    ) -> u64 {
+        let (first, mut count) = (range.start, 0u64);
+        visit_rows::<false, false>(geometry, a, b.start, half_b, range, |p, r, id_a, from, to| {
+            let mut any = 0u32;
+            run_masks(p, r, b, from, to, |_, mask| {
+                count += mask.count_ones() as u64;
+                any |= mask;
+            });
+            let i = id_a as usize - first;
+            words[i / 64] |= ((any != 0) as u64) << (i % 64);
+        });
+        count
     }
 }
 
@@ -146,21 +172,11 @@ fn scan_window<const SAME: bool>(
 pub(crate) const LANES: usize = 8;
 
 /// Tests `p` (radius `r`) against `b`'s entries `from..to`, in blocks of [`LANES`] with the
-/// lanes past `to` masked off: every lane is tested and written, and the hits kept, with no
+/// lanes past `to` masked off, calling `hits(base, mask)` with each block's touching lanes: no
 /// branch on a test's outcome. The blocks read whole arrays of `LANES` entries (past `to` within
-/// the slice); the last few entries of the slice go one by one.
-#[allow(clippy::too_many_arguments)]
+/// the slice); the last few entries of the slice go one by one (`hits(j, hit)`).
 #[inline(always)]
-fn scan_run(
-    p: Vec2,
-    r: f32,
-    b: &Runs,
-    from: usize,
-    to: usize,
-    id_a: u32,
-    id_b: &impl Fn(usize) -> u32,
-    out: &mut Writer,
-) {
+fn run_masks(p: Vec2, r: f32, b: &Runs, from: usize, to: usize, mut hits: impl FnMut(usize, u32)) {
     let mut base = from;
     let whole = b
         .side
@@ -176,11 +192,11 @@ fn scan_run(
             let hit = touching(p, r, q[k], b.side.ext_scale * e[k]) & (base + k < to);
             mask |= (hit as u32) << k;
         }
-        out.put_masked(mask, id_a, |k| id_b(base + k));
+        hits(base, mask);
         base += LANES;
     }
     for j in base..to {
         let hit = touching(p, r, b.side.pos[j], b.side.ext_scale * b.side.ext[j]);
-        out.push(hit, id_a, id_b(j));
+        hits(j, hit as u32);
     }
 }

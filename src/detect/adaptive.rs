@@ -9,6 +9,7 @@ use super::window::Side;
 use crate::math::counting::sort_by_cell;
 use crate::math::par::{for_chunks_mut, for_chunks_zip};
 use crate::math::{CellGeometry, keys_into};
+use crate::sim::ParticlePool;
 
 /// One system counting-sorted into a fine grid: sorted copies of the coordinates and radii as
 /// separate arrays (so the contact loop reads memory in order, a block of candidates in one
@@ -122,7 +123,7 @@ impl AdaptiveCells {
 /// (particles outside go to the border cells), `same` for a system against itself (each
 /// unordered pair once).
 ///
-/// Both sides are counting-sorted into a grid whose cell side is the largest contact distance of
+/// The searched side is counting-sorted into a grid whose cell side is the largest contact distance of
 /// the pair (`max r_a + max r_b`, widened only where the grid would have more cells than a quarter
 /// of the particles), so a particle's search window spans at most 3 × 3 cells and the candidates track
 /// the true neighbour density however concentrated a system is and whatever cell size the game
@@ -185,6 +186,28 @@ impl AdaptiveCells {
         Some(FineGrid { layout, half_b })
     }
 
+    /// [`build`](Self::build) for two pools, with the pools' bounds of their sizes (no scan of
+    /// the sizes every tick).
+    pub(crate) fn build_pools(
+        &mut self,
+        bounds: Rect,
+        pa: &ParticlePool,
+        pb: &ParticlePool,
+        same: bool,
+    ) -> Option<FineGrid> {
+        let (a, b) = ((pa.positions(), pa.sizes()), (pb.positions(), pb.sizes()));
+        self.build(
+            bounds,
+            a.0,
+            a.1,
+            pa.size_bound(),
+            b.0,
+            b.1,
+            pb.size_bound(),
+            same,
+        )
+    }
+
     /// The contacts of the particles `range` of `a` (see [`adaptive_contacts`]): of its sorted
     /// copy for a system against itself, of its pool (`a_pos`, `a_size`) otherwise.
     pub(crate) fn scan(
@@ -200,14 +223,8 @@ impl AdaptiveCells {
             scan_fine::<true>(g, &self.a, &self.a, range, out);
             return;
         }
-        let fb = &self.b;
-        let a = Side {
-            pos: a_pos,
-            ext: a_size,
-            ext_scale: 0.5,
-            index: &[],
-        };
-        scan_lanes::<false, false>(&g.layout, a, &fb.runs(), g.half_b, range, out);
+        let a = Side::of_pool(a_pos, a_size);
+        scan_lanes::<false, false>(&g.layout, a, &self.b.runs(), g.half_b, range, out);
     }
 }
 
@@ -223,12 +240,7 @@ impl AdaptiveCells {
         range: core::ops::Range<usize>,
         words: &mut [u64],
     ) -> u64 {
-        let a = Side {
-            pos: a_pos,
-            ext: a_size,
-            ext_scale: 0.5,
-            index: &[],
-        };
+        let a = Side::of_pool(a_pos, a_size);
         touch_lanes(&g.layout, a, &self.b.runs(), g.half_b, range, words)
     }
 }

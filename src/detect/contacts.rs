@@ -206,17 +206,7 @@ fn find_into(
             }
         }
         DetectionMethod::Adaptive => {
-            // The pools keep a bound of their sizes: no scan of the sizes every tick.
-            let Some(g) = table.build(
-                bounds,
-                pa.positions(),
-                pa.sizes(),
-                pa.size_bound(),
-                pb.positions(),
-                pb.sizes(),
-                pb.size_bound(),
-                same,
-            ) else {
+            let Some(g) = table.build_pools(bounds, pa, pb, same) else {
                 return;
             };
             let cells = &*table;
@@ -246,16 +236,7 @@ fn touch_into(
     touched.clear();
     touched.resize(n.div_ceil(64), 0);
     if method == DetectionMethod::Adaptive {
-        let Some(g) = table.build(
-            bounds,
-            pa.positions(),
-            pa.sizes(),
-            pa.size_bound(),
-            pb.positions(),
-            pb.sizes(),
-            pb.size_bound(),
-            false,
-        ) else {
+        let Some(g) = table.build_pools(bounds, pa, pb, false) else {
             return 0;
         };
         let cells = &*table;

@@ -75,19 +75,9 @@ fn sides<'a>(
 ) -> (Side<'a>, Runs<'a>, f32) {
     let runs = Runs {
         start: grid.starts(b),
-        side: Side {
-            pos: pb.positions(),
-            ext: pb.sizes(),
-            ext_scale: 0.5,
-            index: &[],
-        },
+        side: Side::of_pool(pb.positions(), pb.sizes()),
     };
-    let a = Side {
-        pos: pa.positions(),
-        ext: pa.sizes(),
-        ext_scale: 0.5,
-        index: &[],
-    };
+    let a = Side::of_pool(pa.positions(), pa.sizes());
     (a, runs, 0.5 * grid.max_size(b))
 }
 

@@ -20,6 +20,18 @@ pub(crate) struct Side<'a> {
     pub index: &'a [u32],
 }
 
+impl<'a> Side<'a> {
+    /// A pool's particles (positions and sizes), each reported as its position in the pool.
+    pub fn of_pool(pos: &'a [Vec2], sizes: &'a [f32]) -> Self {
+        Side {
+            pos,
+            ext: sizes,
+            ext_scale: 0.5,
+            index: &[],
+        }
+    }
+}
+
 /// A cell-sorted side: `start[c]..start[c + 1]` is cell `c`'s run in `side`.
 pub(crate) struct Runs<'a> {
     /// Cell starts (`cells + 1` entries).

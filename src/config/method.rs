@@ -13,8 +13,8 @@ pub enum DetectionMethod {
     /// Exact, on the uniform [`ParticleGrid`](crate::detect::ParticleGrid) with the configured cell size.
     #[default]
     Grid,
-    /// Exact, on grids whose cells are sized by the largest contact distance of each pair of
-    /// systems (not by the configured cell), with sorted copies of the particles: stays fast when
+    /// Exact, on grids whose rows and cells are sized by the largest contact distance of each pair
+    /// of systems (not by the configured cell), with sorted copies of the particles: stays fast when
     /// a system is concentrated in a few cells of the configured grid, and leaves the pools in
     /// their order.
     Adaptive,

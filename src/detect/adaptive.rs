@@ -92,17 +92,40 @@ impl FineCells {
     }
 }
 
-/// The cells of a fine grid: side `d` over `bounds`, coarsened if there would be more than
-/// `max_cells`.
-fn fine_layout(bounds: Rect, d: f32, max_cells: usize) -> CellGeometry {
+/// A fine grid's cell width, in contact distances: a window row's run (its `2d`, rounded out to
+/// whole cells) takes in at most half a contact distance beyond the window.
+const CELL_WIDTH: f32 = 0.25;
+
+/// The tallest a fine grid's row is, in contact distances: a window spans two or three rows.
+const MAX_ROW_HEIGHT: f32 = 2.0;
+
+/// The most particles of the searched side one window row holds at the mean density: a run of
+/// up to [`LANES`](super::window::LANES) is one block of tests, so a little under that keeps
+/// most rows to one block. Rows are made shorter than [`MAX_ROW_HEIGHT`] to keep to it.
+const ROW_FILL: f32 = 6.0;
+
+/// The cells of a fine grid for contacts within `d`, against `n` particles over `bounds`: rows
+/// of narrow cells ([`CELL_WIDTH`], [`MAX_ROW_HEIGHT`], [`ROW_FILL`]), against square cells of
+/// side `d` fewer rows a window and fewer blocks of tests. Where the particles are sparse, that
+/// is many empty cells, whose counts cost more than the tighter windows save: the cells are
+/// then widened to at most `2ρd²` (within ½ and 2) a particle, `ρ` the mean density. Measured
+/// on the 2 × 100k soup, against the best fixed cap, from `ρd²` = 0.014 to 1.4: within 5%.
+fn fine_layout(bounds: Rect, d: f32, n: usize) -> CellGeometry {
     let size = bounds.size();
-    let min_d = (size.x * size.y / max_cells as f32).sqrt();
-    let d = d.max(1e-6).max(min_d);
-    let cols = ((size.x / d).ceil() as u32).clamp(1, 1 << 15);
-    let rows = ((size.y / d).ceil() as u32).clamp(1, 1 << 15);
-    // The cell side actually used (>= d on both axes).
-    let side = (size.x / cols as f32).max(size.y / rows as f32).max(d);
-    CellGeometry::new(bounds, side)
+    let d = d.max(1e-6);
+    let width = CELL_WIDTH * d;
+    let density = n.max(1) as f32 / (size.x * size.y);
+    let height = (ROW_FILL / ((2.0 * d + width) * density)).min(MAX_ROW_HEIGHT * d);
+    let mut cell = Vec2::new(width, height);
+    let cells = size.x * size.y / (width * height);
+    let max_cells = n as f32 * (2.0 * density * d * d).clamp(0.5, 2.0) + 64.0;
+    if cells > max_cells {
+        cell *= (cells / max_cells).sqrt();
+    }
+    let cols = ((size.x / cell.x).ceil() as u32).clamp(1, 1 << 15);
+    let rows = ((size.y / cell.y).ceil() as u32).clamp(1, 1 << 15);
+    let cell = size / Vec2::new(cols as f32, rows as f32);
+    CellGeometry::try_rect(bounds, cell).unwrap_or_else(|| CellGeometry::new(bounds, d))
 }
 
 /// The fine grids of the adaptive method, kept between ticks (no allocation once warm).
@@ -123,12 +146,12 @@ impl AdaptiveCells {
 /// (particles outside go to the border cells), `same` for a system against itself (each
 /// unordered pair once).
 ///
-/// The searched side is counting-sorted into a grid whose cell side is the largest contact distance of
-/// the pair (`max r_a + max r_b`, widened only where the grid would have more cells than a quarter
-/// of the particles), so a particle's search window spans at most 3 × 3 cells and the candidates track
-/// the true neighbour density however concentrated a system is and whatever cell size the game
-/// configured. Particles of `a` are visited in cell order (empty cells cost nothing); each row of
-/// a particle's window is one contiguous run of `b`'s sorted copy.
+/// The searched side is counting-sorted into a grid of its own ([`fine_layout`]): rows about two
+/// contact distances (`max r_a + max r_b`) tall of cells a quarter of one wide, coarser only where
+/// the particles are sparse, so a particle's search window spans two or three rows and the
+/// candidates track the true neighbour density however concentrated a system is and whatever
+/// cell size the game configured. Each row of a particle's window is one contiguous run of `b`'s
+/// sorted copy.
 #[cfg(test)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn adaptive_contacts(
@@ -170,10 +193,8 @@ impl AdaptiveCells {
         }
         let half_b = 0.5 * b_max;
         let d = 0.5 * a_max + half_b;
-        let n = a_pos.len() + if same { 0 } else { b_pos.len() };
-        // About four particles a cell at most: finer grids cost more in per-cell work than they
-        // save (a cap of n/2 cells measured the same as n/4, with twice the count arrays).
-        let layout = fine_layout(bounds, d, n / 4 + 64);
+        let searched = if same { a_pos.len() } else { b_pos.len() };
+        let layout = fine_layout(bounds, d, searched);
         // Only the searched side is sorted: `a` is read from its pool, whose order is already
         // close to spatial (the pools are put in coarse-cell order every few ticks), which saves
         // a sorted copy of 16 bytes a particle. A system against itself needs its sorted copy
@@ -312,6 +333,63 @@ mod tests {
                 canonical(&mut naive);
                 assert!(!naive.is_empty());
                 assert_eq!(found, naive, "seed {seed}, same {same}");
+            }
+        }
+    }
+
+    /// `n` positions uniformly over `bounds`, all of size `size`.
+    fn uniform(n: usize, bounds: Rect, size: f32, seed: u64) -> (Vec<Vec2>, Vec<f32>) {
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+        (0..n)
+            .map(|_| {
+                let x = rng.random_range(bounds.min.x..bounds.max.x);
+                (
+                    Vec2::new(x, rng.random_range(bounds.min.y..bounds.max.y)),
+                    size,
+                )
+            })
+            .unzip()
+    }
+
+    #[test]
+    fn fine_cells_are_narrow_rows_when_dense_and_few_when_sparse() {
+        let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);
+        let d = 0.01;
+        // 1.4 particles a d² (the dense soup): cells a quarter of d wide, rows under 2d.
+        let dense = super::fine_layout(bounds, d, 28_000);
+        assert!((dense.cell_size - 0.25 * d).abs() < 1e-4, "{dense:?}");
+        assert!(dense.cell_height <= 2.0 * d + 1e-6, "{dense:?}");
+        assert!(dense.cell_height > dense.cell_size, "{dense:?}");
+        // 0.005 a d²: at most one cell for two particles (plus the floor of 64).
+        let sparse = super::fine_layout(bounds, d, 100);
+        assert!(sparse.cells() <= 100 / 2 + 64 + 16, "{sparse:?}");
+    }
+
+    #[test]
+    fn adaptive_contacts_are_the_naive_pairs_at_every_density() {
+        let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);
+        let mut cells = AdaptiveCells::default();
+        // From about 0.01 to 3 contacts a particle; a system against another and against itself.
+        for (k, n) in [30, 300, 3000, 9000].into_iter().enumerate() {
+            let (ap, asz) = uniform(n, bounds, 0.02, k as u64);
+            let (bp, bsz) = uniform(n, bounds, 0.015, 10 + k as u64);
+            for same in [false, true] {
+                let (bp, bsz) = if same { (&ap, &asz) } else { (&bp, &bsz) };
+                let mut found: Vec<(u32, u32)> = Vec::new();
+                adaptive_contacts(&mut cells, bounds, &ap, &asz, bp, bsz, same, &mut found);
+                let mut naive: Vec<(u32, u32)> = Vec::new();
+                naive_contacts(&ap, &asz, bp, bsz, same, &mut naive);
+                for v in [&mut found, &mut naive] {
+                    if same {
+                        v.iter_mut().for_each(|p| *p = (p.0.min(p.1), p.0.max(p.1)));
+                    }
+                    v.sort_unstable();
+                }
+                assert!(
+                    n < 300 || !naive.is_empty(),
+                    "n {n}: no contacts to compare"
+                );
+                assert_eq!(found, naive, "n {n}, same {same}");
             }
         }
     }

@@ -2,17 +2,20 @@
 
 use bevy::prelude::*;
 
-/// The cells of a uniform grid over a rectangle: `cols × rows` square cells of side `cell_size`
-/// from `origin`, numbered row-major. At most [`MAX_AXIS_CELLS`] a side and [`MAX_CELLS`] in all
+/// The cells of a uniform grid over a rectangle: `cols × rows` cells of `cell_size × cell_height`
+/// from `origin`, numbered row-major (square for [`new`](Self::new); the adaptive method's fine
+/// grids are rows of narrow cells). At most [`MAX_AXIS_CELLS`] a side and [`MAX_CELLS`] in all
 /// ([`IpsConfig::validate`](crate::config::IpsConfig::validate) refuses a finer grid).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CellGeometry {
     /// The lower-left corner of cell 0.
     pub origin: Vec2,
-    /// The side of a cell.
+    /// The width of a cell (its side, for square cells).
     pub cell_size: f32,
-    /// One over the cell side.
-    pub inv_cell: f32,
+    /// The height of a cell.
+    pub cell_height: f32,
+    /// One over the cell's width and height.
+    pub inv_cell: Vec2,
     /// Columns (at least 1).
     pub cols: u32,
     /// Rows (at least 1).
@@ -31,15 +34,22 @@ impl CellGeometry {
     /// [`MAX_AXIS_CELLS`] a side or [`MAX_CELLS`] in all (or the inputs are not finite and
     /// positive).
     pub fn try_new(bounds: Rect, cell_size: f32) -> Option<Self> {
-        let size = bounds.size() / cell_size;
+        Self::try_rect(bounds, Vec2::splat(cell_size))
+    }
+
+    /// The cells of `cell.x × cell.y` that cover `bounds`, with the limits of
+    /// [`try_new`](Self::try_new).
+    pub(crate) fn try_rect(bounds: Rect, cell: Vec2) -> Option<Self> {
+        let size = bounds.size() / cell;
         let ok = |n: f32| n.is_finite() && n > 0.0 && n <= MAX_AXIS_CELLS as f32;
-        if !(cell_size > 0.0 && ok(size.x) && ok(size.y)) {
+        if !(cell.x > 0.0 && cell.y > 0.0 && ok(size.x) && ok(size.y)) {
             return None;
         }
         let g = Self {
             origin: bounds.min,
-            cell_size,
-            inv_cell: 1.0 / cell_size,
+            cell_size: cell.x,
+            cell_height: cell.y,
+            inv_cell: 1.0 / cell,
             cols: (size.x.ceil() as u32).max(1),
             rows: (size.y.ceil() as u32).max(1),
         };
@@ -58,7 +68,8 @@ impl CellGeometry {
             Self::try_new(bounds, side).unwrap_or(Self {
                 origin: bounds.min,
                 cell_size: f32::INFINITY,
-                inv_cell: 0.0,
+                cell_height: f32::INFINITY,
+                inv_cell: Vec2::ZERO,
                 cols: 1,
                 rows: 1,
             })

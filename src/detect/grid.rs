@@ -1,6 +1,7 @@
 //! [`ParticleGrid`]: the uniform grid, rebuilt every tick by counting sort.
 
 use core::ops::Range;
+use std::sync::{Mutex, OnceLock, PoisonError};
 
 use bevy::prelude::*;
 
@@ -11,8 +12,13 @@ use crate::sim::{ParticlePool, PoolScratch};
 /// The cells of one particle system.
 #[derive(Debug, Default)]
 pub(crate) struct SystemCells {
-    /// `start[c]..start[c + 1]` is the range of cell `c` (after sorting) and its length the count.
-    pub start: Vec<u32>,
+    /// `start[c]..start[c + 1]` is the range of cell `c` (after sorting) and its length the count:
+    /// counted from the keys when first asked for after a rebuild (see [`starts`](Self::starts)).
+    start: OnceLock<Vec<u32>>,
+    /// The buffer of the last counts, for the next (no allocation once warm).
+    spare: Mutex<Vec<u32>>,
+    /// The grid's cells at the last rebuild.
+    cells: usize,
     /// The cell of every particle, in pool order.
     pub key: Vec<u32>,
     /// At least the largest particle size in the system this tick
@@ -82,6 +88,9 @@ pub struct ParticleGrid {
     geometry: CellGeometry,
     /// How the last rebuild ordered the pools.
     order: Order,
+    /// Whether a rebuild counts the cells at once, in the rebuild's parallel tasks, rather than
+    /// on the first [`starts`](Self::starts) (for a method whose rules read every cell's counts).
+    count_at_once: bool,
     pub(crate) systems: Vec<SystemCells>,
 }
 
@@ -127,7 +136,7 @@ impl ParticleGrid {
         let per_system: usize = self
             .systems
             .iter()
-            .map(|s| 4 * (s.start.capacity() + s.key.capacity()) + s.scratch.bytes())
+            .map(|s| 4 * (s.starts_capacity() + s.key.capacity()) + s.scratch.bytes())
             .sum();
         per_system
     }
@@ -155,22 +164,24 @@ impl ParticleGrid {
 
     /// The particles of `system` in `cell`.
     pub fn count(&self, system: usize, cell: usize) -> u32 {
-        let s = &self.systems[system].start;
+        let s = self.starts(system);
         s[cell + 1] - s[cell]
     }
 
     /// The index range of `system`'s particles in `cell`, valid when the grid
     /// [`is_sorted`](Self::is_sorted) (`None` otherwise).
     pub fn range(&self, system: usize, cell: usize) -> Option<Range<usize>> {
-        let s = &self.systems[system].start;
+        let s = self.starts(system);
         self.is_sorted()
             .then(|| s[cell] as usize..s[cell + 1] as usize)
     }
 
     /// The cell starts of `system`: `starts()[c]..starts()[c + 1]` is cell `c`'s range when
-    /// sorted, and the difference its count.
+    /// sorted, and the difference its count. Counted from the tick's keys on the first call after
+    /// a rebuild (an O(N + cells) pass), so a tick whose rules and game ask for no counts (the
+    /// adaptive method's) does not pay for them.
     pub fn starts(&self, system: usize) -> &[u32] {
-        &self.systems[system].start
+        self.systems[system].starts()
     }
 
     /// The cell of particle `index` of `system` this tick.
@@ -214,9 +225,9 @@ impl ParticleGrid {
         order: Order,
     ) {
         self.begin(bounds, cell_size, pools.len(), order);
-        let geometry = self.geometry;
+        let (geometry, count) = (self.geometry, self.count_at_once);
         let build = move |cells_of: &mut SystemCells, pool: &mut Option<&mut ParticlePool>| {
-            cells_of.build(pool.as_deref_mut(), &geometry, order);
+            cells_of.build(pool.as_deref_mut(), &geometry, order, count);
         };
         let total: usize = pools.iter().flatten().map(|p| p.len()).sum();
         if crate::math::par::parallel(total) && pools.len() > 1 {
@@ -236,6 +247,12 @@ impl ParticleGrid {
 
 impl ParticleGrid {
     /// Starts a rebuild over `bounds` with `cell_size` for `systems` systems.
+    /// Makes the next rebuilds count the cells at once (`true`) or on first use (`false`, the
+    /// default).
+    pub(crate) fn count_at_once(&mut self, on: bool) {
+        self.count_at_once = on;
+    }
+
     pub(crate) fn begin(&mut self, bounds: Rect, cell_size: f32, systems: usize, order: Order) {
         self.geometry = CellGeometry::new(bounds, cell_size);
         self.order = order;
@@ -244,28 +261,62 @@ impl ParticleGrid {
 
     /// Builds system `index` from `pool` (`None`: empty cells), after [`begin`](Self::begin).
     pub(crate) fn build_one(&mut self, index: usize, pool: Option<&mut ParticlePool>) {
-        let (geometry, order) = (self.geometry, self.order);
-        self.systems[index].build(pool, &geometry, order);
+        let (geometry, order, count) = (self.geometry, self.order, self.count_at_once);
+        self.systems[index].build(pool, &geometry, order, count);
     }
 }
 
 impl SystemCells {
-    /// Builds the cells of one system (`None`: a system without a pool, empty cells).
-    fn build(&mut self, pool: Option<&mut ParticlePool>, g: &CellGeometry, order: Order) {
+    /// Builds the cells of one system (`None`: a system without a pool, empty cells), counting
+    /// them at once with `count`.
+    fn build(
+        &mut self,
+        pool: Option<&mut ParticlePool>,
+        g: &CellGeometry,
+        order: Order,
+        count: bool,
+    ) {
+        if let Some(last) = self.start.take() {
+            *self.spare.get_mut().unwrap_or_else(PoisonError::into_inner) = last;
+        }
+        self.cells = g.cells();
         match pool {
             Some(pool) => build_system(self, pool, g, order),
             None => {
                 self.key.clear();
-                count_cells(&[], g.cells(), &mut self.start);
                 self.max_size = 0.0;
             }
         }
+        if count {
+            self.starts();
+        }
+    }
+
+    /// The cell starts, counted from the keys on the first call after a rebuild.
+    fn starts(&self) -> &[u32] {
+        self.start.get_or_init(|| {
+            let mut start =
+                core::mem::take(&mut *self.spare.lock().unwrap_or_else(PoisonError::into_inner));
+            count_cells(&self.key, self.cells, &mut start);
+            start
+        })
+    }
+
+    /// The keys, and the cell starts to change in place (counted first if they were not yet).
+    fn keys_and_starts_mut(&mut self) -> (&[u32], &mut [u32]) {
+        self.starts();
+        (&self.key, self.start.get_mut().expect("counted just above"))
+    }
+
+    /// The capacity of the starts' buffers.
+    fn starts_capacity(&self) -> usize {
+        let spare = self.spare.lock().unwrap_or_else(PoisonError::into_inner);
+        self.start.get().map_or(0, Vec::capacity) + spare.capacity()
     }
 }
 
 fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, order: Order) {
     let n = pool.len();
-    let cells = g.cells();
     // The key of every particle: the integrator's if they are valid for this grid (the two
     // buffers swap), otherwise computed here, branch-free.
     // Either way the pool's key buffer is then free until the next tick's integration: it is the
@@ -279,7 +330,6 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
         keys_into(g, pool.positions(), &mut s.key);
     }
     let key = &s.key[..];
-    count_cells(key, cells, &mut s.start);
     let sort = match order {
         Order::Sort => true,
         Order::Keep => false,
@@ -297,8 +347,10 @@ fn build_system(s: &mut SystemCells, pool: &mut ParticlePool, g: &CellGeometry, 
     if sort && n > 0 {
         // `order[destination] = source`, into the pool's key buffer.
         let mut order = core::mem::take(&mut pool.cell_keys.keys);
-        if !scatter_order(key, &mut s.start, &mut order) {
+        let (key, start) = s.keys_and_starts_mut();
+        if !scatter_order(key, start, &mut order) {
             pool.permute(&order, &mut s.scratch);
+            let key = &s.key[..];
             // The keys in the new order, gathered in place over the order (each entry is read
             // before it is overwritten); the old keys' buffer goes back to the pool.
             for o in order.iter_mut() {
@@ -431,6 +483,30 @@ mod tests {
         assert!(grid.range(0, 0).is_none());
         let total: u32 = (0..grid.cells()).map(|c| grid.count(0, c)).sum();
         assert_eq!(total as usize, a.len());
+    }
+
+    #[test]
+    fn counts_follow_each_rebuild_whether_counted_at_once_or_on_first_use() {
+        for at_once in [false, true] {
+            let mut grid = ParticleGrid::default();
+            grid.count_at_once(at_once);
+            // Read after the first rebuild, then a different pool and a different cell size.
+            for (seed, cell, n) in [(21, 0.05, 2000), (22, 0.05, 700), (23, 0.1, 900)] {
+                let mut a = pool(n, 0.02, seed);
+                grid.rebuild(BOUNDS, cell, &mut [Some(&mut a), None], false);
+                let mut counts = vec![0u32; grid.cells()];
+                a.positions()
+                    .iter()
+                    .for_each(|p| counts[grid.cell_of(*p)] += 1);
+                let counted: Vec<u32> = (0..grid.cells()).map(|c| grid.count(0, c)).collect();
+                assert_eq!(counted, counts, "seed {seed}, at once {at_once}");
+                assert_eq!(grid.starts(1).len(), grid.cells() + 1);
+                assert!(
+                    grid.starts(1).iter().all(|&s| s == 0),
+                    "no pool: empty cells"
+                );
+            }
+        }
     }
 
     #[test]

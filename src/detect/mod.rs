@@ -80,6 +80,10 @@ fn build_grid(
     } else {
         Order::SortIfScattered { tick: tick.0 }
     };
+    // The probabilistic rules read every cell's counts: count them in the rebuild's parallel
+    // tasks. The other methods' rules do not, so their counts wait for a reader (a game's, or a
+    // rule with a probabilistic kernel), and a tick without one does not pay for them.
+    grid.count_at_once(*method == DetectionMethod::Probabilistic);
     let total: usize = pools.iter().map(|(_, p)| p.len()).sum();
     if !crate::math::par::parallel(total) {
         // One system after the other, straight from the query: nothing allocated.

@@ -27,7 +27,7 @@ use crate::stats::StatsPlugin;
 /// | `Emit` | `update_registry` | refreshes [`SystemRegistry`](crate::sim::SystemRegistry) |
 /// | `Emit` | `emit_particles` | every [`Emitter`](crate::sim::Emitter) emits into its pool |
 /// | `Integrate` | `integrate_particles` | motion, ageing, deaths by age / bounds / invalid |
-/// | `BuildGrid` | `build_grid` | rebuilds [`ParticleGrid`](crate::detect::ParticleGrid) (skipped under `Independent`) |
+/// | `BuildGrid` | `build_grid` | rebuilds [`ParticleGrid`](crate::detect::ParticleGrid) (skipped under `Independent`; its counts wait for a reader except under `Grid` and `Probabilistic`) |
 /// | `BuildGrid` | `prepare_rules` | resolves [`ReactionRules`](crate::rules::ReactionRules) against the registry, asks for the contact pairs they need |
 /// | `Interact` | `detect_contacts` | fills [`ContactSet`](crate::detect::ContactSet) with the current exact [`DetectionMethod`] |
 /// | `Interact` ([`RuleSystems`](crate::schedule::RuleSystems)) | `run_builtin_rules` | the built-in rules write the [`ReactionBuffer`](crate::rules::ReactionBuffer); your own rule systems go here too |

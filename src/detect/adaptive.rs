@@ -96,28 +96,25 @@ impl FineCells {
 /// whole cells) takes in at most half a contact distance beyond the window.
 const CELL_WIDTH: f32 = 0.25;
 
-/// The tallest a fine grid's row is, in contact distances: a window spans two or three rows.
-const MAX_ROW_HEIGHT: f32 = 2.0;
-
-/// The most particles of the searched side one window row holds at the mean density: a run of
-/// up to [`LANES`](super::window::LANES) is one block of tests, so a little under that keeps
-/// most rows to one block. Rows are made shorter than [`MAX_ROW_HEIGHT`] to keep to it.
-const ROW_FILL: f32 = 6.0;
+/// A fine grid's row height, in contact distances: a window spans two rows (three when it
+/// straddles one), and at the dense soup's density (1.4 particles a `d²`) a row's run holds about
+/// six particles, one block of [`LANES`](super::window::LANES) tests. Rows sized by the mean
+/// density instead (shorter where denser) measured the same on uniform soups and 25% slower on
+/// fire and rain, whose concentrated fire the mean density says nothing of.
+const ROW_HEIGHT: f32 = 2.0;
 
 /// The cells of a fine grid for contacts within `d`, against `n` particles over `bounds`: rows
-/// of narrow cells ([`CELL_WIDTH`], [`MAX_ROW_HEIGHT`], [`ROW_FILL`]), against square cells of
-/// side `d` fewer rows a window and fewer blocks of tests. Where the particles are sparse, that
-/// is many empty cells, whose counts cost more than the tighter windows save: the cells are
-/// then widened to at most `2ρd²` (within ½ and 2) a particle, `ρ` the mean density. Measured
-/// on the 2 × 100k soup, against the best fixed cap, from `ρd²` = 0.014 to 1.4: within 5%.
+/// of narrow cells ([`CELL_WIDTH`], [`ROW_HEIGHT`]), against square cells of side `d` fewer rows
+/// a window and fewer blocks of tests. Where the particles are sparse, that is many empty cells,
+/// whose counts cost more than the tighter windows save: the cells are then widened to at most
+/// `2ρd²` (within ½ and 2) a particle, `ρ` the mean density. Measured on the 2 × 100k soup,
+/// against the best fixed cap, from `ρd²` = 0.014 to 1.4: within 5%.
 fn fine_layout(bounds: Rect, d: f32, n: usize) -> CellGeometry {
     let size = bounds.size();
     let d = d.max(1e-6);
-    let width = CELL_WIDTH * d;
     let density = n.max(1) as f32 / (size.x * size.y);
-    let height = (ROW_FILL / ((2.0 * d + width) * density)).min(MAX_ROW_HEIGHT * d);
-    let mut cell = Vec2::new(width, height);
-    let cells = size.x * size.y / (width * height);
+    let mut cell = Vec2::new(CELL_WIDTH, ROW_HEIGHT) * d;
+    let cells = size.x * size.y / (cell.x * cell.y);
     let max_cells = n as f32 * (2.0 * density * d * d).clamp(0.5, 2.0) + 64.0;
     if cells > max_cells {
         cell *= (cells / max_cells).sqrt();
@@ -355,10 +352,10 @@ mod tests {
     fn fine_cells_are_narrow_rows_when_dense_and_few_when_sparse() {
         let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);
         let d = 0.01;
-        // 1.4 particles a d² (the dense soup): cells a quarter of d wide, rows under 2d.
+        // 1.4 particles a d² (the dense soup): cells a quarter of d wide, rows 2d tall.
         let dense = super::fine_layout(bounds, d, 28_000);
         assert!((dense.cell_size - 0.25 * d).abs() < 1e-4, "{dense:?}");
-        assert!(dense.cell_height <= 2.0 * d + 1e-6, "{dense:?}");
+        assert!((dense.cell_height - 2.0 * d).abs() < 1e-4, "{dense:?}");
         assert!(dense.cell_height > dense.cell_size, "{dense:?}");
         // 0.005 a d²: at most one cell for two particles (plus the floor of 64).
         let sparse = super::fine_layout(bounds, d, 100);

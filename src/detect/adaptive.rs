@@ -290,7 +290,7 @@ mod tests {
     use crate::detect::naive::naive_contacts;
 
     /// `n` positions in a few tight clusters (the case adaptive cells are for) and sizes.
-    fn clustered(n: usize, seed: u64) -> (Vec<Vec2>, Vec<f32>) {
+    fn clustered(n: usize, seed: u64) -> Particles {
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
         let centres = [
             Vec2::new(-0.5, 0.1),
@@ -306,36 +306,52 @@ mod tests {
             .unzip()
     }
 
+    type Particles = (Vec<Vec2>, Vec<f32>);
+
+    /// Adaptive finds exactly naive's pairs between `a` and `b`, and of `a` against itself;
+    /// returns how many pairs naive found between `a` and `b`.
+    fn assert_naive_pairs(
+        cells: &mut AdaptiveCells,
+        bounds: Rect,
+        a: &Particles,
+        b: &Particles,
+        case: &str,
+    ) -> usize {
+        let mut between = 0;
+        for same in [false, true] {
+            let (bp, bsz) = if same { (&a.0, &a.1) } else { (&b.0, &b.1) };
+            let mut found: Vec<(u32, u32)> = Vec::new();
+            adaptive_contacts(cells, bounds, &a.0, &a.1, bp, bsz, same, &mut found);
+            let mut naive: Vec<(u32, u32)> = Vec::new();
+            naive_contacts(&a.0, &a.1, bp, bsz, same, &mut naive);
+            // A same-system pair may come in either order.
+            for v in [&mut found, &mut naive] {
+                if same {
+                    v.iter_mut().for_each(|p| *p = (p.0.min(p.1), p.0.max(p.1)));
+                }
+                v.sort_unstable();
+            }
+            assert_eq!(found, naive, "{case}, same {same}");
+            if !same {
+                between = naive.len();
+            }
+        }
+        between
+    }
+
     #[test]
     fn adaptive_contacts_are_the_naive_pairs() {
         let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);
         let mut cells = AdaptiveCells::default();
         for seed in 0..3 {
-            let (ap, asz) = clustered(1200, seed);
-            let (bp, bsz) = clustered(800, seed + 7);
-            for same in [false, true] {
-                let (bp, bsz) = if same { (&ap, &asz) } else { (&bp, &bsz) };
-                let mut found: Vec<(u32, u32)> = Vec::new();
-                adaptive_contacts(&mut cells, bounds, &ap, &asz, bp, bsz, same, &mut found);
-                let mut naive: Vec<(u32, u32)> = Vec::new();
-                naive_contacts(&ap, &asz, bp, bsz, same, &mut naive);
-                // A same-system pair may come in either order.
-                let canonical = |v: &mut Vec<(u32, u32)>| {
-                    if same {
-                        v.iter_mut().for_each(|p| *p = (p.0.min(p.1), p.0.max(p.1)));
-                    }
-                    v.sort_unstable();
-                };
-                canonical(&mut found);
-                canonical(&mut naive);
-                assert!(!naive.is_empty());
-                assert_eq!(found, naive, "seed {seed}, same {same}");
-            }
+            let (a, b) = (clustered(1200, seed), clustered(800, seed + 7));
+            let found = assert_naive_pairs(&mut cells, bounds, &a, &b, &format!("seed {seed}"));
+            assert!(found > 0);
         }
     }
 
     /// `n` positions uniformly over `bounds`, all of size `size`.
-    fn uniform(n: usize, bounds: Rect, size: f32, seed: u64) -> (Vec<Vec2>, Vec<f32>) {
+    fn uniform(n: usize, bounds: Rect, size: f32, seed: u64) -> Particles {
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
         (0..n)
             .map(|_| {
@@ -368,26 +384,10 @@ mod tests {
         let mut cells = AdaptiveCells::default();
         // From about 0.01 to 3 contacts a particle; a system against another and against itself.
         for (k, n) in [30, 300, 3000, 9000].into_iter().enumerate() {
-            let (ap, asz) = uniform(n, bounds, 0.02, k as u64);
-            let (bp, bsz) = uniform(n, bounds, 0.015, 10 + k as u64);
-            for same in [false, true] {
-                let (bp, bsz) = if same { (&ap, &asz) } else { (&bp, &bsz) };
-                let mut found: Vec<(u32, u32)> = Vec::new();
-                adaptive_contacts(&mut cells, bounds, &ap, &asz, bp, bsz, same, &mut found);
-                let mut naive: Vec<(u32, u32)> = Vec::new();
-                naive_contacts(&ap, &asz, bp, bsz, same, &mut naive);
-                for v in [&mut found, &mut naive] {
-                    if same {
-                        v.iter_mut().for_each(|p| *p = (p.0.min(p.1), p.0.max(p.1)));
-                    }
-                    v.sort_unstable();
-                }
-                assert!(
-                    n < 300 || !naive.is_empty(),
-                    "n {n}: no contacts to compare"
-                );
-                assert_eq!(found, naive, "n {n}, same {same}");
-            }
+            let a = uniform(n, bounds, 0.02, k as u64);
+            let b = uniform(n, bounds, 0.015, 10 + k as u64);
+            let found = assert_naive_pairs(&mut cells, bounds, &a, &b, &format!("n {n}"));
+            assert!(n < 300 || found > 0, "n {n}: no contacts to compare");
         }
     }
 }

@@ -246,13 +246,13 @@ impl ParticleGrid {
 }
 
 impl ParticleGrid {
-    /// Starts a rebuild over `bounds` with `cell_size` for `systems` systems.
     /// Makes the next rebuilds count the cells at once (`true`) or on first use (`false`, the
     /// default).
     pub(crate) fn count_at_once(&mut self, on: bool) {
         self.count_at_once = on;
     }
 
+    /// Starts a rebuild over `bounds` with `cell_size` for `systems` systems.
     pub(crate) fn begin(&mut self, bounds: Rect, cell_size: f32, systems: usize, order: Order) {
         self.geometry = CellGeometry::new(bounds, cell_size);
         self.order = order;

@@ -1,6 +1,6 @@
 //! The scan against a structure-of-arrays side (the adaptive method's sorted copies): a block of
-//! [`LANES`] candidates is tested with four vector loads, and its touching pairs are packed to
-//! the front and stored as one block, with no branch on any test. An AVX2 version runs where the
+//! [`LANES`] candidates is tested with three vector loads, and its touching pairs are packed to
+//! the front and stored as one block (or only counted and marked), with no branch on any test. An AVX2 version runs where the
 //! CPU has it (an AVX-512 version, 16 lanes with compressed stores, measured no faster); both do
 //! the same float operations in the same order as [`touching`], so they find exactly the same
 //! pairs.
@@ -9,7 +9,7 @@ use bevy::prelude::*;
 
 use super::contact::touching;
 use super::list::{Piece, Writer};
-use super::window::{LANES, Side, visit_rows};
+use super::window::{LANES, Side, WINDOW_BLOCK, Window, scan_window, windows};
 use crate::math::CellGeometry;
 
 /// A side's particles as separate arrays: coordinates, radii and the index each is reported as.
@@ -66,13 +66,16 @@ pub(crate) fn touch_lanes(
     range: core::ops::Range<usize>,
     words: &mut [u64],
 ) -> u64 {
+    let n = range.len();
     let mut touched = Touched {
         first: range.start,
         words,
         count: 0,
+        any: 0,
+        bits: 0,
     };
     scan_into::<false, false, _>(geometry, a, b, half_b, range, &mut touched);
-    touched.count
+    touched.finish(n)
 }
 
 /// Runs the scan with the widest block kernel the CPU has.
@@ -103,51 +106,79 @@ const BASELINE: u8 = 0;
 #[cfg(target_arch = "x86_64")]
 const AVX2: u8 = 1;
 
-/// What a scan does with each block: lists its pairs ([`Writer`]) or marks the particles that
-/// touch ([`Touched`]).
+/// What a scan does with each block's touching lanes: lists the pairs ([`Writer`]) or marks the
+/// particles that touch ([`Touched`]).
 pub(crate) trait Sink {
-    /// One block, with the kernels of `TIER`.
-    fn block<const TIER: u8>(&mut self, k: Block, b: &Lanes);
+    /// The block of particle `id_a` against the entries `base..base + LANES` of `b`: `mask`, its
+    /// touching lanes in the run, with the kernels of `TIER`.
+    fn hits<const TIER: u8>(&mut self, id_a: u32, base: usize, mask: u32, b: &Lanes);
+
+    /// After the last block of particle `id_a`.
+    #[inline(always)]
+    fn done(&mut self, _id_a: u32) {}
 }
 
 impl Sink for Writer<'_> {
     #[inline(always)]
-    fn block<const TIER: u8>(&mut self, k: Block, b: &Lanes) {
+    fn hits<const TIER: u8>(&mut self, id_a: u32, base: usize, mask: u32, b: &Lanes) {
         match TIER {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: reached only from `scan_avx2`, which runs only where the CPU has AVX2 and
-            // POPCNT (the block function's features are that function's).
+            // POPCNT (the function's features are that function's), and with `base + LANES`
+            // within `b` (see `scan_with`).
             #[allow(unsafe_code)]
-            AVX2 => unsafe { x86::block_avx2(k, b, self) },
-            _ => block_baseline(k, b, self),
+            AVX2 => unsafe { x86::put_avx2(id_a, base, mask, b, self) },
+            _ => {
+                let ids: &[u32; LANES] = b.index[base..base + LANES].try_into().unwrap();
+                self.put_masked(mask, id_a, |l| ids[l]);
+            }
         }
     }
 }
 
-/// Marks the particles of `a` that touch: bit `i - first` of `words`; counts the contacts.
+/// Marks the particles of `a` that touch: bit `i - first` of `words`; counts the contacts. The
+/// particles come in order, one after the other: a particle's blocks are or-ed into `any`, and
+/// the bits of the word under way gathered in `bits` and stored when the word is full (memory
+/// is written once a word, not once a block).
 pub(crate) struct Touched<'a> {
     first: usize,
     words: &'a mut [u64],
     count: u64,
+    any: u32,
+    bits: u64,
+}
+
+impl Touched<'_> {
+    /// Stores the last word's bits, after `n` particles; returns the number of contacts.
+    fn finish(self, n: usize) -> u64 {
+        if self.bits != 0 {
+            self.words[(n - 1) / 64] |= self.bits;
+        }
+        self.count
+    }
 }
 
 impl Sink for Touched<'_> {
     #[inline(always)]
-    fn block<const TIER: u8>(&mut self, k: Block, b: &Lanes) {
-        let mask = match TIER {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as for the writer's blocks.
-            #[allow(unsafe_code)]
-            AVX2 => unsafe { x86::test(k, b).0 },
-            _ => mask_baseline(k, b),
-        };
+    fn hits<const TIER: u8>(&mut self, _id_a: u32, _base: usize, mask: u32, _b: &Lanes) {
         self.count += mask.count_ones() as u64;
-        let i = k.id_a as usize - self.first;
-        self.words[i / 64] |= ((mask != 0) as u64) << (i % 64);
+        self.any |= mask;
+    }
+
+    #[inline(always)]
+    fn done(&mut self, id_a: u32) {
+        let i = id_a as usize - self.first;
+        self.bits |= ((self.any != 0) as u64) << (i % 64);
+        self.any = 0;
+        if i % 64 == 63 {
+            self.words[i / 64] |= self.bits;
+            self.bits = 0;
+        }
     }
 }
 
-/// [`scan_lanes`] with the block kernels of `TIER` (inlined into each tier's entry point).
+/// [`scan_lanes`] with the block kernels of `TIER` (inlined into each tier's entry point): for
+/// each particle, the rows of its window, each run tested in blocks of [`LANES`].
 #[inline(always)]
 fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
     geometry: &CellGeometry,
@@ -157,76 +188,90 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
     range: core::ops::Range<usize>,
     sink: &mut S,
 ) {
-    // The four arrays cut to one length, so that the compiler checks a block's bounds once.
-    let len = b.lanes.x.len();
+    // The four arrays cut to one length; a block starting below `last` reads within them (the
+    // padding of [`pad`] puts every run's end there or before).
+    let len = b.lanes.x.len().min(b.lanes.y.len()).min(b.lanes.r.len());
+    let len = len.min(b.lanes.index.len());
     let lanes = &Lanes {
         x: &b.lanes.x[..len],
         y: &b.lanes.y[..len],
         r: &b.lanes.r[..len],
         index: &b.lanes.index[..len],
     };
-    visit_rows::<SAME, MAP_A>(
-        geometry,
-        a,
-        b.start,
-        half_b,
-        range,
-        |p, r, id_a, from, to| {
-            let mut base = from;
-            while base < to {
-                // The lanes past the run's end are tested too, and dropped by `valid`.
-                let valid = (1u32 << (to - base).min(LANES)) - 1;
-                let block = Block {
-                    x: p.x,
-                    y: p.y,
-                    r,
-                    id_a,
-                    base,
-                    valid,
-                };
-                sink.block::<TIER>(block, lanes);
-                base += LANES;
+    let last = (len + 1).saturating_sub(LANES);
+    let cols = geometry.cols as usize;
+    let mut win = [Window::default(); WINDOW_BLOCK];
+    for first in range.clone().step_by(WINDOW_BLOCK) {
+        let end = (first + WINDOW_BLOCK).min(range.end);
+        let win = &mut win[..end - first];
+        let (pos, ext) = (&a.pos[first..end], &a.ext[first..end]);
+        windows(geometry, pos, ext, a.ext_scale, half_b, win);
+        for (k, ((w, p), &e)) in win.iter().zip(pos).zip(ext).enumerate() {
+            let i = first + k;
+            let probe = Probe {
+                x: p.x,
+                y: p.y,
+                r: a.ext_scale * e,
+            };
+            let id_a = if MAP_A { a.index[i] } else { i as u32 };
+            let mut run = |from: usize, to: usize| {
+                let to = to.min(last);
+                let mut base = from;
+                while base < to {
+                    let mask = block_mask::<TIER>(probe, base, to - base, lanes);
+                    sink.hits::<TIER>(id_a, base, mask, lanes);
+                    base += LANES;
+                }
+            };
+            if SAME {
+                scan_window::<true>(i, w, cols, b.start, run);
+            } else {
+                // Every row of the window: the run from its first cell to past its last.
+                let width = (w.hi.x - w.lo.x + 1) as usize;
+                let mut row = w.lo.y as usize * cols + w.lo.x as usize;
+                for _ in w.lo.y..=w.hi.y {
+                    run(b.start[row] as usize, b.start[row + width] as usize);
+                    row += cols;
+                }
             }
-        },
-    );
+            sink.done(id_a);
+        }
+    }
 }
 
-/// One block: the particle at `(x, y)` (radius `r`, reported as `id_a`) against the entries
-/// `base..base + LANES`, of which the lanes set in `valid` belong to the run.
+/// The particle a scan is testing: its centre and radius.
 #[derive(Clone, Copy)]
-pub(crate) struct Block {
+struct Probe {
     x: f32,
     y: f32,
     r: f32,
-    id_a: u32,
-    base: usize,
-    valid: u32,
 }
 
-impl Block {
-    /// The block's `N` entries of one of the side's arrays.
-    #[inline(always)]
-    fn of<T, const N: usize>(self, v: &[T]) -> &[T; N] {
-        v[self.base..self.base + N].try_into().unwrap()
+/// The lanes of the block of entries `base..base + LANES` of `b` that touch `p`, of the first
+/// `run` (the rest belong to other cells), with the kernels of `TIER`. `base + LANES` is within
+/// `b`'s arrays.
+#[inline(always)]
+fn block_mask<const TIER: u8>(p: Probe, base: usize, run: usize, b: &Lanes) -> u32 {
+    let valid = (1u32 << run.min(LANES)) - 1;
+    match TIER {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as for the writer's blocks; the caller keeps `base + LANES` within `b`.
+        #[allow(unsafe_code)]
+        AVX2 => unsafe { x86::mask_avx2(p, base, b) & valid },
+        _ => mask_baseline(p, base, b) & valid,
     }
 }
 
-/// The portable block kernel: each lane written, the touching ones kept.
+/// The portable block test: the mask of the touching lanes.
 #[inline(always)]
-fn block_baseline(k: Block, b: &Lanes, out: &mut Writer) {
-    let ids: &[_; LANES] = k.of(b.index);
-    out.put_masked(mask_baseline(k, b), k.id_a, |l| ids[l]);
-}
-
-/// The portable block test: the mask of the touching lanes in the run.
-#[inline(always)]
-fn mask_baseline(k: Block, b: &Lanes) -> u32 {
-    let (x, y, r): (&[_; LANES], &[_; LANES], &[_; LANES]) = (k.of(b.x), k.of(b.y), k.of(b.r));
+fn mask_baseline(p: Probe, base: usize, b: &Lanes) -> u32 {
+    let at = |v: &[f32]| -> [f32; LANES] { v[base..base + LANES].try_into().unwrap() };
+    let (x, y, r) = (at(b.x), at(b.y), at(b.r));
     let mut mask = 0u32;
     for l in 0..LANES {
-        mask |= (touching(Vec2::new(k.x, k.y), k.r, Vec2::new(x[l], y[l]), r[l]) as u32) << l;
+        mask |= (touching(Vec2::new(p.x, p.y), p.r, Vec2::new(x[l], y[l]), r[l]) as u32) << l;
     }
-    mask & k.valid
+    mask
 }
 
 /// For each 8-bit mask, the positions of its set bits in order, three bits each: the lane
@@ -257,7 +302,7 @@ mod x86 {
 
     use core::arch::x86_64::*;
 
-    use super::{AVX2, Block, LaneRuns, PACK, Sink, scan_with};
+    use super::{AVX2, LaneRuns, Lanes, PACK, Probe, Sink, scan_with};
     use crate::detect::list::Writer;
     use crate::detect::window::{LANES, Side};
     use crate::math::CellGeometry;
@@ -278,39 +323,45 @@ mod x86 {
 
     /// The block's tests, as [`touching`](crate::detect::contact::touching) does them:
     /// `(px − x)² + (py − y)² <= (r + r_b)²`, no fused multiply-add. Returns the mask of
-    /// touching lanes in the run and the block's reported indices.
+    /// touching lanes.
+    ///
+    /// # Safety
+    /// The CPU has AVX2, and `base + LANES` is within each of `b`'s arrays.
     #[target_feature(enable = "avx2")]
     #[inline]
-    pub(super) fn test(k: Block, b: &super::Lanes) -> (u32, __m256i) {
-        let (x, y, r, ids): (&[_; LANES], &[_; LANES], &[_; LANES], &[_; LANES]) =
-            (k.of(b.x), k.of(b.y), k.of(b.r), k.of(b.index));
-        // SAFETY: each array is `LANES` = 8 elements of 4 bytes, the 32 bytes a load reads.
-        let (x, y, r, ids) = unsafe {
+    pub(super) unsafe fn mask_avx2(p: Probe, base: usize, b: &Lanes) -> u32 {
+        debug_assert!(base + LANES <= b.x.len().min(b.y.len()).min(b.r.len()));
+        // SAFETY: the caller keeps the 8 floats from `base` within each array.
+        let (x, y, r) = unsafe {
             (
-                _mm256_loadu_ps(x.as_ptr()),
-                _mm256_loadu_ps(y.as_ptr()),
-                _mm256_loadu_ps(r.as_ptr()),
-                _mm256_loadu_si256(ids.as_ptr().cast()),
+                _mm256_loadu_ps(b.x.as_ptr().add(base)),
+                _mm256_loadu_ps(b.y.as_ptr().add(base)),
+                _mm256_loadu_ps(b.r.as_ptr().add(base)),
             )
         };
-        let dx = _mm256_sub_ps(_mm256_set1_ps(k.x), x);
-        let dy = _mm256_sub_ps(_mm256_set1_ps(k.y), y);
+        let dx = _mm256_sub_ps(_mm256_set1_ps(p.x), x);
+        let dy = _mm256_sub_ps(_mm256_set1_ps(p.y), y);
         let d2 = _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy));
-        let reach = _mm256_add_ps(_mm256_set1_ps(k.r), r);
+        let reach = _mm256_add_ps(_mm256_set1_ps(p.r), r);
         let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(d2, _mm256_mul_ps(reach, reach));
-        (_mm256_movemask_ps(hit) as u32 & k.valid, ids)
+        _mm256_movemask_ps(hit) as u32
     }
 
-    /// The AVX2 block: the kept indices permuted to the front by [`PACK`], then interleaved with
-    /// `a`'s index into pairs.
+    /// The AVX2 block's pairs: the kept indices permuted to the front by [`PACK`], then
+    /// interleaved with `a`'s index into pairs.
+    ///
+    /// # Safety
+    /// The CPU has AVX2 and POPCNT, and `base + LANES` is within `b.index`.
     #[target_feature(enable = "avx2,popcnt")]
     #[inline]
-    pub(super) fn block_avx2(k: Block, b: &super::Lanes, out: &mut Writer) {
-        let (mask, ids) = test(k, b);
+    pub(super) unsafe fn put_avx2(id_a: u32, base: usize, mask: u32, b: &Lanes, out: &mut Writer) {
+        debug_assert!(base + LANES <= b.index.len());
+        // SAFETY: the caller keeps the 8 indices from `base` within the array.
+        let ids = unsafe { _mm256_loadu_si256(b.index.as_ptr().add(base).cast()) };
         let shifts = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
         let order = _mm256_srlv_epi32(_mm256_set1_epi32(PACK[mask as usize] as i32), shifts);
         let kept = _mm256_permutevar8x32_epi32(ids, order);
-        let a = _mm256_set1_epi32(k.id_a as i32);
+        let a = _mm256_set1_epi32(id_a as i32);
         let (lo, hi) = (
             _mm256_unpacklo_epi32(a, kept),
             _mm256_unpackhi_epi32(a, kept),
@@ -328,12 +379,13 @@ mod x86 {
 
 #[cfg(test)]
 mod tests {
-    use super::{Block, LANES, Lanes, Piece, block_baseline};
-    use crate::detect::list::{Writer, unpack};
+    use super::{BASELINE, LANES, Lanes, Piece, Probe, Sink, block_mask};
+    use crate::detect::list::unpack;
     use bevy::math::Vec2;
 
-    /// Every kernel keeps exactly the pairs `touching` keeps, in lane order, for every mask of
-    /// valid lanes, at distances on both sides of the touching radius.
+    /// Every tier's kernels keep exactly the lanes `touching` keeps, in lane order: the mask of a
+    /// block for every run length and start, at distances on both sides of the touching radius,
+    /// and the pairs written for every mask.
     #[test]
     fn kernels_keep_the_touching_lanes_in_order() {
         let mut x: Vec<f32> = (0..2 * LANES).map(|l| 0.05 * l as f32).collect();
@@ -352,53 +404,79 @@ mod tests {
         let p = Vec2::new(0.33, 0.04);
         let (mut kept, mut dropped) = (0, 0);
         for r_a in [0.0, 0.05, 0.12, 0.3] {
-            for (kernel, width) in kernels() {
-                for valid in 0..1u32 << width {
-                    let block = Block {
-                        x: p.x,
-                        y: p.y,
-                        r: r_a,
-                        id_a: 9,
-                        base: 0,
-                        valid,
-                    };
-                    let expected: Vec<(u32, u32)> = (0..width)
-                        .filter(|&l| valid >> l & 1 == 1)
-                        .filter(|&l| super::touching(p, r_a, Vec2::new(x[l], y[l]), r[l]))
-                        .map(|l| (9, index[l]))
-                        .collect();
-                    let mut piece = Piece::default();
-                    kernel(block, &lanes, &mut piece.append());
-                    let out: Vec<(u32, u32)> = piece.packed().iter().map(|&v| unpack(v)).collect();
-                    assert_eq!(
-                        out, expected,
-                        "width {width}, radius {r_a}, valid {valid:b}"
-                    );
-                    if valid == (1 << width) - 1 {
-                        kept += out.len();
-                        dropped += width - out.len();
+            let probe = Probe {
+                x: p.x,
+                y: p.y,
+                r: r_a,
+            };
+            for base in 0..LANES {
+                for run in 0..=LANES {
+                    let expected: u32 = (0..run)
+                        .filter(|&l| {
+                            let j = base + l;
+                            super::touching(p, r_a, Vec2::new(x[j], y[j]), r[j])
+                        })
+                        .map(|l| 1 << l)
+                        .sum();
+                    for (tier, kernels) in tiers() {
+                        let mask = (kernels.mask)(probe, base, run, &lanes);
+                        assert_eq!(mask, expected, "tier {tier}, radius {r_a}, {base}+{run}");
+                    }
+                    if run == LANES {
+                        kept += expected.count_ones();
+                        dropped += LANES as u32 - expected.count_ones();
                     }
                 }
             }
         }
         // Both outcomes were exercised.
         assert!(kept > 0 && dropped > 0, "kept {kept}, dropped {dropped}");
+        for base in [0, 3, LANES] {
+            for mask in 0..1u32 << LANES {
+                let expected: Vec<(u32, u32)> = (0..LANES)
+                    .filter(|&l| mask >> l & 1 == 1)
+                    .map(|l| (9, index[base + l]))
+                    .collect();
+                for (tier, kernels) in tiers() {
+                    let mut piece = Piece::default();
+                    (kernels.put)(9, base, mask, &lanes, &mut piece);
+                    let out: Vec<(u32, u32)> = piece.packed().iter().map(|&v| unpack(v)).collect();
+                    assert_eq!(out, expected, "tier {tier}, mask {mask:b}");
+                }
+            }
+        }
     }
 
-    type Kernel = fn(Block, &Lanes, &mut Writer);
+    /// One tier's block test and pair writer.
+    struct Kernels {
+        mask: fn(Probe, usize, usize, &Lanes) -> u32,
+        put: fn(u32, usize, u32, &Lanes, &mut Piece),
+    }
 
-    /// The kernels this CPU can run, with their widths.
-    fn kernels() -> Vec<(Kernel, usize)> {
-        let mut all: Vec<(Kernel, usize)> = vec![(block_baseline, LANES)];
+    /// The tiers this CPU can run.
+    fn tiers() -> Vec<(&'static str, Kernels)> {
+        let mut all = vec![(
+            "baseline",
+            Kernels {
+                mask: block_mask::<BASELINE>,
+                put: |id, base, mask, b, piece| piece.append().hits::<BASELINE>(id, base, mask, b),
+            },
+        )];
         #[cfg(target_arch = "x86_64")]
         {
             #[allow(unsafe_code)]
-            fn avx2(k: Block, b: &Lanes, p: &mut Writer) {
-                // SAFETY: listed only where the CPU has AVX2.
-                unsafe { super::x86::block_avx2(k, b, p) }
+            fn mask(p: Probe, base: usize, run: usize, b: &Lanes) -> u32 {
+                // SAFETY: listed only where the CPU has AVX2; `base + LANES` is within the
+                // test's padded arrays.
+                unsafe { super::x86::mask_avx2(p, base, b) & ((1u32 << run) - 1) }
+            }
+            #[allow(unsafe_code)]
+            fn put(id: u32, base: usize, m: u32, b: &Lanes, piece: &mut Piece) {
+                // SAFETY: as for `mask`.
+                unsafe { super::x86::put_avx2(id, base, m, b, &mut piece.append()) }
             }
             if crate::math::simd::avx2() {
-                all.push((avx2, LANES));
+                all.push(("avx2", Kernels { mask, put }));
             }
         }
         all

@@ -158,7 +158,7 @@ pub(crate) fn visit_rows<const SAME: bool, const MAP_A: bool>(
 /// one layout, and only pairs `(i, j > i)` are visited (own cell after `i`, cells to the right,
 /// rows above), so each unordered pair is found once.
 #[inline(always)]
-fn scan_window<const SAME: bool>(
+pub(crate) fn scan_window<const SAME: bool>(
     i: usize,
     w: &Window,
     cols: usize,

@@ -65,12 +65,14 @@ const MAX_PARTS: usize = 16;
 /// measured slower than one thread at 2 × 100,000 particles and faster at 2 × 1,000,000.
 pub(crate) const SPLIT_SORT_MIN: usize = 256 * 1024;
 
-/// [`count_cells`] then [`scatter_order`] of stored `keys` (all below `cells`), split by cell
-/// range over the compute pool's threads from [`SPLIT_SORT_MIN`] items on: each thread reads
-/// every key but counts and places only the items of its own cells, so it writes only its own
-/// parts of `start` and `order`. The result is the serial sort's.
+/// Sorts the items of `keys` (all below `cells`) by cell, stable within a cell: `order[d] = i`,
+/// item `i`'s place `d` in cell order, and `start` (`cells + 1` entries) the cells' starts. From
+/// [`SPLIT_SORT_MIN`] items on the cells are split in ranges over the compute pool's threads:
+/// each thread reads every key but counts, sums and places only the items of its own cells, so
+/// it writes only its own parts of `start` and `order`. The result is the serial sort's.
 pub(crate) fn sort_by_cell(keys: &[u32], cells: usize, start: &mut Vec<u32>, order: &mut Vec<u32>) {
     let n = keys.len();
+    order.resize(n, 0);
     let parts = if super::par::parallel(n) && n >= SPLIT_SORT_MIN {
         super::par::threads().clamp(1, MAX_PARTS).min(cells)
     } else {
@@ -81,56 +83,94 @@ pub(crate) fn sort_by_cell(keys: &[u32], cells: usize, start: &mut Vec<u32>, ord
         scatter_order(keys, start, order);
         return;
     }
-    // Part `p` owns the cells `bound(p)..bound(p + 1)`.
+    // Counting part `p` owns the cells `bound(p)..bound(p + 1)`, whose ends are `start[1 + c]`;
+    // every entry is written by its part, so nothing is zeroed here.
     let bound = |p: usize| p * cells / parts;
-    start.clear();
+    start.truncate(cells + 1);
     start.resize(cells + 1, 0);
+    start[0] = 0;
     let pool = super::par::compute_pool();
-    pool.scope(|scope| {
+    // Each part's cells counted and summed into ends within the part; the part's total.
+    let totals = pool.scope(|scope| {
         let mut rest = &mut start[1..];
         for p in 0..parts {
             let (mine, tail) = rest.split_at_mut(bound(p + 1) - bound(p));
             rest = tail;
             let first = bound(p) as u32;
-            scope.spawn(async move {
-                for &k in keys {
-                    if let Some(c) = mine.get_mut(k.wrapping_sub(first) as usize) {
-                        *c += 1;
-                    }
-                }
-            });
+            scope.spawn(async move { count_part(keys, first, mine) });
         }
     });
+    // The ends overall.
+    pool.scope(|scope| {
+        let (mut rest, mut offset) = (&mut start[1..], 0u32);
+        for (p, &total) in totals.iter().enumerate() {
+            let (mine, tail) = rest.split_at_mut(bound(p + 1) - bound(p));
+            rest = tail;
+            scope.spawn(async move { mine.iter_mut().for_each(|v| *v += offset) });
+            offset += total;
+        }
+    });
+    // Placing is split by items, not cells (a system crowded into a few cells would leave one
+    // thread all the work): placing part `q` owns the cells from `cut[q]`, the first whose end
+    // reaches `q / parts` of the items.
+    let mut cut = [cells; MAX_PARTS + 1];
+    for (q, c) in cut.iter_mut().enumerate().take(parts) {
+        let target = (q * n / parts) as u32;
+        *c = if q == 0 {
+            0
+        } else {
+            start[1..].partition_point(|&end| end < target)
+        };
+    }
+    // Each placing part's first place: the start of its first cell.
+    let base: [u32; MAX_PARTS + 1] = core::array::from_fn(|q| start[cut[q]]);
+    pool.scope(|scope| {
+        let (mut rest, mut places) = (&mut start[1..], &mut order[..]);
+        for q in 0..parts {
+            let (ends, tail) = rest.split_at_mut(cut[q + 1] - cut[q]);
+            rest = tail;
+            let (place, more) = places.split_at_mut((base[q + 1] - base[q]) as usize);
+            places = more;
+            let (first, base) = (cut[q] as u32, base[q]);
+            scope.spawn(async move { place_part(keys, first, ends, place, base) });
+        }
+    });
+}
+
+/// A part's counts: `ends[c - first]` becomes the end of cell `c`'s items among the part's
+/// (the part's cells are `first..first + ends.len()`); returns how many items the part has.
+fn count_part(keys: &[u32], first: u32, ends: &mut [u32]) -> u32 {
+    ends.fill(0);
+    for &k in keys {
+        if let Some(c) = ends.get_mut(k.wrapping_sub(first) as usize) {
+            *c += 1;
+        }
+    }
     let mut acc = 0u32;
-    for v in start.iter_mut() {
+    for v in ends.iter_mut() {
         acc += *v;
         *v = acc;
     }
-    order.clear();
-    order.resize(n, 0);
-    pool.scope(|scope| {
-        let (mut cursors, mut slots) = (&mut start[..cells], &mut order[..]);
-        for p in 0..parts {
-            let (mine, tail) = cursors.split_at_mut(bound(p + 1) - bound(p));
-            cursors = tail;
-            let base = mine[0];
-            let len = slots.len() - (n - cursors.first().map_or(n, |&c| c as usize));
-            let (place, rest) = slots.split_at_mut(len);
-            slots = rest;
-            let first = bound(p) as u32;
-            scope.spawn(async move {
-                for (i, &k) in keys.iter().enumerate() {
-                    if let Some(c) = mine.get_mut(k.wrapping_sub(first) as usize) {
-                        place[(*c - base) as usize] = i as u32;
-                        *c += 1;
-                    }
-                }
-            });
+    acc
+}
+
+/// A part's items into its `places` (the part's first place being `base` overall; `ends` its
+/// cells' ends overall, the part's cells being `first..first + ends.len()`), from the last item
+/// back so that each cell's end counts down to its start; then `ends` holds the ends again.
+fn place_part(keys: &[u32], first: u32, ends: &mut [u32], places: &mut [u32], base: u32) {
+    let Some(&end) = ends.last() else {
+        return;
+    };
+    for (i, &k) in keys.iter().enumerate().rev() {
+        if let Some(c) = ends.get_mut(k.wrapping_sub(first) as usize) {
+            *c -= 1;
+            places[(*c - base) as usize] = i as u32;
         }
-    });
-    // Each cell's cursor ended at the next cell's start: shift back by one.
-    start.copy_within(..cells, 1);
-    start[0] = 0;
+    }
+    // Each entry is now its cell's start, which is the end of the cell before.
+    let last = ends.len() - 1;
+    ends.copy_within(1.., 0);
+    ends[last] = end;
 }
 
 #[cfg(test)]
@@ -142,11 +182,22 @@ mod tests {
     #[test]
     fn the_split_sort_is_the_serial_sort() {
         let n = super::SPLIT_SORT_MIN + 17;
-        for (cells, spread) in [(1000usize, 1u64), (70_001, 7919), (5, 3)] {
-            let keys: Vec<u32> = (0..n as u64)
-                .map(|i| ((i * spread + i / 3) % cells as u64) as u32)
-                .collect();
-            let (mut start, mut order) = (Vec::new(), Vec::new());
+        // One `start` for all: the split sort writes every entry, whatever it held before.
+        let mut start = Vec::new();
+        // In order, scattered, few cells, and nine in ten items in one of many cells (the
+        // placing parts are cut by items, not cells).
+        for (cells, spread, crowded) in [
+            (1000usize, 1u64, false),
+            (70_001, 7919, false),
+            (5, 3, false),
+            (70_001, 7919, true),
+        ] {
+            let key = |i: u64| match crowded && !i.is_multiple_of(10) {
+                true => 4321,
+                false => ((i * spread + i / 3) % cells as u64) as u32,
+            };
+            let keys: Vec<u32> = (0..n as u64).map(key).collect();
+            let mut order = Vec::new();
             sort_by_cell(&keys, cells, &mut start, &mut order);
             let (mut s_start, mut s_order) = (Vec::new(), Vec::new());
             count_cells(&keys[..], cells, &mut s_start);

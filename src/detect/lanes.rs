@@ -1,9 +1,9 @@
 //! The scan against a structure-of-arrays side (the adaptive method's sorted copies): a block of
 //! [`LANES`] candidates is tested with three vector loads, and its touching pairs are packed to
-//! the front and stored as one block (or only counted and marked), with no branch on any test. An AVX2 version runs where the
-//! CPU has it (an AVX-512 version, 16 lanes with compressed stores, measured no faster); both do
-//! the same float operations in the same order as [`touching`], so they find exactly the same
-//! pairs.
+//! the front and stored as one block (or only counted and marked), with no branch on any test.
+//! An AVX2 version runs where the CPU has it (an AVX-512 version, 16 lanes with compressed
+//! stores, measured no faster); both do the same float operations in the same order as
+//! [`touching`], so they find exactly the same pairs.
 
 use bevy::prelude::*;
 
@@ -199,6 +199,10 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
         index: &b.lanes.index[..len],
     };
     let last = (len + 1).saturating_sub(LANES);
+    debug_assert!(
+        b.start.last().is_none_or(|&end| end as usize <= last),
+        "the side is padded past its last run"
+    );
     let cols = geometry.cols as usize;
     let mut win = [Window::default(); WINDOW_BLOCK];
     for first in range.clone().step_by(WINDOW_BLOCK) {

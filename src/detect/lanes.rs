@@ -9,7 +9,7 @@ use bevy::prelude::*;
 
 use super::contact::touching;
 use super::list::{Piece, Writer};
-use super::window::{LANES, Side, WINDOW_BLOCK, Window, scan_window, windows};
+use super::window::{LANES, Side, each_window, scan_window};
 use crate::math::CellGeometry;
 
 /// A side's particles as separate arrays: coordinates, radii and the index each is reported as.
@@ -204,43 +204,31 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
         "the side is padded past its last run"
     );
     let cols = geometry.cols as usize;
-    let mut win = [Window::default(); WINDOW_BLOCK];
-    for first in range.clone().step_by(WINDOW_BLOCK) {
-        let end = (first + WINDOW_BLOCK).min(range.end);
-        let win = &mut win[..end - first];
-        let (pos, ext) = (&a.pos[first..end], &a.ext[first..end]);
-        windows(geometry, pos, ext, a.ext_scale, half_b, win);
-        for (k, ((w, p), &e)) in win.iter().zip(pos).zip(ext).enumerate() {
-            let i = first + k;
-            let probe = Probe {
-                x: p.x,
-                y: p.y,
-                r: a.ext_scale * e,
-            };
-            let id_a = if MAP_A { a.index[i] } else { i as u32 };
-            let mut run = |from: usize, to: usize| {
-                let to = to.min(last);
-                let mut base = from;
-                while base < to {
-                    let mask = block_mask::<TIER>(probe, base, to - base, lanes);
-                    sink.hits::<TIER>(id_a, base, mask, lanes);
-                    base += LANES;
-                }
-            };
-            if SAME {
-                scan_window::<true>(i, w, cols, b.start, run);
-            } else {
-                // Every row of the window: the run from its first cell to past its last.
-                let width = (w.hi.x - w.lo.x + 1) as usize;
-                let mut row = w.lo.y as usize * cols + w.lo.x as usize;
-                for _ in w.lo.y..=w.hi.y {
-                    run(b.start[row] as usize, b.start[row + width] as usize);
-                    row += cols;
-                }
+    each_window(geometry, a, half_b, range, |i, w, p, r| {
+        let probe = Probe { x: p.x, y: p.y, r };
+        let id_a = if MAP_A { a.index[i] } else { i as u32 };
+        let mut run = |from: usize, to: usize| {
+            let to = to.min(last);
+            let mut base = from;
+            while base < to {
+                let mask = block_mask::<TIER>(probe, base, to - base, lanes);
+                sink.hits::<TIER>(id_a, base, mask, lanes);
+                base += LANES;
             }
-            sink.done(id_a);
+        };
+        if SAME {
+            scan_window::<true>(i, w, cols, b.start, run);
+        } else {
+            // Every row of the window: the run from its first cell to past its last.
+            let width = (w.hi.x - w.lo.x + 1) as usize;
+            let mut row = w.lo.y as usize * cols + w.lo.x as usize;
+            for _ in w.lo.y..=w.hi.y {
+                run(b.start[row] as usize, b.start[row + width] as usize);
+                row += cols;
+            }
         }
-    }
+        sink.done(id_a);
+    });
 }
 
 /// The particle a scan is testing: its centre and radius.

@@ -126,8 +126,7 @@ crate::math::simd::dispatch! {
 
 /// Calls `row(p, r, id_a, from, to)` for every row of the search window of each particle of
 /// `a` in `range` (at `p`, radius `r`, reported as `id_a`): `from..to` is the row's run of the
-/// side whose cell runs start at `start`, whose radii `half_b` bounds. The windows are computed
-/// [`WINDOW_BLOCK`] particles at a time.
+/// side whose cell runs start at `start`, whose radii `half_b` bounds.
 #[inline(always)]
 pub(crate) fn visit_rows<const SAME: bool, const MAP_A: bool>(
     geometry: &CellGeometry,
@@ -138,17 +137,31 @@ pub(crate) fn visit_rows<const SAME: bool, const MAP_A: bool>(
     mut row: impl FnMut(Vec2, f32, u32, usize, usize),
 ) {
     let cols = geometry.cols as usize;
+    each_window(geometry, a, half_b, range, |i, w, p, r| {
+        let id_a = if MAP_A { a.index[i] } else { i as u32 };
+        scan_window::<SAME>(i, w, cols, start, |from, to| row(p, r, id_a, from, to));
+    });
+}
+
+/// Calls `visit(i, w, p, r)` for each particle `i` of `a` in `range` (at `p`, radius `r`) with
+/// its search window `w` against a side whose radii `half_b` bounds. The windows are computed
+/// [`WINDOW_BLOCK`] particles at a time.
+#[inline(always)]
+pub(crate) fn each_window(
+    geometry: &CellGeometry,
+    a: Side,
+    half_b: f32,
+    range: core::ops::Range<usize>,
+    mut visit: impl FnMut(usize, &Window, Vec2, f32),
+) {
     let mut win = [Window::default(); WINDOW_BLOCK];
     for first in range.clone().step_by(WINDOW_BLOCK) {
         let end = (first + WINDOW_BLOCK).min(range.end);
         let win = &mut win[..end - first];
         let (pos, ext) = (&a.pos[first..end], &a.ext[first..end]);
         windows(geometry, pos, ext, a.ext_scale, half_b, win);
-        for (k, w) in win.iter().enumerate() {
-            let i = first + k;
-            let (p, r) = (a.pos[i], a.ext_scale * a.ext[i]);
-            let id_a = if MAP_A { a.index[i] } else { i as u32 };
-            scan_window::<SAME>(i, w, cols, start, |from, to| row(p, r, id_a, from, to));
+        for (k, ((w, &p), &e)) in win.iter().zip(pos).zip(ext).enumerate() {
+            visit(first + k, w, p, a.ext_scale * e);
         }
     }
 }

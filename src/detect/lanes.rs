@@ -204,7 +204,7 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
         "the side is padded past its last run"
     );
     let cols = geometry.cols as usize;
-    each_window(geometry, a, half_b, range, |i, w, p, r| {
+    each_window::<SAME>(geometry, a, half_b, range, |i, w, p, r| {
         let probe = Probe { x: p.x, y: p.y, r };
         let id_a = if MAP_A { a.index[i] } else { i as u32 };
         let mut run = |from: usize, to: usize| {

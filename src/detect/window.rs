@@ -40,7 +40,8 @@ pub(crate) struct Runs<'a> {
     pub side: Side<'a>,
 }
 
-/// Where particle `i` (at `p`, radius `r`) searches: cells `lo..=hi`, its own cell `own`.
+/// Where particle `i` (at `p`, radius `r`) searches: cells `lo..=hi`, its own cell `own` (set
+/// only for a system against itself, the one scan that reads it).
 #[derive(Clone, Copy, Default)]
 pub(crate) struct Window {
     pub lo: UVec2,
@@ -54,9 +55,10 @@ pub(crate) const WINDOW_BLOCK: usize = 128;
 crate::math::simd::dispatch! {
     /// The search windows of particles at `pos` with radii `ext_scale * ext`, against a side
     /// whose largest radius is `half_b`, on the cells `g`: `[p − R, p + R]` with `R` a hair
-    /// wider than `r + half_b` (against rounding in the squares). Branch-free, in AVX2 where
-    /// the CPU has it.
-    pub(crate) fn windows(
+    /// wider than `r + half_b` (against rounding in the squares), and each particle's own cell
+    /// if `OWN` (only a system against itself needs it). Branch-free, in AVX2 where the CPU
+    /// has it.
+    pub(crate) fn windows<const OWN: bool>(
         g: &CellGeometry,
         pos: &[Vec2],
         ext: &[f32],
@@ -66,11 +68,11 @@ crate::math::simd::dispatch! {
     ) {
         for ((w, &p), &e) in out.iter_mut().zip(pos).zip(ext) {
             let reach = Vec2::splat((ext_scale * e + half_b) * (1.0 + 1e-5) + 1e-7);
-            *w = Window {
-                lo: g.xy(p - reach),
-                hi: g.xy(p + reach),
-                own: g.xy(p),
-            };
+            w.lo = g.xy(p - reach);
+            w.hi = g.xy(p + reach);
+            if OWN {
+                w.own = g.xy(p);
+            }
         }
     }
 }
@@ -137,17 +139,17 @@ pub(crate) fn visit_rows<const SAME: bool, const MAP_A: bool>(
     mut row: impl FnMut(Vec2, f32, u32, usize, usize),
 ) {
     let cols = geometry.cols as usize;
-    each_window(geometry, a, half_b, range, |i, w, p, r| {
+    each_window::<SAME>(geometry, a, half_b, range, |i, w, p, r| {
         let id_a = if MAP_A { a.index[i] } else { i as u32 };
         scan_window::<SAME>(i, w, cols, start, |from, to| row(p, r, id_a, from, to));
     });
 }
 
 /// Calls `visit(i, w, p, r)` for each particle `i` of `a` in `range` (at `p`, radius `r`) with
-/// its search window `w` against a side whose radii `half_b` bounds. The windows are computed
-/// [`WINDOW_BLOCK`] particles at a time.
+/// its search window `w` against a side whose radii `half_b` bounds, its own cell in `w` only
+/// if `OWN`. The windows are computed [`WINDOW_BLOCK`] particles at a time.
 #[inline(always)]
-pub(crate) fn each_window(
+pub(crate) fn each_window<const OWN: bool>(
     geometry: &CellGeometry,
     a: Side,
     half_b: f32,
@@ -159,7 +161,7 @@ pub(crate) fn each_window(
         let end = (first + WINDOW_BLOCK).min(range.end);
         let win = &mut win[..end - first];
         let (pos, ext) = (&a.pos[first..end], &a.ext[first..end]);
-        windows(geometry, pos, ext, a.ext_scale, half_b, win);
+        windows::<OWN>(geometry, pos, ext, a.ext_scale, half_b, win);
         for (k, ((w, &p), &e)) in win.iter().zip(pos).zip(ext).enumerate() {
             visit(first + k, w, p, a.ext_scale * e);
         }

@@ -207,24 +207,36 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
     each_window::<SAME>(geometry, a, half_b, range, |i, w, p, r| {
         let probe = Probe { x: p.x, y: p.y, r };
         let id_a = if MAP_A { a.index[i] } else { i as u32 };
-        let mut run = |from: usize, to: usize| {
+        // The run `from..to` in blocks; `free`: the lanes past `to` need no mask.
+        let mut run = |from: usize, to: usize, free: bool| {
             let to = to.min(last);
             let mut base = from;
             while base < to {
-                let mask = block_mask::<TIER>(probe, base, to - base, lanes);
+                let mask = match free {
+                    true => block_all::<TIER>(probe, base, lanes),
+                    false => block_mask::<TIER>(probe, base, to - base, lanes),
+                };
                 sink.hits::<TIER>(id_a, base, mask, lanes);
                 base += LANES;
             }
         };
         if SAME {
-            scan_window::<true>(i, w, cols, b.start, run);
+            scan_window::<true>(i, w, cols, b.start, |from, to| run(from, to, false));
         } else {
-            // Every row of the window: the run from its first cell to past its last.
+            // Every row of the window: the run from its first cell to past its last. The
+            // entries after a run, up to the next row's run, are outside the window (they cannot
+            // touch), so a block may test them unmasked when it ends before that run.
             let width = (w.hi.x - w.lo.x + 1) as usize;
             let mut row = w.lo.y as usize * cols + w.lo.x as usize;
-            for _ in w.lo.y..=w.hi.y {
-                run(b.start[row] as usize, b.start[row + width] as usize);
-                row += cols;
+            let mut from = b.start[row] as usize;
+            for y in w.lo.y..=w.hi.y {
+                let to = b.start[row + width] as usize;
+                let next = match y < w.hi.y {
+                    true => b.start[row + cols] as usize,
+                    false => usize::MAX,
+                };
+                run(from, to, to + LANES <= next);
+                (from, row) = (next, row + cols);
             }
         }
         sink.done(id_a);
@@ -244,13 +256,19 @@ struct Probe {
 /// `b`'s arrays.
 #[inline(always)]
 fn block_mask<const TIER: u8>(p: Probe, base: usize, run: usize, b: &Lanes) -> u32 {
-    let valid = (1u32 << run.min(LANES)) - 1;
+    block_all::<TIER>(p, base, b) & ((1u32 << run.min(LANES)) - 1)
+}
+
+/// The lanes of the block of entries `base..base + LANES` of `b` that touch `p`, all of them,
+/// with the kernels of `TIER`. `base + LANES` is within `b`'s arrays.
+#[inline(always)]
+fn block_all<const TIER: u8>(p: Probe, base: usize, b: &Lanes) -> u32 {
     match TIER {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as for the writer's blocks; the caller keeps `base + LANES` within `b`.
         #[allow(unsafe_code)]
-        AVX2 => unsafe { x86::mask_avx2(p, base, b) & valid },
-        _ => mask_baseline(p, base, b) & valid,
+        AVX2 => unsafe { x86::mask_avx2(p, base, b) },
+        _ => mask_baseline(p, base, b),
     }
 }
 

@@ -378,6 +378,20 @@ mod tests {
         assert!(sparse.cells() <= 100 / 2 + 64 + 16, "{sparse:?}");
     }
 
+    /// A world about one window wide: a row's run ends right where the next row's begins, so
+    /// a row's last block reads into the next row's run and must mask those lanes.
+    #[test]
+    fn adaptive_contacts_are_the_naive_pairs_when_rows_are_one_window_wide() {
+        let bounds = Rect::new(-0.02, -0.5, 0.02, 0.5);
+        let mut cells = AdaptiveCells::default();
+        for seed in 0..3 {
+            let a = uniform(2000, bounds, 0.02, 20 + seed);
+            let b = uniform(2000, bounds, 0.015, 30 + seed);
+            let found = assert_naive_pairs(&mut cells, bounds, &a, &b, &format!("seed {seed}"));
+            assert!(found > 0);
+        }
+    }
+
     #[test]
     fn adaptive_contacts_are_the_naive_pairs_at_every_density() {
         let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);

@@ -24,6 +24,12 @@ pub struct FineCells {
     radius: Vec<f32>,
     index: Vec<u32>,
     pos: Vec<Vec2>,
+    /// The grid the copies were sorted on; `None` until the first build.
+    layout: Option<CellGeometry>,
+    /// How far any particle may have moved, on either axis, from the cell it was sorted into.
+    drift: f32,
+    /// The largest move of a particle at the last refresh (to foresee the next one).
+    step: f32,
 }
 
 impl FineCells {
@@ -67,28 +73,61 @@ impl FineCells {
     /// runs in parts on the compute pool when there are many particles.
     fn build(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry, with_pos: bool) {
         let n = pos.len();
+        (self.layout, self.drift, self.step) = (Some(*g), 0.0, 0.0);
         self.keys.resize(n, 0);
         for_chunks_mut(&mut self.keys, |first, out| {
             keys_into(g, &pos[first..first + out.len()], out)
         });
         sort_by_cell(&self.keys, g.cells(), &mut self.start, &mut self.index);
         // The copies in one pass, in chunks on the compute pool; the padding after them.
-        let index = &self.index;
         for v in [&mut self.x, &mut self.y, &mut self.radius] {
             v.resize(n, 0.0);
         }
-        let copies = (&mut self.x[..], &mut self.y[..], &mut self.radius[..]);
-        for_chunks_zip(copies, |first, x, y, r| {
-            for (k, ((x, y), r)) in x.iter_mut().zip(y).zip(r).enumerate() {
-                let i = index[first + k] as usize;
-                (*x, *y, *r) = (pos[i].x, pos[i].y, 0.5 * size[i]);
-            }
-        });
+        self.gather(pos, size);
         self.pos.clear();
         if with_pos {
             self.pos.extend(self.index.iter().map(|&i| pos[i as usize]));
         }
         pad(&mut self.x, &mut self.y, &mut self.radius, &mut self.index);
+    }
+
+    /// Copies the particles `pos` and radii `size / 2` into the sorted order, in chunks on the
+    /// compute pool; returns the largest move of a copy on either axis since the last copy
+    /// (infinite where a move is not a number: the copy then cannot be trusted).
+    fn gather(&mut self, pos: &[Vec2], size: &[f32]) -> f32 {
+        let (n, index) = (pos.len(), &self.index);
+        let copies = (&mut self.x[..n], &mut self.y[..n], &mut self.radius[..n]);
+        for_chunks_zip(copies, |first, x, y, r| {
+            let mut step = 0.0f32;
+            for (k, ((x, y), r)) in x.iter_mut().zip(y).zip(r).enumerate() {
+                let i = index[first + k] as usize;
+                let moved = (pos[i].x - *x).abs().max((pos[i].y - *y).abs());
+                step = step.max(if moved.is_nan() { f32::INFINITY } else { moved });
+                (*x, *y, *r) = (pos[i].x, pos[i].y, 0.5 * size[i]);
+            }
+            step
+        })
+    }
+
+    /// Brings a copy sorted on `g` up to date with the particles' new positions, keeping its
+    /// order and cells, when it holds as many particles and none can have drifted more than
+    /// `limit` from its cell: returns that drift. `None` when the copy must be sorted again
+    /// (nothing kept, another grid or count, or too far).
+    ///
+    /// Why this is exact: a particle sorted into cell `c` from `q₀` and now at `q` lies within
+    /// `drift` of `q₀` on each axis (the sum of its moves, each at most the largest), so a search
+    /// window widened by `drift` holds `c` whenever the unwidened window of `q` would hold the
+    /// cell of `q`; the tests read the new positions.
+    fn refresh(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry, limit: f32) -> Option<f32> {
+        let kept = self.layout == Some(*g) && self.keys.len() == pos.len() && self.pos.is_empty();
+        // A copy expected to go past the limit with this move is sorted at once.
+        if !kept || self.drift + self.step > limit {
+            return None;
+        }
+        self.step = self.gather(pos, size);
+        // The sum rounded up: each move is rounded in its subtraction at most half an ulp.
+        self.drift = (self.drift + self.step) * (1.0 + 1e-6);
+        (self.drift <= limit).then_some(self.drift)
     }
 }
 
@@ -125,17 +164,26 @@ fn fine_layout(bounds: Rect, d: f32, n: usize) -> CellGeometry {
     CellGeometry::try_rect(bounds, cell).unwrap_or_else(|| CellGeometry::new(bounds, d))
 }
 
-/// The fine grids of the adaptive method, kept between ticks (no allocation once warm).
+/// How far, in contact distances, a searched system's particles may drift from the cells they
+/// were sorted into before its fine grid is sorted again. Until then each tick only copies the
+/// new positions into the kept order (one pass instead of keys, a counting sort and the copy),
+/// and the search windows are widened by the drift. At the dense soup's speeds that is about
+/// three ticks in four without a sort.
+const DRIFT_LIMIT: f32 = 0.25;
+
+/// The fine grids of the adaptive method, kept between ticks (no allocation once warm): one for
+/// a system against itself, sorted every tick, and one for each system searched by another,
+/// kept sorted while its particles stay near their cells.
 #[derive(Debug, Default)]
 pub struct AdaptiveCells {
-    a: FineCells,
-    b: FineCells,
+    same: FineCells,
+    searched: Vec<FineCells>,
 }
 
 impl AdaptiveCells {
     /// Bytes held (for the memory report).
     pub fn bytes(&self) -> usize {
-        self.a.bytes() + self.b.bytes()
+        self.same.bytes() + self.searched.iter().map(FineCells::bytes).sum::<usize>()
     }
 }
 
@@ -162,7 +210,8 @@ pub(crate) fn adaptive_contacts(
     out: &mut Vec<(u32, u32)>,
 ) {
     let (a_max, b_max) = (crate::sim::max_of(a_size), crate::sim::max_of(b_size));
-    if let Some(g) = cells.build(bounds, a_pos, a_size, a_max, b_pos, b_size, b_max, same) {
+    let (a, b) = ((a_pos, a_size, a_max), (b_pos, b_size, b_max));
+    if let Some(g) = cells.build(bounds, a, (0, b), same) {
         let mut piece = Piece::default();
         cells.scan(&g, same, a_pos, a_size, 0..a_pos.len(), &mut piece);
         out.extend(piece.pairs());
@@ -170,19 +219,16 @@ pub(crate) fn adaptive_contacts(
 }
 
 impl AdaptiveCells {
-    /// Sorts both sides into a fine grid for the pair; `None` if a side is empty. `a_max` and
-    /// `b_max` bound each side's sizes (a pool's [`size_bound`](crate::sim::ParticlePool::size_bound)
-    /// will do: a looser bound only widens the cells).
-    #[allow(clippy::too_many_arguments)]
+    /// Sorts the searched side into a fine grid for the pair, or brings the grid kept for it
+    /// up to date ([`DRIFT_LIMIT`]); `None` if a side is empty. Each side is its positions,
+    /// sizes and a bound of its sizes (a pool's [`size_bound`](crate::sim::ParticlePool::size_bound)
+    /// will do: a looser bound only widens the cells); `b` comes with the index of its grid,
+    /// one per system it may be.
     pub(crate) fn build(
         &mut self,
         bounds: Rect,
-        a_pos: &[Vec2],
-        a_size: &[f32],
-        a_max: f32,
-        b_pos: &[Vec2],
-        b_size: &[f32],
-        b_max: f32,
+        (a_pos, a_size, a_max): (&[Vec2], &[f32], f32),
+        (slot, (b_pos, b_size, b_max)): (usize, (&[Vec2], &[f32], f32)),
         same: bool,
     ) -> Option<FineGrid> {
         if a_pos.is_empty() || b_pos.is_empty() {
@@ -195,13 +241,32 @@ impl AdaptiveCells {
         // Only the searched side is sorted: `a` is read from its pool, whose order is already
         // close to spatial (the pools are put in coarse-cell order every few ticks), which saves
         // a sorted copy of 16 bytes a particle. A system against itself needs its sorted copy
-        // (each pair is found once by looking forward in cell order).
+        // (each pair is found once by looking forward in cell order), sorted every tick: that
+        // walk reads each particle's own cell, which a kept order would no longer match.
         if same {
-            self.a.build(a_pos, a_size, &layout, true);
-        } else {
-            self.b.build(b_pos, b_size, &layout, false);
+            self.same.build(a_pos, a_size, &layout, true);
+            return Some(FineGrid {
+                layout,
+                half_b,
+                slot: None,
+            });
         }
-        Some(FineGrid { layout, half_b })
+        if self.searched.len() <= slot {
+            self.searched.resize_with(slot + 1, FineCells::default);
+        }
+        let fine = &mut self.searched[slot];
+        let drift = match fine.refresh(b_pos, b_size, &layout, DRIFT_LIMIT * d) {
+            Some(drift) => drift,
+            None => {
+                fine.build(b_pos, b_size, &layout, false);
+                0.0
+            }
+        };
+        Some(FineGrid {
+            layout,
+            half_b: half_b + drift,
+            slot: Some(slot),
+        })
     }
 
     /// [`build`](Self::build) for two pools, with the pools' bounds of their sizes (no scan of
@@ -210,20 +275,12 @@ impl AdaptiveCells {
         &mut self,
         bounds: Rect,
         pa: &ParticlePool,
-        pb: &ParticlePool,
+        (slot, pb): (usize, &ParticlePool),
         same: bool,
     ) -> Option<FineGrid> {
-        let (a, b) = ((pa.positions(), pa.sizes()), (pb.positions(), pb.sizes()));
-        self.build(
-            bounds,
-            a.0,
-            a.1,
-            pa.size_bound(),
-            b.0,
-            b.1,
-            pb.size_bound(),
-            same,
-        )
+        let a = (pa.positions(), pa.sizes(), pa.size_bound());
+        let b = (pb.positions(), pb.sizes(), pb.size_bound());
+        self.build(bounds, a, (slot, b), same)
     }
 
     /// The contacts of the particles `range` of `a` (see [`adaptive_contacts`]): of its sorted
@@ -237,12 +294,14 @@ impl AdaptiveCells {
         range: core::ops::Range<usize>,
         out: &mut Piece,
     ) {
-        if same {
-            scan_fine::<true>(g, &self.a, &self.a, range, out);
+        let Some(slot) = g.slot else {
+            debug_assert!(same, "a pair of systems has a kept grid");
+            scan_fine::<true>(g, &self.same, &self.same, range, out);
             return;
-        }
+        };
         let a = Side::of_pool(a_pos, a_size);
-        scan_lanes::<false, false>(&g.layout, a, &self.b.runs(), g.half_b, range, out);
+        let b = self.searched[slot].runs();
+        scan_lanes::<false, false>(&g.layout, a, &b, g.half_b, range, out);
     }
 }
 
@@ -259,7 +318,9 @@ impl AdaptiveCells {
         words: &mut [u64],
     ) -> u64 {
         let a = Side::of_pool(a_pos, a_size);
-        touch_lanes(&g.layout, a, &self.b.runs(), g.half_b, range, words)
+        let slot = g.slot.expect("touch is for a pair of systems");
+        let b = self.searched[slot].runs();
+        touch_lanes(&g.layout, a, &b, g.half_b, range, words)
     }
 }
 
@@ -278,7 +339,11 @@ fn scan_fine<const SAME: bool>(
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct FineGrid {
     layout: CellGeometry,
+    /// A bound of the searched side's radii, plus how far its particles may have drifted from
+    /// their cells: what the search windows reach beyond the searching particle's radius.
     half_b: f32,
+    /// The kept grid searched (`None`: the one sorted for a system against itself).
+    slot: Option<usize>,
 }
 
 #[cfg(test)]
@@ -390,6 +455,46 @@ mod tests {
             let found = assert_naive_pairs(&mut cells, bounds, &a, &b, &format!("seed {seed}"));
             assert!(found > 0);
         }
+    }
+
+    /// A kept grid gives naive's pairs tick after tick while the searched particles drift (the
+    /// windows widened by the drift), and is sorted again when they drift too far, jump, are
+    /// shuffled in their pool, or move from a position that is not a number.
+    #[test]
+    fn kept_grids_give_the_naive_pairs_as_particles_move() {
+        let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);
+        let mut cells = AdaptiveCells::default();
+        let a = uniform(3000, bounds, 0.02, 40);
+        let mut b = uniform(3000, bounds, 0.015, 41);
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(42);
+        // Up to a tenth of the contact distance (0.0175) a tick on each axis.
+        let step = 0.0018;
+        let velocity: Vec<Vec2> = (0..b.0.len())
+            .map(|_| Vec2::new(rng.random_range(-step..step), rng.random_range(-step..step)))
+            .collect();
+        let (mut kept, mut sorted) = (0, 0);
+        for tick in 0..48 {
+            for (p, v) in b.0.iter_mut().zip(&velocity) {
+                *p += *v;
+            }
+            match tick {
+                12 => b.0[5] += Vec2::new(0.4, 0.2),
+                20 => {
+                    let order: Vec<usize> = (0..b.0.len()).map(|k| (k * 7 + 3) % 3000).collect();
+                    b = (order.iter().map(|&k| b.0[k]).collect(), b.1.clone());
+                }
+                30 => b.0[9] = Vec2::NAN,
+                31 => b.0[9] = a.0[100],
+                _ => {}
+            }
+            let found = assert_naive_pairs(&mut cells, bounds, &a, &b, &format!("tick {tick}"));
+            assert!(found > 0);
+            match cells.searched[0].drift > 0.0 {
+                true => kept += 1,
+                false => sorted += 1,
+            }
+        }
+        assert!(kept >= 24 && sorted >= 8, "kept {kept}, sorted {sorted}");
     }
 
     #[test]

@@ -206,7 +206,7 @@ fn find_into(
             }
         }
         DetectionMethod::Adaptive => {
-            let Some(g) = table.build_pools(bounds, pa, pb, same) else {
+            let Some(g) = table.build_pools(bounds, pa, (b, pb), same) else {
                 return;
             };
             let cells = &*table;
@@ -236,7 +236,7 @@ fn touch_into(
     touched.clear();
     touched.resize(n.div_ceil(64), 0);
     if method == DetectionMethod::Adaptive {
-        let Some(g) = table.build_pools(bounds, pa, pb, false) else {
+        let Some(g) = table.build_pools(bounds, pa, (b, pb), false) else {
             return 0;
         };
         let cells = &*table;

@@ -134,29 +134,32 @@ pub(crate) fn for_chunks_mut<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [
 
 /// Runs `work(first, a, b, c)` over the same [`CHUNK`]-sized pieces of three slices of one
 /// length (`first`: the index of the pieces' first item), on the compute pool from
-/// [`PARALLEL_MIN`] items on, in one piece below.
+/// [`PARALLEL_MIN`] items on, in one piece below; returns the largest of the pieces' results
+/// (0 for empty slices).
 pub(crate) fn for_chunks_zip<A: Send, B: Send, C: Send>(
     (a, b, c): (&mut [A], &mut [B], &mut [C]),
-    work: impl Fn(usize, &mut [A], &mut [B], &mut [C]) + Sync,
-) {
+    work: impl Fn(usize, &mut [A], &mut [B], &mut [C]) -> f32 + Sync,
+) -> f32 {
     assert!(
         a.len() == b.len() && b.len() == c.len(),
         "slices of one length"
     );
     if !parallel(a.len()) {
-        work(0, a, b, c);
-        return;
+        return work(0, a, b, c);
     }
     let work = &work;
-    compute_pool().scope(|scope| {
-        let pieces = a
-            .chunks_mut(CHUNK)
-            .zip(b.chunks_mut(CHUNK))
-            .zip(c.chunks_mut(CHUNK));
-        for (k, ((a, b), c)) in pieces.enumerate() {
-            scope.spawn(async move { work(k * CHUNK, a, b, c) });
-        }
-    });
+    compute_pool()
+        .scope(|scope| {
+            let pieces = a
+                .chunks_mut(CHUNK)
+                .zip(b.chunks_mut(CHUNK))
+                .zip(c.chunks_mut(CHUNK));
+            for (k, ((a, b), c)) in pieces.enumerate() {
+                scope.spawn(async move { work(k * CHUNK, a, b, c) });
+            }
+        })
+        .into_iter()
+        .fold(0.0, f32::max)
 }
 
 /// The sum of `work(range)` over [`CHUNK`]s of `0..n`, in parallel from [`PARALLEL_MIN`] items

@@ -314,6 +314,7 @@ fn main() -> ExitCode {
         "transforms": transforms,
         "state_hash": hash,
         "ms_per_step": rounded(median(&mut step_ms)),
+        "mean_ms_per_step": rounded(step_ms.iter().sum::<f64>() / step_ms.len().max(1) as f64),
         "ms_per_set": sets,
         "peak_rss_mb": peak_rss_mb(),
     });

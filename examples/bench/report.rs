@@ -143,6 +143,7 @@ pub fn json(r: &Row) -> String {
         "cell": num(c.cell as f64),
         "dense": c.dense,
         "median_ms": num(r.median),
+        "mean_ms": num(r.mean),
         "min_ms": num(r.min),
         "max_ms": num(r.max),
         "contacts": r.contacts,

@@ -21,6 +21,8 @@ pub const NAIVE_FEW_STEPS_ABOVE: f64 = 5e8;
 pub struct Row {
     pub case: Case,
     pub median: f64,
+    /// The mean step: unlike the median it counts the steps that re-sort a kept grid.
+    pub mean: f64,
     pub min: f64,
     pub max: f64,
     pub contacts: u64,
@@ -79,6 +81,7 @@ pub fn prepare(case: &Case) -> Result<Running, Box<Row>> {
             return Err(Box::new(Row {
                 case: case.clone(),
                 median: f64::NAN,
+                mean: f64::NAN,
                 min: f64::NAN,
                 max: f64::NAN,
                 contacts: 0,
@@ -134,7 +137,7 @@ impl Running {
         self.app.world().resource::<IpsStats>().contacts
     }
 
-    /// The case's row: median, min and max step, contacts, alive, memory.
+    /// The case's row: median, mean, min and max step, contacts, alive, memory.
     pub fn finish(mut self) -> Row {
         self.ms.sort_by(f64::total_cmp);
         let stats = self.app.world().resource::<IpsStats>();
@@ -143,6 +146,7 @@ impl Running {
         let ms = &self.ms;
         Row {
             median: percentile(ms, 0.5),
+            mean: ms.iter().sum::<f64>() / ms.len().max(1) as f64,
             min: ms.first().copied().unwrap_or(0.0),
             max: ms.last().copied().unwrap_or(0.0),
             contacts,

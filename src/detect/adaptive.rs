@@ -28,7 +28,8 @@ pub struct FineCells {
     layout: Option<CellGeometry>,
     /// How far any particle may have moved, on either axis, from the cell it was sorted into.
     drift: f32,
-    /// The largest move of a particle at the last refresh (to foresee the next one).
+    /// The largest move of a particle at the last refresh (to foresee the next one), cut to
+    /// the limit and halved at each sort it foresaw.
     step: f32,
 }
 
@@ -73,7 +74,7 @@ impl FineCells {
     /// runs in parts on the compute pool when there are many particles.
     fn build(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry, with_pos: bool) {
         let n = pos.len();
-        (self.layout, self.drift, self.step) = (Some(*g), 0.0, 0.0);
+        (self.layout, self.drift) = (Some(*g), 0.0);
         self.keys.resize(n, 0);
         for_chunks_mut(&mut self.keys, |first, out| {
             keys_into(g, &pos[first..first + out.len()], out)
@@ -98,14 +99,18 @@ impl FineCells {
         let (n, index) = (pos.len(), &self.index);
         let copies = (&mut self.x[..n], &mut self.y[..n], &mut self.radius[..n]);
         for_chunks_zip(copies, |first, x, y, r| {
-            let mut step = 0.0f32;
+            // `step` by plain comparisons (one instruction each, where `f32::max` takes several
+            // to skip NaN); a move that is not a number or is infinite turns `poison` into NaN.
+            let (mut step, mut poison) = (0.0f32, 0.0f32);
             for (k, ((x, y), r)) in x.iter_mut().zip(y).zip(r).enumerate() {
                 let i = index[first + k] as usize;
-                let moved = (pos[i].x - *x).abs().max((pos[i].y - *y).abs());
-                step = step.max(if moved.is_nan() { f32::INFINITY } else { moved });
+                let (mx, my) = ((pos[i].x - *x).abs(), (pos[i].y - *y).abs());
+                let moved = if mx > my { mx } else { my };
+                step = if moved > step { moved } else { step };
+                poison += (mx + my) * 0.0;
                 (*x, *y, *r) = (pos[i].x, pos[i].y, 0.5 * size[i]);
             }
-            step
+            if poison == 0.0 { step } else { f32::INFINITY }
         })
     }
 
@@ -115,18 +120,31 @@ impl FineCells {
     /// (nothing kept, another grid or count, or too far).
     ///
     /// Why this is exact: a particle sorted into cell `c` from `q₀` and now at `q` lies within
-    /// `drift` of `q₀` on each axis (the sum of its moves, each at most the largest), so a search
-    /// window widened by `drift` holds `c` whenever the unwidened window of `q` would hold the
-    /// cell of `q`; the tests read the new positions.
+    /// `drift` of `q₀` on each axis (the sum of its moves, each at most the largest). If `q` is
+    /// within a search window's reach of the searching particle, `q₀` is within that reach plus
+    /// `drift`, so the window widened by `drift` holds `c` (cells are monotone in position);
+    /// the tests read the new positions.
     fn refresh(&mut self, pos: &[Vec2], size: &[f32], g: &CellGeometry, limit: f32) -> Option<f32> {
         let kept = self.layout == Some(*g) && self.keys.len() == pos.len() && self.pos.is_empty();
-        // A copy expected to go past the limit with this move is sorted at once.
-        if !kept || self.drift + self.step > limit {
+        if !kept {
             return None;
         }
-        self.step = self.gather(pos, size);
+        // A copy expected to go past the limit with this move (a little longer than the last)
+        // is sorted at once, rather than copied first and then sorted. The expected move, at
+        // most the limit, halves each time, so that the copy is tried again two ticks after a
+        // jump (or a move that was not a number) and every few ticks where particles are fast.
+        if self.drift + 1.05 * self.step > limit {
+            self.step = 0.5 * self.step.min(limit);
+            return None;
+        }
+        let step = self.gather(pos, size);
         // The sum rounded up: each move is rounded in its subtraction at most half an ulp.
-        self.drift = (self.drift + self.step) * (1.0 + 1e-6);
+        self.drift = (self.drift + step) * (1.0 + 1e-6);
+        // No move at all is a second search in the same tick (another system against this
+        // one), which says nothing of the next tick's move.
+        if step > 0.0 {
+            self.step = step;
+        }
         (self.drift <= limit).then_some(self.drift)
     }
 }

@@ -185,8 +185,8 @@ fn fine_layout(bounds: Rect, d: f32, n: usize) -> CellGeometry {
 /// How far, in contact distances, a searched system's particles may drift from the cells they
 /// were sorted into before its fine grid is sorted again. Until then each tick only copies the
 /// new positions into the kept order (one pass instead of keys, a counting sort and the copy),
-/// and the search windows are widened by the drift. At the dense soup's speeds that is about
-/// three ticks in four without a sort.
+/// and the search windows are widened by the drift. At the dense soup's speeds two ticks in
+/// three go without a sort.
 const DRIFT_LIMIT: f32 = 0.25;
 
 /// The fine grids of the adaptive method, kept between ticks (no allocation once warm): one for

@@ -139,6 +139,9 @@ pub fn cases(a: &Args) -> Vec<Case> {
     }
     out.retain(|c| {
         (!a.dense || c.dense)
+            // A world scale asked for is for the constant-density cases; the dense soups are
+            // dense only in their own worlds (unless they are asked for by name).
+            && (a.dense || a.world_scale.is_none() || !c.dense)
             && a.scene.as_ref().is_none_or(|s| s == c.scene)
             && a.method.is_none_or(|m| m == c.method)
             && a.n.is_none_or(|n| n == c.n || c.n == 0)

@@ -65,7 +65,8 @@ Options:
   --n N             only this many particles per system
   --scale S         only this scale (fire and rain, fire and snow)
   --steps K         timed steps per case
-  --world-scale W   the world's scale for the filtered case
+  --world-scale W   the world's scale for the filtered cases (the dense soups, which have
+                    worlds of their own, are left out unless --dense is given too)
   --cell SIZE       the grid cell of every case (default: the thesis's 1/24; the dense cases
                     run with it and with the particles' diameter, 0.01)
   --dense           only the dense soups (many particles a cell, the thesis world)

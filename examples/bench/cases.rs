@@ -140,7 +140,7 @@ pub fn cases(a: &Args) -> Vec<Case> {
     out.retain(|c| {
         (!a.dense || c.dense)
             // A world scale asked for is for the constant-density cases; the dense soups are
-            // dense only in their own worlds (unless they are asked for by name).
+            // dense only in their own worlds (unless `--dense` asks for them in this one).
             && (a.dense || a.world_scale.is_none() || !c.dense)
             && a.scene.as_ref().is_none_or(|s| s == c.scene)
             && a.method.is_none_or(|m| m == c.method)

@@ -135,7 +135,7 @@ pub(crate) fn for_chunks_mut<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [
 /// Runs `work(first, a, b, c)` over the same [`CHUNK`]-sized pieces of three slices of one
 /// length (`first`: the index of the pieces' first item), on the compute pool from
 /// [`PARALLEL_MIN`] items on, in one piece below; returns the largest of the pieces' results
-/// (0 for empty slices).
+/// (by `f32::max`, which skips NaN: a piece that must be noticed returns infinity).
 pub(crate) fn for_chunks_zip<A: Send, B: Send, C: Send>(
     (a, b, c): (&mut [A], &mut [B], &mut [C]),
     work: impl Fn(usize, &mut [A], &mut [B], &mut [C]) -> f32 + Sync,

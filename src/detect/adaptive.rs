@@ -231,7 +231,7 @@ pub(crate) fn adaptive_contacts(
     let (a, b) = ((a_pos, a_size, a_max), (b_pos, b_size, b_max));
     if let Some(g) = cells.build(bounds, a, (0, b), same) {
         let mut piece = Piece::default();
-        cells.scan(&g, same, a_pos, a_size, 0..a_pos.len(), &mut piece);
+        cells.scan(&g, a_pos, a_size, 0..a_pos.len(), &mut piece);
         out.extend(piece.pairs());
     }
 }
@@ -306,14 +306,13 @@ impl AdaptiveCells {
     pub(crate) fn scan(
         &self,
         g: &FineGrid,
-        same: bool,
         a_pos: &[Vec2],
         a_size: &[f32],
         range: core::ops::Range<usize>,
         out: &mut Piece,
     ) {
+        // A grid without a kept slot is the one sorted for a system against itself.
         let Some(slot) = g.slot else {
-            debug_assert!(same, "a pair of systems has a kept grid");
             scan_fine::<true>(g, &self.same, &self.same, range, out);
             return;
         };

@@ -211,7 +211,7 @@ fn find_into(
             };
             let cells = &*table;
             let (pos, size) = (pa.positions(), pa.sizes());
-            list.fill_chunks(n, |r, piece| cells.scan(&g, same, pos, size, r, piece));
+            list.fill_chunks(n, |r, piece| cells.scan(&g, pos, size, r, piece));
         }
         DetectionMethod::Probabilistic | DetectionMethod::Independent => {}
     }

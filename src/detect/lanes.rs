@@ -9,7 +9,7 @@ use bevy::prelude::*;
 
 use super::contact::touching;
 use super::list::{Piece, Writer};
-use super::window::{LANES, Side, each_window, scan_window};
+use super::window::{LANES, Side, each_row_window, each_window, scan_window};
 use crate::math::CellGeometry;
 
 /// A side's particles as separate arrays: coordinates, radii and the index each is reported as.
@@ -203,41 +203,62 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
         b.start.last().is_none_or(|&end| end as usize <= last),
         "the side is padded past its last run"
     );
+    assert!(
+        b.start.len() > geometry.cells(),
+        "a start a cell and one past"
+    );
     let cols = geometry.cols as usize;
-    each_window::<SAME>(geometry, a, half_b, range, |i, w, p, r| {
-        let probe = Probe { x: p.x, y: p.y, r };
+    let probe = |p: Vec2, r: f32| Probe { x: p.x, y: p.y, r };
+    // The run `from..to` in blocks; `free`: the lanes past `to` need no mask.
+    let run = |sink: &mut S, id_a: u32, p: Probe, from: usize, to: usize, free: bool| {
+        let to = to.min(last);
+        let mut base = from;
+        while base < to {
+            let mask = match free {
+                true => block_all::<TIER>(p, base, lanes),
+                false => block_mask::<TIER>(p, base, to - base, lanes),
+            };
+            sink.hits::<TIER>(id_a, base, mask, lanes);
+            base += LANES;
+        }
+    };
+    if SAME {
+        each_window::<true>(geometry, a, half_b, range, |i, w, p, r| {
+            let id_a = if MAP_A { a.index[i] } else { i as u32 };
+            scan_window::<true>(i, w, cols, b.start, |from, to| {
+                run(sink, id_a, probe(p, r), from, to, false)
+            });
+            sink.done(id_a);
+        });
+        return;
+    }
+    // Every row of the window: the run from its first cell to past its last. The entries after
+    // a run, up to the next row's run, are outside the window (they cannot touch), so a block
+    // may test them unmasked when it ends before that run.
+    each_row_window(geometry, a, half_b, range, |i, first, width, rows, p, r| {
         let id_a = if MAP_A { a.index[i] } else { i as u32 };
-        // The run `from..to` in blocks; `free`: the lanes past `to` need no mask.
-        let mut run = |from: usize, to: usize, free: bool| {
-            let to = to.min(last);
-            let mut base = from;
-            while base < to {
-                let mask = match free {
-                    true => block_all::<TIER>(probe, base, lanes),
-                    false => block_mask::<TIER>(probe, base, to - base, lanes),
-                };
-                sink.hits::<TIER>(id_a, base, mask, lanes);
-                base += LANES;
+        let p = probe(p, r);
+        let mut row = first;
+        // The window's cells are within the grid (`row_windows` clamps them, and its last
+        // column is not left of its first), so every read below is at most `cells`: within
+        // the starts, as checked on entry.
+        let at = |c: usize| {
+            debug_assert!(c < b.start.len(), "cell {c} of {}", b.start.len() - 1);
+            // SAFETY: `c <= cells < b.start.len()` (above).
+            #[allow(unsafe_code)]
+            unsafe {
+                *b.start.get_unchecked(c) as usize
             }
         };
-        if SAME {
-            scan_window::<true>(i, w, cols, b.start, |from, to| run(from, to, false));
-        } else {
-            // Every row of the window: the run from its first cell to past its last. The
-            // entries after a run, up to the next row's run, are outside the window (they cannot
-            // touch), so a block may test them unmasked when it ends before that run.
-            let width = (w.hi.x - w.lo.x + 1) as usize;
-            let mut row = w.lo.y as usize * cols + w.lo.x as usize;
-            let mut from = b.start[row] as usize;
-            for y in w.lo.y..=w.hi.y {
-                let to = b.start[row + width] as usize;
-                let next = match y < w.hi.y {
-                    true => b.start[row + cols] as usize,
-                    false => usize::MAX,
-                };
-                run(from, to, to + LANES <= next);
-                (from, row) = (next, row + cols);
-            }
+        let mut from = at(row);
+        for y in 1..=rows {
+            let to = at(row + width);
+            let next = match y < rows {
+                true => at(row + cols),
+                false => usize::MAX,
+            };
+            run(sink, id_a, p, from, to, to + LANES <= next);
+            (from, row) = (next, row + cols);
         }
         sink.done(id_a);
     });

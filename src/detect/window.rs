@@ -78,6 +78,78 @@ crate::math::simd::dispatch! {
 }
 
 crate::math::simd::dispatch! {
+    /// The windows of [`windows`] (without the own cell) as the scan of another system walks
+    /// them: each window's first cell (row-major on `g`), its width in cells and its number of
+    /// rows, in three arrays (plain vector stores, no interleaving; the scan reads the cells it
+    /// walks without computing them). Every window lies within `g`.
+    pub(crate) fn row_windows(
+        g: &CellGeometry,
+        pos: &[Vec2],
+        ext: &[f32],
+        ext_scale: f32,
+        half_b: f32,
+        out: &mut RowWindows,
+    ) {
+        let cols = g.cols;
+        let cells = out.first.iter_mut().zip(&mut out.width).zip(&mut out.rows);
+        for (((first, width), rows), (&p, &e)) in cells.zip(pos.iter().zip(ext)) {
+            let reach = Vec2::splat((ext_scale * e + half_b) * (1.0 + 1e-5) + 1e-7);
+            // `max`: a window at least a cell wide and tall even where the reach is negative
+            // (the scan's reads of the cell starts rely on it).
+            let (lo, hi) = (g.xy(p - reach), g.xy(p + reach));
+            let hi = hi.max(lo);
+            *first = lo.y * cols + lo.x;
+            *width = hi.x - lo.x + 1;
+            *rows = hi.y - lo.y + 1;
+        }
+    }
+}
+
+/// A block of [`row_windows`]: entry `k` is the window of the block's `k`-th particle.
+pub(crate) struct RowWindows {
+    /// The window's lower-left cell.
+    pub first: [u32; WINDOW_BLOCK],
+    /// Its width in cells (at least 1).
+    pub width: [u32; WINDOW_BLOCK],
+    /// Its rows (at least 1).
+    pub rows: [u32; WINDOW_BLOCK],
+}
+
+/// Calls `visit(i, first, width, rows, p, r)` for each particle `i` of `a` in `range` (at `p`,
+/// radius `r`) with its search window against another system whose radii `half_b` bounds, as
+/// [`row_windows`] gives it. The windows are computed [`WINDOW_BLOCK`] particles at a time.
+#[inline(always)]
+pub(crate) fn each_row_window(
+    geometry: &CellGeometry,
+    a: Side,
+    half_b: f32,
+    range: core::ops::Range<usize>,
+    mut visit: impl FnMut(usize, usize, usize, usize, Vec2, f32),
+) {
+    let mut win = RowWindows {
+        first: [0; WINDOW_BLOCK],
+        width: [0; WINDOW_BLOCK],
+        rows: [0; WINDOW_BLOCK],
+    };
+    for first in range.clone().step_by(WINDOW_BLOCK) {
+        let end = (first + WINDOW_BLOCK).min(range.end);
+        let (pos, ext) = (&a.pos[first..end], &a.ext[first..end]);
+        row_windows(geometry, pos, ext, a.ext_scale, half_b, &mut win);
+        let cells = win.first.iter().zip(&win.width).zip(&win.rows);
+        for (k, (((&c, &w), &h), (&p, &e))) in cells.zip(pos.iter().zip(ext)).enumerate() {
+            visit(
+                first + k,
+                c as usize,
+                w as usize,
+                h as usize,
+                p,
+                a.ext_scale * e,
+            );
+        }
+    }
+}
+
+crate::math::simd::dispatch! {
     /// The contacts of the particles `range` of side `a` against the cell runs `b` on
     /// `geometry`, where `half_b` bounds `b`'s radii, each reported by its positions in its side.
     /// The scan of the grid method, over the pools themselves (adaptive's structure-of-arrays
@@ -225,5 +297,54 @@ fn run_masks(p: Vec2, r: f32, b: &Runs, from: usize, to: usize, mut hits: impl F
     for j in base..to {
         let hit = touching(p, r, b.side.pos[j], b.side.ext_scale * b.side.ext[j]);
         hits(j, hit as u32);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{RowWindows, WINDOW_BLOCK, Window, row_windows, windows};
+    use crate::math::CellGeometry;
+    use bevy::prelude::*;
+
+    /// The row windows are the windows of [`windows`] (first cell, width, rows), and stay
+    /// within the grid, at least a cell each way, whatever the positions and sizes: inside, on
+    /// and past the edges, infinite, not a number, and negative sizes (which the scan's
+    /// unchecked reads of the cell starts rely on).
+    #[test]
+    fn row_windows_are_the_windows_and_stay_in_the_grid() {
+        let g = CellGeometry::new(Rect::new(-1.0, -0.5, 1.0, 0.5), 0.1);
+        let (inf, nan) = (f32::INFINITY, f32::NAN);
+        let xs = [-3.0, -1.0, -0.95, 0.0, 0.42, 1.0, 7.0, inf, nan];
+        let sizes = [0.0, 0.05, 0.3, 5.0, -0.4, nan, inf];
+        let mut pos = Vec::new();
+        let mut ext = Vec::new();
+        for (k, &x) in xs.iter().enumerate() {
+            for (j, &y) in xs.iter().rev().enumerate() {
+                pos.push(Vec2::new(x, 0.5 * y));
+                ext.push(sizes[(k + j) % sizes.len()]);
+            }
+        }
+        for half_b in [0.0, 0.02, -1.0] {
+            for (pos, ext) in pos.chunks(WINDOW_BLOCK).zip(ext.chunks(WINDOW_BLOCK)) {
+                let mut win = RowWindows {
+                    first: [0; WINDOW_BLOCK],
+                    width: [0; WINDOW_BLOCK],
+                    rows: [0; WINDOW_BLOCK],
+                };
+                row_windows(&g, pos, ext, 0.5, half_b, &mut win);
+                let mut plain = vec![Window::default(); pos.len()];
+                windows::<false>(&g, pos, ext, 0.5, half_b, &mut plain);
+                for (k, w) in plain.iter().enumerate() {
+                    let (first, width, rows) = (win.first[k], win.width[k], win.rows[k]);
+                    let (x0, y0) = (first % g.cols, first / g.cols);
+                    assert!(width >= 1 && rows >= 1, "{:?}: {width} × {rows}", pos[k]);
+                    assert!(x0 + width <= g.cols && y0 + rows <= g.rows, "{:?}", pos[k]);
+                    if w.hi.x >= w.lo.x && w.hi.y >= w.lo.y {
+                        assert_eq!(UVec2::new(x0, y0), w.lo, "{:?} {}", pos[k], ext[k]);
+                        assert_eq!(UVec2::new(x0 + width - 1, y0 + rows - 1), w.hi);
+                    }
+                }
+            }
+        }
     }
 }

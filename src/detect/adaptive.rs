@@ -205,43 +205,19 @@ impl AdaptiveCells {
     }
 }
 
-/// Every contacting pair between particles `a` and `b` (positions, sizes) within `bounds`
-/// (particles outside go to the border cells), `same` for a system against itself (each
-/// unordered pair once).
-///
-/// The searched side is counting-sorted into a grid of its own ([`fine_layout`]): rows about two
-/// contact distances (`max r_a + max r_b`) tall of cells a quarter of one wide, coarser only where
-/// the particles are sparse, so a particle's search window spans two or three rows and the
-/// candidates track the true neighbour density however concentrated a system is and whatever
-/// cell size the game configured. Each row of a particle's window is one contiguous run of `b`'s
-/// sorted copy.
-#[cfg(test)]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn adaptive_contacts(
-    cells: &mut AdaptiveCells,
-    bounds: Rect,
-    a_pos: &[Vec2],
-    a_size: &[f32],
-    b_pos: &[Vec2],
-    b_size: &[f32],
-    same: bool,
-    out: &mut Vec<(u32, u32)>,
-) {
-    let (a_max, b_max) = (crate::sim::max_of(a_size), crate::sim::max_of(b_size));
-    let (a, b) = ((a_pos, a_size, a_max), (b_pos, b_size, b_max));
-    if let Some(g) = cells.build(bounds, a, (0, b), same) {
-        let mut piece = Piece::default();
-        cells.scan(&g, a_pos, a_size, 0..a_pos.len(), &mut piece);
-        out.extend(piece.pairs());
-    }
-}
-
 impl AdaptiveCells {
     /// Sorts the searched side into a fine grid for the pair, or brings the grid kept for it
     /// up to date ([`DRIFT_LIMIT`]); `None` if a side is empty. Each side is its positions,
     /// sizes and a bound of its sizes (a pool's [`size_bound`](crate::sim::ParticlePool::size_bound)
     /// will do: a looser bound only widens the cells); `b` comes with the index of its grid,
-    /// one per system it may be.
+    /// one per system it may be. Particles outside `bounds` go to the border cells.
+    ///
+    /// The searched side is counting-sorted into a grid of its own ([`fine_layout`]): rows about
+    /// two contact distances (`max r_a + max r_b`) tall of cells a quarter of one wide, coarser
+    /// only where the particles are sparse, so a particle's search window spans two or three
+    /// rows and the candidates track the true neighbour density however concentrated a system
+    /// is and whatever cell size the game configured. Each row of a particle's window is one
+    /// contiguous run of `b`'s sorted copy.
     pub(crate) fn build(
         &mut self,
         bounds: Rect,
@@ -301,7 +277,8 @@ impl AdaptiveCells {
         self.build(bounds, a, (slot, b), same)
     }
 
-    /// The contacts of the particles `range` of `a` (see [`adaptive_contacts`]): of its sorted
+    /// The contacts of the particles `range` of `a` on the grid `g` of [`build`](Self::build),
+    /// each pair once (for a system against itself, each unordered pair once): of its sorted
     /// copy for a system against itself, of its pool (`a_pos`, `a_size`) otherwise.
     pub(crate) fn scan(
         &self,
@@ -368,7 +345,8 @@ mod tests {
     use bevy::prelude::*;
     use rand::{RngExt, SeedableRng};
 
-    use super::{AdaptiveCells, adaptive_contacts};
+    use super::{AdaptiveCells, FineGrid};
+    use crate::detect::list::Piece;
     use crate::detect::naive::naive_contacts;
 
     /// `n` positions in a few tight clusters (the case adaptive cells are for) and sizes.
@@ -402,8 +380,14 @@ mod tests {
         let mut between = 0;
         for same in [false, true] {
             let (bp, bsz) = if same { (&a.0, &a.1) } else { (&b.0, &b.1) };
-            let mut found: Vec<(u32, u32)> = Vec::new();
-            adaptive_contacts(cells, bounds, &a.0, &a.1, bp, bsz, same, &mut found);
+            let (a_max, b_max) = (crate::sim::max_of(&a.1), crate::sim::max_of(bsz));
+            let sides = ((&a.0[..], &a.1[..], a_max), (0, (&bp[..], &bsz[..], b_max)));
+            let g = cells
+                .build(bounds, sides.0, sides.1, same)
+                .expect("particles on each side");
+            let mut piece = Piece::default();
+            cells.scan(&g, &a.0, &a.1, 0..a.0.len(), &mut piece);
+            let mut found: Vec<(u32, u32)> = piece.pairs().collect();
             let mut naive: Vec<(u32, u32)> = Vec::new();
             naive_contacts(&a.0, &a.1, bp, bsz, same, &mut naive);
             // A same-system pair may come in either order.
@@ -416,9 +400,40 @@ mod tests {
             assert_eq!(found, naive, "{case}, same {same}");
             if !same {
                 between = naive.len();
+                assert_naive_marks(cells, &g, a, &naive, case);
             }
         }
         between
+    }
+
+    /// Adaptive's marking scan (no list) of `a` on the grid `g` marks exactly the particles of
+    /// `a` in naive's pairs `naive` and counts them all: over the whole of `a` and over a part
+    /// that starts at a word boundary, as the chunks do.
+    fn assert_naive_marks(
+        cells: &AdaptiveCells,
+        g: &FineGrid,
+        a: &Particles,
+        naive: &[(u32, u32)],
+        case: &str,
+    ) {
+        let n = a.0.len();
+        for range in [0..n, (n / 2) / 64 * 64..n] {
+            let mut words = vec![0u64; range.len().div_ceil(64)];
+            let count = cells.touch(g, &a.0, &a.1, range.clone(), &mut words);
+            let marked: Vec<u32> = (0..range.len())
+                .filter(|&k| words[k / 64] >> (k % 64) & 1 == 1)
+                .map(|k| (range.start + k) as u32)
+                .collect();
+            let inside = naive.iter().filter(|p| range.contains(&(p.0 as usize)));
+            let mut expected: Vec<u32> = inside.clone().map(|p| p.0).collect();
+            expected.dedup();
+            assert_eq!(marked, expected, "{case}: the marks of {range:?}");
+            assert_eq!(
+                count,
+                inside.count() as u64,
+                "{case}: the count of {range:?}"
+            );
+        }
     }
 
     #[test]

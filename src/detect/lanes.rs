@@ -109,6 +109,9 @@ const AVX2: u8 = 1;
 /// What a scan does with each block's touching lanes: lists the pairs ([`Writer`]) or marks the
 /// particles that touch ([`Touched`]).
 pub(crate) trait Sink {
+    /// Whether a row's run of at most two blocks is tested as two whole blocks, without a loop.
+    const TWO_BLOCKS: bool;
+
     /// The block of particle `id_a` against the entries `base..base + LANES` of `b`: `mask`, its
     /// touching lanes in the run, with the kernels of `TIER`.
     fn hits<const TIER: u8>(&mut self, id_a: u32, base: usize, mask: u32, b: &Lanes);
@@ -119,6 +122,8 @@ pub(crate) trait Sink {
 }
 
 impl Sink for Writer<'_> {
+    const TWO_BLOCKS: bool = false;
+
     #[inline(always)]
     fn hits<const TIER: u8>(&mut self, id_a: u32, base: usize, mask: u32, b: &Lanes) {
         match TIER {
@@ -159,6 +164,8 @@ impl Touched<'_> {
 }
 
 impl Sink for Touched<'_> {
+    const TWO_BLOCKS: bool = true;
+
     #[inline(always)]
     fn hits<const TIER: u8>(&mut self, _id_a: u32, _base: usize, mask: u32, _b: &Lanes) {
         self.count += mask.count_ones() as u64;
@@ -255,9 +262,15 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
             let to = at(row + width);
             let next = match y < rows {
                 true => at(row + cols),
-                false => usize::MAX,
+                false => len,
             };
-            run(sink, id_a, p, from, to, to + LANES <= next);
+            if S::TWO_BLOCKS && to <= from + 2 * LANES && from + 2 * LANES <= next {
+                sink.hits::<TIER>(id_a, from, block_all::<TIER>(p, from, lanes), lanes);
+                let second = from + LANES;
+                sink.hits::<TIER>(id_a, second, block_all::<TIER>(p, second, lanes), lanes);
+            } else {
+                run(sink, id_a, p, from, to, to + LANES <= next);
+            }
             (from, row) = (next, row + cols);
         }
         sink.done(id_a);

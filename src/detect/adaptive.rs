@@ -99,18 +99,12 @@ impl FineCells {
         let (n, index) = (pos.len(), &self.index);
         let copies = (&mut self.x[..n], &mut self.y[..n], &mut self.radius[..n]);
         for_chunks_zip(copies, |first, x, y, r| {
-            // `step` by plain comparisons (one instruction each, where `f32::max` takes several
-            // to skip NaN); a move that is not a number or is infinite turns `poison` into NaN.
-            let (mut step, mut poison) = (0.0f32, 0.0f32);
-            for (k, ((x, y), r)) in x.iter_mut().zip(y).zip(r).enumerate() {
-                let i = index[first + k] as usize;
-                let (mx, my) = ((pos[i].x - *x).abs(), (pos[i].y - *y).abs());
-                let moved = if mx > my { mx } else { my };
-                step = if moved > step { moved } else { step };
-                poison += (mx + my) * 0.0;
-                (*x, *y, *r) = (pos[i].x, pos[i].y, 0.5 * size[i]);
+            let step = copy_moved(&index[first..first + x.len()], pos, size, x, y, r);
+            // Bits at or past infinity's are infinity or not a number.
+            match step < f32::INFINITY.to_bits() {
+                true => f32::from_bits(step),
+                false => f32::INFINITY,
             }
-            if poison == 0.0 { step } else { f32::INFINITY }
         })
     }
 
@@ -146,6 +140,35 @@ impl FineCells {
             self.step = step;
         }
         (self.drift <= limit).then_some(self.drift)
+    }
+}
+
+crate::math::simd::dispatch! {
+    /// Copies `pos[index[k]]` into `x[k]`, `y[k]` and half of `size[index[k]]` into `r[k]`;
+    /// returns the largest move of a copy on either axis, as the bits of the float. A move is
+    /// not negative, and the bits of floats that are not negative are in their order, so the
+    /// largest is an integer maximum (which vectorises, where a float maximum that must not skip
+    /// NaN does not), and a move that is infinite or not a number gives bits at or past
+    /// infinity's.
+    fn copy_moved(
+        index: &[u32],
+        pos: &[Vec2],
+        size: &[f32],
+        x: &mut [f32],
+        y: &mut [f32],
+        r: &mut [f32],
+    ) -> u32 {
+        // One length, so that one check covers both reads of a particle.
+        let n = pos.len().min(size.len());
+        let (pos, size) = (&pos[..n], &size[..n]);
+        let mut step = 0u32;
+        for (((x, y), r), &i) in x.iter_mut().zip(y).zip(r).zip(index) {
+            let (p, s) = (pos[i as usize], size[i as usize]);
+            let moved = (p.x - *x).abs().to_bits().max((p.y - *y).abs().to_bits());
+            step = step.max(moved);
+            (*x, *y, *r) = (p.x, p.y, 0.5 * s);
+        }
+        step
     }
 }
 

@@ -176,12 +176,17 @@ crate::math::simd::dispatch! {
 /// whole cells) takes in at most half a contact distance beyond the window.
 const CELL_WIDTH: f32 = 0.25;
 
-/// A fine grid's row height, in contact distances: a window spans two rows (three when it
-/// straddles one), and at the dense soup's density (1.4 particles a `d²`) a row's run holds about
-/// six particles, one block of [`LANES`](super::window::LANES) tests. Rows sized by the mean
-/// density instead (shorter where denser) measured the same on uniform soups and 25% slower on
-/// fire and rain, whose concentrated fire the mean density says nothing of.
-const ROW_HEIGHT: f32 = 2.0;
+/// A fine grid's row height, in contact distances: a window (`2d` tall, more by twice the drift
+/// of a kept grid) spans two rows, three only when it is taller than a row and straddles one, and
+/// at the dense soup's density (1.4 particles a `d²`) a row's run holds about seven particles,
+/// which the marking scan tests as two whole blocks of [`LANES`](super::window::LANES). A little
+/// taller than `2d`, so that windows widened by a drift of up to `d / 8` still span two rows: at
+/// the dense 2 × 100k soup (one thread) 2.25 measured 11–17% faster than 2 (three rows where
+/// the drift widened the windows, a branch the predictor could not learn), 2.5 and 2.75 about
+/// the same as 2.25, 3 a little slower. Rows sized by the mean density instead (shorter where
+/// denser) measured the same on uniform soups and 25% slower on fire and rain, whose
+/// concentrated fire the mean density says nothing of.
+const ROW_HEIGHT: f32 = 2.25;
 
 /// The cells of a fine grid for contacts within `d`, against `n` particles over `bounds`: rows
 /// of narrow cells ([`CELL_WIDTH`], [`ROW_HEIGHT`]), against square cells of side `d` fewer rows
@@ -488,10 +493,10 @@ mod tests {
     fn fine_cells_are_narrow_rows_when_dense_and_few_when_sparse() {
         let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);
         let d = 0.01;
-        // 1.4 particles a d² (the dense soup): cells a quarter of d wide, rows 2d tall.
+        // 1.4 particles a d² (the dense soup): cells a quarter of d wide, rows 2.25 d tall.
         let dense = super::fine_layout(bounds, d, 28_000);
         assert!((dense.cell_size - 0.25 * d).abs() < 1e-4, "{dense:?}");
-        assert!((dense.cell_height - 2.0 * d).abs() < 1e-4, "{dense:?}");
+        assert!((dense.cell_height - super::ROW_HEIGHT * d).abs() < 1e-4, "{dense:?}");
         assert!(dense.cell_height > dense.cell_size, "{dense:?}");
         // 0.005 a d²: at most one cell for two particles (plus the floor of 64).
         let sparse = super::fine_layout(bounds, d, 100);

@@ -493,14 +493,18 @@ mod tests {
     fn fine_cells_are_narrow_rows_when_dense_and_few_when_sparse() {
         let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);
         let d = 0.01;
-        // 1.4 particles a d² (the dense soup): cells a quarter of d wide, rows 2.25 d tall.
+        // 1.4 particles a d² (the dense soup): cells a quarter of d wide, rows 2.25 d tall (both
+        // made a little smaller to divide the world).
         let dense = super::fine_layout(bounds, d, 28_000);
-        assert!((dense.cell_size - 0.25 * d).abs() < 1e-4, "{dense:?}");
-        assert!((dense.cell_height - super::ROW_HEIGHT * d).abs() < 1e-4, "{dense:?}");
+        let near = |size: f32, wanted: f32| size <= wanted && size > 0.98 * wanted;
+        assert!(near(dense.cell_size, super::CELL_WIDTH * d), "{dense:?}");
+        assert!(near(dense.cell_height, super::ROW_HEIGHT * d), "{dense:?}");
         assert!(dense.cell_height > dense.cell_size, "{dense:?}");
-        // 0.005 a d²: at most one cell for two particles (plus the floor of 64).
+        // 0.005 a d²: at most one cell for two particles (plus the floor of 64), before the
+        // columns and rows are rounded up to whole numbers (⌈a⌉⌈b⌉ < ab + ⌈a⌉ + ⌈b⌉ + 1).
         let sparse = super::fine_layout(bounds, d, 100);
-        assert!(sparse.cells() <= 100 / 2 + 64 + 16, "{sparse:?}");
+        let rounding = (sparse.cols + sparse.rows + 1) as usize;
+        assert!(sparse.cells() <= 100 / 2 + 64 + rounding, "{sparse:?}");
     }
 
     /// A world about one window wide: a row's run ends right where the next row's begins, so

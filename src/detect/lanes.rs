@@ -264,7 +264,9 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
                 true => at(row + cols),
                 false => len,
             };
-            if S::TWO_BLOCKS && to <= from + 2 * LANES && from + 2 * LANES <= next {
+            // Two whole blocks when they hold the run and end before the next row's run (and
+            // within the arrays, whatever the starts say).
+            if S::TWO_BLOCKS && to <= from + 2 * LANES && from + 2 * LANES <= next.min(len) {
                 sink.hits::<TIER>(id_a, from, block_all::<TIER>(p, from, lanes), lanes);
                 let second = from + LANES;
                 sink.hits::<TIER>(id_a, second, block_all::<TIER>(p, second, lanes), lanes);

@@ -521,6 +521,31 @@ mod tests {
         }
     }
 
+    /// A kept grid whose particles all moved the same way: the windows widened by the drift span
+    /// three rows where a window of two would miss the contacts of particles sorted a row below.
+    #[test]
+    fn kept_grids_give_the_naive_pairs_when_windows_span_three_rows() {
+        let bounds = Rect::new(-1.0, -0.5, 1.0, 0.5);
+        let mut cells = AdaptiveCells::default();
+        let a = uniform(9000, bounds, 0.02, 50);
+        let mut b = uniform(9000, bounds, 0.015, 51);
+        // A tenth of the contact distance (0.0175) a tick, upwards: after two ticks the windows
+        // are 2.4 contact distances tall, taller than a row.
+        let mut widest = 0.0f32;
+        for tick in 0..3 {
+            let found = assert_naive_pairs(&mut cells, bounds, &a, &b, &format!("tick {tick}"));
+            assert!(found > 0);
+            widest = widest.max(cells.searched[0].drift);
+            b.0.iter_mut().for_each(|p| p.y += 0.00175);
+        }
+        let d = 0.0175;
+        assert!(
+            2.0 * (d + widest) > super::ROW_HEIGHT * d,
+            "windows {} tall",
+            2.0 * (d + widest) / d
+        );
+    }
+
     /// A kept grid gives naive's pairs tick after tick while the searched particles drift (the
     /// windows widened by the drift), and is sorted again when they drift too far, jump, are
     /// shuffled in their pool, or move from a position that is not a number.

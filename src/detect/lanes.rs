@@ -257,13 +257,8 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
                 *b.start.get_unchecked(c) as usize
             }
         };
-        let mut from = at(row);
-        for y in 1..=rows {
-            let to = at(row + width);
-            let next = match y < rows {
-                true => at(row + cols),
-                false => len,
-            };
+        // One row's run `from..to`, the next row's run starting at `next`.
+        let row_run = |sink: &mut S, from: usize, to: usize, next: usize| {
             // Two whole blocks when they hold the run and end before the next row's run (and
             // within the arrays, whatever the starts say).
             if S::TWO_BLOCKS && to <= from + 2 * LANES && from + 2 * LANES <= next.min(len) {
@@ -273,7 +268,23 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
             } else {
                 run(sink, id_a, p, from, to, to + LANES <= next);
             }
-            (from, row) = (next, row + cols);
+        };
+        let mut from = at(row);
+        if rows == 2 {
+            // The usual window: two rows, in straight code.
+            let (to, next) = (at(row + width), at(row + cols));
+            row_run(sink, from, to, next);
+            row_run(sink, next, at(row + cols + width), len);
+        } else {
+            for y in 1..=rows {
+                let to = at(row + width);
+                let next = match y < rows {
+                    true => at(row + cols),
+                    false => len,
+                };
+                row_run(sink, from, to, next);
+                (from, row) = (next, row + cols);
+            }
         }
         sink.done(id_a);
     });

@@ -52,6 +52,14 @@ pub(crate) struct Window {
 /// Particles whose windows are computed together.
 pub(crate) const WINDOW_BLOCK: usize = 128;
 
+/// How far a window reaches from a particle of radius `r` against radii up to `half_b`: a hair
+/// more than `r + half_b`, against rounding in the squares of the contact test (every window
+/// uses this one margin).
+#[inline(always)]
+fn reach(r: f32, half_b: f32) -> f32 {
+    (r + half_b) * (1.0 + 1e-5) + 1e-7
+}
+
 crate::math::simd::dispatch! {
     /// The search windows of particles at `pos` with radii `ext_scale * ext`, against a side
     /// whose largest radius is `half_b`, on the cells `g`: `[p − R, p + R]` with `R` a hair
@@ -67,7 +75,7 @@ crate::math::simd::dispatch! {
         out: &mut [Window],
     ) {
         for ((w, &p), &e) in out.iter_mut().zip(pos).zip(ext) {
-            let reach = Vec2::splat((ext_scale * e + half_b) * (1.0 + 1e-5) + 1e-7);
+            let reach = Vec2::splat(reach(ext_scale * e, half_b));
             w.lo = g.xy(p - reach);
             w.hi = g.xy(p + reach);
             if OWN {
@@ -93,7 +101,7 @@ crate::math::simd::dispatch! {
         let cols = g.cols;
         let cells = out.first.iter_mut().zip(&mut out.width).zip(&mut out.rows);
         for (((first, width), rows), (&p, &e)) in cells.zip(pos.iter().zip(ext)) {
-            let reach = Vec2::splat((ext_scale * e + half_b) * (1.0 + 1e-5) + 1e-7);
+            let reach = Vec2::splat(reach(ext_scale * e, half_b));
             // `max`: a window at least a cell wide and tall even where the reach is negative
             // (the scan's reads of the cell starts rely on it).
             let (lo, hi) = (g.xy(p - reach), g.xy(p + reach));

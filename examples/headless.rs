@@ -49,10 +49,11 @@ Options:
                       independent for a scene without interactions)
   --n N               particles per system, soup and random emissions (default 1000)
   --scale S           multiplies pool capacities and emission rates (default 1)
-  --steps K           ticks to run (default 600)
+  --steps K           ticks to run (default 600, at most 10000000)
   --seed S            the seed (default 0)
   --world-scale W     multiplies both half-extents of the world (default 1)
-  --hz H              ticks per simulated second (default 60); --steps stays a tick count
+  --hz H              ticks per simulated second, 0.001 to 100000 (default 60); --steps
+                      stays a tick count
   --cell SIZE         the grid cell in world units (default 1/24, the thesis's)
   --threads N         compute threads (default: every core)
   --simd on|off       off: run only the baseline loops, not the AVX2 ones (default on)
@@ -65,6 +66,10 @@ const MAX_N: f64 = 16_000_000.0;
 const MAX_SCALE: f64 = 1000.0;
 /// The fastest tick rate and the most threads the runner accepts.
 const MAX_HZ: f64 = 100_000.0;
+/// The slowest tick rate (a tick of 1000 s; much longer ones overflow `Duration`).
+const MIN_HZ: f64 = 0.001;
+/// The most steps a run takes (each step's time is kept for the median).
+const MAX_STEPS: u64 = 10_000_000;
 const MAX_THREADS: f64 = 1024.0;
 
 struct Args {
@@ -114,10 +119,10 @@ fn parse() -> Args {
             Long("scale") => a.scale = cli.positive("scale", MAX_SCALE) as f32,
             Long("list-methods") => a.list_methods = true,
             Long("n") => a.n = cli.positive("n", MAX_N) as usize,
-            Long("steps") => a.steps = cli.value("steps"),
+            Long("steps") => a.steps = cli.count("steps", MAX_STEPS),
             Long("seed") => a.seed = cli.value("seed"),
             Long("world-scale") => a.world_scale = cli.positive("world-scale", MAX_SCALE) as f32,
-            Long("hz") => a.hz = cli.positive("hz", MAX_HZ),
+            Long("hz") => a.hz = cli.in_range("hz", MIN_HZ, MAX_HZ),
             Long("cell") => a.cell = Some(cli.positive("cell", MAX_SCALE) as f32),
             Long("threads") => a.threads = Some(cli.positive("threads", MAX_THREADS) as usize),
             Long("simd") => {
@@ -232,12 +237,15 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let config_cell = config.cell_size;
-    bevy_ips::math::simd::force_baseline(!args.simd);
     let frame = Duration::from_secs_f64(timestep);
     let mut app = match args.threads {
         Some(t) => headless_app_on_threads(config, frame, t),
         None => headless_app(config, frame),
     };
+    app.insert_resource(bevy_ips::math::Execution {
+        baseline_simd: !args.simd,
+        ..Default::default()
+    });
     if let Err(e) = scene.try_spawn_in(app.world_mut()) {
         eprintln!("headless: {e}");
         return ExitCode::from(2);

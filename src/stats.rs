@@ -70,6 +70,12 @@ pub struct IpsStats {
     pub skipped_ticks: u64,
     /// The simulated seconds those ticks would have covered.
     pub skipped_seconds: f64,
+    /// Contacts found since start but not listed, past
+    /// [`IpsConfig::max_listed_contacts`](crate::IpsConfig::max_listed_contacts).
+    pub unlisted_contacts: u64,
+    /// Reaction buffer writes refused since start
+    /// ([`ReactionCounts::refused`](crate::rules::ReactionCounts::refused)).
+    pub refused_reactions: u64,
 }
 
 impl IpsStats {
@@ -263,9 +269,11 @@ fn update_stats(
     if let Some(contacts) = contacts {
         stats.contacts = contacts.total();
         stats.total_contacts = contacts.found_since_start();
+        stats.unlisted_contacts = contacts.overflow_since_start();
     }
     if let Some(counts) = counts {
         copy_reactions(&counts, stats);
+        stats.refused_reactions = counts.refused;
     }
     stats
         .systems

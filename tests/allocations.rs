@@ -1,13 +1,15 @@
-//! A warm simulation allocates nothing: a counting global allocator counts the allocations made
-//! inside the simulation's sets (`Emit` to `Apply`: emitters, integration, the grid, detection,
-//! the rules, their application and the statistics' record) once warm, on the serial paths
-//! (below the size where work splits over the compute pool, whose scopes allocate their tasks).
-//! Bevy's own per-frame bookkeeping outside the sets is not counted.
+//! A warm simulation allocates nothing per particle: a counting global allocator counts the
+//! allocations made inside the simulation's sets (`Emit` to `Apply`: emitters, integration, the
+//! grid, detection, the rules, their application and the statistics' record) once warm. On the
+//! serial paths (below [`PARALLEL_MIN`] items a pass) there are none; on the parallel paths the
+//! compute pool's scopes allocate their tasks, a few for each [`CHUNK`] of a pass and nothing
+//! more. Bevy's own per-frame bookkeeping outside the sets is not counted.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use bevy::prelude::*;
+use bevy_ips::math::par::{CHUNK, PARALLEL_MIN};
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::{Scene, SceneParams};
 use bevy_ips::{DEFAULT_TIMESTEP, headless_app, run_ticks};
@@ -16,6 +18,9 @@ use bevy_ips::{DEFAULT_TIMESTEP, headless_app, run_ticks};
 struct Counting;
 
 static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+/// The count is global: the tests of this binary take turns.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 // SAFETY: forwards to the system allocator unchanged; only counts.
 #[allow(unsafe_code)]
@@ -61,6 +66,15 @@ const TICKS: u64 = 100;
 /// Allocations in each set over `TICKS` ticks after `WARM` ticks of `scene` (`None`: no particles),
 /// and all allocations per tick.
 fn allocations(scene: Option<(&str, SceneParams)>, method: DetectionMethod) -> ([u64; 6], f64) {
+    allocations_after(scene, method, WARM)
+}
+
+/// [`allocations`] after `warm` ticks.
+fn allocations_after(
+    scene: Option<(&str, SceneParams)>,
+    method: DetectionMethod,
+    warm: u64,
+) -> ([u64; 6], f64) {
     let frame = core::time::Duration::from_secs_f64(DEFAULT_TIMESTEP);
     let mut app = headless_app(
         IpsConfig {
@@ -94,10 +108,10 @@ fn allocations(scene: Option<(&str, SceneParams)>, method: DetectionMethod) -> (
             mark::<5>.after(Apply),
         ),
     );
-    run_ticks(&mut app, WARM, |_| {});
+    run_ticks(&mut app, warm, |_| {});
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     app.world_mut().resource_mut::<PerSet>().counts = [0; 6];
-    run_ticks(&mut app, WARM + TICKS, |_| {});
+    run_ticks(&mut app, warm + TICKS, |_| {});
     let per = app.world().resource::<PerSet>().counts;
     (
         per,
@@ -107,6 +121,7 @@ fn allocations(scene: Option<(&str, SceneParams)>, method: DetectionMethod) -> (
 
 #[test]
 fn a_warm_tick_allocates_nothing_in_the_simulation() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let params = SceneParams {
         n: 3000,
         ..default()
@@ -143,6 +158,33 @@ fn a_warm_tick_allocates_nothing_in_the_simulation() {
                 "{method:?} {scene}: allocations in Emit, Integrate, BuildGrid, Interact, Apply \
                  over {TICKS} ticks: {:?}",
                 &per[..5]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_warm_tick_on_the_parallel_paths_allocates_per_chunk_not_per_particle() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    for method in [
+        DetectionMethod::Grid,
+        DetectionMethod::Adaptive,
+        DetectionMethod::Probabilistic,
+    ] {
+        for n in [PARALLEL_MIN + 1000, 4 * PARALLEL_MIN] {
+            let params = SceneParams {
+                n,
+                world_scale: 2.0,
+                ..default()
+            };
+            let (per, _) = allocations_after(Some(("soup2", params)), method, 30);
+            let per_tick = per[..5].iter().sum::<u64>() as f64 / TICKS as f64;
+            let chunks = (2 * n).div_ceil(CHUNK) as f64;
+            println!("{method:?} 2 x {n}: {per_tick} allocations a tick, {chunks} chunks");
+            // The scopes' tasks: a bounded number for each chunk of each parallel pass.
+            assert!(
+                per_tick <= 4.0 * chunks + 48.0,
+                "{method:?} 2 x {n}: {per_tick} allocations a tick for {chunks} chunks ({per:?})"
             );
         }
     }

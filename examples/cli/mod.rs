@@ -71,6 +71,30 @@ impl Cli {
         }
     }
 
+    /// A number in `min..=max` (both finite and positive): a rate or a size with a floor below
+    /// which the run would not be meaningful (e.g. a tick longer than `Duration` can hold).
+    pub fn in_range(&mut self, flag: &str, min: f64, max: f64) -> f64 {
+        let raw = self.raw(flag);
+        match raw.parse::<f64>() {
+            Ok(v) if v.is_finite() && (min..=max).contains(&v) => v,
+            _ => self.fail(format!(
+                "--{flag}: '{raw}' must be a number from {min} to {max}"
+            )),
+        }
+    }
+
+    /// A whole number from 0 to `max` (a count of steps or frames: each is kept or timed, so a
+    /// count past `max` would not fit in memory).
+    pub fn count(&mut self, flag: &str, max: u64) -> u64 {
+        let raw = self.raw(flag);
+        match raw.parse::<u64>() {
+            Ok(v) if v <= max => v,
+            _ => self.fail(format!(
+                "--{flag}: '{raw}' must be a whole number from 0 to {max}"
+            )),
+        }
+    }
+
     /// A detection method by name.
     pub fn method(&mut self, flag: &str) -> DetectionMethod {
         let raw = self.raw(flag);

@@ -79,6 +79,9 @@ pub fn parse_args(name: &'static str, usage: &'static str) -> ExampleArgs {
     parse_args_with(name, usage, |_, _| false)
 }
 
+/// The most frames `--frames` takes (about 46 hours at 60 frames a second).
+const MAX_FRAMES: u64 = 10_000_000;
+
 /// [`parse_args`] with options of the example's own: `extra(cli, flag)` reads `--flag` (and its
 /// value from `cli`) and returns whether it knew it; an unknown one prints a line and exits 2.
 pub fn parse_args_with(
@@ -90,7 +93,7 @@ pub fn parse_args_with(
     let mut a = ExampleArgs::default();
     while let Some(arg) = cli.next() {
         match arg {
-            Long("frames") => a.frames = Some(cli.value("frames")),
+            Long("frames") => a.frames = Some(cli.count("frames", MAX_FRAMES)),
             Long("screenshot") => a.screenshot = Some(PathBuf::from(cli.raw("screenshot"))),
             Long("method") => a.method = Some(cli.method("method")),
             Long("seed") => a.seed = cli.value("seed"),

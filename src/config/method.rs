@@ -3,6 +3,14 @@
 use bevy::prelude::*;
 
 /// The interaction detection method, a resource the game (or the panel) may change at any tick.
+///
+/// Worst cases, for `N` and `M` particles in a pair of systems and `C` contacts between them:
+/// naive O(N·M) always; grid and adaptive O(N + M + C), which is O(N·M) when every particle sits
+/// on one spot (then `C = N·M`); probabilistic O(N·T) for `T` kernel taps
+/// ([`MAX_KERNEL_TAPS`](crate::rules::MAX_KERNEL_TAPS) at most). Memory stays bounded whatever
+/// the layout: marking rules keep one bit a particle, and listed contacts stop at
+/// [`IpsConfig::max_listed_contacts`](crate::IpsConfig::max_listed_contacts) a tick (the rest
+/// are counted, not listed).
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[reflect(Resource)]

@@ -24,6 +24,15 @@ pub const THESIS_CELL_SIZE: f32 = 1.0 / 24.0;
 /// The fixed timestep the examples and the headless app run at: 60 Hz, the thesis's.
 pub const DEFAULT_TIMESTEP: f64 = 1.0 / 60.0;
 
+/// The default [`IpsConfig::max_listed_contacts`]: 16M contacts (128 MiB of lists).
+pub const DEFAULT_MAX_LISTED_CONTACTS: usize = 1 << 24;
+
+/// The shortest fixed timestep the config takes, in seconds (a million ticks a second).
+pub const MIN_TIMESTEP: f64 = 1e-6;
+
+/// The longest fixed timestep the config takes, in seconds.
+pub const MAX_TIMESTEP: f64 = 1e6;
+
 /// The default bound on simulation ticks in one frame ([`IpsConfig::max_ticks_per_frame`]).
 pub const DEFAULT_MAX_TICKS_PER_FRAME: u32 = 4;
 
@@ -51,6 +60,12 @@ pub struct IpsConfig {
     /// The interaction detection method at start-up (the [`DetectionMethod`] resource holds the
     /// live choice).
     pub method: DetectionMethod,
+    /// At most this many contacts are listed in a tick, over all pairs of systems (the exact
+    /// methods' lists for consuming rules, `within` and the game's requests; 8 bytes each).
+    /// Contacts past it are counted ([`ContactSet::overflow`](crate::detect::ContactSet::overflow))
+    /// and not seen by the rules, so that a pathological layout (every particle of a system on
+    /// one spot: n²/2 contacts) costs time but never an allocation without bound.
+    pub max_listed_contacts: usize,
 }
 
 impl Default for IpsConfig {
@@ -62,6 +77,7 @@ impl Default for IpsConfig {
             timestep: None,
             max_ticks_per_frame: DEFAULT_MAX_TICKS_PER_FRAME,
             method: DetectionMethod::default(),
+            max_listed_contacts: DEFAULT_MAX_LISTED_CONTACTS,
         }
     }
 }
@@ -85,10 +101,23 @@ impl IpsConfig {
         positive("IpsConfig::cell_size", self.cell_size as f64)?;
         if let Some(ts) = self.timestep {
             positive("IpsConfig::timestep", ts)?;
+            // Bevy's fixed clock holds a `Duration`: a timestep it rounds to zero, or one too
+            // long for it, would panic there.
+            crate::error::at_most("IpsConfig::timestep", ts, MAX_TIMESTEP)?;
+            if ts < MIN_TIMESTEP {
+                return Err(IpsError::Unsupported {
+                    field: "IpsConfig::timestep",
+                    reason: "is shorter than a microsecond (MIN_TIMESTEP)",
+                });
+            }
         }
         positive(
             "IpsConfig::max_ticks_per_frame",
             self.max_ticks_per_frame as f64,
+        )?;
+        positive(
+            "IpsConfig::max_listed_contacts",
+            self.max_listed_contacts as f64,
         )?;
         let b = self.bounds;
         if !(b.min.is_finite() && b.max.is_finite() && b.min.x < b.max.x && b.min.y < b.max.y) {

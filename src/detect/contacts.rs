@@ -24,6 +24,7 @@ pub struct PairContacts {
     list: ContactList,
     touched: Vec<u64>,
     found: u64,
+    overflow: u64,
 }
 
 impl PairContacts {
@@ -48,9 +49,15 @@ impl PairContacts {
         self.list.iter()
     }
 
-    /// How many contacts were found, listed or not.
+    /// How many contacts were found, listed or not (those past the budget too).
     pub fn found(&self) -> u64 {
         self.found
+    }
+
+    /// How many contacts were found but not listed, past the tick's budget
+    /// ([`IpsConfig::max_listed_contacts`](crate::config::IpsConfig::max_listed_contacts)).
+    pub fn overflow(&self) -> u64 {
+        self.overflow
     }
 }
 
@@ -92,6 +99,7 @@ pub struct ContactSet {
     /// Where methods without a marking scan list the pairs of an unlisted pair of systems.
     scratch: ContactList,
     since_start: u64,
+    overflow_since_start: u64,
 }
 
 impl ContactSet {
@@ -130,6 +138,7 @@ impl ContactSet {
     /// Starts the count of [`found_since_start`](Self::found_since_start) again (a scene reset).
     pub fn reset_count(&mut self) {
         self.since_start = 0;
+        self.overflow_since_start = 0;
     }
 
     /// Every pair of systems with its contacts.
@@ -140,6 +149,18 @@ impl ContactSet {
     /// Contacts this tick over all pairs.
     pub fn total(&self) -> u64 {
         self.pairs.iter().map(PairContacts::found).sum()
+    }
+
+    /// Contacts found this tick but not listed, over the budget
+    /// ([`IpsConfig::max_listed_contacts`](crate::config::IpsConfig::max_listed_contacts)): the
+    /// rules did not see them.
+    pub fn overflow(&self) -> u64 {
+        self.pairs.iter().map(PairContacts::overflow).sum()
+    }
+
+    /// Contacts over the budget since start (or since [`reset_count`](Self::reset_count)).
+    pub fn overflow_since_start(&self) -> u64 {
+        self.overflow_since_start
     }
 
     /// Bytes held by the fine grids and contact lists (for the memory report).
@@ -165,30 +186,32 @@ pub fn find_contacts(
     out: &mut Vec<(u32, u32)>,
 ) {
     let mut list = ContactList::default();
-    find_into(method, grid, bounds, table, a, pa, b, pb, &mut list);
+    let sides = ((a, pa), (b, pb));
+    find_into(method, grid, bounds, table, sides, &mut list, usize::MAX);
     out.extend(list.iter());
 }
 
-/// [`find_contacts`] into a [`ContactList`]. Large searches are split into chunks of `a` run on
-/// Bevy's compute task pool, each chunk's contacts in its own piece, in chunk order, so the
-/// result is the same on any number of threads.
-#[allow(clippy::too_many_arguments)]
+/// A system and its pool.
+type Side<'a> = (usize, &'a ParticlePool);
+
+/// [`find_contacts`] into a [`ContactList`] of at most `cap` pairs (the rest counted in its
+/// overflow). Large searches are split into chunks of `a` run on Bevy's compute task pool, each
+/// chunk's contacts in its own piece, in chunk order, so the result is the same on any number
+/// of threads.
 fn find_into(
     method: DetectionMethod,
     grid: &ParticleGrid,
     bounds: Rect,
     table: &mut AdaptiveCells,
-    a: usize,
-    pa: &ParticlePool,
-    b: usize,
-    pb: &ParticlePool,
+    ((a, pa), (b, pb)): (Side, Side),
     list: &mut ContactList,
+    cap: usize,
 ) {
     let same = a == b;
     let n = pa.len();
     list.clear();
     match method {
-        DetectionMethod::Naive => list.fill_one(|piece| {
+        DetectionMethod::Naive => list.fill_one(cap, |piece| {
             naive_contacts(
                 pa.positions(),
                 pa.sizes(),
@@ -200,7 +223,7 @@ fn find_into(
         }),
         DetectionMethod::Grid => {
             if grid.is_sorted() && !pa.is_empty() && !pb.is_empty() {
-                list.fill_chunks(n, |r, piece| {
+                list.fill_chunks(n, cap, |r, piece| {
                     grid_contacts_range(grid, a, pa, b, pb, r, piece)
                 });
             }
@@ -211,7 +234,7 @@ fn find_into(
             };
             let cells = &*table;
             let (pos, size) = (pa.positions(), pa.sizes());
-            list.fill_chunks(n, |r, piece| cells.scan(&g, pos, size, r, piece));
+            list.fill_chunks(n, cap, |r, piece| cells.scan(&g, pos, size, r, piece));
         }
         DetectionMethod::Probabilistic | DetectionMethod::Independent => {}
     }
@@ -219,48 +242,60 @@ fn find_into(
 
 /// Which particles of `pa` touch `pb` (different systems), into the bitset `touched`, with an
 /// exact `method`; returns the number of contacts. The grid and adaptive methods mark them as
-/// they scan; naive lists the pairs in `scratch` and marks from the list: every method gives the
-/// same bits.
+/// they scan; naive lists the pairs in `scratch` (at most `cap`) and marks from the list: every
+/// method gives the same bits while the list is within its cap.
 #[allow(clippy::too_many_arguments)]
 fn touch_into(
     method: DetectionMethod,
     grid: &ParticleGrid,
     bounds: Rect,
     table: &mut AdaptiveCells,
-    (a, pa): (usize, &ParticlePool),
-    (b, pb): (usize, &ParticlePool),
+    (a, pa): Side,
+    (b, pb): Side,
     touched: &mut Vec<u64>,
-    scratch: &mut ContactList,
-) -> u64 {
+    (scratch, cap): (&mut ContactList, usize),
+) -> (u64, u64) {
     let n = pa.len();
     touched.clear();
     touched.resize(n.div_ceil(64), 0);
     if method == DetectionMethod::Adaptive {
         let Some(g) = table.build_pools(bounds, pa, (b, pb), false) else {
-            return 0;
+            return (0, 0);
         };
         let cells = &*table;
         let (pos, size) = (pa.positions(), pa.sizes());
-        return chunked_bits(n, touched, |r, words| cells.touch(&g, pos, size, r, words));
+        let found = chunked_bits(n, touched, |r, words| cells.touch(&g, pos, size, r, words));
+        return (found, 0);
     }
     if method == DetectionMethod::Grid {
         if !grid.is_sorted() || pb.is_empty() {
-            return 0;
+            return (0, 0);
         }
-        return chunked_bits(n, touched, |r, words| {
+        let found = chunked_bits(n, touched, |r, words| {
             grid_touch_range(grid, (pa, b, pb), r, words)
         });
+        return (found, 0);
     }
-    find_into(method, grid, bounds, table, a, pa, b, pb, scratch);
+    find_into(
+        method,
+        grid,
+        bounds,
+        table,
+        ((a, pa), (b, pb)),
+        scratch,
+        cap,
+    );
     for (i, _) in scratch.iter() {
         touched[i as usize / 64] |= 1 << (i % 64);
     }
-    scratch.len() as u64
+    let overflow = scratch.overflow();
+    (scratch.len() as u64 + overflow, overflow)
 }
 
 /// `Interact` (first): finds the contacts of every requested pair.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn detect_contacts(
+    exec: Option<Res<crate::math::Execution>>,
     config: Res<crate::config::IpsConfig>,
     method: Res<DetectionMethod>,
     registry: Res<SystemRegistry>,
@@ -270,51 +305,68 @@ pub(crate) fn detect_contacts(
     mut set: ResMut<ContactSet>,
     mut wanted: Local<Vec<(usize, usize, bool)>>,
 ) {
-    let set = &mut *set;
-    // The pairs, in a buffer kept between ticks; the game's are always listed.
-    let wanted = &mut *wanted;
-    wanted.clear();
-    wanted.extend_from_slice(&requests.from_rules);
-    for (a, b) in &requests.names {
-        if let (Some(a), Some(b)) = (registry.index_of(a), registry.index_of(b)) {
-            wanted.push((a.min(b), a.max(b), true));
-        }
-    }
-    merge_requests(wanted);
-    if !method.is_exact() {
+    crate::math::Execution::of(exec.as_deref()).scope(|| {
+        let set = &mut *set;
+        // The pairs, in a buffer kept between ticks; the game's are always listed.
+        let wanted = &mut *wanted;
         wanted.clear();
-    }
-    set.pairs.resize_with(wanted.len(), PairContacts::default);
-    for (slot, &(a, b, listed)) in set.pairs.iter_mut().zip(wanted.iter()) {
-        slot.a = a;
-        slot.b = b;
-        // A system against itself is always listed (its rules mark both sides of a pair).
-        slot.listed = listed || a == b;
-        slot.list.clear();
-        slot.touched.clear();
-        slot.found = 0;
-        let (Ok(pa), Ok(pb)) = (pools.get(registry.entity(a)), pools.get(registry.entity(b)))
-        else {
-            continue;
-        };
-        let bounds = config.bounds;
-        if slot.listed {
-            let (table, list) = (&mut set.adaptive, &mut slot.list);
-            find_into(*method, &grid, bounds, table, a, pa, b, pb, list);
-            slot.found = slot.list.len() as u64;
-        } else {
-            let (table, touched) = (&mut set.adaptive, &mut slot.touched);
-            slot.found = touch_into(
-                *method,
-                &grid,
-                bounds,
-                table,
-                (a, pa),
-                (b, pb),
-                touched,
-                &mut set.scratch,
+        wanted.extend_from_slice(&requests.from_rules);
+        for (a, b) in &requests.names {
+            if let (Some(a), Some(b)) = (registry.index_of(a), registry.index_of(b)) {
+                wanted.push((a.min(b), a.max(b), true));
+            }
+        }
+        merge_requests(wanted);
+        if !method.is_exact() {
+            wanted.clear();
+        }
+        set.pairs.resize_with(wanted.len(), PairContacts::default);
+        // The tick's budget of listed contacts, spent pair by pair in order.
+        let mut budget = config.max_listed_contacts;
+        for (slot, &(a, b, listed)) in set.pairs.iter_mut().zip(wanted.iter()) {
+            slot.a = a;
+            slot.b = b;
+            // A system against itself is always listed (its rules mark both sides of a pair).
+            slot.listed = listed || a == b;
+            slot.list.clear();
+            slot.touched.clear();
+            slot.found = 0;
+            slot.overflow = 0;
+            let (Ok(pa), Ok(pb)) = (pools.get(registry.entity(a)), pools.get(registry.entity(b)))
+            else {
+                continue;
+            };
+            let bounds = config.bounds;
+            if slot.listed {
+                let (table, list) = (&mut set.adaptive, &mut slot.list);
+                let sides = ((a, pa), (b, pb));
+                find_into(*method, &grid, bounds, table, sides, list, budget);
+                slot.overflow = slot.list.overflow();
+                slot.found = slot.list.len() as u64 + slot.overflow;
+                budget -= slot.list.len().min(budget);
+            } else {
+                let (table, touched) = (&mut set.adaptive, &mut slot.touched);
+                (slot.found, slot.overflow) = touch_into(
+                    *method,
+                    &grid,
+                    bounds,
+                    table,
+                    (a, pa),
+                    (b, pb),
+                    touched,
+                    (&mut set.scratch, budget),
+                );
+            }
+        }
+        set.since_start += set.total();
+        let overflow = set.overflow();
+        if overflow > 0 && set.overflow_since_start == 0 {
+            warn!(
+                "bevy_ips: {overflow} contacts this tick were past IpsConfig::max_listed_contacts \
+                 ({}) and were not listed (ContactSet::overflow counts them; warned once)",
+                config.max_listed_contacts
             );
         }
-    }
-    set.since_start += set.total();
+        set.overflow_since_start += overflow;
+    })
 }

@@ -232,9 +232,10 @@ impl ParticleGrid {
         let total: usize = pools.iter().flatten().map(|p| p.len()).sum();
         if crate::math::par::parallel(total) && pools.len() > 1 {
             // One task per system on Bevy's compute pool.
+            let exec = crate::math::Execution::current();
             crate::math::par::compute_pool().scope(|scope| {
                 for (cells_of, pool) in self.systems.iter_mut().zip(pools.iter_mut()) {
-                    scope.spawn(async move { build(cells_of, pool) });
+                    scope.spawn(async move { exec.scope(|| build(cells_of, pool)) });
                 }
             });
         } else {

@@ -5,7 +5,7 @@
 
 use super::contact::ContactSink;
 use super::window::LANES;
-use crate::math::par::each_chunk;
+use crate::math::par::{chunk_count, each_chunk};
 
 /// A pair `(a, b)` packed as the pieces hold it: `a | b << 32`.
 #[inline(always)]
@@ -21,16 +21,40 @@ pub(crate) fn unpack(v: u64) -> (u32, u32) {
 
 /// One piece of a [`ContactList`]: packed pairs `buf[..len]`, the buffer kept longer than that
 /// (and kept between ticks) so that a kernel can always store a whole block past the end.
-#[derive(Debug, Clone, Default)]
+///
+/// A piece keeps at most `cap` pairs: the ones found past it are counted in `overflow` and
+/// dropped, so a pathological layout (every particle on one spot) costs time, never an
+/// allocation past the budget.
+#[derive(Debug, Clone)]
 pub(crate) struct Piece {
     buf: Vec<u64>,
     len: usize,
+    cap: usize,
+    overflow: u64,
+}
+
+impl Default for Piece {
+    fn default() -> Self {
+        Self {
+            buf: Vec::new(),
+            len: 0,
+            cap: usize::MAX,
+            overflow: 0,
+        }
+    }
 }
 
 impl Piece {
-    /// Empties the piece (its buffer stays).
-    pub(crate) fn clear(&mut self) {
+    /// Empties the piece (its buffer stays); it will keep at most `cap` pairs.
+    pub(crate) fn clear_with_cap(&mut self, cap: usize) {
         self.len = 0;
+        self.cap = cap;
+        self.overflow = 0;
+    }
+
+    /// Pairs found past the cap and dropped.
+    pub(crate) fn overflow(&self) -> u64 {
+        self.overflow
     }
 
     /// The packed pairs.
@@ -88,8 +112,20 @@ impl Writer<'_> {
 
     #[cold]
     fn grow(&mut self) {
+        let cap = self.piece.cap;
+        if self.len >= cap {
+            // Over the budget: the pairs past it are counted and written over.
+            self.piece.overflow += (self.len - cap) as u64;
+            self.len = cap;
+            if self.len + LANES <= self.piece.buf.len() {
+                return;
+            }
+        }
         let buf = &mut self.piece.buf;
-        let size = (2 * buf.len()).max(self.len + LANES).max(1024);
+        let size = (2 * buf.len())
+            .max(self.len + LANES)
+            .max(1024)
+            .min(cap.saturating_add(LANES));
         buf.resize(size, 0);
     }
 
@@ -133,6 +169,11 @@ impl Writer<'_> {
 impl Drop for Writer<'_> {
     #[inline(always)]
     fn drop(&mut self) {
+        let cap = self.piece.cap;
+        if self.len > cap {
+            self.piece.overflow += (self.len - cap) as u64;
+            self.len = cap;
+        }
         self.piece.len = self.len;
     }
 }
@@ -150,28 +191,35 @@ impl ContactList {
         self.used = 0;
     }
 
-    /// The list as one piece, written by `work`.
-    pub(crate) fn fill_one(&mut self, work: impl FnOnce(&mut Piece)) {
+    /// The list as one piece of at most `cap` pairs, written by `work`.
+    pub(crate) fn fill_one(&mut self, cap: usize, work: impl FnOnce(&mut Piece)) {
         if self.pieces.is_empty() {
             self.pieces.push(Piece::default());
         }
-        self.pieces[0].clear();
+        self.pieces[0].clear_with_cap(cap);
         work(&mut self.pieces[0]);
         self.used = 1;
     }
 
     /// The list written by `work(range, piece)` over `0..n` in chunks (on the compute pool when
     /// `n` is large), one piece per chunk in order: the same pairs in the same order on any
-    /// number of threads.
+    /// number of threads. At most `cap` pairs are kept, shared evenly by the chunks.
     pub(crate) fn fill_chunks(
         &mut self,
         n: usize,
+        cap: usize,
         work: impl Fn(core::ops::Range<usize>, &mut Piece) + Sync,
     ) {
+        let share = cap / chunk_count(n).max(1);
         self.used = each_chunk(n, &mut self.pieces, |r, piece| {
-            piece.clear();
+            piece.clear_with_cap(share);
             work(r, piece)
         });
+    }
+
+    /// Pairs found past the cap and dropped.
+    pub(crate) fn overflow(&self) -> u64 {
+        self.pieces().iter().map(Piece::overflow).sum()
     }
 
     /// The pieces in order.
@@ -225,6 +273,27 @@ mod tests {
     }
 
     #[test]
+    fn a_capped_piece_keeps_the_first_pairs_and_counts_the_rest() {
+        let mut list = ContactList::default();
+        list.fill_one(100, |p| {
+            let mut w = p.append();
+            for k in 0..5000u32 {
+                w.push(k % 2 == 0, k, k);
+            }
+            w.put_masked(u32::MAX, 9, |l| l as u32);
+        });
+        assert_eq!(list.len(), 100);
+        assert!(list.iter().eq((0..100).map(|k| (2 * k, 2 * k))));
+        let lanes = super::LANES as u64;
+        assert_eq!(
+            list.overflow(),
+            2500 - 100 + lanes,
+            "every pair past the cap counted"
+        );
+        assert!(list.bytes() <= 8 * (100 + 2 * super::LANES).max(1024));
+    }
+
+    #[test]
     fn a_list_in_chunks_is_the_list_in_one_piece() {
         let work = |r: core::ops::Range<usize>, p: &mut Piece| {
             let mut w = p.append();
@@ -234,8 +303,8 @@ mod tests {
         };
         let n = 5 * crate::math::par::CHUNK + 123;
         let (mut chunked, mut one) = (ContactList::default(), ContactList::default());
-        chunked.fill_chunks(n, work);
-        one.fill_one(|p| work(0..n, p));
+        chunked.fill_chunks(n, usize::MAX, work);
+        one.fill_one(usize::MAX, |p| work(0..n, p));
         assert!(chunked.pieces().len() > 1);
         assert_eq!(chunked.len(), one.len());
         assert!(chunked.iter().eq(one.iter()));

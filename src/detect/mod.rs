@@ -60,6 +60,7 @@ pub const RESORT_EVERY: u64 = 16;
 /// under [`DetectionMethod::Independent`] nothing is built.
 #[allow(clippy::too_many_arguments)]
 fn build_grid(
+    exec: Option<Res<crate::math::Execution>>,
     config: Res<IpsConfig>,
     method: Res<DetectionMethod>,
     registry: Res<SystemRegistry>,
@@ -69,50 +70,52 @@ fn build_grid(
     mut keying: ResMut<CellKeying>,
     mut built: Local<Vec<bool>>,
 ) {
-    if *method == DetectionMethod::Independent {
-        keying.set_if_neq(CellKeying(None));
-        return;
-    }
-    // The grid method needs the pools in cell order every tick; the other methods only profit
-    // from it (memory order close to spatial order makes every scatter and gather coherent).
-    let order = if *method == DetectionMethod::Grid {
-        Order::Sort
-    } else {
-        Order::SortIfScattered { tick: tick.0 }
-    };
-    // The probabilistic rules read every cell's counts: count them in the rebuild's parallel
-    // tasks. The other methods' rules do not, so their counts wait for a reader (a game's, or a
-    // rule with a probabilistic kernel), and a tick without one does not pay for them.
-    grid.count_at_once(*method == DetectionMethod::Probabilistic);
-    let total: usize = pools.iter().map(|(_, p)| p.len()).sum();
-    if !crate::math::par::parallel(total) {
-        // One system after the other, straight from the query: nothing allocated.
-        grid.begin(config.bounds, config.cell_size, registry.len(), order);
-        built.clear();
-        built.resize(registry.len(), false);
-        for (e, mut p) in pools.iter_mut() {
+    crate::math::Execution::of(exec.as_deref()).scope(|| {
+        if *method == DetectionMethod::Independent {
+            keying.set_if_neq(CellKeying(None));
+            return;
+        }
+        // The grid method needs the pools in cell order every tick; the other methods only profit
+        // from it (memory order close to spatial order makes every scatter and gather coherent).
+        let order = if *method == DetectionMethod::Grid {
+            Order::Sort
+        } else {
+            Order::SortIfScattered { tick: tick.0 }
+        };
+        // The probabilistic rules read every cell's counts: count them in the rebuild's parallel
+        // tasks. The other methods' rules do not, so their counts wait for a reader (a game's, or a
+        // rule with a probabilistic kernel), and a tick without one does not pay for them.
+        grid.count_at_once(*method == DetectionMethod::Probabilistic);
+        let total: usize = pools.iter().map(|(_, p)| p.len()).sum();
+        if !crate::math::par::parallel(total) {
+            // One system after the other, straight from the query: nothing allocated.
+            grid.begin(config.bounds, config.cell_size, registry.len(), order);
+            built.clear();
+            built.resize(registry.len(), false);
+            for (e, mut p) in pools.iter_mut() {
+                if let Some(i) = registry.index_of_entity(e) {
+                    grid.build_one(i, Some(&mut p));
+                    built[i] = true;
+                }
+            }
+            for (i, _) in built.iter().enumerate().filter(|(_, b)| !**b) {
+                grid.build_one(i, None);
+            }
+            keying.set_if_neq(CellKeying(Some(grid.geometry())));
+            return;
+        }
+        // One slot per registered system, in registry order, so that grid system `k` is registry
+        // index `k` even when a system has lost its pool (an empty slot).
+        let mut slots: Vec<Option<Mut<ParticlePool>>> = (0..registry.len()).map(|_| None).collect();
+        for (e, p) in pools.iter_mut() {
             if let Some(i) = registry.index_of_entity(e) {
-                grid.build_one(i, Some(&mut p));
-                built[i] = true;
+                slots[i] = Some(p);
             }
         }
-        for (i, _) in built.iter().enumerate().filter(|(_, b)| !**b) {
-            grid.build_one(i, None);
-        }
+        let mut refs: Vec<Option<&mut ParticlePool>> =
+            slots.iter_mut().map(|p| p.as_deref_mut()).collect();
+        grid.rebuild_with(config.bounds, config.cell_size, &mut refs, order);
+        // Next tick the integrator writes the keys for this grid as it moves the particles.
         keying.set_if_neq(CellKeying(Some(grid.geometry())));
-        return;
-    }
-    // One slot per registered system, in registry order, so that grid system `k` is registry
-    // index `k` even when a system has lost its pool (an empty slot).
-    let mut slots: Vec<Option<Mut<ParticlePool>>> = (0..registry.len()).map(|_| None).collect();
-    for (e, p) in pools.iter_mut() {
-        if let Some(i) = registry.index_of_entity(e) {
-            slots[i] = Some(p);
-        }
-    }
-    let mut refs: Vec<Option<&mut ParticlePool>> =
-        slots.iter_mut().map(|p| p.as_deref_mut()).collect();
-    grid.rebuild_with(config.bounds, config.cell_size, &mut refs, order);
-    // Next tick the integrator writes the keys for this grid as it moves the particles.
-    keying.set_if_neq(CellKeying(Some(grid.geometry())));
+    })
 }

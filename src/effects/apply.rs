@@ -10,13 +10,31 @@ use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::scenes::Scene;
 use crate::sim::{
     Acceleration, ColorOverLife, Drag, EmitsInto, Emitter, Emitters, OpacityOverLife, ParticlePool,
-    ParticleSystem, Preset, SizeOverLife,
+    ParticleSystem, ParticleTemplate, Preset, SizeOverLife,
 };
+
+/// Writes into `live` each listed field whose value in `new` differs from `before`.
+macro_rules! merge_fields {
+    ($live:expr, $before:expr, $new:expr; $($field:ident),*) => {
+        $(
+            if $before.$field != $new.$field {
+                $live.$field = $new.$field.clone();
+            }
+        )*
+    };
+}
 
 /// The parts of `effect` now in the world: its systems by name, and its colliders.
 struct Parts {
     systems: Vec<(String, Entity)>,
     colliders: Vec<Entity>,
+}
+
+impl Parts {
+    /// The system of the effect called `name`.
+    fn system(&self, name: &str) -> Option<Entity> {
+        self.systems.iter().find(|(n, _)| n == name).map(|p| p.1)
+    }
 }
 
 fn parts_of(world: &World, effect: Entity) -> Parts {
@@ -49,8 +67,11 @@ pub(crate) fn emitter_of(world: &World, effect: Entity, system: Entity) -> Optio
 
 /// Makes the world run `scene` as `effect`: spawns what is new, despawns what the scene no
 /// longer has, and on systems that stay writes every setting that differs from `previous` (all
-/// of them when `previous` is `None`). New pools are reserved first: if one cannot be, nothing
-/// changes.
+/// of them when `previous` is `None`).
+///
+/// Atomic: everything that can fail — the scene's checks, the world's config and cell, the new
+/// pools and every changed capacity — is checked and reserved first, and only then is anything
+/// changed, by steps that cannot fail. A refused scene leaves the world exactly as it was.
 pub(crate) fn apply_scene(
     world: &mut World,
     effect: Entity,
@@ -58,29 +79,85 @@ pub(crate) fn apply_scene(
     previous: Option<&Scene>,
     sets_world: bool,
 ) -> Result<(), IpsError> {
+    let plan = prepare(world, effect, scene, previous, sets_world)?;
+    commit(world, effect, scene, previous, plan);
+    Ok(())
+}
+
+/// What [`prepare`] checked and reserved, for [`commit`] to put in place.
+struct Plan {
+    parts: Parts,
+    /// A pool for each new system, in the scene's order.
+    pools: Vec<ParticlePool>,
+    /// The world's new config and method, when the scene sets the world and it changed.
+    config: Option<(IpsConfig, Option<DetectionMethod>)>,
+}
+
+/// Checks everything and reserves all the memory `scene` needs, changing nothing a tick reads
+/// (a reserved capacity is spare storage, not state).
+fn prepare(
+    world: &mut World,
+    effect: Entity,
+    scene: &Scene,
+    previous: Option<&Scene>,
+    sets_world: bool,
+) -> Result<Plan, IpsError> {
     // An asset made in code has not been through the loader's checks.
     scene.validate()?;
     let parts = parts_of(world, effect);
-    let existing = |name: &str| parts.systems.iter().find(|(n, _)| n == name).map(|p| p.1);
-    let mut pools = Vec::new();
-    for p in &scene.systems {
-        if existing(&p.system.name).is_none() {
-            pools.push(p.build_pool()?);
-        }
-    }
     let world_changed = |q: &Scene| {
         q.bounds != scene.bounds || q.cell_size != scene.cell_size || q.method != scene.method
     };
-    if sets_world && previous.is_none_or(world_changed) {
-        set_world(world, scene)?;
+    let config = if sets_world && previous.is_none_or(world_changed) {
+        let mut config = world.resource::<IpsConfig>().clone();
+        config.bounds = scene.bounds;
+        if let Some(cell) = scene.cell_size {
+            config.cell_size = cell;
+        }
+        config.validate()?;
+        Some((config, scene.method))
+    } else {
+        None
+    };
+    let mut pools = Vec::new();
+    for p in &scene.systems {
+        let before =
+            previous.and_then(|q| q.systems.iter().find(|o| o.system.name == p.system.name));
+        match parts.system(&p.system.name) {
+            None => pools.push(p.build_pool()?),
+            Some(e) if before.is_none_or(|b| b.capacity != p.capacity) => {
+                if let Some(mut pool) = world.get_mut::<ParticlePool>(e) {
+                    pool.reserve_capacity(p.capacity)?;
+                }
+            }
+            Some(_) => {}
+        }
     }
-    let same_rules = previous.is_some_and(|q| q.rules == scene.rules);
-    if !same_rules {
+    Ok(Plan {
+        parts,
+        pools,
+        config,
+    })
+}
+
+/// Puts a [`prepare`]d scene in place: nothing here can fail.
+fn commit(world: &mut World, effect: Entity, scene: &Scene, previous: Option<&Scene>, plan: Plan) {
+    let Plan {
+        parts,
+        pools,
+        config,
+    } = plan;
+    if let Some((config, method)) = config {
+        if let Some(method) = method {
+            *world.resource_mut::<DetectionMethod>() = method;
+        }
+        *world.resource_mut::<IpsConfig>() = config;
+    }
+    if previous.is_none_or(|q| q.rules != scene.rules) {
         let mut rules = world.resource_mut::<ReactionRules>();
-        rules.remove_owned(effect);
-        rules.extend_owned(Some(effect), scene.rules.iter().cloned());
+        rules.replace_owned(effect, scene.rules.iter().cloned());
     }
-    apply_colliders(world, effect, scene, previous, &parts.colliders)?;
+    apply_colliders(world, effect, scene, previous, &parts.colliders);
     for (name, e) in &parts.systems {
         if !scene.systems.iter().any(|p| &*p.system.name == name) {
             despawn_system(world, effect, *e);
@@ -90,46 +167,32 @@ pub(crate) fn apply_scene(
     for p in &scene.systems {
         let before =
             previous.and_then(|q| q.systems.iter().find(|o| o.system.name == p.system.name));
-        match existing(&p.system.name) {
-            Some(e) => update_system(world, effect, e, p, before)?,
+        match parts.system(&p.system.name) {
+            Some(e) => update_system(world, effect, e, p, before),
+            // `prepare` made a pool for every new system, in this order.
             None => {
-                let pool = pools.next().expect("a pool for every new system");
-                spawn_system(world, effect, p.clone(), pool);
+                if let Some(pool) = pools.next() {
+                    spawn_system(world, effect, p.clone(), pool);
+                }
             }
         }
     }
-    Ok(())
 }
 
-/// The world's bounds, cell and method from the scene, checked whole.
-fn set_world(world: &mut World, scene: &Scene) -> Result<(), IpsError> {
-    if let Some(method) = scene.method {
-        *world.resource_mut::<DetectionMethod>() = method;
-    }
-    let mut config = world.resource::<IpsConfig>().clone();
-    config.bounds = scene.bounds;
-    if let Some(cell) = scene.cell_size {
-        config.cell_size = cell;
-    }
-    config.validate()?;
-    *world.resource_mut::<IpsConfig>() = config;
-    Ok(())
-}
-
-/// Colliders and their rules, replaced whole when the scene's differ from `previous`.
+/// Colliders and their rules, replaced whole when the scene's differ from `previous` (the
+/// rules in their place among the others').
 fn apply_colliders(
     world: &mut World,
     effect: Entity,
     scene: &Scene,
     previous: Option<&Scene>,
     current: &[Entity],
-) -> Result<(), IpsError> {
+) {
     if previous.is_none_or(|q| q.collider_rules != scene.collider_rules) {
-        scene.collider_rules.iter().try_for_each(|r| r.validate())?;
         let mut rules = world.get_resource_or_init::<ColliderRules>();
-        rules.remove_owned(effect);
-        for r in &scene.collider_rules {
-            rules.add_owned(Some(effect), r.clone())?;
+        // The scene was validated, so its collider rules are.
+        if let Err(e) = rules.replace_owned(effect, &scene.collider_rules) {
+            error!("{e} (the effect's collider rules stay as they were)");
         }
     }
     if previous.is_none_or(|q| q.colliders != scene.colliders) {
@@ -146,7 +209,6 @@ fn apply_colliders(
             ));
         }
     }
-    Ok(())
 }
 
 /// Spawns `preset` as a part of `effect` (its emitter a child of the effect).
@@ -190,25 +252,37 @@ fn update_system(
     e: Entity,
     p: &Preset,
     before: Option<&Preset>,
-) -> Result<(), IpsError> {
+) {
     macro_rules! changed {
         ($field:ident) => {
             before.is_none_or(|b| b.$field != p.$field)
         };
     }
-    if changed!(capacity) || changed!(overflow) {
-        let mut pool = world
-            .get_mut::<ParticlePool>(e)
-            .expect("a particle system has a pool");
-        pool.set_capacity(p.capacity)?;
-        pool.drop_over_capacity();
-        pool.set_overflow(p.overflow);
+    if let Some(mut pool) = world.get_mut::<ParticlePool>(e) {
+        if changed!(capacity) {
+            // Reserved by `prepare`, so this is not refused.
+            if let Err(e) = pool.set_capacity(p.capacity) {
+                error!("{e} (the capacity stays as it was)");
+            }
+            pool.drop_over_capacity();
+        }
+        if changed!(overflow) {
+            pool.set_overflow(p.overflow);
+        }
     }
     if changed!(system) {
         world.entity_mut(e).insert(p.system.clone());
     }
     if changed!(template) {
-        world.entity_mut(e).insert(p.template);
+        match (before, world.get_mut::<ParticleTemplate>(e)) {
+            // Only the template's fields the file changed: a live edit of another stays.
+            (Some(b), Some(mut live)) => {
+                merge_fields!(live, b.template, p.template; velocity_x, velocity_y, size, lifetime, color);
+            }
+            _ => {
+                world.entity_mut(e).insert(p.template);
+            }
+        }
     }
     if changed!(edge) {
         world.entity_mut(e).insert(p.edge);
@@ -243,21 +317,37 @@ fn update_system(
         _ => true,
     });
     if emitter_changed {
-        update_emitter(world, effect, e, p.emitter.as_ref());
+        let before = before.and_then(|b| b.emitter.as_ref());
+        update_emitter(world, effect, e, before, p.emitter.as_ref());
     }
-    Ok(())
 }
 
 /// Gives system `e` of `effect` the emitter `wanted` (changing the one it has in place).
-fn update_emitter(world: &mut World, effect: Entity, e: Entity, wanted: Option<&(Emitter, Vec2)>) {
+/// `before` is the file's last version of it: only the settings that differ from it are written,
+/// so that a live edit of another stays (all of them without one).
+fn update_emitter(
+    world: &mut World,
+    effect: Entity,
+    e: Entity,
+    before: Option<&(Emitter, Vec2)>,
+    wanted: Option<&(Emitter, Vec2)>,
+) {
     let current = emitter_of(world, effect, e);
     match (current, wanted) {
         (Some(em), Some((settings, pos))) => {
             let mut entity = world.entity_mut(em);
             if let Some(mut emitter) = entity.get_mut::<Emitter>() {
-                emitter.set_settings(settings);
+                match before {
+                    Some((b, _)) => {
+                        merge_fields!(emitter, b, settings; rate, shape, template, enabled, prefill, velocity);
+                    }
+                    None => emitter.set_settings(settings),
+                }
             }
-            if let Some(mut t) = entity.get_mut::<Transform>() {
+            let moved = before.is_none_or(|(_, b)| b != pos);
+            if let Some(mut t) = entity.get_mut::<Transform>()
+                && moved
+            {
                 t.translation = pos.extend(t.translation.z);
             }
         }

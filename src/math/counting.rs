@@ -90,6 +90,7 @@ pub(crate) fn sort_by_cell(keys: &[u32], cells: usize, start: &mut Vec<u32>, ord
     start.resize(cells + 1, 0);
     start[0] = 0;
     let pool = super::par::compute_pool();
+    let exec = super::exec::Execution::current();
     // Each part's cells counted and summed into ends within the part; the part's total.
     let totals = pool.scope(|scope| {
         let mut rest = &mut start[1..];
@@ -97,7 +98,7 @@ pub(crate) fn sort_by_cell(keys: &[u32], cells: usize, start: &mut Vec<u32>, ord
             let (mine, tail) = rest.split_at_mut(bound(p + 1) - bound(p));
             rest = tail;
             let first = bound(p) as u32;
-            scope.spawn(async move { count_part(keys, first, mine) });
+            scope.spawn(async move { exec.scope(|| count_part(keys, first, mine)) });
         }
     });
     // The ends overall.
@@ -132,7 +133,7 @@ pub(crate) fn sort_by_cell(keys: &[u32], cells: usize, start: &mut Vec<u32>, ord
             let (place, more) = places.split_at_mut((base[q + 1] - base[q]) as usize);
             places = more;
             let (first, base) = (cut[q] as u32, base[q]);
-            scope.spawn(async move { place_part(keys, first, ends, place, base) });
+            scope.spawn(async move { exec.scope(|| place_part(keys, first, ends, place, base)) });
         }
     });
 }

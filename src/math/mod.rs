@@ -5,9 +5,11 @@
 
 mod cells;
 pub mod counting;
+mod exec;
 pub mod par;
 pub mod rng;
 pub mod simd;
 
 pub(crate) use cells::keys_into;
 pub use cells::{CellGeometry, MAX_AXIS_CELLS, MAX_CELLS};
+pub use exec::Execution;

@@ -4,24 +4,16 @@
 //! the work inside a chunk is keyed by item index, never by thread.
 
 use core::ops::Range;
-use core::sync::atomic::{AtomicBool, Ordering};
 
 use bevy::tasks::ComputeTaskPool;
+
+use super::exec::Execution;
 
 /// Items per parallel chunk.
 pub const CHUNK: usize = 16 * 1024;
 
 /// Below this many items, work runs on the calling thread (a task costs more than it saves).
 pub const PARALLEL_MIN: usize = 2 * CHUNK;
-
-static SERIAL: AtomicBool = AtomicBool::new(false);
-
-/// Runs all the crate's work on the calling thread, in one piece (`true`), or lets large work
-/// split into chunks on the compute pool (`false`, the default): for tests that check that the
-/// result does not depend on the splitting or the thread count.
-pub fn force_serial(on: bool) {
-    SERIAL.store(on, Ordering::Relaxed);
-}
 
 /// Bevy's compute pool, started with Bevy's defaults if no app has started it (the crate's
 /// functions also work outside an app).
@@ -37,7 +29,7 @@ pub(crate) fn threads() -> usize {
 /// Whether `n` items are worth splitting over the compute pool.
 #[inline]
 pub(crate) fn parallel(n: usize) -> bool {
-    n >= PARALLEL_MIN && !SERIAL.load(Ordering::Relaxed)
+    n >= PARALLEL_MIN && !Execution::current().serial
 }
 
 /// Runs `work(range, part)` over `0..n` and appends every part to `out` in range order: in
@@ -56,18 +48,26 @@ pub(crate) fn ordered_chunks<T: Copy + Send>(
     }
     let chunks = n.div_ceil(CHUNK);
     parts.resize_with(chunks.max(parts.len()), Vec::new);
+    let exec = Execution::current();
     compute_pool().scope(|scope| {
         for (k, part) in parts.iter_mut().take(chunks).enumerate() {
             let work = &work;
             scope.spawn(async move {
-                part.clear();
-                work(k * CHUNK..((k + 1) * CHUNK).min(n), part);
+                exec.scope(|| {
+                    part.clear();
+                    work(k * CHUNK..((k + 1) * CHUNK).min(n), part);
+                })
             });
         }
     });
     for part in parts.iter().take(chunks) {
         out.extend_from_slice(part);
     }
+}
+
+/// How many parts [`each_chunk`] splits `n` items into.
+pub(crate) fn chunk_count(n: usize) -> usize {
+    if parallel(n) { n.div_ceil(CHUNK) } else { 1 }
 }
 
 /// Runs `work(range, part)` over `0..n`, each [`CHUNK`] into its own element of `parts` (kept
@@ -78,16 +78,19 @@ pub(crate) fn each_chunk<P: Default + Send>(
     parts: &mut Vec<P>,
     work: impl Fn(Range<usize>, &mut P) + Sync,
 ) -> usize {
-    let chunks = if parallel(n) { n.div_ceil(CHUNK) } else { 1 };
+    let chunks = chunk_count(n);
     parts.resize_with(chunks.max(parts.len()), P::default);
     if chunks == 1 {
         work(0..n, &mut parts[0]);
         return 1;
     }
     let work = &work;
+    let exec = Execution::current();
     compute_pool().scope(|scope| {
         for (k, part) in parts.iter_mut().take(chunks).enumerate() {
-            scope.spawn(async move { work(k * CHUNK..((k + 1) * CHUNK).min(n), part) });
+            scope.spawn(
+                async move { exec.scope(|| work(k * CHUNK..((k + 1) * CHUNK).min(n), part)) },
+            );
         }
     });
     chunks
@@ -107,10 +110,13 @@ pub(crate) fn chunked_bits(
         return work(0..n, bits);
     }
     let work = &work;
+    let exec = Execution::current();
     compute_pool()
         .scope(|scope| {
             for (k, words) in bits.chunks_mut(CHUNK / 64).enumerate() {
-                scope.spawn(async move { work(k * CHUNK..((k + 1) * CHUNK).min(n), words) });
+                scope.spawn(async move {
+                    exec.scope(|| work(k * CHUNK..((k + 1) * CHUNK).min(n), words))
+                });
             }
         })
         .into_iter()
@@ -125,9 +131,10 @@ pub(crate) fn for_chunks_mut<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [
         return;
     }
     let work = &work;
+    let exec = Execution::current();
     compute_pool().scope(|scope| {
         for (k, chunk) in out.chunks_mut(CHUNK).enumerate() {
-            scope.spawn(async move { work(k * CHUNK, chunk) });
+            scope.spawn(async move { exec.scope(|| work(k * CHUNK, chunk)) });
         }
     });
 }
@@ -148,6 +155,7 @@ pub(crate) fn for_chunks_zip<A: Send, B: Send, C: Send>(
         return work(0, a, b, c);
     }
     let work = &work;
+    let exec = Execution::current();
     compute_pool()
         .scope(|scope| {
             let pieces = a
@@ -155,7 +163,7 @@ pub(crate) fn for_chunks_zip<A: Send, B: Send, C: Send>(
                 .zip(b.chunks_mut(CHUNK))
                 .zip(c.chunks_mut(CHUNK));
             for (k, ((a, b), c)) in pieces.enumerate() {
-                scope.spawn(async move { work(k * CHUNK, a, b, c) });
+                scope.spawn(async move { exec.scope(|| work(k * CHUNK, a, b, c)) });
             }
         })
         .into_iter()
@@ -169,10 +177,12 @@ pub(crate) fn chunked_sum(n: usize, work: impl Fn(Range<usize>) -> u64 + Sync) -
         return work(0..n);
     }
     let work = &work;
+    let exec = Execution::current();
     compute_pool()
         .scope(|scope| {
             for k in 0..n.div_ceil(CHUNK) {
-                scope.spawn(async move { work(k * CHUNK..((k + 1) * CHUNK).min(n)) });
+                scope
+                    .spawn(async move { exec.scope(|| work(k * CHUNK..((k + 1) * CHUNK).min(n))) });
             }
         })
         .into_iter()

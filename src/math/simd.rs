@@ -7,17 +7,13 @@
 //! CPU. Every version does the same operations in the same order (no fused multiply-add, no
 //! reassociation), so they give bit-identical results.
 
-use core::sync::atomic::{AtomicBool, Ordering};
-
-static BASELINE_ONLY: AtomicBool = AtomicBool::new(false);
-
 /// Whether the AVX2 versions of the hot loops run: the CPU has AVX2 (and POPCNT, which every
-/// AVX2 CPU has) and [`force_baseline`] is off.
+/// AVX2 CPU has) and [`Execution::baseline_simd`](super::exec::Execution::baseline_simd) is off.
 #[inline]
 pub fn avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        !BASELINE_ONLY.load(Ordering::Relaxed)
+        !super::exec::Execution::current().baseline_simd
             && std::arch::is_x86_feature_detected!("avx2")
             && std::arch::is_x86_feature_detected!("popcnt")
     }
@@ -28,7 +24,7 @@ pub fn avx2() -> bool {
 }
 
 /// Whether the AVX-512 versions of the hot loops run: the CPU has AVX-512F besides AVX2 and
-/// [`force_baseline`] is off. The compiler vectorises the gathers of the probability draws only
+/// [`Execution::baseline_simd`](super::exec::Execution::baseline_simd) is off. The compiler vectorises the gathers of the probability draws only
 /// with AVX-512 (with AVX2 alone it loads them one by one).
 #[inline]
 pub fn avx512() -> bool {
@@ -40,12 +36,6 @@ pub fn avx512() -> bool {
     {
         false
     }
-}
-
-/// Runs only the baseline versions (`true`) or lets the CPU's best run (`false`, the default):
-/// for tests that compare the two, and for measuring what the wide loops bring.
-pub fn force_baseline(on: bool) {
-    BASELINE_ONLY.store(on, Ordering::Relaxed);
 }
 
 /// Defines the function written inside it three times: as built, compiled with AVX2 enabled,

@@ -11,6 +11,7 @@ use bevy::ecs::system::SystemParam;
 use super::ParticleRenderSettings;
 use super::color;
 use super::images::{ImageLayers, ParticleImage};
+use crate::math::Execution;
 use crate::math::par::for_chunks_mut;
 use crate::sim::{
     ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
@@ -125,8 +126,15 @@ pub fn extract_particles(
     mut out: ResMut<ExtractedParticles>,
     mut draw: Local<DrawOrderScratch>,
 ) {
-    let started = std::time::Instant::now();
-    extract_into(&main, &mut out, &mut draw);
+    let started = bevy::platform::time::Instant::now();
+    let source = Source {
+        registry: main.registry.as_deref(),
+        settings: main.settings.as_deref(),
+        fixed: main.fixed.as_deref(),
+        images: main.images.as_deref(),
+        systems: &*main.systems,
+    };
+    Execution::of(main.exec.as_deref()).scope(|| extract_into(&source, &mut out, &mut draw));
     stats.record_phase(super::RenderPhase::Extract, started.elapsed());
 }
 
@@ -138,11 +146,56 @@ pub struct MainWorld<'w, 's> {
     fixed: Extract<'w, 's, Option<Res<'static, Time<Fixed>>>>,
     images: Extract<'w, 's, Option<Res<'static, ImageLayers>>>,
     systems: Extract<'w, 's, Query<'static, 'static, SystemLook>>,
+    exec: Extract<'w, 's, Option<Res<'static, Execution>>>,
+}
+
+/// What the extraction reads, however it is reached (the render world's `Extract`, or a world
+/// directly).
+struct Source<'a, 'w, 's> {
+    registry: Option<&'a SystemRegistry>,
+    settings: Option<&'a ParticleRenderSettings>,
+    fixed: Option<&'a Time<Fixed>>,
+    images: Option<&'a ImageLayers>,
+    systems: &'a Query<'w, 's, SystemLook>,
+}
+
+/// The main world's parts, as [`extract_particles`] reads them.
+type WorldParts = (
+    Option<Res<'static, SystemRegistry>>,
+    Option<Res<'static, ParticleRenderSettings>>,
+    Option<Res<'static, Time<Fixed>>>,
+    Option<Res<'static, ImageLayers>>,
+    Query<'static, 'static, SystemLook>,
+);
+
+/// Runs the renderer's extraction on `world` itself, without a render app: the instances and
+/// draws of this frame into `out`, exactly as the renderer's extract system makes them (the
+/// same function). For tests that every accepted effect can be drawn, and for measuring the
+/// extraction without a window. `scratch` is kept between calls.
+pub fn extract_particles_from(
+    world: &mut World,
+    out: &mut ExtractedParticles,
+    scratch: &mut DrawOrderScratch,
+) {
+    let exec = Execution::of(world.get_resource::<Execution>());
+    let mut state = bevy::ecs::system::SystemState::<WorldParts>::new(world);
+    // Every part is optional or a query: the state is always valid for the world.
+    let Ok((registry, settings, fixed, images, systems)) = state.get(world) else {
+        return;
+    };
+    let source = Source {
+        registry: registry.as_deref(),
+        settings: settings.as_deref(),
+        fixed: fixed.as_deref(),
+        images: images.as_deref(),
+        systems: &systems,
+    };
+    exec.scope(|| extract_into(&source, out, scratch));
 }
 
 /// The body of [`extract_particles`].
-fn extract_into(main: &MainWorld, out: &mut ExtractedParticles, draw: &mut DrawOrderScratch) {
-    let MainWorld {
+fn extract_into(main: &Source, out: &mut ExtractedParticles, draw: &mut DrawOrderScratch) {
+    let Source {
         registry,
         settings,
         fixed,
@@ -184,10 +237,11 @@ fn extract_into(main: &MainWorld, out: &mut ExtractedParticles, draw: &mut DrawO
                 .image
                 .and_then(|i| Some((i, images.as_ref()?.first_layer(i)?))),
             rotation: s.rotation,
+            // A curve broken by a direct write to its public stops is drawn as absent.
             curves: Curves {
-                color: s.color,
-                opacity: s.opacity,
-                size: s.size,
+                color: s.color.filter(|c| c.is_valid()),
+                opacity: s.opacity.filter(|c| c.is_valid()),
+                size: s.size.filter(|c| c.is_valid()),
             },
         };
         out.capacity += s.pool.capacity().max(s.pool.len());

@@ -14,6 +14,9 @@
 mod color;
 mod draw;
 mod extract;
+pub use extract::{
+    DrawGroup, DrawOrderScratch, ExtractedParticles, ParticleInstance, extract_particles_from,
+};
 pub mod images;
 mod pipeline;
 mod prepare;

@@ -62,7 +62,7 @@ pub fn prepare_particle_buffer(
     mut gpu: ResMut<ParticleGpu>,
     stats: Res<super::ParticleRenderStats>,
 ) {
-    let started = std::time::Instant::now();
+    let started = bevy::platform::time::Instant::now();
     upload(&device, &queue, &mut extracted, &mut gpu);
     stats.record_phase(super::RenderPhase::Prepare, started.elapsed());
 }

@@ -8,7 +8,7 @@ use super::counts::{ReactionCounts, RuleMemory};
 use crate::config::IpsConfig;
 use crate::math::rng::stream_rng;
 use crate::schedule::IpsTick;
-use crate::sim::{DeathCause, OverflowPolicy, ParticlePool, ParticleTemplate, SystemRegistry};
+use crate::sim::{DeathCause, ParticlePool, ParticleTemplate, SystemRegistry};
 
 /// A particle to create: a transformation's product or a free spawn. Spawns are made in the
 /// order of [`sort_key`](Self::sort_key).
@@ -81,6 +81,18 @@ pub(crate) fn apply_reactions(
 ) {
     let buffer = &mut *buffer;
     let scratch = &mut *scratch;
+    let refused = buffer.refuse_bad(registry.len());
+    if refused > 0 {
+        if counts.refused == 0 {
+            error!(
+                "bevy_ips: {refused} reaction buffer writes refused this tick: a system or a \
+                 target past the {} systems, or a rule id never registered (counted in \
+                 ReactionCounts::refused; logged once)",
+                registry.len()
+            );
+        }
+        counts.refused += refused;
+    }
     buffer.ranks_into(&mut scratch.ranks, &mut scratch.user);
     let ranks = core::mem::take(&mut scratch.ranks);
     let rank = |r: RuleId| ranks.get(r.0 as usize).copied().unwrap_or(u32::MAX);
@@ -263,22 +275,21 @@ fn spawn_pending(
     (seed, tick_key): (u64, u64),
 ) {
     spawns.sort_unstable_by_key(PendingSpawn::sort_key);
-    let mut current: Option<(usize, Xoshiro256PlusPlus)> = None;
-    for s in spawns.iter() {
-        let Ok((mut pool, template)) = pools.get_mut(registry.entity(s.target)) else {
+    // One batch a target, drawing from one stream; a full pool that drops new particles takes
+    // none and counts them without a draw.
+    for group in spawns.chunk_by(|a, b| a.target == b.target) {
+        let target = group[0].target;
+        let Some(entity) = registry.entries().get(target).map(|e| e.entity) else {
             continue;
         };
-        if current.as_ref().is_none_or(|(t, _)| *t != s.target) {
-            current = Some((s.target, stream_rng(seed, tick_key, s.target as u64)));
-        }
-        // A full pool that drops new particles takes none: count it without a draw.
-        if pool.is_full() && pool.overflow() == OverflowPolicy::DropNew {
-            pool.count_dropped(1);
+        let Ok((mut pool, template)) = pools.get_mut(entity) else {
             continue;
-        }
-        let rng = &mut current.as_mut().unwrap().1;
-        let p = template.sample(s.position, rng);
-        pool.spawn(p);
+        };
+        let mut rng: Xoshiro256PlusPlus = stream_rng(seed, tick_key, target as u64);
+        let mut at = group.iter().map(|s| s.position);
+        pool.spawn_batch(group.len(), || {
+            template.sample(at.next().unwrap_or_default(), &mut rng)
+        });
     }
 }
 

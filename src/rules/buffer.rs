@@ -7,6 +7,11 @@ use bevy::prelude::*;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct RuleId(pub u16);
 
+impl RuleId {
+    /// The id no rule has: what [`ReactionBuffer::rule`] gives when every id is taken.
+    pub const NONE: RuleId = RuleId(u16::MAX);
+}
+
 /// What a reaction does to one particle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Effect {
@@ -86,12 +91,43 @@ pub(crate) struct Notice {
 impl ReactionBuffer {
     /// The id of the rule called `name`, registering it on first use. User rule systems call
     /// this with their own name (statistics count reactions by it).
+    ///
+    /// Ids are 16 bits: past [`MAX_RULES`](Self::MAX_RULES) names a new name gets
+    /// [`RuleId::NONE`], which `Apply` refuses (counted in
+    /// [`ReactionCounts::refused`](super::ReactionCounts::refused)).
     pub fn rule(&mut self, name: &str) -> RuleId {
         if let Some(i) = self.names.iter().position(|n| n == name) {
             return RuleId(i as u16);
         }
+        if self.names.len() >= Self::MAX_RULES {
+            return RuleId::NONE;
+        }
         self.names.push(name.to_string());
         RuleId((self.names.len() - 1) as u16)
+    }
+
+    /// The most rule names the buffer registers (every id but [`RuleId::NONE`]).
+    pub const MAX_RULES: usize = u16::MAX as usize;
+
+    /// Drops every reaction and spawn that names a system past `systems`, a target past it, or a
+    /// rule id that was never registered (a game's rule system can write any numbers); returns
+    /// how many were dropped. The rest of the tick is applied as usual.
+    pub(crate) fn refuse_bad(&mut self, systems: usize) -> u64 {
+        let rules = self.names.len();
+        let good_rule = |r: RuleId| (r.0 as usize) < rules;
+        let good_into = |into: Option<usize>| into.is_none_or(|t| t < systems);
+        let before = self.reactions.len() + self.spawns.len();
+        self.reactions.retain(|r| {
+            let into = match r.effect {
+                Effect::Kill { into } | Effect::LoseLife { into, .. } => into,
+            };
+            r.system < systems && good_rule(r.rule) && good_into(into)
+        });
+        self.spawns
+            .retain(|f| f.system < systems && good_rule(f.rule));
+        let detected = self.detected.len().min(rules);
+        self.detected.truncate(detected);
+        (before - self.reactions.len() - self.spawns.len()) as u64
     }
 
     /// Makes the reactions of rule `id` notify the game (or stop), like
@@ -122,9 +158,9 @@ impl ReactionBuffer {
         });
     }
 
-    /// The name of rule `id`.
+    /// The name of rule `id` (empty for an id that was never registered).
     pub fn rule_name(&self, id: RuleId) -> &str {
-        &self.names[id.0 as usize]
+        self.names.get(id.0 as usize).map_or("", String::as_str)
     }
 
     /// Particle `index` of `system` dies.

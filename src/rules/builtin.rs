@@ -95,6 +95,7 @@ pub(crate) fn prepare_rules(
 /// probability of the current timestep.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_builtin_rules(
+    exec: Option<Res<crate::math::Execution>>,
     config: Res<IpsConfig>,
     tick: Res<IpsTick>,
     time: Res<Time>,
@@ -108,129 +109,135 @@ pub(crate) fn run_builtin_rules(
     mut scratch: Local<RuleScratch>,
     mut memory: ResMut<RuleMemory>,
 ) {
-    let kind = method.kind();
-    if kind.is_none() || grid.systems() != registry.len() {
-        return;
-    }
-    let scratch = &mut *scratch;
-    let pool_of = |s: usize| {
-        registry
-            .entries()
-            .get(s)
-            .and_then(|e| pools.get(e.entity).ok())
-    };
-    scratch
-        .claims
-        .reset((0..registry.len()).map(|s| pool_of(s).map_or(0, ParticlePool::len)));
-    scratch.field.new_tick();
-    let dt = time.delta_secs_f64();
-    for (id, rule, r) in rules.resolved() {
-        if !ReactionRules::runs_under(rule, kind) {
-            continue;
+    crate::math::Execution::of(exec.as_deref()).scope(|| {
+        let kind = method.kind();
+        if kind.is_none() || grid.systems() != registry.len() {
+            return;
         }
-        let Some(subject) = pool_of(r.subject) else {
-            continue;
+        let scratch = &mut *scratch;
+        let pool_of = |s: usize| {
+            registry
+                .entries()
+                .get(s)
+                .and_then(|e| pools.get(e.entity).ok())
         };
-        let rid = RuleId(id as u16);
-        match &rule.trigger {
-            Trigger::Contact { within } => {
-                if let Some(partner_effect) = &r.partner {
-                    let (effect, buffer) = (&r.effect, &mut *buffer);
-                    let notify = rule.notify;
-                    match_pairs(
-                        r,
-                        *within,
-                        subject,
-                        &pool_of,
-                        &contacts,
-                        &mut scratch.claims,
-                        &mut scratch.candidates,
-                        |p, i, j| {
-                            if let Some(e) = effect_of(effect, subject, i, 1.0) {
-                                buffer.push(r.subject, i, rid, e);
-                            }
-                            if let Some(e) =
-                                pool_of(p).and_then(|pp| effect_of(partner_effect, pp, j, 1.0))
-                            {
-                                buffer.push_partner(p, j, rid, e);
-                            }
-                            if !effect.changes() {
-                                buffer.detected(rid);
-                                if notify {
-                                    buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+        scratch
+            .claims
+            .reset((0..registry.len()).map(|s| pool_of(s).map_or(0, ParticlePool::len)));
+        scratch.field.new_tick();
+        let dt = time.delta_secs_f64();
+        for (id, rule, r) in rules.resolved() {
+            if !ReactionRules::runs_under(rule, kind) {
+                continue;
+            }
+            let Some(subject) = pool_of(r.subject) else {
+                continue;
+            };
+            let rid = RuleId(id as u16);
+            match &rule.trigger {
+                Trigger::Contact { within } => {
+                    if let Some(partner_effect) = &r.partner {
+                        let (effect, buffer) = (&r.effect, &mut *buffer);
+                        let notify = rule.notify;
+                        match_pairs(
+                            r,
+                            *within,
+                            subject,
+                            &pool_of,
+                            &contacts,
+                            &mut scratch.claims,
+                            &mut scratch.candidates,
+                            |p, i, j| {
+                                if let Some(e) = effect_of(effect, subject, i, 1.0) {
+                                    buffer.push(r.subject, i, rid, e);
                                 }
+                                if let Some(e) =
+                                    pool_of(p).and_then(|pp| effect_of(partner_effect, pp, j, 1.0))
+                                {
+                                    buffer.push_partner(p, j, rid, e);
+                                }
+                                if !effect.changes() {
+                                    buffer.detected(rid);
+                                    if notify {
+                                        buffer.notice(
+                                            rid,
+                                            r.subject,
+                                            subject.positions()[i as usize],
+                                        );
+                                    }
+                                }
+                            },
+                        );
+                        continue;
+                    }
+                    let marks = &mut scratch.marks;
+                    mark_contact_hits(r, *within, subject, &pool_of, &contacts, marks);
+                    if !r.effect.changes() {
+                        // Detect only: the particles that fired, counted without listing them
+                        // unless the game is told about each.
+                        let fired: u32 = marks.iter().map(|w| w.count_ones()).sum();
+                        buffer.detected_n(rid, fired as u64);
+                        if rule.notify {
+                            for i in marked(marks) {
+                                buffer.notice(rid, r.subject, subject.positions()[i as usize]);
                             }
-                        },
-                    );
-                    continue;
-                }
-                let marks = &mut scratch.marks;
-                mark_contact_hits(r, *within, subject, &pool_of, &contacts, marks);
-                if !r.effect.changes() {
-                    // Detect only: the particles that fired, counted without listing them
-                    // unless the game is told about each.
-                    let fired: u32 = marks.iter().map(|w| w.count_ones()).sum();
-                    buffer.detected_n(rid, fired as u64);
-                    if rule.notify {
-                        for i in marked(marks) {
-                            buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+                        }
+                        continue;
+                    }
+                    for i in marked(marks) {
+                        if scratch.claims.take(r.subject, i)
+                            && let Some(e) = effect_of(&r.effect, subject, i, 1.0)
+                        {
+                            buffer.push(r.subject, i, rid, e);
                         }
                     }
-                    continue;
                 }
-                for i in marked(marks) {
-                    if scratch.claims.take(r.subject, i)
-                        && let Some(e) = effect_of(&r.effect, subject, i, 1.0)
-                    {
-                        buffer.push(r.subject, i, rid, e);
+                Trigger::Probability {
+                    kernel,
+                    reference_hz,
+                } => {
+                    scratch.field.compute(&grid, r, kernel);
+                    scratch.field.per_tick(reference_ticks(*reference_hz, dt));
+                    let rng = CounterRng::new(config.seed, tick.0, 0x5255_4c45_0000 + id as u64);
+                    let (keys, ids) = (grid.keys(r.subject), subject.ids());
+                    if keys.len() != ids.len() {
+                        continue;
                     }
-                }
-            }
-            Trigger::Probability {
-                kernel,
-                reference_hz,
-            } => {
-                scratch.field.compute(&grid, r, kernel);
-                scratch.field.per_tick(reference_ticks(*reference_hz, dt));
-                let rng = CounterRng::new(config.seed, tick.0, 0x5255_4c45_0000 + id as u64);
-                let (keys, ids) = (grid.keys(r.subject), subject.ids());
-                if keys.len() != ids.len() {
-                    continue;
-                }
-                let prob = &scratch.field.prob;
-                if !r.effect.changes() && !rule.notify {
-                    // Detect only: the same draws, counted without listing them.
-                    buffer.detected_n(rid, count_triggers(keys, ids, prob, &rng));
-                    continue;
-                }
-                draw_triggers(
-                    keys,
-                    ids,
-                    prob,
-                    &rng,
-                    &mut scratch.fired,
-                    &mut scratch.parts,
-                );
-                if !r.effect.changes() {
-                    // Detect only, told to the game: each firing at its particle.
-                    buffer.detected_n(rid, scratch.fired.len() as u64);
-                    for &(i, _) in &scratch.fired {
-                        buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+                    let prob = &scratch.field.prob;
+                    if !r.effect.changes() && !rule.notify {
+                        // Detect only: the same draws, counted without listing them.
+                        buffer.detected_n(rid, count_triggers(keys, ids, prob, &rng));
+                        continue;
                     }
-                    continue;
-                }
-                for &(i, cell) in &scratch.fired {
-                    let p = scratch.field.reference(cell);
-                    if scratch.claims.take(r.subject, i)
-                        && let Some(e) = effect_of(&r.effect, subject, i, p)
-                    {
-                        buffer.push(r.subject, i, rid, e);
+                    draw_triggers(
+                        keys,
+                        ids,
+                        prob,
+                        &rng,
+                        &mut scratch.fired,
+                        &mut scratch.parts,
+                    );
+                    if !r.effect.changes() {
+                        // Detect only, told to the game: each firing at its particle.
+                        buffer.detected_n(rid, scratch.fired.len() as u64);
+                        for &(i, _) in &scratch.fired {
+                            buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+                        }
+                        continue;
+                    }
+                    for &(i, cell) in &scratch.fired {
+                        let p = scratch.field.reference(cell);
+                        if scratch.claims.take(r.subject, i)
+                            && let Some(e) = effect_of(&r.effect, subject, i, p)
+                        {
+                            buffer.push(r.subject, i, rid, e);
+                        }
                     }
                 }
             }
         }
-    }
-    memory.interact = scratch.bytes();
+        memory.interact = scratch.bytes();
+    })
 }
 
 /// How many ticks of a `reference_hz` clock a step of `dt` seconds spans; exactly 1 when it is

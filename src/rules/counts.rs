@@ -35,6 +35,9 @@ pub struct ReactionCounts {
     pub reactions: Vec<RuleStats>,
     /// Per (from, to) pair, in the order they first happened.
     pub transforms: Vec<TransformStats>,
+    /// Writes to the [`ReactionBuffer`](super::ReactionBuffer) refused since start: a system or
+    /// a target past the registry, or a rule id never registered (the first is logged).
+    pub refused: u64,
 }
 
 impl ReactionCounts {

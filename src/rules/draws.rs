@@ -113,11 +113,15 @@ mod tests {
             .map(|i| (i as u32, keys[i]))
             .collect();
         for baseline in [false, true] {
-            crate::math::simd::force_baseline(baseline);
+            let exec = crate::math::Execution {
+                baseline_simd: baseline,
+                ..Default::default()
+            };
             let (mut fired, mut parts) = (Vec::new(), Vec::new());
-            draw_triggers(&keys, &ids, &prob, &rng, &mut fired, &mut parts);
-            let counted = count_triggers(&keys, &ids, &prob, &rng);
-            crate::math::simd::force_baseline(false);
+            let counted = exec.scope(|| {
+                draw_triggers(&keys, &ids, &prob, &rng, &mut fired, &mut parts);
+                count_triggers(&keys, &ids, &prob, &rng)
+            });
             assert_eq!(fired, expected, "baseline {baseline}");
             assert_eq!(counted as usize, expected.len(), "baseline {baseline}");
         }

@@ -57,7 +57,10 @@ mod rules;
 pub use buffer::{Effect, FreeSpawn, Reaction, ReactionBuffer, RuleId};
 pub use counts::{ReactionCounts, RuleMemory, RuleStats, TransformStats};
 pub use notify::{IpsReaction, IpsReactionEvent};
-pub use rule::{Kernel, KernelTap, LifeLoss, Outcome, ReactionRule, THESIS_HZ, Trigger};
+pub use rule::{
+    Kernel, KernelTap, LifeLoss, MAX_KERNEL_OFFSET, MAX_KERNEL_TAPS, MAX_PARTNERS, Outcome,
+    ReactionRule, THESIS_HZ, Trigger,
+};
 pub use rules::ReactionRules;
 
 #[doc(no_inline)]

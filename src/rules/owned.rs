@@ -37,6 +37,19 @@ impl<T> Owned<T> {
         self.owners.retain(|o| *o != Some(owner));
     }
 
+    /// Replaces the items of `owner` with `items`, at the place of its first item (at the end
+    /// if it had none): a changed effect keeps its rank among the others.
+    pub fn replace_owned(&mut self, owner: Entity, items: impl IntoIterator<Item = T>) {
+        let at = self.owners.iter().position(|o| *o == Some(owner));
+        self.remove_owned(owner);
+        let at = at.unwrap_or(self.items.len());
+        let new: Vec<T> = items.into_iter().collect();
+        let n = new.len();
+        self.items.splice(at..at, new);
+        self.owners
+            .splice(at..at, core::iter::repeat_n(Some(owner), n));
+    }
+
     /// The items that belong to `owner`, in order.
     pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &T> {
         self.items
@@ -101,6 +114,16 @@ mod tests {
             [0, 4],
             "an item changed in place keeps its owner"
         );
+        list.replace_owned(a, [7]);
+        assert_eq!(&list[..], [0, 4, 7], "an owner with no items goes last");
+        list.push(None, 8);
+        list.replace_owned(a, [5, 6]);
+        assert_eq!(
+            &list[..],
+            [0, 4, 5, 6, 8],
+            "replaced where its first item was"
+        );
+        assert_eq!(list.owned(a).copied().collect::<Vec<_>>(), [5, 6]);
         list.clear();
         assert!(list.is_empty());
     }

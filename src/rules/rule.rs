@@ -12,6 +12,15 @@ pub const THESIS_HZ: f32 = 60.0;
 /// The highest `reference_hz` accepted (a probability per microsecond).
 const MAX_REFERENCE_HZ: f64 = 1e6;
 
+/// The most taps a kernel may have: every particle of the subject reads each tap every tick.
+pub const MAX_KERNEL_TAPS: usize = 1024;
+
+/// The farthest a kernel tap may reach from the particle's cell, in cells on each axis.
+pub const MAX_KERNEL_OFFSET: i32 = 64;
+
+/// The most partner systems a rule may name.
+pub const MAX_PARTNERS: usize = 256;
+
 /// A cell of a probabilistic kernel: an offset from the particle's cell and two weights.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
@@ -36,6 +45,20 @@ pub struct Kernel {
 }
 
 impl Kernel {
+    /// Checks the taps: at most [`MAX_KERNEL_TAPS`], each within [`MAX_KERNEL_OFFSET`] cells of
+    /// the particle's on both axes, with finite weights `>= 0`.
+    pub fn validate(&self) -> Result<(), IpsError> {
+        let taps = self.taps.len() as f64;
+        at_most("Kernel::taps", taps, MAX_KERNEL_TAPS as f64)?;
+        for tap in &self.taps {
+            let reach = tap.offset.x.unsigned_abs().max(tap.offset.y.unsigned_abs());
+            at_most("KernelTap::offset", reach as f64, MAX_KERNEL_OFFSET as f64)?;
+            non_negative("KernelTap::partner_weight", tap.partner_weight)?;
+            non_negative("KernelTap::total_weight", tap.total_weight)?;
+        }
+        Ok(())
+    }
+
     /// Only the particle's own cell, both weights 1 (the thesis's `count / total`).
     pub fn own_cell() -> Self {
         Self {
@@ -318,6 +341,8 @@ impl ReactionRule {
     /// outcome only on a contact trigger. System names are checked when the rules are resolved
     /// against the registry.
     pub fn validate(&self) -> Result<(), IpsError> {
+        let partners = self.partners.len() as f64;
+        at_most("ReactionRule::partners", partners, MAX_PARTNERS as f64)?;
         for (_, w) in &self.partners {
             non_negative("ReactionRule::partners weight", *w)?;
         }
@@ -336,10 +361,7 @@ impl ReactionRule {
                     *reference_hz as f64,
                     MAX_REFERENCE_HZ,
                 )?;
-                for tap in &kernel.taps {
-                    non_negative("KernelTap::partner_weight", tap.partner_weight)?;
-                    non_negative("KernelTap::total_weight", tap.total_weight)?;
-                }
+                kernel.validate()?;
                 if self.partner_outcome.is_some() {
                     return Err(IpsError::Unsupported {
                         field: "ReactionRule::partner_outcome",

@@ -78,6 +78,13 @@ impl ReactionRules {
         self.dirty = true;
     }
 
+    /// Replaces the rules of `owner` with `rules`, at the rank its first rule had (last if it
+    /// had none): a reloaded effect's rules keep winning over the same rules as before.
+    pub fn replace_owned(&mut self, owner: Entity, rules: impl IntoIterator<Item = ReactionRule>) {
+        self.rules.replace_owned(owner, rules);
+        self.dirty = true;
+    }
+
     /// The rules that belong to `owner`, in order.
     pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &ReactionRule> {
         self.rules.owned(owner)
@@ -135,19 +142,24 @@ impl ReactionRules {
         self.dirty = false;
         self.generation = Some(registry.generation());
         self.errors.clear();
+        // Rule ids are 16 bits (and the last one means none): the rules past them are refused.
+        let max = super::ReactionBuffer::MAX_RULES - 1;
         self.resolved = self
             .rules
             .iter()
-            .map(|r| match resolve(r, registry) {
-                Ok(x) => Some(x),
-                Err(e) => {
-                    if !registry.is_empty() {
-                        error!("{e} (rule skipped)");
+            .enumerate()
+            .map(
+                |(k, r)| match resolve(r, registry).and_then(|x| within_ids(k, max).map(|_| x)) {
+                    Ok(x) => Some(x),
+                    Err(e) => {
+                        if !registry.is_empty() {
+                            error!("{e} (rule skipped)");
+                        }
+                        self.errors.push(e);
+                        None
                     }
-                    self.errors.push(e);
-                    None
-                }
-            })
+                },
+            )
             .collect();
         true
     }
@@ -173,6 +185,15 @@ impl ReactionRules {
             }
         }
     }
+}
+
+/// Refuses rule `k` past the `max` rules that ids can hold.
+fn within_ids(k: usize, max: usize) -> Result<(), IpsError> {
+    crate::error::at_most(
+        "ReactionRules (the number of rules)",
+        k as f64 + 1.0,
+        max as f64,
+    )
 }
 
 fn resolve(rule: &ReactionRule, registry: &SystemRegistry) -> Result<ResolvedRule, IpsError> {

@@ -10,7 +10,8 @@ use ron::ser::PrettyConfig;
 
 use super::Scene;
 use crate::error::IpsError;
-use crate::rules::Outcome;
+use crate::rules::{Outcome, Trigger};
+use crate::sim::EdgeBehavior;
 
 /// The extension of effect files.
 pub const EXTENSION: &str = "ips.ron";
@@ -66,7 +67,9 @@ pub fn parse_effect(file: &str, text: &str) -> Result<Scene, EffectError> {
     }
     let scene: Scene = ron::Options::default().from_str(text).map_err(|e| {
         let (line, column) = (e.span.start.line, e.span.start.col);
-        let mut message = e.code.to_string();
+        let code = e.code.to_string();
+        // A value refused on the way in (a curve, say) carries the crate's own error.
+        let mut message = code.strip_prefix("bevy_ips: ").unwrap_or(&code).to_string();
         if let Some(found) = token_at(text, line, column).filter(|t| !message.contains(t)) {
             message.push_str(&format!(" (found '{found}')"));
         }
@@ -152,6 +155,16 @@ impl Scene {
         if let Some(c) = self.cell_size {
             crate::error::positive("cell_size", c as f64)?;
         }
+        let counts = [
+            ("systems", self.systems.len(), MAX_SYSTEMS),
+            ("rules", self.rules.len(), MAX_RULES),
+            ("colliders", self.colliders.len(), MAX_COLLIDERS),
+            ("collider_rules", self.collider_rules.len(), MAX_RULES),
+            ("uses", self.uses.len(), MAX_SYSTEMS),
+        ];
+        for (field, n, max) in counts {
+            crate::error::at_most(field, n as f64, max as f64)?;
+        }
         let mut names: Vec<&str> = Vec::new();
         for p in &self.systems {
             p.validate()?;
@@ -192,9 +205,41 @@ impl Scene {
             r.validate()?;
             known(&format!("collider rule '{}'", r.name), &r.subject)?;
         }
+        self.check_wrap()
+    }
+
+    /// Contacts are not detected across the seam of a wrapping world, so a system that wraps
+    /// cannot take part in a contact rule (it would miss every contact across the edge).
+    fn check_wrap(&self) -> Result<(), IpsError> {
+        let wraps = |name: &str| {
+            self.systems
+                .iter()
+                .any(|p| p.system.name == name && p.edge == EdgeBehavior::Wrap)
+        };
+        for r in &self.rules {
+            let contact = matches!(r.trigger, Trigger::Contact { .. });
+            let mut names = core::iter::once(&r.subject).chain(r.partners.iter().map(|p| &p.0));
+            if contact && names.any(|n| wraps(n)) {
+                return Err(IpsError::Unsupported {
+                    field: "EdgeBehavior::Wrap",
+                    reason: "is on a system of a contact rule: contacts are not detected across \
+                             the wrap seam (use Bounce or Keep, or a probabilistic trigger)",
+                });
+            }
+        }
         Ok(())
     }
 }
+
+/// The most particle systems an effect file may have.
+pub const MAX_SYSTEMS: usize = 1024;
+
+/// The most reaction rules (and collider rules) an effect file may have: rule ids are 16 bits
+/// and shared by every effect and the game's rules.
+pub const MAX_RULES: usize = 4096;
+
+/// The most colliders an effect file may have.
+pub const MAX_COLLIDERS: usize = 65_536;
 
 /// The system an outcome turns particles into, if any.
 fn target_of(outcome: &Outcome) -> Option<&str> {

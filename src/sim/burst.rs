@@ -193,11 +193,11 @@ fn emit_one(
         name_key(&burst.system),
         0xB075_0000_0000 ^ (tick << 16) ^ place,
     );
-    for _ in 0..n {
+    pool.spawn_batch(n, || {
         let mut p = template.sample(burst.position + burst.shape.sample(&mut rng), &mut rng);
         if burst.velocity != Vec2::ZERO {
             p.velocity += burst.velocity;
         }
-        pool.spawn(p);
-    }
+        p
+    });
 }

@@ -372,13 +372,13 @@ pub(crate) fn emit_particles(
             let when = if once { tick.0 << 24 } else { 0 };
             stream_rng(seed, name_key(name), (0xE417_0000 + place as u64) ^ when)
         });
-        for _ in 0..n {
+        pool.spawn_batch(n, || {
             let mut p = template.sample(origin + shape.sample(rng), rng);
             if velocity != Vec2::ZERO {
                 p.velocity += velocity;
             }
-            pool.spawn(p);
-        }
+            p
+        });
     }
 }
 

@@ -40,7 +40,9 @@ pub struct Motion {
 ///
 /// Per particle, in one pass: `life -= dt`; `position += velocity*dt + acceleration*dt²/2` and
 /// `velocity += acceleration*dt` (exact under constant acceleration); then drag
-/// `velocity -= velocity * k(life/lifetime) * dt`; then the edge behaviour. A particle dies when
+/// `velocity -= velocity * k(life/lifetime) * dt`, with `k` at most `1 / dt` (a drag that strong
+/// stops the particle in one tick instead of reversing it: stable for any drag and timestep);
+/// then the edge behaviour. A particle dies when
 /// its life is `<= 0` (within a thousandth of a tick, [`DeathCause::Age`]), when it is outside the
 /// bounds of a `Die` system ([`DeathCause::Bounds`]), or when its position or velocity is not
 /// finite ([`DeathCause::Invalid`]). Deaths are removed keeping the order of the survivors.
@@ -151,8 +153,10 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         }
         (cs.len(), first)
     };
-    let groups =
-        chunks.par_splat_map_mut(crate::math::par::compute_pool(), None, |_, cs| first_in(cs));
+    let exec = crate::math::Execution::current();
+    let groups = chunks.par_splat_map_mut(crate::math::par::compute_pool(), None, |_, cs| {
+        exec.scope(|| first_in(cs))
+    });
     let mut offset = 0;
     for (len, first) in groups {
         if let Some(k) = first {
@@ -207,6 +211,9 @@ struct Step {
     a_dt: Vec2,
     bounds: Rect,
     drag: Drag,
+    /// The largest drag coefficient the step applies, `1 / dt`: a stronger drag would reverse
+    /// the velocity and grow it, so it stops the particle instead (stable for any drag).
+    max_drag: Vec2,
     expired: f32,
 }
 
@@ -225,7 +232,7 @@ fn advance<const EDGE: u8, const DRAG: bool>(
     let mut vv = *v + s.a_dt;
     if DRAG {
         let f = (ll / t).clamp(0.0, 1.0);
-        let k = s.drag.old.lerp(s.drag.young, f);
+        let k = s.drag.old.lerp(s.drag.young, f).min(s.max_drag);
         vv -= vv * k * s.dt;
     }
     if EDGE == EDGE_BOUNCE {
@@ -264,6 +271,7 @@ crate::math::simd::dispatch! {
             a_dt: a * dt,
             bounds: m.bounds,
             drag: m.drag.unwrap_or_default(),
+            max_drag: Vec2::splat(1.0 / dt),
             expired: expiry(dt),
         };
         let particles = position
@@ -331,27 +339,30 @@ type SystemMotion = (
 
 /// `Integrate`: runs [`integrate_pool`] on every particle system.
 pub(crate) fn integrate_particles(
+    exec: Option<Res<crate::math::Execution>>,
     config: Res<IpsConfig>,
     keying: Res<CellKeying>,
     time: Res<Time>,
     mut systems: Query<SystemMotion>,
     mut last_good: Local<LastGoodForces>,
 ) {
-    let dt = time.delta_secs();
-    if dt <= 0.0 {
-        return;
-    }
-    for (entity, mut pool, acceleration, drag, edge) in &mut systems {
-        let (acceleration, drag) = forces(entity, acceleration, drag, &mut last_good);
-        let motion = Motion {
-            acceleration,
-            drag,
-            edge: *edge,
-            bounds: config.bounds,
-            cells: keying.0,
-        };
-        integrate_pool(&mut pool, &motion, dt);
-    }
+    crate::math::Execution::of(exec.as_deref()).scope(|| {
+        let dt = time.delta_secs();
+        if dt <= 0.0 {
+            return;
+        }
+        for (entity, mut pool, acceleration, drag, edge) in &mut systems {
+            let (acceleration, drag) = forces(entity, acceleration, drag, &mut last_good);
+            let motion = Motion {
+                acceleration,
+                drag,
+                edge: *edge,
+                bounds: config.bounds,
+                cells: keying.0,
+            };
+            integrate_pool(&mut pool, &motion, dt);
+        }
+    })
 }
 
 /// The system's acceleration and drag if they are valid (remembered as the last good ones);

@@ -22,7 +22,7 @@ pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
 pub use look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
-pub use over_life::{ColorOverLife, LifeColor, OpacityOverLife, SizeOverLife};
+pub use over_life::{ColorOverLife, LifeColor, MAX_STOPS, OpacityOverLife, SizeOverLife};
 pub(crate) use pool::PoolScratch;
 #[cfg(test)]
 pub(crate) use pool::max_of;

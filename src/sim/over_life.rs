@@ -61,6 +61,10 @@ impl StableInterpolate for LifeColor {
     }
 }
 
+/// The most stops a curve over life may have (a gradient needs a handful; the renderer samples
+/// every curve of every drawn particle).
+pub const MAX_STOPS: usize = 256;
+
 /// The curve core through `stops` (time in `0..=1`, values accepted by `check`); one stop is a
 /// constant.
 fn core_of<T: Clone>(
@@ -74,6 +78,7 @@ fn core_of<T: Clone>(
             reason: "has no stop (a curve needs one at least)",
         });
     };
+    crate::error::at_most(field, stops.len() as f64, MAX_STOPS as f64)?;
     for (t, v) in &stops {
         crate::error::non_negative(field, *t)?;
         crate::error::at_most(field, *t as f64, 1.0)?;
@@ -95,12 +100,64 @@ fn sample<T: StableInterpolate>(core: &UnevenCore<T>, t: f32) -> T {
     core.sample_with(t, T::interpolate_stable)
 }
 
+/// Whether `core` holds what sampling needs: 2 to [`MAX_STOPS`] stops, as many samples as times,
+/// and finite times in strictly ascending order. The fields are public (an inspector or a game
+/// may write them), so whoever samples a curve it did not build checks this first.
+fn core_is_valid<T>(core: &UnevenCore<T>) -> bool {
+    let n = core.times.len();
+    (2..=MAX_STOPS).contains(&n)
+        && core.samples.len() == n
+        && core.times.iter().all(|t| t.is_finite())
+        && core.times.windows(2).all(|w| w[0] < w[1])
+}
+
+/// A curve over life as an effect file writes it (the times and the samples apart), read into the
+/// checked constructor so that no unchecked curve exists: what a file says is validated on the
+/// way in, with the file's line and column.
+#[cfg(feature = "effects")]
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CoreFromFile<T> {
+    times: Vec<f32>,
+    samples: Vec<T>,
+}
+
+#[cfg(feature = "effects")]
+impl<T: Clone> CoreFromFile<T> {
+    /// The stops, refused when the lengths differ or the times do not ascend.
+    fn stops(self, field: &'static str) -> Result<Vec<(f32, T)>, IpsError> {
+        if self.times.len() != self.samples.len() {
+            return Err(IpsError::Unsupported {
+                field,
+                reason: "has as many times as samples only when both lists have one per stop",
+            });
+        }
+        for t in &self.times {
+            crate::error::finite(field, *t as f64)?;
+        }
+        for w in self.times.windows(2) {
+            if w[0].partial_cmp(&w[1]) != Some(core::cmp::Ordering::Less) {
+                return Err(IpsError::Unsupported {
+                    field,
+                    reason: "has times that do not ascend (each stop's time must be greater than the one before)",
+                });
+            }
+        }
+        Ok(self.times.into_iter().zip(self.samples).collect())
+    }
+}
+
+/// A curve over life's file form: a newtype around the core, as the component is.
+#[cfg(feature = "effects")]
+#[derive(serde::Deserialize)]
+struct CurveFromFile<T>(CoreFromFile<T>);
+
 /// The drawn colour over life: a gradient of [`LifeColor`] stops mixed in linear RGB. Without
 /// this component a particle is drawn in its own colour.
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "effects", serde(try_from = "CurveFromFile<LifeColor>"))]
 pub struct ColorOverLife(pub UnevenCore<LifeColor>);
 
 impl ColorOverLife {
@@ -149,7 +206,7 @@ fn scalar_curve(
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "effects", serde(try_from = "CurveFromFile<f32>"))]
 pub struct OpacityOverLife(pub UnevenCore<f32>);
 
 impl OpacityOverLife {
@@ -169,7 +226,7 @@ impl OpacityOverLife {
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "effects", serde(try_from = "CurveFromFile<f32>"))]
 pub struct SizeOverLife(pub UnevenCore<f32>);
 
 impl SizeOverLife {
@@ -183,6 +240,49 @@ impl SizeOverLife {
         sample(&self.0, t)
     }
 }
+
+#[cfg(feature = "effects")]
+impl TryFrom<CurveFromFile<LifeColor>> for ColorOverLife {
+    type Error = IpsError;
+
+    fn try_from(file: CurveFromFile<LifeColor>) -> Result<Self, IpsError> {
+        Self::new(file.0.stops("ColorOverLife")?)
+    }
+}
+
+#[cfg(feature = "effects")]
+impl TryFrom<CurveFromFile<f32>> for OpacityOverLife {
+    type Error = IpsError;
+
+    fn try_from(file: CurveFromFile<f32>) -> Result<Self, IpsError> {
+        Self::new(file.0.stops("OpacityOverLife")?)
+    }
+}
+
+#[cfg(feature = "effects")]
+impl TryFrom<CurveFromFile<f32>> for SizeOverLife {
+    type Error = IpsError;
+
+    fn try_from(file: CurveFromFile<f32>) -> Result<Self, IpsError> {
+        Self::new(file.0.stops("SizeOverLife")?)
+    }
+}
+
+/// Whether each curve can be sampled (see `core_is_valid`): the renderer draws a system whose
+/// curve was broken by a direct write as if it had no such curve.
+macro_rules! validity {
+    ($($t:ty),*) => {$(
+        impl $t {
+            /// Whether the stops are fit to sample: 2 to [`MAX_STOPS`] of them, as many samples
+            /// as times, finite times strictly ascending. Always true of a curve built by `new`
+            /// or read from a file; a direct write to the public stops can break it.
+            pub fn is_valid(&self) -> bool {
+                core_is_valid(&self.0)
+            }
+        }
+    )*};
+}
+validity!(ColorOverLife, OpacityOverLife, SizeOverLife);
 
 /// Curves over life are equal when their stops are (`UnevenCore` has no `PartialEq`): what a
 /// reloaded effect compares to know whether a curve changed.

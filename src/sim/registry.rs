@@ -80,6 +80,19 @@ impl SystemRegistry {
     }
 }
 
+/// The names more than one entry has, in name order, whatever their draw orders.
+fn duplicate_names(entries: &[RegistryEntry]) -> Vec<String> {
+    let mut names: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
+    names.sort_unstable();
+    let mut duplicates: Vec<String> = Vec::new();
+    for w in names.windows(2) {
+        if w[0] == w[1] && duplicates.last().is_none_or(|d| d != w[0]) {
+            duplicates.push(w[0].to_string());
+        }
+    }
+    duplicates
+}
+
 /// Rebuilds the registry when systems come, go or change.
 pub(crate) fn update_registry(
     changed: Query<(), Changed<ParticleSystem>>,
@@ -101,12 +114,7 @@ pub(crate) fn update_registry(
         .collect();
     entries
         .sort_by(|a, b| (a.draw_order, &a.name, a.entity).cmp(&(b.draw_order, &b.name, b.entity)));
-    let mut duplicates = Vec::new();
-    for w in entries.windows(2) {
-        if w[0].name == w[1].name && !duplicates.contains(&w[0].name) {
-            duplicates.push(w[0].name.clone());
-        }
-    }
+    let duplicates = duplicate_names(&entries);
     for name in &duplicates {
         error!("{}", IpsError::DuplicateSystem { name: name.clone() });
     }
@@ -114,5 +122,25 @@ pub(crate) fn update_registry(
         registry.entries = entries;
         registry.duplicates = duplicates;
         registry.generation += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn duplicates_are_found_whatever_the_draw_orders() {
+        let entry = |name: &str, draw_order: i32| RegistryEntry {
+            entity: Entity::PLACEHOLDER,
+            name: name.into(),
+            draw_order,
+        };
+        // Sorted by draw order, the two "fire"s are not neighbours.
+        let entries = [entry("fire", 0), entry("rain", 1), entry("fire", 2)];
+        assert_eq!(duplicate_names(&entries), ["fire"]);
+        let entries = [entry("a", 0), entry("b", 0), entry("a", 3), entry("a", 4)];
+        assert_eq!(duplicate_names(&entries), ["a"], "each name once");
+        assert!(duplicate_names(&[entry("a", 0), entry("b", 0)]).is_empty());
     }
 }

@@ -112,7 +112,9 @@ pub enum EdgeBehavior {
     Die,
     /// It is reflected back inside, its velocity component mirrored.
     Bounce,
-    /// It re-enters from the opposite edge.
+    /// It re-enters from the opposite edge. Contacts are not detected across the seam (no
+    /// method wraps its search), so an effect refuses `Wrap` on a system of a contact rule;
+    /// probabilistic triggers and colliders are unaffected.
     Wrap,
     /// It never dies at an edge: it lives on outside the bounds until its lifetime ends. The
     /// grid counts a particle outside in the nearest border cell, so many particles far outside

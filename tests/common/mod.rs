@@ -7,6 +7,7 @@ use core::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
+use bevy_ips::math::Execution;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::{Scene, SceneParams};
 use bevy_ips::sim::state_hash;
@@ -45,11 +46,23 @@ pub fn scene_hash(
 /// Runs `scene` for `ticks` and returns its state hash.
 #[allow(dead_code)]
 pub fn run_scene_hash(scene: Scene, method: DetectionMethod, seed: u64, ticks: u64) -> u64 {
+    run_scene_hash_with(scene, method, seed, ticks, Execution::default())
+}
+
+/// [`run_scene_hash`] with the hot loops run as `exec` says.
+pub fn run_scene_hash_with(
+    scene: Scene,
+    method: DetectionMethod,
+    seed: u64,
+    ticks: u64,
+    exec: Execution,
+) -> u64 {
     let mut app = app_with(scene.config(IpsConfig {
         seed,
         method,
         ..Default::default()
     }));
+    app.insert_resource(exec);
     scene.spawn_in(app.world_mut());
     tick(&mut app, ticks);
     state_hash(app.world_mut())

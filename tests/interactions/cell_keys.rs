@@ -88,7 +88,10 @@ fn wide_and_baseline_loops_give_the_same_state() {
     // operations in the same order: the state is bit-identical. (On a CPU without AVX2 both runs
     // take the baseline and the test compares it with itself.)
     let run = |baseline: bool| {
-        bevy_ips::math::simd::force_baseline(baseline);
+        let exec = bevy_ips::math::Execution {
+            baseline_simd: baseline,
+            ..Default::default()
+        };
         let mut hashes = Vec::new();
         for (scene, method) in [
             ("fire_and_snow", DetectionMethod::Probabilistic),
@@ -99,9 +102,9 @@ fn wide_and_baseline_loops_give_the_same_state() {
                 n: 40_000,
                 ..Default::default()
             };
-            hashes.push(scene_hash(scene, params, method, 11, 90));
+            let scene = Scene::by_name(scene, params).unwrap();
+            hashes.push(run_scene_hash_with(scene, method, 11, 90, exec));
         }
-        bevy_ips::math::simd::force_baseline(false);
         hashes
     };
     assert_eq!(run(true), run(false));

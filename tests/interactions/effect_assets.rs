@@ -450,3 +450,107 @@ fn saving_the_file_changes_the_running_effect() {
     assert_eq!(emitter_rate(&mut app, "fire"), 1200.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Replaces the asset behind `handle` with `scene` and lets the effect try it.
+fn replace_asset(app: &mut App, handle: &Handle<IpsEffectAsset>, scene: Scene) {
+    let _ = app
+        .world_mut()
+        .resource_mut::<Assets<IpsEffectAsset>>()
+        .insert(handle.id(), IpsEffectAsset(scene));
+    for _ in 0..3 {
+        app.update();
+    }
+}
+
+#[test]
+fn a_refused_reload_leaves_the_world_as_its_twin_that_never_saw_it() {
+    let start = || {
+        let mut app = asset_app(config(8, DetectionMethod::Grid), None);
+        let (effect, handle) = spawn_added(&mut app, scene("fire_and_rain"));
+        go(&mut app);
+        tick(&mut app, 30);
+        (app, effect, handle)
+    };
+    let (mut twin, ..) = start();
+    let (mut app, _, handle) = start();
+    // Versions that change the method, the rules, a rate and drop a system, but end in a value
+    // that cannot be taken: a cell too fine for the world, or a pool that cannot be reserved.
+    let bad = |last: &dyn Fn(&mut Scene)| {
+        let mut s = scene("fire_and_rain");
+        s.method = Some(DetectionMethod::Naive);
+        s.rules.reverse();
+        s.rules.pop();
+        s.systems[0].emitter.as_mut().unwrap().0.rate = 5.0;
+        s.systems.truncate(1);
+        last(&mut s);
+        s
+    };
+    let too_fine = bad(&|s: &mut Scene| s.cell_size = Some(1e-6));
+    let mut tries = vec![too_fine];
+    if ParticlePool::try_new(ParticlePool::MAX_CAPACITY, Default::default()).is_err() {
+        tries.push(bad(&|s: &mut Scene| {
+            s.systems[0].capacity = ParticlePool::MAX_CAPACITY
+        }));
+    } else {
+        eprintln!(
+            "this machine reserves {} particles: that case is skipped",
+            u32::MAX
+        );
+    }
+    let refused = tries.len() as u64;
+    for s in tries {
+        replace_asset(&mut app, &handle, s);
+    }
+    assert_eq!(app.world().resource::<EffectStats>().failures, refused);
+    // The twin ran the same updates with nothing refused.
+    for _ in 0..3 * refused {
+        twin.update();
+    }
+    tick(&mut app, 60);
+    tick(&mut twin, 60);
+    assert_eq!(
+        app.world().resource::<IpsTick>().0,
+        twin.world().resource::<IpsTick>().0
+    );
+    assert_eq!(state_hash(app.world_mut()), state_hash(twin.world_mut()));
+    assert_eq!(
+        *app.world().resource::<DetectionMethod>(),
+        DetectionMethod::Grid
+    );
+}
+
+#[test]
+fn a_reloaded_effect_keeps_its_rules_rank() {
+    let mut app = asset_app(config(9, DetectionMethod::Grid), None);
+    let (effect, handle) = spawn_added(&mut app, scene("fire_and_rain"));
+    // A rule of the game's after the effect's.
+    let mut game = ReactionRule::annihilate("fire", "rain");
+    game.name = "game".into();
+    app.world_mut().resource_mut::<ReactionRules>().add(game);
+    let names = |app: &App| -> Vec<String> {
+        let rules = app.world().resource::<ReactionRules>();
+        rules.rules().iter().map(|r| r.name.clone()).collect()
+    };
+    let before = names(&app);
+    assert_eq!(before.last().map(String::as_str), Some("game"));
+    let mut s = scene("fire_and_rain");
+    s.rules[0].name = "renamed".into();
+    replace_asset(&mut app, &handle, s.clone());
+    let after = names(&app);
+    assert_eq!(after.len(), before.len());
+    assert_eq!(
+        after[0], "renamed",
+        "the effect's rules stay first: {after:?}"
+    );
+    assert_eq!(after.last().map(String::as_str), Some("game"));
+    let owned: Vec<String> = app
+        .world()
+        .resource::<ReactionRules>()
+        .owned(effect)
+        .map(|r| r.name.clone())
+        .collect();
+    assert_eq!(
+        owned,
+        s.rules.iter().map(|r| r.name.clone()).collect::<Vec<_>>()
+    );
+}

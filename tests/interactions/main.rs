@@ -15,6 +15,9 @@ mod effect_assets;
 #[cfg(feature = "effects")]
 mod effects;
 mod exact;
+/// Mutated effect files: refused in one line, or run.
+#[cfg(all(feature = "effects", feature = "render"))]
+mod fuzz;
 /// Reactions told to the game.
 mod messages;
 mod probabilistic;

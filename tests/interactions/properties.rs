@@ -1,6 +1,6 @@
 //! Property tests of contact detection: over random layouts — uniform, clustered into a few
-//! cells, on cell edges and corners, outside the bounds, coincident points, mixed sizes, along
-//! the edges of a wrap-around world — every exact method finds naive's pair set; above naive's
+//! cells, on cell edges and corners, outside the bounds, coincident points, mixed sizes, in thin
+//! bands along the world's four edges — every exact method finds naive's pair set; above naive's
 //! reach (up to 100k a system, where the searches split over the compute pool) adaptive finds the
 //! grid's.
 
@@ -63,7 +63,8 @@ fn layout(kind: u8, n: usize, seed: u64, cell: f32, size_scale: f32) -> Particle
                 (anywhere(&mut u), size)
             }
             _ => {
-                // Along the edges of a wrap-around world, on both sides of the seam.
+                // In thin bands along the world's four edges (no method detects contacts across
+                // a wrap seam: effects refuse `Wrap` on the systems of a contact rule).
                 let side = (u() * 4.0) as u32;
                 let t = u();
                 let d = 0.02 * u();

@@ -4,7 +4,7 @@
 
 use super::*;
 use bevy_ips::config::MethodKind;
-use bevy_ips::math::{par, simd};
+use bevy_ips::math::Execution;
 use bevy_ips::sim::{ColorDist, ParticleTemplate, UniformF32, state_hash};
 
 const EXACT: [DetectionMethod; 3] = [
@@ -37,7 +37,7 @@ fn every_exact_method_gives_the_same_state_on_every_scene() {
 
 /// Two prefilled soups of `n` that annihilate one-to-one (exact) or by cell counts
 /// (probabilistic), run for `ticks`; the state hash.
-fn annihilating_soup(n: usize, method: DetectionMethod, ticks: u64) -> u64 {
+fn annihilating_soup(n: usize, method: DetectionMethod, ticks: u64, exec: Execution) -> u64 {
     let scene = Scene::soup(
         2,
         SceneParams {
@@ -51,6 +51,7 @@ fn annihilating_soup(n: usize, method: DetectionMethod, ticks: u64) -> u64 {
         method,
         ..default()
     }));
+    app.insert_resource(exec);
     scene.spawn_in(app.world_mut());
     let mut rules = app.world_mut().resource_mut::<ReactionRules>();
     rules.add(ReactionRule::annihilate("red", "yellow").only_for(MethodKind::Exact));
@@ -71,19 +72,23 @@ fn the_thread_count_and_the_simd_paths_change_nothing() {
         DetectionMethod::Adaptive,
         DetectionMethod::Probabilistic,
     ] {
-        let parallel = annihilating_soup(40_000, method, 12);
-        par::force_serial(true);
-        let serial = annihilating_soup(40_000, method, 12);
-        par::force_serial(false);
-        simd::force_baseline(true);
-        let baseline = annihilating_soup(40_000, method, 12);
-        simd::force_baseline(false);
+        let parallel = annihilating_soup(40_000, method, 12, Execution::default());
+        let serial = Execution {
+            serial: true,
+            ..default()
+        };
+        let serial = annihilating_soup(40_000, method, 12, serial);
+        let baseline = Execution {
+            baseline_simd: true,
+            ..default()
+        };
+        let baseline = annihilating_soup(40_000, method, 12, baseline);
         assert_eq!(parallel, serial, "{method:?}: one thread differs");
         assert_eq!(parallel, baseline, "{method:?}: the baseline loops differ");
     }
     assert_eq!(
-        annihilating_soup(40_000, DetectionMethod::Grid, 12),
-        annihilating_soup(40_000, DetectionMethod::Adaptive, 12),
+        annihilating_soup(40_000, DetectionMethod::Grid, 12, Execution::default()),
+        annihilating_soup(40_000, DetectionMethod::Adaptive, 12, Execution::default()),
         "grid and adaptive differ on the parallel paths"
     );
 }

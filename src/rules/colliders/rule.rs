@@ -143,6 +143,14 @@ impl ColliderRules {
         self.rules.remove_owned(owner);
     }
 
+    /// Replaces the rules of `owner` with `rules` at the place of its first rule (last if it had
+    /// none); every rule is validated first, and on an error nothing changes.
+    pub fn replace_owned(&mut self, owner: Entity, rules: &[ColliderRule]) -> Result<(), IpsError> {
+        rules.iter().try_for_each(ColliderRule::validate)?;
+        self.rules.replace_owned(owner, rules.iter().cloned());
+        Ok(())
+    }
+
     /// The rules that belong to `owner`, in order.
     pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &ColliderRule> {
         self.rules.owned(owner)

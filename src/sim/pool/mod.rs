@@ -4,6 +4,7 @@ use bevy::prelude::*;
 
 mod order;
 mod reorder;
+mod replace;
 mod types;
 
 pub use order::SpawnOrderScratch;
@@ -49,6 +50,8 @@ pub struct ParticlePool {
     pub(crate) cell_keys: CellKeys,
     /// At least the largest size alive (see [`size_bound`](Self::size_bound)).
     size_bound: f32,
+    /// The storage of [`spawn_batch`](Self::spawn_batch)'s heap, kept between batches.
+    victims: Vec<replace::Victim>,
 }
 
 impl Default for ParticlePool {
@@ -91,6 +94,7 @@ impl ParticlePool {
             counters: PoolCounters::default(),
             cell_keys: CellKeys::default(),
             size_bound: 0.0,
+            victims: Vec::new(),
         };
         pool.set_capacity(capacity)?;
         Ok(pool)
@@ -126,6 +130,20 @@ impl ParticlePool {
     /// A capacity that is zero, above [`MAX_CAPACITY`](Self::MAX_CAPACITY) or that the memory
     /// cannot hold is refused with an error and the pool is left as it was.
     pub fn set_capacity(&mut self, capacity: usize) -> Result<(), IpsError> {
+        self.reserve_capacity(capacity)?;
+        let keep = capacity.max(self.len());
+        self.capacity = capacity;
+        if self.position.capacity() > keep {
+            self.shrink_storage(keep);
+        }
+        Ok(())
+    }
+
+    /// Checks `capacity` and reserves the storage it needs, without changing the capacity: after
+    /// it succeeds, [`set_capacity`](Self::set_capacity) with the same value cannot fail (what
+    /// a reload checks before it changes anything). The particles and counters are untouched
+    /// either way.
+    pub fn reserve_capacity(&mut self, capacity: usize) -> Result<(), IpsError> {
         positive("ParticlePool::capacity", capacity as f64)?;
         if capacity > Self::MAX_CAPACITY {
             return Err(IpsError::TooLarge {
@@ -140,12 +158,7 @@ impl ParticlePool {
                 field: "ParticlePool::capacity",
                 value: capacity as f64,
                 bytes: keep.saturating_mul(Self::BYTES_PER_PARTICLE) as f64,
-            })?;
-        self.capacity = capacity;
-        if self.position.capacity() > keep {
-            self.shrink_storage(keep);
-        }
-        Ok(())
+            })
     }
 
     /// Kills the oldest particles (cause [`DeathCause::Replaced`]) until no more are alive than
@@ -332,15 +345,10 @@ impl ParticlePool {
     ///
     /// A particle with a non-finite position or velocity, or a lifetime that is not positive, is
     /// rejected and counted in [`PoolCounters::rejected`].
+    /// With [`OverflowPolicy::ReplaceOldest`] a full pool finds the oldest particle by a scan,
+    /// O(len) a call; [`spawn_batch`](Self::spawn_batch) spawns many for one scan.
     pub fn spawn(&mut self, p: Particle) -> SpawnResult {
-        if !(p.position.is_finite()
-            && p.velocity.is_finite()
-            && p.size.is_finite()
-            && p.size >= 0.0
-            && p.lifetime.is_finite()
-            && p.lifetime > 0.0
-            && p.life.is_finite())
-        {
+        if !Self::acceptable(&p) {
             self.counters.rejected += 1;
             return SpawnResult::Rejected;
         }
@@ -369,14 +377,22 @@ impl ParticlePool {
                     self.counters.dropped += 1;
                     return SpawnResult::Dropped;
                 };
-                let id = self.take_id();
-                self.id[i] = id;
-                self.write(i, &p);
-                self.counters.died[DeathCause::Replaced.index()] += 1;
-                self.counters.spawned += 1;
+                self.replace(i, &p);
                 SpawnResult::Replaced(i)
             }
         }
+    }
+
+    /// Whether `p` can be spawned: a finite position and velocity, a finite size `>= 0`, a
+    /// finite lifetime `> 0` and a finite life.
+    fn acceptable(p: &Particle) -> bool {
+        p.position.is_finite()
+            && p.velocity.is_finite()
+            && p.size.is_finite()
+            && p.size >= 0.0
+            && p.lifetime.is_finite()
+            && p.lifetime > 0.0
+            && p.life.is_finite()
     }
 
     /// Counts `n` spawns refused because the pool was full (emission bounded by the room).
@@ -391,17 +407,13 @@ impl ParticlePool {
         id
     }
 
-    /// Index of the particle with the largest age (`lifetime - life`); ties go to the one spawned
-    /// first, so the choice does not depend on the pool's order.
+    /// Index of the particle with the largest age (`lifetime - life`, a NaN age largest of
+    /// all); ties go to the one spawned first, so the choice does not depend on the pool's order.
     pub fn oldest(&self) -> Option<usize> {
-        let mut best: Option<(usize, f32, u32)> = None;
-        for (i, (l, t)) in self.life.iter().zip(&self.lifetime).enumerate() {
-            let (age, rank) = (t - l, self.spawn_rank(i));
-            if best.is_none_or(|(_, a, r)| age > a || (age == a && rank < r)) {
-                best = Some((i, age, rank));
-            }
-        }
-        best.map(|(i, ..)| i)
+        (0..self.len())
+            .map(|i| self.victim(i))
+            .max()
+            .map(|v| v.slot())
     }
 
     fn write(&mut self, i: usize, p: &Particle) {

@@ -87,8 +87,12 @@ pub use schedule::{IpsSystems, IpsTick};
 /// prelude has a `Drag` event).
 pub mod prelude {
     pub use crate::config::DetectionMethod;
+    #[cfg(feature = "effects")]
+    pub use crate::effects::{IpsEffect, IpsEffectAsset};
     #[cfg(feature = "render")]
     pub use crate::render::images::ParticleImage;
+    pub use crate::rules::colliders::{ColliderOutcome, ColliderRule, ColliderRules, IpsCollider};
+    pub use crate::rules::{IpsReaction, IpsReactionEvent, ReactionRule, ReactionRules};
     pub use crate::sim::presets;
     pub use crate::sim::{
         Acceleration, ColorDist, ColorOverLife, DeathCause, EdgeBehavior, EmitsInto, Emitter,

@@ -138,11 +138,25 @@ pub(crate) fn note_asset_events(
             continue;
         }
         seen.push(f.id);
-        let line = f.error.to_string();
+        let line = refusal_line(&f.error);
         error!("{line} (running effects keep their last good version)");
         stats.failures += 1;
         stats.last_error = Some(line);
     }
+}
+
+/// One line for a failed load: the file's own error (the file, the place, the value) when the
+/// loader refused it, without the backtrace Bevy's error may carry; Bevy's first line otherwise.
+fn refusal_line(error: &bevy::asset::AssetLoadError) -> String {
+    if let bevy::asset::AssetLoadError::AssetLoaderError(e) = error
+        && let Some(refused) = e
+            .error()
+            .downcast_ref::<crate::scenes::effect::EffectError>()
+    {
+        return refused.to_string();
+    }
+    let text = error.to_string();
+    text.lines().next().unwrap_or_default().to_string()
 }
 
 /// Spawns, reloads or reverts every effect that needs it and whose asset is loaded.

@@ -132,7 +132,7 @@ pub fn extract_particles(
         settings: main.settings.as_deref(),
         fixed: main.fixed.as_deref(),
         images: main.images.as_deref(),
-        systems: &*main.systems,
+        systems: &main.systems,
     };
     Execution::of(main.exec.as_deref()).scope(|| extract_into(&source, &mut out, &mut draw));
     stats.record_phase(super::RenderPhase::Extract, started.elapsed());

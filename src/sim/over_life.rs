@@ -116,7 +116,7 @@ fn core_is_valid<T>(core: &UnevenCore<T>) -> bool {
 /// way in, with the file's line and column.
 #[cfg(feature = "effects")]
 #[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "UnevenCore")]
 struct CoreFromFile<T> {
     times: Vec<f32>,
     samples: Vec<T>,
@@ -150,6 +150,7 @@ impl<T: Clone> CoreFromFile<T> {
 /// A curve over life's file form: a newtype around the core, as the component is.
 #[cfg(feature = "effects")]
 #[derive(serde::Deserialize)]
+#[serde(rename = "CurveOverLife")]
 struct CurveFromFile<T>(CoreFromFile<T>);
 
 /// The drawn colour over life: a gradient of [`LifeColor`] stops mixed in linear RGB. Without

@@ -364,6 +364,7 @@ fn a_bad_reload_keeps_the_last_good_version() {
         assert_eq!(stats.failures, failures + 1);
         let line = stats.last_error.clone().unwrap();
         assert!(line.contains("fire_and_rain.ips.ron"), "{line}");
+        assert!(!line.contains('\n'), "one line, no backtrace: {line}");
         assert_eq!(stats.reloads, 0);
         assert_eq!(emitter_rate(&mut app, "fire"), 400.0);
         assert_eq!(app.world().resource::<SystemRegistry>().len(), 2);

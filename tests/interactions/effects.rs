@@ -29,8 +29,10 @@ fn every_effect_file_is_its_scene() {
 /// Every file in `tests/bad_effects/`, the place its error must name (a `line:column`, or the
 /// field) and words the message must have (the value, or the name that is wrong).
 const BAD_FILES: &[(&str, &str, &str)] = &[
+    ("curve_without_stops", "221:59", "SizeOverLife"),
     ("duplicate_system", "systems", "fire"),
     ("empty", "1:1", "empty"),
+    ("kernel_too_far", "KernelTap::offset", "2147483647"),
     ("nan_rate", "Emitter::rate", "NaN"),
     ("negative_capacity", "13:24", "-5"),
     ("negative_rate", "Emitter::rate", "-3"),
@@ -40,6 +42,7 @@ const BAD_FILES: &[(&str, &str, &str)] = &[
     ("unknown_blend", "224:20", "Glow"),
     ("unknown_field", "13:13", "capacty"),
     ("unknown_system", "rule 'fire+rain'", "fyre"),
+    ("wrap_in_contact_rule", "EdgeBehavior::Wrap", "seam"),
     ("zero_capacity", "ParticlePool::capacity", "0"),
     ("zero_cell", "cell_size", "0"),
 ];

@@ -281,7 +281,7 @@ fn mutate(text: &str, (op, a, b): (u8, usize, usize)) -> String {
                 return replace((s, e), &format!("{}x", &text[s..e]));
             }
             let (os, oe) = span(other);
-            replace((s, e), &text[os..oe].to_string())
+            replace((s, e), &text[os..oe])
         }
         _ => {
             let mut cut = a % text.len().max(1);
@@ -436,21 +436,61 @@ fn the_mutator_makes_what_it_says() {
     }
 }
 
-/// Cases the fuzzer found, kept as plain tests (each was a panic or an accepted bad value).
+/// The text of the shipped file `name`.
+fn shipped_text(name: &str) -> String {
+    shipped().into_iter().find(|(n, _)| n == name).unwrap().1
+}
+
+/// Cases of the kinds that got through before they were checked, kept as plain tests: each must
+/// be refused (a curve that panicked in the renderer, a kernel that reached out of the grid, a
+/// wrap seam no method detects across), or run (a drag that made velocities grow without bound,
+/// a full pool replacing its oldest at a high rate).
 #[test]
 fn found_cases_are_refused_or_run() {
-    let fire = shipped()
-        .into_iter()
-        .find(|(n, _)| n == "fire.ips.ron")
-        .unwrap()
-        .1;
-    let no_stops = fire.replacen(
-        "size_over_life: None",
-        "size_over_life: Some((times: [], samples: []))",
-        1,
-    );
-    assert_ne!(no_stops, fire);
-    for text in [no_stops] {
-        assert_eq!(run_case(&text).unwrap(), Outcome::Refused, "{text}");
+    let fire = shipped_text("fire.ips.ron");
+    let snow = shipped_text("fire_and_snow.ips.ron");
+    let rain = shipped_text("fire_and_rain.ips.ron");
+    let curve = |c: &str| fire.replacen("size_over_life: None", &format!("size_over_life: {c}"), 1);
+    // Each with the field its error must name.
+    let refused = [
+        (curve("Some(((times: [], samples: [])))"), "SizeOverLife"),
+        // One pair of brackets short: refused where the stops should start.
+        (curve("Some((times: [], samples: []))"), "UnevenCore"),
+        (
+            curve("Some(((times: [0.0, NaN], samples: [1.0, 2.0])))"),
+            "SizeOverLife",
+        ),
+        (
+            curve("Some(((times: [0.0, 1.0], samples: [1.0])))"),
+            "SizeOverLife",
+        ),
+        (
+            curve("Some(((times: [1.0, 0.0], samples: [1.0, 2.0])))"),
+            "SizeOverLife",
+        ),
+        (
+            curve("Some(((times: [0.0, 2.0], samples: [1.0, 2.0])))"),
+            "SizeOverLife",
+        ),
+        (
+            snow.replacen("offset: (0, 0)", "offset: (2147483647, 0)", 1),
+            "KernelTap::offset",
+        ),
+        (rain.replacen("edge: Die", "edge: Wrap", 1), "Wrap"),
+    ];
+    for (text, field) in &refused {
+        assert_ne!(text, &fire);
+        let error = parse_effect(FILE, text).unwrap_err().to_string();
+        assert!(error.contains(field), "{error}");
+        assert_eq!(run_case(text).unwrap(), Outcome::Refused, "{text}");
+    }
+    let ran = [
+        fire.replacen("young: (2.0, 0.0)", "young: (1e30, 1e30)", 1),
+        fire.replacen("overflow: DropNew", "overflow: ReplaceOldest", 1)
+            .replacen("rate: 400.0", "rate: 1e6", 1),
+    ];
+    for text in &ran {
+        assert_ne!(text, &fire);
+        assert_eq!(run_case(text).unwrap(), Outcome::Ran, "{text}");
     }
 }

@@ -150,3 +150,41 @@ fn user_rule_systems_write_into_the_buffer() {
     assert!(fire.positions()[0].y > 0.0);
     assert_eq!(pool(&app, "rain").len(), 2, "the user rule only kills fire");
 }
+
+/// A user rule that writes, beside one good kill, every kind of bad number: a system past the
+/// registry, a target past it, a rule id never registered, a free spawn into no system.
+fn reckless(registry: Res<SystemRegistry>, mut buffer: ResMut<ReactionBuffer>) {
+    let Some(fire) = registry.index_of("fire") else {
+        return;
+    };
+    let rule = buffer.rule("reckless");
+    let past = registry.len() + 5;
+    buffer.kill(fire, 0, rule);
+    buffer.turn_into(fire, 1, past, rule);
+    buffer.kill(past, 0, rule);
+    buffer.kill(fire, 2, bevy_ips::rules::RuleId(9_999));
+    buffer.spawn(past, Vec2::ZERO, rule);
+    assert_eq!(buffer.rule_name(bevy_ips::rules::RuleId(9_999)), "");
+}
+
+#[test]
+fn bad_buffer_writes_are_refused_and_counted_and_the_rest_applies() {
+    let mut app = app(4);
+    app.add_systems(FixedUpdate, reckless.in_set(RuleSystems));
+    let fire = Preset::new("fire", 8).spawn_in(app.world_mut());
+    {
+        let mut pool = app.world_mut().get_mut::<ParticlePool>(fire).unwrap();
+        for k in 0..4 {
+            pool.spawn(still(Vec2::new(k as f32 * 0.1, 0.0), 0.01));
+        }
+    }
+    tick(&mut app, 1);
+    let counts = app.world().resource::<bevy_ips::rules::ReactionCounts>();
+    assert_eq!(counts.refused, 4, "four bad writes a tick");
+    assert_eq!(pool(&app, "fire").len(), 3, "the good kill was applied");
+    tick(&mut app, 1);
+    let stats = app.world().resource::<IpsStats>();
+    assert_eq!(stats.refused_reactions, 8);
+    assert_eq!(stats.reactions_of("reckless"), 2);
+    assert!(stats.system("fire").unwrap().is_balanced());
+}

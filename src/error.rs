@@ -8,6 +8,7 @@ use bevy::math::Vec2;
 /// An invalid value given to `bevy_ips`: a configuration field, a pool capacity, an emitter rate, a
 /// rule that names a system that does not exist, ...
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum IpsError {
     /// A numeric field that must be finite and strictly positive was not.
     NotPositive {

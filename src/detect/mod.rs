@@ -12,9 +12,13 @@ mod naive;
 mod window;
 
 pub use crate::config::{DetectionMethod, MethodKind};
+// Reached by the crate's integration tests (the methods compared pair by pair), not an API.
+#[doc(hidden)]
 pub use adaptive::AdaptiveCells;
+#[doc(hidden)]
+pub use contacts::find_contacts;
 pub(crate) use contacts::merge_requests;
-pub use contacts::{ContactRequests, ContactSet, PairContacts, find_contacts};
+pub use contacts::{ContactRequests, ContactSet, PairContacts};
 use grid::Order;
 pub use grid::ParticleGrid;
 

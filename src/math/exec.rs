@@ -12,9 +12,15 @@ use core::cell::Cell;
 
 use bevy::prelude::*;
 
-/// How the crate's hot loops run in one app (see the [module](self)). The default: in parallel
-/// chunks from [`PARALLEL_MIN`](super::par::PARALLEL_MIN) items on, with the widest SIMD the
-/// CPU has.
+/// How the crate's hot loops run in one app — split over the compute pool or on one thread, with
+/// the CPU's widest SIMD loops or only the baseline ones — as a resource of the app. Every choice
+/// gives bit-identical results; it exists so that tests can check that, and so that the wide
+/// loops can be measured against the baseline. Each of the crate's systems that splits work or
+/// runs SIMD loops runs its body in [`scope`](Self::scope), which hands the choice to the tasks
+/// it spawns, so two apps in one process (two tests at once) do not see each other's.
+///
+/// The default: in parallel chunks from [`PARALLEL_MIN`](super::par::PARALLEL_MIN) items on,
+/// with the widest SIMD the CPU has.
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
 #[reflect(Resource)]
 pub struct Execution {

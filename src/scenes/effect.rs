@@ -18,6 +18,7 @@ pub const EXTENSION: &str = "ips.ron";
 
 /// Where in an effect file a problem is.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum EffectPlace {
     /// A syntax or type error at this line and column (from 1).
     At {

@@ -72,6 +72,7 @@ fn every_bad_file_is_refused_with_its_file_place_and_value() {
         let at = match &e.place {
             EffectPlace::At { line, column } => format!("{line}:{column}"),
             EffectPlace::Field(f) => f.clone(),
+            other => panic!("a place this test does not know: {other:?}"),
         };
         if name != &"truncated" {
             assert_eq!(&at, place, "{line}");

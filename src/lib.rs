@@ -15,8 +15,11 @@
 //!   time (`naive`, `grid`, `adaptive` exact; `probabilistic`), and applied by
 //!   [`ReactionRule`](rules::ReactionRule)s (data) or by your own systems writing the
 //!   [`ReactionBuffer`](rules::ReactionBuffer).
-//! - The hot loops are vectorised, with AVX2 versions picked at run time ([`math::simd`]); the state is
-//!   bit-identical either way. `cargo run --release --example bench` measures every method.
+//! - The hot loops are vectorised, with AVX2 and AVX-512 versions picked at run time on x86-64
+//!   ([`math::simd`]; the baseline loops everywhere else); the state is bit-identical either
+//!   way. `cargo run --release --example bench` measures every method.
+//! - Bad input — from code, files, live edits or a command line — is refused with the field and
+//!   the value, never a panic inside a tick; a refused effect reload changes nothing.
 //!
 //! ## Features
 //! | feature | default | what it adds |

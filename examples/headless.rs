@@ -21,10 +21,11 @@ use core::time::Duration;
 use std::process::ExitCode;
 
 use bevy::prelude::*;
+use bevy_ips::effects::EffectSpec;
+use bevy_ips::effects::{effect_to_ron, parse_effect_bytes};
 use bevy_ips::prelude::*;
 use bevy_ips::rules::IpsReaction;
-use bevy_ips::scenes::effect::{effect_to_ron, parse_effect_bytes};
-use bevy_ips::scenes::{Scene, SceneParams, scene_names};
+use bevy_ips::scenes::{SceneParams, scene_names};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
 use bevy_ips::stats::SystemStats;
 use bevy_ips::{DEFAULT_TIMESTEP, IpsSystems};
@@ -336,9 +337,9 @@ struct Heard(u64);
 
 /// The named scene, or the effect file read and checked (an unreadable or invalid file is one
 /// line naming the file and the place).
-fn load_scene(args: &Args, params: SceneParams) -> Result<Scene, String> {
+fn load_scene(args: &Args, params: SceneParams) -> Result<EffectSpec, String> {
     let Some(path) = &args.effect else {
-        return Scene::by_name(&args.scene, params);
+        return EffectSpec::by_name(&args.scene, params);
     };
     let bytes = std::fs::read(path).map_err(|e| format!("{path}: {e}"))?;
     parse_effect_bytes(path, bytes).map_err(|e| e.to_string())

@@ -17,8 +17,9 @@ mod cli;
 mod common;
 
 use bevy::prelude::*;
+use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{Scene, SceneParams};
+use bevy_ips::scenes::SceneParams;
 
 /// The stress example's own options.
 struct Options {
@@ -96,7 +97,7 @@ fn main() {
     if o.image.as_ref().is_some_and(|i| i.0.is_empty()) {
         cli::fail("stress", "--sheet needs --image PATH");
     }
-    let mut scene = Scene::soup(
+    let mut scene = EffectSpec::soup(
         2,
         SceneParams {
             n: o.n.max(1),
@@ -122,7 +123,7 @@ fn main() {
             p.layer = Some(ParticleLayer { z });
         }
     }
-    let start = common::Start::Scene(scene);
+    let start = common::Start::EffectSpec(scene);
     let mut app = common::example_app("stress", start, args, DetectionMethod::Independent);
     if let Some((path, grid)) = o.image {
         // The scene is spawned again on a reset: give every new system the image.

@@ -26,7 +26,7 @@
 //! |---|---|---|
 //! | `render` | yes | [`render::IpsRenderPlugin`]: every particle of every system in one instanced draw call per view (added by `IpsPlugin`; inert without a renderer) |
 //! | `egui` | no | [`ui::IpsEguiPlugin`]: the tuning panel (used by the examples) |
-//! | `effects` | yes | effect files: serde on the crate's types, `*.ips.ron` ([`scenes::effect`]), the [`effects::IpsEffect`] asset and its loader, the panel's Save and Revert |
+//! | `effects` | yes | effect files: serde on the crate's types, `*.ips.ron` ([`effects::parse_effect`]), the [`effects::IpsEffect`] asset and its loader, the panel's Save and Revert |
 //! | `file_watcher` | no | hot reload of effect files (Bevy's `file_watcher`; the examples have it) |
 //!
 //! ## Example
@@ -65,7 +65,6 @@ pub struct ReadmeDoctests;
 
 pub mod config;
 pub mod detect;
-#[cfg(feature = "effects")]
 pub mod effects;
 mod error;
 pub mod math;

@@ -360,3 +360,18 @@ pub fn simulation_bytes(world: &mut World) -> usize {
         .map_or(0, RuleMemory::bytes);
     pools + grid + contacts + rules
 }
+
+/// Clears the statistics, the reaction counts, the contact count and the tick: what a fresh
+/// start of a scene or an effect begins from.
+pub fn reset_run_counters(world: &mut World) {
+    if let Some(mut stats) = world.get_resource_mut::<IpsStats>() {
+        *stats = default();
+    }
+    if let Some(mut counts) = world.get_resource_mut::<crate::rules::ReactionCounts>() {
+        *counts = default();
+    }
+    if let Some(mut contacts) = world.get_resource_mut::<crate::detect::ContactSet>() {
+        contacts.reset_count();
+    }
+    world.resource_mut::<crate::schedule::IpsTick>().0 = 0;
+}

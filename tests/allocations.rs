@@ -9,9 +9,10 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use bevy::prelude::*;
+use bevy_ips::effects::EffectSpec;
 use bevy_ips::math::par::{CHUNK, PARALLEL_MIN};
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{Scene, SceneParams};
+use bevy_ips::scenes::SceneParams;
 use bevy_ips::{DEFAULT_TIMESTEP, headless_app, run_ticks};
 
 /// Counts every allocation and reallocation.
@@ -89,7 +90,7 @@ fn allocations_after(
         s.set_executor(bevy::ecs::schedule::SingleThreadedExecutor::new());
     });
     if let Some((name, params)) = scene {
-        let scene = Scene::by_name(name, params).unwrap();
+        let scene = EffectSpec::by_name(name, params).unwrap();
         app.world_mut().insert_resource(scene.config(IpsConfig {
             method,
             ..default()

@@ -16,11 +16,12 @@ use bevy::platform::time::Instant;
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 use bevy::window::WindowResolution;
+use bevy_ips::effects::EffectSpec;
+use bevy_ips::effects::parse_effect_bytes;
 use bevy_ips::effects::{EffectState, EffectStats, IpsEffect, restart_effects};
 use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, RenderPhase, world_camera};
-use bevy_ips::scenes::effect::parse_effect_bytes;
-use bevy_ips::scenes::{ActiveScene, Scene, reset_active_scene};
+use bevy_ips::scenes::{ActiveScene, reset_active_scene};
 
 use crate::cli::{Cli, Long};
 
@@ -54,7 +55,7 @@ pub enum Start {
     Effect(&'static str),
     /// A scene built in code (for options an effect file cannot take, like the stress test's
     /// particle count).
-    Scene(Scene),
+    EffectSpec(EffectSpec),
 }
 
 /// The asset source an example's effect file is read (and watched, and saved) through: its
@@ -116,7 +117,7 @@ pub fn parse_args_with(
 }
 
 /// The effect file `path` read and checked, or exit 2 with the one line that says why.
-fn read_effect(name: &str, path: &Path) -> Scene {
+fn read_effect(name: &str, path: &Path) -> EffectSpec {
     let file = path.display().to_string();
     let bytes = std::fs::read(path).unwrap_or_else(|e| {
         eprintln!("{name}: {file}: {e}");
@@ -129,13 +130,13 @@ fn read_effect(name: &str, path: &Path) -> Scene {
 }
 
 /// The file to run and its scene: `--effect`, else the example's own.
-fn effect_file(name: &str, start: Start, args: &ExampleArgs) -> (Scene, Option<PathBuf>) {
+fn effect_file(name: &str, start: Start, args: &ExampleArgs) -> (EffectSpec, Option<PathBuf>) {
     let path = match (&args.effect, start) {
         (Some(path), _) => path.clone(),
         (None, Start::Effect(file)) => Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("assets/effects")
             .join(file),
-        (None, Start::Scene(scene)) => return (scene, None),
+        (None, Start::EffectSpec(scene)) => return (scene, None),
     };
     (read_effect(name, &path), Some(path))
 }

@@ -1,13 +1,13 @@
-//! Putting an effect's [`Scene`] in the world, and changing a running one in place.
+//! Putting an effect's [`EffectSpec`] in the world, and changing a running one in place.
 
 use bevy::prelude::*;
 
 use super::instance::{EffectParts, PartOfEffect};
 use crate::config::{DetectionMethod, IpsConfig};
+use crate::effects::EffectSpec;
 use crate::error::IpsError;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
-use crate::scenes::Scene;
 use crate::sim::{
     Acceleration, ColorOverLife, Drag, EmitsInto, Emitter, Emitters, OpacityOverLife, ParticlePool,
     ParticleSystem, ParticleTemplate, Preset, SizeOverLife,
@@ -75,8 +75,8 @@ pub(crate) fn emitter_of(world: &World, effect: Entity, system: Entity) -> Optio
 pub(crate) fn apply_scene(
     world: &mut World,
     effect: Entity,
-    scene: &Scene,
-    previous: Option<&Scene>,
+    scene: &EffectSpec,
+    previous: Option<&EffectSpec>,
     sets_world: bool,
 ) -> Result<(), IpsError> {
     let plan = prepare(world, effect, scene, previous, sets_world)?;
@@ -98,14 +98,14 @@ struct Plan {
 fn prepare(
     world: &mut World,
     effect: Entity,
-    scene: &Scene,
-    previous: Option<&Scene>,
+    scene: &EffectSpec,
+    previous: Option<&EffectSpec>,
     sets_world: bool,
 ) -> Result<Plan, IpsError> {
     // An asset made in code has not been through the loader's checks.
     scene.validate()?;
     let parts = parts_of(world, effect);
-    let world_changed = |q: &Scene| {
+    let world_changed = |q: &EffectSpec| {
         q.bounds != scene.bounds || q.cell_size != scene.cell_size || q.method != scene.method
     };
     let config = if sets_world && previous.is_none_or(world_changed) {
@@ -141,7 +141,13 @@ fn prepare(
 }
 
 /// Puts a [`prepare`]d scene in place: nothing here can fail.
-fn commit(world: &mut World, effect: Entity, scene: &Scene, previous: Option<&Scene>, plan: Plan) {
+fn commit(
+    world: &mut World,
+    effect: Entity,
+    scene: &EffectSpec,
+    previous: Option<&EffectSpec>,
+    plan: Plan,
+) {
     let Plan {
         parts,
         pools,
@@ -184,8 +190,8 @@ fn commit(world: &mut World, effect: Entity, scene: &Scene, previous: Option<&Sc
 fn apply_colliders(
     world: &mut World,
     effect: Entity,
-    scene: &Scene,
-    previous: Option<&Scene>,
+    scene: &EffectSpec,
+    previous: Option<&EffectSpec>,
     current: &[Entity],
 ) {
     if previous.is_none_or(|q| q.collider_rules != scene.collider_rules) {

@@ -4,13 +4,13 @@ use bevy::asset::io::Reader;
 use bevy::asset::{AssetLoader, LoadContext};
 use bevy::prelude::*;
 
-use crate::scenes::Scene;
-use crate::scenes::effect::{EXTENSION, EffectError, EffectPlace, parse_effect_bytes};
+use crate::effects::EffectSpec;
+use crate::effects::{EXTENSION, EffectError, EffectPlace, parse_effect_bytes};
 
-/// An effect file as loaded: the [`Scene`] it describes, already checked
-/// ([`Scene::validate`]). Spawn it with an [`IpsEffect`](super::IpsEffect).
+/// An effect file as loaded: the [`EffectSpec`] it describes, already checked
+/// ([`EffectSpec::validate`]). Spawn it with an [`IpsEffect`](super::IpsEffect).
 #[derive(Asset, TypePath, Debug, Clone)]
-pub struct IpsEffectAsset(pub Scene);
+pub struct IpsEffectAsset(pub EffectSpec);
 
 /// Reads `*.ips.ron` files into [`IpsEffectAsset`]s; registered by
 /// [`IpsEffectsPlugin`](super::IpsEffectsPlugin). A file that does not read, parse or check is

@@ -1,4 +1,4 @@
-//! The running state of an effect as a [`Scene`] again (what the panel's Save writes), and
+//! The running state of an effect as a [`EffectSpec`] again (what the panel's Save writes), and
 //! writing it back to its file.
 
 use bevy::prelude::*;
@@ -7,10 +7,10 @@ use super::apply::emitter_of;
 use super::asset::IpsEffectAsset;
 use super::instance::{EffectParts, EffectState, IpsEffect};
 use crate::config::{DetectionMethod, IpsConfig};
+use crate::effects::EffectSpec;
+use crate::effects::effect_to_ron;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
-use crate::scenes::Scene;
-use crate::scenes::effect::effect_to_ron;
 use crate::sim::{
     Acceleration, ColorOverLife, Drag, EdgeBehavior, Emitter, OpacityOverLife, ParticleBlend,
     ParticleLayer, ParticlePool, ParticleRotation, ParticleSystem, ParticleTemplate,
@@ -21,7 +21,7 @@ use crate::sim::{
 /// its file), emitters at their places relative to the effect, its rules and colliders as the
 /// game or the panel left them, and its world (from [`IpsConfig`] if the effect sets the world).
 /// `None` if the entity runs no effect yet.
-pub fn capture_effect(world: &World, effect: Entity) -> Option<Scene> {
+pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
     let applied = world.get::<EffectState>(effect)?.applied()?;
     let mut scene = applied.clone();
     let parts = world.get::<EffectParts>(effect)?.entities().to_vec();

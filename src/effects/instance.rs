@@ -6,8 +6,8 @@ use bevy::prelude::*;
 
 use super::apply::{apply_scene, remove_effect_rules};
 use super::asset::IpsEffectAsset;
-use crate::scenes::Scene;
-use crate::scenes::effect::effect_to_ron;
+use crate::effects::EffectSpec;
+use crate::effects::effect_to_ron;
 
 /// Spawns the effect in `0` on this entity: its particle systems, emitters, rules, colliders
 /// and collider rules, once the asset has loaded. The emitters and colliders are children of the
@@ -91,12 +91,12 @@ pub(crate) enum Pending {
 pub struct EffectState {
     pub(crate) pending: Pending,
     /// The scene last applied (what a reload compares against).
-    pub(crate) applied: Option<Scene>,
+    pub(crate) applied: Option<EffectSpec>,
 }
 
 impl EffectState {
     /// The effect's scene as last applied (`None` until its asset has loaded).
-    pub fn applied(&self) -> Option<&Scene> {
+    pub fn applied(&self) -> Option<&EffectSpec> {
         self.applied.as_ref()
     }
 }
@@ -149,9 +149,7 @@ pub(crate) fn note_asset_events(
 /// loader refused it, without the backtrace Bevy's error may carry; Bevy's first line otherwise.
 fn refusal_line(error: &bevy::asset::AssetLoadError) -> String {
     if let bevy::asset::AssetLoadError::AssetLoaderError(e) = error
-        && let Some(refused) = e
-            .error()
-            .downcast_ref::<crate::scenes::effect::EffectError>()
+        && let Some(refused) = e.error().downcast_ref::<crate::effects::EffectError>()
     {
         return refused.to_string();
     }
@@ -234,7 +232,7 @@ fn clear_effect(world: &mut World, effect: Entity) {
 }
 
 /// Starts every effect afresh: despawns what each spawned, clears the run's counters
-/// ([`reset_run_counters`](crate::scenes::reset_run_counters)) and spawns each again from its
+/// ([`reset_run_counters`](crate::stats::reset_run_counters)) and spawns each again from its
 /// asset on the next update (the examples' R key, the panel's reset).
 pub fn restart_effects(world: &mut World) {
     let effects: Vec<Entity> = world
@@ -244,7 +242,7 @@ pub fn restart_effects(world: &mut World) {
     for effect in effects {
         clear_effect(world, effect);
     }
-    crate::scenes::reset_run_counters(world);
+    crate::stats::reset_run_counters(world);
 }
 
 /// In an app without an asset server an [`IpsEffect`] cannot load: say so once.
@@ -253,7 +251,7 @@ pub fn warn_without_assets(added: Query<(), Added<IpsEffect>>, mut warned: Local
         *warned = true;
         warn!(
             "an IpsEffect was spawned in an app without an asset server (AssetPlugin): it will \
-             not load; read the file with bevy_ips::scenes::effect::parse_effect and spawn the \
+             not load; read the file with bevy_ips::effects::parse_effect and spawn the \
              scene instead"
         );
     }

@@ -100,7 +100,7 @@ impl IpsPlugin {
     /// thesis unit. The world bounds and the cell become the current ones times it (the thesis
     /// world at 360 is 1280×720 pixels); scale the effects the same way with
     /// [`Preset::scaled`](crate::sim::Preset::scaled) and
-    /// [`Scene::scaled`](crate::scenes::Scene::scaled).
+    /// [`EffectSpec::scaled`](crate::effects::EffectSpec::scaled).
     ///
     /// # Panics
     /// If `pixels_per_unit` is not finite and positive (the message names it).

@@ -2,13 +2,13 @@
 
 use bevy::prelude::*;
 
-use super::Scene;
+use crate::effects::EffectSpec;
 use crate::rules::ReactionRules;
 
 /// The scene an app is running, kept so that it can be reset (the examples' `R` key and the
 /// panel's reset button).
 #[derive(Resource, Debug, Clone)]
-pub struct ActiveScene(pub Scene);
+pub struct ActiveScene(pub EffectSpec);
 
 /// Despawns every particle system and emitter, clears the rules, the statistics and the tick, and
 /// spawns the [`ActiveScene`] again (with the current seed): a fresh start without restarting the
@@ -21,7 +21,7 @@ pub fn reset_active_scene(world: &mut World) {
         .query_filtered::<Entity, Or<(
             With<crate::sim::ParticleSystem>,
             With<crate::sim::Emitter>,
-            With<super::SceneEntity>,
+            With<crate::effects::SceneEntity>,
         )>>()
         .iter(world)
         .collect();
@@ -33,21 +33,6 @@ pub fn reset_active_scene(world: &mut World) {
     {
         *colliders = default();
     }
-    reset_run_counters(world);
+    crate::stats::reset_run_counters(world);
     scene.spawn_in(world);
-}
-
-/// Clears the statistics, the reaction counts, the contact count and the tick: what a fresh
-/// start of a scene or an effect begins from.
-pub fn reset_run_counters(world: &mut World) {
-    if let Some(mut stats) = world.get_resource_mut::<crate::stats::IpsStats>() {
-        *stats = default();
-    }
-    if let Some(mut counts) = world.get_resource_mut::<crate::rules::ReactionCounts>() {
-        *counts = default();
-    }
-    if let Some(mut contacts) = world.get_resource_mut::<crate::detect::ContactSet>() {
-        contacts.reset_count();
-    }
-    world.resource_mut::<crate::schedule::IpsTick>().0 = 0;
 }

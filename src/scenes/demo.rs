@@ -2,15 +2,15 @@
 
 use bevy::prelude::*;
 
-use super::{Scene, SceneParams, fire_and_snow_chemistry, world};
+use super::{EffectSpec, SceneParams, fire_and_snow_chemistry, world};
 use crate::sim::{EmitterShape, ParticleBlend, UniformF32, presets};
 
-impl Scene {
+impl EffectSpec {
     /// The demo's systems and chemistry: the campfire (6000), a torch drawn as light (1500 at
     /// 600/s, short-lived), rain and snow falling from the middle of the top edge (4000 each),
     /// steam (1500), and the thesis's fire-and-snow chemistry with the torch as a second heat
     /// source that rain and snow cannot put out.
-    pub fn demo(params: SceneParams) -> Scene {
+    pub fn demo(params: SceneParams) -> EffectSpec {
         let b = world(&params);
         let campfire = presets::fire()
             .at(Vec2::new(0.0, b.min.y + 0.2))
@@ -41,7 +41,7 @@ impl Scene {
             }
         }
         let steam = presets::steam().with_capacity(1500);
-        Scene {
+        EffectSpec {
             name: "demo".into(),
             bounds: b,
             systems: vec![campfire, torch, rain, snow, steam],

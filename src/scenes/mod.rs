@@ -1,4 +1,6 @@
-//! The thesis scenes as library constructors, shared by the examples, the tests and the benchmark.
+//! The content: the thesis scenes, the demo's and the shelter's chemistry, as constructors of
+//! [`EffectSpec`]s (the effect format, in [`effects`](crate::effects)), shared by the examples,
+//! the tests and the benchmark, and listed in [`SCENES`].
 //!
 //! Each scene is built from [`SceneParams`]: `n` particles per system (soup, random emissions),
 //! a scale factor `scale` that multiplies pool capacities and emission rates, and `world_scale`
@@ -7,20 +9,16 @@
 mod active;
 mod chemistry;
 mod demo;
-#[cfg(feature = "effects")]
-pub mod effect;
 pub mod shelter;
-mod spawn;
 
-pub use active::{ActiveScene, reset_active_scene, reset_run_counters};
+pub use active::{ActiveScene, reset_active_scene};
 use chemistry::annihilate_all;
 pub use chemistry::{fire_and_snow_chemistry, fire_and_snow_rules};
-pub use spawn::SceneEntity;
 
 use bevy::prelude::*;
 
-use crate::config::{DetectionMethod, MethodKind, THESIS_BOUNDS};
-use crate::rules::colliders::{ColliderRule, IpsCollider};
+use crate::config::{MethodKind, THESIS_BOUNDS};
+use crate::effects::EffectSpec;
 use crate::rules::{Kernel, Outcome, ReactionRule};
 use crate::sim::{Preset, presets};
 
@@ -45,67 +43,26 @@ impl Default for SceneParams {
     }
 }
 
-/// A scene: the world it needs, the particle systems it spawns, their rules, and the game
-/// entities (colliders) that take part.
-#[derive(Debug, Clone, Default)]
-#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields, default))]
-pub struct Scene {
-    /// The scene's name, as the runner takes it.
-    pub name: std::borrow::Cow<'static, str>,
-    /// The world bounds the scene is laid out in (put them in [`IpsConfig::bounds`](crate::IpsConfig::bounds)).
-    pub bounds: Rect,
-    /// The systems, with their emitters.
-    pub systems: Vec<Preset>,
-    /// The reaction rules: an exact and a probabilistic variant of the scene's chemistry, each
-    /// marked with [`ReactionRule::only_for`].
-    #[cfg_attr(feature = "effects", serde(default))]
-    pub rules: Vec<ReactionRule>,
-    /// Game entities that particles hit, each with its place.
-    #[cfg_attr(feature = "effects", serde(default))]
-    pub colliders: Vec<(IpsCollider, Transform)>,
-    /// What the colliders do to particles.
-    #[cfg_attr(feature = "effects", serde(default))]
-    pub collider_rules: Vec<ColliderRule>,
-    /// The grid cell the scene is made for (`None`: the config's).
-    #[cfg_attr(feature = "effects", serde(default))]
-    pub cell_size: Option<f32>,
-    /// The detection method the scene is made for (`None`: [`default_method`](Self::default_method)
-    /// decides); an effect spawned with its world sets it.
-    #[cfg_attr(
-        feature = "effects",
-        serde(default, skip_serializing_if = "Option::is_none")
-    )]
-    pub method: Option<DetectionMethod>,
-    /// Systems of other effects (or of the game) that this scene's rules name: a rule may name
-    /// a system only if the scene has it or lists it here, so a misspelt name is still an error.
-    #[cfg_attr(
-        feature = "effects",
-        serde(default, skip_serializing_if = "Vec::is_empty")
-    )]
-    pub uses: Vec<std::borrow::Cow<'static, str>>,
-}
-
 /// A scene constructor.
-pub type SceneFn = fn(SceneParams) -> Scene;
+pub type SceneFn = fn(SceneParams) -> EffectSpec;
 
-/// Every named scene and its constructor: the one list that [`Scene::by_name`] and
+/// Every named scene and its constructor: the one list that [`EffectSpec::by_name`] and
 /// [`scene_names`] (and so the runner) read.
 pub const SCENES: &[(&str, SceneFn)] = &[
-    ("fire", Scene::fire),
-    ("rain", Scene::rain),
-    ("snow", Scene::snow),
-    ("soup2", |p| Scene::soup(2, p)),
-    ("soup3", |p| Scene::soup(3, p)),
-    ("random_emissions", |p| Scene::random_emissions(2, p)),
-    ("random_emissions3", |p| Scene::random_emissions(3, p)),
-    ("fire_and_rain", Scene::fire_and_rain),
-    ("fire_and_snow", Scene::fire_and_snow),
-    ("shelter", Scene::shelter),
-    ("demo", Scene::demo),
+    ("fire", EffectSpec::fire),
+    ("rain", EffectSpec::rain),
+    ("snow", EffectSpec::snow),
+    ("soup2", |p| EffectSpec::soup(2, p)),
+    ("soup3", |p| EffectSpec::soup(3, p)),
+    ("random_emissions", |p| EffectSpec::random_emissions(2, p)),
+    ("random_emissions3", |p| EffectSpec::random_emissions(3, p)),
+    ("fire_and_rain", EffectSpec::fire_and_rain),
+    ("fire_and_snow", EffectSpec::fire_and_snow),
+    ("shelter", EffectSpec::shelter),
+    ("demo", EffectSpec::demo),
 ];
 
-/// The names [`Scene::by_name`] knows, in [`SCENES`] order.
+/// The names [`EffectSpec::by_name`] knows, in [`SCENES`] order.
 pub fn scene_names() -> impl Iterator<Item = &'static str> {
     SCENES.iter().map(|(name, _)| *name)
 }
@@ -135,9 +92,9 @@ fn world(params: &SceneParams) -> Rect {
     }
 }
 
-impl Scene {
+impl EffectSpec {
     /// The scene called `name`, or an error listing the known names.
-    pub fn by_name(name: &str, params: SceneParams) -> Result<Scene, String> {
+    pub fn by_name(name: &str, params: SceneParams) -> Result<EffectSpec, String> {
         match SCENES.iter().find(|(n, _)| *n == name) {
             Some((_, build)) => Ok(build(params)),
             None => {
@@ -162,10 +119,10 @@ impl Scene {
     }
 
     /// One fire at thesis parameters (pool 5000 at 400/s), near the bottom centre.
-    pub fn fire(params: SceneParams) -> Scene {
+    pub fn fire(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
         let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
-        Scene {
+        EffectSpec {
             name: "fire".into(),
             bounds,
             systems: vec![Self::scale(fire, params.scale)],
@@ -175,9 +132,9 @@ impl Scene {
     }
 
     /// Rain at thesis parameters (pool 2000 at 200/s) along the top edge.
-    pub fn rain(params: SceneParams) -> Scene {
+    pub fn rain(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
-        Scene {
+        EffectSpec {
             name: "rain".into(),
             bounds,
             systems: vec![Self::scale(presets::rain(bounds), params.scale)],
@@ -187,9 +144,9 @@ impl Scene {
     }
 
     /// Snow at thesis parameters (pool 3000 at 50/s) along the top edge.
-    pub fn snow(params: SceneParams) -> Scene {
+    pub fn snow(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
-        Scene {
+        EffectSpec {
             name: "snow".into(),
             bounds,
             systems: vec![Self::scale(presets::snow(bounds), params.scale)],
@@ -199,7 +156,7 @@ impl Scene {
     }
 
     /// The thesis soup with `systems` (2 or 3) systems of `n` particles each.
-    pub fn soup(systems: usize, params: SceneParams) -> Scene {
+    pub fn soup(systems: usize, params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
         let n = scaled(params.n, params.scale);
         let names: Vec<&str> = SOUP_COLORS.iter().take(systems).map(|(n, _)| *n).collect();
@@ -230,7 +187,7 @@ impl Scene {
                 .only_for(MethodKind::Probabilistic),
             );
         }
-        Scene {
+        EffectSpec {
             name: if systems == 2 { "soup2" } else { "soup3" }.into(),
             bounds,
             systems: SOUP_COLORS
@@ -246,7 +203,7 @@ impl Scene {
     /// The thesis's random emissions (table 3.3): `systems` (2 or 3) systems, pools of `n`
     /// emitting `n / 10` per second uniformly over the world; particles of different systems that
     /// touch both die; particles that leave the world die.
-    pub fn random_emissions(systems: usize, params: SceneParams) -> Scene {
+    pub fn random_emissions(systems: usize, params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
         let n = scaled(params.n, params.scale);
         let names: Vec<&str> = RANDOM_COLORS
@@ -254,7 +211,7 @@ impl Scene {
             .take(systems)
             .map(|(n, _)| *n)
             .collect();
-        Scene {
+        EffectSpec {
             name: if systems == 2 {
                 "random_emissions".into()
             } else {
@@ -273,10 +230,10 @@ impl Scene {
 
     /// Fire (pool 5000 at 400/s, bottom centre) and rain (pool 2000 at 200/s over the top edge)
     /// that annihilate on contact. The fire is concentrated in a small area.
-    pub fn fire_and_rain(params: SceneParams) -> Scene {
+    pub fn fire_and_rain(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
         let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
-        Scene {
+        EffectSpec {
             name: "fire_and_rain".into(),
             bounds,
             systems: vec![
@@ -291,7 +248,7 @@ impl Scene {
     /// The thesis's fire and snow: fire 5000 at 400/s, rain 1000 (made only by reactions),
     /// steam 500, snow 3000 at 50/s; the thesis's four probabilistic rules, plus an exact-contact
     /// variant of the same chemistry for the exact methods.
-    pub fn fire_and_snow(params: SceneParams) -> Scene {
+    pub fn fire_and_snow(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
         let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
         let mut rain = presets::rain(bounds).with_capacity(1000);
@@ -302,37 +259,12 @@ impl Scene {
             Self::scale(presets::steam(), params.scale),
             Self::scale(presets::snow(bounds), params.scale),
         ];
-        Scene {
+        EffectSpec {
             name: "fire_and_snow".into(),
             bounds,
             systems,
             rules: fire_and_snow_rules(),
             ..default()
-        }
-    }
-
-    /// Whether `method` makes sense for this scene (a scene without rules only runs
-    /// `independent`).
-    pub fn supports(&self, method: DetectionMethod) -> Result<(), String> {
-        if self.rules.is_empty() && method != DetectionMethod::Independent {
-            return Err(format!(
-                "scene '{}' has no interactions; only method 'independent' applies",
-                self.name
-            ));
-        }
-        Ok(())
-    }
-
-    /// The method a scene runs with when none is asked for: its [`method`](Self::method), else
-    /// `grid`, or `independent` for a scene without interactions.
-    pub fn default_method(&self) -> DetectionMethod {
-        if let Some(m) = self.method {
-            return m;
-        }
-        if self.rules.is_empty() {
-            DetectionMethod::Independent
-        } else {
-            DetectionMethod::Grid
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use bevy::prelude::*;
 
-use super::{Scene, SceneParams, annihilate_all, world};
+use super::{EffectSpec, SceneParams, annihilate_all, world};
 use crate::rules::colliders::{ColliderOutcome, ColliderRule, IpsCollider};
 use crate::sim::presets;
 
@@ -20,14 +20,14 @@ pub const CAMPFIRE: Vec2 = Vec2::new(0.7, -0.85);
 /// Where the torch stands in the headless scene (thesis units).
 pub const TORCH: Vec2 = Vec2::new(0.35, -0.45);
 
-impl Scene {
+impl EffectSpec {
     /// The shelter, in pixels ([`SHELTER_UNITS`] a thesis unit): rain over the whole world
     /// (capacity and rate times `params.scale`), a campfire the rain puts out (its rules notify:
     /// `fire+rain` under exact methods, `fire dies` and `rain dies` under the probabilistic one,
     /// so the game hears every drop that hits the fire), a house whose roof (two sloped
     /// colliders, "roof stops rain") kills the rain, and a torch collider that turns rain into
     /// steam ("torch boils rain", whose hits notify).
-    pub fn shelter(params: SceneParams) -> Scene {
+    pub fn shelter(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
         let fire = presets::fire().at(CAMPFIRE);
         let mut steam = presets::steam();
@@ -46,7 +46,7 @@ impl Scene {
         for r in &mut rules {
             r.notify = true;
         }
-        Scene {
+        EffectSpec {
             name: "shelter".into(),
             bounds,
             systems: vec![

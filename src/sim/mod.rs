@@ -10,6 +10,7 @@ mod integrate;
 mod look;
 mod over_life;
 mod pool;
+mod preset;
 pub mod presets;
 mod registry;
 mod system;
@@ -30,7 +31,7 @@ pub use pool::{
     DeathCause, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnOrderScratch,
     SpawnResult,
 };
-pub use presets::Preset;
+pub use preset::Preset;
 pub use registry::{RegistryEntry, SystemRegistry};
 pub use system::{Acceleration, Drag, EdgeBehavior, ParticleSystem};
 pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8};

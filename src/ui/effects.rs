@@ -5,8 +5,8 @@ use bevy::prelude::*;
 use bevy_egui::egui;
 
 use super::panel::PanelState;
+use crate::effects::effect_to_ron;
 use crate::effects::{EffectState, EffectStats, IpsEffect, capture_effect, save_effect};
-use crate::scenes::effect::effect_to_ron;
 
 /// One line per effect with its buttons, and the last file error; nothing without effects.
 pub(super) fn effect_sections(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState) {

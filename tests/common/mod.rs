@@ -7,9 +7,10 @@ use core::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
+use bevy_ips::effects::EffectSpec;
 use bevy_ips::math::Execution;
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{Scene, SceneParams};
+use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::state_hash;
 use bevy_ips::{headless_app, run_ticks};
 
@@ -40,18 +41,23 @@ pub fn scene_hash(
     seed: u64,
     ticks: u64,
 ) -> u64 {
-    run_scene_hash(Scene::by_name(name, params).unwrap(), method, seed, ticks)
+    run_scene_hash(
+        EffectSpec::by_name(name, params).unwrap(),
+        method,
+        seed,
+        ticks,
+    )
 }
 
 /// Runs `scene` for `ticks` and returns its state hash.
 #[allow(dead_code)]
-pub fn run_scene_hash(scene: Scene, method: DetectionMethod, seed: u64, ticks: u64) -> u64 {
+pub fn run_scene_hash(scene: EffectSpec, method: DetectionMethod, seed: u64, ticks: u64) -> u64 {
     run_scene_hash_with(scene, method, seed, ticks, Execution::default())
 }
 
 /// [`run_scene_hash`] with the hot loops run as `exec` says.
 pub fn run_scene_hash_with(
-    scene: Scene,
+    scene: EffectSpec,
     method: DetectionMethod,
     seed: u64,
     ticks: u64,

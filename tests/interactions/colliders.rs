@@ -265,7 +265,7 @@ fn a_particle_bounces_off_a_floor_keeping_the_restitution() {
 #[test]
 fn in_the_shelter_no_rain_falls_under_the_roof() {
     use bevy_ips::scenes::shelter::{HOUSE, SHELTER_UNITS};
-    let scene = Scene::by_name("shelter", SceneParams::default()).unwrap();
+    let scene = EffectSpec::by_name("shelter", SceneParams::default()).unwrap();
     let mut app = app_with(scene.config(IpsConfig {
         seed: 3,
         ..default()

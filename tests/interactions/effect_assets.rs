@@ -10,8 +10,8 @@ use bevy::time::TimeUpdateStrategy;
 use bevy_ips::effects::{
     EffectParts, EffectStats, IpsEffect, IpsEffectAsset, capture_effect, save_effect,
 };
+use bevy_ips::effects::{effect_to_ron, parse_effect};
 use bevy_ips::rules::colliders::ColliderRules;
-use bevy_ips::scenes::effect::{effect_to_ron, parse_effect};
 use bevy_ips::sim::state_hash;
 
 use super::*;
@@ -24,8 +24,8 @@ fn config(seed: u64, method: DetectionMethod) -> IpsConfig {
     }
 }
 
-fn scene(name: &str) -> Scene {
-    Scene::by_name(name, SceneParams::default()).unwrap()
+fn scene(name: &str) -> EffectSpec {
+    EffectSpec::by_name(name, SceneParams::default()).unwrap()
 }
 
 #[test]
@@ -52,7 +52,7 @@ fn every_effect_file_spawned_as_an_asset_is_its_scene() {
 }
 
 /// Spawns `scene` as an effect from an asset added in code; returns the effect and its handle.
-fn spawn_added(app: &mut App, scene: Scene) -> (Entity, Handle<IpsEffectAsset>) {
+fn spawn_added(app: &mut App, scene: EffectSpec) -> (Entity, Handle<IpsEffectAsset>) {
     let handle = app
         .world_mut()
         .resource_mut::<Assets<IpsEffectAsset>>()
@@ -453,7 +453,7 @@ fn saving_the_file_changes_the_running_effect() {
 }
 
 /// Replaces the asset behind `handle` with `scene` and lets the effect try it.
-fn replace_asset(app: &mut App, handle: &Handle<IpsEffectAsset>, scene: Scene) {
+fn replace_asset(app: &mut App, handle: &Handle<IpsEffectAsset>, scene: EffectSpec) {
     let _ = app
         .world_mut()
         .resource_mut::<Assets<IpsEffectAsset>>()
@@ -476,7 +476,7 @@ fn a_refused_reload_leaves_the_world_as_its_twin_that_never_saw_it() {
     let (mut app, _, handle) = start();
     // Versions that change the method, the rules, a rate and drop a system, but end in a value
     // that cannot be taken: a cell too fine for the world, or a pool that cannot be reserved.
-    let bad = |last: &dyn Fn(&mut Scene)| {
+    let bad = |last: &dyn Fn(&mut EffectSpec)| {
         let mut s = scene("fire_and_rain");
         s.method = Some(DetectionMethod::Naive);
         s.rules.reverse();
@@ -486,10 +486,10 @@ fn a_refused_reload_leaves_the_world_as_its_twin_that_never_saw_it() {
         last(&mut s);
         s
     };
-    let too_fine = bad(&|s: &mut Scene| s.cell_size = Some(1e-6));
+    let too_fine = bad(&|s: &mut EffectSpec| s.cell_size = Some(1e-6));
     let mut tries = vec![too_fine];
     if ParticlePool::try_new(ParticlePool::MAX_CAPACITY, Default::default()).is_err() {
-        tries.push(bad(&|s: &mut Scene| {
+        tries.push(bad(&|s: &mut EffectSpec| {
             s.systems[0].capacity = ParticlePool::MAX_CAPACITY
         }));
     } else {

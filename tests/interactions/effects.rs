@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use bevy_ips::scenes::effect::{EffectPlace, parse_effect, parse_effect_bytes};
+use bevy_ips::effects::{EffectPlace, effect_to_ron, parse_effect, parse_effect_bytes};
 
 use super::*;
 
@@ -17,7 +17,7 @@ fn every_effect_file_is_its_scene() {
             .unwrap_or_else(|e| panic!("every scene ships as a file: {}: {e}", path.display()));
         let file =
             parse_effect(&path.display().to_string(), &text).unwrap_or_else(|e| panic!("{e}"));
-        let scene = Scene::by_name(name, SceneParams::default()).unwrap();
+        let scene = EffectSpec::by_name(name, SceneParams::default()).unwrap();
         let method = scene.default_method();
         let from_code = run_scene_hash(scene, method, 4, 300);
         assert_eq!(run_scene_hash(file, method, 4, 300), from_code, "{name}");
@@ -81,4 +81,60 @@ fn every_bad_file_is_refused_with_its_file_place_and_value() {
         }
         assert!(line.contains(words), "{line} (wants '{words}')");
     }
+}
+
+#[test]
+fn every_scene_reads_back_as_itself() {
+    for name in scene_names() {
+        let scene = EffectSpec::by_name(name, SceneParams::default()).unwrap();
+        let text = effect_to_ron(&scene);
+        let back = parse_effect(name, &text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert_eq!(effect_to_ron(&back), text, "{name}");
+    }
+}
+
+#[test]
+fn bad_files_name_the_file_and_the_place() {
+    let good =
+        effect_to_ron(&EffectSpec::by_name("fire_and_snow", SceneParams::default()).unwrap());
+    let cases = [
+        ("", "e.ips.ron:1:1: the file is empty"),
+        ("   \n", "e.ips.ron:1:1: the file is empty"),
+    ];
+    for (text, want) in cases {
+        assert_eq!(
+            parse_effect("e.ips.ron", text).unwrap_err().to_string(),
+            want
+        );
+    }
+    // Truncated: a syntax error with its line and column.
+    let cut = &good[..good.len() / 2];
+    let e = parse_effect("e.ips.ron", cut).unwrap_err();
+    assert!(matches!(e.place, EffectPlace::At { .. }), "{e}");
+    // An unknown field.
+    let e = parse_effect("e.ips.ron", &good.replacen("capacity:", "capacty:", 1)).unwrap_err();
+    assert!(e.message.contains("capacty"), "{e}");
+    // A string where a number belongs.
+    let e = parse_effect(
+        "e.ips.ron",
+        &good.replacen("capacity: 1000", "capacity: \"many\"", 1),
+    )
+    .unwrap_err();
+    assert!(matches!(e.place, EffectPlace::At { .. }), "{e}");
+    assert!(e.to_string().starts_with("e.ips.ron:"), "{e}");
+    // A rule naming a system that exists nowhere.
+    let e = parse_effect(
+        "e.ips.ron",
+        &good.replacen("Some(\"steam\")", "Some(\"stem\")", 1),
+    )
+    .unwrap_err();
+    assert!(e.message.contains("stem"), "{e}");
+    assert_eq!(e.place, EffectPlace::Field("rule 'rain evaporates'".into()));
+    // An invalid value: the field and the value.
+    let e = parse_effect("e.ips.ron", &good.replacen("rate: 400.0", "rate: NaN", 1)).unwrap_err();
+    assert_eq!(e.place, EffectPlace::Field("Emitter::rate".into()));
+    assert_eq!(
+        e.to_string(),
+        "e.ips.ron: Emitter::rate must be finite, got NaN"
+    );
 }

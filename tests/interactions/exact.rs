@@ -118,7 +118,7 @@ fn soup_contacts_agree_across_methods_through_the_plugin() {
         .into_iter()
         .filter(|m| m.is_exact())
     {
-        let scene = Scene::soup(
+        let scene = EffectSpec::soup(
             3,
             SceneParams {
                 n: 800,
@@ -155,7 +155,7 @@ fn unlisted_pairs_mark_the_same_subjects_as_listed_ones() {
                 continue;
             }
             for listed in [false, true] {
-                let scene = Scene::soup(2, SceneParams { n, ..default() });
+                let scene = EffectSpec::soup(2, SceneParams { n, ..default() });
                 let mut app = app_with(scene.config(IpsConfig {
                     seed: 9,
                     method: m,

@@ -52,7 +52,7 @@ fn prelude_names_do_not_clash_with_bevys(
 #[test]
 fn the_statistics_change_no_simulation_result() {
     let run = |stats: bool| {
-        let scene = Scene::fire_and_snow(SceneParams::default());
+        let scene = EffectSpec::fire_and_snow(SceneParams::default());
         let config = scene.config(IpsConfig {
             seed: 11,
             method: DetectionMethod::Grid,

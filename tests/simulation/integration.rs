@@ -103,7 +103,7 @@ fn edges_die_bounce_and_wrap() {
 
 #[test]
 fn soup_keeps_a_constant_count() {
-    let scene = Scene::soup(
+    let scene = EffectSpec::soup(
         2,
         SceneParams {
             n: 500,

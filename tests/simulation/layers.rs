@@ -17,10 +17,11 @@ const LAYERS: &[(&str, u32)] = &[
     ("detect", 5),
     ("rules", 6),
     ("stats", 7),
-    ("scenes", 8),
+    // The effect format, its files and assets.
+    ("effects", 8),
     ("render", 8),
-    // Effect assets spawn scenes.
-    ("effects", 9),
+    // The content: scenes are effects.
+    ("scenes", 9),
     ("plugin", 10),
     ("ui", 11),
 ];

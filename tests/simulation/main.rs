@@ -27,8 +27,9 @@ use core::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ips::detect::ParticleGrid;
+use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::{Scene, SceneParams};
+use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::{SpawnResult, state_hash};
 use bevy_ips::{DEFAULT_TIMESTEP, THESIS_BOUNDS, headless_app, run_ticks};
 use common::*;

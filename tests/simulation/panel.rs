@@ -12,11 +12,12 @@ use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::{Harness, HarnessBuilder};
 
 use bevy_ips::detect::{DetectionMethod, ParticleGrid};
+use bevy_ips::effects::EffectSpec;
 use bevy_ips::effects::IpsEffect;
+use bevy_ips::effects::parse_effect;
 use bevy_ips::rules::colliders::ColliderRules;
 use bevy_ips::rules::{ReactionCounts, ReactionRules};
-use bevy_ips::scenes::effect::parse_effect;
-use bevy_ips::scenes::{ActiveScene, Scene, SceneParams, reset_active_scene};
+use bevy_ips::scenes::{ActiveScene, SceneParams, reset_active_scene};
 use bevy_ips::sim::{
     Acceleration, EmitsInto, Emitter, ParticlePool, ParticleSystem, ParticleTemplate,
 };
@@ -26,7 +27,7 @@ use bevy_ips::{DEFAULT_TIMESTEP, IpsConfig, IpsTick, headless_app, run_ticks};
 
 /// Fire and snow under the probabilistic method (as its example starts), one tick per update.
 fn scene_app(seed: u64) -> App {
-    let scene = Scene::fire_and_snow(SceneParams::default());
+    let scene = EffectSpec::fire_and_snow(SceneParams::default());
     let config = scene.config(IpsConfig {
         seed,
         method: DetectionMethod::Probabilistic,
@@ -506,7 +507,7 @@ fn save_writes_the_tuned_rate_to_the_file_and_revert_restores_it() {
 
 #[test]
 fn a_collider_rule_switched_off_stops_its_hits() {
-    let scene = Scene::shelter(SceneParams::default());
+    let scene = EffectSpec::shelter(SceneParams::default());
     let config = scene.config(IpsConfig {
         method: DetectionMethod::Grid,
         ..default()

@@ -1,10 +1,10 @@
-//! Putting a [`Scene`] in the world: its config, its scaled form, and spawning its systems,
+//! Putting a [`EffectSpec`] in the world: its config, its scaled form, and spawning its systems,
 //! rules and colliders.
 
 use bevy::prelude::*;
 
-use super::Scene;
 use crate::config::IpsConfig;
+use crate::effects::EffectSpec;
 use crate::error::IpsError;
 use crate::rules::ReactionRule;
 use crate::rules::ReactionRules;
@@ -16,15 +16,15 @@ use crate::sim::Preset;
 #[derive(Component, Debug, Clone, Copy, Default)]
 pub struct SceneEntity;
 
-impl Scene {
+impl EffectSpec {
     /// The scene in units `k` times smaller (`k` pixels per thesis unit): bounds, the cell it
     /// is made for, every preset ([`Preset::scaled`]), rule and collider. Run it with
     /// `scaled.config(base.scaled(k))`: [`config`](Self::config) takes the scaled bounds.
     ///
     /// # Panics
     /// If `k` is not finite and positive.
-    pub fn scaled(mut self, k: f32) -> Scene {
-        if let Err(e) = crate::sim::check_scale("Scene::scaled", k) {
+    pub fn scaled(mut self, k: f32) -> EffectSpec {
+        if let Err(e) = crate::sim::check_scale("EffectSpec::scaled", k) {
             panic!("{e}");
         }
         self.bounds = Rect {

@@ -1,0 +1,262 @@
+//! [`Preset`]: a particle system ready to spawn (the system entity's components and one
+//! emitter), with builder methods; the thesis's own presets are in [`presets`](super::presets).
+
+use bevy::prelude::*;
+
+use super::emitter::{EmitsInto, Emitter};
+use super::look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
+use super::over_life::{ColorOverLife, OpacityOverLife, SizeOverLife};
+use super::pool::{OverflowPolicy, ParticlePool};
+use super::system::{Acceleration, Drag, EdgeBehavior, ParticleSystem};
+use super::template::{ColorDist, ParticleTemplate};
+use crate::error::IpsError;
+
+/// A particle system ready to spawn: the system entity's components and, optionally, one emitter.
+#[derive(Debug, Clone)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields, default))]
+pub struct Preset {
+    /// Name and draw order.
+    pub system: ParticleSystem,
+    /// Pool capacity.
+    pub capacity: usize,
+    /// What a full pool does.
+    pub overflow: OverflowPolicy,
+    /// Spawn distributions.
+    pub template: ParticleTemplate,
+    /// Constant acceleration, if any.
+    pub acceleration: Option<Acceleration>,
+    /// Drag, if any.
+    pub drag: Option<Drag>,
+    /// Colour over life, if any (else the particle's own colour).
+    pub color_over_life: Option<ColorOverLife>,
+    /// Opacity over life, if any (else the thesis's `life / lifetime`).
+    pub opacity_over_life: Option<OpacityOverLife>,
+    /// Drawn size over life, if any (else the particle's size).
+    pub size_over_life: Option<SizeOverLife>,
+    /// Behaviour at the world edge.
+    pub edge: EdgeBehavior,
+    /// Alpha-mask texture.
+    pub texture: ParticleTexture,
+    /// How it blends with what is behind it.
+    pub blend: ParticleBlend,
+    /// The drawing layer (`None`: z = 0 with the others).
+    pub layer: Option<ParticleLayer>,
+    /// Rotation when drawn (`None`: upright).
+    pub rotation: Option<ParticleRotation>,
+    /// An emitter and its position, if any.
+    pub emitter: Option<(Emitter, Vec2)>,
+}
+
+/// A system called "particles" with a pool of 1000 and everything else as [`Preset::new`] sets
+/// it: what an effect file's system starts from before its fields are read.
+impl Default for Preset {
+    fn default() -> Self {
+        Self::new("particles", 1000)
+    }
+}
+
+impl Preset {
+    /// A bare system called `name` with a pool of `capacity`, default template and no emitter.
+    pub fn new(name: impl Into<std::borrow::Cow<'static, str>>, capacity: usize) -> Self {
+        Self {
+            system: ParticleSystem::new(name),
+            capacity,
+            overflow: OverflowPolicy::DropNew,
+            template: ParticleTemplate::default(),
+            acceleration: None,
+            drag: None,
+            color_over_life: None,
+            opacity_over_life: None,
+            size_over_life: None,
+            edge: EdgeBehavior::Die,
+            texture: ParticleTexture::SoftCircle,
+            blend: ParticleBlend::Alpha,
+            layer: None,
+            rotation: None,
+            emitter: None,
+        }
+    }
+
+    /// Draws the system at `z` among the game's 2D items ([`ParticleLayer`], builder style).
+    pub fn with_z(mut self, z: f32) -> Self {
+        self.layer = Some(ParticleLayer { z });
+        self
+    }
+
+    /// Draws the system with `blend` (e.g. [`ParticleBlend::Additive`] for fire that glows).
+    pub fn with_blend(mut self, blend: ParticleBlend) -> Self {
+        self.blend = blend;
+        self
+    }
+
+    /// Sets the pool capacity.
+    pub fn with_capacity(mut self, capacity: usize) -> Self {
+        self.capacity = capacity;
+        self
+    }
+
+    /// Sets the emitter's rate (no effect without an emitter).
+    pub fn with_rate(mut self, rate: f32) -> Self {
+        if let Some((e, _)) = &mut self.emitter {
+            e.rate = rate;
+        }
+        self
+    }
+
+    /// Moves the emitter to `position`.
+    pub fn at(mut self, position: Vec2) -> Self {
+        if let Some((_, p)) = &mut self.emitter {
+            *p = position;
+        }
+        self
+    }
+
+    /// Renames the system.
+    pub fn named(mut self, name: impl Into<std::borrow::Cow<'static, str>>) -> Self {
+        self.system.name = name.into();
+        self
+    }
+
+    /// Sets the draw order.
+    pub fn with_draw_order(mut self, order: i32) -> Self {
+        self.system.draw_order = order;
+        self
+    }
+
+    /// Sets the particles' own colour (fixed).
+    pub fn with_color(mut self, color: impl Into<Color>) -> Self {
+        self.template.color = ColorDist::Fixed(color.into());
+        self
+    }
+
+    /// Sets the edge behaviour.
+    pub fn with_edge(mut self, edge: EdgeBehavior) -> Self {
+        self.edge = edge;
+        self
+    }
+
+    /// Sets the overflow policy.
+    pub fn with_overflow(mut self, overflow: OverflowPolicy) -> Self {
+        self.overflow = overflow;
+        self
+    }
+
+    /// Spawns the system (and its emitter, tied to it by [`EmitsInto`]); returns the system
+    /// entity.
+    ///
+    /// # Panics
+    /// If the preset is invalid (see [`try_spawn`](Self::try_spawn)); the message says why.
+    pub fn spawn(self, commands: &mut Commands) -> Entity {
+        let name = self.system.name.clone();
+        self.try_spawn(commands)
+            .unwrap_or_else(|e| panic!("{e} (preset '{name}')"))
+    }
+
+    /// Checks everything but the pool's memory: the capacity, the template, the forces and the
+    /// emitter.
+    pub fn validate(&self) -> Result<(), IpsError> {
+        crate::error::positive("ParticlePool::capacity", self.capacity as f64)?;
+        crate::error::at_most(
+            "ParticlePool::capacity",
+            self.capacity as f64,
+            ParticlePool::MAX_CAPACITY as f64,
+        )?;
+        self.template.validate()?;
+        if let Some(a) = &self.acceleration {
+            a.validate()?;
+        }
+        if let Some(d) = &self.drag {
+            d.validate()?;
+        }
+        if let Some(r) = &self.rotation {
+            r.validate()?;
+        }
+        if let Some(z) = self.layer {
+            crate::error::finite("ParticleLayer::z", z.z as f64)?;
+        }
+        if let Some((e, pos)) = &self.emitter {
+            e.validate()?;
+            crate::error::finite("Preset::emitter position", pos.x as f64)?;
+            crate::error::finite("Preset::emitter position", pos.y as f64)?;
+        }
+        Ok(())
+    }
+
+    /// Reserves the pool, or the reason it cannot be made (checked by [`validate`] first).
+    ///
+    /// [`validate`]: Self::validate
+    pub fn build_pool(&self) -> Result<ParticlePool, IpsError> {
+        self.validate()?;
+        ParticlePool::try_new(self.capacity, self.overflow)
+    }
+
+    /// [`spawn`](Self::spawn), or an error (nothing spawned) if the preset is invalid or its pool
+    /// cannot be reserved.
+    pub fn try_spawn(self, commands: &mut Commands) -> Result<Entity, IpsError> {
+        let pool = self.build_pool()?;
+        Ok(self.spawn_with(pool, commands))
+    }
+
+    /// Spawns the system with a pool already made by [`build_pool`](Self::build_pool).
+    pub fn spawn_with(self, pool: ParticlePool, commands: &mut Commands) -> Entity {
+        let mut e = commands.spawn((
+            self.system,
+            pool,
+            self.template,
+            self.edge,
+            self.texture,
+            self.blend,
+        ));
+        if let Some(a) = self.acceleration {
+            e.insert(a);
+        }
+        if let Some(d) = self.drag {
+            e.insert(d);
+        }
+        if let Some(c) = self.color_over_life {
+            e.insert(c);
+        }
+        if let Some(o) = self.opacity_over_life {
+            e.insert(o);
+        }
+        if let Some(s) = self.size_over_life {
+            e.insert(s);
+        }
+        if let Some(l) = self.layer {
+            e.insert(l);
+        }
+        if let Some(r) = self.rotation {
+            e.insert(r);
+        }
+        let id = e.id();
+        if let Some((emitter, pos)) = self.emitter {
+            commands.spawn((
+                emitter,
+                Transform::from_translation(pos.extend(0.0)),
+                EmitsInto(id),
+            ));
+        }
+        id
+    }
+
+    /// [`spawn`](Self::spawn) on a `World` directly.
+    pub fn spawn_in(self, world: &mut World) -> Entity {
+        let name = self.system.name.clone();
+        let pool = self
+            .build_pool()
+            .unwrap_or_else(|e| panic!("{e} (preset '{name}')"));
+        self.spawn_with_in(pool, world)
+    }
+
+    /// [`spawn_with`](Self::spawn_with) on a `World` directly.
+    pub fn spawn_with_in(self, pool: ParticlePool, world: &mut World) -> Entity {
+        let mut queue = bevy::ecs::world::CommandQueue::default();
+        let id = {
+            let mut commands = Commands::new(&mut queue, world);
+            self.spawn_with(pool, &mut commands)
+        };
+        queue.apply(world);
+        id
+    }
+}

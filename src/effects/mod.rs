@@ -51,7 +51,7 @@ use bevy::prelude::*;
 /// Registers the effect asset and its loader, and spawns, reloads and removes [`IpsEffect`]s
 /// (in `PreUpdate`, after the asset server has handled its events). [`IpsPlugin`](crate::IpsPlugin)
 /// adds it when the app has an `AssetPlugin` (a headless app without one reads effect files
-/// with [`parse_effect`](parse_effect) instead).
+/// with [`parse_effect`] instead).
 pub struct IpsEffectsPlugin;
 
 #[cfg(feature = "effects")]

@@ -1,6 +1,7 @@
 //! [`ContactSet`]: the contacting pairs of this tick, found once per pair of systems by the
 //! current exact method and shared by every rule that needs them.
 
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
 use super::adaptive::AdaptiveCells;
@@ -173,35 +174,47 @@ impl ContactSet {
 /// Finds the contacts between two pools with an exact `method` and appends them to `out`. `grid`
 /// must be sorted for [`DetectionMethod::Grid`]; `bounds` is the world (for
 /// [`DetectionMethod::Adaptive`]). The pairs are those [`ContactSet::between`] gives.
-#[allow(clippy::too_many_arguments)]
 pub fn find_contacts(
     method: DetectionMethod,
     grid: &ParticleGrid,
     bounds: Rect,
     table: &mut AdaptiveCells,
-    a: usize,
-    pa: &ParticlePool,
-    b: usize,
-    pb: &ParticlePool,
+    a: Side,
+    b: Side,
     out: &mut Vec<(u32, u32)>,
 ) {
     let mut list = ContactList::default();
-    let sides = ((a, pa), (b, pb));
-    find_into(method, grid, bounds, table, sides, &mut list, usize::MAX);
+    let search = Search {
+        method,
+        grid,
+        bounds,
+    };
+    find_into(search, table, (a, b), &mut list, usize::MAX);
     out.extend(list.iter());
 }
 
 /// A system and its pool.
-type Side<'a> = (usize, &'a ParticlePool);
+pub(crate) type Side<'a> = (usize, &'a ParticlePool);
+
+/// What a search reads besides the pools: the exact method, the grid (sorted for
+/// [`DetectionMethod::Grid`]) and the world's bounds (for [`DetectionMethod::Adaptive`]).
+#[derive(Clone, Copy)]
+struct Search<'a> {
+    method: DetectionMethod,
+    grid: &'a ParticleGrid,
+    bounds: Rect,
+}
 
 /// [`find_contacts`] into a [`ContactList`] of at most `cap` pairs (the rest counted in its
 /// overflow). Large searches are split into chunks of `a` run on Bevy's compute task pool, each
 /// chunk's contacts in its own piece, in chunk order, so the result is the same on any number
 /// of threads.
 fn find_into(
-    method: DetectionMethod,
-    grid: &ParticleGrid,
-    bounds: Rect,
+    Search {
+        method,
+        grid,
+        bounds,
+    }: Search,
     table: &mut AdaptiveCells,
     ((a, pa), (b, pb)): (Side, Side),
     list: &mut ContactList,
@@ -244,17 +257,19 @@ fn find_into(
 /// exact `method`; returns the number of contacts. The grid and adaptive methods mark them as
 /// they scan; naive lists the pairs in `scratch` (at most `cap`) and marks from the list: every
 /// method gives the same bits while the list is within its cap.
-#[allow(clippy::too_many_arguments)]
 fn touch_into(
-    method: DetectionMethod,
-    grid: &ParticleGrid,
-    bounds: Rect,
+    search: Search,
     table: &mut AdaptiveCells,
     (a, pa): Side,
     (b, pb): Side,
     touched: &mut Vec<u64>,
     (scratch, cap): (&mut ContactList, usize),
 ) -> (u64, u64) {
+    let Search {
+        method,
+        grid,
+        bounds,
+    } = search;
     let n = pa.len();
     touched.clear();
     touched.resize(n.div_ceil(64), 0);
@@ -276,15 +291,7 @@ fn touch_into(
         });
         return (found, 0);
     }
-    find_into(
-        method,
-        grid,
-        bounds,
-        table,
-        ((a, pa), (b, pb)),
-        scratch,
-        cap,
-    );
+    find_into(search, table, ((a, pa), (b, pb)), scratch, cap);
     for (i, _) in scratch.iter() {
         touched[i as usize / 64] |= 1 << (i % 64);
     }
@@ -292,34 +299,59 @@ fn touch_into(
     (scratch.len() as u64 + overflow, overflow)
 }
 
+/// What contact detection reads.
+#[derive(SystemParam)]
+pub(crate) struct DetectInputs<'w, 's> {
+    exec: Option<Res<'w, crate::math::Execution>>,
+    config: Res<'w, crate::config::IpsConfig>,
+    method: Res<'w, DetectionMethod>,
+    registry: Res<'w, SystemRegistry>,
+    requests: Res<'w, ContactRequests>,
+    grid: Res<'w, ParticleGrid>,
+    pools: Query<'w, 's, &'static ParticlePool>,
+}
+
+/// The pairs detection lists or marks this tick: the rules' and the game's (always listed),
+/// merged; none under a method that is not exact.
+fn wanted_pairs(
+    wanted: &mut Vec<(usize, usize, bool)>,
+    requests: &ContactRequests,
+    registry: &SystemRegistry,
+    exact: bool,
+) {
+    wanted.clear();
+    if !exact {
+        return;
+    }
+    wanted.extend_from_slice(&requests.from_rules);
+    for (a, b) in &requests.names {
+        if let (Some(a), Some(b)) = (registry.index_of(a), registry.index_of(b)) {
+            wanted.push((a.min(b), a.max(b), true));
+        }
+    }
+    merge_requests(wanted);
+}
+
 /// `Interact` (first): finds the contacts of every requested pair.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn detect_contacts(
-    exec: Option<Res<crate::math::Execution>>,
-    config: Res<crate::config::IpsConfig>,
-    method: Res<DetectionMethod>,
-    registry: Res<SystemRegistry>,
-    requests: Res<ContactRequests>,
-    grid: Res<ParticleGrid>,
-    pools: Query<&ParticlePool>,
+    inputs: DetectInputs,
     mut set: ResMut<ContactSet>,
     mut wanted: Local<Vec<(usize, usize, bool)>>,
 ) {
+    let DetectInputs {
+        exec,
+        config,
+        method,
+        registry,
+        requests,
+        grid,
+        pools,
+    } = inputs;
     crate::math::Execution::of(exec.as_deref()).scope(|| {
         let set = &mut *set;
         // The pairs, in a buffer kept between ticks; the game's are always listed.
         let wanted = &mut *wanted;
-        wanted.clear();
-        wanted.extend_from_slice(&requests.from_rules);
-        for (a, b) in &requests.names {
-            if let (Some(a), Some(b)) = (registry.index_of(a), registry.index_of(b)) {
-                wanted.push((a.min(b), a.max(b), true));
-            }
-        }
-        merge_requests(wanted);
-        if !method.is_exact() {
-            wanted.clear();
-        }
+        wanted_pairs(wanted, &requests, &registry, method.is_exact());
         set.pairs.resize_with(wanted.len(), PairContacts::default);
         // The tick's budget of listed contacts, spent pair by pair in order.
         let mut budget = config.max_listed_contacts;
@@ -336,20 +368,22 @@ pub(crate) fn detect_contacts(
             else {
                 continue;
             };
-            let bounds = config.bounds;
+            let search = Search {
+                method: *method,
+                grid: &grid,
+                bounds: config.bounds,
+            };
             if slot.listed {
                 let (table, list) = (&mut set.adaptive, &mut slot.list);
                 let sides = ((a, pa), (b, pb));
-                find_into(*method, &grid, bounds, table, sides, list, budget);
+                find_into(search, table, sides, list, budget);
                 slot.overflow = slot.list.overflow();
                 slot.found = slot.list.len() as u64 + slot.overflow;
                 budget -= slot.list.len().min(budget);
             } else {
                 let (table, touched) = (&mut set.adaptive, &mut slot.touched);
                 (slot.found, slot.overflow) = touch_into(
-                    *method,
-                    &grid,
-                    bounds,
+                    search,
                     table,
                     (a, pa),
                     (b, pb),

@@ -195,30 +195,78 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
     range: core::ops::Range<usize>,
     sink: &mut S,
 ) {
-    // The four arrays cut to one length; a block starting below `last` reads within them (the
-    // padding of [`pad`] puts every run's end there or before).
-    let len = b.lanes.x.len().min(b.lanes.y.len()).min(b.lanes.r.len());
-    let len = len.min(b.lanes.index.len());
-    let lanes = &Lanes {
-        x: &b.lanes.x[..len],
-        y: &b.lanes.y[..len],
-        r: &b.lanes.r[..len],
-        index: &b.lanes.index[..len],
-    };
-    let last = (len + 1).saturating_sub(LANES);
-    debug_assert!(
-        b.start.last().is_none_or(|&end| end as usize <= last),
-        "the side is padded past its last run"
-    );
-    assert!(
-        b.start.len() > geometry.cells(),
-        "a start a cell and one past"
-    );
-    let cols = geometry.cols as usize;
+    let blocks = Blocks::new(b, geometry);
     let probe = |p: Vec2, r: f32| Probe { x: p.x, y: p.y, r };
-    // The run `from..to` in blocks; `free`: the lanes past `to` need no mask.
-    let run = |sink: &mut S, id_a: u32, p: Probe, from: usize, to: usize, free: bool| {
-        let to = to.min(last);
+    if SAME {
+        each_window::<true>(geometry, a, half_b, range, |i, w, p, r| {
+            let id_a = if MAP_A { a.index[i] } else { i as u32 };
+            scan_window::<true>(i, w, blocks.cols, b.start, |from, to| {
+                blocks.run::<TIER, S>(sink, id_a, probe(p, r), from, to, false)
+            });
+            sink.done(id_a);
+        });
+        return;
+    }
+    each_row_window(geometry, a, half_b, range, |i, first, width, rows, p, r| {
+        let id_a = if MAP_A { a.index[i] } else { i as u32 };
+        blocks.rows::<TIER, S>(sink, id_a, probe(p, r), first, width, rows);
+        sink.done(id_a);
+    });
+}
+
+/// The side a scan tests against, its arrays cut to one length `len`: a block starting below
+/// `last` reads within them (the padding of [`pad`] puts every run's end there or before).
+struct Blocks<'a> {
+    lanes: Lanes<'a>,
+    start: &'a [u32],
+    len: usize,
+    last: usize,
+    cols: usize,
+}
+
+impl<'a> Blocks<'a> {
+    #[inline(always)]
+    fn new(b: &'a LaneRuns, geometry: &CellGeometry) -> Self {
+        let len = b.lanes.x.len().min(b.lanes.y.len()).min(b.lanes.r.len());
+        let len = len.min(b.lanes.index.len());
+        let lanes = Lanes {
+            x: &b.lanes.x[..len],
+            y: &b.lanes.y[..len],
+            r: &b.lanes.r[..len],
+            index: &b.lanes.index[..len],
+        };
+        let last = (len + 1).saturating_sub(LANES);
+        debug_assert!(
+            b.start.last().is_none_or(|&end| end as usize <= last),
+            "the side is padded past its last run"
+        );
+        assert!(
+            b.start.len() > geometry.cells(),
+            "a start a cell and one past"
+        );
+        let cols = geometry.cols as usize;
+        Self {
+            lanes,
+            start: b.start,
+            len,
+            last,
+            cols,
+        }
+    }
+
+    /// The run `from..to` in blocks; `free`: the lanes past `to` need no mask.
+    #[inline(always)]
+    fn run<const TIER: u8, S: Sink>(
+        &self,
+        sink: &mut S,
+        id_a: u32,
+        p: Probe,
+        from: usize,
+        to: usize,
+        free: bool,
+    ) {
+        let lanes = &self.lanes;
+        let to = to.min(self.last);
         let mut base = from;
         while base < to {
             let mask = match free {
@@ -228,35 +276,36 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
             sink.hits::<TIER>(id_a, base, mask, lanes);
             base += LANES;
         }
-    };
-    if SAME {
-        each_window::<true>(geometry, a, half_b, range, |i, w, p, r| {
-            let id_a = if MAP_A { a.index[i] } else { i as u32 };
-            scan_window::<true>(i, w, cols, b.start, |from, to| {
-                run(sink, id_a, probe(p, r), from, to, false)
-            });
-            sink.done(id_a);
-        });
-        return;
     }
-    // Every row of the window: the run from its first cell to past its last. The entries after
-    // a run, up to the next row's run, are outside the window (they cannot touch), so a block
-    // may test them unmasked when it ends before that run.
-    each_row_window(geometry, a, half_b, range, |i, first, width, rows, p, r| {
-        let id_a = if MAP_A { a.index[i] } else { i as u32 };
-        let p = probe(p, r);
-        let mut row = first;
-        // The window's cells are within the grid (`row_windows` clamps them, and its last
-        // column is not left of its first), so every read below is at most `cells`: within
-        // the starts, as checked on entry.
-        let at = |c: usize| {
-            debug_assert!(c < b.start.len(), "cell {c} of {}", b.start.len() - 1);
-            // SAFETY: `c <= cells < b.start.len()` (above).
-            #[allow(unsafe_code)]
-            unsafe {
-                *b.start.get_unchecked(c) as usize
-            }
-        };
+
+    /// The start of cell `c`'s run. The row windows' cells are within the grid (`row_windows`
+    /// clamps them, and a window's last column is not left of its first), so `c` is at most
+    /// `cells`: within the starts, as [`Blocks::new`] checks.
+    #[inline(always)]
+    fn at(&self, c: usize) -> usize {
+        debug_assert!(c < self.start.len(), "cell {c} of {}", self.start.len() - 1);
+        // SAFETY: `c <= cells < self.start.len()` (above).
+        #[allow(unsafe_code)]
+        unsafe {
+            *self.start.get_unchecked(c) as usize
+        }
+    }
+
+    /// Every row of a window of `rows` rows of `width` cells from cell `first`: the run from its
+    /// first cell to past its last. The entries after a run, up to the next row's run, are
+    /// outside the window (they cannot touch), so a block may test them unmasked when it ends
+    /// before that run.
+    #[inline(always)]
+    fn rows<const TIER: u8, S: Sink>(
+        &self,
+        sink: &mut S,
+        id_a: u32,
+        p: Probe,
+        first: usize,
+        width: usize,
+        rows: usize,
+    ) {
+        let (cols, len, lanes) = (self.cols, self.len, &self.lanes);
         // One row's run `from..to`, the next row's run starting at `next`.
         let row_run = |sink: &mut S, from: usize, to: usize, next: usize| {
             // Two whole blocks when they hold the run and end before the next row's run (and
@@ -266,28 +315,28 @@ fn scan_with<const SAME: bool, const MAP_A: bool, const TIER: u8, S: Sink>(
                 let second = from + LANES;
                 sink.hits::<TIER>(id_a, second, block_all::<TIER>(p, second, lanes), lanes);
             } else {
-                run(sink, id_a, p, from, to, to + LANES <= next);
+                self.run::<TIER, S>(sink, id_a, p, from, to, to + LANES <= next);
             }
         };
-        let mut from = at(row);
+        let mut row = first;
+        let mut from = self.at(row);
         if rows == 2 {
             // The usual window: two rows, in straight code.
-            let (to, next) = (at(row + width), at(row + cols));
+            let (to, next) = (self.at(row + width), self.at(row + cols));
             row_run(sink, from, to, next);
-            row_run(sink, next, at(row + cols + width), len);
+            row_run(sink, next, self.at(row + cols + width), len);
         } else {
             for y in 1..=rows {
-                let to = at(row + width);
+                let to = self.at(row + width);
                 let next = match y < rows {
-                    true => at(row + cols),
+                    true => self.at(row + cols),
                     false => len,
                 };
                 row_run(sink, from, to, next);
                 (from, row) = (next, row + cols);
             }
         }
-        sink.done(id_a);
-    });
+    }
 }
 
 /// The particle a scan is testing: its centre and radius.
@@ -331,211 +380,9 @@ fn mask_baseline(p: Probe, base: usize, b: &Lanes) -> u32 {
     mask
 }
 
-/// For each 8-bit mask, the positions of its set bits in order, three bits each: the lane
-/// permutation that packs a block's kept pairs to the front.
-#[cfg(target_arch = "x86_64")]
-const PACK: [u32; 256] = {
-    let mut table = [0u32; 256];
-    let mut mask = 0;
-    while mask < 256 {
-        let (mut packed, mut n, mut lane) = (0u32, 0, 0);
-        while lane < 8 {
-            if mask >> lane & 1 == 1 {
-                packed |= (lane as u32) << (3 * n);
-                n += 1;
-            }
-            lane += 1;
-        }
-        table[mask] = packed;
-        mask += 1;
-    }
-    table
-};
-
 #[cfg(target_arch = "x86_64")]
 #[allow(unsafe_code)]
-mod x86 {
-    //! The AVX2 block kernel and the scan that inlines it.
-
-    use core::arch::x86_64::*;
-
-    use super::{AVX2, LaneRuns, Lanes, PACK, Probe, Sink, scan_with};
-    use crate::detect::list::Writer;
-    use crate::detect::window::{LANES, Side};
-    use crate::math::CellGeometry;
-
-    const _: () = assert!(LANES == 8, "the kernels hold a block in one 256-bit vector");
-
-    #[target_feature(enable = "avx2,popcnt")]
-    pub(super) fn scan_avx2<const SAME: bool, const MAP_A: bool, S: Sink>(
-        geometry: &CellGeometry,
-        a: Side,
-        b: &LaneRuns,
-        half_b: f32,
-        range: core::ops::Range<usize>,
-        sink: &mut S,
-    ) {
-        scan_with::<SAME, MAP_A, AVX2, S>(geometry, a, b, half_b, range, sink);
-    }
-
-    /// The block's tests, as [`touching`](crate::detect::contact::touching) does them:
-    /// `(px − x)² + (py − y)² <= (r + r_b)²`, no fused multiply-add. Returns the mask of
-    /// touching lanes.
-    ///
-    /// # Safety
-    /// The CPU has AVX2, and `base + LANES` is within each of `b`'s arrays.
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    pub(super) unsafe fn mask_avx2(p: Probe, base: usize, b: &Lanes) -> u32 {
-        debug_assert!(base + LANES <= b.x.len().min(b.y.len()).min(b.r.len()));
-        // SAFETY: the caller keeps the 8 floats from `base` within each array.
-        let (x, y, r) = unsafe {
-            (
-                _mm256_loadu_ps(b.x.as_ptr().add(base)),
-                _mm256_loadu_ps(b.y.as_ptr().add(base)),
-                _mm256_loadu_ps(b.r.as_ptr().add(base)),
-            )
-        };
-        let dx = _mm256_sub_ps(_mm256_set1_ps(p.x), x);
-        let dy = _mm256_sub_ps(_mm256_set1_ps(p.y), y);
-        let d2 = _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy));
-        let reach = _mm256_add_ps(_mm256_set1_ps(p.r), r);
-        let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(d2, _mm256_mul_ps(reach, reach));
-        _mm256_movemask_ps(hit) as u32
-    }
-
-    /// The AVX2 block's pairs: the kept indices permuted to the front by [`PACK`], then
-    /// interleaved with `a`'s index into pairs.
-    ///
-    /// # Safety
-    /// The CPU has AVX2 and POPCNT, and `base + LANES` is within `b.index`.
-    #[target_feature(enable = "avx2,popcnt")]
-    #[inline]
-    pub(super) unsafe fn put_avx2(id_a: u32, base: usize, mask: u32, b: &Lanes, out: &mut Writer) {
-        debug_assert!(base + LANES <= b.index.len());
-        // SAFETY: the caller keeps the 8 indices from `base` within the array.
-        let ids = unsafe { _mm256_loadu_si256(b.index.as_ptr().add(base).cast()) };
-        let shifts = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
-        let order = _mm256_srlv_epi32(_mm256_set1_epi32(PACK[mask as usize] as i32), shifts);
-        let kept = _mm256_permutevar8x32_epi32(ids, order);
-        let a = _mm256_set1_epi32(id_a as i32);
-        let (lo, hi) = (
-            _mm256_unpacklo_epi32(a, kept),
-            _mm256_unpackhi_epi32(a, kept),
-        );
-        let room = out.room();
-        // SAFETY: `room` is 8 `u64`s; the two stores write its first and second 32 bytes.
-        unsafe {
-            let at = room.as_mut_ptr();
-            _mm256_storeu_si256(at.cast(), _mm256_permute2x128_si256::<0x20>(lo, hi));
-            _mm256_storeu_si256(at.add(4).cast(), _mm256_permute2x128_si256::<0x31>(lo, hi));
-        }
-        out.kept(mask.count_ones() as usize);
-    }
-}
+mod x86;
 
 #[cfg(test)]
-mod tests {
-    use super::{BASELINE, LANES, Lanes, Piece, Probe, Sink, block_mask};
-    use crate::detect::list::unpack;
-    use bevy::math::Vec2;
-
-    /// Every tier's kernels keep exactly the lanes `touching` keeps, in lane order: the mask of a
-    /// block for every run length and start, at distances on both sides of the touching radius,
-    /// and the pairs written for every mask.
-    #[test]
-    fn kernels_keep_the_touching_lanes_in_order() {
-        let mut x: Vec<f32> = (0..2 * LANES).map(|l| 0.05 * l as f32).collect();
-        let mut y: Vec<f32> = (0..2 * LANES).map(|l| 0.05 * (l % 3) as f32).collect();
-        let mut r: Vec<f32> = (0..2 * LANES)
-            .map(|l| 0.02 + 0.03 * (l % 2) as f32)
-            .collect();
-        let mut index: Vec<u32> = (0..2 * LANES as u32).map(|l| 100 + 7 * l).collect();
-        super::pad(&mut x, &mut y, &mut r, &mut index);
-        let lanes = Lanes {
-            x: &x,
-            y: &y,
-            r: &r,
-            index: &index,
-        };
-        let p = Vec2::new(0.33, 0.04);
-        let (mut kept, mut dropped) = (0, 0);
-        for r_a in [0.0, 0.05, 0.12, 0.3] {
-            let probe = Probe {
-                x: p.x,
-                y: p.y,
-                r: r_a,
-            };
-            for base in 0..LANES {
-                for run in 0..=LANES {
-                    let expected: u32 = (0..run)
-                        .filter(|&l| {
-                            let j = base + l;
-                            super::touching(p, r_a, Vec2::new(x[j], y[j]), r[j])
-                        })
-                        .map(|l| 1 << l)
-                        .sum();
-                    for (tier, kernels) in tiers() {
-                        let mask = (kernels.mask)(probe, base, run, &lanes);
-                        assert_eq!(mask, expected, "tier {tier}, radius {r_a}, {base}+{run}");
-                    }
-                    if run == LANES {
-                        kept += expected.count_ones();
-                        dropped += LANES as u32 - expected.count_ones();
-                    }
-                }
-            }
-        }
-        // Both outcomes were exercised.
-        assert!(kept > 0 && dropped > 0, "kept {kept}, dropped {dropped}");
-        for base in [0, 3, LANES] {
-            for mask in 0..1u32 << LANES {
-                let expected: Vec<(u32, u32)> = (0..LANES)
-                    .filter(|&l| mask >> l & 1 == 1)
-                    .map(|l| (9, index[base + l]))
-                    .collect();
-                for (tier, kernels) in tiers() {
-                    let mut piece = Piece::default();
-                    (kernels.put)(9, base, mask, &lanes, &mut piece);
-                    let out: Vec<(u32, u32)> = piece.packed().iter().map(|&v| unpack(v)).collect();
-                    assert_eq!(out, expected, "tier {tier}, mask {mask:b}");
-                }
-            }
-        }
-    }
-
-    /// One tier's block test and pair writer.
-    struct Kernels {
-        mask: fn(Probe, usize, usize, &Lanes) -> u32,
-        put: fn(u32, usize, u32, &Lanes, &mut Piece),
-    }
-
-    /// The tiers this CPU can run.
-    fn tiers() -> Vec<(&'static str, Kernels)> {
-        let mut all = vec![(
-            "baseline",
-            Kernels {
-                mask: block_mask::<BASELINE>,
-                put: |id, base, mask, b, piece| piece.append().hits::<BASELINE>(id, base, mask, b),
-            },
-        )];
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[allow(unsafe_code)]
-            fn mask(p: Probe, base: usize, run: usize, b: &Lanes) -> u32 {
-                // SAFETY: listed only where the CPU has AVX2; `base + LANES` is within the
-                // test's padded arrays.
-                unsafe { super::x86::mask_avx2(p, base, b) & ((1u32 << run) - 1) }
-            }
-            #[allow(unsafe_code)]
-            fn put(id: u32, base: usize, m: u32, b: &Lanes, piece: &mut Piece) {
-                // SAFETY: as for `mask`.
-                unsafe { super::x86::put_avx2(id, base, m, b, &mut piece.append()) }
-            }
-            if crate::math::simd::avx2() {
-                all.push(("avx2", Kernels { mask, put }));
-            }
-        }
-        all
-    }
-}
+mod tests;

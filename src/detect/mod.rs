@@ -23,6 +23,7 @@ use grid::Order;
 pub use grid::ParticleGrid;
 
 use bevy::ecs::schedule::InternedScheduleLabel;
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
 use crate::config::IpsConfig;
@@ -58,22 +59,34 @@ impl Plugin for DetectPlugin {
 /// every tick.
 pub const RESORT_EVERY: u64 = 16;
 
+/// What the grid's rebuild reads.
+#[derive(SystemParam)]
+struct GridInputs<'w> {
+    exec: Option<Res<'w, crate::math::Execution>>,
+    config: Res<'w, IpsConfig>,
+    method: Res<'w, DetectionMethod>,
+    registry: Res<'w, SystemRegistry>,
+    tick: Res<'w, IpsTick>,
+}
+
 /// `BuildGrid`: rebuilds the grid from every pool (registry order). The pools are put in cell
 /// order every tick under [`DetectionMethod::Grid`]; under the other methods a pool is re-sorted
 /// when its memory order has drifted far from cell order, at most every [`RESORT_EVERY`] ticks;
 /// under [`DetectionMethod::Independent`] nothing is built.
-#[allow(clippy::too_many_arguments)]
 fn build_grid(
-    exec: Option<Res<crate::math::Execution>>,
-    config: Res<IpsConfig>,
-    method: Res<DetectionMethod>,
-    registry: Res<SystemRegistry>,
-    tick: Res<IpsTick>,
+    inputs: GridInputs,
     mut pools: Query<(Entity, &mut ParticlePool)>,
     mut grid: ResMut<ParticleGrid>,
     mut keying: ResMut<CellKeying>,
     mut built: Local<Vec<bool>>,
 ) {
+    let GridInputs {
+        exec,
+        config,
+        method,
+        registry,
+        tick,
+    } = inputs;
     crate::math::Execution::of(exec.as_deref()).scope(|| {
         if *method == DetectionMethod::Independent {
             keying.set_if_neq(CellKeying(None));

@@ -1,5 +1,6 @@
 //! Prepare: the instance buffer upload and the bind groups.
 
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::{
@@ -92,19 +93,29 @@ fn upload(
     core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
 }
 
+/// The device and the particle pipeline's bind group layouts, for making bind groups.
+#[derive(SystemParam)]
+pub(crate) struct BindGroupLayouts<'w> {
+    device: Res<'w, RenderDevice>,
+    pipeline_cache: Res<'w, PipelineCache>,
+    pipeline: Res<'w, ParticlePipeline>,
+}
+
 /// `PrepareBindGroups`: the view bind groups, and the masks bind group once the texture exists.
-#[allow(clippy::too_many_arguments)]
 pub fn prepare_particle_bind_groups(
     mut commands: Commands,
-    device: Res<RenderDevice>,
-    pipeline_cache: Res<PipelineCache>,
-    pipeline: Res<ParticlePipeline>,
+    layouts: BindGroupLayouts,
     view_uniforms: Res<ViewUniforms>,
     views: Query<Entity, With<ExtractedView>>,
     masks: Res<ParticleMasks>,
     images: Res<RenderAssets<GpuImage>>,
     mut gpu: ResMut<ParticleGpu>,
 ) {
+    let BindGroupLayouts {
+        device,
+        pipeline_cache,
+        pipeline,
+    } = layouts;
     if let Some(image) = images.get(&masks.0)
         && gpu.masks_view != Some(image.texture_view.id())
     {

@@ -3,6 +3,7 @@
 
 use bevy::camera::visibility::RenderLayers;
 use bevy::core_pipeline::core_2d::Transparent2d;
+use bevy::ecs::system::SystemParam;
 use bevy::math::FloatOrd;
 use bevy::prelude::*;
 use bevy::render::render_phase::{DrawFunctions, PhaseItemExtraIndex, ViewSortedRenderPhases};
@@ -36,13 +37,29 @@ pub fn spawn_batch_entities(mut commands: Commands) {
     commands.insert_resource(ParticleBatchEntities(entities));
 }
 
+/// The particle pipeline, its specialisations and the 2D draw functions.
+#[derive(SystemParam)]
+pub(crate) struct ParticlePipelines<'w> {
+    draw_functions: Res<'w, DrawFunctions<Transparent2d>>,
+    pipeline: Res<'w, ParticlePipeline>,
+    specialized: ResMut<'w, SpecializedRenderPipelines<ParticlePipeline>>,
+    pipeline_cache: Res<'w, PipelineCache>,
+}
+
+impl ParticlePipelines<'_> {
+    /// The pipeline for `key`, specialised once.
+    fn specialize(
+        &mut self,
+        key: ParticlePipelineKey,
+    ) -> bevy::render::render_resource::CachedRenderPipelineId {
+        let (cache, pipeline) = (&self.pipeline_cache, &self.pipeline);
+        self.specialized.specialize(cache, pipeline, key)
+    }
+}
+
 /// `Queue`: one item per view that has a 2D transparent phase.
-#[allow(clippy::too_many_arguments)]
 pub fn queue_particles(
-    draw_functions: Res<DrawFunctions<Transparent2d>>,
-    pipeline: Res<ParticlePipeline>,
-    mut pipelines: ResMut<SpecializedRenderPipelines<ParticlePipeline>>,
-    pipeline_cache: Res<PipelineCache>,
+    mut pipelines: ParticlePipelines,
     gpu: Res<ParticleGpu>,
     extracted: Res<ExtractedParticles>,
     batch: Res<ParticleBatchEntities>,
@@ -52,7 +69,7 @@ pub fn queue_particles(
     if extracted.instances.is_empty() || gpu.masks.is_none() {
         return;
     }
-    let draw = draw_functions.read().id::<DrawParticles>();
+    let draw = pipelines.draw_functions.read().id::<DrawParticles>();
     let seen_by_default = RenderLayers::default();
     for (view, msaa, view_layers) in &views {
         let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
@@ -63,13 +80,13 @@ pub fn queue_particles(
             samples: msaa.samples(),
             multiply: false,
         };
-        let premultiplied = pipelines.specialize(&pipeline_cache, &pipeline, key);
+        let premultiplied = pipelines.specialize(key);
         key.multiply = true;
         let multiply = extracted
             .groups
             .iter()
             .any(|g| g.multiply)
-            .then(|| pipelines.specialize(&pipeline_cache, &pipeline, key));
+            .then(|| pipelines.specialize(key));
         let view_layers = view_layers.unwrap_or(&seen_by_default);
         // This frame's groups: `Queue` runs before `Prepare` moves them to the GPU side.
         for (k, group) in extracted.groups.iter().enumerate().take(MAX_GROUPS) {

@@ -1,5 +1,6 @@
 //! `Apply`: the [`ReactionBuffer`] applied to the pools at once.
 
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use rand::rngs::Xoshiro256PlusPlus;
 
@@ -68,12 +69,8 @@ type Pools<'w, 's> = Query<'w, 's, (&'static mut ParticlePool, &'static Particle
 /// Applies every reaction of the tick: each particle's first rule in rank order decides (a kill,
 /// or a life loss with death and transformation at 0), then the spawns of transformations and
 /// free spawns through each pool's overflow policy. Updates the [`ReactionCounts`].
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn apply_reactions(
-    config: Res<IpsConfig>,
-    tick: Res<IpsTick>,
-    registry: Res<SystemRegistry>,
-    mut pools: Pools,
+    mut w: ApplyWorld,
     mut buffer: ResMut<ReactionBuffer>,
     mut counts: ResMut<ReactionCounts>,
     mut scratch: Local<ApplyScratch>,
@@ -81,18 +78,8 @@ pub(crate) fn apply_reactions(
 ) {
     let buffer = &mut *buffer;
     let scratch = &mut *scratch;
-    let refused = buffer.refuse_bad(registry.len());
-    if refused > 0 {
-        if counts.refused == 0 {
-            error!(
-                "bevy_ips: {refused} reaction buffer writes refused this tick: a system or a \
-                 target past the {} systems, or a rule id never registered (counted in \
-                 ReactionCounts::refused; logged once)",
-                registry.len()
-            );
-        }
-        counts.refused += refused;
-    }
+    let registry = &*w.registry;
+    refuse_bad_writes(buffer, &mut counts, registry.len());
     buffer.ranks_into(&mut scratch.ranks, &mut scratch.user);
     let ranks = core::mem::take(&mut scratch.ranks);
     let rank = |r: RuleId| ranks.get(r.0 as usize).copied().unwrap_or(u32::MAX);
@@ -117,16 +104,64 @@ pub(crate) fn apply_reactions(
         };
         apply_effects(
             &buffer.reactions,
-            &registry,
-            &mut pools,
+            registry,
+            &mut w.pools,
             scratch,
             &rank,
             tell,
         );
         buffer.reactions.clear();
     }
+    queue_free_spawns(buffer, scratch, &rank, registry.len());
+    let seed = (w.config.seed, w.tick.0 ^ 0x5350_4157_4e00_0000);
+    spawn_pending(&mut scratch.spawns, registry, &mut w.pools, seed);
+    counts.record(
+        &buffer.names,
+        &scratch.applied,
+        &scratch.transforms,
+        registry,
+    );
+    scratch.ranks = ranks;
+    memory.apply = scratch.bytes()
+        + core::mem::size_of::<Reaction>() * buffer.reactions.capacity()
+        + core::mem::size_of::<super::buffer::FreeSpawn>() * buffer.spawns.capacity();
+}
+
+/// What applying the reactions reads and writes besides the buffer.
+#[derive(SystemParam)]
+pub(crate) struct ApplyWorld<'w, 's> {
+    config: Res<'w, IpsConfig>,
+    tick: Res<'w, IpsTick>,
+    registry: Res<'w, SystemRegistry>,
+    pools: Pools<'w, 's>,
+}
+
+/// Drops the buffer's writes that name a system, target or rule that does not exist, counted in
+/// `counts.refused` (logged once).
+fn refuse_bad_writes(buffer: &mut ReactionBuffer, counts: &mut ReactionCounts, systems: usize) {
+    let refused = buffer.refuse_bad(systems);
+    if refused > 0 {
+        if counts.refused == 0 {
+            error!(
+                "bevy_ips: {refused} reaction buffer writes refused this tick: a system or a \
+                 target past the {systems} systems, or a rule id never registered (counted in \
+                 ReactionCounts::refused; logged once)"
+            );
+        }
+        counts.refused += refused;
+    }
+}
+
+/// The tick's free spawns into the pending spawns (after transformations of the same rank, by
+/// position), counted and told to the game as their rules ask.
+fn queue_free_spawns(
+    buffer: &mut ReactionBuffer,
+    scratch: &mut ApplyScratch,
+    rank: &impl Fn(RuleId) -> u32,
+    systems: usize,
+) {
     for f in buffer.spawns.drain(..) {
-        if f.system < registry.len() && f.position.is_finite() {
+        if f.system < systems && f.position.is_finite() {
             // Free spawns sort after transformations of the same rank, by position.
             scratch.spawns.push(PendingSpawn {
                 rank: rank(f.rule),
@@ -147,18 +182,6 @@ pub(crate) fn apply_reactions(
             }
         }
     }
-    let seed = (config.seed, tick.0 ^ 0x5350_4157_4e00_0000);
-    spawn_pending(&mut scratch.spawns, &registry, &mut pools, seed);
-    counts.record(
-        &buffer.names,
-        &scratch.applied,
-        &scratch.transforms,
-        &registry,
-    );
-    scratch.ranks = ranks;
-    memory.apply = scratch.bytes()
-        + core::mem::size_of::<Reaction>() * buffer.reactions.capacity()
-        + core::mem::size_of::<super::buffer::FreeSpawn>() * buffer.spawns.capacity();
 }
 
 /// The total order of a tick's reactions: by particle, then rule rank, then effect.

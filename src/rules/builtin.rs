@@ -1,6 +1,7 @@
 //! Running the built-in [`ReactionRules`](super::ReactionRules): contact triggers read the
 //! [`ContactSet`], probabilistic triggers the grid's counts.
 
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
 use super::buffer::{Effect, ReactionBuffer, RuleId};
@@ -12,6 +13,7 @@ use super::rule::{LifeLoss, Trigger};
 use super::rules::{ReactionRules, ResolvedEffect, ResolvedRule};
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::detect::{ContactRequests, ContactSet, ParticleGrid};
+use crate::math::Execution;
 use crate::math::rng::CounterRng;
 use crate::schedule::IpsTick;
 use crate::sim::{ParticlePool, SystemRegistry};
@@ -89,155 +91,198 @@ pub(crate) fn prepare_rules(
     }
 }
 
+/// What the built-in rules read each tick.
+#[derive(SystemParam)]
+pub(crate) struct RuleInputs<'w, 's> {
+    exec: Option<Res<'w, Execution>>,
+    config: Res<'w, IpsConfig>,
+    tick: Res<'w, IpsTick>,
+    time: Res<'w, Time>,
+    method: Res<'w, DetectionMethod>,
+    registry: Res<'w, SystemRegistry>,
+    grid: Res<'w, ParticleGrid>,
+    contacts: Res<'w, ContactSet>,
+    rules: Res<'w, ReactionRules>,
+    pools: Query<'w, 's, &'static ParticlePool>,
+}
+
+impl RuleInputs<'_, '_> {
+    /// The pool of system `s`, if it has one.
+    fn pool(&self, s: usize) -> Option<&ParticlePool> {
+        let entity = self.registry.entries().get(s)?.entity;
+        self.pools.get(entity).ok()
+    }
+}
+
 /// `Interact`: every built-in rule that runs under the current method writes its reactions, in
 /// rank order; a particle reacts to the first rule that takes it ([`Claims`]), consuming rules are
 /// matched one-to-one, and probabilistic triggers draw by spawn serial at the per-tick
 /// probability of the current timestep.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn run_builtin_rules(
-    exec: Option<Res<crate::math::Execution>>,
-    config: Res<IpsConfig>,
-    tick: Res<IpsTick>,
-    time: Res<Time>,
-    method: Res<DetectionMethod>,
-    registry: Res<SystemRegistry>,
-    grid: Res<ParticleGrid>,
-    contacts: Res<ContactSet>,
-    rules: Res<ReactionRules>,
-    pools: Query<&ParticlePool>,
+    inputs: RuleInputs,
     mut buffer: ResMut<ReactionBuffer>,
     mut scratch: Local<RuleScratch>,
     mut memory: ResMut<RuleMemory>,
 ) {
-    crate::math::Execution::of(exec.as_deref()).scope(|| {
-        let kind = method.kind();
-        if kind.is_none() || grid.systems() != registry.len() {
+    Execution::of(inputs.exec.as_deref()).scope(|| {
+        let kind = inputs.method.kind();
+        if kind.is_none() || inputs.grid.systems() != inputs.registry.len() {
             return;
         }
         let scratch = &mut *scratch;
-        let pool_of = |s: usize| {
-            registry
-                .entries()
-                .get(s)
-                .and_then(|e| pools.get(e.entity).ok())
-        };
-        scratch
-            .claims
-            .reset((0..registry.len()).map(|s| pool_of(s).map_or(0, ParticlePool::len)));
+        let lens = (0..inputs.registry.len()).map(|s| inputs.pool(s).map_or(0, ParticlePool::len));
+        scratch.claims.reset(lens);
         scratch.field.new_tick();
-        let dt = time.delta_secs_f64();
-        for (id, rule, r) in rules.resolved() {
+        for (id, rule, r) in inputs.rules.resolved() {
             if !ReactionRules::runs_under(rule, kind) {
                 continue;
             }
-            let Some(subject) = pool_of(r.subject) else {
+            let Some(subject) = inputs.pool(r.subject) else {
                 continue;
             };
-            let rid = RuleId(id as u16);
+            let run = RuleRun {
+                id: RuleId(id as u16),
+                notify: rule.notify,
+                r,
+                subject,
+            };
             match &rule.trigger {
                 Trigger::Contact { within } => {
-                    if let Some(partner_effect) = &r.partner {
-                        let (effect, buffer) = (&r.effect, &mut *buffer);
-                        let notify = rule.notify;
-                        match_pairs(
-                            r,
-                            *within,
-                            subject,
-                            &pool_of,
-                            &contacts,
-                            &mut scratch.claims,
-                            &mut scratch.candidates,
-                            |p, i, j| {
-                                if let Some(e) = effect_of(effect, subject, i, 1.0) {
-                                    buffer.push(r.subject, i, rid, e);
-                                }
-                                if let Some(e) =
-                                    pool_of(p).and_then(|pp| effect_of(partner_effect, pp, j, 1.0))
-                                {
-                                    buffer.push_partner(p, j, rid, e);
-                                }
-                                if !effect.changes() {
-                                    buffer.detected(rid);
-                                    if notify {
-                                        buffer.notice(
-                                            rid,
-                                            r.subject,
-                                            subject.positions()[i as usize],
-                                        );
-                                    }
-                                }
-                            },
-                        );
-                        continue;
-                    }
-                    let marks = &mut scratch.marks;
-                    mark_contact_hits(r, *within, subject, &pool_of, &contacts, marks);
-                    if !r.effect.changes() {
-                        // Detect only: the particles that fired, counted without listing them
-                        // unless the game is told about each.
-                        let fired: u32 = marks.iter().map(|w| w.count_ones()).sum();
-                        buffer.detected_n(rid, fired as u64);
-                        if rule.notify {
-                            for i in marked(marks) {
-                                buffer.notice(rid, r.subject, subject.positions()[i as usize]);
-                            }
-                        }
-                        continue;
-                    }
-                    for i in marked(marks) {
-                        if scratch.claims.take(r.subject, i)
-                            && let Some(e) = effect_of(&r.effect, subject, i, 1.0)
-                        {
-                            buffer.push(r.subject, i, rid, e);
-                        }
-                    }
+                    run.contact(*within, &inputs, scratch, &mut buffer);
                 }
                 Trigger::Probability {
                     kernel,
                     reference_hz,
                 } => {
-                    scratch.field.compute(&grid, r, kernel);
-                    scratch.field.per_tick(reference_ticks(*reference_hz, dt));
-                    let rng = CounterRng::new(config.seed, tick.0, 0x5255_4c45_0000 + id as u64);
-                    let (keys, ids) = (grid.keys(r.subject), subject.ids());
-                    if keys.len() != ids.len() {
-                        continue;
-                    }
-                    let prob = &scratch.field.prob;
-                    if !r.effect.changes() && !rule.notify {
-                        // Detect only: the same draws, counted without listing them.
-                        buffer.detected_n(rid, count_triggers(keys, ids, prob, &rng));
-                        continue;
-                    }
-                    draw_triggers(
-                        keys,
-                        ids,
-                        prob,
-                        &rng,
-                        &mut scratch.fired,
-                        &mut scratch.parts,
-                    );
-                    if !r.effect.changes() {
-                        // Detect only, told to the game: each firing at its particle.
-                        buffer.detected_n(rid, scratch.fired.len() as u64);
-                        for &(i, _) in &scratch.fired {
-                            buffer.notice(rid, r.subject, subject.positions()[i as usize]);
-                        }
-                        continue;
-                    }
-                    for &(i, cell) in &scratch.fired {
-                        let p = scratch.field.reference(cell);
-                        if scratch.claims.take(r.subject, i)
-                            && let Some(e) = effect_of(&r.effect, subject, i, p)
-                        {
-                            buffer.push(r.subject, i, rid, e);
-                        }
-                    }
+                    let ticks = reference_ticks(*reference_hz, inputs.time.delta_secs_f64());
+                    scratch.field.compute(&inputs.grid, r, kernel);
+                    scratch.field.per_tick(ticks);
+                    let salt = 0x5255_4c45_0000 + id as u64;
+                    let rng = CounterRng::new(inputs.config.seed, inputs.tick.0, salt);
+                    run.probability(&rng, &inputs.grid, scratch, &mut buffer);
                 }
             }
         }
         memory.interact = scratch.bytes();
     })
+}
+
+/// One rule's run in a tick: its id, whether the game is told of each firing, its resolved form
+/// and its subject system's pool.
+struct RuleRun<'a> {
+    id: RuleId,
+    notify: bool,
+    r: &'a ResolvedRule,
+    subject: &'a ParticlePool,
+}
+
+impl RuleRun<'_> {
+    /// A contact trigger: consuming rules matched one-to-one, the others mark every subject
+    /// particle in contact.
+    fn contact(
+        &self,
+        within: Option<f32>,
+        inputs: &RuleInputs,
+        scratch: &mut RuleScratch,
+        buffer: &mut ReactionBuffer,
+    ) {
+        let (r, rid, subject) = (self.r, self.id, self.subject);
+        let pool_of = |s: usize| inputs.pool(s);
+        if r.partner.is_some() {
+            self.consume(within, &pool_of, &inputs.contacts, scratch, buffer);
+            return;
+        }
+        let marks = &mut scratch.marks;
+        mark_contact_hits(r, within, subject, &pool_of, &inputs.contacts, marks);
+        if !r.effect.changes() {
+            // Detect only: the particles that fired, counted without listing them unless the
+            // game is told about each.
+            let fired: u32 = marks.iter().map(|w| w.count_ones()).sum();
+            buffer.detected_n(rid, fired as u64);
+            if self.notify {
+                for i in marked(marks) {
+                    buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+                }
+            }
+            return;
+        }
+        for i in marked(marks) {
+            if scratch.claims.take(r.subject, i)
+                && let Some(e) = effect_of(&r.effect, subject, i, 1.0)
+            {
+                buffer.push(r.subject, i, rid, e);
+            }
+        }
+    }
+
+    /// A consuming contact rule: pairs matched one-to-one, both sides get their effects.
+    fn consume<'p>(
+        &self,
+        within: Option<f32>,
+        pool_of: &impl Fn(usize) -> Option<&'p ParticlePool>,
+        contacts: &ContactSet,
+        scratch: &mut RuleScratch,
+        buffer: &mut ReactionBuffer,
+    ) {
+        let (r, rid, subject) = (self.r, self.id, self.subject);
+        let Some(partner_effect) = &r.partner else {
+            return;
+        };
+        let matching = (&mut scratch.claims, &mut scratch.candidates);
+        match_pairs(r, within, pool_of, contacts, matching, |p, i, j| {
+            if let Some(e) = effect_of(&r.effect, subject, i, 1.0) {
+                buffer.push(r.subject, i, rid, e);
+            }
+            if let Some(e) = pool_of(p).and_then(|pp| effect_of(partner_effect, pp, j, 1.0)) {
+                buffer.push_partner(p, j, rid, e);
+            }
+            if !r.effect.changes() {
+                buffer.detected(rid);
+                if self.notify {
+                    buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+                }
+            }
+        });
+    }
+
+    /// A probabilistic trigger: each subject particle draws by its spawn serial against the
+    /// probability of its cell (`scratch.field`, computed for this rule and tick).
+    fn probability(
+        &self,
+        rng: &CounterRng,
+        grid: &ParticleGrid,
+        scratch: &mut RuleScratch,
+        buffer: &mut ReactionBuffer,
+    ) {
+        let (r, rid, subject) = (self.r, self.id, self.subject);
+        let (keys, ids) = (grid.keys(r.subject), subject.ids());
+        if keys.len() != ids.len() {
+            return;
+        }
+        let prob = &scratch.field.prob;
+        if !r.effect.changes() && !self.notify {
+            // Detect only: the same draws, counted without listing them.
+            buffer.detected_n(rid, count_triggers(keys, ids, prob, rng));
+            return;
+        }
+        draw_triggers(keys, ids, prob, rng, &mut scratch.fired, &mut scratch.parts);
+        if !r.effect.changes() {
+            // Detect only, told to the game: each firing at its particle.
+            buffer.detected_n(rid, scratch.fired.len() as u64);
+            for &(i, _) in &scratch.fired {
+                buffer.notice(rid, r.subject, subject.positions()[i as usize]);
+            }
+            return;
+        }
+        for &(i, cell) in &scratch.fired {
+            let p = scratch.field.reference(cell);
+            if scratch.claims.take(r.subject, i)
+                && let Some(e) = effect_of(&r.effect, subject, i, p)
+            {
+                buffer.push(r.subject, i, rid, e);
+            }
+        }
+    }
 }
 
 /// How many ticks of a `reference_hz` clock a step of `dt` seconds spans; exactly 1 when it is

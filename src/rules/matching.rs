@@ -71,18 +71,18 @@ pub(crate) struct Candidate {
 /// the subject's spawn order, then the partner's — each taken when neither particle has reacted
 /// yet. Identities only, never pool indices. Calls `react(partner_system, i, j)` for every
 /// matched pair. `candidates` is scratch kept between ticks.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn match_pairs<'a>(
     r: &ResolvedRule,
     within: Option<f32>,
-    subject: &ParticlePool,
     pool_of: &impl Fn(usize) -> Option<&'a ParticlePool>,
     contacts: &ContactSet,
-    claims: &mut Claims,
-    candidates: &mut Vec<Candidate>,
+    (claims, candidates): (&mut Claims, &mut Vec<Candidate>),
     mut react: impl FnMut(usize, u32, u32),
 ) {
     let s = r.subject;
+    let Some(subject) = pool_of(s) else {
+        return;
+    };
     for &(p, _) in &r.partners {
         let (Some(list), Some(partner)) = (contacts.between(s, p), pool_of(p)) else {
             continue;

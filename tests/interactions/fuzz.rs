@@ -144,7 +144,8 @@ fn closing(tokens: &[Token], open: usize) -> usize {
 
 /// The byte ranges of the top-level elements between the brackets opened at `open`.
 fn elements(text: &str, tokens: &[Token], open: usize) -> Vec<(usize, usize)> {
-    let close = closing(tokens, open);
+    // An earlier mutation may have cut the file right after the bracket: nothing inside.
+    let close = closing(tokens, open).max(open + 1);
     let (mut out, mut depth) = (Vec::new(), 0usize);
     let mut first = None;
     for t in &tokens[open + 1..close] {

@@ -66,10 +66,8 @@ pub fn contacts(
         &grid,
         THESIS_BOUNDS,
         &mut table,
-        a,
-        pa,
-        b,
-        pb,
+        (a, pa),
+        (b, pb),
         &mut out,
     );
     let set: BTreeSet<(u32, u32)> = out

@@ -110,6 +110,41 @@ pub(crate) fn run_collider_rules(
         return;
     }
     let s = &mut *scratch;
+    place_colliders(s, &w);
+    let mut tell = |hit: IpsColliderHit| {
+        commands.trigger(IpsColliderHitEvent {
+            entity: hit.collider,
+            hit: hit.clone(),
+        });
+        hits.write(hit);
+    };
+    for (k, rule) in w.rules.rules().iter().enumerate() {
+        let Some((subject, pool, into)) = rule_target(&w, s, k, rule) else {
+            continue;
+        };
+        let rid = buffer.rule(&rule.name);
+        if !select_colliders(&w, s, rule) {
+            continue;
+        }
+        cells_of_colliders(s, &w.grid, subject);
+        let run = Run {
+            rule,
+            rid,
+            subject,
+            system: w.registry.entity(subject),
+            tick: w.tick.0,
+            name: &s.names[k],
+            into,
+        };
+        let moves = &mut contacts.moves;
+        let n = scan(&run, pool, &w.grid, s, &mut buffer, moves, &mut tell);
+        contacts.last += n;
+    }
+    contacts.total += contacts.last;
+}
+
+/// The colliders in the world, placed and in entity order, and the rules' shared names.
+fn place_colliders(s: &mut ColliderScratch, w: &ColliderWorld) {
     s.placed.clear();
     for (e, c, t) in &w.colliders {
         if let Some(p) = Placed::new(c.shape, t) {
@@ -125,70 +160,48 @@ pub(crate) fn run_collider_rules(
             .map(|r| Arc::from(r.name.as_str()))
             .collect();
     }
-    for (k, rule) in w.rules.rules().iter().enumerate() {
-        if !rule.enabled {
-            continue;
-        }
-        let Some(subject) = w.registry.index_of(&rule.subject) else {
-            continue;
-        };
-        let Ok(pool) = w.pools.get(w.registry.entity(subject)) else {
-            continue;
-        };
-        if *s.names[k] != *rule.name {
-            s.names[k] = Arc::from(rule.name.as_str());
-        }
-        let into = match &rule.outcome {
-            ColliderOutcome::TurnInto(name) => match w.registry.index_of(name) {
-                Some(i) => Some(i),
-                None => {
-                    warn_once(s, k, rule, name);
-                    continue;
-                }
-            },
-            _ => None,
-        };
-        let rid = buffer.rule(&rule.name);
-        let colliders = w.colliders;
-        let group = |e: Entity| {
-            colliders
-                .get(e)
-                .map(|(_, c, _)| c.group == rule.group.as_str())
-        };
-        s.mine.clear();
-        s.mine
-            .extend((0..s.placed.len()).filter(|&i| group(s.placed[i].0).unwrap_or(false)));
-        if s.mine.is_empty() {
-            continue;
-        }
-        cells_of_colliders(s, &w.grid, subject);
-        let run = Run {
-            rule,
-            rid,
-            subject,
-            system: w.registry.entity(subject),
-            tick: w.tick.0,
-            name: &s.names[k],
-            into,
-        };
-        let n = scan(
-            &run,
-            pool,
-            &w.grid,
-            s,
-            &mut buffer,
-            &mut contacts.moves,
-            &mut |hit| {
-                commands.trigger(IpsColliderHitEvent {
-                    entity: hit.collider,
-                    hit: hit.clone(),
-                });
-                hits.write(hit);
-            },
-        );
-        contacts.last += n;
+}
+
+/// Rule `k`'s subject system, its pool and the system it turns particles into; `None` when the
+/// rule is off or names a system that is not there (warned once).
+fn rule_target<'w>(
+    w: &'w ColliderWorld,
+    s: &mut ColliderScratch,
+    k: usize,
+    rule: &ColliderRule,
+) -> Option<(usize, &'w ParticlePool, Option<usize>)> {
+    if !rule.enabled {
+        return None;
     }
-    contacts.total += contacts.last;
+    let subject = w.registry.index_of(&rule.subject)?;
+    let pool = w.pools.get(w.registry.entity(subject)).ok()?;
+    if *s.names[k] != *rule.name {
+        s.names[k] = Arc::from(rule.name.as_str());
+    }
+    let into = match &rule.outcome {
+        ColliderOutcome::TurnInto(name) => match w.registry.index_of(name) {
+            Some(i) => Some(i),
+            None => {
+                warn_once(s, k, rule, name);
+                return None;
+            }
+        },
+        _ => None,
+    };
+    Some((subject, pool, into))
+}
+
+/// The placed colliders of `rule`'s group, into `s.mine`; false when there are none.
+fn select_colliders(w: &ColliderWorld, s: &mut ColliderScratch, rule: &ColliderRule) -> bool {
+    let group = |e: Entity| {
+        w.colliders
+            .get(e)
+            .is_ok_and(|(_, c, _)| c.group == rule.group.as_str())
+    };
+    s.mine.clear();
+    s.mine
+        .extend((0..s.placed.len()).filter(|&i| group(s.placed[i].0)));
+    !s.mine.is_empty()
 }
 
 /// For the colliders `s.mine`, the cells of `grid` each can touch a particle of `system` in:

@@ -103,7 +103,7 @@ fn main() {
 /// The emitter feeding the system called `name`.
 fn emitter_of<'a>(
     name: &str,
-    registry: &SystemRegistry,
+    registry: &ParticleSystemRegistry,
     emitters: &'a mut Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
 ) -> Option<(Mut<'a, Emitter>, Mut<'a, Transform>)> {
     let target = registry.entity(registry.index_of(name)?);
@@ -123,7 +123,7 @@ fn move_torch(
     time: Res<Time>,
     window: Single<&Window, With<PrimaryWindow>>,
     camera: Single<(&Camera, &GlobalTransform)>,
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
     #[cfg(feature = "egui")] wants: Res<bevy_egui::input::EguiWantsInput>,
 ) {
@@ -160,7 +160,7 @@ fn move_torch(
 fn storm(
     time: Res<Time>,
     mut game: ResMut<Game>,
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
 ) {
     if !game.out {
@@ -188,7 +188,7 @@ fn storm_strength(t: f32) -> f32 {
 fn campfire(
     stats: Res<IpsStats>,
     mut game: ResMut<Game>,
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
 ) {
     let alive = stats.system("fire").map_or(0, |s| s.alive);
@@ -221,7 +221,7 @@ fn campfire(
 fn play(
     mode: Res<Autoplay>,
     time: Res<Time>,
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     pools: Query<&ParticlePool>,
     mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
 ) {

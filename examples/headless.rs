@@ -23,11 +23,12 @@ use std::process::ExitCode;
 use bevy::prelude::*;
 use bevy_ips::effects::EffectSpec;
 use bevy_ips::effects::{effect_to_ron, parse_effect_bytes};
+use bevy_ips::fields::Fields;
 use bevy_ips::prelude::*;
 use bevy_ips::rules::IpsReaction;
 use bevy_ips::scenes::{SceneParams, scene_names};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
-use bevy_ips::stats::SystemStats;
+use bevy_ips::stats::ParticleSystemStats;
 use bevy_ips::{DEFAULT_TIMESTEP, IpsSystems};
 use bevy_ips::{headless_app, headless_app_on_threads, run_ticks};
 use serde_json::{Map, Value, json};
@@ -271,7 +272,7 @@ fn main() -> ExitCode {
 
     let hash = state_hash_hex(app.world_mut());
     let stats = app.world().resource::<IpsStats>();
-    let per_system = |f: &dyn Fn(&SystemStats) -> Value| -> Map<String, Value> {
+    let per_system = |f: &dyn Fn(&ParticleSystemStats) -> Value| -> Map<String, Value> {
         stats
             .systems
             .iter()
@@ -300,6 +301,18 @@ fn main() -> ExitCode {
         .zip(set_ms.iter_mut())
         .map(|(s, v)| (s.name().to_string(), rounded(median(v))))
         .collect();
+    let fields: Map<String, Value> = app
+        .world()
+        .get_resource::<Fields>()
+        .map(|f| {
+            f.iter()
+                .map(|f| {
+                    let v = json!({"total": rounded(f.total()), "max": rounded(f.max() as f64)});
+                    (f.name().to_string(), v)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
     let line = json!({
         "scene": &*scene_name,
         "method": method.name(),
@@ -321,6 +334,7 @@ fn main() -> ExitCode {
         "collider_hits": stats.collider_hits.1,
         "reactions": reactions,
         "transforms": transforms,
+        "fields": fields,
         "state_hash": hash,
         "ms_per_step": rounded(median(&mut step_ms)),
         "mean_ms_per_step": rounded(step_ms.iter().sum::<f64>() / step_ms.len().max(1) as f64),

@@ -96,6 +96,13 @@ pub enum IpsError {
         /// The shared name.
         name: String,
     },
+    /// A field's parameter was bad: `error` says which and why.
+    InField {
+        /// The field's name.
+        name: String,
+        /// What was wrong.
+        error: Box<IpsError>,
+    },
 }
 
 impl fmt::Display for IpsError {
@@ -153,6 +160,11 @@ impl fmt::Display for IpsError {
                 f,
                 "bevy_ips: two particle systems are named '{name}'; system names must be unique"
             ),
+            IpsError::InField { name, error } => {
+                let inner = error.to_string();
+                let inner = inner.strip_prefix("bevy_ips: ").unwrap_or(&inner);
+                write!(f, "bevy_ips: field '{name}': {inner}")
+            }
         }
     }
 }

@@ -67,6 +67,7 @@ pub mod config;
 pub mod detect;
 pub mod effects;
 mod error;
+pub mod fields;
 pub mod math;
 mod plugin;
 #[cfg(feature = "render")]
@@ -99,7 +100,7 @@ pub mod prelude {
     pub use crate::sim::{
         Acceleration, ColorDist, ColorOverLife, DeathCause, EdgeBehavior, EmitsInto, Emitter,
         EmitterShape, Emitters, OverflowPolicy, Particle, ParticlePool, ParticleSystem,
-        ParticleTemplate, ParticleTexture, Preset, SystemRegistry, UniformF32,
+        ParticleSystemRegistry, ParticleTemplate, ParticleTexture, Preset, UniformF32,
     };
     pub use crate::sim::{IpsBurst, IpsCommandsExt, OneShot, ParticleBlend, ParticleLayer};
     pub use crate::sim::{LifeColor, OpacityOverLife, ParticleRotation, SizeOverLife};

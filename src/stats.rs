@@ -16,11 +16,15 @@ pub use crate::rules::{RuleStats, TransformStats};
 use crate::schedule::{
     ApplySystems, IpsSystems, IpsTick, TickBudget, TickGate, TickSystems, tick_admitted,
 };
-use crate::sim::{DeathCause, ParticlePool, PoolCounters, SystemRegistry};
+use crate::sim::{DeathCause, ParticlePool, ParticleSystemRegistry, PoolCounters};
+
+/// The old name of [`ParticleSystemStats`].
+#[deprecated(note = "renamed `ParticleSystemStats`")]
+pub type SystemStats = ParticleSystemStats;
 
 /// Accounting of one particle system.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct SystemStats {
+pub struct ParticleSystemStats {
     /// The system's name.
     pub name: String,
     /// Live particles.
@@ -31,7 +35,7 @@ pub struct SystemStats {
     pub counters: PoolCounters,
 }
 
-impl SystemStats {
+impl ParticleSystemStats {
     /// Deaths of one cause.
     pub fn died(&self, cause: DeathCause) -> u64 {
         self.counters.died_of(cause)
@@ -48,8 +52,8 @@ impl SystemStats {
 pub struct IpsStats {
     /// Ticks completed.
     pub tick: u64,
-    /// Per system, in [`SystemRegistry`] order.
-    pub systems: Vec<SystemStats>,
+    /// Per system, in [`ParticleSystemRegistry`] order.
+    pub systems: Vec<ParticleSystemStats>,
     /// Milliseconds spent in each [`IpsSystems`] set in the last tick, in [`IpsSystems::ALL`]
     /// order.
     pub set_ms: [f64; 5],
@@ -80,7 +84,7 @@ pub struct IpsStats {
 
 impl IpsStats {
     /// The statistics of the system called `name`.
-    pub fn system(&self, name: &str) -> Option<&SystemStats> {
+    pub fn system(&self, name: &str) -> Option<&ParticleSystemStats> {
         self.systems.iter().find(|s| s.name == name)
     }
 
@@ -91,7 +95,7 @@ impl IpsStats {
 
     /// Whether every system balances.
     pub fn is_balanced(&self) -> bool {
-        self.systems.iter().all(SystemStats::is_balanced)
+        self.systems.iter().all(ParticleSystemStats::is_balanced)
     }
 
     /// Reactions of the rule called `name` since start.
@@ -253,7 +257,7 @@ fn finish_tick(
 /// `Apply` (last): copies the counters that the pools, detection and the rules own into
 /// [`IpsStats`]. Nothing in the simulation reads them back.
 fn update_stats(
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     pools: Query<&ParticlePool>,
     contacts: Option<Res<ContactSet>>,
     counts: Option<Res<ReactionCounts>>,
@@ -277,7 +281,7 @@ fn update_stats(
     }
     stats
         .systems
-        .resize_with(registry.len(), SystemStats::default);
+        .resize_with(registry.len(), ParticleSystemStats::default);
     for (entry, s) in registry.entries().iter().zip(stats.systems.iter_mut()) {
         if s.name != entry.name {
             s.name.clone_from(&entry.name);

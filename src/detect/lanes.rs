@@ -7,8 +7,8 @@
 
 use bevy::prelude::*;
 
-use super::contact::touching;
 use super::list::{Piece, Writer};
+use super::touching::touching;
 use super::window::{LANES, Side, each_row_window, each_window, scan_window};
 use crate::math::CellGeometry;
 

@@ -3,7 +3,7 @@
 //! pairs that the scan kernels store into directly, a vector of pairs at a time. A contact is
 //! written once and never copied: the rules read the pieces in place.
 
-use super::contact::ContactSink;
+use super::touching::ContactSink;
 use super::window::LANES;
 use crate::math::par::{chunk_count, each_chunk};
 

@@ -2,13 +2,14 @@
 //! ([`DetectionMethod`]) that find contacts ([`ContactSet`]) or serve cell counts.
 
 mod adaptive;
-mod contact;
-mod contacts;
+mod contact_set;
 mod exact;
 mod grid;
 mod lanes;
 mod list;
 mod naive;
+mod requests;
+mod touching;
 mod window;
 
 pub use crate::config::{DetectionMethod, MethodKind};
@@ -16,11 +17,12 @@ pub use crate::config::{DetectionMethod, MethodKind};
 #[doc(hidden)]
 pub use adaptive::AdaptiveCells;
 #[doc(hidden)]
-pub use contacts::find_contacts;
-pub(crate) use contacts::merge_requests;
-pub use contacts::{ContactRequests, ContactSet, PairContacts};
+pub use contact_set::find_contacts;
+pub use contact_set::{ContactSet, PairContacts};
 use grid::Order;
 pub use grid::ParticleGrid;
+pub use requests::ContactRequests;
+pub(crate) use requests::merge_requests;
 
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::ecs::system::SystemParam;
@@ -28,7 +30,7 @@ use bevy::prelude::*;
 
 use crate::config::IpsConfig;
 use crate::schedule::{IpsSystems, IpsTick, RuleSystems};
-use crate::sim::{CellKeying, ParticlePool, SystemRegistry};
+use crate::sim::{CellKeying, ParticlePool, ParticleSystemRegistry};
 
 /// Registers detection: the grid, its rebuild in `BuildGrid`, and contact finding at the start of
 /// `Interact`.
@@ -47,7 +49,7 @@ impl Plugin for DetectPlugin {
                 self.schedule,
                 (
                     build_grid.in_set(IpsSystems::BuildGrid),
-                    contacts::detect_contacts
+                    contact_set::detect_contacts
                         .in_set(IpsSystems::Interact)
                         .before(RuleSystems),
                 ),
@@ -65,7 +67,7 @@ struct GridInputs<'w> {
     exec: Option<Res<'w, crate::math::Execution>>,
     config: Res<'w, IpsConfig>,
     method: Res<'w, DetectionMethod>,
-    registry: Res<'w, SystemRegistry>,
+    registry: Res<'w, ParticleSystemRegistry>,
     tick: Res<'w, IpsTick>,
 }
 

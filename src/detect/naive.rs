@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 
-use super::contact::{ContactSink, touching};
+use super::touching::{ContactSink, touching};
 
 /// Every contacting pair between particles `a` (positions, sizes) and `b`. With `same` (a system
 /// against itself) each unordered pair `i < j` is reported once.

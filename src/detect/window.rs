@@ -2,8 +2,8 @@
 
 use bevy::prelude::*;
 
-use super::contact::touching;
 use super::list::Piece;
+use super::touching::touching;
 use crate::math::CellGeometry;
 
 /// Particles as the scan reads them: positions, extents (times `ext_scale` = radii) and the

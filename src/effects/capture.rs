@@ -12,8 +12,8 @@ use crate::effects::effect_to_ron;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::sim::{
-    Acceleration, ColorOverLife, Drag, EdgeBehavior, Emitter, OpacityOverLife, ParticleBlend,
-    ParticleLayer, ParticlePool, ParticleRotation, ParticleSystem, ParticleTemplate,
+    Acceleration, ColorOverLife, Drag, EdgeBehavior, Emitter, FieldDeposits, OpacityOverLife,
+    ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation, ParticleSystem, ParticleTemplate,
     ParticleTexture, Preset, SizeOverLife,
 };
 
@@ -44,6 +44,13 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
         .get_resource::<ReactionRules>()
         .map(|r| r.owned(effect).cloned().collect())
         .unwrap_or_default();
+    if let Some(fields) = world.get_resource::<crate::fields::Fields>() {
+        for f in &mut scene.fields {
+            if let Some(live) = fields.get(&f.name) {
+                *f = live.spec().clone();
+            }
+        }
+    }
     scene.collider_rules = world
         .get_resource::<ColliderRules>()
         .map(|r| r.owned(effect).cloned().collect())
@@ -95,6 +102,10 @@ fn preset_of(world: &World, effect: Entity, e: Entity) -> Option<Preset> {
         layer: world.get::<ParticleLayer>(e).copied(),
         rotation: world.get::<ParticleRotation>(e).copied(),
         emitter,
+        deposits: world
+            .get::<FieldDeposits>(e)
+            .map(|d| d.0.clone())
+            .unwrap_or_default(),
     })
 }
 

@@ -128,6 +128,7 @@ fn field_of(e: &IpsError) -> String {
         IpsError::UnknownSystem { context, .. } => context.clone(),
         IpsError::UnknownRule { .. } => "rules".into(),
         IpsError::DuplicateSystem { .. } => "systems".into(),
+        IpsError::InField { name, error } => format!("field '{name}': {}", field_of(error)),
     }
 }
 

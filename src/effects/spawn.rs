@@ -6,6 +6,7 @@ use bevy::prelude::*;
 use crate::config::IpsConfig;
 use crate::effects::EffectSpec;
 use crate::error::IpsError;
+use crate::fields::{FieldSpec, Fields};
 use crate::rules::ReactionRule;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
@@ -34,6 +35,10 @@ impl EffectSpec {
         self.cell_size = self.cell_size.map(|c| c * k);
         self.systems = self.systems.into_iter().map(|p| p.scaled(k)).collect();
         self.rules = self.rules.into_iter().map(|r| r.scaled(k)).collect();
+        for f in &mut self.fields {
+            f.cell_size = f.cell_size.map(|c| c * k);
+            f.conductivity *= k * k;
+        }
         for (c, t) in &mut self.colliders {
             *c = c.clone().scaled(k);
             t.translation *= k;
@@ -54,7 +59,11 @@ impl EffectSpec {
     /// [`ReactionRules`] and [`ColliderRules`] (which the command adds if the app has none).
     pub fn spawn(self, commands: &mut Commands) -> Vec<Entity> {
         let (rules, collider_rules) = (self.rules, self.collider_rules);
+        let fields = self.fields;
         commands.queue(move |world: &mut World| {
+            if let Err(e) = add_fields(world, fields) {
+                error!("{e} (the fields are left out)");
+            }
             world.get_resource_or_init::<ReactionRules>().extend(rules);
             let mut colliders = world.get_resource_or_init::<ColliderRules>();
             for r in collider_rules {
@@ -90,6 +99,7 @@ impl EffectSpec {
             .collect::<Result<Vec<_>, _>>()?;
         self.rules.iter().try_for_each(ReactionRule::validate)?;
         self.collider_rules.iter().try_for_each(|r| r.validate())?;
+        add_fields(world, self.fields)?;
         world
             .get_resource_or_init::<ReactionRules>()
             .extend(self.rules);
@@ -115,4 +125,24 @@ fn collider_bundle(
     t: Transform,
 ) -> (IpsCollider, Transform, GlobalTransform, SceneEntity) {
     (c, t, GlobalTransform::from(t), SceneEntity)
+}
+
+/// Adds `specs` to the world's [`Fields`] (made if the app has none, over the config's world),
+/// each at its ambient value, replacing a field of the same name. All or nothing.
+pub(crate) fn add_fields(world: &mut World, specs: Vec<FieldSpec>) -> Result<(), IpsError> {
+    if specs.is_empty() {
+        return Ok(());
+    }
+    let config = world
+        .get_resource::<IpsConfig>()
+        .cloned()
+        .unwrap_or_default();
+    let mut fields = world.get_resource::<Fields>().cloned().unwrap_or_default();
+    fields.set_world(config.bounds, config.cell_size)?;
+    for spec in specs {
+        fields.remove(&spec.name);
+        fields.add(spec)?;
+    }
+    world.insert_resource(fields);
+    Ok(())
 }

@@ -50,6 +50,15 @@ pub struct EffectSpec {
         serde(default, skip_serializing_if = "Vec::is_empty")
     )]
     pub uses: Vec<std::borrow::Cow<'static, str>>,
+    /// Fields the scene's systems deposit into and its rules read (added to [`Fields`] when
+    /// it spawns, at their ambient values, replacing fields of the same names).
+    ///
+    /// [`Fields`]: crate::fields::Fields
+    #[cfg_attr(
+        feature = "effects",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
+    pub fields: Vec<crate::fields::FieldSpec>,
 }
 
 impl EffectSpec {
@@ -102,6 +111,14 @@ impl EffectSpec {
         ];
         for (field, n, max) in counts {
             crate::error::at_most(field, n as f64, max as f64)?;
+        }
+        crate::error::at_most(
+            "fields",
+            self.fields.len() as f64,
+            crate::fields::MAX_FIELDS as f64,
+        )?;
+        for f in &self.fields {
+            f.validate()?;
         }
         let mut names: Vec<&str> = Vec::new();
         for p in &self.systems {

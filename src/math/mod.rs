@@ -3,13 +3,13 @@
 //! of the hot loops ([`simd`]) and the ordered parallel-chunk helpers ([`par`]) and the counting sort ([`counting`]). It imports nothing of the
 //! crate.
 
-mod cells;
 pub mod counting;
 mod exec;
+mod geometry;
 pub mod par;
 pub mod rng;
 pub mod simd;
 
-pub(crate) use cells::keys_into;
-pub use cells::{CellGeometry, MAX_AXIS_CELLS, MAX_CELLS};
 pub use exec::Execution;
+pub(crate) use geometry::keys_into;
+pub use geometry::{CellGeometry, MAX_AXIS_CELLS, MAX_CELLS};

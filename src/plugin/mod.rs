@@ -10,6 +10,7 @@ pub use headless::{headless_app, headless_app_on_threads, run_ticks};
 
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::detect::DetectPlugin;
+use crate::fields::FieldsPlugin;
 use crate::rules::RulesPlugin;
 use crate::schedule::SchedulePlugin;
 use crate::sim::SimPlugin;
@@ -24,7 +25,7 @@ use crate::stats::StatsPlugin;
 ///
 /// | set | system | what it does |
 /// |---|---|---|
-/// | `Emit` | `update_registry` | refreshes [`SystemRegistry`](crate::sim::SystemRegistry) |
+/// | `Emit` | `update_registry` | refreshes [`ParticleSystemRegistry`](crate::sim::ParticleSystemRegistry) |
 /// | `Emit` | `emit_particles` | every [`Emitter`](crate::sim::Emitter) emits into its pool |
 /// | `Integrate` | `integrate_particles` | motion, ageing, deaths by age / bounds / invalid |
 /// | `BuildGrid` | `build_grid` | rebuilds [`ParticleGrid`](crate::detect::ParticleGrid) (skipped under `Independent`; its counts wait for a reader except under `Grid` and `Probabilistic`) |
@@ -169,6 +170,7 @@ impl Plugin for IpsPlugin {
             .register_type::<IpsConfig>()
             .add_plugins((
                 SchedulePlugin { schedule },
+                FieldsPlugin { schedule },
                 SimPlugin { schedule },
                 DetectPlugin { schedule },
                 RulesPlugin { schedule },

@@ -15,7 +15,7 @@ use crate::math::Execution;
 use crate::math::par::for_chunks_mut;
 use crate::sim::{
     ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
-    ParticleTexture, SizeOverLife, SpawnOrderScratch, SystemRegistry,
+    ParticleSystemRegistry, ParticleTexture, SizeOverLife, SpawnOrderScratch,
 };
 
 /// One particle as the GPU sees it: 20 bytes.
@@ -115,7 +115,7 @@ pub struct SystemLook {
 }
 
 /// Copies every pool into [`ExtractedParticles`], with the curves over life, images and
-/// rotation applied: systems by their layer's z (stable, so [`SystemRegistry`] order, which is
+/// rotation applied: systems by their layer's z (stable, so [`ParticleSystemRegistry`] order, which is
 /// draw order, within a layer), one [`DrawGroup`] per run of systems with the same z, render
 /// layers and blend state. Within a system, particles go in spawn order (oldest first,
 /// [`ParticlePool::spawn_order_into`]), so the grid's re-sorting of the pools never changes
@@ -141,7 +141,7 @@ pub fn extract_particles(
 /// What the extraction reads of the main world.
 #[derive(SystemParam)]
 pub struct MainWorld<'w, 's> {
-    registry: Extract<'w, 's, Option<Res<'static, SystemRegistry>>>,
+    registry: Extract<'w, 's, Option<Res<'static, ParticleSystemRegistry>>>,
     settings: Extract<'w, 's, Option<Res<'static, ParticleRenderSettings>>>,
     fixed: Extract<'w, 's, Option<Res<'static, Time<Fixed>>>>,
     images: Extract<'w, 's, Option<Res<'static, ImageLayers>>>,
@@ -152,7 +152,7 @@ pub struct MainWorld<'w, 's> {
 /// What the extraction reads, however it is reached (the render world's `Extract`, or a world
 /// directly).
 struct Source<'a, 'w, 's> {
-    registry: Option<&'a SystemRegistry>,
+    registry: Option<&'a ParticleSystemRegistry>,
     settings: Option<&'a ParticleRenderSettings>,
     fixed: Option<&'a Time<Fixed>>,
     images: Option<&'a ImageLayers>,
@@ -161,7 +161,7 @@ struct Source<'a, 'w, 's> {
 
 /// The main world's parts, as [`extract_particles`] reads them.
 type WorldParts = (
-    Option<Res<'static, SystemRegistry>>,
+    Option<Res<'static, ParticleSystemRegistry>>,
     Option<Res<'static, ParticleRenderSettings>>,
     Option<Res<'static, Time<Fixed>>>,
     Option<Res<'static, ImageLayers>>,

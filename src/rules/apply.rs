@@ -4,12 +4,12 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use rand::rngs::Xoshiro256PlusPlus;
 
-use super::buffer::{Effect, Notice, Reaction, ReactionBuffer, RuleId};
+use super::buffer::{Notice, Reaction, ReactionBuffer, ReactionEffect, RuleId};
 use super::counts::{ReactionCounts, RuleMemory};
 use crate::config::IpsConfig;
 use crate::math::rng::stream_rng;
 use crate::schedule::IpsTick;
-use crate::sim::{DeathCause, ParticlePool, ParticleTemplate, SystemRegistry};
+use crate::sim::{DeathCause, ParticlePool, ParticleSystemRegistry, ParticleTemplate};
 
 /// A particle to create: a transformation's product or a free spawn. Spawns are made in the
 /// order of [`sort_key`](Self::sort_key).
@@ -132,7 +132,7 @@ pub(crate) fn apply_reactions(
 pub(crate) struct ApplyWorld<'w, 's> {
     config: Res<'w, IpsConfig>,
     tick: Res<'w, IpsTick>,
-    registry: Res<'w, SystemRegistry>,
+    registry: Res<'w, ParticleSystemRegistry>,
     pools: Pools<'w, 's>,
 }
 
@@ -187,8 +187,8 @@ fn queue_free_spawns(
 /// The total order of a tick's reactions: by particle, then rule rank, then effect.
 fn reaction_key(r: &Reaction, rank: u32) -> (usize, u32, u32, u8, u32, Option<usize>) {
     let (tag, amount, into) = match r.effect {
-        Effect::Kill { into } => (0u8, 0u32, into),
-        Effect::LoseLife { amount, into } => (1, amount.to_bits(), into),
+        ReactionEffect::Kill { into } => (0u8, 0u32, into),
+        ReactionEffect::LoseLife { amount, into } => (1, amount.to_bits(), into),
     };
     (r.system, r.index, rank, tag, amount, into)
 }
@@ -204,7 +204,7 @@ struct Tell<'a> {
 /// from every pool.
 fn apply_effects(
     list: &[Reaction],
-    registry: &SystemRegistry,
+    registry: &ParticleSystemRegistry,
     pools: &mut Pools,
     scratch: &mut ApplyScratch,
     rank: &impl Fn(RuleId) -> u32,
@@ -281,8 +281,8 @@ fn particle_outcome(
     }
     // The group is sorted by (rank, effect): a kill of the first rule comes before its losses.
     match first.effect {
-        Effect::Kill { into } => Some((first.rule, into)),
-        Effect::LoseLife { amount, into } => {
+        ReactionEffect::Kill { into } => Some((first.rule, into)),
+        ReactionEffect::LoseLife { amount, into } => {
             *life -= amount.max(0.0);
             (*life <= 0.0).then_some((first.rule, into))
         }
@@ -293,7 +293,7 @@ fn particle_outcome(
 /// stream keyed by (seed, tick) and the target.
 fn spawn_pending(
     spawns: &mut [PendingSpawn],
-    registry: &SystemRegistry,
+    registry: &ParticleSystemRegistry,
     pools: &mut Pools,
     (seed, tick_key): (u64, u64),
 ) {
@@ -319,9 +319,9 @@ fn spawn_pending(
 #[cfg(test)]
 mod tests {
     use super::{ApplyScratch, particle_outcome};
-    use crate::rules::buffer::{Effect, Reaction, RuleId};
+    use crate::rules::buffer::{Reaction, ReactionEffect, RuleId};
 
-    fn reaction(rule: u16, effect: Effect) -> Reaction {
+    fn reaction(rule: u16, effect: ReactionEffect) -> Reaction {
         Reaction {
             system: 0,
             index: 0,
@@ -339,7 +339,7 @@ mod tests {
     }
 
     fn lose(rule: u16, amount: f32, into: Option<usize>) -> Reaction {
-        reaction(rule, Effect::LoseLife { amount, into })
+        reaction(rule, ReactionEffect::LoseLife { amount, into })
     }
 
     #[test]
@@ -347,7 +347,7 @@ mod tests {
         // A life loss ranked first beats a later kill.
         let group = [
             lose(1, 0.5, None),
-            reaction(2, Effect::Kill { into: Some(1) }),
+            reaction(2, ReactionEffect::Kill { into: Some(1) }),
             lose(3, 5.0, None),
         ];
         let (mut life, mut s) = (2.0, scratch(4));
@@ -356,7 +356,7 @@ mod tests {
         assert_eq!(s.applied, [0, 1, 0, 0], "only the winning rule reacted");
         // A kill ranked first: no life is lost.
         let group = [
-            reaction(2, Effect::Kill { into: Some(1) }),
+            reaction(2, ReactionEffect::Kill { into: Some(1) }),
             lose(4, 5.0, None),
         ];
         let (mut life, mut s) = (10.0, scratch(5));
@@ -384,7 +384,7 @@ mod tests {
 
     #[test]
     fn a_pair_partner_is_applied_but_not_counted() {
-        let mut partner = reaction(0, Effect::Kill { into: None });
+        let mut partner = reaction(0, ReactionEffect::Kill { into: None });
         partner.pair_partner = true;
         let (mut life, mut s) = (1.0, scratch(1));
         assert!(particle_outcome(&[partner], &mut life, &mut s).is_some());

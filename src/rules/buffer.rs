@@ -14,7 +14,7 @@ impl RuleId {
 
 /// What a reaction does to one particle.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Effect {
+pub enum ReactionEffect {
     /// It dies; with `into`, a particle of that system (registry index) appears in its place.
     Kill {
         /// The system it turns into.
@@ -39,7 +39,7 @@ pub struct Reaction {
     /// The rule that caused it.
     pub rule: RuleId,
     /// What happens.
-    pub effect: Effect,
+    pub effect: ReactionEffect,
     /// The partner side of a consuming pair: applied like any reaction, but the rule's reaction
     /// is counted once, on the subject's side.
     pub pair_partner: bool,
@@ -119,7 +119,7 @@ impl ReactionBuffer {
         let before = self.reactions.len() + self.spawns.len();
         self.reactions.retain(|r| {
             let into = match r.effect {
-                Effect::Kill { into } | Effect::LoseLife { into, .. } => into,
+                ReactionEffect::Kill { into } | ReactionEffect::LoseLife { into, .. } => into,
             };
             r.system < systems && good_rule(r.rule) && good_into(into)
         });
@@ -165,12 +165,17 @@ impl ReactionBuffer {
 
     /// Particle `index` of `system` dies.
     pub fn kill(&mut self, system: usize, index: u32, rule: RuleId) {
-        self.push(system, index, rule, Effect::Kill { into: None });
+        self.push(system, index, rule, ReactionEffect::Kill { into: None });
     }
 
     /// Particle `index` of `system` dies and a particle of `into` appears at its position.
     pub fn turn_into(&mut self, system: usize, index: u32, into: usize, rule: RuleId) {
-        self.push(system, index, rule, Effect::Kill { into: Some(into) });
+        self.push(
+            system,
+            index,
+            rule,
+            ReactionEffect::Kill { into: Some(into) },
+        );
     }
 
     /// Particle `index` of `system` loses `amount` seconds of life (turning into `into` at 0).
@@ -182,11 +187,16 @@ impl ReactionBuffer {
         into: Option<usize>,
         rule: RuleId,
     ) {
-        self.push(system, index, rule, Effect::LoseLife { amount, into });
+        self.push(
+            system,
+            index,
+            rule,
+            ReactionEffect::LoseLife { amount, into },
+        );
     }
 
     /// Queues one reaction.
-    pub fn push(&mut self, system: usize, index: u32, rule: RuleId, effect: Effect) {
+    pub fn push(&mut self, system: usize, index: u32, rule: RuleId, effect: ReactionEffect) {
         self.reactions.push(Reaction {
             system,
             index,
@@ -197,7 +207,13 @@ impl ReactionBuffer {
     }
 
     /// Queues the partner side of a consuming pair (not counted as a reaction of its own).
-    pub(crate) fn push_partner(&mut self, system: usize, index: u32, rule: RuleId, effect: Effect) {
+    pub(crate) fn push_partner(
+        &mut self,
+        system: usize,
+        index: u32,
+        rule: RuleId,
+        effect: ReactionEffect,
+    ) {
         self.reactions.push(Reaction {
             system,
             index,

@@ -4,19 +4,20 @@
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
-use super::buffer::{Effect, ReactionBuffer, RuleId};
+use super::buffer::{ReactionBuffer, ReactionEffect, RuleId};
 use super::counts::RuleMemory;
 use super::draws::{count_triggers, draw_triggers};
-use super::field::TriggerField;
 use super::matching::{Candidate, Claims, match_pairs};
-use super::rule::{LifeLoss, Trigger};
-use super::rules::{ReactionRules, ResolvedEffect, ResolvedRule};
+use super::probability::TriggerField;
+use super::ranked::{ReactionRules, ResolvedEffect, ResolvedRule};
+use super::{LifeLoss, Trigger};
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::detect::{ContactRequests, ContactSet, ParticleGrid};
+use crate::fields::{Fields, ScalarField};
 use crate::math::Execution;
 use crate::math::rng::CounterRng;
 use crate::schedule::IpsTick;
-use crate::sim::{ParticlePool, SystemRegistry};
+use crate::sim::{ParticlePool, ParticleSystemRegistry};
 
 /// Scratch kept between ticks so that rules allocate nothing once warm.
 #[derive(Default)]
@@ -44,7 +45,7 @@ impl RuleScratch {
 /// the contact rules need, and registers the rule names in the buffer.
 pub(crate) fn prepare_rules(
     method: Res<DetectionMethod>,
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     mut rules: ResMut<ReactionRules>,
     mut requests: ResMut<ContactRequests>,
     mut buffer: ResMut<ReactionBuffer>,
@@ -99,11 +100,12 @@ pub(crate) struct RuleInputs<'w, 's> {
     tick: Res<'w, IpsTick>,
     time: Res<'w, Time>,
     method: Res<'w, DetectionMethod>,
-    registry: Res<'w, SystemRegistry>,
+    registry: Res<'w, ParticleSystemRegistry>,
     grid: Res<'w, ParticleGrid>,
     contacts: Res<'w, ContactSet>,
     rules: Res<'w, ReactionRules>,
     pools: Query<'w, 's, &'static ParticlePool>,
+    fields: Option<Res<'w, Fields>>,
 }
 
 impl RuleInputs<'_, '_> {
@@ -160,6 +162,23 @@ pub(crate) fn run_builtin_rules(
                     let salt = 0x5255_4c45_0000 + id as u64;
                     let rng = CounterRng::new(inputs.config.seed, inputs.tick.0, salt);
                     run.probability(&rng, &inputs.grid, scratch, &mut buffer);
+                }
+                Trigger::Field {
+                    field,
+                    above,
+                    below,
+                    per_second,
+                } => {
+                    let fields = inputs.fields.as_deref();
+                    let Some(field) = fields.and_then(|f| f.get(field)) else {
+                        continue;
+                    };
+                    let dt = inputs.time.delta_secs_f64();
+                    let p = (1.0 - (-(*per_second as f64) * dt).exp()) as f32;
+                    let salt = 0x4649_454c_0000 + id as u64;
+                    let rng = CounterRng::new(inputs.config.seed, inputs.tick.0, salt);
+                    let window = (*above, *below);
+                    run.field(field, window, (p, &rng), scratch, &mut buffer);
                 }
             }
         }
@@ -243,6 +262,42 @@ impl RuleRun<'_> {
                 }
             }
         });
+    }
+
+    /// A field trigger: each subject particle where the field is within `(above, below)` draws
+    /// by its spawn serial against the per-tick probability `p`.
+    fn field(
+        &self,
+        field: &ScalarField,
+        (above, below): (Option<f32>, Option<f32>),
+        (p, rng): (f32, &CounterRng),
+        scratch: &mut RuleScratch,
+        buffer: &mut ReactionBuffer,
+    ) {
+        let (r, rid, subject) = (self.r, self.id, self.subject);
+        let changes = r.effect.changes();
+        for (i, (&x, &id)) in subject.positions().iter().zip(subject.ids()).enumerate() {
+            let v = field.sample(x);
+            if above.is_some_and(|a| v <= a) || below.is_some_and(|b| v >= b) {
+                continue;
+            }
+            if rng.uniform(id) >= p {
+                continue;
+            }
+            let i = i as u32;
+            if !changes {
+                buffer.detected(rid);
+                if self.notify {
+                    buffer.notice(rid, r.subject, x);
+                }
+                continue;
+            }
+            if scratch.claims.take(r.subject, i)
+                && let Some(e) = effect_of(&r.effect, subject, i, p)
+            {
+                buffer.push(r.subject, i, rid, e);
+            }
+        }
     }
 
     /// A probabilistic trigger: each subject particle draws by its spawn serial against the
@@ -357,9 +412,14 @@ fn marked(marks: &[u64]) -> impl Iterator<Item = u32> + '_ {
 
 /// What `effect` does to particle `i` of `pool`, `p` being the trigger's probability per
 /// reference tick (1 for contacts); `None` for a detect-only effect.
-fn effect_of(effect: &ResolvedEffect, pool: &ParticlePool, i: u32, p: f32) -> Option<Effect> {
+fn effect_of(
+    effect: &ResolvedEffect,
+    pool: &ParticlePool,
+    i: u32,
+    p: f32,
+) -> Option<ReactionEffect> {
     if effect.kill {
-        return Some(Effect::Kill { into: effect.into });
+        return Some(ReactionEffect::Kill { into: effect.into });
     }
     let loss = effect.lose?;
     let lifetime = pool.lifetimes()[i as usize];
@@ -368,7 +428,7 @@ fn effect_of(effect: &ResolvedEffect, pool: &ParticlePool, i: u32, p: f32) -> Op
         LifeLoss::FractionOfLifetime(f) => f * lifetime,
         LifeLoss::ProbabilityTimesLifetime => p * lifetime,
     };
-    Some(Effect::LoseLife {
+    Some(ReactionEffect::LoseLife {
         amount,
         into: effect.into,
     })

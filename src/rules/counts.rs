@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 
-use crate::sim::SystemRegistry;
+use crate::sim::ParticleSystemRegistry;
 
 /// Reactions of one rule.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -48,7 +48,7 @@ impl ReactionCounts {
         names: &[String],
         applied: &[u64],
         transforms: &[(usize, usize)],
-        registry: &SystemRegistry,
+        registry: &ParticleSystemRegistry,
     ) {
         for r in &mut self.reactions {
             r.last = 0;

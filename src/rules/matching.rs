@@ -1,7 +1,7 @@
 //! Who reacts this tick: the [`Claims`] that make a particle react to one rule only, and the
 //! one-to-one matching of consuming rules over the tick's contact pairs.
 
-use super::rules::ResolvedRule;
+use super::ranked::ResolvedRule;
 use crate::detect::ContactSet;
 use crate::sim::ParticlePool;
 

@@ -16,7 +16,7 @@
 //!
 //! /// Rain puts out fire, but only below y = 0.
 //! fn rain_douses_low_fire(
-//!     registry: Res<SystemRegistry>,
+//!     registry: Res<ParticleSystemRegistry>,
 //!     contacts: Res<ContactSet>,
 //!     pools: Query<&ParticlePool>,
 //!     mut buffer: ResMut<ReactionBuffer>,
@@ -46,22 +46,26 @@ mod builtin;
 pub mod colliders;
 mod counts;
 mod draws;
-mod field;
 mod matching;
 mod notify;
 mod owned;
-mod rule;
-#[allow(clippy::module_inception)]
-mod rules;
+mod probability;
+mod ranked;
+mod reaction;
+mod trigger;
 
-pub use buffer::{Effect, FreeSpawn, Reaction, ReactionBuffer, RuleId};
+pub use buffer::{FreeSpawn, Reaction, ReactionBuffer, ReactionEffect, RuleId};
+
+/// The old name of [`ReactionEffect`] ("effect" alone names an effect file's `IpsEffect`).
+#[deprecated(note = "renamed `ReactionEffect`")]
+pub type Effect = ReactionEffect;
 pub use counts::{ReactionCounts, RuleMemory, RuleStats, TransformStats};
 pub use notify::{IpsReaction, IpsReactionEvent};
-pub use rule::{
-    Kernel, KernelTap, LifeLoss, MAX_KERNEL_OFFSET, MAX_KERNEL_TAPS, MAX_PARTNERS, Outcome,
-    ReactionRule, THESIS_HZ, Trigger,
+pub use ranked::ReactionRules;
+pub use reaction::{LifeLoss, Outcome, ReactionRule};
+pub use trigger::{
+    Kernel, KernelTap, MAX_KERNEL_OFFSET, MAX_KERNEL_TAPS, MAX_PARTNERS, THESIS_HZ, Trigger,
 };
-pub use rules::ReactionRules;
 
 #[doc(no_inline)]
 pub use crate::detect::{ContactRequests, ContactSet, ParticleGrid};

@@ -7,9 +7,9 @@ use std::sync::Arc;
 use bevy::prelude::*;
 
 use super::buffer::{Notice, ReactionBuffer, RuleId};
-use super::rules::ReactionRules;
+use super::ranked::ReactionRules;
 use crate::schedule::IpsTick;
-use crate::sim::SystemRegistry;
+use crate::sim::ParticleSystemRegistry;
 
 /// One reaction of a rule that notifies, sent in `Apply` of the tick it happened in: read it
 /// with a `MessageReader<IpsReaction>` in any schedule (Bevy keeps the messages of fixed ticks
@@ -56,7 +56,7 @@ pub(crate) struct Told {
 /// `Apply`, after the reactions: the tick's notices become messages and observer events.
 pub(crate) fn tell_reactions(
     tick: Res<IpsTick>,
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     rules: Res<ReactionRules>,
     mut buffer: ResMut<ReactionBuffer>,
     mut told: Local<Told>,

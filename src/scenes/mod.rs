@@ -9,6 +9,7 @@
 mod active;
 mod chemistry;
 mod demo;
+pub mod heat;
 pub mod shelter;
 
 pub use active::{ActiveScene, reset_active_scene};
@@ -58,6 +59,7 @@ pub const SCENES: &[(&str, SceneFn)] = &[
     ("random_emissions3", |p| EffectSpec::random_emissions(3, p)),
     ("fire_and_rain", EffectSpec::fire_and_rain),
     ("fire_and_snow", EffectSpec::fire_and_snow),
+    ("fire_and_snow_heat", EffectSpec::fire_and_snow_heat),
     ("shelter", EffectSpec::shelter),
     ("demo", EffectSpec::demo),
 ];

@@ -69,6 +69,7 @@ impl EffectSpec {
             cell_size: Some(crate::config::THESIS_CELL_SIZE),
             method: None,
             uses: Vec::new(),
+            fields: Vec::new(),
         }
         .scaled(SHELTER_UNITS)
     }

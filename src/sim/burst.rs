@@ -7,7 +7,7 @@ use bevy::prelude::*;
 
 use super::emitter::{EmitterShape, name_key};
 use super::pool::{OverflowPolicy, ParticlePool};
-use super::registry::SystemRegistry;
+use super::registry::ParticleSystemRegistry;
 use super::template::ParticleTemplate;
 use crate::config::IpsConfig;
 use crate::error::{IpsError, finite};
@@ -146,7 +146,7 @@ impl IpsCommandsExt for Commands<'_, '_> {
 pub(crate) fn emit_bursts(
     config: Res<IpsConfig>,
     tick: Res<IpsTick>,
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     mut queue: ResMut<BurstQueue>,
     mut pools: Query<(&mut ParticlePool, &ParticleTemplate)>,
 ) {

@@ -2,7 +2,6 @@
 //! [`EmitsInto`] relationship. Several emitters may feed one system.
 
 use bevy::prelude::*;
-use rand::RngExt;
 use rand::rngs::Xoshiro256PlusPlus;
 
 use super::pool::{OverflowPolicy, ParticlePool};
@@ -12,6 +11,9 @@ use crate::config::IpsConfig;
 use crate::error::{IpsError, at_most, finite, non_negative};
 use crate::math::rng::stream_rng;
 use crate::schedule::IpsTick;
+
+mod shape;
+pub use shape::EmitterShape;
 
 /// Marks an emitter entity to despawn once its queued burst has been emitted (or dropped): a
 /// one-shot emitter ([`Emitter::one_shot`]). Its random stream is keyed by the tick too, so two
@@ -34,48 +36,6 @@ impl Emitters {
     /// The emitter entities.
     pub fn entities(&self) -> &[Entity] {
         &self.0
-    }
-}
-
-/// Where, relative to the emitter's position (its `Transform`, under its parent's
-/// `GlobalTransform` if it has one), new particles appear.
-#[derive(Debug, Clone, Copy, PartialEq, Reflect)]
-#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
-pub enum EmitterShape {
-    /// At the emitter, offset by `U(-spread, spread)` per axis.
-    Point {
-        /// Half-extent of the rectangular spread per axis.
-        spread: Vec2,
-    },
-    /// Uniformly along the segment from `start` to `end` (offsets from the emitter).
-    Line {
-        /// One end.
-        start: Vec2,
-        /// The other end.
-        end: Vec2,
-    },
-    /// Uniformly inside the rectangle `±half_extents` around the emitter.
-    Rect {
-        /// Half-extents.
-        half_extents: Vec2,
-    },
-}
-
-impl EmitterShape {
-    /// Draws an offset from the emitter's position.
-    pub fn sample(&self, rng: &mut impl rand::Rng) -> Vec2 {
-        let sym = |rng: &mut dyn FnMut() -> f32, h: f32| (2.0 * rng() - 1.0) * h;
-        let mut u = || rng.random::<f32>();
-        match *self {
-            EmitterShape::Point { spread } => {
-                Vec2::new(sym(&mut u, spread.x), sym(&mut u, spread.y))
-            }
-            EmitterShape::Rect { half_extents } => {
-                Vec2::new(sym(&mut u, half_extents.x), sym(&mut u, half_extents.y))
-            }
-            EmitterShape::Line { start, end } => start.lerp(end, u()),
-        }
     }
 }
 

@@ -7,7 +7,7 @@ use bevy::prelude::*;
 use core::hash::BuildHasher;
 
 use super::pool::ParticlePool;
-use super::registry::SystemRegistry;
+use super::registry::ParticleSystemRegistry;
 use crate::schedule::IpsTick;
 
 /// Hashes the tick and every pool's exact bits (positions, velocities, sizes, lives, colours,
@@ -18,7 +18,7 @@ pub fn state_hash(world: &mut World) -> u64 {
     let tick = world.get_resource::<IpsTick>().map_or(0, |t| t.0);
     hasher.write_u64(tick);
     let entities: Vec<(Entity, String)> = world
-        .get_resource::<SystemRegistry>()
+        .get_resource::<ParticleSystemRegistry>()
         .map(|r| {
             r.entries()
                 .iter()
@@ -31,6 +31,10 @@ pub fn state_hash(world: &mut World) -> u64 {
         if let Some(pool) = world.get::<ParticlePool>(entity) {
             pool.hash_into(&mut hasher);
         }
+    }
+    // Nothing when there are no fields: an app without them hashes as before they existed.
+    if let Some(fields) = world.get_resource::<crate::fields::Fields>() {
+        fields.hash_into(&mut hasher);
     }
     hasher.finish()
 }

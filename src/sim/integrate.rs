@@ -4,7 +4,7 @@
 use bevy::prelude::*;
 use bevy::tasks::ParallelSliceMut;
 
-use super::cells::CellKeying;
+use super::cell_keys::CellKeying;
 use super::pool::{DeathCause, ParticlePool};
 use super::system::{Acceleration, Drag, EdgeBehavior};
 use crate::config::IpsConfig;

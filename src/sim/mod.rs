@@ -3,7 +3,8 @@
 //! detection.
 
 mod burst;
-mod cells;
+mod cell_keys;
+mod deposit;
 mod emitter;
 mod hash;
 mod integrate;
@@ -18,7 +19,8 @@ mod template;
 mod units;
 
 pub use burst::{BurstQueue, IpsBurst, IpsCommandsExt};
-pub use cells::CellKeying;
+pub use cell_keys::CellKeying;
+pub use deposit::{FieldDeposit, FieldDeposits};
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
@@ -32,7 +34,11 @@ pub use pool::{
     SpawnResult,
 };
 pub use preset::Preset;
-pub use registry::{RegistryEntry, SystemRegistry};
+pub use registry::{ParticleSystemRegistry, RegistryEntry};
+
+/// The old name of [`ParticleSystemRegistry`] ("system" alone also names Bevy's systems).
+#[deprecated(note = "renamed `ParticleSystemRegistry`")]
+pub type SystemRegistry = ParticleSystemRegistry;
 pub use system::{Acceleration, Drag, EdgeBehavior, ParticleSystem};
 pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8};
 pub use units::check_scale;
@@ -40,6 +46,7 @@ pub use units::check_scale;
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
+use crate::fields::FieldSystems;
 use crate::schedule::IpsSystems;
 
 /// Registers the simulation systems: the registry refresh and emission in `Emit`, integration in
@@ -57,7 +64,7 @@ impl Plugin for SimPlugin {
             .cloned()
             .unwrap_or_default();
         app.insert_resource(crate::config::LastGoodConfig(config))
-            .init_resource::<SystemRegistry>()
+            .init_resource::<ParticleSystemRegistry>()
             .init_resource::<CellKeying>()
             .init_resource::<BurstQueue>()
             .register_type::<OneShot>()
@@ -74,6 +81,7 @@ impl Plugin for SimPlugin {
             .register_type::<ParticleTemplate>()
             .register_type::<Acceleration>()
             .register_type::<Drag>()
+            .register_type::<FieldDeposits>()
             .register_type::<EdgeBehavior>()
             .add_systems(
                 self.schedule,
@@ -88,7 +96,10 @@ impl Plugin for SimPlugin {
                     )
                         .chain()
                         .in_set(IpsSystems::Emit),
-                    integrate::integrate_particles.in_set(IpsSystems::Integrate),
+                    integrate::integrate_particles
+                        .in_set(IpsSystems::Integrate)
+                        .before(FieldSystems::Deposit),
+                    deposit::deposit_into_fields.in_set(FieldSystems::Deposit),
                 ),
             );
     }

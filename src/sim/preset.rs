@@ -3,6 +3,7 @@
 
 use bevy::prelude::*;
 
+use super::deposit::{FieldDeposit, FieldDeposits};
 use super::emitter::{EmitsInto, Emitter};
 use super::look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
 use super::over_life::{ColorOverLife, OpacityOverLife, SizeOverLife};
@@ -46,6 +47,9 @@ pub struct Preset {
     pub rotation: Option<ParticleRotation>,
     /// An emitter and its position, if any.
     pub emitter: Option<(Emitter, Vec2)>,
+    /// The fields its particles deposit into ([`FieldDeposits`]).
+    #[cfg_attr(feature = "effects", serde(skip_serializing_if = "Vec::is_empty"))]
+    pub deposits: Vec<FieldDeposit>,
 }
 
 /// A system called "particles" with a pool of 1000 and everything else as [`Preset::new`] sets
@@ -75,7 +79,15 @@ impl Preset {
             layer: None,
             rotation: None,
             emitter: None,
+            deposits: Vec::new(),
         }
+    }
+
+    /// Each live particle adds `per_second` to field `field` every second (builder style; see
+    /// [`FieldDeposit`]).
+    pub fn with_deposit(mut self, field: impl Into<String>, per_second: f32) -> Self {
+        self.deposits.push(FieldDeposit::new(field, per_second));
+        self
     }
 
     /// Draws the system at `z` among the game's 2D items ([`ParticleLayer`], builder style).
@@ -175,6 +187,9 @@ impl Preset {
         if let Some(z) = self.layer {
             crate::error::finite("ParticleLayer::z", z.z as f64)?;
         }
+        for d in &self.deposits {
+            d.validate()?;
+        }
         if let Some((e, pos)) = &self.emitter {
             e.validate()?;
             crate::error::finite("Preset::emitter position", pos.x as f64)?;
@@ -228,6 +243,9 @@ impl Preset {
         }
         if let Some(r) = self.rotation {
             e.insert(r);
+        }
+        if !self.deposits.is_empty() {
+            e.insert(FieldDeposits(self.deposits));
         }
         let id = e.id();
         if let Some((emitter, pos)) = self.emitter {

@@ -1,4 +1,4 @@
-//! [`SystemRegistry`]: the particle systems in a stable order, with a dense index each.
+//! [`ParticleSystemRegistry`]: the particle systems in a stable order, with a dense index each.
 
 use bevy::prelude::*;
 
@@ -20,13 +20,13 @@ pub struct RegistryEntry {
 /// that the grid, the rules and the statistics use. Rebuilt at the start of `Emit` whenever a
 /// [`ParticleSystem`] is added, changed or removed.
 #[derive(Resource, Debug, Default, Clone)]
-pub struct SystemRegistry {
+pub struct ParticleSystemRegistry {
     entries: Vec<RegistryEntry>,
     generation: u64,
     duplicates: Vec<String>,
 }
 
-impl SystemRegistry {
+impl ParticleSystemRegistry {
     /// Number of systems.
     pub fn len(&self) -> usize {
         self.entries.len()
@@ -98,7 +98,7 @@ pub(crate) fn update_registry(
     changed: Query<(), Changed<ParticleSystem>>,
     mut removed: RemovedComponents<ParticleSystem>,
     all: Query<(Entity, &ParticleSystem)>,
-    mut registry: ResMut<SystemRegistry>,
+    mut registry: ResMut<ParticleSystemRegistry>,
 ) {
     let removed_any = removed.read().count() > 0;
     if changed.is_empty() && !removed_any {

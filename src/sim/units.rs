@@ -81,6 +81,10 @@ impl Preset {
         self.template = self.template.scaled(k);
         self.acceleration = self.acceleration.map(|a| Acceleration(a.0 * k));
         self.emitter = self.emitter.map(|(e, at)| (e.scaled(k), at * k));
+        // A deposit is an amount over an area: k² times as much in units k times smaller.
+        for d in &mut self.deposits {
+            d.per_second *= k * k;
+        }
         self
     }
 }

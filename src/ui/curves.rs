@@ -5,7 +5,7 @@ use bevy::prelude::*;
 use bevy_egui::egui;
 
 use super::panel::PanelState;
-use super::systems::write_checked;
+use super::particle_systems::write_checked;
 use super::widgets;
 use crate::sim::{OpacityOverLife, ParticleLayer, ParticleRotation, ParticleSystem, SizeOverLife};
 

@@ -5,7 +5,7 @@ use bevy::prelude::*;
 use bevy_egui::egui;
 
 use super::panel::PanelState;
-use super::systems::{Scale, finite_vec};
+use super::particle_systems::{Scale, finite_vec};
 use super::widgets;
 use crate::sim::{Emitter, EmitterShape, Emitters};
 

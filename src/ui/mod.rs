@@ -39,8 +39,8 @@ mod effects;
 mod emitters;
 mod figures;
 mod panel;
+mod particle_systems;
 mod rules;
-mod systems;
 mod widgets;
 
 pub use figures::PanelFigures;

@@ -5,7 +5,7 @@ use bevy::prelude::*;
 use bevy_egui::{EguiContext, PrimaryEguiContext, egui};
 
 use super::figures::{PLOT_FRAMES, PanelFigures};
-use super::{rules, systems, widgets};
+use super::{particle_systems, rules, widgets};
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::error::IpsError;
 use crate::scenes::{ActiveScene, reset_active_scene};
@@ -79,7 +79,7 @@ pub fn tuning_ui(ui: &mut egui::Ui, world: &mut World) {
         super::effects::effect_sections(ui, world, &mut state);
         world_controls(ui, world, &mut state);
         ui.separator();
-        systems::system_sections(ui, world, &mut state);
+        particle_systems::system_sections(ui, world, &mut state);
         ui.separator();
         rules::rule_sections(ui, world, &mut state);
         super::colliders::collider_sections(ui, world, &mut state);

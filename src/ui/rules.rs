@@ -96,6 +96,21 @@ fn trigger_controls(ui: &mut egui::Ui, trigger: &mut Trigger) -> bool {
             }
             toggled || edited
         }
+        Trigger::Field {
+            field,
+            above,
+            below,
+            per_second,
+        } => {
+            let window = match (above, below) {
+                (Some(a), Some(b)) => format!("between {a} and {b}"),
+                (Some(a), None) => format!("above {a}"),
+                (None, Some(b)) => format!("below {b}"),
+                (None, None) => "anywhere".into(),
+            };
+            ui.label(format!("where field '{field}' is {window}"));
+            widgets::number(ui, "per second", per_second, 0.0..=1e6, 0.01)
+        }
         Trigger::Probability {
             kernel,
             reference_hz,

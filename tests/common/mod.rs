@@ -76,7 +76,7 @@ pub fn run_scene_hash_with(
 
 /// The pool of the system called `name`.
 pub fn pool<'a>(app: &'a App, name: &str) -> &'a ParticlePool {
-    let reg = app.world().resource::<SystemRegistry>();
+    let reg = app.world().resource::<ParticleSystemRegistry>();
     let e = reg.entity(reg.index_of(name).unwrap());
     app.world().get::<ParticlePool>(e).unwrap()
 }

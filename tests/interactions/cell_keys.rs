@@ -12,7 +12,7 @@ struct KeyCheck {
 
 fn check_keys(
     grid: Res<ParticleGrid>,
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     pools: Query<&ParticlePool>,
     mut check: ResMut<KeyCheck>,
 ) {

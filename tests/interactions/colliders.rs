@@ -239,7 +239,7 @@ fn a_particle_bounces_off_a_floor_keeping_the_restitution() {
             .unwrap();
         tick(&mut app, 1);
         let entity = {
-            let reg = app.world().resource::<SystemRegistry>();
+            let reg = app.world().resource::<ParticleSystemRegistry>();
             reg.entity(reg.index_of("ball").unwrap())
         };
         app.world_mut()

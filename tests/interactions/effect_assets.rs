@@ -162,7 +162,7 @@ fn a_changed_asset_changes_the_running_effect_in_place() {
     assert_eq!(app.world().resource::<EffectStats>().reloads, 2);
     assert!(
         app.world()
-            .resource::<SystemRegistry>()
+            .resource::<ParticleSystemRegistry>()
             .index_of("sparks")
             .is_none()
     );
@@ -211,7 +211,7 @@ fn despawning_an_effect_removes_what_it_spawned_and_effects_share_names() {
     let (b, _) = spawn_added(&mut app, snow);
     go(&mut app);
     tick(&mut app, 30);
-    let reg = app.world().resource::<SystemRegistry>();
+    let reg = app.world().resource::<ParticleSystemRegistry>();
     assert_eq!(reg.len(), 3);
     let rules = app.world().resource::<ReactionRules>();
     assert_eq!(rules.owned(a).count(), scene("fire_and_rain").rules.len());
@@ -222,7 +222,7 @@ fn despawning_an_effect_removes_what_it_spawned_and_effects_share_names() {
     tick(&mut app, 2);
     let names: Vec<String> = app
         .world()
-        .resource::<SystemRegistry>()
+        .resource::<ParticleSystemRegistry>()
         .entries()
         .iter()
         .map(|e| e.name.clone())
@@ -243,7 +243,7 @@ fn despawning_an_effect_removes_what_it_spawned_and_effects_share_names() {
 
     app.world_mut().despawn(b);
     tick(&mut app, 1);
-    assert!(app.world().resource::<SystemRegistry>().is_empty());
+    assert!(app.world().resource::<ParticleSystemRegistry>().is_empty());
     assert!(app.world().resource::<ReactionRules>().is_empty());
     assert!(app.world().resource::<ColliderRules>().rules().is_empty());
 }
@@ -367,7 +367,7 @@ fn a_bad_reload_keeps_the_last_good_version() {
         assert!(!line.contains('\n'), "one line, no backtrace: {line}");
         assert_eq!(stats.reloads, 0);
         assert_eq!(emitter_rate(&mut app, "fire"), 400.0);
-        assert_eq!(app.world().resource::<SystemRegistry>().len(), 2);
+        assert_eq!(app.world().resource::<ParticleSystemRegistry>().len(), 2);
         let rules = scene("fire_and_rain").rules.len();
         assert_eq!(app.world().resource::<ReactionRules>().rules().len(), rules);
     }

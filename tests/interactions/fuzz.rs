@@ -355,7 +355,7 @@ fn run_case(text: &str) -> Result<Outcome, TestCaseError> {
     let (mut out, mut scratch) = (ExtractedParticles::default(), DrawOrderScratch::default());
     extract_particles_from(app.world_mut(), &mut out, &mut scratch);
     let world = app.world();
-    let registry = world.resource::<SystemRegistry>();
+    let registry = world.resource::<ParticleSystemRegistry>();
     let mut alive = 0;
     for entry in registry.entries() {
         let pool = world.get::<ParticlePool>(entry.entity).unwrap();

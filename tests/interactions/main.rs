@@ -15,6 +15,7 @@ mod effect_assets;
 #[cfg(feature = "effects")]
 mod effects;
 mod exact;
+mod fields;
 /// Mutated effect files: refused in one line, or run.
 #[cfg(all(feature = "effects", feature = "render"))]
 mod fuzz;

@@ -57,7 +57,7 @@ fn every_reaction_of_a_notifying_rule_is_one_message_at_its_place() {
         let reactions = stats.reactions_of("fire+rain");
         assert!(reactions > 50, "{method:?}: {reactions} reactions");
         assert_eq!(heard.len() as u64, reactions, "{method:?}");
-        let reg = app.world().resource::<SystemRegistry>();
+        let reg = app.world().resource::<ParticleSystemRegistry>();
         let (fire, rain) = (
             reg.entity(reg.index_of("fire").unwrap()),
             reg.entity(reg.index_of("rain").unwrap()),

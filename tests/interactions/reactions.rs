@@ -108,7 +108,7 @@ fn rules_naming_missing_systems_are_reported_not_run() {
 
 /// A user rule: rain puts out fire, but only below y = 0.
 fn rain_douses_low_fire(
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     contacts: Res<ContactSet>,
     pools: Query<&ParticlePool>,
     mut buffer: ResMut<ReactionBuffer>,
@@ -153,7 +153,7 @@ fn user_rule_systems_write_into_the_buffer() {
 
 /// A user rule that writes, beside one good kill, every kind of bad number: a system past the
 /// registry, a target past it, a rule id never registered, a free spawn into no system.
-fn reckless(registry: Res<SystemRegistry>, mut buffer: ResMut<ReactionBuffer>) {
+fn reckless(registry: Res<ParticleSystemRegistry>, mut buffer: ResMut<ReactionBuffer>) {
     let Some(fire) = registry.index_of("fire") else {
         return;
     };

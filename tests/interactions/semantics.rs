@@ -190,7 +190,7 @@ fn a_system_losing_its_pool_or_entity_mid_tick_breaks_nothing() {
     /// In `Interact`: the rain loses its pool at tick 40, the fire's entity is despawned at 80.
     fn vandal(
         tick: Res<IpsTick>,
-        registry: Res<SystemRegistry>,
+        registry: Res<ParticleSystemRegistry>,
         mut commands: Commands,
         mut buffer: ResMut<ReactionBuffer>,
     ) {
@@ -220,7 +220,7 @@ fn a_system_losing_its_pool_or_entity_mid_tick_breaks_nothing() {
         app.add_systems(FixedUpdate, vandal.in_set(RuleSystems));
         tick(&mut app, 120);
         let grid = app.world().resource::<ParticleGrid>();
-        let registry = app.world().resource::<SystemRegistry>();
+        let registry = app.world().resource::<ParticleSystemRegistry>();
         assert_eq!(grid.systems(), registry.len(), "{method:?}");
     }
 }

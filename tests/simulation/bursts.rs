@@ -125,7 +125,7 @@ fn a_full_pool_takes_what_fits_and_counts_the_rest_as_dropped() {
 fn a_one_shot_emitter_emits_once_and_despawns() {
     let mut app = sparks_app(5);
     let system = {
-        let reg = app.world().resource::<SystemRegistry>();
+        let reg = app.world().resource::<ParticleSystemRegistry>();
         reg.entity(reg.index_of("sparks").unwrap())
     };
     let spread = Vec2::splat(0.05);

@@ -33,7 +33,7 @@ fn prelude_names_do_not_clash_with_bevys(
     _: ParticleTemplate,
     _: ParticleTexture,
     _: Preset,
-    _: SystemRegistry,
+    _: ParticleSystemRegistry,
     _: UniformF32,
     _: DetectionMethod,
     _: IpsStats,

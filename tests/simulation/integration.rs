@@ -121,7 +121,7 @@ fn soup_keeps_a_constant_count() {
 fn non_finite_state_is_removed_before_the_grid() {
     let mut app = one_particle_app(still(Vec2::ZERO, 0.01), EdgeBehavior::Bounce, Vec2::ZERO);
     tick(&mut app, 1);
-    let e = app.world().resource::<SystemRegistry>().entity(0);
+    let e = app.world().resource::<ParticleSystemRegistry>().entity(0);
     app.world_mut()
         .get_mut::<ParticlePool>(e)
         .unwrap()

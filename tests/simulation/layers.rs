@@ -13,17 +13,18 @@ const LAYERS: &[(&str, u32)] = &[
     ("config", 2),
     // The tick gate reads the config's frame budget.
     ("schedule", 3),
-    ("sim", 4),
-    ("detect", 5),
-    ("rules", 6),
-    ("stats", 7),
+    ("fields", 4),
+    ("sim", 5),
+    ("detect", 6),
+    ("rules", 7),
+    ("stats", 8),
     // The effect format, its files and assets.
-    ("effects", 8),
-    ("render", 8),
+    ("effects", 9),
+    ("render", 9),
     // The content: scenes are effects.
-    ("scenes", 9),
-    ("plugin", 10),
-    ("ui", 11),
+    ("scenes", 10),
+    ("plugin", 11),
+    ("ui", 12),
 ];
 
 /// Modules that may use only the modules listed beside them (besides the layer rule).

@@ -41,7 +41,7 @@ pub(super) fn scan_avx2<const SAME: bool, const MAP_A: bool, S: Sink>(
     scan_with::<SAME, MAP_A, AVX2, S>(geometry, a, b, half_b, range, sink);
 }
 
-/// The block's tests, as [`touching`](crate::detect::contact::touching) does them:
+/// The block's tests, as [`touching`](crate::detect::touching::touching) does them:
 /// `(px − x)² + (py − y)² <= (r + r_b)²`, no fused multiply-add. Returns the mask of
 /// touching lanes.
 ///

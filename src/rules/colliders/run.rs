@@ -11,7 +11,7 @@ use crate::config::DetectionMethod;
 use crate::detect::ParticleGrid;
 use crate::rules::buffer::{ReactionBuffer, RuleId};
 use crate::schedule::IpsTick;
-use crate::sim::{ParticlePool, SystemRegistry};
+use crate::sim::{ParticlePool, ParticleSystemRegistry};
 
 /// A particle touched a collider of a rule that notifies: sent in `Interact` of the tick, read
 /// with `MessageReader<IpsColliderHit>`. One message per particle–collider contact.
@@ -86,7 +86,7 @@ pub(crate) struct ColliderScratch {
 pub(crate) struct ColliderWorld<'w, 's> {
     method: Res<'w, DetectionMethod>,
     tick: Res<'w, IpsTick>,
-    registry: Res<'w, SystemRegistry>,
+    registry: Res<'w, ParticleSystemRegistry>,
     grid: Res<'w, ParticleGrid>,
     rules: Res<'w, ColliderRules>,
     colliders: Query<'w, 's, (Entity, &'static IpsCollider, &'static GlobalTransform)>,
@@ -356,7 +356,7 @@ fn warn_once(s: &mut ColliderScratch, k: usize, rule: &ColliderRule, name: &str)
 
 /// `Apply`, before the reactions: the bounces and stops of this tick.
 pub(crate) fn apply_collider_moves(
-    registry: Res<SystemRegistry>,
+    registry: Res<ParticleSystemRegistry>,
     mut contacts: ResMut<ColliderContacts>,
     mut pools: Query<&mut ParticlePool>,
 ) {

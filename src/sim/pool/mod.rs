@@ -14,7 +14,7 @@ pub(crate) use reorder::PoolScratch;
 pub(crate) use reorder::max_of;
 pub use types::{DeathCause, OverflowPolicy, Particle, PoolCounters, SpawnResult};
 
-use super::cells::CellKeys;
+use super::cell_keys::CellKeys;
 use crate::error::IpsError;
 
 /// The particles of one particle system: fixed capacity, structure of arrays, alive particles

@@ -9,8 +9,8 @@
 
 use bevy::prelude::*;
 
-use super::rule::Kernel;
-use super::rules::ResolvedRule;
+use super::Kernel;
+use super::ranked::ResolvedRule;
 use crate::detect::ParticleGrid;
 use crate::math::par::for_chunks_mut;
 

@@ -3,10 +3,10 @@
 use bevy::prelude::*;
 
 use super::owned::Owned;
-use super::rule::{LifeLoss, Outcome, ReactionRule, Trigger};
+use super::{LifeLoss, Outcome, ReactionRule, Trigger};
 use crate::config::MethodKind;
 use crate::error::IpsError;
-use crate::sim::SystemRegistry;
+use crate::sim::ParticleSystemRegistry;
 
 /// An outcome with its system name turned into a registry index.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,7 +34,7 @@ pub(crate) struct ResolvedRule {
 }
 
 /// The app's built-in reaction rules. Add rules at start-up or at any time; names are resolved
-/// against the [`SystemRegistry`] whenever either changes, and a rule that names a system that
+/// against the [`ParticleSystemRegistry`] whenever either changes, and a rule that names a system that
 /// does not exist is reported (logged once, kept in [`errors`](Self::errors)) and skipped, never
 /// run half-way.
 #[derive(Resource, Debug, Default)]
@@ -128,14 +128,14 @@ impl ReactionRules {
     }
 
     /// Checks every rule against `registry` without changing anything.
-    pub fn validate(&self, registry: &SystemRegistry) -> Result<(), IpsError> {
+    pub fn validate(&self, registry: &ParticleSystemRegistry) -> Result<(), IpsError> {
         self.rules
             .iter()
             .try_for_each(|r| resolve(r, registry).map(|_| ()))
     }
 
     /// Re-resolves if the rules or the registry changed; returns whether it did.
-    pub(crate) fn refresh(&mut self, registry: &SystemRegistry) -> bool {
+    pub(crate) fn refresh(&mut self, registry: &ParticleSystemRegistry) -> bool {
         if !self.dirty && self.generation == Some(registry.generation()) {
             return false;
         }
@@ -196,7 +196,10 @@ fn within_ids(k: usize, max: usize) -> Result<(), IpsError> {
     )
 }
 
-fn resolve(rule: &ReactionRule, registry: &SystemRegistry) -> Result<ResolvedRule, IpsError> {
+fn resolve(
+    rule: &ReactionRule,
+    registry: &ParticleSystemRegistry,
+) -> Result<ResolvedRule, IpsError> {
     rule.validate()?;
     let context = format!("rule '{}'", rule.name);
     let subject = registry.resolve(&rule.subject, &context)?;
@@ -220,7 +223,7 @@ fn resolve(rule: &ReactionRule, registry: &SystemRegistry) -> Result<ResolvedRul
 
 fn resolve_outcome(
     outcome: &Outcome,
-    registry: &SystemRegistry,
+    registry: &ParticleSystemRegistry,
     context: &str,
 ) -> Result<ResolvedEffect, IpsError> {
     let (kill, into, lose) = match outcome {

@@ -9,9 +9,10 @@ use super::exact::{grid_contacts_range, grid_touch_range};
 use super::grid::ParticleGrid;
 use super::list::ContactList;
 use super::naive::naive_contacts;
+use super::requests::{ContactRequests, merge_requests};
 use crate::config::DetectionMethod;
 use crate::math::par::chunked_bits;
-use crate::sim::{ParticlePool, SystemRegistry};
+use crate::sim::{ParticlePool, ParticleSystemRegistry};
 
 /// The contacts between two systems (registry indices `a <= b`): `(i, j)` with `i` in `a`, `j`
 /// in `b`. Each contacting pair appears exactly once (for `a == b`, in one of its two orders).
@@ -59,35 +60,6 @@ impl PairContacts {
     /// ([`IpsConfig::max_listed_contacts`](crate::config::IpsConfig::max_listed_contacts)).
     pub fn overflow(&self) -> u64 {
         self.overflow
-    }
-}
-
-/// Which pairs of systems need contacts: the rules' and any a game adds by name.
-#[derive(Resource, Debug, Default, Clone)]
-pub struct ContactRequests {
-    /// Pairs of system names requested by game code (e.g. for a user rule system).
-    pub names: Vec<(String, String)>,
-    /// The rules' pairs `(a, b, listed)`: `listed` when some rule needs the pairs themselves.
-    pub(crate) from_rules: Vec<(usize, usize, bool)>,
-}
-
-/// Sorts requests `(a, b, listed)` and merges those of the same pair (listed if any is).
-pub(crate) fn merge_requests(requests: &mut Vec<(usize, usize, bool)>) {
-    requests.sort_unstable();
-    requests.dedup_by(|later, kept| {
-        let same = (later.0, later.1) == (kept.0, kept.1);
-        kept.2 |= same && later.2;
-        same
-    });
-}
-
-impl ContactRequests {
-    /// Asks for contacts between the systems called `a` and `b` every tick.
-    pub fn add(&mut self, a: impl Into<String>, b: impl Into<String>) {
-        let pair = (a.into(), b.into());
-        if !self.names.contains(&pair) {
-            self.names.push(pair);
-        }
     }
 }
 
@@ -305,7 +277,7 @@ pub(crate) struct DetectInputs<'w, 's> {
     exec: Option<Res<'w, crate::math::Execution>>,
     config: Res<'w, crate::config::IpsConfig>,
     method: Res<'w, DetectionMethod>,
-    registry: Res<'w, SystemRegistry>,
+    registry: Res<'w, ParticleSystemRegistry>,
     requests: Res<'w, ContactRequests>,
     grid: Res<'w, ParticleGrid>,
     pools: Query<'w, 's, &'static ParticlePool>,
@@ -316,7 +288,7 @@ pub(crate) struct DetectInputs<'w, 's> {
 fn wanted_pairs(
     wanted: &mut Vec<(usize, usize, bool)>,
     requests: &ContactRequests,
-    registry: &SystemRegistry,
+    registry: &ParticleSystemRegistry,
     exact: bool,
 ) {
     wanted.clear();

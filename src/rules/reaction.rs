@@ -1,122 +1,11 @@
-//! Rules as data: [`ReactionRule`], its [`Trigger`], [`Kernel`] and [`Outcome`].
+//! Rules as data: [`ReactionRule`] and its [`Outcome`] (the trigger is in `trigger.rs`).
 
 use bevy::prelude::*;
 
+use super::trigger::{Kernel, MAX_PARTNERS, MAX_REFERENCE_HZ, THESIS_HZ, Trigger};
 use crate::config::MethodKind;
 use crate::error::{IpsError, at_most, non_negative, positive};
-
-/// The tick rate the thesis's probabilities are given for (60 Hz): the default
-/// `reference_hz` of [`Trigger::Probability`].
-pub const THESIS_HZ: f32 = 60.0;
-
-/// The highest `reference_hz` accepted (a probability per microsecond).
-const MAX_REFERENCE_HZ: f64 = 1e6;
-
-/// The most taps a kernel may have: every particle of the subject reads each tap every tick.
-pub const MAX_KERNEL_TAPS: usize = 1024;
-
-/// The farthest a kernel tap may reach from the particle's cell, in cells on each axis.
-pub const MAX_KERNEL_OFFSET: i32 = 64;
-
-/// The most partner systems a rule may name.
-pub const MAX_PARTNERS: usize = 256;
-
-/// A cell of a probabilistic kernel: an offset from the particle's cell and two weights.
-#[derive(Debug, Clone, Copy, PartialEq, Reflect)]
-#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
-pub struct KernelTap {
-    /// Offset in cells (x right, y up).
-    pub offset: IVec2,
-    /// Weight of the partners' counts in this cell.
-    pub partner_weight: f32,
-    /// Weight of the total count (all systems) in this cell.
-    pub total_weight: f32,
-}
-
-/// The cells a probabilistic trigger reads:
-/// `P = Σ_taps partner_weight · Σ_partners w_p · count_p / Σ_taps total_weight · count_all`.
-#[derive(Debug, Clone, PartialEq, Reflect)]
-#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
-pub struct Kernel {
-    /// The taps.
-    pub taps: Vec<KernelTap>,
-}
-
-impl Kernel {
-    /// Checks the taps: at most [`MAX_KERNEL_TAPS`], each within [`MAX_KERNEL_OFFSET`] cells of
-    /// the particle's on both axes, with finite weights `>= 0`.
-    pub fn validate(&self) -> Result<(), IpsError> {
-        let taps = self.taps.len() as f64;
-        at_most("Kernel::taps", taps, MAX_KERNEL_TAPS as f64)?;
-        for tap in &self.taps {
-            let reach = tap.offset.x.unsigned_abs().max(tap.offset.y.unsigned_abs());
-            at_most("KernelTap::offset", reach as f64, MAX_KERNEL_OFFSET as f64)?;
-            non_negative("KernelTap::partner_weight", tap.partner_weight)?;
-            non_negative("KernelTap::total_weight", tap.total_weight)?;
-        }
-        Ok(())
-    }
-
-    /// Only the particle's own cell, both weights 1 (the thesis's `count / total`).
-    pub fn own_cell() -> Self {
-        Self {
-            taps: vec![KernelTap {
-                offset: IVec2::ZERO,
-                partner_weight: 1.0,
-                total_weight: 1.0,
-            }],
-        }
-    }
-
-    /// The thesis's snow kernel: the own cell plus the `rows` rows below and `2·half_width + 1`
-    /// columns around it, partners weighted `1 / r²` for the row `r` below, totals unweighted
-    /// (the thesis's fire and snow: heat rises, so fire below melts snow).
-    pub fn below(rows: i32, half_width: i32) -> Self {
-        let mut k = Self::own_cell();
-        for r in 1..=rows {
-            for s in -half_width..=half_width {
-                k.taps.push(KernelTap {
-                    offset: IVec2::new(s, -r),
-                    partner_weight: 1.0 / (r * r) as f32,
-                    total_weight: 1.0,
-                });
-            }
-        }
-        k
-    }
-}
-
-/// When a rule fires for a particle of its subject system.
-#[derive(Debug, Clone, PartialEq, Reflect)]
-#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(deny_unknown_fields))]
-pub enum Trigger {
-    /// Exact: the particle touches a particle of a partner system (circles of radius size/2).
-    /// With `within`, the centres must also be at most that far apart (a deeper contact).
-    /// Needs an exact detection method.
-    Contact {
-        /// Optional maximum centre distance.
-        within: Option<f32>,
-    },
-    /// Probabilistic: fires with probability `P` from the cell counts over `kernel`
-    /// (see [`Kernel`]). Works under every method (counts are always available).
-    ///
-    /// `P` is a probability **per tick of a `reference_hz` clock** (the thesis's 60 Hz by
-    /// default), so the chemistry runs at the same pace per simulated second whatever the fixed
-    /// rate: at a timestep `dt` a particle fires with `1 − (1 − P)^(reference_hz · dt)`, the
-    /// probability of at least one firing in the `reference_hz · dt` reference ticks the step
-    /// spans. At `dt = 1 / reference_hz` that is exactly `P`, so the thesis scenes behave as in
-    /// the thesis at 60 Hz; a thesis probability `p` per tick at rate `f` maps to `P = p`,
-    /// `reference_hz = f`.
-    Probability {
-        /// The cells read and their weights.
-        kernel: Kernel,
-        /// The tick rate `P` is given for, in Hz (`> 0`).
-        reference_hz: f32,
-    },
-}
+use crate::fields::MAX_FIELD_RATE;
 
 /// How much life a particle loses.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
@@ -275,6 +164,46 @@ impl ReactionRule {
         }
     }
 
+    /// A rule that fires for `subject` particles where `field` is above `threshold`, at
+    /// `per_second` (see [`Trigger::Field`]).
+    pub fn when_field_above(
+        name: impl Into<String>,
+        subject: impl Into<String>,
+        field: impl Into<String>,
+        threshold: f32,
+        per_second: f32,
+        outcome: Outcome,
+    ) -> Self {
+        let trigger = Trigger::Field {
+            field: field.into(),
+            above: Some(threshold),
+            below: None,
+            per_second,
+        };
+        Self {
+            trigger,
+            partners: Vec::new(),
+            ..Self::on_contact(name, subject, &[], outcome)
+        }
+    }
+
+    /// A rule that fires for `subject` particles where `field` is below `threshold`, at
+    /// `per_second`.
+    pub fn when_field_below(
+        name: impl Into<String>,
+        subject: impl Into<String>,
+        field: impl Into<String>,
+        threshold: f32,
+        per_second: f32,
+        outcome: Outcome,
+    ) -> Self {
+        let mut rule = Self::when_field_above(name, subject, field, 0.0, per_second, outcome);
+        if let Trigger::Field { above, below, .. } = &mut rule.trigger {
+            (*above, *below) = (None, Some(threshold));
+        }
+        rule
+    }
+
     /// Tells the game about every reaction of the rule (builder style): see
     /// [`notify`](Self#structfield.notify).
     pub fn notify(mut self) -> Self {
@@ -351,6 +280,12 @@ impl ReactionRule {
                 positive("Trigger::Contact::within", *w as f64)?
             }
             Trigger::Contact { within: None } => {}
+            Trigger::Field {
+                field,
+                above,
+                below,
+                per_second,
+            } => validate_field_trigger(field, *above, *below, *per_second, self)?,
             Trigger::Probability {
                 kernel,
                 reference_hz,
@@ -415,6 +350,44 @@ fn validate_outcome(outcome: &Outcome) -> Result<(), IpsError> {
             LifeLoss::FractionOfLifetime(f) => non_negative("LifeLoss::FractionOfLifetime", f)?,
             LifeLoss::ProbabilityTimesLifetime => {}
         }
+    }
+    Ok(())
+}
+
+/// Checks a field trigger: a field named, finite thresholds, a rate `>= 0` and at most
+/// [`MAX_FIELD_RATE`], no partner outcome.
+fn validate_field_trigger(
+    field: &str,
+    above: Option<f32>,
+    below: Option<f32>,
+    per_second: f32,
+    rule: &ReactionRule,
+) -> Result<(), IpsError> {
+    if field.is_empty() {
+        return Err(IpsError::Unsupported {
+            field: "Trigger::Field::field",
+            reason: "is empty (it names the field the rule reads)",
+        });
+    }
+    for (name, v) in [
+        ("Trigger::Field::above", above),
+        ("Trigger::Field::below", below),
+    ] {
+        if let Some(v) = v {
+            crate::error::finite(name, v as f64)?;
+        }
+    }
+    non_negative("Trigger::Field::per_second", per_second)?;
+    at_most(
+        "Trigger::Field::per_second",
+        per_second as f64,
+        MAX_FIELD_RATE as f64,
+    )?;
+    if rule.partner_outcome.is_some() {
+        return Err(IpsError::Unsupported {
+            field: "ReactionRule::partner_outcome",
+            reason: "needs a contact trigger (a field trigger has no partner particle)",
+        });
     }
     Ok(())
 }

@@ -1,0 +1,211 @@
+//! Fields on a grid over the world: scalar values (heat, smoke, anything a game names) that
+//! particle systems and the game deposit into, that spread and relax each tick, and that rules,
+//! forces and gameplay read.
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_ips::fields::{FieldEdges, FieldSpec, Fields};
+//!
+//! let mut fields = Fields::default();
+//! fields.set_world(Rect::new(0.0, 0.0, 100.0, 100.0), 10.0).unwrap();
+//! let heat = FieldSpec::new("heat").with_conductivity(50.0).with_edges(FieldEdges::Closed);
+//! fields.add(heat).unwrap();
+//! fields.get_mut("heat").unwrap().deposit(Vec2::new(50.0, 50.0), 100.0);
+//! fields.step(1.0 / 60.0);
+//! assert!((fields.get("heat").unwrap().total() - 100.0).abs() < 1e-3);
+//! ```
+
+mod field;
+mod spec;
+mod step;
+#[cfg(test)]
+mod tests;
+
+use bevy::ecs::schedule::InternedScheduleLabel;
+use bevy::prelude::*;
+
+pub use field::ScalarField;
+pub use spec::{FieldEdges, FieldSpec, MAX_FIELD_CELLS, MAX_FIELD_RATE};
+pub use step::MAX_DIFFUSION_SUBSTEPS;
+
+use crate::config::IpsConfig;
+use crate::error::IpsError;
+use crate::schedule::IpsSystems;
+
+/// The most fields an app may have.
+pub const MAX_FIELDS: usize = 64;
+
+/// The field stages inside [`IpsSystems::Integrate`], after the particles have moved: deposits
+/// (from particle systems and the game), then each field's step.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FieldSystems {
+    /// Particle systems and game entities add to the fields' pending deposits.
+    Deposit,
+    /// Each field takes its deposits, spreads and relaxes.
+    Step,
+}
+
+/// Every field of the app, over the world's bounds ([`IpsConfig::bounds`]).
+#[derive(Resource, Debug, Default, Clone)]
+pub struct Fields {
+    fields: Vec<ScalarField>,
+    /// The bounds and default cell the fields are built on.
+    world: Option<(Rect, f32)>,
+}
+
+impl Fields {
+    /// Adds a field; refused (naming the field) when a parameter is bad, the name is taken, or
+    /// its cells would be too fine for the world.
+    pub fn add(&mut self, spec: FieldSpec) -> Result<(), IpsError> {
+        spec.validate()?;
+        if self.get(&spec.name).is_some() {
+            return Err(IpsError::InField {
+                name: spec.name.clone(),
+                error: Box::new(IpsError::Unsupported {
+                    field: "FieldSpec::name",
+                    reason: "is already the name of another field",
+                }),
+            });
+        }
+        if self.fields.len() >= MAX_FIELDS {
+            return Err(IpsError::TooLarge {
+                field: "Fields (how many)",
+                value: (self.fields.len() + 1) as f64,
+                max: MAX_FIELDS as f64,
+            });
+        }
+        let (bounds, cell) = self.world.unwrap_or((Rect::new(0.0, 0.0, 1.0, 1.0), 1.0));
+        self.fields.push(ScalarField::new(spec, bounds, cell)?);
+        Ok(())
+    }
+
+    /// Removes the field called `name`; whether there was one.
+    pub fn remove(&mut self, name: &str) -> bool {
+        let before = self.fields.len();
+        self.fields.retain(|f| f.name() != name);
+        self.fields.len() != before
+    }
+
+    /// The field called `name`.
+    pub fn get(&self, name: &str) -> Option<&ScalarField> {
+        self.fields.iter().find(|f| f.name() == name)
+    }
+
+    /// The field called `name`, to deposit into or write.
+    pub fn get_mut(&mut self, name: &str) -> Option<&mut ScalarField> {
+        self.fields.iter_mut().find(|f| f.name() == name)
+    }
+
+    /// The index of the field called `name` (stable until a field is added or removed).
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.fields.iter().position(|f| f.name() == name)
+    }
+
+    /// The field at `index`, to deposit into.
+    pub fn at_mut(&mut self, index: usize) -> Option<&mut ScalarField> {
+        self.fields.get_mut(index)
+    }
+
+    /// The value of field `name` at `p`, if there is such a field.
+    pub fn sample(&self, name: &str, p: Vec2) -> Option<f32> {
+        self.get(name).map(|f| f.sample(p))
+    }
+
+    /// Every field, in the order they were added.
+    pub fn iter(&self) -> impl Iterator<Item = &ScalarField> {
+        self.fields.iter()
+    }
+
+    /// How many fields there are.
+    pub fn len(&self) -> usize {
+        self.fields.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.fields.is_empty()
+    }
+
+    /// Puts every field over `bounds` (cells of `default_cell` where a field has no size of its
+    /// own), each cell taking the old field's value at its centre. All or nothing: a field
+    /// whose cells would be too fine refuses the change and every field stays as it was.
+    pub fn set_world(&mut self, bounds: Rect, default_cell: f32) -> Result<(), IpsError> {
+        if self.world == Some((bounds, default_cell)) {
+            return Ok(());
+        }
+        let moved = self
+            .fields
+            .iter()
+            .map(|old| {
+                let mut new = ScalarField::new(old.spec().clone(), bounds, default_cell)?;
+                new.resample_from(old);
+                Ok(new)
+            })
+            .collect::<Result<Vec<_>, IpsError>>()?;
+        self.fields = moved;
+        self.world = Some((bounds, default_cell));
+        Ok(())
+    }
+
+    /// Advances every field by `dt` seconds: its pending deposits, diffusion, relaxation.
+    pub fn step(&mut self, dt: f32) {
+        for f in &mut self.fields {
+            step::step_field(f, dt);
+        }
+    }
+
+    /// Bytes held by every field.
+    pub fn bytes(&self) -> usize {
+        self.fields.iter().map(ScalarField::bytes).sum()
+    }
+
+    /// Hashes every field (nothing when there is none, so an app without fields hashes as
+    /// before fields existed).
+    pub fn hash_into(&self, hasher: &mut impl core::hash::Hasher) {
+        for f in &self.fields {
+            f.hash_into(hasher);
+        }
+    }
+}
+
+/// `FieldSystems::Step`: follows the world's bounds, then steps every field by the tick's time.
+fn step_fields(config: Res<IpsConfig>, time: Res<Time>, mut fields: ResMut<Fields>) {
+    if fields.is_empty() {
+        return;
+    }
+    if let Err(e) = fields.set_world(config.bounds, config.cell_size) {
+        warn_once!("{e} (the fields keep their last bounds)");
+    }
+    fields.step(time.delta_secs());
+}
+
+/// Adds [`Fields`] and steps them in `schedule`.
+pub(crate) struct FieldsPlugin {
+    pub schedule: InternedScheduleLabel,
+}
+
+impl Plugin for FieldsPlugin {
+    fn build(&self, app: &mut App) {
+        let world = app
+            .world()
+            .get_resource::<IpsConfig>()
+            .map(|c| (c.bounds, c.cell_size));
+        let mut fields = app
+            .world_mut()
+            .remove_resource::<Fields>()
+            .unwrap_or_default();
+        if let Some((bounds, cell)) = world
+            && let Err(e) = fields.set_world(bounds, cell)
+        {
+            error!("{e}");
+        }
+        app.insert_resource(fields)
+            .configure_sets(
+                self.schedule,
+                (FieldSystems::Deposit, FieldSystems::Step)
+                    .chain()
+                    .in_set(IpsSystems::Integrate),
+            )
+            .add_systems(self.schedule, step_fields.in_set(FieldSystems::Step));
+    }
+}

@@ -1,0 +1,89 @@
+//! A field's step: the pending deposits added, then diffusion, then relaxation to ambient.
+
+use super::field::ScalarField;
+use super::spec::FieldEdges;
+
+/// The most diffusion sub-steps a field takes in one tick. A tick that would need more (a high
+/// conductivity with fine cells and a long timestep) spreads at the rate that many allow, and
+/// is counted in [`ScalarField::limited_steps`]: the field stays stable at any timestep.
+pub const MAX_DIFFUSION_SUBSTEPS: u32 = 64;
+
+/// The largest `D·dt/h²` of one explicit sub-step (the five-point scheme is stable below 1/4).
+const MAX_RATIO: f64 = 0.2;
+
+/// Advances `field` by `dt` seconds.
+pub(crate) fn step_field(field: &mut ScalarField, dt: f32) {
+    field.take_pending();
+    if !(dt > 0.0 && dt.is_finite()) {
+        return;
+    }
+    diffuse(field, dt as f64);
+    relax(field, dt as f64);
+}
+
+/// Explicit diffusion in as many sub-steps as stability needs (at most
+/// [`MAX_DIFFUSION_SUBSTEPS`]).
+fn diffuse(field: &mut ScalarField, dt: f64) {
+    let d = field.spec.conductivity as f64;
+    if d <= 0.0 {
+        return;
+    }
+    let h = field.geometry.cell_size.min(field.geometry.cell_height) as f64;
+    let wanted = (d * dt / (h * h) / MAX_RATIO).ceil().max(1.0);
+    let n = wanted.min(MAX_DIFFUSION_SUBSTEPS as f64) as u32;
+    if wanted > MAX_DIFFUSION_SUBSTEPS as f64 {
+        field.limited_steps += 1;
+    }
+    let r = (d * dt / n as f64 / (h * h)).min(MAX_RATIO) as f32;
+    let (cols, rows) = (field.geometry.cols as usize, field.geometry.rows as usize);
+    let edge = match field.spec.edges {
+        FieldEdges::Ambient => Some(field.spec.ambient),
+        FieldEdges::Closed => None,
+    };
+    let mut next = core::mem::take(&mut field.scratch);
+    next.clear();
+    next.resize(field.values.len(), 0.0);
+    for _ in 0..n {
+        diffuse_once(&field.values, &mut next, (cols, rows), r, edge);
+        core::mem::swap(&mut field.values, &mut next);
+    }
+    field.scratch = next;
+}
+
+/// One five-point sub-step from `v` into `out`: `out = v + r·(Σ neighbours − 4·v)`, a
+/// neighbour beyond the edge being `edge` (ambient) or, for closed edges, the cell itself (no
+/// flux).
+fn diffuse_once(
+    v: &[f32],
+    out: &mut [f32],
+    (cols, rows): (usize, usize),
+    r: f32,
+    edge: Option<f32>,
+) {
+    for y in 0..rows {
+        let row = y * cols;
+        for x in 0..cols {
+            let i = row + x;
+            let c = v[i];
+            let beyond = edge.unwrap_or(c);
+            let left = if x > 0 { v[i - 1] } else { beyond };
+            let right = if x + 1 < cols { v[i + 1] } else { beyond };
+            let down = if y > 0 { v[i - cols] } else { beyond };
+            let up = if y + 1 < rows { v[i + cols] } else { beyond };
+            out[i] = c + r * ((left - c) + (right - c) + (down - c) + (up - c));
+        }
+    }
+}
+
+/// Relaxation toward ambient: the difference falls by `exp(−relaxation·dt)`.
+fn relax(field: &mut ScalarField, dt: f64) {
+    let k = field.spec.relaxation as f64;
+    if k <= 0.0 {
+        return;
+    }
+    let keep = (-k * dt).exp() as f32;
+    let a = field.spec.ambient;
+    for v in &mut field.values {
+        *v = a + (*v - a) * keep;
+    }
+}

@@ -1,0 +1,113 @@
+//! Fields in a running scene: the heat variant of fire and snow melts snow only where the heat
+//! field is above the threshold, and its state (fields included) is the same under every exact
+//! method and on one thread.
+
+use super::*;
+use bevy_ips::fields::Fields;
+use bevy_ips::rules::IpsReaction;
+use bevy_ips::scenes::heat::{BOILS_ABOVE, CONDENSES_BELOW, HEAT, MELTS_ABOVE};
+
+/// Each tick's reactions with the heat at their places, read right after the tick.
+#[derive(Resource, Default)]
+struct Checked {
+    /// Reactions seen per rule name.
+    seen: Vec<(String, u64)>,
+    /// Reactions whose field value broke the rule's condition.
+    wrong: Vec<String>,
+}
+
+fn check(
+    mut reader: MessageReader<IpsReaction>,
+    fields: Res<Fields>,
+    tick: Res<IpsTick>,
+    mut out: ResMut<Checked>,
+) {
+    let heat = fields.get(HEAT).expect("the scene has a heat field");
+    for r in reader.read() {
+        // A frame that ran two ticks has stepped the field since the first one's reactions.
+        if r.tick + 1 != tick.0 {
+            continue;
+        }
+        let v = heat.sample(r.position);
+        let ok = match &*r.rule_name {
+            "snow melts" => v > MELTS_ABOVE,
+            "rain boils" => v > BOILS_ABOVE,
+            "steam condenses" => v < CONDENSES_BELOW,
+            _ => true,
+        };
+        if !ok {
+            let (rule, at) = (&r.rule_name, r.position);
+            out.wrong
+                .push(format!("{rule} at {at} where the heat is {v}"));
+        }
+        match out.seen.iter_mut().find(|(n, _)| **n == *r.rule_name) {
+            Some((_, n)) => *n += 1,
+            None => out.seen.push((r.rule_name.to_string(), 1)),
+        }
+    }
+}
+
+/// The heat scene run `ticks` ticks under `method`, checked after every tick.
+fn run(method: DetectionMethod, ticks: u64) -> App {
+    let scene = EffectSpec::by_name("fire_and_snow_heat", SceneParams::default()).unwrap();
+    let mut app = app_with(scene.config(IpsConfig {
+        seed: 5,
+        method,
+        ..default()
+    }));
+    app.init_resource::<Checked>().add_systems(Update, check);
+    scene.spawn_in(app.world_mut());
+    tick(&mut app, ticks);
+    app
+}
+
+#[test]
+fn snow_melts_only_where_the_heat_is_above_zero() {
+    for method in [DetectionMethod::Probabilistic, DetectionMethod::Grid] {
+        let app = run(method, 900);
+        let checked = app.world().resource::<Checked>();
+        assert!(
+            checked.wrong.is_empty(),
+            "{method:?}: {:?}",
+            &checked.wrong[..checked.wrong.len().min(5)]
+        );
+        let seen = |name: &str| {
+            checked
+                .seen
+                .iter()
+                .find(|(n, _)| n == name)
+                .map_or(0, |s| s.1)
+        };
+        assert!(seen("snow melts") > 10, "{method:?}: {:?}", checked.seen);
+        let heat = app.world().resource::<Fields>().get(HEAT).unwrap();
+        assert!(
+            heat.max() > BOILS_ABOVE,
+            "{method:?}: the fire is only {}°",
+            heat.max()
+        );
+        assert!(app.world().resource::<IpsStats>().is_balanced());
+    }
+}
+
+#[test]
+fn the_heat_scene_is_the_same_under_every_exact_method_and_thread_count() {
+    let hash = |method: DetectionMethod, serial: bool| {
+        let mut app = run(method, 1);
+        if serial {
+            app.insert_resource(bevy_ips::math::Execution {
+                serial: true,
+                baseline_simd: true,
+            });
+        }
+        tick(&mut app, 300);
+        bevy_ips::sim::state_hash(app.world_mut())
+    };
+    let naive = hash(DetectionMethod::Naive, false);
+    for (method, serial) in [
+        (DetectionMethod::Grid, false),
+        (DetectionMethod::Adaptive, false),
+        (DetectionMethod::Grid, true),
+    ] {
+        assert_eq!(hash(method, serial), naive, "{method:?}, serial {serial}");
+    }
+}

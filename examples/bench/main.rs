@@ -25,6 +25,7 @@
 mod cases;
 #[path = "../cli/mod.rs"]
 mod cli;
+mod fields;
 mod plot;
 mod report;
 mod runner;
@@ -48,6 +49,7 @@ struct Args {
     world_scale: Option<f32>,
     cell: Option<f32>,
     dense: bool,
+    fields: bool,
     quick: bool,
     json: bool,
     csv: Option<String>,
@@ -71,6 +73,8 @@ Options:
                     run with it and with the particles' diameter, 0.01)
   --dense           only the dense soups (many particles a cell, the thesis world)
   --quick           a sub-minute subset
+  --fields          only the fields: a field's step at 153 x 96 and about 41k cells, and the
+                    heat scene's tick against the kernel version's at scale 10
   --json            one JSON object per line per measurement instead of the table
   --csv FILE        also write the table as CSV
   --plot FILE       also plot ms per step against particles per system (PNG)
@@ -97,6 +101,7 @@ fn parse() -> Args {
         world_scale: None,
         cell: None,
         dense: false,
+        fields: false,
         quick: false,
         json: false,
         csv: None,
@@ -112,6 +117,7 @@ fn parse() -> Args {
             Long("world-scale") => a.world_scale = Some(cli.positive("world-scale", 1000.0) as f32),
             Long("cell") => a.cell = Some(cli.positive("cell", 1000.0) as f32),
             Long("dense") => a.dense = true,
+            Long("fields") => a.fields = true,
             Long("quick") => a.quick = true,
             Long("json") => a.json = true,
             Long("csv") => a.csv = Some(cli.raw("csv")),
@@ -135,6 +141,10 @@ fn parse() -> Args {
 
 fn main() -> ExitCode {
     let args = parse();
+    if args.fields {
+        fields::run(args.json);
+        return ExitCode::SUCCESS;
+    }
     let cases = cases(&args);
     if cases.is_empty() {
         eprintln!("bench: no measurement matches the filters");
@@ -195,7 +205,7 @@ fn groups(cases: &[Case]) -> Vec<Vec<usize>> {
 }
 
 /// Runs one group: every case prepared, then [`ROUND`] steps of each in turn until all are done.
-fn run_group(cases: &[Case], group: &[usize]) -> Vec<Row> {
+pub(crate) fn run_group(cases: &[Case], group: &[usize]) -> Vec<Row> {
     let mut running: Vec<Result<Running, Box<Row>>> = group
         .iter()
         .map(|&i| {

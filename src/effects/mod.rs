@@ -27,6 +27,8 @@ mod file;
 mod instance;
 mod spawn;
 mod spec;
+#[cfg(feature = "effects")]
+mod update;
 
 #[cfg(feature = "effects")]
 pub use asset::{IpsEffectAsset, IpsEffectLoader};

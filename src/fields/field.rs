@@ -137,8 +137,9 @@ impl ScalarField {
         let f = (p - g.origin) * g.inv_cell - 0.5;
         let axis = |f: f32, n: u32| {
             let last = (n - 1) as f32;
+            // Clamped to be at least 0, so the cast is the floor (and no library call).
             let f = f.clamp(0.0, last);
-            let i = (f.floor() as u32).min(n - 1);
+            let i = (f as u32).min(n - 1);
             let j = (i + 1).min(n - 1);
             (i as usize, j as usize, f - i as f32)
         };
@@ -208,8 +209,11 @@ fn field_geometry(name: &str, bounds: Rect, cell: f32) -> Result<CellGeometry, I
     Ok(g)
 }
 
+/// `v` in fixed point, rounded half away from zero (by arithmetic: `round` is a library call
+/// on the baseline x86-64).
 fn to_fixed(v: f32) -> i64 {
-    (v as f64 * (1i64 << FIXED_BITS) as f64).round() as i64
+    let x = v as f64 * (1i64 << FIXED_BITS) as f64;
+    (x + 0.5f64.copysign(x)) as i64
 }
 
 fn from_fixed(d: i64) -> f32 {

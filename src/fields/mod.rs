@@ -16,6 +16,7 @@
 //! ```
 
 mod field;
+mod source;
 mod spec;
 mod step;
 #[cfg(test)]
@@ -25,6 +26,7 @@ use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
 pub use field::ScalarField;
+pub use source::FieldSource;
 pub use spec::{FieldEdges, FieldSpec, MAX_FIELD_CELLS, MAX_FIELD_RATE};
 pub use step::MAX_DIFFUSION_SUBSTEPS;
 
@@ -76,6 +78,22 @@ impl Fields {
         }
         let (bounds, cell) = self.world.unwrap_or((Rect::new(0.0, 0.0, 1.0, 1.0), 1.0));
         self.fields.push(ScalarField::new(spec, bounds, cell)?);
+        Ok(())
+    }
+
+    /// Gives the field of `spec`'s name these parameters, keeping its values (resampled to new
+    /// cells), or adds it; refused (nothing changed) like [`add`](Self::add).
+    pub fn replace(&mut self, spec: FieldSpec) -> Result<(), IpsError> {
+        let Some(k) = self.index_of(&spec.name) else {
+            return self.add(spec);
+        };
+        if self.fields[k].spec() == &spec {
+            return Ok(());
+        }
+        let (bounds, cell) = self.world.unwrap_or((Rect::new(0.0, 0.0, 1.0, 1.0), 1.0));
+        let mut new = ScalarField::new(spec, bounds, cell)?;
+        new.resample_from(&self.fields[k]);
+        self.fields[k] = new;
         Ok(())
     }
 
@@ -206,6 +224,13 @@ impl Plugin for FieldsPlugin {
                     .chain()
                     .in_set(IpsSystems::Integrate),
             )
-            .add_systems(self.schedule, step_fields.in_set(FieldSystems::Step));
+            .register_type::<FieldSource>()
+            .add_systems(
+                self.schedule,
+                (
+                    source::deposit_sources.in_set(FieldSystems::Deposit),
+                    step_fields.in_set(FieldSystems::Step),
+                ),
+            );
     }
 }

@@ -52,7 +52,8 @@ fn diffuse(field: &mut ScalarField, dt: f64) {
 
 /// One five-point sub-step from `v` into `out`: `out = v + r·(Σ neighbours − 4·v)`, a
 /// neighbour beyond the edge being `edge` (ambient) or, for closed edges, the cell itself (no
-/// flux).
+/// flux). The inner cells of the inner rows run as plain slices (they vectorise); the border
+/// cells take the same expression one by one.
 fn diffuse_once(
     v: &[f32],
     out: &mut [f32],
@@ -60,17 +61,37 @@ fn diffuse_once(
     r: f32,
     edge: Option<f32>,
 ) {
+    let at = |x: usize, y: usize| {
+        let i = y * cols + x;
+        let c = v[i];
+        let beyond = edge.unwrap_or(c);
+        let left = if x > 0 { v[i - 1] } else { beyond };
+        let right = if x + 1 < cols { v[i + 1] } else { beyond };
+        let down = if y > 0 { v[i - cols] } else { beyond };
+        let up = if y + 1 < rows { v[i + cols] } else { beyond };
+        c + r * ((left - c) + (right - c) + (down - c) + (up - c))
+    };
     for y in 0..rows {
+        let inner_row = y > 0 && y + 1 < rows && cols > 2;
+        if !inner_row {
+            for x in 0..cols {
+                out[y * cols + x] = at(x, y);
+            }
+            continue;
+        }
         let row = y * cols;
-        for x in 0..cols {
-            let i = row + x;
-            let c = v[i];
-            let beyond = edge.unwrap_or(c);
-            let left = if x > 0 { v[i - 1] } else { beyond };
-            let right = if x + 1 < cols { v[i + 1] } else { beyond };
-            let down = if y > 0 { v[i - cols] } else { beyond };
-            let up = if y + 1 < rows { v[i + cols] } else { beyond };
-            out[i] = c + r * ((left - c) + (right - c) + (down - c) + (up - c));
+        out[row] = at(0, y);
+        out[row + cols - 1] = at(cols - 1, y);
+        let n = cols - 2;
+        let c = &v[row + 1..row + 1 + n];
+        let left = &v[row..row + n];
+        let right = &v[row + 2..row + 2 + n];
+        let down = &v[row - cols + 1..row - cols + 1 + n];
+        let up = &v[row + cols + 1..row + cols + 1 + n];
+        let o = &mut out[row + 1..row + 1 + n];
+        for k in 0..n {
+            let c = c[k];
+            o[k] = c + r * ((left[k] - c) + (right[k] - c) + (down[k] - c) + (up[k] - c));
         }
     }
 }

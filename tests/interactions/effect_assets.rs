@@ -555,3 +555,50 @@ fn a_reloaded_effect_keeps_its_rules_rank() {
         s.rules.iter().map(|r| r.name.clone()).collect::<Vec<_>>()
     );
 }
+
+#[test]
+fn a_reloaded_effect_changes_its_fields_and_keeps_their_heat() {
+    use bevy_ips::fields::Fields;
+    let mut app = asset_app(config(9, DetectionMethod::Grid), None);
+    let (_, handle) = spawn_added(&mut app, scene("fire_and_snow_heat"));
+    common::tick(&mut app, 120);
+    let heat = |app: &App| {
+        let f = app.world().resource::<Fields>().get("heat").cloned();
+        f.expect("the effect's field is there")
+    };
+    let before = heat(&app);
+    assert!(
+        before.max() > 20.0,
+        "the fire warms the air: {}",
+        before.max()
+    );
+    // A reload that only changes the conductivity: the heat stays where it was.
+    let mut s = scene("fire_and_snow_heat");
+    s.fields[0].conductivity *= 2.0;
+    replace_asset(&mut app, &handle, s.clone());
+    let after = heat(&app);
+    assert_eq!(after.spec().conductivity, s.fields[0].conductivity);
+    // (Three frames ran since: the heat moved a little, but it was not reset to the ambient.)
+    assert!(
+        after.max() > 0.5 * before.max(),
+        "{} then {}",
+        before.max(),
+        after.max()
+    );
+    // A bad field is refused whole: the running field is untouched.
+    let mut bad = s.clone();
+    bad.fields[0].relaxation = f32::NAN;
+    bad.fields[0].conductivity = 1.0;
+    replace_asset(&mut app, &handle, bad);
+    assert_eq!(heat(&app).spec().conductivity, s.fields[0].conductivity);
+    // A version without the field removes it.
+    let mut gone = s;
+    gone.fields.clear();
+    for p in &mut gone.systems {
+        p.deposits.clear();
+    }
+    gone.rules
+        .retain(|r| !matches!(r.trigger, bevy_ips::rules::Trigger::Field { .. }));
+    replace_asset(&mut app, &handle, gone);
+    assert!(app.world().resource::<Fields>().get("heat").is_none());
+}

@@ -111,3 +111,35 @@ fn the_heat_scene_is_the_same_under_every_exact_method_and_thread_count() {
         assert_eq!(hash(method, serial), naive, "{method:?}, serial {serial}");
     }
 }
+
+#[test]
+fn a_source_adds_its_amount_every_second_where_it_stands() {
+    use bevy_ips::fields::{FieldEdges, FieldSource, FieldSpec};
+    let mut app = app_with(IpsConfig {
+        seed: 1,
+        ..default()
+    });
+    let spec = FieldSpec::new("heat")
+        .with_conductivity(0.001)
+        .with_edges(FieldEdges::Closed);
+    app.world_mut().resource_mut::<Fields>().add(spec).unwrap();
+    let at = Vec2::new(0.5, -0.25);
+    app.world_mut().spawn((
+        FieldSource::new("heat", 3.0),
+        Transform::from_translation(at.extend(0.0)),
+    ));
+    tick(&mut app, 120);
+    let fields = app.world().resource::<Fields>();
+    let heat = fields.get("heat").unwrap();
+    let seconds = 120.0 / 60.0;
+    assert!(
+        (heat.total() - 3.0 * seconds).abs() < 1e-3,
+        "total {}",
+        heat.total()
+    );
+    let far = Vec2::new(-1.5, 0.8);
+    assert!(
+        heat.sample(at) > 100.0 * heat.sample(far).max(1e-6),
+        "the heat is at the source"
+    );
+}

@@ -3,7 +3,7 @@
 //! a drop touches a flame. Edit the file while it runs and the effect changes.
 //!
 //! ```text
-//! cargo run --release --example minimal
+//! cargo run --release --features winit --example minimal
 //! ```
 
 use bevy::prelude::*;

@@ -101,14 +101,13 @@ pub fn parse_args_with(
             Long("effect") => a.effect = Some(PathBuf::from(cli.raw("effect"))),
             other => {
                 let flag = if let Long(f) = &other {
-                    Some(f.to_string())
+                    f.to_string()
                 } else {
-                    None
+                    String::new()
                 };
                 let err = other.unexpected();
-                match flag {
-                    Some(f) if extra(&mut cli, &f) => {}
-                    _ => cli.fail(err),
+                if flag.is_empty() || !extra(&mut cli, &flag) {
+                    cli.fail(err)
                 }
             }
         }
@@ -154,8 +153,10 @@ pub fn example_app(
     if let Some(path) = &file {
         // The file's folder as an asset source: read, watched and written wherever it is.
         let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
-        let folder = std::fs::canonicalize(folder.unwrap_or(Path::new(".")))
-            .unwrap_or_else(|e| common_fail(name, &format!("{}: {e}", path.display())));
+        let folder = std::fs::canonicalize(folder.unwrap_or(Path::new("."))).unwrap_or_else(|e| {
+            eprintln!("{name}: {}: {e}", path.display());
+            std::process::exit(2)
+        });
         app.register_asset_source(
             EFFECT_SOURCE,
             AssetSourceBuilder::platform_default(&folder.to_string_lossy(), None),
@@ -194,7 +195,16 @@ pub fn example_app(
         // wins over it.
         app.add_systems(Update, cli_method_wins(m));
     }
-    app.insert_resource(RunState::new(name, args))
+    let run = RunState {
+        name,
+        args,
+        frame: 0,
+        fps_from: None,
+        fps: 0.0,
+        shot: None,
+        waited: 0,
+    };
+    app.insert_resource(run)
         .init_resource::<ExtraJson>()
         .add_systems(
             Startup,
@@ -228,11 +238,6 @@ fn cli_method_wins(
             *current = method;
         }
     }
-}
-
-fn common_fail(name: &str, line: &str) -> ! {
-    eprintln!("{name}: {line}");
-    std::process::exit(2)
 }
 
 /// Starts the run again: the scene, or the effect files.
@@ -274,20 +279,6 @@ struct RunState {
     fps: f64,
     shot: Option<Arc<AtomicBool>>,
     waited: u64,
-}
-
-impl RunState {
-    fn new(name: &'static str, args: ExampleArgs) -> Self {
-        Self {
-            name,
-            args,
-            frame: 0,
-            fps_from: None,
-            fps: 0.0,
-            shot: None,
-            waited: 0,
-        }
-    }
 }
 
 /// M: next detection method; Space: pause; R: reset (not while typing into the panel).

@@ -12,9 +12,9 @@ use crate::effects::effect_to_ron;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::sim::{
-    Acceleration, ColorOverLife, Drag, EdgeBehavior, Emitter, FieldDeposits, OpacityOverLife,
-    ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation, ParticleSystem, ParticleTemplate,
-    ParticleTexture, Preset, SizeOverLife,
+    Acceleration, CarriedByWind, ColorOverLife, Drag, EdgeBehavior, Emitter, FieldDeposits,
+    OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation, ParticleSystem,
+    ParticleTemplate, ParticleTexture, Preset, SizeOverLife,
 };
 
 /// The effect on `effect` as it runs now: its systems with their live settings (in the order of
@@ -102,6 +102,7 @@ fn preset_of(world: &World, effect: Entity, e: Entity) -> Option<Preset> {
         layer: world.get::<ParticleLayer>(e).copied(),
         rotation: world.get::<ParticleRotation>(e).copied(),
         emitter,
+        carried_by_wind: world.get::<CarriedByWind>(e).is_some(),
         deposits: world
             .get::<FieldDeposits>(e)
             .map(|d| d.0.clone())

@@ -6,8 +6,8 @@ use bevy::prelude::*;
 use super::apply::emitter_of;
 use super::instance::PartOfEffect;
 use crate::sim::{
-    Acceleration, ColorOverLife, Drag, EmitsInto, Emitter, FieldDeposits, OpacityOverLife,
-    ParticlePool, ParticleTemplate, Preset, SizeOverLife,
+    Acceleration, CarriedByWind, ColorOverLife, Drag, EmitsInto, Emitter, FieldDeposits,
+    OpacityOverLife, ParticlePool, ParticleTemplate, Preset, SizeOverLife,
 };
 
 /// Writes into `live` each listed field whose value in `new` differs from `before`.
@@ -46,18 +46,7 @@ pub(super) fn update_system(
             before.is_none_or(|b| b.$field != p.$field)
         };
     }
-    if let Some(mut pool) = world.get_mut::<ParticlePool>(e) {
-        if changed!(capacity) {
-            // Reserved by `prepare`, so this is not refused.
-            if let Err(e) = pool.set_capacity(p.capacity) {
-                error!("{e} (the capacity stays as it was)");
-            }
-            pool.drop_over_capacity();
-        }
-        if changed!(overflow) {
-            pool.set_overflow(p.overflow);
-        }
-    }
+    update_pool(world, e, p, before);
     if changed!(system) {
         world.entity_mut(e).insert(p.system.clone());
     }
@@ -99,6 +88,9 @@ pub(super) fn update_system(
     if changed!(rotation) {
         set_optional(world, e, &p.rotation);
     }
+    if changed!(carried_by_wind) {
+        set_optional(world, e, &p.carried_by_wind.then_some(CarriedByWind));
+    }
     if changed!(deposits) {
         let deposits = (!p.deposits.is_empty()).then(|| FieldDeposits(p.deposits.clone()));
         set_optional(world, e, &deposits);
@@ -111,6 +103,23 @@ pub(super) fn update_system(
     if emitter_changed {
         let before = before.and_then(|b| b.emitter.as_ref());
         update_emitter(world, effect, e, before, p.emitter.as_ref());
+    }
+}
+
+/// The pool's capacity (reserved by `prepare`, so not refused) and overflow policy, where they
+/// changed.
+fn update_pool(world: &mut World, e: Entity, p: &Preset, before: Option<&Preset>) {
+    let Some(mut pool) = world.get_mut::<ParticlePool>(e) else {
+        return;
+    };
+    if before.is_none_or(|b| b.capacity != p.capacity) {
+        if let Err(e) = pool.set_capacity(p.capacity) {
+            error!("{e} (the capacity stays as it was)");
+        }
+        pool.drop_over_capacity();
+    }
+    if before.is_none_or(|b| b.overflow != p.overflow) {
+        pool.set_overflow(p.overflow);
     }
 }
 

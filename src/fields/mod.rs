@@ -53,6 +53,8 @@ pub struct Fields {
     fields: Vec<ScalarField>,
     /// The bounds and default cell the fields are built on.
     world: Option<(Rect, f32)>,
+    /// The air's velocity, world units a second (uniform over the world for now).
+    wind: Vec2,
 }
 
 impl Fields {
@@ -165,11 +167,28 @@ impl Fields {
         Ok(())
     }
 
-    /// Advances every field by `dt` seconds: its pending deposits, diffusion, relaxation.
+    /// Advances every field by `dt` seconds: its pending deposits, the wind's advection (for a
+    /// field the air carries), diffusion, relaxation.
     pub fn step(&mut self, dt: f32) {
+        let wind = self.wind;
         for f in &mut self.fields {
-            step::step_field(f, dt);
+            step::step_field(f, dt, wind);
         }
+    }
+
+    /// The air's velocity in world units a second: the same over the whole world.
+    pub fn wind(&self) -> Vec2 {
+        self.wind
+    }
+
+    /// Sets the wind; refused when not finite or faster than [`MAX_FIELD_RATE`] units a second.
+    pub fn set_wind(&mut self, wind: Vec2) -> Result<(), IpsError> {
+        for (field, v) in [("Fields::wind.x", wind.x), ("Fields::wind.y", wind.y)] {
+            crate::error::finite(field, v as f64)?;
+            crate::error::at_most(field, v.abs() as f64, MAX_FIELD_RATE as f64)?;
+        }
+        self.wind = wind;
+        Ok(())
     }
 
     /// Bytes held by every field.
@@ -177,11 +196,15 @@ impl Fields {
         self.fields.iter().map(ScalarField::bytes).sum()
     }
 
-    /// Hashes every field (nothing when there is none, so an app without fields hashes as
-    /// before fields existed).
+    /// Hashes every field and, with fields, the wind (nothing when there is none, so an app
+    /// without fields hashes as before fields existed).
     pub fn hash_into(&self, hasher: &mut impl core::hash::Hasher) {
         for f in &self.fields {
             f.hash_into(hasher);
+        }
+        if !self.fields.is_empty() {
+            hasher.write_u32(self.wind.x.to_bits());
+            hasher.write_u32(self.wind.y.to_bits());
         }
     }
 }

@@ -46,6 +46,9 @@ pub struct FieldSpec {
     pub ambient: f32,
     /// What the edges do.
     pub edges: FieldEdges,
+    /// Whether the air carries the field ([`Fields::wind`](super::Fields::wind)): heat and
+    /// smoke drift with the wind, a field of the ground's wetness would not.
+    pub carried_by_air: bool,
 }
 
 impl Default for FieldSpec {
@@ -64,6 +67,7 @@ impl FieldSpec {
             relaxation: 0.0,
             ambient: 0.0,
             edges: FieldEdges::Ambient,
+            carried_by_air: true,
         }
     }
 

@@ -1,5 +1,7 @@
 //! A field's step: the pending deposits added, then diffusion, then relaxation to ambient.
 
+use bevy::prelude::*;
+
 use super::field::ScalarField;
 use super::spec::FieldEdges;
 
@@ -11,14 +13,67 @@ pub const MAX_DIFFUSION_SUBSTEPS: u32 = 64;
 /// The largest `D·dt/h²` of one explicit sub-step (the five-point scheme is stable below 1/4).
 const MAX_RATIO: f64 = 0.2;
 
-/// Advances `field` by `dt` seconds.
-pub(crate) fn step_field(field: &mut ScalarField, dt: f32) {
+/// Advances `field` by `dt` seconds in an air moving at `wind` (world units a second).
+pub(crate) fn step_field(field: &mut ScalarField, dt: f32, wind: Vec2) {
     field.take_pending();
     if !(dt > 0.0 && dt.is_finite()) {
         return;
     }
+    if field.spec.carried_by_air {
+        advect(field, wind * dt);
+    }
     diffuse(field, dt as f64);
     relax(field, dt as f64);
+}
+
+/// Semi-Lagrangian advection by a uniform displacement `d` (world units): each cell takes the
+/// value the air brings to its centre from `centre − d`, interpolated between the four cells
+/// around it. Air from beyond the edges brings the ambient value (closed edges: their own
+/// edge cell's). Stable for any displacement.
+fn advect(field: &mut ScalarField, d: Vec2) {
+    if d == Vec2::ZERO || !d.is_finite() {
+        return;
+    }
+    let g = field.geometry;
+    let (cols, rows) = (g.cols as usize, g.rows as usize);
+    let shift = d * g.inv_cell;
+    let ambient = match field.spec.edges {
+        FieldEdges::Ambient => Some(field.spec.ambient),
+        FieldEdges::Closed => None,
+    };
+    let mut next = core::mem::take(&mut field.scratch);
+    next.clear();
+    next.resize(field.values.len(), 0.0);
+    let v = &field.values;
+    // One axis's source cells and weight: the same for every cell of a row (or column).
+    let axis = |i: usize, s: f32, n: usize| {
+        let f = i as f32 - s;
+        let lo = f.floor();
+        let t = f - lo;
+        let lo = lo as i64;
+        (lo, lo + 1, t, n as i64)
+    };
+    let read = |x: i64, y: i64| -> f32 {
+        let inside = (0..cols as i64).contains(&x) && (0..rows as i64).contains(&y);
+        match (inside, ambient) {
+            (true, _) => v[y as usize * cols + x as usize],
+            (false, Some(a)) => a,
+            (false, None) => {
+                let (x, y) = (x.clamp(0, cols as i64 - 1), y.clamp(0, rows as i64 - 1));
+                v[y as usize * cols + x as usize]
+            }
+        }
+    };
+    for y in 0..rows {
+        let (y0, y1, ty, _) = axis(y, shift.y, rows);
+        for x in 0..cols {
+            let (x0, x1, tx, _) = axis(x, shift.x, cols);
+            let bottom = read(x0, y0) + (read(x1, y0) - read(x0, y0)) * tx;
+            let top = read(x0, y1) + (read(x1, y1) - read(x0, y1)) * tx;
+            next[y * cols + x] = bottom + (top - bottom) * ty;
+        }
+    }
+    field.scratch = core::mem::replace(&mut field.values, next);
 }
 
 /// Explicit diffusion in as many sub-steps as stability needs (at most

@@ -238,3 +238,46 @@ fn a_moved_world_keeps_the_values_where_they_were() {
     assert_eq!(f.values().len(), 200);
     assert!(f.values().iter().all(|&v| v == 1.0));
 }
+
+#[test]
+fn a_uniform_wind_moves_a_blob_by_v_t() {
+    let spec = FieldSpec::new("smoke").with_edges(FieldEdges::Closed);
+    let mut fields = one(spec, 200.0);
+    fields.set_wind(Vec2::new(12.0, -5.0)).unwrap();
+    fields
+        .get_mut("smoke")
+        .unwrap()
+        .deposit(Vec2::new(60.5, 120.5), 1000.0);
+    fields.step(0.0);
+    let centroid = |fields: &Fields| {
+        let f = fields.get("smoke").unwrap();
+        let cols = f.geometry().cols as usize;
+        let (mut m, mut c) = (0.0f64, bevy::math::DVec2::ZERO);
+        for (i, &v) in f.values().iter().enumerate() {
+            let p = bevy::math::DVec2::new((i % cols) as f64 + 0.5, (i / cols) as f64 + 0.5);
+            m += v as f64;
+            c += p * v as f64;
+        }
+        c / m
+    };
+    let start = centroid(&fields);
+    for _ in 0..180 {
+        fields.step(1.0 / 60.0);
+    }
+    let moved = centroid(&fields) - start;
+    let want = bevy::math::DVec2::new(12.0 * 3.0, -5.0 * 3.0);
+    assert!((moved - want).length() < 1.0, "moved {moved}, v·t = {want}");
+    let total = fields.get("smoke").unwrap().total();
+    assert!(
+        (total - 1000.0).abs() < 1.0,
+        "the blob kept its amount: {total}"
+    );
+}
+
+#[test]
+fn a_bad_wind_is_refused() {
+    let mut fields = one(FieldSpec::new("heat"), 10.0);
+    assert!(fields.set_wind(Vec2::new(f32::NAN, 0.0)).is_err());
+    assert!(fields.set_wind(Vec2::new(0.0, 1e9)).is_err());
+    assert_eq!(fields.wind(), Vec2::ZERO);
+}

@@ -346,6 +346,7 @@ mod tests {
         let motion = Motion {
             acceleration: Vec2::ZERO,
             drag: None,
+            air: Vec2::ZERO,
             edge: EdgeBehavior::Keep,
             bounds: Rect::new(-10.0, -10.0, 10.0, 10.0),
             cells: None,

@@ -46,6 +46,7 @@ mod builtin;
 pub mod colliders;
 mod counts;
 mod draws;
+mod hits;
 mod matching;
 mod notify;
 mod owned;

@@ -6,11 +6,11 @@ use bevy::tasks::ParallelSliceMut;
 
 use super::cell_keys::CellKeying;
 use super::pool::{DeathCause, ParticlePool};
-use super::system::{Acceleration, Drag, EdgeBehavior};
+use super::system::{Acceleration, CarriedByWind, Drag, EdgeBehavior};
 use crate::config::IpsConfig;
+use crate::fields::Fields;
 use crate::math::CellGeometry;
 use crate::math::par::CHUNK;
-use bevy::ecs::entity::{EntityHashMap, EntityHashSet};
 
 /// Matching slices of positions, velocities, lives, lifetimes and cell keys.
 type Chunk<'a> = (
@@ -28,6 +28,9 @@ pub struct Motion {
     pub acceleration: Vec2,
     /// Optional age-dependent drag.
     pub drag: Option<Drag>,
+    /// The velocity the drag pulls toward: the air's for a system the wind carries
+    /// ([`CarriedByWind`](super::CarriedByWind)), else zero (rest).
+    pub air: Vec2,
     /// What happens at the world edge.
     pub edge: EdgeBehavior,
     /// The world bounds.
@@ -40,7 +43,8 @@ pub struct Motion {
 ///
 /// Per particle, in one pass: `life -= dt`; `position += velocity*dt + acceleration*dt²/2` and
 /// `velocity += acceleration*dt` (exact under constant acceleration); then drag
-/// `velocity -= velocity * k(life/lifetime) * dt`, with `k` at most `1 / dt` (a drag that strong
+/// `velocity -= (velocity − air) * k(life/lifetime) * dt` (`air` zero unless the wind carries the
+/// system), with `k` at most `1 / dt` (a drag that strong
 /// stops the particle in one tick instead of reversing it: stable for any drag and timestep);
 /// then the edge behaviour. A particle dies when
 /// its life is `<= 0` (within a thousandth of a tick, [`DeathCause::Age`]), when it is outside the
@@ -211,6 +215,7 @@ struct Step {
     a_dt: Vec2,
     bounds: Rect,
     drag: Drag,
+    air: Vec2,
     /// The largest drag coefficient the step applies, `1 / dt`: a stronger drag would reverse
     /// the velocity and grow it, so it stops the particle instead (stable for any drag).
     max_drag: Vec2,
@@ -233,7 +238,8 @@ fn advance<const EDGE: u8, const DRAG: bool>(
     if DRAG {
         let f = (ll / t).clamp(0.0, 1.0);
         let k = s.drag.old.lerp(s.drag.young, f).min(s.max_drag);
-        vv -= vv * k * s.dt;
+        // With no wind `vv - air` is `vv` exactly: the same bits as a drag toward rest.
+        vv -= (vv - s.air) * k * s.dt;
     }
     if EDGE == EDGE_BOUNCE {
         (pp.x, vv.x) = bounce_axis(pp.x, vv.x, b.min.x, b.max.x);
@@ -271,6 +277,7 @@ crate::math::simd::dispatch! {
             a_dt: a * dt,
             bounds: m.bounds,
             drag: m.drag.unwrap_or_default(),
+            air: m.air,
             max_drag: Vec2::splat(1.0 / dt),
             expired: expiry(dt),
         };
@@ -319,15 +326,6 @@ fn bounce_axis(p: f32, v: f32, min: f32, max: f32) -> (f32, f32) {
     (p, v)
 }
 
-/// The forces last seen valid on each system: an invalid edit (a NaN acceleration, a negative
-/// drag) is refused with one logged error and the system keeps moving by these.
-#[derive(Default)]
-pub(crate) struct LastGoodForces {
-    good: EntityHashMap<(Vec2, Option<Drag>)>,
-    /// Systems whose forces are bad now (logged once until they are good again).
-    bad: EntityHashSet,
-}
-
 /// What integration reads and writes of a particle system.
 type SystemMotion = (
     Entity,
@@ -335,6 +333,7 @@ type SystemMotion = (
     Option<&'static Acceleration>,
     Option<&'static Drag>,
     &'static EdgeBehavior,
+    Has<CarriedByWind>,
 );
 
 /// `Integrate`: runs [`integrate_pool`] on every particle system.
@@ -343,6 +342,7 @@ pub(crate) fn integrate_particles(
     config: Res<IpsConfig>,
     keying: Res<CellKeying>,
     time: Res<Time>,
+    fields: Option<Res<Fields>>,
     mut systems: Query<SystemMotion>,
     mut last_good: Local<LastGoodForces>,
 ) {
@@ -351,11 +351,13 @@ pub(crate) fn integrate_particles(
         if dt <= 0.0 {
             return;
         }
-        for (entity, mut pool, acceleration, drag, edge) in &mut systems {
+        let wind = fields.as_ref().map_or(Vec2::ZERO, |f| f.wind());
+        for (entity, mut pool, acceleration, drag, edge, carried) in &mut systems {
             let (acceleration, drag) = forces(entity, acceleration, drag, &mut last_good);
             let motion = Motion {
                 acceleration,
                 drag,
+                air: if carried { wind } else { Vec2::ZERO },
                 edge: *edge,
                 bounds: config.bounds,
                 cells: keying.0,
@@ -365,33 +367,8 @@ pub(crate) fn integrate_particles(
     })
 }
 
-/// The system's acceleration and drag if they are valid (remembered as the last good ones);
-/// otherwise the last good ones, with an error logged when the bad value first appears.
-fn forces(
-    entity: Entity,
-    acceleration: Option<&Acceleration>,
-    drag: Option<&Drag>,
-    last_good: &mut LastGoodForces,
-) -> (Vec2, Option<Drag>) {
-    let checked = acceleration
-        .map_or(Ok(()), Acceleration::validate)
-        .and_then(|_| drag.map_or(Ok(()), Drag::validate));
-    let now = (acceleration.map_or(Vec2::ZERO, |a| a.0), drag.copied());
-    match checked {
-        Ok(()) => {
-            last_good.good.insert(entity, now);
-            last_good.bad.remove(&entity);
-            now
-        }
-        Err(e) => {
-            if last_good.bad.insert(entity) {
-                error!("{e} (particle system {entity} keeps its last valid forces)");
-            }
-            let kept = last_good.good.get(&entity).copied();
-            kept.unwrap_or((Vec2::ZERO, None))
-        }
-    }
-}
+mod forces;
+use forces::{LastGoodForces, forces};
 
 #[cfg(test)]
 mod tests;

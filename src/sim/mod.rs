@@ -39,7 +39,7 @@ pub use registry::{ParticleSystemRegistry, RegistryEntry};
 /// The old name of [`ParticleSystemRegistry`] ("system" alone also names Bevy's systems).
 #[deprecated(note = "renamed `ParticleSystemRegistry`")]
 pub type SystemRegistry = ParticleSystemRegistry;
-pub use system::{Acceleration, Drag, EdgeBehavior, ParticleSystem};
+pub use system::{Acceleration, CarriedByWind, Drag, EdgeBehavior, ParticleSystem};
 pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8};
 pub use units::check_scale;
 
@@ -82,6 +82,7 @@ impl Plugin for SimPlugin {
             .register_type::<Acceleration>()
             .register_type::<Drag>()
             .register_type::<FieldDeposits>()
+            .register_type::<CarriedByWind>()
             .register_type::<EdgeBehavior>()
             .add_systems(
                 self.schedule,

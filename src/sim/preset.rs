@@ -8,7 +8,7 @@ use super::emitter::{EmitsInto, Emitter};
 use super::look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
 use super::over_life::{ColorOverLife, OpacityOverLife, SizeOverLife};
 use super::pool::{OverflowPolicy, ParticlePool};
-use super::system::{Acceleration, Drag, EdgeBehavior, ParticleSystem};
+use super::system::{Acceleration, CarriedByWind, Drag, EdgeBehavior, ParticleSystem};
 use super::template::{ColorDist, ParticleTemplate};
 use crate::error::IpsError;
 
@@ -47,6 +47,12 @@ pub struct Preset {
     pub rotation: Option<ParticleRotation>,
     /// An emitter and its position, if any.
     pub emitter: Option<(Emitter, Vec2)>,
+    /// Whether its drag pulls toward the wind ([`CarriedByWind`]).
+    #[cfg_attr(
+        feature = "effects",
+        serde(skip_serializing_if = "core::ops::Not::not")
+    )]
+    pub carried_by_wind: bool,
     /// The fields its particles deposit into ([`FieldDeposits`]).
     #[cfg_attr(feature = "effects", serde(skip_serializing_if = "Vec::is_empty"))]
     pub deposits: Vec<FieldDeposit>,
@@ -79,6 +85,7 @@ impl Preset {
             layer: None,
             rotation: None,
             emitter: None,
+            carried_by_wind: false,
             deposits: Vec::new(),
         }
     }
@@ -246,6 +253,9 @@ impl Preset {
         }
         if !self.deposits.is_empty() {
             e.insert(FieldDeposits(self.deposits));
+        }
+        if self.carried_by_wind {
+            e.insert(CarriedByWind);
         }
         let id = e.id();
         if let Some((emitter, pos)) = self.emitter {

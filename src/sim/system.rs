@@ -100,6 +100,13 @@ impl Drag {
     }
 }
 
+/// Marks a particle system whose [`Drag`] pulls its particles toward the air's velocity (the
+/// fields' wind, [`Fields::wind`](crate::fields::Fields::wind)) instead of toward rest: the
+/// wind carries them, as it carries smoke. Without a `Drag` it does nothing.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+#[reflect(Component)]
+pub struct CarriedByWind;
+
 /// What happens to a particle whose centre leaves the world bounds.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]

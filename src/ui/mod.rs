@@ -37,6 +37,7 @@ mod curves;
 #[cfg(feature = "effects")]
 mod effects;
 mod emitters;
+mod fields;
 mod figures;
 mod panel;
 mod particle_systems;

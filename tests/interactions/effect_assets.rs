@@ -561,7 +561,8 @@ fn a_reloaded_effect_changes_its_fields_and_keeps_their_heat() {
     use bevy_ips::fields::Fields;
     let mut app = asset_app(config(9, DetectionMethod::Grid), None);
     let (_, handle) = spawn_added(&mut app, scene("fire_and_snow_heat"));
-    common::tick(&mut app, 120);
+    go(&mut app);
+    tick(&mut app, 120);
     let heat = |app: &App| {
         let f = app.world().resource::<Fields>().get("heat").cloned();
         f.expect("the effect's field is there")

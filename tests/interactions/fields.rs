@@ -143,3 +143,56 @@ fn a_source_adds_its_amount_every_second_where_it_stands() {
         "the heat is at the source"
     );
 }
+
+#[test]
+fn the_wind_carries_a_system_that_it_carries_and_no_other() {
+    use bevy_ips::sim::{CarriedByWind, Drag, ParticlePool, Preset};
+    let mut app = app_with(IpsConfig {
+        seed: 1,
+        ..default()
+    });
+    let wind = Vec2::new(0.3, -0.1);
+    let mut fields = app.world_mut().resource_mut::<Fields>();
+    fields.add(bevy_ips::fields::FieldSpec::new("air")).unwrap();
+    fields.set_wind(wind).unwrap();
+    let drag = Drag {
+        young: Vec2::splat(4.0),
+        old: Vec2::splat(4.0),
+    };
+    let mut spawn = |name: &str, carried: bool| {
+        let mut p = Preset::new(name.to_string(), 100);
+        p.drag = Some(drag);
+        p.carried_by_wind = carried;
+        p.template.lifetime = bevy_ips::sim::UniformF32::constant(30.0);
+        let e = p.spawn_in(app.world_mut());
+        let mut pool = app.world_mut().get_mut::<ParticlePool>(e).unwrap();
+        for i in 0..50 {
+            pool.spawn(bevy_ips::sim::Particle {
+                position: Vec2::new(-1.0 + 0.04 * i as f32, 0.0),
+                velocity: Vec2::ZERO,
+                size: 0.01,
+                life: 30.0,
+                lifetime: 30.0,
+                color: [255; 4],
+            });
+        }
+        e
+    };
+    let (smoke, stone) = (spawn("smoke", true), spawn("stone", false));
+    assert!(app.world().get::<CarriedByWind>(smoke).is_some());
+    tick(&mut app, 120);
+    let mean_velocity = |e: Entity| {
+        let pool = app.world().get::<ParticlePool>(e).unwrap();
+        pool.velocities().iter().copied().sum::<Vec2>() / pool.len() as f32
+    };
+    let carried = mean_velocity(smoke);
+    assert!(
+        (carried - wind).length() < 0.01,
+        "the smoke moves with the wind: {carried}"
+    );
+    assert_eq!(
+        mean_velocity(stone),
+        Vec2::ZERO,
+        "the other system stays at rest"
+    );
+}

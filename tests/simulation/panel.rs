@@ -538,3 +538,36 @@ fn a_collider_rule_switched_off_stops_its_hits() {
     ticks(&mut h, 120);
     assert_eq!(roof(&mut h), off, "no roof hits while it is off");
 }
+
+/// The heat variant of fire and snow, probabilistic, one tick per update.
+fn heat_app(seed: u64) -> App {
+    let scene = EffectSpec::fire_and_snow_heat(SceneParams::default());
+    let config = scene.config(IpsConfig {
+        seed,
+        method: DetectionMethod::Probabilistic,
+        ..default()
+    });
+    let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
+    app.insert_resource(ActiveScene(scene));
+    reset_active_scene(app.world_mut());
+    app
+}
+
+#[test]
+fn the_fields_section_sets_the_wind_and_a_fields_conductivity() {
+    use bevy_ips::fields::Fields;
+    let mut h = panel(heat_app(2));
+    ticks(&mut h, 5);
+    h.get_by(|n| n.label().is_some_and(|l| l.starts_with("Fields (1)")))
+        .click();
+    settle(&mut h);
+    type_into(&mut h, "wind x", "3.5");
+    type_into(&mut h, "heat: conductivity", "0.02");
+    let fields = h.state().world().resource::<Fields>();
+    assert_eq!(fields.wind(), Vec2::new(3.5, 0.0));
+    assert_eq!(fields.get("heat").unwrap().spec().conductivity, 0.02);
+    // The heat the fire gave the air stays through the edit (a reset would leave the ambient).
+    assert!(fields.get("heat").unwrap().max() > -5.0);
+    ticks(&mut h, 5);
+    assert!(h.state().world().resource::<IpsStats>().is_balanced());
+}

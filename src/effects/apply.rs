@@ -125,6 +125,8 @@ fn prepare(
     }
     let fields = match previous {
         Some(q) if q.fields == scene.fields => None,
+        // Nothing to add and nothing to remove: the world's fields stay as they are.
+        None if scene.fields.is_empty() => None,
         _ => Some(fields_with(
             world,
             config.as_ref().map(|c| &c.0),

@@ -27,7 +27,12 @@ use bevy_ips::{DEFAULT_TIMESTEP, IpsConfig, IpsTick, headless_app, run_ticks};
 
 /// Fire and snow under the probabilistic method (as its example starts), one tick per update.
 fn scene_app(seed: u64) -> App {
-    let scene = EffectSpec::fire_and_snow(SceneParams::default());
+    scene_app_of(EffectSpec::fire_and_snow, seed)
+}
+
+/// The scene `make` builds, probabilistic, one tick per update.
+fn scene_app_of(make: fn(SceneParams) -> EffectSpec, seed: u64) -> App {
+    let scene = make(SceneParams::default());
     let config = scene.config(IpsConfig {
         seed,
         method: DetectionMethod::Probabilistic,
@@ -539,24 +544,10 @@ fn a_collider_rule_switched_off_stops_its_hits() {
     assert_eq!(roof(&mut h), off, "no roof hits while it is off");
 }
 
-/// The heat variant of fire and snow, probabilistic, one tick per update.
-fn heat_app(seed: u64) -> App {
-    let scene = EffectSpec::fire_and_snow_heat(SceneParams::default());
-    let config = scene.config(IpsConfig {
-        seed,
-        method: DetectionMethod::Probabilistic,
-        ..default()
-    });
-    let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
-    app.insert_resource(ActiveScene(scene));
-    reset_active_scene(app.world_mut());
-    app
-}
-
 #[test]
 fn the_fields_section_sets_the_wind_and_a_fields_conductivity() {
     use bevy_ips::fields::Fields;
-    let mut h = panel(heat_app(2));
+    let mut h = panel(scene_app_of(EffectSpec::fire_and_snow_heat, 2));
     ticks(&mut h, 5);
     h.get_by(|n| n.label().is_some_and(|l| l.starts_with("Fields (1)")))
         .click();

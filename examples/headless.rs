@@ -313,6 +313,15 @@ fn main() -> ExitCode {
                 .collect()
         })
         .unwrap_or_default();
+    // The air, where there are fields: the wind and the strongest updraft heat made.
+    let air = app
+        .world()
+        .get_resource::<Fields>()
+        .filter(|f| !f.is_empty())
+        .map(|f| {
+            let up = f.updraft().map_or(0.0, |u| u.max() as f64);
+            json!({"wind": [f.wind().x, f.wind().y], "max_updraft": rounded(up)})
+        });
     let line = json!({
         "scene": &*scene_name,
         "method": method.name(),
@@ -335,6 +344,7 @@ fn main() -> ExitCode {
         "reactions": reactions,
         "transforms": transforms,
         "fields": fields,
+        "air": air,
         "state_hash": hash,
         "ms_per_step": rounded(median(&mut step_ms)),
         "mean_ms_per_step": rounded(step_ms.iter().sum::<f64>() / step_ms.len().max(1) as f64),

@@ -124,9 +124,9 @@ fn prepare(
         }
     }
     let fields = match previous {
-        Some(q) if q.fields == scene.fields => None,
+        Some(q) if q.fields == scene.fields && q.air == scene.air => None,
         // Nothing to add and nothing to remove: the world's fields stay as they are.
-        None if scene.fields.is_empty() => None,
+        None if scene.fields.is_empty() && scene.air.is_none() => None,
         _ => Some(fields_with(
             world,
             config.as_ref().map(|c| &c.0),
@@ -256,8 +256,8 @@ pub(crate) fn remove_effect_rules(world: &mut World, effect: Entity) {
 }
 
 /// The world's [`Fields`] with `scene`'s: the fields `previous` had and `scene` has not are
-/// removed, the others take the scene's parameters and keep their values; over the world the
-/// new `config` (or the current one) sets.
+/// removed, the others take the scene's parameters and keep their values, and the air is the
+/// scene's; over the world the new `config` (or the current one) sets.
 fn fields_with(
     world: &World,
     config: Option<&IpsConfig>,
@@ -274,6 +274,12 @@ fn fields_with(
     }
     for spec in &scene.fields {
         fields.replace(spec.clone())?;
+    }
+    match (&scene.air, previous.and_then(|q| q.air.as_ref())) {
+        (Some(air), _) => fields.set_air(air.clone())?,
+        // The file no longer sets the air: it goes still.
+        (None, Some(_)) => fields.set_air(crate::fields::AirSpec::still())?,
+        (None, None) => {}
     }
     Ok(fields)
 }

@@ -50,6 +50,9 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
                 *f = live.spec().clone();
             }
         }
+        if scene.air.is_some() {
+            scene.air = Some(fields.air().clone());
+        }
     }
     scene.collider_rules = world
         .get_resource::<ColliderRules>()

@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use crate::config::IpsConfig;
 use crate::effects::EffectSpec;
 use crate::error::IpsError;
-use crate::fields::{FieldSpec, Fields};
+use crate::fields::{AirSpec, FieldSpec, Fields};
 use crate::rules::ReactionRule;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
@@ -39,6 +39,10 @@ impl EffectSpec {
             f.cell_size = f.cell_size.map(|c| c * k);
             f.conductivity *= k * k;
         }
+        if let Some(air) = &mut self.air {
+            air.wind *= k;
+            air.lift *= k;
+        }
         for (c, t) in &mut self.colliders {
             *c = c.clone().scaled(k);
             t.translation *= k;
@@ -59,9 +63,9 @@ impl EffectSpec {
     /// [`ReactionRules`] and [`ColliderRules`] (which the command adds if the app has none).
     pub fn spawn(self, commands: &mut Commands) -> Vec<Entity> {
         let (rules, collider_rules) = (self.rules, self.collider_rules);
-        let fields = self.fields;
+        let (fields, air) = (self.fields, self.air);
         commands.queue(move |world: &mut World| {
-            if let Err(e) = add_fields(world, fields) {
+            if let Err(e) = add_fields(world, fields, air) {
                 error!("{e} (the fields are left out)");
             }
             world.get_resource_or_init::<ReactionRules>().extend(rules);
@@ -99,7 +103,7 @@ impl EffectSpec {
             .collect::<Result<Vec<_>, _>>()?;
         self.rules.iter().try_for_each(ReactionRule::validate)?;
         self.collider_rules.iter().try_for_each(|r| r.validate())?;
-        add_fields(world, self.fields)?;
+        add_fields(world, self.fields, self.air)?;
         world
             .get_resource_or_init::<ReactionRules>()
             .extend(self.rules);
@@ -128,9 +132,14 @@ fn collider_bundle(
 }
 
 /// Adds `specs` to the world's [`Fields`] (made if the app has none, over the config's world),
-/// each at its ambient value, replacing a field of the same name. All or nothing.
-pub(crate) fn add_fields(world: &mut World, specs: Vec<FieldSpec>) -> Result<(), IpsError> {
-    if specs.is_empty() {
+/// each at its ambient value, replacing a field of the same name, and sets the `air`. All or
+/// nothing.
+pub(crate) fn add_fields(
+    world: &mut World,
+    specs: Vec<FieldSpec>,
+    air: Option<AirSpec>,
+) -> Result<(), IpsError> {
+    if specs.is_empty() && air.is_none() {
         return Ok(());
     }
     let config = world
@@ -142,6 +151,9 @@ pub(crate) fn add_fields(world: &mut World, specs: Vec<FieldSpec>) -> Result<(),
     for spec in specs {
         fields.remove(&spec.name);
         fields.add(spec)?;
+    }
+    if let Some(air) = air {
+        fields.set_air(air)?;
     }
     world.insert_resource(fields);
     Ok(())

@@ -59,6 +59,13 @@ pub struct EffectSpec {
         serde(default, skip_serializing_if = "Vec::is_empty")
     )]
     pub fields: Vec<crate::fields::FieldSpec>,
+    /// The air the scene's fields and wind-carried systems move in (its wind, and the field
+    /// that lifts it); `None`: the world's air is left as it is.
+    #[cfg_attr(
+        feature = "effects",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub air: Option<crate::fields::AirSpec>,
 }
 
 impl EffectSpec {
@@ -119,6 +126,9 @@ impl EffectSpec {
         )?;
         for f in &self.fields {
             f.validate()?;
+        }
+        if let Some(air) = &self.air {
+            air.validate()?;
         }
         let mut names: Vec<&str> = Vec::new();
         for p in &self.systems {

@@ -15,6 +15,9 @@
 //! assert!((fields.get("heat").unwrap().total() - 100.0).abs() < 1e-3);
 //! ```
 
+mod air;
+#[cfg(test)]
+mod air_tests;
 mod field;
 mod source;
 mod spec;
@@ -25,6 +28,7 @@ mod tests;
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
+pub use air::AirSpec;
 pub use field::ScalarField;
 pub use source::FieldSource;
 pub use spec::{FieldEdges, FieldSpec, MAX_FIELD_CELLS, MAX_FIELD_RATE};
@@ -53,8 +57,8 @@ pub struct Fields {
     fields: Vec<ScalarField>,
     /// The bounds and default cell the fields are built on.
     world: Option<(Rect, f32)>,
-    /// The air's velocity, world units a second (uniform over the world for now).
-    wind: Vec2,
+    /// The air: its wind and its updraft.
+    air: air::Air,
 }
 
 impl Fields {
@@ -167,28 +171,61 @@ impl Fields {
         Ok(())
     }
 
-    /// Advances every field by `dt` seconds: its pending deposits, the wind's advection (for a
-    /// field the air carries), diffusion, relaxation.
+    /// Advances every field by `dt` seconds: its pending deposits, the air's lift, the air's
+    /// advection (for a field the air carries), diffusion, relaxation.
     pub fn step(&mut self, dt: f32) {
-        let wind = self.wind;
         for f in &mut self.fields {
-            step::step_field(f, dt, wind);
+            f.take_pending();
+        }
+        self.air.step(&self.fields, dt);
+        for f in &mut self.fields {
+            step::step_field(f, dt, &self.air);
         }
     }
 
-    /// The air's velocity in world units a second: the same over the whole world.
+    /// The wind: the air's velocity in world units a second before heat lifts it, the same
+    /// over the whole world.
     pub fn wind(&self) -> Vec2 {
-        self.wind
+        self.air.spec.wind
     }
 
     /// Sets the wind; refused when not finite or faster than [`MAX_FIELD_RATE`] units a second.
     pub fn set_wind(&mut self, wind: Vec2) -> Result<(), IpsError> {
-        for (field, v) in [("Fields::wind.x", wind.x), ("Fields::wind.y", wind.y)] {
-            crate::error::finite(field, v as f64)?;
-            crate::error::at_most(field, v.abs() as f64, MAX_FIELD_RATE as f64)?;
+        AirSpec {
+            wind,
+            ..self.air.spec.clone()
         }
-        self.wind = wind;
+        .validate()?;
+        self.air.spec.wind = wind;
         Ok(())
+    }
+
+    /// What the air does: its wind and what lifts it.
+    pub fn air(&self) -> &AirSpec {
+        &self.air.spec
+    }
+
+    /// Sets what the air does, keeping the updraft where the same field still lifts it;
+    /// refused (nothing changed) when a parameter is bad. A `lift_field` that names no field
+    /// lifts nothing.
+    pub fn set_air(&mut self, spec: AirSpec) -> Result<(), IpsError> {
+        spec.validate()?;
+        if spec.lift_field != self.air.spec.lift_field {
+            self.air.updraft = None;
+        }
+        self.air.spec = spec;
+        Ok(())
+    }
+
+    /// The air's velocity at `p` (world units a second): the wind plus the updraft there.
+    pub fn air_velocity(&self, p: Vec2) -> Vec2 {
+        self.air.velocity_at(p)
+    }
+
+    /// The updraft beyond the wind, world units a second upward, on the lifting field's cells;
+    /// `None` when nothing lifts the air.
+    pub fn updraft(&self) -> Option<&ScalarField> {
+        self.air.updraft.as_ref().map(|u| &u.0)
     }
 
     /// Bytes held by every field.
@@ -196,15 +233,14 @@ impl Fields {
         self.fields.iter().map(ScalarField::bytes).sum()
     }
 
-    /// Hashes every field and, with fields, the wind (nothing when there is none, so an app
+    /// Hashes every field and, with fields, the air (nothing when there is none, so an app
     /// without fields hashes as before fields existed).
     pub fn hash_into(&self, hasher: &mut impl core::hash::Hasher) {
         for f in &self.fields {
             f.hash_into(hasher);
         }
         if !self.fields.is_empty() {
-            hasher.write_u32(self.wind.x.to_bits());
-            hasher.write_u32(self.wind.y.to_bits());
+            self.air.hash_into(hasher);
         }
     }
 }

@@ -1,7 +1,9 @@
-//! A field's step: the pending deposits added, then diffusion, then relaxation to ambient.
+//! A field's step (its deposits already taken): carried by the air, then diffusion, then
+//! relaxation to ambient.
 
 use bevy::prelude::*;
 
+use super::air::Air;
 use super::field::ScalarField;
 use super::spec::FieldEdges;
 
@@ -13,14 +15,16 @@ pub const MAX_DIFFUSION_SUBSTEPS: u32 = 64;
 /// The largest `D·dt/h²` of one explicit sub-step (the five-point scheme is stable below 1/4).
 const MAX_RATIO: f64 = 0.2;
 
-/// Advances `field` by `dt` seconds in an air moving at `wind` (world units a second).
-pub(crate) fn step_field(field: &mut ScalarField, dt: f32, wind: Vec2) {
-    field.take_pending();
+/// Advances `field` by `dt` seconds in `air`.
+pub(crate) fn step_field(field: &mut ScalarField, dt: f32, air: &Air) {
     if !(dt > 0.0 && dt.is_finite()) {
         return;
     }
     if field.spec.carried_by_air {
-        advect(field, wind * dt);
+        match &air.updraft {
+            None => advect(field, air.spec.wind * dt),
+            Some(up) => advect_through(field, air.spec.wind * dt, &up.0, dt),
+        }
     }
     diffuse(field, dt as f64);
     relax(field, dt as f64);
@@ -74,6 +78,62 @@ fn advect(field: &mut ScalarField, d: Vec2) {
         }
     }
     field.scratch = core::mem::replace(&mut field.values, next);
+}
+
+/// Advection by the wind's displacement `d` plus an updraft that varies from cell to cell (world
+/// units a second, for `dt` seconds), carrying each cell's excess over the ambient forward to
+/// `centre + d + (0, updraft·dt)`, spread bilinearly over the four cells around it. A gather
+/// (semi-Lagrangian) step would lose heat where the air moves only in the hot cells (a cell
+/// above a rising one, itself still, would never take it); this one keeps the amount: what
+/// leaves the grid is lost through open edges and stays at the edge behind closed ones. Stable
+/// for any displacement, in one fixed order (bit-identical on any thread count).
+fn advect_through(field: &mut ScalarField, d: Vec2, updraft: &ScalarField, dt: f32) {
+    let g = field.geometry;
+    let (cols, rows) = (g.cols as usize, g.rows as usize);
+    let same_cells = updraft.geometry == g;
+    let (ambient, closed) = (field.spec.ambient, field.spec.edges == FieldEdges::Closed);
+    let mut next = core::mem::take(&mut field.scratch);
+    next.clear();
+    next.resize(field.values.len(), ambient);
+    let mut add = |x: i64, y: i64, e: f32| {
+        if (0..cols as i64).contains(&x) && (0..rows as i64).contains(&y) {
+            next[y as usize * cols + x as usize] += e;
+        }
+    };
+    let (last_x, last_y) = ((cols - 1) as f32, (rows - 1) as f32);
+    for (i, &v) in field.values.iter().enumerate() {
+        let excess = v - ambient;
+        if excess == 0.0 {
+            continue;
+        }
+        let (x, y) = (i % cols, i / cols);
+        let up = if same_cells {
+            updraft.values[i]
+        } else {
+            let centre = g.origin + (Vec2::new(x as f32, y as f32) + 0.5) / g.inv_cell;
+            updraft.sample(centre)
+        };
+        let shift = (d + Vec2::new(0.0, up * dt)) * g.inv_cell;
+        let (mut fx, mut fy) = (x as f32 + shift.x, y as f32 + shift.y);
+        if closed {
+            (fx, fy) = (fx.clamp(0.0, last_x), fy.clamp(0.0, last_y));
+        }
+        let (x0, y0) = (floor(fx), floor(fy));
+        let (tx, ty) = (fx - x0 as f32, fy - y0 as f32);
+        add(x0, y0, excess * (1.0 - tx) * (1.0 - ty));
+        add(x0 + 1, y0, excess * tx * (1.0 - ty));
+        add(x0, y0 + 1, excess * (1.0 - tx) * ty);
+        add(x0 + 1, y0 + 1, excess * tx * ty);
+    }
+    field.scratch = core::mem::replace(&mut field.values, next);
+}
+
+/// `f.floor()` as an integer by a cast (`floor` is a library call on the baseline x86-64);
+/// clamped far beyond any grid, so a huge shift reads the edge.
+fn floor(f: f32) -> i64 {
+    let f = f.clamp(-1.0e9, 1.0e9);
+    let i = f as i64;
+    if (i as f32) > f { i - 1 } else { i }
 }
 
 /// Explicit diffusion in as many sub-steps as stability needs (at most

@@ -11,6 +11,7 @@ mod chemistry;
 mod demo;
 pub mod heat;
 pub mod shelter;
+pub mod smoke;
 
 pub use active::{ActiveScene, reset_active_scene};
 use chemistry::annihilate_all;
@@ -60,6 +61,7 @@ pub const SCENES: &[(&str, SceneFn)] = &[
     ("fire_and_rain", EffectSpec::fire_and_rain),
     ("fire_and_snow", EffectSpec::fire_and_snow),
     ("fire_and_snow_heat", EffectSpec::fire_and_snow_heat),
+    ("smoke_in_wind", EffectSpec::smoke_in_wind),
     ("shelter", EffectSpec::shelter),
     ("demo", EffectSpec::demo),
 ];

@@ -68,6 +68,7 @@ impl EffectSpec {
             ],
             cell_size: Some(crate::config::THESIS_CELL_SIZE),
             method: None,
+            air: None,
             uses: Vec::new(),
             fields: Vec::new(),
         }

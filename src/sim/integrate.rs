@@ -352,6 +352,7 @@ pub(crate) fn integrate_particles(
             return;
         }
         let wind = fields.as_ref().map_or(Vec2::ZERO, |f| f.wind());
+        let updraft = fields.as_deref().and_then(Fields::updraft);
         for (entity, mut pool, acceleration, drag, edge, carried) in &mut systems {
             let (acceleration, drag) = forces(entity, acceleration, drag, &mut last_good);
             let motion = Motion {
@@ -363,10 +364,14 @@ pub(crate) fn integrate_particles(
                 cells: keying.0,
             };
             integrate_pool(&mut pool, &motion, dt);
+            if let (true, Some(drag), Some(up)) = (carried, drag, updraft) {
+                air::lift_by_updraft(&mut pool, &drag, up, dt);
+            }
         }
     })
 }
 
+mod air;
 mod forces;
 use forces::{LastGoodForces, forces};
 

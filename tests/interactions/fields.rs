@@ -1,6 +1,6 @@
 //! Fields in a running scene: the heat variant of fire and snow melts snow only where the heat
 //! field is above the threshold, and its state (fields included) is the same under every exact
-//! method and on one thread.
+//! method and on one thread; the smoke scene rises with its heat and bends with the wind.
 
 use super::*;
 use bevy_ips::fields::Fields;
@@ -195,4 +195,71 @@ fn the_wind_carries_a_system_that_it_carries_and_no_other() {
         Vec2::ZERO,
         "the other system stays at rest"
     );
+}
+
+/// The smoke scene run 600 ticks (10 s) in a wind of `wind` with the heat lifting the air by
+/// `lift`: the smoke's mean position relative to its emitter.
+fn smoke_drift(wind: f32, lift: f32) -> Vec2 {
+    use bevy_ips::scenes::smoke::HEAT;
+    use bevy_ips::sim::{ParticlePool, ParticleSystem};
+    let mut scene = EffectSpec::by_name("smoke_in_wind", SceneParams::default()).unwrap();
+    let air = scene.air.as_mut().unwrap();
+    air.wind = Vec2::new(wind, 0.0);
+    air.lift = lift;
+    let emitter = scene.systems.iter().find(|p| p.system.name == "smoke");
+    let at = emitter.unwrap().emitter.as_ref().unwrap().1;
+    let mut app = app_with(scene.config(IpsConfig {
+        seed: 3,
+        method: DetectionMethod::Independent,
+        ..default()
+    }));
+    scene.spawn_in(app.world_mut());
+    tick(&mut app, 600);
+    assert!(app.world().resource::<Fields>().get(HEAT).unwrap().max() > 50.0);
+    let mut q = app.world_mut().query::<(&ParticleSystem, &ParticlePool)>();
+    let (_, pool) = q
+        .iter(app.world())
+        .find(|(s, _)| s.name == "smoke")
+        .unwrap();
+    assert!(pool.len() > 200, "smoke alive: {}", pool.len());
+    pool.positions().iter().copied().sum::<Vec2>() / pool.len() as f32 - at
+}
+
+#[test]
+fn smoke_rises_with_the_heat_and_bends_with_the_wind() {
+    let lift = bevy_ips::scenes::smoke::smoke_air().lift;
+    let right = smoke_drift(0.25, lift);
+    let left = smoke_drift(-0.25, lift);
+    let unlifted = smoke_drift(0.25, 0.0);
+    println!("smoke from its emitter: wind +x {right}, wind -x {left}, no lift {unlifted}");
+    assert!(
+        right.x > 0.2 && left.x < -0.2,
+        "bent by the wind: {right} / {left}"
+    );
+    assert!(right.y > 0.3, "the smoke rose: {right}");
+    assert!(
+        right.y > unlifted.y + 0.15,
+        "the heat lifts it: {right} against {unlifted} without lift"
+    );
+}
+
+#[test]
+fn the_smoke_scene_is_the_same_on_one_thread_and_without_simd() {
+    let hash = |serial: bool| {
+        let scene = EffectSpec::by_name("smoke_in_wind", SceneParams::default()).unwrap();
+        let mut app = app_with(scene.config(IpsConfig {
+            seed: 5,
+            method: DetectionMethod::Independent,
+            ..default()
+        }));
+        app.insert_resource(bevy_ips::math::Execution {
+            serial,
+            baseline_simd: serial,
+        });
+        scene.spawn_in(app.world_mut());
+        tick(&mut app, 300);
+        assert!(app.world().resource::<Fields>().updraft().is_some());
+        bevy_ips::sim::state_hash(app.world_mut())
+    };
+    assert_eq!(hash(false), hash(true));
 }

@@ -2,12 +2,14 @@
 //!
 //! A campfire burns at the bottom of the screen. Clouds drift overhead dropping rain and snow,
 //! and the storm grows stronger every second. Rain that falls into fire puts it out but
-//! evaporates into steam; snow melts into rain when heat rises under it; steam condenses back
-//! into rain when it meets snow. You carry a torch: hold it above the campfire to boil the rain
-//! and melt the snow before they reach it. The campfire feeds on its own heat, so once it weakens
-//! it dies fast. Keep it burning as long as you can.
+//! evaporates into steam. Both fires warm the air (a heat field): snow melts into rain where
+//! the air is above 0°, rain boils into steam above 100°, and steam condenses back into rain
+//! where it has cooled below 60°. You carry a torch: hold it above the campfire to boil the rain
+//! and melt the snow before they reach it. The campfire feeds on the heat at its bed, which the
+//! torch warms too little to keep it alive by itself, so once it weakens it dies fast. Keep it
+//! burning as long as you can.
 //!
-//! Left alone, the storm puts the fire out within about a minute; "best" keeps the longest
+//! Left alone, the storm puts the fire out in about 20 to 25 s; "best" keeps the longest
 //! survival across restarts. The game runs on the simulation's clock (ticks of `Time<Fixed>`),
 //! so a slow frame does not shorten the fight.
 //!
@@ -24,16 +26,18 @@ mod common;
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
 use bevy_ips::THESIS_BOUNDS;
+use bevy_ips::fields::Fields;
 use bevy_ips::prelude::*;
+use bevy_ips::scenes::heat::HEAT;
 
-/// Campfire particles at full heat.
-const FULL_HEAT: f32 = 2200.0;
+/// Degrees above the air's ambient at the campfire's bed when it burns at full heat.
+const FULL_HEAT: f32 = 120.0;
 /// The campfire's emission at full heat.
 const CAMPFIRE_RATE: f32 = 450.0;
 /// Seconds of kindling: the fire is lit at full rate before its heat counts.
 const KINDLING_S: f32 = 5.0;
-/// Below this many particles the campfire is out.
-const OUT_BELOW: usize = 60;
+/// Below this share of its full heat the campfire is out.
+const OUT_BELOW: f32 = 0.15;
 /// Torch speed with the keys, world units per second.
 const TORCH_SPEED: f32 = 1.6;
 
@@ -183,15 +187,16 @@ fn storm_strength(t: f32) -> f32 {
     1.0 + t / 24.0
 }
 
-/// The campfire feeds on its own heat: its flames come at a rate that falls with the heat, so
-/// once weakened it dies fast.
+/// The campfire feeds on its own heat: the heat field at its bed (what rain and snow take from
+/// it, and the torch cannot replace) sets the rate of its flames, so once weakened it dies
+/// fast.
 fn campfire(
     stats: Res<IpsStats>,
+    fields: Res<Fields>,
     mut game: ResMut<Game>,
     registry: Res<ParticleSystemRegistry>,
     mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
 ) {
-    let alive = stats.system("fire").map_or(0, |s| s.alive);
     // Restarted (R): the scene was respawned and the fire is alive again.
     if game.out && stats.tick < 30 {
         *game = Game {
@@ -199,21 +204,26 @@ fn campfire(
             ..default()
         };
     }
-    game.heat = (alive as f32 / FULL_HEAT).min(1.0);
-    if game.elapsed > KINDLING_S && alive < OUT_BELOW && !game.out {
+    let Some((mut e, bed)) = emitter_of("fire", &registry, &mut emitters) else {
+        return;
+    };
+    let bed = bed.translation.truncate();
+    let warmth = fields
+        .get(HEAT)
+        .map_or(0.0, |h| h.sample(bed) - h.spec().ambient);
+    game.heat = (warmth / FULL_HEAT).clamp(0.0, 1.0);
+    if game.elapsed > KINDLING_S && game.heat < OUT_BELOW && !game.out {
         game.out = true;
         game.heat = 0.0;
         game.best = game.best.max(game.elapsed);
     }
-    if let Some((mut e, _)) = emitter_of("fire", &registry, &mut emitters) {
-        // Kindling: the first seconds burn at the full rate whatever the heat.
-        let kindling = if game.elapsed < KINDLING_S { 1.0 } else { 0.05 };
-        e.rate = if game.out {
-            0.0
-        } else {
-            CAMPFIRE_RATE * game.heat.powf(0.75).max(kindling)
-        };
-    }
+    // Kindling: the first seconds burn at the full rate whatever the heat.
+    let kindling = if game.elapsed < KINDLING_S { 1.0 } else { 0.05 };
+    e.rate = if game.out {
+        0.0
+    } else {
+        CAMPFIRE_RATE * game.heat.powf(0.75).max(kindling)
+    };
 }
 
 /// The torch by itself (`--autoplay`), one move a tick: parked in a corner, or guarding the fire

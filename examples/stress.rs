@@ -123,7 +123,7 @@ fn main() {
             p.layer = Some(ParticleLayer { z });
         }
     }
-    let start = common::Start::EffectSpec(scene);
+    let start = common::Start::EffectSpec(Box::new(scene));
     let mut app = common::example_app("stress", start, args, DetectionMethod::Independent);
     if let Some((path, grid)) = o.image {
         // The scene is spawned again on a reset: give every new system the image.

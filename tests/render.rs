@@ -5,7 +5,8 @@
 //!   (`IPS_WRITE_TEXTURES=1` rewrites them);
 //! - every example runs 120 frames and exits cleanly, printing its JSON line;
 //! - a screenshot of `fire_and_snow` shows orange-to-red fire near the bottom centre, white snow
-//!   in the upper half and the background elsewhere, with exactly one particle draw call.
+//!   in the upper half and the background elsewhere, with exactly one particle draw call;
+//! - the smoke example's heat overlay warms the air beside the fire, and is gone when off.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -22,7 +23,11 @@ const EXAMPLES: &[&str] = &[
     "demo",
     "shelter",
     "stress",
+    "smoke",
 ];
+
+#[path = "render/overlay.rs"]
+mod overlay;
 
 fn main() {
     let mut passed = 0;
@@ -51,6 +56,10 @@ fn main() {
             );
         }
         check("fire_and_snow_screenshot", fire_and_snow_screenshot());
+        check(
+            "the_heat_overlay_shows_the_heat_where_no_particle_is",
+            overlay::the_heat_overlay_shows_the_heat_where_no_particle_is(),
+        );
         check("shelter_hears_its_reactions", shelter_hears_its_reactions());
         check(
             "a_sprite_between_two_particle_layers",

@@ -1,5 +1,5 @@
 //! What every windowed example shares: the command line (`--frames N`, `--screenshot FILE`,
-//! `--method NAME`, `--seed S`, `--effect FILE`), the effect file it runs (hot-reloaded when it
+//! `--method NAME`, `--seed S`, `--effect FILE`, `--overlay FIELD`), the effect file it runs (hot-reloaded when it
 //! changes on disk), the window and camera, the keys (M: next detection method, Space: pause,
 //! R: reset), the tuning panel, and the JSON line printed on exit.
 
@@ -47,6 +47,8 @@ pub struct ExampleArgs {
     pub seed: u64,
     /// Run this effect file instead of the example's own.
     pub effect: Option<PathBuf>,
+    /// Draw this field as a colour map.
+    pub overlay: Option<String>,
 }
 
 /// What an example runs when `--effect` does not say.
@@ -55,7 +57,7 @@ pub enum Start {
     Effect(&'static str),
     /// A scene built in code (for options an effect file cannot take, like the stress test's
     /// particle count).
-    EffectSpec(EffectSpec),
+    EffectSpec(Box<EffectSpec>),
 }
 
 /// The asset source an example's effect file is read (and watched, and saved) through: its
@@ -72,6 +74,8 @@ Options:
   --seed S           the seed (default 0)
   --effect FILE      run this effect file (.ips.ron) instead of the example's own; saving the
                      file while the example runs changes the effect in place
+  --overlay FIELD    draw the field FIELD (e.g. heat) as a colour map under the particles
+                     (off: none)
   --help             print this and exit";
 
 /// Parses the shared options of the example `name`; a bad one prints a line and exits with
@@ -99,6 +103,7 @@ pub fn parse_args_with(
             Long("method") => a.method = Some(cli.method("method")),
             Long("seed") => a.seed = cli.value("seed"),
             Long("effect") => a.effect = Some(PathBuf::from(cli.raw("effect"))),
+            Long("overlay") => a.overlay = Some(cli.raw("overlay")),
             other => {
                 let flag = if let Long(f) = &other {
                     f.to_string()
@@ -135,7 +140,7 @@ fn effect_file(name: &str, start: Start, args: &ExampleArgs) -> (EffectSpec, Opt
         (None, Start::Effect(file)) => Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("assets/effects")
             .join(file),
-        (None, Start::EffectSpec(scene)) => return (scene, None),
+        (None, Start::EffectSpec(scene)) => return (*scene, None),
     };
     (read_effect(name, &path), Some(path))
 }
@@ -183,6 +188,9 @@ pub fn example_app(
         bevy_egui::EguiPlugin::default(),
         bevy_ips::ui::IpsEguiPlugin,
     ));
+    if let Some(field) = args.overlay.as_ref().filter(|f| *f != "off") {
+        app.insert_resource(bevy_ips::render::FieldOverlay::of(field.clone()));
+    }
     let bounds = scene.bounds;
     let asset = file.as_ref().map(|path| {
         let name = path.file_name().unwrap_or_default().to_string_lossy();

@@ -14,9 +14,11 @@
 mod color;
 mod draw;
 mod extract;
+mod overlay;
 pub use extract::{
     DrawGroup, DrawOrderScratch, ExtractedParticles, ParticleInstance, extract_particles_from,
 };
+pub use overlay::FieldOverlay;
 pub mod images;
 mod pipeline;
 mod prepare;
@@ -192,6 +194,8 @@ impl Plugin for IpsRenderPlugin {
         app.init_resource::<ParticleRenderStats>()
             .init_resource::<ParticleRenderSettings>()
             .register_type::<ParticleRenderSettings>()
+            .init_resource::<FieldOverlay>()
+            .register_type::<FieldOverlay>()
             .register_diagnostic(Diagnostic::new(DRAWS))
             .register_diagnostic(Diagnostic::new(INSTANCES))
             .register_diagnostic(Diagnostic::new(EXTRACT_MS).with_suffix(" ms"))
@@ -210,6 +214,10 @@ impl Plugin for IpsRenderPlugin {
             include_str!("particles.wgsl"),
             "bevy_ips/render/particles.wgsl",
         ));
+        let overlay_shader = shaders.add(Shader::from_wgsl(
+            include_str!("overlay/overlay.wgsl"),
+            "bevy_ips/render/overlay.wgsl",
+        ));
         let Some(mut image_assets) = app.world_mut().get_resource_mut::<Assets<Image>>() else {
             return;
         };
@@ -219,6 +227,7 @@ impl Plugin for IpsRenderPlugin {
             .init_resource::<images::ImageLayers>()
             .register_type::<images::ParticleImage>()
             .add_systems(PostUpdate, images::update_image_layers);
+        overlay::setup(app, overlay_shader);
         let render_app = app.sub_app_mut(RenderApp);
         render_app
             .insert_resource(stats)

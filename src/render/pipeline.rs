@@ -62,12 +62,18 @@ fn blend_state(multiply: bool) -> BlendState {
     }
 }
 
-/// `RenderStartup`: makes the layouts.
-pub fn init_particle_pipeline(mut commands: Commands, shader: Res<ParticleShader>) {
-    let view_layout = BindGroupLayoutDescriptor::new(
+/// Group 0 of the particle and overlay pipelines: the view uniform (one descriptor, so the
+/// pipeline cache gives both the same layout and one view bind group serves both).
+pub(super) fn view_layout() -> BindGroupLayoutDescriptor {
+    BindGroupLayoutDescriptor::new(
         "ips_particle_view_layout",
         &BindGroupLayoutEntries::single(ShaderStages::VERTEX, uniform_buffer::<ViewUniform>(true)),
-    );
+    )
+}
+
+/// `RenderStartup`: makes the layouts.
+pub fn init_particle_pipeline(mut commands: Commands, shader: Res<ParticleShader>) {
+    let view_layout = view_layout();
     let masks_layout = BindGroupLayoutDescriptor::new(
         "ips_particle_masks_layout",
         &BindGroupLayoutEntries::sequential(

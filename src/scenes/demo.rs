@@ -1,20 +1,45 @@
-//! The demo's scene: a campfire to keep alive under a storm, a torch the player carries.
+//! The demo's scene: a campfire to keep alive under a storm, a torch the player carries, and
+//! the heat they give the air.
 
 use bevy::prelude::*;
 
-use super::{EffectSpec, SceneParams, fire_and_snow_chemistry, world};
+use super::heat::{FLAME_HEAT, HEAT, heat_field, heat_rules};
+use super::{EffectSpec, SceneParams, world};
 use crate::sim::{EmitterShape, ParticleBlend, UniformF32, presets};
+
+/// The heat a torch flame gives the air, per second: half a campfire flame's, so the
+/// torch melts and boils what it passes but cannot keep the campfire's bed warm by itself.
+pub const TORCH_HEAT: f32 = FLAME_HEAT * 0.5;
+
+/// The heat variant's rules, with rain boiling within a tenth of a second above 100° (it
+/// falls through a torch's heat in about that) and snow melting within a quarter.
+fn demo_rules() -> Vec<crate::rules::ReactionRule> {
+    let mut rules = heat_rules();
+    for r in &mut rules {
+        let rate = match &*r.name {
+            "rain boils" => 10.0,
+            "snow melts" => 4.0,
+            _ => continue,
+        };
+        if let crate::rules::Trigger::Field { per_second, .. } = &mut r.trigger {
+            *per_second = rate;
+        }
+    }
+    rules
+}
 
 impl EffectSpec {
     /// The demo's systems and chemistry: the campfire (6000), a torch drawn as light (1500 at
     /// 600/s, short-lived), rain and snow falling from the middle of the top edge (4000 each),
-    /// steam (1500), and the thesis's fire-and-snow chemistry with the torch as a second heat
-    /// source that rain and snow cannot put out.
+    /// steam (1500), both fires warming a heat field, and the heat variant's chemistry: rain
+    /// and snow put the campfire out (not the torch), snow melts above 0°, rain boils above
+    /// 100°, steam condenses below 60°.
     pub fn demo(params: SceneParams) -> EffectSpec {
         let b = world(&params);
         let campfire = presets::fire()
             .at(Vec2::new(0.0, b.min.y + 0.2))
-            .with_capacity(6000);
+            .with_capacity(6000)
+            .with_deposit(HEAT, FLAME_HEAT);
         let mut torch = presets::fire()
             .named("torch")
             .with_capacity(1500)
@@ -23,7 +48,10 @@ impl EffectSpec {
         torch.template.lifetime = UniformF32::new(0.4, 1.2);
         torch.template.velocity_y = UniformF32::new(0.1, 0.3);
         torch.template.size = UniformF32::new(0.015, 0.035);
-        torch = torch.with_rate(600.0).at(Vec2::new(0.6, -0.2));
+        torch = torch
+            .with_rate(600.0)
+            .at(Vec2::new(0.6, -0.2))
+            .with_deposit(HEAT, TORCH_HEAT);
         if let Some((e, _)) = &mut torch.emitter {
             e.shape = EmitterShape::Point {
                 spread: Vec2::splat(0.02),
@@ -45,7 +73,8 @@ impl EffectSpec {
             name: "demo".into(),
             bounds: b,
             systems: vec![campfire, torch, rain, snow, steam],
-            rules: fire_and_snow_chemistry(&["torch"]),
+            rules: demo_rules(),
+            fields: vec![heat_field()],
             ..default()
         }
     }

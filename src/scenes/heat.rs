@@ -24,7 +24,7 @@ pub const BOILS_ABOVE: f32 = 100.0;
 pub const CONDENSES_BELOW: f32 = 60.0;
 
 /// The heat each flame gives the air, per second (degrees × world units²).
-const FLAME_HEAT: f32 = 0.01;
+pub const FLAME_HEAT: f32 = 0.01;
 
 /// The heat field of the scene: it spreads about 0.1 units in a second and cools back to the
 /// ambient with a time constant of 2 s; the edges are open air.

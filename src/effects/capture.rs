@@ -12,9 +12,9 @@ use crate::effects::effect_to_ron;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::sim::{
-    Acceleration, CarriedByWind, ColorOverLife, Drag, EdgeBehavior, Emitter, FieldDeposits,
-    OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation, ParticleSystem,
-    ParticleTemplate, ParticleTexture, Preset, SizeOverLife,
+    Acceleration, CarriedByWind, ColorOverLife, Drag, EdgeBehavior, Emitter, FieldAgings,
+    FieldDeposits, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
+    ParticleSystem, ParticleTemplate, ParticleTexture, Preset, SizeOverLife,
 };
 
 /// The effect on `effect` as it runs now: its systems with their live settings (in the order of
@@ -109,6 +109,10 @@ fn preset_of(world: &World, effect: Entity, e: Entity) -> Option<Preset> {
         deposits: world
             .get::<FieldDeposits>(e)
             .map(|d| d.0.clone())
+            .unwrap_or_default(),
+        ages_in: world
+            .get::<FieldAgings>(e)
+            .map(|a| a.0.clone())
             .unwrap_or_default(),
     })
 }

@@ -6,8 +6,8 @@ use bevy::prelude::*;
 use super::apply::emitter_of;
 use super::instance::PartOfEffect;
 use crate::sim::{
-    Acceleration, CarriedByWind, ColorOverLife, Drag, EmitsInto, Emitter, FieldDeposits,
-    OpacityOverLife, ParticlePool, ParticleTemplate, Preset, SizeOverLife,
+    Acceleration, CarriedByWind, ColorOverLife, Drag, EmitsInto, Emitter, FieldAgings,
+    FieldDeposits, OpacityOverLife, ParticlePool, ParticleTemplate, Preset, SizeOverLife,
 };
 
 /// Writes into `live` each listed field whose value in `new` differs from `before`.
@@ -90,6 +90,10 @@ pub(super) fn update_system(
     }
     if changed!(carried_by_wind) {
         set_optional(world, e, &p.carried_by_wind.then_some(CarriedByWind));
+    }
+    if changed!(ages_in) {
+        let agings = (!p.ages_in.is_empty()).then(|| FieldAgings(p.ages_in.clone()));
+        set_optional(world, e, &agings);
     }
     if changed!(deposits) {
         let deposits = (!p.deposits.is_empty()).then(|| FieldDeposits(p.deposits.clone()));

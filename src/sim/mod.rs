@@ -6,6 +6,7 @@ mod burst;
 mod cell_keys;
 mod deposit;
 mod emitter;
+mod field_aging;
 mod hash;
 mod integrate;
 mod look;
@@ -22,6 +23,7 @@ pub use burst::{BurstQueue, IpsBurst, IpsCommandsExt};
 pub use cell_keys::CellKeying;
 pub use deposit::{FieldDeposit, FieldDeposits};
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
+pub use field_aging::{FieldAging, FieldAgings};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
 pub use look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
@@ -82,6 +84,7 @@ impl Plugin for SimPlugin {
             .register_type::<Acceleration>()
             .register_type::<Drag>()
             .register_type::<FieldDeposits>()
+            .register_type::<FieldAgings>()
             .register_type::<CarriedByWind>()
             .register_type::<EdgeBehavior>()
             .add_systems(
@@ -97,7 +100,8 @@ impl Plugin for SimPlugin {
                     )
                         .chain()
                         .in_set(IpsSystems::Emit),
-                    integrate::integrate_particles
+                    (field_aging::age_in_fields, integrate::integrate_particles)
+                        .chain()
                         .in_set(IpsSystems::Integrate)
                         .before(FieldSystems::Deposit),
                     deposit::deposit_into_fields.in_set(FieldSystems::Deposit),

@@ -5,6 +5,7 @@ use bevy::prelude::*;
 
 use super::deposit::{FieldDeposit, FieldDeposits};
 use super::emitter::{EmitsInto, Emitter};
+use super::field_aging::{FieldAging, FieldAgings};
 use super::look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
 use super::over_life::{ColorOverLife, OpacityOverLife, SizeOverLife};
 use super::pool::{OverflowPolicy, ParticlePool};
@@ -56,6 +57,9 @@ pub struct Preset {
     /// The fields its particles deposit into ([`FieldDeposits`]).
     #[cfg_attr(feature = "effects", serde(skip_serializing_if = "Vec::is_empty"))]
     pub deposits: Vec<FieldDeposit>,
+    /// The fields its particles wear away in ([`FieldAgings`]).
+    #[cfg_attr(feature = "effects", serde(skip_serializing_if = "Vec::is_empty"))]
+    pub ages_in: Vec<FieldAging>,
 }
 
 /// A system called "particles" with a pool of 1000 and everything else as [`Preset::new`] sets
@@ -87,6 +91,7 @@ impl Preset {
             emitter: None,
             carried_by_wind: false,
             deposits: Vec::new(),
+            ages_in: Vec::new(),
         }
     }
 
@@ -94,6 +99,13 @@ impl Preset {
     /// [`FieldDeposit`]).
     pub fn with_deposit(mut self, field: impl Into<String>, per_second: f32) -> Self {
         self.deposits.push(FieldDeposit::new(field, per_second));
+        self
+    }
+
+    /// Its particles lose `per_unit` seconds of life a second for each unit of field `field`
+    /// above `above` (builder style; see [`FieldAging`]).
+    pub fn ages_in(mut self, field: impl Into<String>, above: f32, per_unit: f32) -> Self {
+        self.ages_in.push(FieldAging::new(field, above, per_unit));
         self
     }
 
@@ -197,6 +209,9 @@ impl Preset {
         for d in &self.deposits {
             d.validate()?;
         }
+        for a in &self.ages_in {
+            a.validate()?;
+        }
         if let Some((e, pos)) = &self.emitter {
             e.validate()?;
             crate::error::finite("Preset::emitter position", pos.x as f64)?;
@@ -253,6 +268,9 @@ impl Preset {
         }
         if !self.deposits.is_empty() {
             e.insert(FieldDeposits(self.deposits));
+        }
+        if !self.ages_in.is_empty() {
+            e.insert(FieldAgings(self.ages_in));
         }
         if self.carried_by_wind {
             e.insert(CarriedByWind);

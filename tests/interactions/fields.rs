@@ -263,3 +263,46 @@ fn the_smoke_scene_is_the_same_on_one_thread_and_without_simd() {
     };
     assert_eq!(hash(false), hash(true));
 }
+
+#[test]
+fn a_system_ages_in_a_field_by_its_excess_and_dies_by_age() {
+    use bevy_ips::fields::FieldSpec;
+    use bevy_ips::sim::{DeathCause, Particle, ParticlePool, Preset};
+    let mut app = app_with(IpsConfig {
+        seed: 1,
+        ..default()
+    });
+    let mut fields = app.world_mut().resource_mut::<Fields>();
+    fields.add(FieldSpec::new("heat")).unwrap();
+    // 30° on the right half of the world, 0 on the left.
+    let heat = fields.get_mut("heat").unwrap();
+    let cols = heat.geometry().cols as usize;
+    for (i, v) in heat.values_mut().iter_mut().enumerate() {
+        *v = if i % cols >= cols / 2 { 30.0 } else { 0.0 };
+    }
+    let e = Preset::new("snow", 10)
+        .ages_in("heat", 10.0, 0.25)
+        .spawn_in(app.world_mut());
+    let mut pool = app.world_mut().get_mut::<ParticlePool>(e).unwrap();
+    for x in [-1.0, 1.0] {
+        pool.spawn(Particle {
+            position: Vec2::new(x, 0.0),
+            velocity: Vec2::ZERO,
+            size: 0.01,
+            life: 20.0,
+            lifetime: 20.0,
+            color: [255; 4],
+        });
+    }
+    tick(&mut app, 60);
+    let pool = app.world().get::<ParticlePool>(e).unwrap();
+    let lives = pool.lives();
+    // One second: the cold one ages 1 s, the warm one 1 + 0.25 · (30 − 10) = 6 s.
+    assert_eq!(pool.len(), 2);
+    assert!((lives[0] - 19.0).abs() < 1e-3, "cold: {}", lives[0]);
+    assert!((lives[1] - 14.0).abs() < 1e-3, "warm: {}", lives[1]);
+    tick(&mut app, 150);
+    let pool = app.world().get::<ParticlePool>(e).unwrap();
+    assert_eq!(pool.len(), 1, "the warm one is gone by age within 3 s");
+    assert_eq!(pool.counters().died_of(DeathCause::Age), 1);
+}

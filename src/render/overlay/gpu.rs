@@ -131,24 +131,8 @@ pub fn prepare_overlay(
         return;
     }
     let size = UVec2::new(overlay.cols, overlay.rows);
-    let remade = gpu.texture.as_ref().is_none_or(|t| t.2 != size);
-    if remade {
-        let texture = device.create_texture(&TextureDescriptor {
-            label: Some("ips_overlay_field"),
-            size: Extent3d {
-                width: size.x,
-                height: size.y,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: TextureDimension::D2,
-            format: TextureFormat::R16Float,
-            usage: TextureUsages::TEXTURE_BINDING | TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        let view = texture.create_view(&TextureViewDescriptor::default());
-        gpu.texture = Some((texture, view, size));
+    if gpu.texture.as_ref().is_none_or(|t| t.2 != size) {
+        gpu.texture = Some(field_texture(&device, size));
     }
     let sampler = gpu
         .sampler
@@ -194,6 +178,26 @@ pub fn prepare_overlay(
         &BindGroupEntries::sequential((&view, &sampler, binding)),
     );
     gpu.group = Some(group);
+}
+
+/// A half-float texture of `size` texels that the field is written into, and its view.
+fn field_texture(device: &RenderDevice, size: UVec2) -> (Texture, TextureView, UVec2) {
+    let texture = device.create_texture(&TextureDescriptor {
+        label: Some("ips_overlay_field"),
+        size: Extent3d {
+            width: size.x,
+            height: size.y,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: TextureDimension::D2,
+        format: TextureFormat::R16Float,
+        usage: TextureUsages::TEXTURE_BINDING | TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&TextureViewDescriptor::default());
+    (texture, view, size)
 }
 
 /// The render-world entity the overlay's phase item points at.

@@ -87,9 +87,11 @@ pub(crate) fn prepare_rules(
             buffer.set_notify(id, on);
         }
     }
-    // The built-in rules' switches, every tick (the panel or the game may flip `notify`).
+    // The built-in rules' switches, every tick (the panel or the game may flip `notify`). A
+    // rule that releases into the fields records its reactions too (the game hears only those
+    // of rules that notify).
     for (k, r) in rules.rules().iter().enumerate() {
-        buffer.set_notify(RuleId(k as u16), r.notify);
+        buffer.set_notify(RuleId(k as u16), r.notify || !r.releases.is_empty());
     }
 }
 

@@ -43,6 +43,7 @@
 mod apply;
 mod buffer;
 mod builtin;
+mod checks;
 pub mod colliders;
 mod counts;
 mod draws;
@@ -53,6 +54,7 @@ mod owned;
 mod probability;
 mod ranked;
 mod reaction;
+mod release;
 mod trigger;
 
 pub use buffer::{FreeSpawn, Reaction, ReactionBuffer, ReactionEffect, RuleId};
@@ -64,6 +66,7 @@ pub use counts::{ReactionCounts, RuleMemory, RuleStats, TransformStats};
 pub use notify::{IpsReaction, IpsReactionEvent};
 pub use ranked::ReactionRules;
 pub use reaction::{LifeLoss, Outcome, ReactionRule};
+pub use release::FieldRelease;
 pub use trigger::{
     Kernel, KernelTap, MAX_KERNEL_OFFSET, MAX_KERNEL_TAPS, MAX_PARTNERS, THESIS_HZ, Trigger,
 };

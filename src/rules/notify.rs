@@ -8,6 +8,7 @@ use bevy::prelude::*;
 
 use super::buffer::{Notice, ReactionBuffer, RuleId};
 use super::ranked::ReactionRules;
+use crate::fields::Fields;
 use crate::schedule::IpsTick;
 use crate::sim::ParticleSystemRegistry;
 
@@ -53,23 +54,39 @@ pub(crate) struct Told {
     partners: Vec<Option<usize>>,
 }
 
-/// `Apply`, after the reactions: the tick's notices become messages and observer events.
+/// `Apply`, after the reactions: the tick's notices release into the fields what their rules
+/// release, and those of rules that notify become messages and observer events.
 pub(crate) fn tell_reactions(
-    tick: Res<IpsTick>,
-    registry: Res<ParticleSystemRegistry>,
-    rules: Res<ReactionRules>,
+    inputs: TellInputs,
     mut buffer: ResMut<ReactionBuffer>,
     mut told: Local<Told>,
     mut messages: MessageWriter<IpsReaction>,
     mut commands: Commands,
+    mut fields: Option<ResMut<Fields>>,
 ) {
     if buffer.notices.is_empty() {
         return;
     }
+    let TellInputs {
+        tick,
+        registry,
+        rules,
+    } = inputs;
     let buffer = &mut *buffer;
     refresh(&mut told, buffer, &rules);
     let entity = |s: usize| registry.entries().get(s).map(|e| e.entity);
     for n in buffer.notices.drain(..) {
+        // Built-in rules come first in the buffer, in `ReactionRules` order; the game's own
+        // rules after them release nothing and notify when they asked to.
+        let rule = rules.rules().get(n.rule.0 as usize);
+        if let (Some(r), Some(fields)) = (rule, fields.as_deref_mut())
+            && !r.releases.is_empty()
+        {
+            super::release::release(fields, &r.releases, n.position);
+        }
+        if rule.is_some_and(|r| !r.notify) {
+            continue;
+        }
         let Some(reaction) = message(n, &told, tick.0, &entity) else {
             continue;
         };
@@ -79,6 +96,14 @@ pub(crate) fn tell_reactions(
         });
         messages.write(reaction);
     }
+}
+
+/// What telling the reactions reads: the tick, the systems and the rules.
+#[derive(bevy::ecs::system::SystemParam)]
+pub(crate) struct TellInputs<'w> {
+    tick: Res<'w, IpsTick>,
+    registry: Res<'w, ParticleSystemRegistry>,
+    rules: Res<'w, ReactionRules>,
 }
 
 /// The names (as shared strings) and the single partner system of every rule in the buffer.

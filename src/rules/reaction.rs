@@ -2,10 +2,10 @@
 
 use bevy::prelude::*;
 
+use super::checks::{validate_field_trigger, validate_outcome};
 use super::trigger::{Kernel, MAX_PARTNERS, MAX_REFERENCE_HZ, THESIS_HZ, Trigger};
 use crate::config::MethodKind;
 use crate::error::{IpsError, at_most, non_negative, positive};
-use crate::fields::MAX_FIELD_RATE;
 
 /// How much life a particle loses.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
@@ -95,6 +95,13 @@ pub struct ReactionRule {
     /// rule that does not notify costs nothing extra.
     #[cfg_attr(feature = "effects", serde(default))]
     pub notify: bool,
+    /// What each reaction of the rule releases into the fields where its particle reacted
+    /// (fire put out by rain cools the air); see [`ReactionRule::releasing`].
+    #[cfg_attr(
+        feature = "effects",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
+    pub releases: Vec<super::release::FieldRelease>,
 }
 
 /// A rule read from a file without `enabled` runs.
@@ -121,6 +128,7 @@ impl ReactionRule {
             only_for: None,
             enabled: true,
             notify: false,
+            releases: Vec::new(),
         }
     }
 
@@ -161,6 +169,7 @@ impl ReactionRule {
             only_for: None,
             enabled: true,
             notify: false,
+            releases: Vec::new(),
         }
     }
 
@@ -220,6 +229,10 @@ impl ReactionRule {
         } = &mut self.trigger
         {
             *w *= k;
+        }
+        // An amount over an area: k² times as much in units k times smaller.
+        for r in &mut self.releases {
+            r.amount *= k * k;
         }
         self
     }
@@ -310,7 +323,7 @@ impl ReactionRule {
         if let Some(o) = &self.partner_outcome {
             validate_outcome(o)?;
         }
-        Ok(())
+        self.releases.iter().try_for_each(|r| r.validate())
     }
 
     /// The systems this rule's outcomes turn particles into: the subject's, then the partner's.
@@ -340,54 +353,4 @@ fn outcome_target(outcome: &Outcome) -> Option<&str> {
         Outcome::LoseLife { then: Some(x), .. } => Some(x.as_str()),
         _ => None,
     }
-}
-
-/// Checks an outcome's life loss.
-fn validate_outcome(outcome: &Outcome) -> Result<(), IpsError> {
-    if let Outcome::LoseLife { amount, .. } = outcome {
-        match *amount {
-            LifeLoss::Seconds(s) => non_negative("LifeLoss::Seconds", s)?,
-            LifeLoss::FractionOfLifetime(f) => non_negative("LifeLoss::FractionOfLifetime", f)?,
-            LifeLoss::ProbabilityTimesLifetime => {}
-        }
-    }
-    Ok(())
-}
-
-/// Checks a field trigger: a field named, finite thresholds, a rate `>= 0` and at most
-/// [`MAX_FIELD_RATE`], no partner outcome.
-fn validate_field_trigger(
-    field: &str,
-    above: Option<f32>,
-    below: Option<f32>,
-    per_second: f32,
-    rule: &ReactionRule,
-) -> Result<(), IpsError> {
-    if field.is_empty() {
-        return Err(IpsError::Unsupported {
-            field: "Trigger::Field::field",
-            reason: "is empty (it names the field the rule reads)",
-        });
-    }
-    for (name, v) in [
-        ("Trigger::Field::above", above),
-        ("Trigger::Field::below", below),
-    ] {
-        if let Some(v) = v {
-            crate::error::finite(name, v as f64)?;
-        }
-    }
-    non_negative("Trigger::Field::per_second", per_second)?;
-    at_most(
-        "Trigger::Field::per_second",
-        per_second as f64,
-        MAX_FIELD_RATE as f64,
-    )?;
-    if rule.partner_outcome.is_some() {
-        return Err(IpsError::Unsupported {
-            field: "ReactionRule::partner_outcome",
-            reason: "needs a contact trigger (a field trigger has no partner particle)",
-        });
-    }
-    Ok(())
 }

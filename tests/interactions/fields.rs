@@ -306,3 +306,48 @@ fn a_system_ages_in_a_field_by_its_excess_and_dies_by_age() {
     assert_eq!(pool.len(), 1, "the warm one is gone by age within 3 s");
     assert_eq!(pool.counters().died_of(DeathCause::Age), 1);
 }
+
+#[test]
+fn each_reaction_releases_its_amount_where_it_happens() {
+    use bevy_ips::fields::{FieldEdges, FieldSpec};
+    use bevy_ips::rules::ReactionRules;
+    use bevy_ips::sim::{Particle, ParticlePool, Preset};
+    let mut app = app_with(IpsConfig {
+        seed: 1,
+        method: DetectionMethod::Grid,
+        ..default()
+    });
+    let closed = FieldSpec::new("heat").with_edges(FieldEdges::Closed);
+    app.world_mut()
+        .resource_mut::<Fields>()
+        .add(closed)
+        .unwrap();
+    let rule = ReactionRule::annihilate("fire", "rain").releasing("heat", -0.5);
+    app.world_mut().resource_mut::<ReactionRules>().add(rule);
+    let at = |i: usize| Vec2::new(-1.5 + 0.1 * i as f32, 0.3);
+    for name in ["fire", "rain"] {
+        let e = Preset::new(name, 100).spawn_in(app.world_mut());
+        let mut pool = app.world_mut().get_mut::<ParticlePool>(e).unwrap();
+        for i in 0..20 {
+            pool.spawn(Particle {
+                position: at(i),
+                velocity: Vec2::ZERO,
+                size: 0.02,
+                life: 10.0,
+                lifetime: 10.0,
+                color: [255; 4],
+            });
+        }
+    }
+    tick(&mut app, 3);
+    let fields = app.world().resource::<Fields>();
+    let heat = fields.get("heat").unwrap();
+    assert!(
+        (heat.total() + 0.5 * 20.0).abs() < 1e-3,
+        "20 put out, each absorbing 0.5: total {}",
+        heat.total()
+    );
+    assert!(heat.sample(at(3)) < -1.0 && heat.sample(Vec2::new(0.5, -0.7)) == 0.0);
+    let stats = app.world().resource::<IpsStats>();
+    assert_eq!(stats.system("fire").unwrap().alive, 0);
+}

@@ -1,7 +1,7 @@
 //! The crate's modules stay in layers: a top-level module of `src/` may use (by a `crate::NAME`
 //! path in its code; comments and doc links are exempt) only modules of a lower layer. So there
 //! is no import loop, nothing imports `plugin` or `ui`, and the renderer reads only the
-//! simulation, the config and the maths.
+//! simulation, the fields (for the overlay), the config and the maths.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -28,7 +28,10 @@ const LAYERS: &[(&str, u32)] = &[
 ];
 
 /// Modules that may use only the modules listed beside them (besides the layer rule).
-const ONLY: &[(&str, &[&str])] = &[("render", &["math", "error", "config", "schedule", "sim"])];
+const ONLY: &[(&str, &[&str])] = &[(
+    "render",
+    &["math", "error", "config", "schedule", "fields", "sim"],
+)];
 
 fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")

@@ -562,3 +562,34 @@ fn the_fields_section_sets_the_wind_and_a_fields_conductivity() {
     ticks(&mut h, 5);
     assert!(h.state().world().resource::<IpsStats>().is_balanced());
 }
+
+#[test]
+fn the_fields_section_lifts_the_air_closes_the_edges_and_draws_a_field() {
+    use bevy_ips::fields::{FieldEdges, Fields};
+    use bevy_ips::render::FieldOverlay;
+    let mut app = scene_app_of(EffectSpec::smoke_in_wind, 2);
+    // What the renderer adds; the headless app has none.
+    app.init_resource::<FieldOverlay>();
+    let mut h = panel(app);
+    ticks(&mut h, 5);
+    h.get_by(|n| n.label().is_some_and(|l| l.starts_with("Fields (1)")))
+        .click();
+    settle(&mut h);
+    type_into(&mut h, "air lift", "0.01");
+    for label in ["heat: draw", "heat: closed edges"] {
+        h.get_by_label(label).click();
+        settle(&mut h);
+    }
+    h.get_by_label("draw over the particles").click();
+    settle(&mut h);
+    let world = h.state().world();
+    let fields = world.resource::<Fields>();
+    assert_eq!(fields.air().lift, 0.01);
+    assert_eq!(fields.get("heat").unwrap().spec().edges, FieldEdges::Closed);
+    let overlay = world.resource::<FieldOverlay>();
+    assert_eq!(overlay.field.as_deref(), Some("heat"));
+    assert!(overlay.over_particles);
+    h.get_by_label("heat: draw").click();
+    settle(&mut h);
+    assert_eq!(h.state().world().resource::<FieldOverlay>().field, None);
+}

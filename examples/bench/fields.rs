@@ -1,6 +1,6 @@
 //! `bench --fields`: the cost of fields. A field's step alone at The Powder Toy's air grid (153 ×
 //! 96 cells of 4 px under a 612 × 384 screen) and at the 2 × 1M soup's world at the thesis cell
-//! (about 41k cells); then the whole tick of the heat variant of fire and snow against the
+//! (about 41k cells), in still air and with heat lifting the air; then the whole tick of the heat variant of fire and snow against the
 //! kernel version, at scale 10, timed in turns in the same run.
 
 use std::time::Instant;
@@ -8,7 +8,7 @@ use std::time::Instant;
 use bevy::prelude::*;
 use bevy_ips::THESIS_BOUNDS;
 use bevy_ips::config::THESIS_CELL_SIZE;
-use bevy_ips::fields::{FieldSpec, Fields};
+use bevy_ips::fields::{AirSpec, FieldSpec, Fields};
 use bevy_ips::prelude::*;
 
 use super::cases::Case;
@@ -26,13 +26,22 @@ pub fn run(as_json: bool) {
         min: THESIS_BOUNDS.min * 10f32.sqrt(),
         max: THESIS_BOUNDS.max * 10f32.sqrt(),
     };
-    for (label, bounds, cell) in [
+    let grids = [
         ("powder_toy_air", powder, 4.0),
         ("soup_2x1m_world", soup, THESIS_CELL_SIZE),
-    ] {
-        let (cells, ms) = time_field_step(bounds, cell);
+    ];
+    for (lifted, (label, bounds, cell)) in [false, true]
+        .into_iter()
+        .flat_map(|l| grids.map(|g| (l, g)))
+    {
+        let (cells, ms) = time_field_step(bounds, cell, lifted);
+        let case = if lifted {
+            "field_step_lifted"
+        } else {
+            "field_step"
+        };
         let row = serde_json::json!({
-            "case": "field_step",
+            "case": case,
             "grid": label,
             "field_cells": cells,
             "median_ms": (ms * 1e5).round() / 1e5,
@@ -40,7 +49,7 @@ pub fn run(as_json: bool) {
         print_row(
             as_json,
             &row.to_string(),
-            &format!("{label}: {cells} cells, {ms:.4} ms a step"),
+            &format!("{case} {label}: {cells} cells, {ms:.4} ms a step"),
         );
     }
     let case = |scene| Case {
@@ -88,9 +97,10 @@ fn heat_scene_cells() -> usize {
 }
 
 /// One field over `bounds` with cells of `cell`, a blob of heat in the middle, stepped at 60 Hz
-/// with a diffusivity of a tenth of a cell² a tick and relaxation: its cells and the median ms
-/// of a step.
-fn time_field_step(bounds: Rect, cell: f32) -> (usize, f64) {
+/// with a diffusivity of a tenth of a cell² a tick and relaxation (and, when `lifted`, a wind
+/// and the heat lifting the air, so every step carries the field cell by cell): its cells and
+/// the median ms of a step.
+fn time_field_step(bounds: Rect, cell: f32, lifted: bool) -> (usize, f64) {
     let mut fields = Fields::default();
     fields
         .set_world(bounds, cell)
@@ -100,6 +110,15 @@ fn time_field_step(bounds: Rect, cell: f32) -> (usize, f64) {
         .with_relaxation(0.2)
         .with_ambient(20.0);
     fields.add(spec).expect("the bench's field is valid");
+    if lifted {
+        // A cell a second of wind; the blob's peak lifts its air about a cell a tick.
+        let air = AirSpec::still().with_wind(Vec2::new(cell, 0.0)).lifted_by(
+            "heat",
+            cell * 60.0 / 1e6,
+            1.0,
+        );
+        fields.set_air(air).expect("the bench's air is valid");
+    }
     let heat = fields.get_mut("heat").expect("just added");
     heat.deposit(bounds.center(), 1e6 * cell * cell);
     let cells = heat.values().len();

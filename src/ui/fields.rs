@@ -50,16 +50,17 @@ fn air_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState, ai
     }
 }
 
-/// Whether the drawn field goes over the particles (with a renderer).
+/// Whether the drawn field goes over the particles (with a renderer); greyed out while no field
+/// is drawn, so the rows below never move under the pointer.
 fn overlay_controls(ui: &mut egui::Ui, world: &mut World) {
     let Some(mut overlay) = world.get_resource_mut::<FieldOverlay>() else {
         return;
     };
-    if overlay.field.is_some() {
-        let mut over = overlay.over_particles;
-        if ui.checkbox(&mut over, "draw over the particles").changed() {
-            overlay.over_particles = over;
-        }
+    let mut over = overlay.over_particles;
+    let drawn = overlay.field.is_some();
+    let check = egui::Checkbox::new(&mut over, "draw over the particles");
+    if ui.add_enabled(drawn, check).changed() {
+        overlay.over_particles = over;
     }
 }
 

@@ -2,8 +2,7 @@
 //! changes, written every frame the overlay is on), the phase item and the draw.
 
 use bevy::core_pipeline::core_2d::{CORE_2D_DEPTH_FORMAT, Transparent2d};
-use bevy::ecs::query::ROQueryItem;
-use bevy::ecs::system::lifetimeless::{Read, SRes};
+use bevy::ecs::system::lifetimeless::SRes;
 use bevy::ecs::system::{SystemParam, SystemParamItem};
 use bevy::math::FloatOrd;
 use bevy::prelude::*;
@@ -25,8 +24,8 @@ use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::sync_world::MainEntity;
 use bevy::render::view::{ExtractedView, Msaa};
 
+use super::super::draw::SetParticleViewBindGroup;
 use super::super::extract::ExtractedParticles;
-use super::super::prepare::ParticleViewBindGroup;
 use super::ExtractedOverlay;
 
 /// The overlay shader's handle.
@@ -118,7 +117,7 @@ pub struct OverlayGpu {
 }
 
 /// `PrepareBindGroups`: writes this frame's field into the texture (remade when the field's
-/// size changed) and makes the bind group.
+/// size changed) and its range into the uniform, and makes the bind group when there is none.
 pub fn prepare_overlay(
     device: Res<RenderDevice>,
     queue: Res<RenderQueue>,
@@ -133,6 +132,8 @@ pub fn prepare_overlay(
     let size = UVec2::new(overlay.cols, overlay.rows);
     if gpu.texture.as_ref().is_none_or(|t| t.2 != size) {
         gpu.texture = Some(field_texture(&device, size));
+        // The bind group names the old texture's view.
+        gpu.group = None;
     }
     let sampler = gpu
         .sampler
@@ -169,6 +170,11 @@ pub fn prepare_overlay(
         range_opacity: Vec4::new(overlay.range.0, overlay.range.1, overlay.opacity, 0.0),
     });
     gpu.uniform.write_buffer(&device, &queue);
+    // The uniform buffer, once made, and the texture keep their places: one bind group serves
+    // every frame until the texture is remade.
+    if gpu.group.is_some() {
+        return;
+    }
     let Some(binding) = gpu.uniform.binding() else {
         return;
     };
@@ -269,32 +275,9 @@ pub(crate) fn queue_overlay(
 /// The overlay's draw: the view, the field, two triangles over the field's rectangle.
 pub type DrawOverlay = (
     SetItemPipeline,
-    SetOverlayViewBindGroup<0>,
+    SetParticleViewBindGroup<0>,
     DrawOverlayQuad<1>,
 );
-
-/// Binds the view uniform (the particles' view bind group).
-pub struct SetOverlayViewBindGroup<const I: usize>;
-
-impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetOverlayViewBindGroup<I> {
-    type Param = ();
-    type ViewQuery = (
-        Read<bevy::render::view::ViewUniformOffset>,
-        Read<ParticleViewBindGroup>,
-    );
-    type ItemQuery = ();
-
-    fn render<'w>(
-        _item: &P,
-        (offset, group): ROQueryItem<'w, '_, Self::ViewQuery>,
-        _entity: Option<()>,
-        _param: SystemParamItem<'w, '_, Self::Param>,
-        pass: &mut TrackedRenderPass<'w>,
-    ) -> RenderCommandResult {
-        pass.set_bind_group(I, &group.0, &[offset.offset]);
-        RenderCommandResult::Success
-    }
-}
 
 /// Binds the field and draws the quad.
 pub struct DrawOverlayQuad<const I: usize>;

@@ -89,9 +89,10 @@ pub use schedule::{IpsSystems, IpsTick};
 /// is one of Bevy's (the velocity drag is [`sim::Drag`], not here, because Bevy's picking
 /// prelude has a `Drag` event).
 pub mod prelude {
-    pub use crate::config::DetectionMethod;
+    pub use crate::config::{BoundsFollow, DetectionMethod};
     #[cfg(feature = "effects")]
     pub use crate::effects::{IpsEffect, IpsEffectAsset};
+    pub use crate::fields::{AirSpec, FieldSource, FieldSpec, Fields};
     #[cfg(feature = "render")]
     pub use crate::render::images::ParticleImage;
     pub use crate::rules::colliders::{ColliderOutcome, ColliderRule, ColliderRules, IpsCollider};

@@ -76,6 +76,17 @@ fn allocations_after(
     method: DetectionMethod,
     warm: u64,
 ) -> ([u64; 6], f64) {
+    let (per, total, _) = allocations_with(scene, method, warm, |_| {});
+    (per, total)
+}
+
+/// [`allocations_after`] in an app that `extra` adds to.
+fn allocations_with(
+    scene: Option<(&str, SceneParams)>,
+    method: DetectionMethod,
+    warm: u64,
+    extra: impl FnOnce(&mut App),
+) -> ([u64; 6], f64, App) {
     let frame = core::time::Duration::from_secs_f64(DEFAULT_TIMESTEP);
     let mut app = headless_app(
         IpsConfig {
@@ -97,6 +108,7 @@ fn allocations_after(
         }));
         scene.spawn_in(app.world_mut());
     }
+    extra(&mut app);
     use bevy_ips::IpsSystems::*;
     app.init_resource::<PerSet>().add_systems(
         FixedUpdate,
@@ -114,10 +126,8 @@ fn allocations_after(
     app.world_mut().resource_mut::<PerSet>().counts = [0; 6];
     run_ticks(&mut app, warm + TICKS, |_| {});
     let per = app.world().resource::<PerSet>().counts;
-    (
-        per,
-        (ALLOCATIONS.load(Ordering::Relaxed) - before) as f64 / TICKS as f64,
-    )
+    let total = (ALLOCATIONS.load(Ordering::Relaxed) - before) as f64 / TICKS as f64;
+    (per, total, app)
 }
 
 #[test]
@@ -143,6 +153,8 @@ fn a_warm_tick_allocates_nothing_in_the_simulation() {
                 "soup3",
                 "fire_and_rain",
                 "fire_and_snow",
+                "fire_and_snow_heat",
+                "smoke_in_wind",
                 "random_emissions",
             ]
         };
@@ -188,5 +200,47 @@ fn a_warm_tick_on_the_parallel_paths_allocates_per_chunk_not_per_particle() {
                 "{method:?} 2 x {n}: {per_tick} allocations a tick for {chunks} chunks ({per:?})"
             );
         }
+    }
+}
+
+/// Moves the followed entity a little each tick: the bounds, and the fields with them, move.
+fn pan(mut camera: Query<&mut GlobalTransform, With<BoundsFollow>>, tick: Res<IpsTick>) {
+    for mut at in &mut camera {
+        *at = GlobalTransform::from_xyz(0.013 * tick.0 as f32, 0.004 * tick.0 as f32, 0.0);
+    }
+}
+
+#[test]
+fn fields_that_follow_a_camera_allocate_nothing_once_warm() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let params = SceneParams {
+        n: 3000,
+        ..default()
+    };
+    let follow = |app: &mut App| {
+        let half = app.world().resource::<IpsConfig>().bounds.half_size();
+        app.world_mut()
+            .spawn((BoundsFollow::new(half), GlobalTransform::default()));
+        app.add_systems(FixedUpdate, pan.before(bevy_ips::IpsSystems::Emit));
+    };
+    for scene in ["fire_and_snow_heat", "smoke_in_wind"] {
+        let (per, _, app) =
+            allocations_with(Some((scene, params)), DetectionMethod::Grid, WARM, follow);
+        println!("{scene}, the bounds panning: {per:?} in the sets over {TICKS} ticks");
+        // The fields did move with the camera (0.013 × 700 ticks to the right, by whole cells).
+        let heat = app.world().resource::<bevy_ips::fields::Fields>();
+        let g = *heat.iter().next().unwrap().geometry();
+        let centre = g.origin.x + 0.5 * g.cols as f32 * g.cell_size;
+        let camera = 0.013 * (WARM + TICKS - 1) as f32;
+        assert!(
+            (centre - camera).abs() <= g.cell_size,
+            "{scene}: the fields are centred at x = {centre}, the camera at {camera}"
+        );
+        assert!(
+            per[..5].iter().all(|&n| n <= 2),
+            "{scene}: allocations in Emit, Integrate, BuildGrid, Interact, Apply over {TICKS} \
+             ticks while the bounds pan: {:?}",
+            &per[..5]
+        );
     }
 }

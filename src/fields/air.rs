@@ -102,16 +102,12 @@ impl Updraft {
             ambient: 0.0,
             edges: FieldEdges::Ambient,
             carried_by_air: false,
+            blocked_by: Vec::new(),
         };
         field.values.fill(0.0);
         field.pending.fill(0);
         field.limited_steps = 0;
         Self(field)
-    }
-
-    /// Whether the updraft lies on `over`'s cells.
-    fn fits(&self, over: &ScalarField) -> bool {
-        self.0.geometry() == over.geometry()
     }
 
     /// The updraft at `p`, world units a second upward.
@@ -128,6 +124,10 @@ impl Updraft {
         for (u, &t) in self.0.values.iter_mut().zip(by.values()) {
             let next = (*u + lift * (t - ambient)) * keep;
             *u = next.clamp(-MAX_FIELD_RATE, MAX_FIELD_RATE);
+        }
+        // A wall's air stays still.
+        for (u, _) in self.0.values.iter_mut().zip(&by.walls).filter(|(_, w)| **w) {
+            *u = 0.0;
         }
     }
 }
@@ -147,8 +147,8 @@ impl Air {
     }
 
     /// Lifts the air by its field (after the tick's deposits, before the fields are carried):
-    /// the updraft is made (or remade) on the lifting field's cells, and dropped when there is
-    /// no such field or no lift.
+    /// the updraft is made on the lifting field's cells (and moves with them), and dropped when
+    /// there is no such field or no lift.
     pub fn step(&mut self, fields: &[ScalarField], dt: f32) {
         let by = self
             .spec
@@ -161,14 +161,8 @@ impl Air {
             return;
         };
         match &mut self.updraft {
-            Some(u) if u.fits(by) => {}
-            slot => {
-                let mut fresh = Updraft::on(by);
-                if let Some(old) = slot.as_ref() {
-                    fresh.0.resample_from(&old.0);
-                }
-                *slot = Some(fresh);
-            }
+            Some(u) => u.0.move_onto(by.geometry),
+            slot => *slot = Some(Updraft::on(by)),
         }
         if let Some(u) = &mut self.updraft
             && dt > 0.0

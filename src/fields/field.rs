@@ -25,6 +25,9 @@ pub struct ScalarField {
     /// Steps whose diffusion was limited to stay stable (the timestep was too long for the
     /// conductivity and the cell).
     pub(crate) limited_steps: u64,
+    /// The cells the blocking colliders cover this tick (row-major like `values`); empty when
+    /// nothing blocks the field.
+    pub(crate) walls: Vec<bool>,
 }
 
 impl ScalarField {
@@ -42,6 +45,7 @@ impl ScalarField {
             spec,
             geometry,
             limited_steps: 0,
+            walls: Vec::new(),
         })
     }
 
@@ -121,6 +125,13 @@ impl ScalarField {
         }
     }
 
+    /// The cells that blocking colliders ([`FieldSpec::blocked_by`]) cover this tick, row-major
+    /// like [`values`](Self::values): nothing spreads or is carried into or out of them. Empty
+    /// when nothing blocks the field.
+    pub fn walls(&self) -> &[bool] {
+        &self.walls
+    }
+
     /// Steps whose diffusion was limited to stay stable since the field was made.
     pub fn limited_steps(&self) -> u64 {
         self.limited_steps
@@ -188,7 +199,11 @@ struct Stencil {
 }
 
 /// The cells of a field over `bounds` with cells of side `cell`: refused when too fine.
-fn field_geometry(name: &str, bounds: Rect, cell: f32) -> Result<CellGeometry, IpsError> {
+pub(crate) fn field_geometry(
+    name: &str,
+    bounds: Rect,
+    cell: f32,
+) -> Result<CellGeometry, IpsError> {
     let in_field = |error| IpsError::InField {
         name: name.to_owned(),
         error: Box::new(error),
@@ -218,18 +233,4 @@ fn to_fixed(v: f32) -> i64 {
 
 fn from_fixed(d: i64) -> f32 {
     (d as f64 / (1i64 << FIXED_BITS) as f64) as f32
-}
-
-impl ScalarField {
-    /// Each cell takes `old`'s value at its centre (a field moved with the world's bounds).
-    pub(crate) fn resample_from(&mut self, old: &ScalarField) {
-        let g = self.geometry;
-        let cols = g.cols as usize;
-        for (i, v) in self.values.iter_mut().enumerate() {
-            let (x, y) = ((i % cols) as f32, (i / cols) as f32);
-            let centre = g.origin + Vec2::new((x + 0.5) * g.cell_size, (y + 0.5) * g.cell_height);
-            *v = old.sample(centre);
-        }
-        self.limited_steps = old.limited_steps;
-    }
 }

@@ -19,11 +19,15 @@ mod air;
 #[cfg(test)]
 mod air_tests;
 mod field;
+mod moving;
 mod source;
 mod spec;
 mod step;
 #[cfg(test)]
 mod tests;
+mod walls;
+#[cfg(test)]
+mod walls_tests;
 
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
@@ -31,7 +35,7 @@ use bevy::prelude::*;
 pub use air::AirSpec;
 pub use field::ScalarField;
 pub use source::FieldSource;
-pub use spec::{FieldEdges, FieldSpec, MAX_FIELD_CELLS, MAX_FIELD_RATE};
+pub use spec::{FieldEdges, FieldSpec, MAX_BLOCKING_GROUPS, MAX_FIELD_CELLS, MAX_FIELD_RATE};
 pub use step::MAX_DIFFUSION_SUBSTEPS;
 
 use crate::config::IpsConfig;
@@ -41,10 +45,15 @@ use crate::schedule::IpsSystems;
 /// The most fields an app may have.
 pub const MAX_FIELDS: usize = 64;
 
-/// The field stages inside [`IpsSystems::Integrate`], after the particles have moved: deposits
-/// (from particle systems and the game), then each field's step.
+/// The field stages inside [`IpsSystems::Integrate`], after the particles have moved, in this
+/// order: the fields follow the bounds, colliders block cells, deposits (from particle systems
+/// and the game), then each field's step.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FieldSystems {
+    /// The fields follow the world's bounds ([`Fields::set_world`]).
+    Follow,
+    /// Blocking colliders mark the cells they cover (see [`FieldSpec::blocked_by`]).
+    Block,
     /// Particle systems and game entities add to the fields' pending deposits.
     Deposit,
     /// Each field takes its deposits, spreads and relaxes.
@@ -151,22 +160,23 @@ impl Fields {
     }
 
     /// Puts every field over `bounds` (cells of `default_cell` where a field has no size of its
-    /// own), each cell taking the old field's value at its centre. All or nothing: a field
-    /// whose cells would be too fine refuses the change and every field stays as it was.
+    /// own). Bounds that only moved (a camera panning) move each field by the nearest whole
+    /// number of its cells, in place: the values move with them, cells coming in are ambient,
+    /// nothing is allocated and nothing blurs. Bounds of another size remake the cells, each
+    /// taking the old field's value at its centre. All or nothing: a field whose cells would be
+    /// too fine refuses the change and every field stays as it was.
     pub fn set_world(&mut self, bounds: Rect, default_cell: f32) -> Result<(), IpsError> {
         if self.world == Some((bounds, default_cell)) {
             return Ok(());
         }
-        let moved = self
-            .fields
-            .iter()
-            .map(|old| {
-                let mut new = ScalarField::new(old.spec().clone(), bounds, default_cell)?;
-                new.resample_from(old);
-                Ok(new)
-            })
-            .collect::<Result<Vec<_>, IpsError>>()?;
-        self.fields = moved;
+        for f in &self.fields {
+            f.cells_over(bounds, default_cell)?;
+        }
+        for f in &mut self.fields {
+            if let Ok(g) = f.cells_over(bounds, default_cell) {
+                f.move_onto(g);
+            }
+        }
         self.world = Some((bounds, default_cell));
         Ok(())
     }
@@ -245,13 +255,20 @@ impl Fields {
     }
 }
 
-/// `FieldSystems::Step`: follows the world's bounds, then steps every field by the tick's time.
-fn step_fields(config: Res<IpsConfig>, time: Res<Time>, mut fields: ResMut<Fields>) {
+/// `FieldSystems::Follow`: the fields move with the world's bounds.
+fn follow_world(config: Res<IpsConfig>, mut fields: ResMut<Fields>) {
     if fields.is_empty() {
         return;
     }
     if let Err(e) = fields.set_world(config.bounds, config.cell_size) {
         warn_once!("{e} (the fields keep their last bounds)");
+    }
+}
+
+/// `FieldSystems::Step`: steps every field by the tick's time.
+fn step_fields(time: Res<Time>, mut fields: ResMut<Fields>) {
+    if fields.is_empty() {
+        return;
     }
     fields.step(time.delta_secs());
 }
@@ -279,7 +296,12 @@ impl Plugin for FieldsPlugin {
         app.insert_resource(fields)
             .configure_sets(
                 self.schedule,
-                (FieldSystems::Deposit, FieldSystems::Step)
+                (
+                    FieldSystems::Follow,
+                    FieldSystems::Block,
+                    FieldSystems::Deposit,
+                    FieldSystems::Step,
+                )
                     .chain()
                     .in_set(IpsSystems::Integrate),
             )
@@ -287,6 +309,7 @@ impl Plugin for FieldsPlugin {
             .add_systems(
                 self.schedule,
                 (
+                    follow_world.in_set(FieldSystems::Follow),
                     source::deposit_sources.in_set(FieldSystems::Deposit),
                     step_fields.in_set(FieldSystems::Step),
                 ),

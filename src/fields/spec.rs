@@ -11,6 +11,9 @@ pub const MAX_FIELD_CELLS: usize = 1 << 22;
 /// game shows changes, and the fixed-point deposits would overflow.
 pub const MAX_FIELD_RATE: f32 = 1.0e6;
 
+/// The most collider groups that may block one field.
+pub const MAX_BLOCKING_GROUPS: usize = 16;
+
 /// What a field's edges do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
@@ -49,6 +52,10 @@ pub struct FieldSpec {
     /// Whether the air carries the field ([`Fields::wind`](super::Fields::wind)): heat and
     /// smoke drift with the wind, a field of the ground's wetness would not.
     pub carried_by_air: bool,
+    /// The [collider](crate::rules::IpsCollider) groups whose shapes block the field: nothing
+    /// spreads or is carried into or out of the cells their shapes cover (a roof keeps the
+    /// heat under it). Empty: nothing blocks it.
+    pub blocked_by: Vec<String>,
 }
 
 impl Default for FieldSpec {
@@ -68,6 +75,7 @@ impl FieldSpec {
             ambient: 0.0,
             edges: FieldEdges::Ambient,
             carried_by_air: true,
+            blocked_by: Vec::new(),
         }
     }
 
@@ -101,6 +109,12 @@ impl FieldSpec {
         self
     }
 
+    /// Blocked by the colliders of `group` (as well as any it was blocked by already).
+    pub fn blocked_by(mut self, group: impl Into<String>) -> Self {
+        self.blocked_by.push(group.into());
+        self
+    }
+
     /// Checks every parameter; the error names the field and the parameter.
     pub fn validate(&self) -> Result<(), IpsError> {
         self.check().map_err(|e| IpsError::InField {
@@ -125,6 +139,19 @@ impl FieldSpec {
         ] {
             non_negative(name, v)?;
             at_most(name, v as f64, MAX_FIELD_RATE as f64)?;
+        }
+        if self.blocked_by.iter().any(String::is_empty) {
+            return Err(IpsError::Unsupported {
+                field: "FieldSpec::blocked_by",
+                reason: "names an empty collider group",
+            });
+        }
+        if self.blocked_by.len() > MAX_BLOCKING_GROUPS {
+            return Err(IpsError::TooLarge {
+                field: "FieldSpec::blocked_by (collider groups)",
+                value: self.blocked_by.len() as f64,
+                max: MAX_BLOCKING_GROUPS as f64,
+            });
         }
         finite("FieldSpec::ambient", self.ambient as f64)?;
         at_most("FieldSpec::ambient", self.ambient.abs() as f64, 1.0e9)

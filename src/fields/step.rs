@@ -6,6 +6,7 @@ use bevy::prelude::*;
 use super::air::Air;
 use super::field::ScalarField;
 use super::spec::FieldEdges;
+use super::walls;
 
 /// The most diffusion sub-steps a field takes in one tick. A tick that would need more (a high
 /// conductivity with fine cells and a long timestep) spreads at the rate that many allow, and
@@ -20,10 +21,13 @@ pub(crate) fn step_field(field: &mut ScalarField, dt: f32, air: &Air) {
     if !(dt > 0.0 && dt.is_finite()) {
         return;
     }
+    if !field.walls.is_empty() && field.walls.len() != field.values.len() {
+        field.walls.clear();
+    }
     if field.spec.carried_by_air {
         match &air.updraft {
-            None => advect(field, air.spec.wind * dt),
-            Some(up) => advect_through(field, air.spec.wind * dt, &up.0, dt),
+            None if field.walls.is_empty() => advect(field, air.spec.wind * dt),
+            up => advect_through(field, air.spec.wind * dt, up.as_ref().map(|u| &u.0), dt),
         }
     }
     diffuse(field, dt as f64);
@@ -81,23 +85,28 @@ fn advect(field: &mut ScalarField, d: Vec2) {
 }
 
 /// Advection by the wind's displacement `d` plus an updraft that varies from cell to cell (world
-/// units a second, for `dt` seconds), carrying each cell's excess over the ambient forward to
-/// `centre + d + (0, updraft·dt)`, spread bilinearly over the four cells around it. A gather
+/// units a second, for `dt` seconds; also the step of a field with walls, with or without an
+/// updraft), carrying each cell's excess over the ambient forward to
+/// `centre + d + (0, updraft·dt)`, spread bilinearly over the four cells around it (what would
+/// land in a wall stays where it was; a wall's own excess stays). A gather
 /// (semi-Lagrangian) step would lose heat where the air moves only in the hot cells (a cell
 /// above a rising one, itself still, would never take it); this one keeps the amount: what
 /// leaves the grid is lost through open edges and stays at the edge behind closed ones. Stable
 /// for any displacement, in one fixed order (bit-identical on any thread count).
-fn advect_through(field: &mut ScalarField, d: Vec2, updraft: &ScalarField, dt: f32) {
+fn advect_through(field: &mut ScalarField, d: Vec2, updraft: Option<&ScalarField>, dt: f32) {
     let g = field.geometry;
     let (cols, rows) = (g.cols as usize, g.rows as usize);
-    let same_cells = updraft.geometry == g;
     let (ambient, closed) = (field.spec.ambient, field.spec.edges == FieldEdges::Closed);
     let mut next = core::mem::take(&mut field.scratch);
     next.clear();
     next.resize(field.values.len(), ambient);
-    let mut add = |x: i64, y: i64, e: f32| {
+    let walls = &field.walls;
+    let wall = |i: usize| walls.get(i).copied().unwrap_or(false);
+    // What would enter a wall stays in the cell it left (`from`).
+    let mut add = |from: usize, x: i64, y: i64, e: f32| {
         if (0..cols as i64).contains(&x) && (0..rows as i64).contains(&y) {
-            next[y as usize * cols + x as usize] += e;
+            let to = y as usize * cols + x as usize;
+            next[if wall(to) { from } else { to }] += e;
         }
     };
     let (last_x, last_y) = ((cols - 1) as f32, (rows - 1) as f32);
@@ -106,31 +115,37 @@ fn advect_through(field: &mut ScalarField, d: Vec2, updraft: &ScalarField, dt: f
         if excess == 0.0 {
             continue;
         }
+        if wall(i) {
+            add(i, (i % cols) as i64, (i / cols) as i64, excess);
+            continue;
+        }
         let (x, y) = (i % cols, i / cols);
-        let up = if same_cells {
-            updraft.values[i]
-        } else {
-            let centre = g.origin + (Vec2::new(x as f32, y as f32) + 0.5) / g.inv_cell;
-            updraft.sample(centre)
+        let up = match updraft {
+            None => 0.0,
+            Some(u) if u.geometry == g => u.values[i],
+            Some(u) => u.sample(g.origin + (Vec2::new(x as f32, y as f32) + 0.5) / g.inv_cell),
         };
-        let shift = (d + Vec2::new(0.0, up * dt)) * g.inv_cell;
+        let mut shift = (d + Vec2::new(0.0, up * dt)) * g.inv_cell;
+        if !walls.is_empty() {
+            shift = walls::open_reach(Vec2::new(x as f32, y as f32), shift, walls, (cols, rows));
+        }
         let (mut fx, mut fy) = (x as f32 + shift.x, y as f32 + shift.y);
         if closed {
             (fx, fy) = (fx.clamp(0.0, last_x), fy.clamp(0.0, last_y));
         }
         let (x0, y0) = (floor(fx), floor(fy));
         let (tx, ty) = (fx - x0 as f32, fy - y0 as f32);
-        add(x0, y0, excess * (1.0 - tx) * (1.0 - ty));
-        add(x0 + 1, y0, excess * tx * (1.0 - ty));
-        add(x0, y0 + 1, excess * (1.0 - tx) * ty);
-        add(x0 + 1, y0 + 1, excess * tx * ty);
+        add(i, x0, y0, excess * (1.0 - tx) * (1.0 - ty));
+        add(i, x0 + 1, y0, excess * tx * (1.0 - ty));
+        add(i, x0, y0 + 1, excess * (1.0 - tx) * ty);
+        add(i, x0 + 1, y0 + 1, excess * tx * ty);
     }
     field.scratch = core::mem::replace(&mut field.values, next);
 }
 
 /// `f.floor()` as an integer by a cast (`floor` is a library call on the baseline x86-64);
 /// clamped far beyond any grid, so a huge shift reads the edge.
-fn floor(f: f32) -> i64 {
+pub(super) fn floor(f: f32) -> i64 {
     let f = f.clamp(-1.0e9, 1.0e9);
     let i = f as i64;
     if (i as f32) > f { i - 1 } else { i }
@@ -159,7 +174,17 @@ fn diffuse(field: &mut ScalarField, dt: f64) {
     next.clear();
     next.resize(field.values.len(), 0.0);
     for _ in 0..n {
-        diffuse_once(&field.values, &mut next, (cols, rows), r, edge);
+        if field.walls.is_empty() {
+            diffuse_once(&field.values, &mut next, (cols, rows), r, edge);
+        } else {
+            walls::diffuse_once(
+                &field.values,
+                &mut next,
+                (cols, rows),
+                (r, edge),
+                &field.walls,
+            );
+        }
         core::mem::swap(&mut field.values, &mut next);
     }
     field.scratch = next;

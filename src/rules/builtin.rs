@@ -11,6 +11,7 @@ use super::hits::{mark_contact_hits, marked};
 use super::matching::{Candidate, Claims, match_pairs};
 use super::probability::TriggerField;
 use super::ranked::{ReactionRules, ResolvedEffect, ResolvedRule};
+use super::rate_curve::FieldRate;
 use super::{LifeLoss, Trigger};
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::detect::{ContactRequests, ContactSet, ParticleGrid};
@@ -171,17 +172,21 @@ pub(crate) fn run_builtin_rules(
                     above,
                     below,
                     per_second,
+                    by_value,
                 } => {
                     let fields = inputs.fields.as_deref();
                     let Some(field) = fields.and_then(|f| f.get(field)) else {
                         continue;
                     };
-                    let dt = inputs.time.delta_secs_f64();
-                    let p = (1.0 - (-(*per_second as f64) * dt).exp()) as f32;
+                    let rate = FieldRate {
+                        per_second: *per_second,
+                        by_value: by_value.as_ref(),
+                        dt: inputs.time.delta_secs_f64(),
+                    };
                     let salt = 0x4649_454c_0000 + id as u64;
                     let rng = CounterRng::new(inputs.config.seed, inputs.tick.0, salt);
                     let window = (*above, *below);
-                    run.field(field, window, (p, &rng), scratch, &mut buffer);
+                    run.field(field, window, (rate, &rng), scratch, &mut buffer);
                 }
             }
         }
@@ -268,22 +273,27 @@ impl RuleRun<'_> {
     }
 
     /// A field trigger: each subject particle where the field is within `(above, below)` draws
-    /// by its spawn serial against the per-tick probability `p`.
+    /// by its spawn serial against the per-tick probability of `rate` at the value there.
     fn field(
         &self,
         field: &ScalarField,
         (above, below): (Option<f32>, Option<f32>),
-        (p, rng): (f32, &CounterRng),
+        (rate, rng): (FieldRate, &CounterRng),
         scratch: &mut RuleScratch,
         buffer: &mut ReactionBuffer,
     ) {
         let (r, rid, subject) = (self.r, self.id, self.subject);
         let changes = r.effect.changes();
+        let flat = rate.probability(1.0);
         for (i, (&x, &id)) in subject.positions().iter().zip(subject.ids()).enumerate() {
             let v = field.sample(x);
             if above.is_some_and(|a| v <= a) || below.is_some_and(|b| v >= b) {
                 continue;
             }
+            let p = match rate.by_value {
+                None => flat,
+                Some(curve) => rate.probability(curve.at(v)),
+            };
             if rng.uniform(id) >= p {
                 continue;
             }

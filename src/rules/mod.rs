@@ -53,6 +53,7 @@ mod notify;
 mod owned;
 mod probability;
 mod ranked;
+mod rate_curve;
 mod reaction;
 mod release;
 mod trigger;
@@ -65,6 +66,7 @@ pub type Effect = ReactionEffect;
 pub use counts::{ReactionCounts, RuleMemory, RuleStats, TransformStats};
 pub use notify::{IpsReaction, IpsReactionEvent};
 pub use ranked::ReactionRules;
+pub use rate_curve::RateCurve;
 pub use reaction::{LifeLoss, Outcome, ReactionRule};
 pub use release::FieldRelease;
 pub use trigger::{
@@ -77,6 +79,7 @@ pub use crate::detect::{ContactRequests, ContactSet, ParticleGrid};
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
+use crate::fields::FieldSystems;
 pub use crate::schedule::RuleSystems;
 use crate::schedule::{ApplySystems, IpsSystems};
 
@@ -103,6 +106,7 @@ impl Plugin for RulesPlugin {
                     builtin::prepare_rules.in_set(IpsSystems::BuildGrid),
                     builtin::run_builtin_rules.in_set(RuleSystems),
                     colliders::run_collider_rules.in_set(RuleSystems),
+                    colliders::block_fields.in_set(FieldSystems::Block),
                     (
                         colliders::apply_collider_moves,
                         apply::apply_reactions,

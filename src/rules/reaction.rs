@@ -188,12 +188,22 @@ impl ReactionRule {
             above: Some(threshold),
             below: None,
             per_second,
+            by_value: None,
         };
         Self {
             trigger,
             partners: Vec::new(),
             ..Self::on_contact(name, subject, &[], outcome)
         }
+    }
+
+    /// For a field trigger: its rate is `per_second` times `curve` at the field's value (see
+    /// [`RateCurve`](super::RateCurve)); other triggers are left as they are.
+    pub fn with_rate_by_value(mut self, curve: super::RateCurve) -> Self {
+        if let Trigger::Field { by_value, .. } = &mut self.trigger {
+            *by_value = Some(curve);
+        }
+        self
     }
 
     /// A rule that fires for `subject` particles where `field` is below `threshold`, at
@@ -298,6 +308,7 @@ impl ReactionRule {
                 above,
                 below,
                 per_second,
+                ..
             } => validate_field_trigger(field, *above, *below, *per_second, self)?,
             Trigger::Probability {
                 kernel,

@@ -3,6 +3,7 @@
 
 use bevy::prelude::*;
 
+use super::rate_curve::RateCurve;
 use crate::error::{IpsError, at_most, non_negative};
 
 /// The tick rate the thesis's probabilities are given for (60 Hz): the default
@@ -117,8 +118,8 @@ pub enum Trigger {
         reference_hz: f32,
     },
     /// From a [field](crate::fields): while the value of `field` at the particle is above
-    /// `above` and below `below` (each when set), the rule fires at `per_second`, a probability
-    /// of `1 − e^(−per_second · dt)` a tick, drawn by spawn serial like the probabilistic
+    /// `above` and below `below` (each when set), the rule fires at `per_second` (times
+    /// `by_value` at the value, when set), a probability of `1 − e^(−rate · dt)` a tick, drawn by spawn serial like the probabilistic
     /// trigger. Works under every method; has no partners.
     Field {
         /// The field's name.
@@ -129,5 +130,10 @@ pub enum Trigger {
         below: Option<f32>,
         /// The rate of firing where the condition holds, per second (`>= 0`).
         per_second: f32,
+        /// When set, the rate at a particle is `per_second` times this curve at the field's
+        /// value there: a chance that grows with the heat. `None`: `per_second` wherever the
+        /// condition holds.
+        #[cfg_attr(feature = "effects", serde(default))]
+        by_value: Option<RateCurve>,
     },
 }

@@ -101,6 +101,7 @@ fn trigger_controls(ui: &mut egui::Ui, trigger: &mut Trigger) -> bool {
             above,
             below,
             per_second,
+            by_value,
         } => {
             let window = match (above, below) {
                 (Some(a), Some(b)) => format!("between {a} and {b}"),
@@ -109,6 +110,10 @@ fn trigger_controls(ui: &mut egui::Ui, trigger: &mut Trigger) -> bool {
                 (None, None) => "anywhere".into(),
             };
             ui.label(format!("where field '{field}' is {window}"));
+            if let Some(curve) = by_value {
+                let stops: Vec<String> = curve.stops().map(|(v, f)| format!("{v}: ×{f}")).collect();
+                ui.label(format!("rate × curve of the value ({})", stops.join(", ")));
+            }
             widgets::number(ui, "per second", per_second, 0.0..=1e6, 0.01)
         }
         Trigger::Probability {

@@ -15,6 +15,8 @@ mod effect_assets;
 #[cfg(feature = "effects")]
 mod effects;
 mod exact;
+/// Colliders that block fields, and rates that follow a field.
+mod field_walls;
 mod fields;
 /// Mutated effect files: refused in one line, or run.
 #[cfg(all(feature = "effects", feature = "render"))]

@@ -5,10 +5,12 @@
 //! collider is listed in the cells its box (widened by the particles' largest radius) covers,
 //! and each particle tests only the colliders of its own cell, so many colliders cost little.
 
+mod block;
 mod rule;
 mod run;
 mod shape;
 
+pub(crate) use block::block_fields;
 pub use rule::{ColliderOutcome, ColliderRule, ColliderRules};
 pub use run::{ColliderContacts, IpsColliderHit, IpsColliderHitEvent};
 pub(crate) use run::{apply_collider_moves, run_collider_rules};

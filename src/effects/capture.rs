@@ -13,8 +13,8 @@ use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::sim::{
     Acceleration, CarriedByWind, ColorOverLife, Drag, EdgeBehavior, Emitter, FieldAgings,
-    FieldDeposits, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
-    ParticleSystem, ParticleTemplate, ParticleTexture, Preset, SizeOverLife,
+    FieldDeposits, FieldPushes, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool,
+    ParticleRotation, ParticleSystem, ParticleTemplate, ParticleTexture, Preset, SizeOverLife,
 };
 
 /// The effect on `effect` as it runs now: its systems with their live settings (in the order of
@@ -113,6 +113,10 @@ fn preset_of(world: &World, effect: Entity, e: Entity) -> Option<Preset> {
         ages_in: world
             .get::<FieldAgings>(e)
             .map(|a| a.0.clone())
+            .unwrap_or_default(),
+        pushed_by: world
+            .get::<FieldPushes>(e)
+            .map(|p| p.0.clone())
             .unwrap_or_default(),
     })
 }

@@ -7,7 +7,8 @@ use super::apply::emitter_of;
 use super::instance::PartOfEffect;
 use crate::sim::{
     Acceleration, CarriedByWind, ColorOverLife, Drag, EmitsInto, Emitter, FieldAgings,
-    FieldDeposits, OpacityOverLife, ParticlePool, ParticleTemplate, Preset, SizeOverLife,
+    FieldDeposits, FieldPushes, OpacityOverLife, ParticlePool, ParticleTemplate, Preset,
+    SizeOverLife,
 };
 
 /// Writes into `live` each listed field whose value in `new` differs from `before`.
@@ -94,6 +95,10 @@ pub(super) fn update_system(
     if changed!(ages_in) {
         let agings = (!p.ages_in.is_empty()).then(|| FieldAgings(p.ages_in.clone()));
         set_optional(world, e, &agings);
+    }
+    if changed!(pushed_by) {
+        let pushes = (!p.pushed_by.is_empty()).then(|| FieldPushes(p.pushed_by.clone()));
+        set_optional(world, e, &pushes);
     }
     if changed!(deposits) {
         let deposits = (!p.deposits.is_empty()).then(|| FieldDeposits(p.deposits.clone()));

@@ -86,6 +86,15 @@ impl ScalarField {
         bottom + (top - bottom) * s.t.y
     }
 
+    /// The field's gradient at `p` (value per world unit on each axis): the central difference
+    /// of [`sample`](Self::sample) a cell apart, so zero beyond the outer cell centres.
+    pub fn gradient(&self, p: Vec2) -> Vec2 {
+        let h = Vec2::new(self.geometry.cell_size, self.geometry.cell_height) * 0.5;
+        let dx = self.sample(p + Vec2::new(h.x, 0.0)) - self.sample(p - Vec2::new(h.x, 0.0));
+        let dy = self.sample(p + Vec2::new(0.0, h.y)) - self.sample(p - Vec2::new(0.0, h.y));
+        Vec2::new(dx / (2.0 * h.x), dy / (2.0 * h.y))
+    }
+
     /// The sum of the cells' values times a cell's area (the field's amount, in value ×
     /// world units²).
     pub fn total(&self) -> f64 {

@@ -145,3 +145,16 @@ fn bounds_that_move_move_the_values_by_whole_cells_in_place() {
         .unwrap();
     assert_eq!(fields.get("heat").unwrap().total(), 0.0);
 }
+
+#[test]
+fn the_gradient_of_a_ramp_is_its_slope() {
+    let mut fields = world(20.0, 10.0, 0.0);
+    let f = fields.get_mut("heat").unwrap();
+    let cols = f.geometry().cols as usize;
+    for (i, v) in f.values_mut().iter_mut().enumerate() {
+        let (x, y) = ((i % cols) as f32 + 0.5, (i / cols) as f32 + 0.5);
+        *v = 3.0 * x - 2.0 * y;
+    }
+    let g = fields.get("heat").unwrap().gradient(Vec2::new(7.3, 4.6));
+    assert!((g - Vec2::new(3.0, -2.0)).length() < 1e-4, "{g}");
+}

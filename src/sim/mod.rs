@@ -7,6 +7,7 @@ mod cell_keys;
 mod deposit;
 mod emitter;
 mod field_aging;
+mod field_push;
 mod hash;
 mod integrate;
 mod look;
@@ -24,6 +25,7 @@ pub use cell_keys::CellKeying;
 pub use deposit::{FieldDeposit, FieldDeposits};
 pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
 pub use field_aging::{FieldAging, FieldAgings};
+pub use field_push::{FieldPush, FieldPushes};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
 pub use look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
@@ -85,6 +87,7 @@ impl Plugin for SimPlugin {
             .register_type::<Drag>()
             .register_type::<FieldDeposits>()
             .register_type::<FieldAgings>()
+            .register_type::<FieldPushes>()
             .register_type::<CarriedByWind>()
             .register_type::<EdgeBehavior>()
             .add_systems(
@@ -100,7 +103,11 @@ impl Plugin for SimPlugin {
                     )
                         .chain()
                         .in_set(IpsSystems::Emit),
-                    (field_aging::age_in_fields, integrate::integrate_particles)
+                    (
+                        field_aging::age_in_fields,
+                        field_push::push_by_fields,
+                        integrate::integrate_particles,
+                    )
                         .chain()
                         .in_set(IpsSystems::Integrate)
                         .before(FieldSystems::Deposit),

@@ -6,6 +6,7 @@ use bevy::prelude::*;
 use super::deposit::{FieldDeposit, FieldDeposits};
 use super::emitter::{EmitsInto, Emitter};
 use super::field_aging::{FieldAging, FieldAgings};
+use super::field_push::{FieldPush, FieldPushes};
 use super::look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
 use super::over_life::{ColorOverLife, OpacityOverLife, SizeOverLife};
 use super::pool::{OverflowPolicy, ParticlePool};
@@ -60,6 +61,9 @@ pub struct Preset {
     /// The fields its particles wear away in ([`FieldAgings`]).
     #[cfg_attr(feature = "effects", serde(skip_serializing_if = "Vec::is_empty"))]
     pub ages_in: Vec<FieldAging>,
+    /// The fields that push its particles down their gradient ([`FieldPushes`]).
+    #[cfg_attr(feature = "effects", serde(skip_serializing_if = "Vec::is_empty"))]
+    pub pushed_by: Vec<FieldPush>,
 }
 
 /// A system called "particles" with a pool of 1000 and everything else as [`Preset::new`] sets
@@ -92,6 +96,7 @@ impl Preset {
             carried_by_wind: false,
             deposits: Vec::new(),
             ages_in: Vec::new(),
+            pushed_by: Vec::new(),
         }
     }
 
@@ -106,6 +111,13 @@ impl Preset {
     /// above `above` (builder style; see [`FieldAging`]).
     pub fn ages_in(mut self, field: impl Into<String>, above: f32, per_unit: f32) -> Self {
         self.ages_in.push(FieldAging::new(field, above, per_unit));
+        self
+    }
+
+    /// Its particles accelerate at `−strength · ∇field` down field `field`'s gradient (builder
+    /// style; see [`FieldPush`]).
+    pub fn pushed_by(mut self, field: impl Into<String>, strength: f32) -> Self {
+        self.pushed_by.push(FieldPush::new(field, strength));
         self
     }
 
@@ -212,6 +224,9 @@ impl Preset {
         for a in &self.ages_in {
             a.validate()?;
         }
+        for p in &self.pushed_by {
+            p.validate()?;
+        }
         if let Some((e, pos)) = &self.emitter {
             e.validate()?;
             crate::error::finite("Preset::emitter position", pos.x as f64)?;
@@ -271,6 +286,9 @@ impl Preset {
         }
         if !self.ages_in.is_empty() {
             e.insert(FieldAgings(self.ages_in));
+        }
+        if !self.pushed_by.is_empty() {
+            e.insert(FieldPushes(self.pushed_by));
         }
         if self.carried_by_wind {
             e.insert(CarriedByWind);

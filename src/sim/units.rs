@@ -85,6 +85,11 @@ impl Preset {
         for d in &mut self.deposits {
             d.per_second *= k * k;
         }
+        // The same values over lengths k times longer: the gradient is k times weaker, and the
+        // push it gives must be k times stronger.
+        for p in &mut self.pushed_by {
+            p.strength *= k * k;
+        }
         self
     }
 }

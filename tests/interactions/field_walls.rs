@@ -1,5 +1,6 @@
-//! Fields and game entities, and rates that follow a field: a roof collider keeps the heat
-//! under it, and a field rule fires at its rate times its curve at the value.
+//! Fields with game entities, rules and forces: a roof collider keeps the heat under it, a
+//! field rule fires at its rate times its curve at the value, and a field pushes a system down
+//! its gradient.
 
 use super::*;
 use bevy_ips::fields::{AirSpec, FieldEdges, FieldSource, FieldSpec, Fields};
@@ -102,4 +103,48 @@ fn a_field_rule_fires_at_its_rate_times_the_curve_at_the_value() {
             "factor {factor}: {fired} against {mean}"
         );
     }
+}
+
+#[test]
+fn a_system_is_pushed_down_a_field_s_gradient() {
+    use bevy_ips::sim::Particle;
+    let mut app = app_with(IpsConfig {
+        seed: 1,
+        ..default()
+    });
+    let mut fields = app.world_mut().resource_mut::<Fields>();
+    fields.add(FieldSpec::new("gas")).unwrap();
+    // A ramp of 10 a unit to the right.
+    let gas = fields.get_mut("gas").unwrap();
+    let g = *gas.geometry();
+    let cols = g.cols as usize;
+    for (i, v) in gas.values_mut().iter_mut().enumerate() {
+        *v = 10.0 * (g.origin.x + ((i % cols) as f32 + 0.5) * g.cell_size);
+    }
+    let pushed = Preset::new("spark", 10)
+        .pushed_by("gas", 0.5)
+        .spawn_in(app.world_mut());
+    let still_one = Preset::new("stone", 10).spawn_in(app.world_mut());
+    for e in [pushed, still_one] {
+        let mut pool = app.world_mut().get_mut::<ParticlePool>(e).unwrap();
+        pool.spawn(Particle {
+            life: 10.0,
+            lifetime: 10.0,
+            ..still(Vec2::new(1.0, 0.0), 0.01)
+        });
+    }
+    tick(&mut app, 30);
+    // Half a second at −0.5 · 10 = −5 units a second².
+    let v = app
+        .world()
+        .get::<ParticlePool>(pushed)
+        .unwrap()
+        .velocities()[0];
+    assert!((v.x + 2.5).abs() < 1e-3 && v.y.abs() < 1e-6, "pushed: {v}");
+    let v = app
+        .world()
+        .get::<ParticlePool>(still_one)
+        .unwrap()
+        .velocities()[0];
+    assert_eq!(v, Vec2::ZERO, "a system the field does not push stays");
 }

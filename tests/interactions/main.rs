@@ -15,7 +15,7 @@ mod effect_assets;
 #[cfg(feature = "effects")]
 mod effects;
 mod exact;
-/// Colliders that block fields, and rates that follow a field.
+/// Colliders that block fields, rates that follow a field, pushes down its gradient.
 mod field_walls;
 mod fields;
 /// Mutated effect files: refused in one line, or run.

@@ -27,6 +27,8 @@ mod cases;
 mod cli;
 mod fields;
 mod plot;
+#[cfg(feature = "render")]
+mod render;
 mod report;
 mod runner;
 
@@ -50,6 +52,7 @@ struct Args {
     cell: Option<f32>,
     dense: bool,
     fields: bool,
+    render: bool,
     quick: bool,
     json: bool,
     csv: Option<String>,
@@ -75,6 +78,10 @@ Options:
   --quick           a sub-minute subset
   --fields          only the fields: a field's step at 153 x 96 and about 41k cells, and the
                     heat scene's tick against the kernel version's at scale 10
+  --render          only the renderer's CPU side per frame, with no window: the tick, the
+                    extraction and the upload of the probabilistic soup at 2 x 10k, 2 x 100k
+                    and 2 x 1M (--n N: only 2 x N; --quick: 2 x 10k), and the bytes uploaded
+                    per particle (needs the render feature and a GPU adapter, software or not)
   --json            one JSON object per line per measurement instead of the table
   --csv FILE        also write the table as CSV
   --plot FILE       also plot ms per step against particles per system (PNG)
@@ -102,6 +109,7 @@ fn parse() -> Args {
         cell: None,
         dense: false,
         fields: false,
+        render: false,
         quick: false,
         json: false,
         csv: None,
@@ -118,6 +126,7 @@ fn parse() -> Args {
             Long("cell") => a.cell = Some(cli.positive("cell", 1000.0) as f32),
             Long("dense") => a.dense = true,
             Long("fields") => a.fields = true,
+            Long("render") => a.render = true,
             Long("quick") => a.quick = true,
             Long("json") => a.json = true,
             Long("csv") => a.csv = Some(cli.raw("csv")),
@@ -144,6 +153,18 @@ fn main() -> ExitCode {
     if args.fields {
         fields::run(args.json);
         return ExitCode::SUCCESS;
+    }
+    if args.render {
+        #[cfg(feature = "render")]
+        {
+            render::run(args.quick, args.n, args.json);
+            return ExitCode::SUCCESS;
+        }
+        #[cfg(not(feature = "render"))]
+        {
+            eprintln!("bench: --render needs the `render` feature (--features render)");
+            return ExitCode::from(2);
+        }
     }
     let cases = cases(&args);
     if cases.is_empty() {

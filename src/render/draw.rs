@@ -1,4 +1,5 @@
-//! Draw: bind the view and the masks, then one instanced draw per draw group.
+//! Draw: bind the view, the masks and the particle data, then one instanced draw per draw
+//! group.
 
 use bevy::ecs::query::ROQueryItem;
 use bevy::ecs::system::SystemParamItem;
@@ -17,6 +18,7 @@ pub type DrawParticles = (
     SetItemPipeline,
     SetParticleViewBindGroup<0>,
     SetParticleMasksBindGroup<1>,
+    SetParticleDataBindGroup<2>,
     DrawParticleBatch,
 );
 
@@ -63,6 +65,29 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleMasksBindGrou
     }
 }
 
+/// Binds the particles and the drawing order.
+pub struct SetParticleDataBindGroup<const I: usize>;
+
+impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleDataBindGroup<I> {
+    type Param = SRes<ParticleGpu>;
+    type ViewQuery = ();
+    type ItemQuery = ();
+
+    fn render<'w>(
+        _item: &P,
+        _view: (),
+        _entity: Option<()>,
+        gpu: SystemParamItem<'w, '_, Self::Param>,
+        pass: &mut TrackedRenderPass<'w>,
+    ) -> RenderCommandResult {
+        let Some(group) = gpu.into_inner().data.as_ref() else {
+            return RenderCommandResult::Skip;
+        };
+        pass.set_bind_group(I, group, &[]);
+        RenderCommandResult::Success
+    }
+}
+
 /// Issues one draw group's instanced draw: 3 vertices (one triangle) per particle, one
 /// instance per particle of the group (the last group also takes any past
 /// [`MAX_GROUPS`](super::queue::MAX_GROUPS)).
@@ -81,7 +106,7 @@ impl<P: PhaseItem> RenderCommand<P> for DrawParticleBatch {
         pass: &mut TrackedRenderPass<'w>,
     ) -> RenderCommandResult {
         let gpu = gpu.into_inner();
-        let (Some(buffer), Some(&GroupIndex(k))) = (gpu.instances.buffer(), group) else {
+        let (Some(_), Some(&GroupIndex(k))) = (gpu.data.as_ref(), group) else {
             return RenderCommandResult::Skip;
         };
         let Some(g) = gpu.groups.get(k) else {
@@ -95,7 +120,6 @@ impl<P: PhaseItem> RenderCommand<P> for DrawParticleBatch {
         if g.range.start >= end {
             return RenderCommandResult::Skip;
         }
-        pass.set_vertex_buffer(0, buffer.slice(..));
         pass.draw(0..3, g.range.start..end);
         stats.record_draw(end - g.range.start);
         RenderCommandResult::Success

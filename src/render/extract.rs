@@ -3,47 +3,20 @@
 use bevy::camera::visibility::RenderLayers;
 use bevy::prelude::*;
 use bevy::render::Extract;
-use bytemuck::{Pod, Zeroable};
 
 use bevy::ecs::query::QueryData;
 use bevy::ecs::system::SystemParam;
 
 use super::ParticleRenderSettings;
-use super::color;
 use super::images::{ImageLayers, ParticleImage};
+pub use super::order::DrawOrderScratch;
+pub use super::pack::ParticleInstance;
+use super::pack::{Curves, Look, fill_pool};
 use crate::math::Execution;
-use crate::math::par::for_chunks_mut;
 use crate::sim::{
     ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
-    ParticleSystemRegistry, ParticleTexture, SizeOverLife, SpawnOrderScratch,
+    ParticleSystemRegistry, ParticleTexture, SizeOverLife,
 };
-
-/// One particle as the GPU sees it: 20 bytes.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
-pub struct ParticleInstance {
-    /// Centre, world units.
-    pub position: [f32; 2],
-    /// Bits 0–15: drawn size as f16; bits 16–31: angle as a fraction of a turn (u16).
-    pub size_angle: u32,
-    /// Bits 0–7: texture-array layer; bit 8: additive (the premultiplied colour's alpha is
-    /// written as 0).
-    pub look: u32,
-    /// sRGB colour (8 bits a channel), alpha = opacity.
-    pub color: [u8; 4],
-}
-
-/// Packs a drawn size (f16, non-negative, saturating) and an angle in radians.
-pub fn pack_size_angle(size: f32, angle: f32) -> u32 {
-    let size = half::f16::from_f32(size.clamp(0.0, 65504.0)).to_bits() as u32;
-    let turn = (angle / core::f32::consts::TAU).rem_euclid(1.0);
-    size | (((turn * 65536.0) as u32 & 0xffff) << 16)
-}
-
-/// Packs a texture layer (at most 255) and the additive flag.
-pub fn pack_look(layer: u32, additive: bool) -> u32 {
-    layer.min(255) | ((additive as u32) << 8)
-}
 
 /// One draw: the instances of consecutive systems that share a z, render layers and blend
 /// state (alpha and additive share one; multiply has its own).
@@ -59,44 +32,23 @@ pub struct DrawGroup {
     pub range: core::ops::Range<u32>,
 }
 
-/// The instances of this frame and the total pool capacity (the GPU buffer's size).
+/// The instances of this frame, the order they are drawn in, and the total pool capacity (the
+/// GPU buffers' size).
 #[derive(Resource, Default)]
 pub struct ExtractedParticles {
-    /// Every live particle: systems by layer z, then in draw order.
+    /// Every live particle: systems by layer z (then registry order), each system's particles
+    /// in its pool's order.
     pub instances: Vec<ParticleInstance>,
-    /// The draws: one per run of systems with the same z and render layers.
+    /// The drawing order: for each drawn slot, the index in `instances` of the particle drawn
+    /// there (each system's particles in spawn order). Kept between frames.
+    pub order: Vec<u32>,
+    /// Whether `order` changed this frame (a pool's indices changed, or the systems drawn).
+    pub order_changed: bool,
+    /// The draws: one per run of systems with the same z and render layers, as ranges of
+    /// drawn slots.
     pub groups: Vec<DrawGroup>,
     /// Sum of the pools' capacities.
     pub capacity: usize,
-}
-
-/// The spawn order of the pool being extracted and the systems' drawing order, kept between
-/// frames.
-#[derive(Default)]
-pub struct DrawOrderScratch {
-    order: Vec<u32>,
-    scratch: SpawnOrderScratch,
-    systems: Vec<(f32, usize)>,
-}
-
-/// A system's curves over life, each optional.
-#[derive(Clone, Copy, Default)]
-pub(crate) struct Curves<'a> {
-    pub color: Option<&'a ColorOverLife>,
-    pub opacity: Option<&'a OpacityOverLife>,
-    pub size: Option<&'a SizeOverLife>,
-}
-
-/// How one system's particles are drawn.
-#[derive(Clone, Copy, Default)]
-pub(crate) struct Look<'a> {
-    /// The mask's layer (when there is no image, or it is not in the array yet).
-    pub mask: u32,
-    pub additive: bool,
-    /// The image and the layer of its sheet's frame 0.
-    pub image: Option<(&'a ParticleImage, u32)>,
-    pub rotation: Option<&'a ParticleRotation>,
-    pub curves: Curves<'a>,
 }
 
 /// What the extraction reads of a system.
@@ -117,9 +69,11 @@ pub struct SystemLook {
 /// Copies every pool into [`ExtractedParticles`], with the curves over life, images and
 /// rotation applied: systems by their layer's z (stable, so [`ParticleSystemRegistry`] order, which is
 /// draw order, within a layer), one [`DrawGroup`] per run of systems with the same z, render
-/// layers and blend state. Within a system, particles go in spawn order (oldest first,
+/// layers and blend state. Each pool is copied in its own order, one sequential pass; the
+/// drawing order puts each system's particles in spawn order (oldest first,
 /// [`ParticlePool::spawn_order_into`]), so the grid's re-sorting of the pools never changes
-/// which overlapping particle is drawn on top.
+/// which overlapping particle is drawn on top, and it is recomputed only for pools whose
+/// indices changed ([`DrawOrderScratch`]).
 pub fn extract_particles(
     main: MainWorld,
     stats: Res<super::ParticleRenderStats>,
@@ -202,7 +156,6 @@ fn extract_into(main: &Source, out: &mut ExtractedParticles, draw: &mut DrawOrde
         images,
         systems,
     } = main;
-    out.instances.clear();
     out.groups.clear();
     out.capacity = 0;
     let base = settings.as_ref().map_or(0.0, |s| s.z);
@@ -210,51 +163,69 @@ fn extract_into(main: &Source, out: &mut ExtractedParticles, draw: &mut DrawOrde
         (Some(s), Some(f)) => s.lag(f),
         _ => 0.0,
     };
+    draw.begin();
     let Some(registry) = registry.as_ref() else {
+        out.instances.clear();
+        out.order_changed = draw.finish(&mut out.order);
         return;
     };
-    let DrawOrderScratch {
-        order,
-        scratch,
-        systems: ordered,
-    } = draw;
+    let ordered = &mut draw.systems;
     ordered.clear();
+    let mut total = 0;
     for (k, entry) in registry.entries().iter().enumerate() {
         if let Ok(s) = systems.get(entry.entity) {
             ordered.push((s.layer.map_or(0.0, |l| l.z), k));
+            total += s.pool.len();
         }
     }
     ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for &(z, k) in ordered.iter() {
+    // Sized once: a frame with as many particles as the last writes over the last's instances
+    // (nothing cleared, nothing filled twice).
+    out.instances.resize(total, ParticleInstance::default());
+    let mut start = 0usize;
+    for j in 0..draw.systems.len() {
+        let (z, k) = draw.systems[j];
         let Ok(s) = systems.get(registry.entity(k)) else {
             continue;
         };
-        let blend = s.blend.copied().unwrap_or_default();
-        let look = Look {
-            mask: s.texture.layer(),
-            additive: blend == ParticleBlend::Additive,
-            image: s
-                .image
-                .and_then(|i| Some((i, images.as_ref()?.first_layer(i)?))),
-            rotation: s.rotation,
-            // A curve broken by a direct write to its public stops is drawn as absent.
-            curves: Curves {
-                color: s.color.filter(|c| c.is_valid()),
-                opacity: s.opacity.filter(|c| c.is_valid()),
-                size: s.size.filter(|c| c.is_valid()),
-            },
-        };
+        let end = start + s.pool.len();
+        fill_pool(
+            &mut out.instances[start..end],
+            s.pool,
+            &look_of(&s, images),
+            lag,
+        );
+        draw.add_system(registry.entity(k), s.pool, start as u32);
         out.capacity += s.pool.capacity().max(s.pool.len());
-        let start = out.instances.len() as u32;
-        push_pool(&mut out.instances, s.pool, &look, lag, (order, scratch));
-        let end = out.instances.len() as u32;
+        let blend = s.blend.copied().unwrap_or_default();
         let group = DrawGroup {
             z: base + z,
             layers: s.render_layers.cloned().unwrap_or_default(),
             multiply: blend == ParticleBlend::Multiply,
-            range: start..end,
+            range: start as u32..end as u32,
         };
         add_to_groups(&mut out.groups, group);
+        start = end;
+    }
+    out.order_changed = draw.finish(&mut out.order);
+}
+
+/// How a system is drawn: its mask, blend, image and its frame-0 layer, rotation and curves.
+fn look_of<'a>(s: &SystemLookItem<'a, '_>, images: &Option<&'a ImageLayers>) -> Look<'a> {
+    let blend = s.blend.copied().unwrap_or_default();
+    Look {
+        mask: s.texture.layer(),
+        additive: blend == ParticleBlend::Additive,
+        image: s
+            .image
+            .and_then(|i| Some((i, images.as_ref()?.first_layer(i)?))),
+        rotation: s.rotation,
+        // A curve broken by a direct write to its public stops is drawn as absent.
+        curves: Curves {
+            color: s.color.filter(|c| c.is_valid()),
+            opacity: s.opacity.filter(|c| c.is_valid()),
+            size: s.size.filter(|c| c.is_valid()),
+        },
     }
 }
 
@@ -268,62 +239,6 @@ fn add_to_groups(groups: &mut Vec<DrawGroup>, group: DrawGroup) {
         _ if group.range.is_empty() => {}
         _ => groups.push(group),
     }
-}
-
-/// Appends the instances of `pool` in spawn order, drawn with `look`; each particle is drawn
-/// `lag` seconds back along its velocity, or at its birth place if it is younger
-/// ([`ParticleRenderSettings::interpolate`]).
-pub(crate) fn push_pool(
-    out: &mut Vec<ParticleInstance>,
-    pool: &ParticlePool,
-    look: &Look,
-    lag: f32,
-    (order, scratch): (&mut Vec<u32>, &mut SpawnOrderScratch),
-) {
-    let positions = pool.positions();
-    let velocities = pool.velocities();
-    let sizes = pool.sizes();
-    let lives = pool.lives();
-    let lifetimes = pool.lifetimes();
-    let colors = pool.colors();
-    let ids = pool.ids();
-    pool.spawn_order_into(order, scratch);
-    let start = out.len();
-    out.resize(start + order.len(), ParticleInstance::default());
-    // In parallel chunks of the spawn order: each instance depends only on its particle.
-    for_chunks_mut(&mut out[start..], |first, chunk| {
-        for (slot, &i) in chunk.iter_mut().zip(&order[first..]) {
-            let i = i as usize;
-            let (life, lifetime) = (lives[i], lifetimes[i]);
-            let age = lifetime - life;
-            let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
-            let (color, size) = looks(look.curves, colors[i], sizes[i], t);
-            let angle = look.rotation.map_or(0.0, |r| r.at(ids[i], age));
-            let layer = look.image.map_or(look.mask, |(image, first)| {
-                first + image.frames.start + image.frame_at(t)
-            });
-            let back = lag.min(age).max(0.0);
-            *slot = ParticleInstance {
-                position: (positions[i] - velocities[i] * back).to_array(),
-                size_angle: pack_size_angle(size, angle),
-                look: pack_look(layer, look.additive),
-                color,
-            };
-        }
-    });
-}
-
-/// A particle's drawn colour (8-bit sRGB, alpha = opacity) and size from its own colour and size
-/// at age fraction `t`: without curves, its own colour at opacity `1 − t = life / lifetime` (the
-/// thesis's) and its own size.
-fn looks(curves: Curves, own: [u8; 4], size: f32, t: f32) -> ([u8; 4], f32) {
-    let mut c = match curves.color {
-        None => own,
-        Some(curve) => color::to_srgb8(curve.at(color::to_linear(own), t)),
-    };
-    let opacity = curves.opacity.map_or(1.0 - t, |o| o.at(t)).clamp(0.0, 1.0);
-    c[3] = (opacity * c[3] as f32 + 0.5) as u8;
-    (c, size * curves.size.map_or(1.0, |s| s.at(t)))
 }
 
 #[cfg(test)]
@@ -360,7 +275,7 @@ mod tests {
             lifetime: 10.0,
             color: [255; 4],
         });
-        let (mut order, mut scratch, mut out) = (Vec::new(), SpawnOrderScratch::default(), vec![]);
+        let mut out = vec![];
         (0..60)
             .map(|_| {
                 fixed.accumulate_overstep(Duration::from_secs_f64(1.0 / 144.0));
@@ -369,9 +284,10 @@ mod tests {
                     integrate_pool(&mut pool, &motion, dt.as_secs_f32());
                 }
                 out.clear();
+                out.resize(pool.len(), ParticleInstance::default());
                 let lag = settings.lag(&fixed);
                 let look = Look::default();
-                push_pool(&mut out, &pool, &look, lag, (&mut order, &mut scratch));
+                fill_pool(&mut out, &pool, &look, lag);
                 (pool.positions()[0].x, out[0].position[0])
             })
             .collect()

@@ -14,7 +14,9 @@
 mod color;
 mod draw;
 mod extract;
+mod order;
 mod overlay;
+mod pack;
 pub use extract::{
     DrawGroup, DrawOrderScratch, ExtractedParticles, ParticleInstance, extract_particles_from,
 };
@@ -54,6 +56,9 @@ struct RenderCounters {
     last_prepare_ns: AtomicU64,
     total_extract_ns: AtomicU64,
     total_prepare_ns: AtomicU64,
+    /// Bytes of particle data the last frame uploaded, and instances it uploaded.
+    last_upload_bytes: AtomicU64,
+    last_upload_instances: AtomicU64,
 }
 
 /// A phase of the renderer's CPU side that [`ParticleRenderStats`] times.
@@ -108,6 +113,25 @@ impl ParticleRenderStats {
         let (last, total) = self.phase(phase);
         last.store(ns, Ordering::Relaxed);
         total.fetch_add(ns, Ordering::Relaxed);
+    }
+
+    /// Bytes of particle data the last prepared frame wrote to the GPU (0 when it wrote none).
+    pub fn last_upload_bytes(&self) -> u64 {
+        self.0.last_upload_bytes.load(Ordering::Relaxed)
+    }
+
+    /// Particles the last prepared frame wrote to the GPU (drawn or not: a frame with no camera
+    /// uploads them too).
+    pub fn last_upload_instances(&self) -> u64 {
+        self.0.last_upload_instances.load(Ordering::Relaxed)
+    }
+
+    /// Records this frame's upload.
+    pub(crate) fn record_upload(&self, instances: u64, bytes: u64) {
+        self.0.last_upload_bytes.store(bytes, Ordering::Relaxed);
+        self.0
+            .last_upload_instances
+            .store(instances, Ordering::Relaxed);
     }
 
     pub(crate) fn record_draw(&self, instances: u32) {

@@ -1,4 +1,4 @@
-// bevy_ips: every particle of every system in one instanced draw.
+// bevy_ips: every particle of every system in one instanced draw, read from storage buffers.
 //
 // One triangle per particle (three vertices, half the vertex work and triangle setup of a quad)
 // covering the particle's square; fragments outside the square are discarded. Colours leave the
@@ -11,16 +11,29 @@
 @group(1) @binding(0) var masks: texture_2d_array<f32>;
 @group(1) @binding(1) var masks_sampler: sampler;
 
+// The particles in pool order, five words each: x, y (f32 bits); size (f16) and angle (a
+// fraction of a turn, 16 bits); texture layer (bits 0-7) and additive (bit 8); sRGB colour
+// (8 bits a channel, alpha = opacity).
+@group(2) @binding(0) var<storage, read> particles: array<u32>;
+// For each drawn slot (the instance index), the particle drawn there: spawn order per system.
+@group(2) @binding(1) var<storage, read> order: array<u32>;
+
 struct Instance {
-    // Centre in world units.
-    @location(0) position: vec2<f32>,
-    // Bits 0-15: size (f16); 16-31: angle as a fraction of a turn.
-    @location(1) size_angle: u32,
-    // Bits 0-7: texture layer; bit 8: additive.
-    @location(2) look: u32,
-    // sRGB colour, alpha = opacity.
-    @location(3) color: vec4<f32>,
+    position: vec2<f32>,
+    size_angle: u32,
+    look: u32,
+    color: vec4<f32>,
 };
+
+fn instance_at(slot: u32) -> Instance {
+    let base = order[slot] * 5u;
+    var out: Instance;
+    out.position = vec2<f32>(bitcast<f32>(particles[base]), bitcast<f32>(particles[base + 1u]));
+    out.size_angle = particles[base + 2u];
+    out.look = particles[base + 3u];
+    out.color = unpack4x8unorm(particles[base + 4u]);
+    return out;
+}
 
 struct VertexOutput {
     @builtin(position) clip_position: vec4<f32>,
@@ -41,7 +54,11 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 }
 
 @vertex
-fn vertex(@builtin(vertex_index) vertex_index: u32, instance: Instance) -> VertexOutput {
+fn vertex(
+    @builtin(vertex_index) vertex_index: u32,
+    @builtin(instance_index) slot: u32,
+) -> VertexOutput {
+    let instance = instance_at(slot);
     let layer = i32(instance.look & 0xffu);
     // In square units (the particle's square is 0..1): for a texture, a right triangle with legs
     // of twice the side, corners (0,0) (2,0) (0,2); for the procedural circle, the equilateral

@@ -1,19 +1,19 @@
-//! The particle pipeline: instanced quads, a view uniform and the mask array.
+//! The particle pipeline: one triangle per particle read from storage buffers, a view uniform
+//! and the mask array.
 
 use bevy::core_pipeline::core_2d::CORE_2D_DEPTH_FORMAT;
-use bevy::mesh::VertexBufferLayout;
 use bevy::prelude::*;
-use bevy::render::render_resource::binding_types::{sampler, texture_2d_array, uniform_buffer};
+use bevy::render::render_resource::binding_types::{
+    sampler, storage_buffer_read_only, texture_2d_array, uniform_buffer,
+};
 use bevy::render::render_resource::{
     BindGroupLayoutDescriptor, BindGroupLayoutEntries, BlendComponent, BlendFactor, BlendOperation,
     BlendState, ColorTargetState, ColorWrites, CompareFunction, DepthBiasState, DepthStencilState,
     FragmentState, MultisampleState, PrimitiveState, RenderPipelineDescriptor, SamplerBindingType,
     ShaderStages, SpecializedRenderPipeline, StencilFaceState, StencilState, TextureFormat,
-    TextureSampleType, VertexAttribute, VertexFormat, VertexState, VertexStepMode,
+    TextureSampleType, VertexState,
 };
 use bevy::render::view::ViewUniform;
-
-use super::extract::ParticleInstance;
 
 /// The particle shader's handle.
 #[derive(Resource, Clone)]
@@ -26,6 +26,8 @@ pub struct ParticlePipeline {
     pub view_layout: BindGroupLayoutDescriptor,
     /// Group 1: the mask array and its sampler.
     pub masks_layout: BindGroupLayoutDescriptor,
+    /// Group 2: the particles (in pool order) and the drawing order, read in the vertex stage.
+    pub data_layout: BindGroupLayoutDescriptor,
     shader: Handle<Shader>,
 }
 
@@ -84,9 +86,20 @@ pub fn init_particle_pipeline(mut commands: Commands, shader: Res<ParticleShader
             ),
         ),
     );
+    let data_layout = BindGroupLayoutDescriptor::new(
+        "ips_particle_data_layout",
+        &BindGroupLayoutEntries::sequential(
+            ShaderStages::VERTEX,
+            (
+                storage_buffer_read_only::<u32>(false),
+                storage_buffer_read_only::<u32>(false),
+            ),
+        ),
+    );
     commands.insert_resource(ParticlePipeline {
         view_layout,
         masks_layout,
+        data_layout,
         shader: shader.0.clone(),
     });
 }
@@ -95,38 +108,16 @@ impl SpecializedRenderPipeline for ParticlePipeline {
     type Key = ParticlePipelineKey;
 
     fn specialize(&self, key: Self::Key) -> RenderPipelineDescriptor {
-        let instances = VertexBufferLayout {
-            array_stride: size_of::<ParticleInstance>() as u64,
-            step_mode: VertexStepMode::Instance,
-            attributes: vec![
-                VertexAttribute {
-                    format: VertexFormat::Float32x2,
-                    offset: 0,
-                    shader_location: 0,
-                },
-                VertexAttribute {
-                    format: VertexFormat::Uint32,
-                    offset: 8,
-                    shader_location: 1,
-                },
-                VertexAttribute {
-                    format: VertexFormat::Uint32,
-                    offset: 12,
-                    shader_location: 2,
-                },
-                VertexAttribute {
-                    format: VertexFormat::Unorm8x4,
-                    offset: 16,
-                    shader_location: 3,
-                },
-            ],
-        };
         RenderPipelineDescriptor {
             label: Some("ips_particle_pipeline".into()),
-            layout: vec![self.view_layout.clone(), self.masks_layout.clone()],
+            layout: vec![
+                self.view_layout.clone(),
+                self.masks_layout.clone(),
+                self.data_layout.clone(),
+            ],
+            // No vertex buffers: the vertex shader reads the particle from group 2.
             vertex: VertexState {
                 shader: self.shader.clone(),
-                buffers: vec![instances],
                 ..default()
             },
             fragment: Some(FragmentState {

@@ -4,7 +4,7 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::{
-    BindGroup, BindGroupEntries, BufferUsages, PipelineCache, RawBufferVec, TextureViewId,
+    BindGroup, BindGroupEntries, BufferId, BufferUsages, PipelineCache, RawBufferVec, TextureViewId,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::texture::GpuImage;
@@ -17,12 +17,20 @@ use super::pipeline::ParticlePipeline;
 #[derive(Resource, Clone)]
 pub struct ParticleMasks(pub Handle<Image>);
 
-/// The GPU side: one persistent instance buffer and the masks bind group.
+/// The GPU side: the persistent particle and order buffers, and the bind groups.
 #[derive(Resource)]
 pub struct ParticleGpu {
-    /// The instances; its GPU buffer is sized to the total pool capacity and reallocated only
-    /// when that grows.
+    /// The instances (a storage buffer, in pool order); its GPU buffer is sized to the total
+    /// pool capacity and reallocated only when that grows.
     pub instances: RawBufferVec<ParticleInstance>,
+    /// The drawing order (a storage buffer: for each drawn slot, the instance drawn there),
+    /// written only when it changed.
+    pub order: RawBufferVec<u32>,
+    /// The order changed since it was last written.
+    order_stale: bool,
+    /// Group 2: the two buffers, made again when either is reallocated.
+    pub data: Option<BindGroup>,
+    data_buffers: Option<(BufferId, BufferId)>,
     /// Instances written this frame.
     pub count: u32,
     /// This frame's draws (z, render layers, instance range), as extracted.
@@ -40,7 +48,11 @@ pub struct ParticleGpu {
 impl Default for ParticleGpu {
     fn default() -> Self {
         Self {
-            instances: RawBufferVec::new(BufferUsages::VERTEX),
+            instances: RawBufferVec::new(BufferUsages::STORAGE),
+            order: RawBufferVec::new(BufferUsages::STORAGE),
+            order_stale: true,
+            data: None,
+            data_buffers: None,
             count: 0,
             groups: Vec::new(),
             masks: None,
@@ -64,33 +76,47 @@ pub fn prepare_particle_buffer(
     stats: Res<super::ParticleRenderStats>,
 ) {
     let started = bevy::platform::time::Instant::now();
-    upload(&device, &queue, &mut extracted, &mut gpu);
+    let (instances, bytes) = upload(&device, &queue, &mut extracted, &mut gpu);
+    stats.record_upload(instances, bytes);
     stats.record_phase(super::RenderPhase::Prepare, started.elapsed());
 }
 
-/// The body of [`prepare_particle_buffer`].
+/// The body of [`prepare_particle_buffer`]: the instances and bytes written.
 fn upload(
     device: &RenderDevice,
     queue: &RenderQueue,
     extracted: &mut ExtractedParticles,
     gpu: &mut ParticleGpu,
-) {
+) -> (u64, u64) {
     gpu.count = extracted.instances.len() as u32;
     core::mem::swap(&mut gpu.groups, &mut extracted.groups);
+    gpu.order_stale |= extracted.order_changed;
     if gpu.count == 0 {
-        return;
+        return (0, 0);
     }
-    // Size the buffer to the total capacity (plus whatever is alive beyond it), so it is only
-    // reallocated when a pool grows.
+    // Size the buffers to the total capacity (plus whatever is alive beyond it), so they are
+    // only reallocated when a pool grows.
     let want = extracted.capacity.max(extracted.instances.len()).max(1);
     if want > gpu.reserved {
         gpu.instances.reserve(want, device);
+        gpu.order.reserve(want, device);
         gpu.reserved = want;
         gpu.reallocations += 1;
+        gpu.order_stale = true;
     }
     core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
     gpu.instances.write_buffer(device, queue);
     core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
+    let n = gpu.count as u64;
+    let mut bytes = n * core::mem::size_of::<ParticleInstance>() as u64;
+    if gpu.order_stale && extracted.order.len() == gpu.count as usize {
+        core::mem::swap(gpu.order.values_mut(), &mut extracted.order);
+        gpu.order.write_buffer(device, queue);
+        core::mem::swap(gpu.order.values_mut(), &mut extracted.order);
+        gpu.order_stale = false;
+        bytes += 4 * n;
+    }
+    (n, bytes)
 }
 
 /// The device and the particle pipeline's bind group layouts, for making bind groups.
@@ -101,7 +127,30 @@ pub(crate) struct BindGroupLayouts<'w> {
     pipeline: Res<'w, ParticlePipeline>,
 }
 
-/// `PrepareBindGroups`: the view bind groups, and the masks bind group once the texture exists.
+/// Group 2 of the particle pipeline: the particle and order buffers, made again when either
+/// buffer is reallocated.
+fn prepare_data_bind_group(layouts: &BindGroupLayouts, gpu: &mut ParticleGpu) {
+    let (Some(instances), Some(order)) = (gpu.instances.buffer(), gpu.order.buffer()) else {
+        return;
+    };
+    let ids = (instances.id(), order.id());
+    if gpu.data_buffers == Some(ids) {
+        return;
+    }
+    let layout = layouts
+        .pipeline_cache
+        .get_bind_group_layout(&layouts.pipeline.data_layout);
+    let group = layouts.device.create_bind_group(
+        "ips_particle_data",
+        &layout,
+        &BindGroupEntries::sequential((instances.as_entire_binding(), order.as_entire_binding())),
+    );
+    gpu.data = Some(group);
+    gpu.data_buffers = Some(ids);
+}
+
+/// `PrepareBindGroups`: the view bind groups, the particle data's, and the masks bind group
+/// once the texture exists.
 pub fn prepare_particle_bind_groups(
     mut commands: Commands,
     layouts: BindGroupLayouts,
@@ -111,6 +160,7 @@ pub fn prepare_particle_bind_groups(
     images: Res<RenderAssets<GpuImage>>,
     mut gpu: ResMut<ParticleGpu>,
 ) {
+    prepare_data_bind_group(&layouts, &mut gpu);
     let BindGroupLayouts {
         device,
         pipeline_cache,

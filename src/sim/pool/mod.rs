@@ -53,6 +53,16 @@ pub struct ParticlePool {
     size_bound: f32,
     /// The storage of [`spawn_batch`](Self::spawn_batch)'s heap, kept between batches.
     victims: Vec<replace::Victim>,
+    /// Bumped whenever a particle is added, removed or moved to another index.
+    arrangement: u64,
+}
+
+/// The first [`ParticlePool::arrangement`] of a new pool: distinct for every pool the process
+/// makes (in the high bits, the low bits counting its changes), so a pool put in another's
+/// place never passes for it.
+fn fresh_arrangement() -> u64 {
+    static POOLS: core::sync::atomic::AtomicU64 = core::sync::atomic::AtomicU64::new(0);
+    POOLS.fetch_add(1, core::sync::atomic::Ordering::Relaxed) << 40
 }
 
 impl Default for ParticlePool {
@@ -96,6 +106,7 @@ impl ParticlePool {
             cell_keys: CellKeys::default(),
             size_bound: 0.0,
             victims: Vec::new(),
+            arrangement: fresh_arrangement(),
         };
         pool.set_capacity(capacity)?;
         Ok(pool)
@@ -264,6 +275,7 @@ impl ParticlePool {
             self.size_bound = self.size_bound.max(p.size);
             let i = self.len();
             let id = self.take_id();
+            self.rearranged();
             self.id.push(id);
             self.position.push(p.position);
             self.velocity.push(p.velocity);
@@ -345,6 +357,7 @@ impl ParticlePool {
             self.len()
         );
         self.cell_keys.geometry = None;
+        self.rearranged();
         self.id.swap_remove(i);
         self.position.swap_remove(i);
         self.velocity.swap_remove(i);
@@ -353,6 +366,19 @@ impl ParticlePool {
         self.lifetime.swap_remove(i);
         self.color.swap_remove(i);
         self.counters.died[cause.index()] += 1;
+    }
+
+    /// A number that changes whenever a particle is added, removed or moved to another index
+    /// (and stays while particles only move in space or age): whoever keeps something per index,
+    /// such as the renderer's spawn order, recomputes it only when this changed.
+    pub fn arrangement(&self) -> u64 {
+        self.arrangement
+    }
+
+    /// Marks the indices as changed ([`arrangement`](Self::arrangement)).
+    #[inline]
+    pub(crate) fn rearranged(&mut self) {
+        self.arrangement = self.arrangement.wrapping_add(1);
     }
 
     /// Removes every particle without counting deaths, and resets the counters: a fresh start.

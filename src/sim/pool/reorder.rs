@@ -61,6 +61,9 @@ impl ParticlePool {
 
     pub(super) fn truncate(&mut self, n: usize) {
         self.cell_keys.geometry = None;
+        if n < self.len() {
+            self.rearranged();
+        }
         if n == 0 {
             self.size_bound = 0.0;
         }
@@ -78,6 +81,7 @@ impl ParticlePool {
     pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PoolScratch) {
         debug_assert_eq!(order.len(), self.len());
         self.cell_keys.geometry = None;
+        self.rearranged();
         self.permute_in_place(order, scratch);
         // The sizes were just read: make the bound exact.
         self.size_bound = max_of(&self.size);

@@ -108,6 +108,7 @@ impl ParticlePool {
     /// Overwrites particle `i` with `p`, a fresh serial, counting the death and the spawn.
     pub(super) fn replace(&mut self, i: usize, p: &Particle) {
         let id = self.take_id();
+        self.rearranged();
         self.id[i] = id;
         self.write(i, p);
         self.counters.died[DeathCause::Replaced.index()] += 1;

@@ -1,0 +1,191 @@
+//! `bench --render`: the renderer's CPU side, per frame, with no window. The app is a game's
+//! (Bevy's default plugins with the renderer, no window and no camera), so each frame runs the
+//! simulation tick and then the render world's own extract and prepare systems, the code the
+//! windowed examples run: the pools into instances, and their upload to the GPU buffer
+//! (`queue.write_buffer`). Nothing is drawn (no view), so the rows are the CPU's cost alone.
+//!
+//! Rows: the probabilistic soup at the bench's density (two systems of N each), with the median
+//! over the timed frames of the tick, the extraction, the preparation (the upload), their sum
+//! per particle, and the bytes uploaded per particle. The compute pool has every core (Bevy's
+//! default keeps one for IO and one for async work).
+
+use core::time::Duration;
+
+use bevy::prelude::*;
+use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
+use bevy::time::TimeUpdateStrategy;
+use bevy::window::ExitCondition;
+use bevy_ips::DEFAULT_TIMESTEP;
+use bevy_ips::effects::EffectSpec;
+use bevy_ips::prelude::*;
+use bevy_ips::render::{ParticleRenderStats, RenderPhase};
+use bevy_ips::scenes::SceneParams;
+
+use super::cases::soup_world_scale;
+use super::runner::percentile;
+
+/// Frames before timing (the pools fill, the GPU buffer is sized).
+const WARM_FRAMES: usize = 10;
+
+/// One size's measurement.
+pub struct RenderRow {
+    pub particles: usize,
+    pub frames: usize,
+    pub tick_ms: f64,
+    pub extract_ms: f64,
+    pub prepare_ms: f64,
+    pub bytes_per_particle: f64,
+}
+
+impl RenderRow {
+    /// Extract + prepare (upload) per particle per frame.
+    pub fn ns_per_particle(&self) -> f64 {
+        (self.extract_ms + self.prepare_ms) * 1e6 / self.particles.max(1) as f64
+    }
+
+    /// A frame's CPU: tick + extract + prepare.
+    pub fn frame_ms(&self) -> f64 {
+        self.tick_ms + self.extract_ms + self.prepare_ms
+    }
+
+    pub fn json(&self) -> serde_json::Value {
+        let r = |v: f64, d: f64| (v * d).round() / d;
+        serde_json::json!({
+            "case": "render",
+            "scene": "soup2",
+            "method": "probabilistic",
+            "particles": self.particles,
+            "frames": self.frames,
+            "tick_ms": r(self.tick_ms, 1e3),
+            "extract_ms": r(self.extract_ms, 1e3),
+            "prepare_ms": r(self.prepare_ms, 1e3),
+            "frame_ms": r(self.frame_ms(), 1e3),
+            "ns_per_particle": r(self.ns_per_particle(), 1e2),
+            "bytes_per_particle": r(self.bytes_per_particle, 1e2),
+        })
+    }
+}
+
+/// Measures each size and prints the rows (JSON lines with `--json`, else a table).
+pub fn run(quick: bool, only_n: Option<usize>, as_json: bool) {
+    let sizes: Vec<usize> = match (only_n, quick) {
+        (Some(n), _) => vec![n],
+        (None, true) => vec![10_000],
+        (None, false) => vec![10_000, 100_000, 1_000_000],
+    };
+    let frames = if quick { 20 } else { 60 };
+    let mut rows = Vec::new();
+    for n in sizes {
+        eprintln!("bench --render: 2 x {n} ...");
+        let row = measure(n, frames);
+        if as_json {
+            println!("{}", row.json());
+        }
+        rows.push(row);
+    }
+    if !as_json {
+        println!(
+            "| particles | tick ms | extract ms | prepare ms | frame ms | ns/particle | bytes/particle |"
+        );
+        println!("|---|---|---|---|---|---|---|");
+        for r in &rows {
+            println!(
+                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1} |",
+                r.particles,
+                r.tick_ms,
+                r.extract_ms,
+                r.prepare_ms,
+                r.frame_ms(),
+                r.ns_per_particle(),
+                r.bytes_per_particle
+            );
+        }
+    }
+}
+
+/// A game's app with the renderer and no window, the soup of 2 × `n` in it.
+fn app(n: usize) -> App {
+    let params = SceneParams {
+        n,
+        world_scale: soup_world_scale(n),
+        ..default()
+    };
+    let scene = EffectSpec::by_name("soup2", params).expect("the soup exists");
+    let config = scene.config(IpsConfig {
+        seed: 1,
+        method: DetectionMethod::Probabilistic,
+        ..default()
+    });
+    let window = WindowPlugin {
+        primary_window: None,
+        exit_condition: ExitCondition::DontExit,
+        close_when_requested: false,
+        ..default()
+    };
+    // Bevy's default leaves the compute pool the cores after one IO and one async thread (one
+    // thread on two cores); a game that simulates and extracts gives it every core, as the
+    // simulation bench does.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut pools = bevy::app::TaskPoolOptions::default();
+    pools.compute.min_threads = cores;
+    pools.compute.max_threads = cores;
+    // One frame runs the tick, then the render world, in turn (no pipelining), so the phases of
+    // one frame are timed apart.
+    let plugins = DefaultPlugins
+        .set(window)
+        .set(bevy::app::TaskPoolPlugin {
+            task_pool_options: pools,
+        })
+        .disable::<PipelinedRenderingPlugin>();
+    #[cfg(feature = "winit")]
+    let plugins = plugins.disable::<bevy::winit::WinitPlugin>();
+    let mut app = App::new();
+    app.add_plugins(plugins)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+            DEFAULT_TIMESTEP,
+        )))
+        .insert_resource(Time::<Fixed>::from_seconds(DEFAULT_TIMESTEP))
+        .add_plugins(IpsPlugin::default().with_config(config));
+    app.finish();
+    app.cleanup();
+    scene.spawn_in(app.world_mut());
+    app
+}
+
+/// The medians over `frames` frames of 2 × `n`.
+fn measure(n: usize, frames: usize) -> RenderRow {
+    let mut app = app(n);
+    for _ in 0..WARM_FRAMES {
+        app.update();
+    }
+    let stats = app.world().resource::<ParticleRenderStats>().clone();
+    let (mut tick, mut extract, mut prepare, mut bytes) = (vec![], vec![], vec![], vec![]);
+    let mut particles = 0;
+    for _ in 0..frames {
+        app.update();
+        tick.push(
+            app.world()
+                .resource::<IpsStats>()
+                .set_ms
+                .iter()
+                .sum::<f64>(),
+        );
+        extract.push(stats.last_ms(RenderPhase::Extract));
+        prepare.push(stats.last_ms(RenderPhase::Prepare));
+        let uploaded = stats.last_upload_instances().max(1);
+        particles = particles.max(stats.last_upload_instances() as usize);
+        bytes.push(stats.last_upload_bytes() as f64 / uploaded as f64);
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        percentile(&v, 0.5)
+    };
+    RenderRow {
+        particles,
+        frames,
+        tick_ms: median(tick),
+        extract_ms: median(extract),
+        prepare_ms: median(prepare),
+        bytes_per_particle: median(bytes),
+    }
+}

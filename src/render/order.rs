@@ -1,0 +1,85 @@
+//! The draw order: every system's particles in spawn order (oldest first), so that the grid's
+//! re-sorting of the pools never changes which overlapping particle is on top. The particles'
+//! data goes up in pool order; this order (one index a particle) tells the vertex shader which
+//! particle each drawn instance is. It is kept between frames and recomputed only for a pool
+//! whose indices changed ([`ParticlePool::arrangement`]), and uploaded only when it changed.
+
+use bevy::prelude::*;
+
+use crate::sim::{ParticlePool, SpawnOrderScratch};
+
+/// The draw order kept between frames, and the scratch of the extraction's ordering.
+#[derive(Default)]
+pub struct DrawOrderScratch {
+    scratch: SpawnOrderScratch,
+    /// Per system drawn: its layer's z and its registry index (this frame's drawing order).
+    pub(super) systems: Vec<(f32, usize)>,
+    cached: Vec<CachedOrder>,
+    /// Last frame's systems and where their particles start; this frame's, being built.
+    layout: Vec<(Entity, u32)>,
+    next_layout: Vec<(Entity, u32)>,
+    recomputed: bool,
+}
+
+/// One system's spawn order, for the pool arrangement it was computed from.
+struct CachedOrder {
+    entity: Entity,
+    key: (u64, usize),
+    order: Vec<u32>,
+    seen: bool,
+}
+
+impl DrawOrderScratch {
+    /// Starts a frame.
+    pub(super) fn begin(&mut self) {
+        self.next_layout.clear();
+        self.recomputed = false;
+        for c in &mut self.cached {
+            c.seen = false;
+        }
+    }
+
+    /// System `entity`, whose `pool` is drawn from data index `base`: its spawn order, kept
+    /// from the last frame unless the pool's indices changed.
+    pub(super) fn add_system(&mut self, entity: Entity, pool: &ParticlePool, base: u32) {
+        self.next_layout.push((entity, base));
+        let key = (pool.arrangement(), pool.len());
+        let k = match self.cached.iter().position(|c| c.entity == entity) {
+            Some(k) => k,
+            None => {
+                self.cached.push(CachedOrder {
+                    entity,
+                    key: (u64::MAX, usize::MAX),
+                    order: Vec::new(),
+                    seen: false,
+                });
+                self.cached.len() - 1
+            }
+        };
+        let c = &mut self.cached[k];
+        c.seen = true;
+        if c.key != key {
+            pool.spawn_order_into(&mut c.order, &mut self.scratch);
+            c.key = key;
+            self.recomputed = true;
+        }
+    }
+
+    /// Ends the frame: forgets systems no longer drawn, and writes the whole order into `order`
+    /// (data indices in drawing order) when it changed. Whether it changed.
+    pub(super) fn finish(&mut self, order: &mut Vec<u32>) -> bool {
+        self.cached.retain(|c| c.seen);
+        let changed = self.recomputed || self.layout != self.next_layout;
+        core::mem::swap(&mut self.layout, &mut self.next_layout);
+        if !changed {
+            return false;
+        }
+        order.clear();
+        for &(entity, base) in &self.layout {
+            if let Some(c) = self.cached.iter().find(|c| c.entity == entity) {
+                order.extend(c.order.iter().map(|&i| base + i));
+            }
+        }
+        true
+    }
+}

@@ -10,7 +10,12 @@
 //! (an asset path) draws white particles with a game image, `--sheet CxR` plays its frames over
 //! life, and `--spin RATE` turns them.
 //!
-//! Keys: M next detection method, Space pause, R reset. Options: `--n N`, `--layers`,
+//! The JSON line also has the mean `tick_ms` and the last frame's `upload_bytes` and
+//! `bytes_per_particle`; `--per-frame` prints each frame's tick, extract, prepare and upload on
+//! stderr; `--size 0` draws particles that cover no pixel (the CPU and vertex cost without
+//! fragment shading).
+//!
+//! Keys: M next detection method, Space pause, R reset. Options: `--n N`, `--size S`, `--per-frame`, `--layers`,
 //! `--blend MODE`, `--image PATH`, `--sheet CxR`, `--spin RATE`, `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
 
 mod cli;
@@ -29,9 +34,13 @@ struct Options {
     /// A game image (asset path) and its sheet's columns and rows.
     image: Option<(String, UVec2)>,
     spin: f32,
+    /// The particles' size times this (0: particles that cover no pixel).
+    size: f32,
+    /// A JSON line on stderr every frame.
+    per_frame: bool,
 }
 
-const USAGE: &str = "Usage: stress [OPTIONS]\n\nTwo soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --layers           red behind a grey sprite, yellow in front of it\n  --blend MODE       alpha (default), additive or multiply\n  --image PATH       draw white particles with this image asset (e.g. textures/ember_sheet.png)\n  --sheet CxR        the image is a sheet of C columns and R rows played over life (default 1x1)\n  --spin RATE        random angles, turning at up to RATE radians a second";
+const USAGE: &str = "Usage: stress [OPTIONS]\n\nTwo soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --size S           the particles' size times S (0: no pixels, the CPU and vertex cost alone)\n  --per-frame        a JSON line on stderr every frame: tick, extract, prepare, bytes uploaded\n  --layers           red behind a grey sprite, yellow in front of it\n  --blend MODE       alpha (default), additive or multiply\n  --image PATH       draw white particles with this image asset (e.g. textures/ember_sheet.png)\n  --sheet CxR        the image is a sheet of C columns and R rows played over life (default 1x1)\n  --spin RATE        random angles, turning at up to RATE radians a second";
 
 impl Options {
     /// Takes `flag` if it is one of this example's.
@@ -72,6 +81,14 @@ impl Options {
                 }
                 self.spin = v;
             }
+            "size" => {
+                let v: f32 = cli.value("size");
+                if !v.is_finite() || !(0.0..=100.0).contains(&v) {
+                    cli.fail(format!("--size: must be within 0..=100, got {v}"));
+                }
+                self.size = v;
+            }
+            "per-frame" => self.per_frame = true,
             "n" => {
                 let v: usize = cli.value("n");
                 if v > 4_000_000 {
@@ -85,6 +102,60 @@ impl Options {
     }
 }
 
+/// The frame's costs so far: the simulation's ticks, and what the renderer extracted, prepared
+/// and uploaded.
+#[derive(Resource, Default)]
+struct FrameReport {
+    per_frame: bool,
+    frames: u64,
+    ticks: u64,
+    tick_ms: f64,
+}
+
+/// `Last`: this frame's tick, extraction, preparation and upload (the render figures are the
+/// last rendered frame's), on stderr with `--per-frame`; their means go in the JSON line.
+fn report_frame(
+    mut report: ResMut<FrameReport>,
+    stats: Res<IpsStats>,
+    ticked: Res<bevy_ips::schedule::TickBudget>,
+    render: Res<bevy_ips::render::ParticleRenderStats>,
+    mut extra: ResMut<common::ExtraJson>,
+) {
+    use bevy_ips::render::RenderPhase;
+    // The last tick's sets, once for each tick this frame ran.
+    let ticks = ticked.this_frame();
+    let tick_ms = stats.set_ms.iter().sum::<f64>() * ticks as f64;
+    report.frames += 1;
+    report.ticks += ticks as u64;
+    report.tick_ms += tick_ms;
+    let (extract, prepare) = (
+        render.last_ms(RenderPhase::Extract),
+        render.last_ms(RenderPhase::Prepare),
+    );
+    let bytes = render.last_upload_bytes();
+    if report.per_frame {
+        eprintln!(
+            "{}",
+            serde_json::json!({
+                "frame": report.frames,
+                "tick_ms": tick_ms,
+                "extract_ms": extract,
+                "prepare_ms": prepare,
+                "upload_bytes": bytes,
+            })
+        );
+    }
+    let per = |v: f64| (v * 1000.0).round() / 1000.0;
+    let mean_tick = report.tick_ms / report.ticks.max(1) as f64;
+    let particles = render.last_upload_instances().max(1);
+    extra.0.insert("tick_ms".into(), per(mean_tick).into());
+    extra.0.insert("upload_bytes".into(), bytes.into());
+    extra.0.insert(
+        "bytes_per_particle".into(),
+        per(bytes as f64 / particles as f64).into(),
+    );
+}
+
 fn main() {
     let mut o = Options {
         n: 10_000,
@@ -92,6 +163,8 @@ fn main() {
         blend: ParticleBlend::Alpha,
         image: None,
         spin: 0.0,
+        size: 1.0,
+        per_frame: false,
     };
     let args = common::parse_args_with("stress", USAGE, |cli, flag| o.take(cli, flag));
     if o.image.as_ref().is_some_and(|i| i.0.is_empty()) {
@@ -111,6 +184,8 @@ fn main() {
     }
     for p in &mut scene.systems {
         p.blend = o.blend;
+        p.template.size.min *= o.size;
+        p.template.size.max *= o.size;
         if o.spin > 0.0 {
             p.rotation = Some(ParticleRotation::tumbling(o.spin));
         }
@@ -125,6 +200,11 @@ fn main() {
     }
     let start = common::Start::EffectSpec(Box::new(scene));
     let mut app = common::example_app("stress", start, args, DetectionMethod::Independent);
+    app.insert_resource(FrameReport {
+        per_frame: o.per_frame,
+        ..default()
+    })
+    .add_systems(Last, report_frame);
     if let Some((path, grid)) = o.image {
         // The scene is spawned again on a reset: give every new system the image.
         app.add_systems(

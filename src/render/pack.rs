@@ -95,42 +95,63 @@ pub(crate) struct Look<'a> {
 /// place if it is younger ([`ParticleRenderSettings::interpolate`](super::ParticleRenderSettings)).
 pub(crate) fn fill_pool(out: &mut [ParticleInstance], pool: &ParticlePool, look: &Look, lag: f32) {
     debug_assert_eq!(out.len(), pool.len());
-    if look.is_plain() {
-        fill_plain(out, pool, pack_look(look.mask, look.additive), lag);
-    } else {
-        fill_looked(out, pool, look, lag);
-    }
-}
-
-/// [`fill_pool`] for a system drawn in its own colour and size, upright, with its mask: each
-/// instance is the particle's place, its size, and its colour at the opacity of its age.
-fn fill_plain(out: &mut [ParticleInstance], pool: &ParticlePool, look: u32, lag: f32) {
-    let (positions, velocities, sizes) = (pool.positions(), pool.velocities(), pool.sizes());
-    let (lives, lifetimes, colors) = (pool.lives(), pool.lifetimes(), pool.colors());
     for_chunks_mut(out, |first, chunk| {
-        let end = first + chunk.len();
-        let p = &positions[first..end];
-        let v = &velocities[first..end];
-        let (s, c) = (&sizes[first..end], &colors[first..end]);
-        let (l, lt) = (&lives[first..end], &lifetimes[first..end]);
-        for (k, slot) in chunk.iter_mut().enumerate() {
-            let (life, lifetime) = (l[k], lt[k]);
-            let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
-            let back = lag.min(lifetime - life).max(0.0);
-            let mut color = c[k];
-            color[3] = ((1.0 - t) * color[3] as f32 + 0.5) as u8;
-            *slot = ParticleInstance {
-                position: (p[k] - v[k] * back).to_array(),
-                size_angle: size_bits(s[k]),
-                look,
-                color,
-            };
-        }
+        pack_range(pool, look, lag, first, chunk)
     });
 }
 
-/// [`fill_pool`] for a system with curves over life, an image or a rotation.
-fn fill_looked(out: &mut [ParticleInstance], pool: &ParticlePool, look: &Look, lag: f32) {
+/// The instances of particles `first..first + out.len()` of `pool` into `out`.
+fn pack_range(
+    pool: &ParticlePool,
+    look: &Look,
+    lag: f32,
+    first: usize,
+    out: &mut [ParticleInstance],
+) {
+    if look.is_plain() {
+        plain_range(pool, pack_look(look.mask, look.additive), lag, first, out);
+    } else {
+        looked_range(pool, look, lag, first, out);
+    }
+}
+
+/// [`pack_range`] for a system drawn in its own colour and size, upright, with its mask: each
+/// instance is the particle's place, its size, and its colour at the opacity of its age.
+fn plain_range(
+    pool: &ParticlePool,
+    look: u32,
+    lag: f32,
+    first: usize,
+    out: &mut [ParticleInstance],
+) {
+    let end = first + out.len();
+    let p = &pool.positions()[first..end];
+    let v = &pool.velocities()[first..end];
+    let (s, c) = (&pool.sizes()[first..end], &pool.colors()[first..end]);
+    let (l, lt) = (&pool.lives()[first..end], &pool.lifetimes()[first..end]);
+    for (k, slot) in out.iter_mut().enumerate() {
+        let (life, lifetime) = (l[k], lt[k]);
+        let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
+        let back = lag.min(lifetime - life).max(0.0);
+        let mut color = c[k];
+        color[3] = ((1.0 - t) * color[3] as f32 + 0.5) as u8;
+        *slot = ParticleInstance {
+            position: (p[k] - v[k] * back).to_array(),
+            size_angle: size_bits(s[k]),
+            look,
+            color,
+        };
+    }
+}
+
+/// [`pack_range`] for a system with curves over life, an image or a rotation.
+fn looked_range(
+    pool: &ParticlePool,
+    look: &Look,
+    lag: f32,
+    first: usize,
+    out: &mut [ParticleInstance],
+) {
     let positions = pool.positions();
     let velocities = pool.velocities();
     let sizes = pool.sizes();
@@ -138,28 +159,24 @@ fn fill_looked(out: &mut [ParticleInstance], pool: &ParticlePool, look: &Look, l
     let lifetimes = pool.lifetimes();
     let colors = pool.colors();
     let ids = pool.ids();
-    // In parallel chunks, each read and written in order: an instance depends only on its
-    // particle.
-    for_chunks_mut(out, |first, chunk| {
-        for (k, slot) in chunk.iter_mut().enumerate() {
-            let i = first + k;
-            let (life, lifetime) = (lives[i], lifetimes[i]);
-            let age = lifetime - life;
-            let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
-            let (color, size) = looks(look.curves, colors[i], sizes[i], t);
-            let angle = look.rotation.map_or(0.0, |r| r.at(ids[i], age));
-            let layer = look.image.map_or(look.mask, |(image, first)| {
-                first + image.frames.start + image.frame_at(t)
-            });
-            let back = lag.min(age).max(0.0);
-            *slot = ParticleInstance {
-                position: (positions[i] - velocities[i] * back).to_array(),
-                size_angle: pack_size_angle(size, angle),
-                look: pack_look(layer, look.additive),
-                color,
-            };
-        }
-    });
+    for (k, slot) in out.iter_mut().enumerate() {
+        let i = first + k;
+        let (life, lifetime) = (lives[i], lifetimes[i]);
+        let age = lifetime - life;
+        let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
+        let (color, size) = looks(look.curves, colors[i], sizes[i], t);
+        let angle = look.rotation.map_or(0.0, |r| r.at(ids[i], age));
+        let layer = look.image.map_or(look.mask, |(image, frame0)| {
+            frame0 + image.frames.start + image.frame_at(t)
+        });
+        let back = lag.min(age).max(0.0);
+        *slot = ParticleInstance {
+            position: (positions[i] - velocities[i] * back).to_array(),
+            size_angle: pack_size_angle(size, angle),
+            look: pack_look(layer, look.additive),
+            color,
+        };
+    }
 }
 
 /// A particle's drawn colour (8-bit sRGB, alpha = opacity) and size from its own colour and size

@@ -8,6 +8,9 @@ mod common;
 mod cell_keys;
 /// Game entities as partners.
 mod colliders;
+/// The draw order (spawn order per system), kept while no pool changes.
+#[cfg(feature = "render")]
+mod draw_order;
 /// Effects as assets: spawned, reloaded, despawned, saved.
 #[cfg(feature = "effects")]
 mod effect_assets;

@@ -12,11 +12,15 @@ use super::images::{ImageLayers, ParticleImage};
 pub use super::order::DrawOrderScratch;
 pub use super::pack::ParticleInstance;
 use super::pack::{Curves, Look, fill_pool};
+use super::prepare::ParticleGpu;
+use super::stage::{Job, pack_jobs};
 use crate::math::Execution;
 use crate::sim::{
     ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
     ParticleSystemRegistry, ParticleTexture, SizeOverLife,
 };
+use bevy::render::renderer::{RenderDevice, RenderQueue};
+use wgpu_types::WriteOnly;
 
 /// One draw: the instances of consecutive systems that share a z, render layers and blend
 /// state (alpha and additive share one; multiply has its own).
@@ -49,6 +53,11 @@ pub struct ExtractedParticles {
     pub groups: Vec<DrawGroup>,
     /// Sum of the pools' capacities.
     pub capacity: usize,
+    /// The particles extracted this frame.
+    pub live: usize,
+    /// Whether they were packed straight into the upload's staging memory (then `instances`
+    /// is empty); otherwise they are in `instances`, for the preparation to upload.
+    pub staged: bool,
 }
 
 /// What the extraction reads of a system.
@@ -79,6 +88,7 @@ pub fn extract_particles(
     stats: Res<super::ParticleRenderStats>,
     mut out: ResMut<ExtractedParticles>,
     mut draw: Local<DrawOrderScratch>,
+    upload: GpuUpload,
 ) {
     let started = bevy::platform::time::Instant::now();
     let source = Source {
@@ -88,8 +98,46 @@ pub fn extract_particles(
         images: main.images.as_deref(),
         systems: &main.systems,
     };
-    Execution::of(main.exec.as_deref()).scope(|| extract_into(&source, &mut out, &mut draw));
+    let GpuUpload {
+        device,
+        queue,
+        mut gpu,
+    } = upload;
+    // The particles go straight into the upload's staging memory when the buffer can take them
+    // (else into `out.instances`, uploaded by the preparation).
+    let size = gpu.stage(&device, totals(&source));
+    let buffer = gpu.instances.buffer();
+    let mut view = size.and_then(|size| queue.write_buffer_with(buffer?, 0, size));
+    let staging = view.as_mut().map(|v| v.slice(..));
+    let exec = Execution::of(main.exec.as_deref());
+    exec.scope(|| extract_into(&source, &mut out, &mut draw, staging));
+    drop(view);
     stats.record_phase(super::RenderPhase::Extract, started.elapsed());
+}
+
+/// The render world's side of the extraction's upload: the device, the queue and the buffers.
+#[derive(SystemParam)]
+pub struct GpuUpload<'w> {
+    device: Res<'w, RenderDevice>,
+    queue: Res<'w, RenderQueue>,
+    gpu: ResMut<'w, ParticleGpu>,
+}
+
+/// The particles alive in every drawn system and the sum of their pools' capacities.
+fn totals(main: &Source) -> (usize, usize) {
+    let Some(registry) = main.registry else {
+        return (0, 0);
+    };
+    let drawn = registry
+        .entries()
+        .iter()
+        .filter_map(|e| main.systems.get(e.entity).ok());
+    drawn.fold((0, 0), |(live, cap), s| {
+        (
+            live + s.pool.len(),
+            cap + s.pool.capacity().max(s.pool.len()),
+        )
+    })
 }
 
 /// What the extraction reads of the main world.
@@ -144,11 +192,17 @@ pub fn extract_particles_from(
         images: images.as_deref(),
         systems: &systems,
     };
-    exec.scope(|| extract_into(&source, out, scratch));
+    exec.scope(|| extract_into(&source, out, scratch, None));
 }
 
-/// The body of [`extract_particles`].
-fn extract_into(main: &Source, out: &mut ExtractedParticles, draw: &mut DrawOrderScratch) {
+/// The body of [`extract_particles`]: the instances into `staging` (exactly their bytes) when
+/// given, else into `out.instances`.
+fn extract_into(
+    main: &Source,
+    out: &mut ExtractedParticles,
+    draw: &mut DrawOrderScratch,
+    staging: Option<WriteOnly<'_, [u8]>>,
+) {
     let Source {
         registry,
         settings,
@@ -166,6 +220,7 @@ fn extract_into(main: &Source, out: &mut ExtractedParticles, draw: &mut DrawOrde
     draw.begin();
     let Some(registry) = registry.as_ref() else {
         out.instances.clear();
+        (out.live, out.staged) = (0, false);
         out.order_changed = draw.finish(&mut out.order);
         return;
     };
@@ -179,9 +234,7 @@ fn extract_into(main: &Source, out: &mut ExtractedParticles, draw: &mut DrawOrde
         }
     }
     ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // Sized once: a frame with as many particles as the last writes over the last's instances
-    // (nothing cleared, nothing filled twice).
-    out.instances.resize(total, ParticleInstance::default());
+    let mut jobs = Vec::with_capacity(draw.systems.len());
     let mut start = 0usize;
     for j in 0..draw.systems.len() {
         let (z, k) = draw.systems[j];
@@ -189,12 +242,11 @@ fn extract_into(main: &Source, out: &mut ExtractedParticles, draw: &mut DrawOrde
             continue;
         };
         let end = start + s.pool.len();
-        fill_pool(
-            &mut out.instances[start..end],
-            s.pool,
-            &look_of(&s, images),
+        jobs.push(Job {
+            pool: s.pool,
+            look: look_of(&s, images),
             lag,
-        );
+        });
         draw.add_system(registry.entity(k), s.pool, start as u32);
         out.capacity += s.pool.capacity().max(s.pool.len());
         let blend = s.blend.copied().unwrap_or_default();
@@ -208,6 +260,30 @@ fn extract_into(main: &Source, out: &mut ExtractedParticles, draw: &mut DrawOrde
         start = end;
     }
     out.order_changed = draw.finish(&mut out.order);
+    (out.live, out.staged) = (total, staging.is_some());
+    write_instances(&jobs, out, staging);
+}
+
+/// The jobs' instances into `staging` when given, else into `out.instances`.
+fn write_instances(
+    jobs: &[Job],
+    out: &mut ExtractedParticles,
+    staging: Option<WriteOnly<'_, [u8]>>,
+) {
+    let Some(bytes) = staging else {
+        // Sized once: a frame with as many particles as the last writes over the last's
+        // instances (nothing cleared, nothing filled twice).
+        out.instances.resize(out.live, ParticleInstance::default());
+        let mut start = 0;
+        for job in jobs {
+            let end = start + job.pool.len();
+            fill_pool(&mut out.instances[start..end], job.pool, &job.look, job.lag);
+            start = end;
+        }
+        return;
+    };
+    out.instances.clear();
+    pack_jobs(jobs, bytes);
 }
 
 /// How a system is drawn: its mask, blend, image and its frame-0 layer, rotation and curves.

@@ -1,11 +1,14 @@
 //! The single-batch particle renderer (feature `render`): every particle of every system in one
 //! instanced draw call per view.
 //!
-//! One private file per render phase: `extract` copies the pools into one instance array (16
-//! bytes a particle, systems in draw order), `prepare` uploads it into one persistent GPU buffer
-//! (reallocated only when the total capacity grows) and makes the bind groups, `queue` adds one
-//! `Transparent2d` item per view, `draw` binds and issues `draw(0..3, range)` per draw group, and `pipeline`
-//! holds the specialised pipeline. The masks ([`textures`]) are one texture array, so the batch
+//! One private file per job: `extract` copies the pools into one instance array, each pool in
+//! its own order in one sequential pass (`pack`: 20 bytes a particle), with the drawing order
+//! beside it (`order`: each system in spawn order, kept between frames and made again only for
+//! a pool whose indices changed); `prepare` uploads both into persistent storage buffers
+//! (reallocated only when the total capacity grows; the order only when it changed) and makes
+//! the bind groups; `queue` adds one `Transparent2d` item per view; `draw` binds and issues
+//! `draw(0..3, range)` per draw group, the vertex shader reading the particle of each slot
+//! through the order; and `pipeline` holds the specialised pipeline. The masks ([`textures`]) are one texture array, so the batch
 //! stays single whatever textures the systems use.
 //!
 //! Everything is set up in [`Plugin::finish`] and only when the app has a `RenderApp`, so an app
@@ -17,6 +20,7 @@ mod extract;
 mod order;
 mod overlay;
 mod pack;
+mod stage;
 pub use extract::{
     DrawGroup, DrawOrderScratch, ExtractedParticles, ParticleInstance, extract_particles_from,
 };

@@ -101,7 +101,7 @@ pub(crate) fn fill_pool(out: &mut [ParticleInstance], pool: &ParticlePool, look:
 }
 
 /// The instances of particles `first..first + out.len()` of `pool` into `out`.
-fn pack_range(
+pub(super) fn pack_range(
     pool: &ParticlePool,
     look: &Look,
     lag: f32,

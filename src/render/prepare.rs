@@ -88,25 +88,18 @@ fn upload(
     extracted: &mut ExtractedParticles,
     gpu: &mut ParticleGpu,
 ) -> (u64, u64) {
-    gpu.count = extracted.instances.len() as u32;
+    gpu.count = extracted.live as u32;
     core::mem::swap(&mut gpu.groups, &mut extracted.groups);
     gpu.order_stale |= extracted.order_changed;
     if gpu.count == 0 {
         return (0, 0);
     }
-    // Size the buffers to the total capacity (plus whatever is alive beyond it), so they are
-    // only reallocated when a pool grows.
-    let want = extracted.capacity.max(extracted.instances.len()).max(1);
-    if want > gpu.reserved {
-        gpu.instances.reserve(want, device);
-        gpu.order.reserve(want, device);
-        gpu.reserved = want;
-        gpu.reallocations += 1;
-        gpu.order_stale = true;
+    gpu.reserve(device, extracted.capacity.max(extracted.live));
+    if !extracted.staged {
+        core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
+        gpu.instances.write_buffer(device, queue);
+        core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
     }
-    core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
-    gpu.instances.write_buffer(device, queue);
-    core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
     let n = gpu.count as u64;
     let mut bytes = n * core::mem::size_of::<ParticleInstance>() as u64;
     if gpu.order_stale && extracted.order.len() == gpu.count as usize {
@@ -117,6 +110,21 @@ fn upload(
         bytes += 4 * n;
     }
     (n, bytes)
+}
+
+impl ParticleGpu {
+    /// Sizes both buffers for `capacity` instances (at least one), reallocating only when that
+    /// grows (a pool grew), so that they are made once for a game's pools.
+    pub(super) fn reserve(&mut self, device: &RenderDevice, capacity: usize) {
+        let want = capacity.max(1);
+        if want > self.reserved {
+            self.instances.reserve(want, device);
+            self.order.reserve(want, device);
+            self.reserved = want;
+            self.reallocations += 1;
+            self.order_stale = true;
+        }
+    }
 }
 
 /// The device and the particle pipeline's bind group layouts, for making bind groups.

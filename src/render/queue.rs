@@ -66,7 +66,7 @@ pub fn queue_particles(
     mut phases: ResMut<ViewSortedRenderPhases<Transparent2d>>,
     views: Query<(&ExtractedView, &Msaa, Option<&RenderLayers>)>,
 ) {
-    if extracted.instances.is_empty() || gpu.masks.is_none() {
+    if extracted.live == 0 || gpu.masks.is_none() {
         return;
     }
     let draw = pipelines.draw_functions.read().id::<DrawParticles>();

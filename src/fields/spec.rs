@@ -52,7 +52,7 @@ pub struct FieldSpec {
     /// Whether the air carries the field ([`Fields::wind`](super::Fields::wind)): heat and
     /// smoke drift with the wind, a field of the ground's wetness would not.
     pub carried_by_air: bool,
-    /// The [collider](crate::rules::IpsCollider) groups whose shapes block the field: nothing
+    /// The [collider](crate::rules::colliders::IpsCollider) groups whose shapes block the field: nothing
     /// spreads or is carried into or out of the cells their shapes cover (a roof keeps the
     /// heat under it). Empty: nothing blocks it.
     pub blocked_by: Vec<String>,

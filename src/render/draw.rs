@@ -1,12 +1,15 @@
 //! Draw: bind the view, the masks and the particle data, then one instanced draw per draw
 //! group.
 
+use core::marker::PhantomData;
+
 use bevy::ecs::query::ROQueryItem;
 use bevy::ecs::system::SystemParamItem;
 use bevy::ecs::system::lifetimeless::{Read, SRes};
 use bevy::render::render_phase::{
     PhaseItem, RenderCommand, RenderCommandResult, SetItemPipeline, TrackedRenderPass,
 };
+use bevy::render::render_resource::BindGroup;
 use bevy::render::view::ViewUniformOffset;
 
 use super::ParticleRenderStats;
@@ -17,8 +20,8 @@ use super::queue::{GroupIndex, MAX_GROUPS};
 pub type DrawParticles = (
     SetItemPipeline,
     SetParticleViewBindGroup<0>,
-    SetParticleMasksBindGroup<1>,
-    SetParticleDataBindGroup<2>,
+    SetParticleGpuBindGroup<1, Masks>,
+    SetParticleGpuBindGroup<2, ParticleData>,
     DrawParticleBatch,
 );
 
@@ -42,33 +45,36 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleViewBindGroup
     }
 }
 
-/// Binds the mask array.
-pub struct SetParticleMasksBindGroup<const I: usize>;
+/// One of [`ParticleGpu`]'s own bind groups, for [`SetParticleGpuBindGroup`].
+pub trait ParticleGpuGroup: Send + Sync + 'static {
+    /// The group, once it is made.
+    fn group(gpu: &ParticleGpu) -> Option<&BindGroup>;
+}
 
-impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleMasksBindGroup<I> {
-    type Param = SRes<ParticleGpu>;
-    type ViewQuery = ();
-    type ItemQuery = ();
+/// The mask array and its sampler.
+pub struct Masks;
 
-    fn render<'w>(
-        _item: &P,
-        _view: (),
-        _entity: Option<()>,
-        gpu: SystemParamItem<'w, '_, Self::Param>,
-        pass: &mut TrackedRenderPass<'w>,
-    ) -> RenderCommandResult {
-        let Some(group) = gpu.into_inner().masks.as_ref() else {
-            return RenderCommandResult::Skip;
-        };
-        pass.set_bind_group(I, group, &[]);
-        RenderCommandResult::Success
+impl ParticleGpuGroup for Masks {
+    fn group(gpu: &ParticleGpu) -> Option<&BindGroup> {
+        gpu.masks.as_ref()
     }
 }
 
-/// Binds the particles and the drawing order.
-pub struct SetParticleDataBindGroup<const I: usize>;
+/// The particles and the drawing order.
+pub struct ParticleData;
 
-impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleDataBindGroup<I> {
+impl ParticleGpuGroup for ParticleData {
+    fn group(gpu: &ParticleGpu) -> Option<&BindGroup> {
+        gpu.data.as_ref()
+    }
+}
+
+/// Binds [`ParticleGpu`]'s group `G` at index `I` (skips the draw until it is made).
+pub struct SetParticleGpuBindGroup<const I: usize, G>(PhantomData<G>);
+
+impl<P: PhaseItem, const I: usize, G: ParticleGpuGroup> RenderCommand<P>
+    for SetParticleGpuBindGroup<I, G>
+{
     type Param = SRes<ParticleGpu>;
     type ViewQuery = ();
     type ItemQuery = ();
@@ -80,7 +86,7 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetParticleDataBindGroup
         gpu: SystemParamItem<'w, '_, Self::Param>,
         pass: &mut TrackedRenderPass<'w>,
     ) -> RenderCommandResult {
-        let Some(group) = gpu.into_inner().data.as_ref() else {
+        let Some(group) = G::group(gpu.into_inner()) else {
             return RenderCommandResult::Skip;
         };
         pass.set_bind_group(I, group, &[]);

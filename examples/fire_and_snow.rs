@@ -3,7 +3,7 @@
 //! steam condenses back into rain when it meets snow, and rain and snow put out fire.
 //!
 //! Keys: M next detection method (starts probabilistic, the thesis's choice), Space pause,
-//! R reset. Options: `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`,
+//! R reset, H hide the panel. Options: `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`,
 //! `--effect FILE` (default `assets/effects/fire_and_snow.ips.ron`, reloaded when it changes).
 
 mod cli;
@@ -14,7 +14,7 @@ use bevy_ips::prelude::*;
 fn main() {
     let args = common::parse_args(
         "fire_and_snow",
-        "Usage: fire_and_snow [OPTIONS]\n\nThe thesis's fire and snow: snow melts into rain above the fire, rain boils into steam, steam condenses. Keys: M next method, Space pause, R reset.",
+        "Usage: fire_and_snow [OPTIONS]\n\nThe thesis's fire and snow: snow melts into rain above the fire, rain boils into steam, steam condenses. Keys: M next method, Space pause, R reset, H hide the panel.",
     );
     let start = common::Start::Effect("fire_and_snow.ips.ron");
     common::example_app("fire_and_snow", start, args, DetectionMethod::Probabilistic).run();

@@ -2,7 +2,7 @@
 //! world at 100 per second each (pools of 1000); two of different colours that touch both
 //! vanish; particles that leave the world die. The counts fluctuate around a balance.
 //!
-//! Keys: M next detection method, Space pause, R reset. Options: `--frames N`,
+//! Keys: M next detection method, Space pause, R reset, H hide the panel. Options: `--frames N`,
 //! `--screenshot FILE`, `--method NAME`, `--seed S`.
 
 mod cli;
@@ -13,7 +13,7 @@ use bevy_ips::prelude::*;
 fn main() {
     let args = common::parse_args(
         "random_emissions",
-        "Usage: random_emissions [OPTIONS]\n\nThe thesis's random emissions: red and yellow annihilate. Keys: M next method, Space pause, R reset.",
+        "Usage: random_emissions [OPTIONS]\n\nThe thesis's random emissions: red and yellow annihilate. Keys: M next method, Space pause, R reset, H hide the panel.",
     );
     let start = common::Start::Effect("random_emissions.ips.ron");
     common::example_app("random_emissions", start, args, DetectionMethod::Grid).run();

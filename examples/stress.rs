@@ -15,7 +15,10 @@
 //! stderr; `--size 0` draws particles that cover no pixel (the CPU and vertex cost without
 //! fragment shading).
 //!
-//! Keys: M next detection method, Space pause, R reset. Options: `--n N`, `--size S`, `--per-frame`, `--layers`,
+//! The tuning panel starts hidden, so that the frame measured is the game's (under a software
+//! rasteriser the panel alone costs about a fifth of an empty frame): `--panel` or H shows it.
+//!
+//! Keys: M next detection method, Space pause, R reset, H show or hide the panel. Options: `--n N`, `--size S`, `--per-frame`, `--panel`, `--layers`,
 //! `--blend MODE`, `--image PATH`, `--sheet CxR`, `--spin RATE`, `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
 
 mod cli;
@@ -38,9 +41,11 @@ struct Options {
     size: f32,
     /// A JSON line on stderr every frame.
     per_frame: bool,
+    /// Start with the tuning panel shown.
+    panel: bool,
 }
 
-const USAGE: &str = "Usage: stress [OPTIONS]\n\nTwo soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --size S           the particles' size times S (0: no pixels, the CPU and vertex cost alone)\n  --per-frame        a JSON line on stderr every frame: tick, extract, prepare, bytes uploaded\n  --layers           red behind a grey sprite, yellow in front of it\n  --blend MODE       alpha (default), additive or multiply\n  --image PATH       draw white particles with this image asset (e.g. textures/ember_sheet.png)\n  --sheet CxR        the image is a sheet of C columns and R rows played over life (default 1x1)\n  --spin RATE        random angles, turning at up to RATE radians a second";
+const USAGE: &str = "Usage: stress [OPTIONS]\n\nTwo soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --size S           the particles' size times S (0: no pixels, the CPU and vertex cost alone)\n  --per-frame        a JSON line on stderr every frame: tick, extract, prepare, bytes uploaded\n  --panel            start with the tuning panel shown (H shows or hides it)\n  --layers           red behind a grey sprite, yellow in front of it\n  --blend MODE       alpha (default), additive or multiply\n  --image PATH       draw white particles with this image asset (e.g. textures/ember_sheet.png)\n  --sheet CxR        the image is a sheet of C columns and R rows played over life (default 1x1)\n  --spin RATE        random angles, turning at up to RATE radians a second";
 
 impl Options {
     /// Takes `flag` if it is one of this example's.
@@ -89,6 +94,7 @@ impl Options {
                 self.size = v;
             }
             "per-frame" => self.per_frame = true,
+            "panel" => self.panel = true,
             "n" => {
                 let v: usize = cli.value("n");
                 if v > 4_000_000 {
@@ -165,6 +171,7 @@ fn main() {
         spin: 0.0,
         size: 1.0,
         per_frame: false,
+        panel: false,
     };
     let args = common::parse_args_with("stress", USAGE, |cli, flag| o.take(cli, flag));
     if o.image.as_ref().is_some_and(|i| i.0.is_empty()) {
@@ -204,7 +211,11 @@ fn main() {
         per_frame: o.per_frame,
         ..default()
     })
-    .add_systems(Last, report_frame);
+    .add_systems(Last, report_frame)
+    .insert_resource(bevy_ips::ui::PanelState {
+        shown: o.panel,
+        ..default()
+    });
     if let Some((path, grid)) = o.image {
         // The scene is spawned again on a reset: give every new system the image.
         app.add_systems(

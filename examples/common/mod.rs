@@ -1,7 +1,7 @@
 //! What every windowed example shares: the command line (`--frames N`, `--screenshot FILE`,
 //! `--method NAME`, `--seed S`, `--effect FILE`, `--overlay FIELD`), the effect file it runs (hot-reloaded when it
 //! changes on disk), the window and camera, the keys (M: next detection method, Space: pause,
-//! R: reset), the tuning panel, and the JSON line printed on exit.
+//! R: reset, H: hide or show the panel), the tuning panel, and the JSON line printed on exit.
 
 // Each example uses a part of what is shared.
 #![allow(dead_code)]
@@ -289,7 +289,8 @@ struct RunState {
     waited: u64,
 }
 
-/// M: next detection method; Space: pause; R: reset (not while typing into the panel).
+/// M: next detection method; Space: pause; R: reset; H: hide or show the panel (not while
+/// typing into the panel).
 fn keys(
     input: Res<ButtonInput<KeyCode>>,
     mut method: ResMut<DetectionMethod>,
@@ -316,6 +317,13 @@ fn keys(
     }
     if input.just_pressed(KeyCode::KeyR) {
         commands.queue(restart);
+    }
+    #[cfg(feature = "egui")]
+    if input.just_pressed(KeyCode::KeyH) {
+        commands.queue(|world: &mut World| {
+            let mut state = world.get_resource_or_init::<bevy_ips::ui::PanelState>();
+            state.shown = !state.shown;
+        });
     }
 }
 

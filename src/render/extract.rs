@@ -4,6 +4,7 @@ use bevy::camera::visibility::RenderLayers;
 use bevy::prelude::*;
 use bevy::render::Extract;
 
+use bevy::ecs::change_detection::Tick;
 use bevy::ecs::query::QueryData;
 use bevy::ecs::system::SystemParam;
 
@@ -58,21 +59,30 @@ pub struct ExtractedParticles {
     /// Whether they were packed straight into the upload's staging memory (then `instances`
     /// is empty); otherwise they are in `instances`, for the preparation to upload.
     pub staged: bool,
+    /// Whether the instances were packed this frame. False when nothing drawn changed since
+    /// the last frame (no tick ran, nothing was edited): what was uploaded then still holds.
+    pub packed: bool,
+    /// How far behind the simulation this frame is drawn, seconds (the vertex shader draws
+    /// each particle that far back along its velocity): see
+    /// [`ParticleRenderSettings::interpolate`].
+    pub lag: f32,
 }
 
-/// What the extraction reads of a system.
+/// What the extraction reads of a system (with change ticks: a system none of whose parts
+/// changed since the last frame needs no packing).
 #[derive(QueryData)]
 pub struct SystemLook {
-    pool: &'static ParticlePool,
-    texture: &'static ParticleTexture,
-    blend: Option<&'static ParticleBlend>,
-    color: Option<&'static ColorOverLife>,
-    opacity: Option<&'static OpacityOverLife>,
-    size: Option<&'static SizeOverLife>,
-    image: Option<&'static ParticleImage>,
-    rotation: Option<&'static ParticleRotation>,
-    layer: Option<&'static ParticleLayer>,
-    render_layers: Option<&'static RenderLayers>,
+    entity: Entity,
+    pool: Ref<'static, ParticlePool>,
+    texture: Ref<'static, ParticleTexture>,
+    blend: Option<Ref<'static, ParticleBlend>>,
+    color: Option<Ref<'static, ColorOverLife>>,
+    opacity: Option<Ref<'static, OpacityOverLife>>,
+    size: Option<Ref<'static, SizeOverLife>>,
+    image: Option<Ref<'static, ParticleImage>>,
+    rotation: Option<Ref<'static, ParticleRotation>>,
+    layer: Option<Ref<'static, ParticleLayer>>,
+    render_layers: Option<Ref<'static, RenderLayers>>,
 }
 
 /// Copies every pool into [`ExtractedParticles`], with the curves over life, images and
@@ -82,7 +92,8 @@ pub struct SystemLook {
 /// drawing order puts each system's particles in spawn order (oldest first,
 /// [`ParticlePool::spawn_order_into`]), so the grid's re-sorting of the pools never changes
 /// which overlapping particle is drawn on top, and it is recomputed only for pools whose
-/// indices changed ([`DrawOrderScratch`]).
+/// indices changed ([`DrawOrderScratch`]). When nothing drawn changed since the last frame
+/// (a frame between ticks), nothing is packed or uploaded: only the new lag goes up.
 pub fn extract_particles(
     main: MainWorld,
     stats: Res<super::ParticleRenderStats>,
@@ -103,15 +114,25 @@ pub fn extract_particles(
         queue,
         mut gpu,
     } = upload;
+    let exec = Execution::of(main.exec.as_deref());
+    let jobs = exec.scope(|| plan(&source, &mut out, &mut draw));
     // The particles go straight into the upload's staging memory when the buffer can take them
     // (else into `out.instances`, uploaded by the preparation).
-    let size = gpu.stage(&device, totals(&source));
-    let buffer = gpu.instances.buffer();
-    let mut view = size.and_then(|size| queue.write_buffer_with(buffer?, 0, size));
-    let staging = view.as_mut().map(|v| v.slice(..));
-    let exec = Execution::of(main.exec.as_deref());
-    exec.scope(|| extract_into(&source, &mut out, &mut draw, staging));
-    drop(view);
+    let size = gpu.stage(&device, (out.live, out.capacity));
+    let globals = [
+        change_tick(main.registry.as_ref().map(|r| r.last_changed())),
+        change_tick(main.images.as_ref().map(|r| r.last_changed())),
+        gpu.reallocations as u32,
+        size.is_some() as u32,
+    ];
+    out.packed = draw.repack(&globals) && size.is_some();
+    if out.packed {
+        let buffer = gpu.instances.buffer();
+        let mut view = size.and_then(|size| queue.write_buffer_with(buffer?, 0, size));
+        out.staged = view.is_some();
+        let staging = view.as_mut().map(|v| v.slice(..));
+        exec.scope(|| write_instances(&jobs, &mut out, staging));
+    }
     stats.record_phase(super::RenderPhase::Extract, started.elapsed());
 }
 
@@ -121,23 +142,6 @@ pub struct GpuUpload<'w> {
     device: Res<'w, RenderDevice>,
     queue: Res<'w, RenderQueue>,
     gpu: ResMut<'w, ParticleGpu>,
-}
-
-/// The particles alive in every drawn system and the sum of their pools' capacities.
-fn totals(main: &Source) -> (usize, usize) {
-    let Some(registry) = main.registry else {
-        return (0, 0);
-    };
-    let drawn = registry
-        .entries()
-        .iter()
-        .filter_map(|e| main.systems.get(e.entity).ok());
-    drawn.fold((0, 0), |(live, cap), s| {
-        (
-            live + s.pool.len(),
-            cap + s.pool.capacity().max(s.pool.len()),
-        )
-    })
 }
 
 /// What the extraction reads of the main world.
@@ -172,8 +176,9 @@ type WorldParts = (
 
 /// Runs the renderer's extraction on `world` itself, without a render app: the instances and
 /// draws of this frame into `out`, exactly as the renderer's extract system makes them (the
-/// same function). For tests that every accepted effect can be drawn, and for measuring the
-/// extraction without a window. `scratch` is kept between calls.
+/// same functions). For tests that every accepted effect can be drawn, and for measuring the
+/// extraction without a window. `scratch` is kept between calls: a call after which nothing
+/// drawn changed packs nothing ([`ExtractedParticles::packed`]) and leaves `out.instances`.
 pub fn extract_particles_from(
     world: &mut World,
     out: &mut ExtractedParticles,
@@ -185,6 +190,12 @@ pub fn extract_particles_from(
     let Ok((registry, settings, fixed, images, systems)) = state.get(world) else {
         return;
     };
+    let globals = [
+        change_tick(registry.as_ref().map(|r| r.last_changed())),
+        change_tick(images.as_ref().map(|r| r.last_changed())),
+        0,
+        0,
+    ];
     let source = Source {
         registry: registry.as_deref(),
         settings: settings.as_deref(),
@@ -192,17 +203,27 @@ pub fn extract_particles_from(
         images: images.as_deref(),
         systems: &systems,
     };
-    exec.scope(|| extract_into(&source, out, scratch, None));
+    let jobs = exec.scope(|| plan(&source, out, scratch));
+    out.packed = scratch.repack(&globals);
+    out.staged = false;
+    if out.packed {
+        exec.scope(|| write_instances(&jobs, out, None));
+    }
 }
 
-/// The body of [`extract_particles`]: the instances into `staging` (exactly their bytes) when
-/// given, else into `out.instances`.
-fn extract_into(
-    main: &Source,
+/// A change tick's value, or `u32::MAX` for a part that is absent.
+fn change_tick(tick: Option<Tick>) -> u32 {
+    tick.map_or(u32::MAX, |t| t.get())
+}
+
+/// Everything of the frame but the instances: the systems in drawing order (their jobs), the
+/// draws, the drawing order, the counts and the lag, and each system's part of the frame's key
+/// (what [`DrawOrderScratch::repack`] compares with the last frame's).
+fn plan<'a>(
+    main: &Source<'a, '_, '_>,
     out: &mut ExtractedParticles,
     draw: &mut DrawOrderScratch,
-    staging: Option<WriteOnly<'_, [u8]>>,
-) {
+) -> Vec<Job<'a>> {
     let Source {
         registry,
         settings,
@@ -211,57 +232,69 @@ fn extract_into(
         systems,
     } = main;
     out.groups.clear();
-    out.capacity = 0;
+    (out.capacity, out.live) = (0, 0);
     let base = settings.as_ref().map_or(0.0, |s| s.z);
-    let lag = match (settings.as_ref(), fixed.as_ref()) {
+    out.lag = match (settings.as_ref(), fixed.as_ref()) {
         (Some(s), Some(f)) => s.lag(f),
         _ => 0.0,
     };
     draw.begin();
     let Some(registry) = registry.as_ref() else {
-        out.instances.clear();
-        (out.live, out.staged) = (0, false);
         out.order_changed = draw.finish(&mut out.order);
-        return;
+        return Vec::new();
     };
     let ordered = &mut draw.systems;
     ordered.clear();
-    let mut total = 0;
     for (k, entry) in registry.entries().iter().enumerate() {
         if let Ok(s) = systems.get(entry.entity) {
             ordered.push((s.layer.map_or(0.0, |l| l.z), k));
-            total += s.pool.len();
         }
     }
     ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut jobs = Vec::with_capacity(draw.systems.len());
-    let mut start = 0usize;
     for j in 0..draw.systems.len() {
         let (z, k) = draw.systems[j];
         let Ok(s) = systems.get(registry.entity(k)) else {
             continue;
         };
-        let end = start + s.pool.len();
+        let pool = Ref::into_inner(s.pool);
+        let start = out.live;
+        out.live += pool.len();
+        draw.add_system(s.entity, pool, start as u32, &key_of(&s));
         jobs.push(Job {
-            pool: s.pool,
+            pool,
             look: look_of(&s, images),
-            lag,
         });
-        draw.add_system(registry.entity(k), s.pool, start as u32);
-        out.capacity += s.pool.capacity().max(s.pool.len());
-        let blend = s.blend.copied().unwrap_or_default();
+        out.capacity += pool.capacity().max(pool.len());
+        let blend = s.blend.as_deref().copied().unwrap_or_default();
         let group = DrawGroup {
             z: base + z,
-            layers: s.render_layers.cloned().unwrap_or_default(),
+            layers: s.render_layers.as_deref().cloned().unwrap_or_default(),
             multiply: blend == ParticleBlend::Multiply,
-            range: start as u32..end as u32,
+            range: start as u32..out.live as u32,
         };
         add_to_groups(&mut out.groups, group);
-        start = end;
     }
     out.order_changed = draw.finish(&mut out.order);
-    (out.live, out.staged) = (total, staging.is_some());
-    write_instances(&jobs, out, staging);
+    jobs
+}
+
+/// A system's part of the frame's key: the last change of each of its parts (`u32::MAX` for
+/// one it lacks).
+fn key_of(s: &SystemLookItem) -> [u32; 10] {
+    let t = |tick: Option<Tick>| change_tick(tick);
+    [
+        s.pool.last_changed().get(),
+        s.texture.last_changed().get(),
+        t(s.blend.map(|r| r.last_changed())),
+        t(s.color.map(|r| r.last_changed())),
+        t(s.opacity.map(|r| r.last_changed())),
+        t(s.size.map(|r| r.last_changed())),
+        t(s.image.map(|r| r.last_changed())),
+        t(s.rotation.map(|r| r.last_changed())),
+        t(s.layer.map(|r| r.last_changed())),
+        t(s.render_layers.map(|r| r.last_changed())),
+    ]
 }
 
 /// The jobs' instances into `staging` when given, else into `out.instances`.
@@ -277,7 +310,7 @@ fn write_instances(
         let mut start = 0;
         for job in jobs {
             let end = start + job.pool.len();
-            fill_pool(&mut out.instances[start..end], job.pool, &job.look, job.lag);
+            fill_pool(&mut out.instances[start..end], job.pool, &job.look);
             start = end;
         }
         return;
@@ -288,19 +321,20 @@ fn write_instances(
 
 /// How a system is drawn: its mask, blend, image and its frame-0 layer, rotation and curves.
 fn look_of<'a>(s: &SystemLookItem<'a, '_>, images: &Option<&'a ImageLayers>) -> Look<'a> {
-    let blend = s.blend.copied().unwrap_or_default();
+    let blend = s.blend.as_deref().copied().unwrap_or_default();
     Look {
         mask: s.texture.layer(),
         additive: blend == ParticleBlend::Additive,
         image: s
             .image
+            .map(Ref::into_inner)
             .and_then(|i| Some((i, images.as_ref()?.first_layer(i)?))),
-        rotation: s.rotation,
+        rotation: s.rotation.map(Ref::into_inner),
         // A curve broken by a direct write to its public stops is drawn as absent.
         curves: Curves {
-            color: s.color.filter(|c| c.is_valid()),
-            opacity: s.opacity.filter(|c| c.is_valid()),
-            size: s.size.filter(|c| c.is_valid()),
+            color: s.color.map(Ref::into_inner).filter(|c| c.is_valid()),
+            opacity: s.opacity.map(Ref::into_inner).filter(|c| c.is_valid()),
+            size: s.size.map(Ref::into_inner).filter(|c| c.is_valid()),
         },
     }
 }
@@ -314,79 +348,5 @@ fn add_to_groups(groups: &mut Vec<DrawGroup>, group: DrawGroup) {
         }
         _ if group.range.is_empty() => {}
         _ => groups.push(group),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use core::time::Duration;
-
-    use super::*;
-    use crate::sim::{EdgeBehavior, Motion, Particle, integrate_pool};
-
-    /// A 60 Hz simulation shown at 144 frames a second, stepped as Bevy's fixed loop steps it:
-    /// one particle moving right at 0.6 units a second. Returns, per frame, the simulated and
-    /// the drawn x.
-    fn frames(interpolate: bool) -> Vec<(f32, f32)> {
-        let settings = ParticleRenderSettings {
-            interpolate,
-            ..Default::default()
-        };
-        let mut fixed = Time::<Fixed>::from_hz(60.0);
-        let dt = fixed.timestep();
-        let motion = Motion {
-            acceleration: Vec2::ZERO,
-            drag: None,
-            air: Vec2::ZERO,
-            edge: EdgeBehavior::Keep,
-            bounds: Rect::new(-10.0, -10.0, 10.0, 10.0),
-            cells: None,
-        };
-        let mut pool = ParticlePool::new(4);
-        pool.spawn(Particle {
-            position: Vec2::ZERO,
-            velocity: Vec2::new(0.6, 0.0),
-            size: 0.01,
-            life: 10.0,
-            lifetime: 10.0,
-            color: [255; 4],
-        });
-        let mut out = vec![];
-        (0..60)
-            .map(|_| {
-                fixed.accumulate_overstep(Duration::from_secs_f64(1.0 / 144.0));
-                while fixed.overstep() >= dt {
-                    fixed.discard_overstep(dt);
-                    integrate_pool(&mut pool, &motion, dt.as_secs_f32());
-                }
-                out.clear();
-                out.resize(pool.len(), ParticleInstance::default());
-                let lag = settings.lag(&fixed);
-                let look = Look::default();
-                fill_pool(&mut out, &pool, &look, lag);
-                (pool.positions()[0].x, out[0].position[0])
-            })
-            .collect()
-    }
-
-    #[test]
-    fn interpolated_particles_move_every_frame_between_ticks() {
-        let on = frames(true);
-        // Once the particle is older than a tick.
-        let steady = &on[4..];
-        let still = steady.windows(2).filter(|w| w[1].0 == w[0].0).count();
-        assert!(
-            still > 20,
-            "frames shorter than ticks: the simulation stands still between ticks ({still} of {})",
-            steady.len()
-        );
-        for w in steady.windows(2) {
-            assert!(w[1].1 > w[0].1, "the drawn position stopped: {w:?}");
-        }
-        // Never ahead of the simulation, and at most one tick (0.01) behind.
-        let behind = |&(sim, drawn): &(f32, f32)| drawn <= sim && sim - drawn <= 0.6 / 60.0 + 1e-6;
-        assert!(steady.iter().all(behind));
-        // Off, the particle is drawn where the simulation has it (still between ticks).
-        assert!(frames(false).iter().all(|&(sim, drawn)| sim == drawn));
     }
 }

@@ -3,14 +3,21 @@
 //! data goes up in pool order; this order (one index a particle) tells the vertex shader which
 //! particle each drawn instance is. It is kept between frames and recomputed only for a pool
 //! whose indices changed ([`ParticlePool::arrangement`]), and uploaded only when it changed.
+//! Beside it is kept the frame's key: the last change of every part drawn, which tells a frame
+//! that needs no packing (nothing changed since the last).
 
 use bevy::prelude::*;
 
 use crate::sim::{ParticlePool, SpawnOrderScratch};
 
-/// The draw order kept between frames, and the scratch of the extraction's ordering.
+/// The draw order kept between frames, the scratch of the extraction's ordering and what the
+/// last frame drew (to know when nothing changed).
 #[derive(Default)]
 pub struct DrawOrderScratch {
+    /// The frame's key (per system drawn, in drawing order: its entity and the change ticks of
+    /// its parts; then the frame's own), the last frame's and this frame's.
+    key: Vec<u32>,
+    next_key: Vec<u32>,
     scratch: SpawnOrderScratch,
     /// Per system drawn: its layer's z and its registry index (this frame's drawing order).
     pub(super) systems: Vec<(f32, usize)>,
@@ -33,16 +40,27 @@ impl DrawOrderScratch {
     /// Starts a frame.
     pub(super) fn begin(&mut self) {
         self.next_layout.clear();
+        self.next_key.clear();
         self.recomputed = false;
         for c in &mut self.cached {
             c.seen = false;
         }
     }
 
-    /// System `entity`, whose `pool` is drawn from data index `base`: its spawn order, kept
-    /// from the last frame unless the pool's indices changed.
-    pub(super) fn add_system(&mut self, entity: Entity, pool: &ParticlePool, base: u32) {
+    /// System `entity`, whose `pool` is drawn from data index `base` and whose parts last
+    /// changed at `ticks`: its spawn order, kept from the last frame unless the pool's indices
+    /// changed.
+    pub(super) fn add_system(
+        &mut self,
+        entity: Entity,
+        pool: &ParticlePool,
+        base: u32,
+        ticks: &[u32],
+    ) {
         self.next_layout.push((entity, base));
+        let bits = entity.to_bits();
+        self.next_key.extend([bits as u32, (bits >> 32) as u32]);
+        self.next_key.extend_from_slice(ticks);
         let key = (pool.arrangement(), pool.len());
         let k = match self.cached.iter().position(|c| c.entity == entity) {
             Some(k) => k,
@@ -63,6 +81,14 @@ impl DrawOrderScratch {
             c.key = key;
             self.recomputed = true;
         }
+    }
+
+    /// Ends the frame's key with `globals` (the frame's own parts): whether the key differs
+    /// from the last frame's, i.e. whether the instances must be packed again.
+    pub(super) fn repack(&mut self, globals: &[u32]) -> bool {
+        self.next_key.extend_from_slice(globals);
+        core::mem::swap(&mut self.key, &mut self.next_key);
+        self.key != self.next_key
     }
 
     /// Ends the frame: forgets systems no longer drawn, and writes the whole order into `order`

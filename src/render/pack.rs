@@ -1,7 +1,10 @@
-//! Packing: each particle into the 20 bytes the GPU reads, one sequential pass over a pool's
+//! Packing: each particle into the 24 bytes the GPU reads, one sequential pass over a pool's
 //! arrays (in parallel chunks), with a plain path for systems drawn without curves, images or
-//! rotation (the common case: a copy with the age's opacity and the interpolation).
+//! rotation (the common case: a copy with the age's opacity). Each instance holds the tick's
+//! state (place, velocity, age): the vertex shader draws it back along its velocity by the
+//! frame's interpolation lag, so a frame without a tick packs nothing.
 
+use bevy::math::Vec2;
 use bytemuck::{Pod, Zeroable};
 
 use super::color;
@@ -9,53 +12,78 @@ use super::images::ParticleImage;
 use crate::math::par::for_chunks_mut;
 use crate::sim::{ColorOverLife, OpacityOverLife, ParticlePool, ParticleRotation, SizeOverLife};
 
-/// One particle as the GPU sees it: 20 bytes.
+/// One particle as the GPU sees it: 24 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
 pub struct ParticleInstance {
-    /// Centre, world units.
+    /// Centre at the last tick, world units.
     pub position: [f32; 2],
+    /// Velocity, world units a second: x in bits 0–15, y in bits 16–31, each f16.
+    pub velocity: u32,
     /// Bits 0–15: drawn size as f16; bits 16–31: angle as a fraction of a turn (u16).
     pub size_angle: u32,
     /// Bits 0–7: texture-array layer; bit 8: additive (the premultiplied colour's alpha is
-    /// written as 0).
+    /// written as 0); bits 16–31: age in seconds as f16.
     pub look: u32,
     /// sRGB colour (8 bits a channel), alpha = opacity.
     pub color: [u8; 4],
 }
 
-/// Packs a drawn size (f16, non-negative, saturating) and an angle in radians.
+impl ParticleInstance {
+    /// Where the vertex shader draws the particle's centre in a frame drawn `lag` seconds
+    /// behind the simulation ([`ParticleRenderSettings::interpolate`](super::ParticleRenderSettings)):
+    /// `lag` back along its velocity, or at its birth place if it is younger.
+    pub fn drawn_position(&self, lag: f32) -> [f32; 2] {
+        let f16 = |bits: u32| half::f16::from_bits(bits as u16).to_f32();
+        let age = f16(self.look >> 16);
+        let back = lag.min(age).max(0.0);
+        let [x, y] = self.position;
+        [
+            x - f16(self.velocity & 0xffff) * back,
+            y - f16(self.velocity >> 16) * back,
+        ]
+    }
+}
+
+/// Packs a drawn size (f16 by [`rough_half_bits`]; negative and NaN give 0) and an angle in
+/// radians.
 pub fn pack_size_angle(size: f32, angle: f32) -> u32 {
     let turn = angle * (1.0 / core::f32::consts::TAU);
     // The angle's fraction of a turn, wrapped by the integer's low bits (no float remainder).
     let turn = ((turn * 65536.0) as i64 & 0xffff) as u32;
-    size_bits(size) | (turn << 16)
+    rough_half_bits(size.max(0.0)) | (turn << 16)
 }
 
-/// A size as f16 bits (rounded to nearest, saturating at 65504; negative and NaN give 0),
-/// by integer arithmetic: the same bits as a hardware conversion, without a call per particle.
-#[inline]
-pub fn size_bits(size: f32) -> u32 {
-    let x = size.clamp(0.0, 65504.0);
-    if x.is_nan() {
-        return 0;
-    }
-    let b = x.to_bits();
-    if b < 0x3880_0000 {
-        // Below f16's smallest normal (2^-14): a multiple of 2^-24, rounded to nearest even.
-        let m = x * 16_777_216.0;
-        let i = m as u32;
-        let rest = m - i as f32;
-        return i + (rest > 0.5 || (rest == 0.5 && i & 1 == 1)) as u32;
-    }
-    // Drop 13 mantissa bits, rounding to nearest even, and rebias the exponent (127 to 15).
-    let r = b + 0x0fff + ((b >> 13) & 1);
-    (r >> 13) - ((127 - 15) << 10)
+/// A value as f16 bits for what is drawn (a size, a velocity, an age): the magnitude truncated to f16
+/// (at most one f16 step, 1/1024 of it, toward zero), saturating at 65504, and 0 below f16's
+/// smallest normal (2⁻¹⁴, far below a pixel) or for NaN; the sign kept. A few branch-free
+/// instructions: it runs four times a particle a frame.
+#[inline(always)]
+pub fn rough_half_bits(x: f32) -> u32 {
+    const SMALLEST_NORMAL: f32 = 1.0 / 16384.0;
+    let a = x.abs();
+    let m = a.min(65504.0).to_bits();
+    let bits = (m >> 13).wrapping_sub((127 - 15) << 10);
+    let sign = (x.to_bits() >> 16) & 0x8000;
+    // A select, not a branch: NaN fails the comparison too.
+    if a >= SMALLEST_NORMAL { sign | bits } else { 0 }
+}
+
+/// Packs a velocity as two f16 ([`rough_half_bits`]).
+#[inline(always)]
+pub fn pack_velocity(v: [f32; 2]) -> u32 {
+    rough_half_bits(v[0]) | (rough_half_bits(v[1]) << 16)
 }
 
 /// Packs a texture layer (at most 255) and the additive flag.
 pub fn pack_look(layer: u32, additive: bool) -> u32 {
     layer.min(255) | ((additive as u32) << 8)
+}
+
+/// A packed look with the particle's age (seconds, non-negative) in its high half.
+#[inline(always)]
+fn with_age(look: u32, age: f32) -> u32 {
+    look | (rough_half_bits(age) << 16)
 }
 
 /// A system's curves over life, each optional.
@@ -91,67 +119,76 @@ pub(crate) struct Look<'a> {
 }
 
 /// Writes the instances of `pool` into `out` (one per live particle) in the pool's order, drawn
-/// with `look`; each particle is drawn `lag` seconds back along its velocity, or at its birth
-/// place if it is younger ([`ParticleRenderSettings::interpolate`](super::ParticleRenderSettings)).
-pub(crate) fn fill_pool(out: &mut [ParticleInstance], pool: &ParticlePool, look: &Look, lag: f32) {
+/// with `look`.
+pub(crate) fn fill_pool(out: &mut [ParticleInstance], pool: &ParticlePool, look: &Look) {
     debug_assert_eq!(out.len(), pool.len());
-    for_chunks_mut(out, |first, chunk| {
-        pack_range(pool, look, lag, first, chunk)
-    });
+    for_chunks_mut(out, |first, chunk| pack_range(pool, look, first, chunk));
 }
 
 /// The instances of particles `first..first + out.len()` of `pool` into `out`.
 pub(super) fn pack_range(
     pool: &ParticlePool,
     look: &Look,
-    lag: f32,
     first: usize,
     out: &mut [ParticleInstance],
 ) {
     if look.is_plain() {
-        plain_range(pool, pack_look(look.mask, look.additive), lag, first, out);
+        plain_range(pool, pack_look(look.mask, look.additive), first, out);
     } else {
-        looked_range(pool, look, lag, first, out);
+        looked_range(pool, look, first, out);
     }
 }
 
 /// [`pack_range`] for a system drawn in its own colour and size, upright, with its mask: each
-/// instance is the particle's place, its size, and its colour at the opacity of its age.
-fn plain_range(
-    pool: &ParticlePool,
-    look: u32,
-    lag: f32,
-    first: usize,
-    out: &mut [ParticleInstance],
-) {
+/// instance is the particle's place, velocity, size and age, and its colour at the opacity of
+/// its age.
+fn plain_range(pool: &ParticlePool, look: u32, first: usize, out: &mut [ParticleInstance]) {
     let end = first + out.len();
-    let p = &pool.positions()[first..end];
-    let v = &pool.velocities()[first..end];
-    let (s, c) = (&pool.sizes()[first..end], &pool.colors()[first..end]);
-    let (l, lt) = (&pool.lives()[first..end], &pool.lifetimes()[first..end]);
-    for (k, slot) in out.iter_mut().enumerate() {
-        let (life, lifetime) = (l[k], lt[k]);
-        let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
-        let back = lag.min(lifetime - life).max(0.0);
-        let mut color = c[k];
-        color[3] = ((1.0 - t) * color[3] as f32 + 0.5) as u8;
-        *slot = ParticleInstance {
-            position: (p[k] - v[k] * back).to_array(),
-            size_angle: size_bits(s[k]),
-            look,
-            color,
-        };
+    let arrays = PlainArrays {
+        p: &pool.positions()[first..end],
+        v: &pool.velocities()[first..end],
+        s: &pool.sizes()[first..end],
+        c: &pool.colors()[first..end],
+        l: &pool.lives()[first..end],
+        lt: &pool.lifetimes()[first..end],
+    };
+    plain_kernel(&arrays, look, out);
+}
+
+/// The pool's arrays [`plain_kernel`] reads, each as long as its output.
+struct PlainArrays<'a> {
+    p: &'a [Vec2],
+    v: &'a [Vec2],
+    s: &'a [f32],
+    c: &'a [[u8; 4]],
+    l: &'a [f32],
+    lt: &'a [f32],
+}
+
+crate::math::simd::dispatch! {
+    /// [`plain_range`]'s loop: branch-free, so that the wide versions pack several particles at
+    /// once.
+    fn plain_kernel(a: &PlainArrays, look: u32, out: &mut [ParticleInstance]) {
+        let n = out.len();
+        let (p, v, s, c, l, lt) = (&a.p[..n], &a.v[..n], &a.s[..n], &a.c[..n], &a.l[..n], &a.lt[..n]);
+        for k in 0..n {
+            let (life, lifetime) = (l[k], lt[k]);
+            let opacity = (life / lifetime).clamp(0.0, 1.0);
+            let color = u32::from_le_bytes(c[k]);
+            let alpha = (opacity * (color >> 24) as f32 + 0.5) as u32;
+            out[k] = ParticleInstance {
+                position: p[k].to_array(),
+                velocity: pack_velocity(v[k].to_array()),
+                size_angle: rough_half_bits(s[k].max(0.0)),
+                look: with_age(look, lifetime - life),
+                color: ((color & 0x00ff_ffff) | (alpha << 24)).to_le_bytes(),
+            };
+        }
     }
 }
 
 /// [`pack_range`] for a system with curves over life, an image or a rotation.
-fn looked_range(
-    pool: &ParticlePool,
-    look: &Look,
-    lag: f32,
-    first: usize,
-    out: &mut [ParticleInstance],
-) {
+fn looked_range(pool: &ParticlePool, look: &Look, first: usize, out: &mut [ParticleInstance]) {
     let positions = pool.positions();
     let velocities = pool.velocities();
     let sizes = pool.sizes();
@@ -169,11 +206,11 @@ fn looked_range(
         let layer = look.image.map_or(look.mask, |(image, frame0)| {
             frame0 + image.frames.start + image.frame_at(t)
         });
-        let back = lag.min(age).max(0.0);
         *slot = ParticleInstance {
-            position: (positions[i] - velocities[i] * back).to_array(),
+            position: positions[i].to_array(),
+            velocity: pack_velocity(velocities[i].to_array()),
             size_angle: pack_size_angle(size, angle),
-            look: pack_look(layer, look.additive),
+            look: with_age(pack_look(layer, look.additive), age),
             color,
         };
     }
@@ -195,21 +232,121 @@ fn looks(curves: Curves, own: [u8; 4], size: f32, t: f32) -> ([u8; 4], f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use core::time::Duration;
+
+    use bevy::prelude::*;
+
+    use crate::render::ParticleRenderSettings;
+    use crate::sim::{EdgeBehavior, Motion, Particle, integrate_pool};
+
+    /// A 60 Hz simulation shown at 144 frames a second, stepped as Bevy's fixed loop steps it:
+    /// one particle moving right at 0.6 units a second. Returns, per frame, the simulated and
+    /// the drawn x.
+    fn frames(interpolate: bool) -> Vec<(f32, f32)> {
+        let settings = ParticleRenderSettings {
+            interpolate,
+            ..Default::default()
+        };
+        let mut fixed = Time::<Fixed>::from_hz(60.0);
+        let dt = fixed.timestep();
+        let motion = Motion {
+            acceleration: Vec2::ZERO,
+            drag: None,
+            air: Vec2::ZERO,
+            edge: EdgeBehavior::Keep,
+            bounds: Rect::new(-10.0, -10.0, 10.0, 10.0),
+            cells: None,
+        };
+        let mut pool = ParticlePool::new(4);
+        pool.spawn(Particle {
+            position: Vec2::ZERO,
+            velocity: Vec2::new(0.6, 0.0),
+            size: 0.01,
+            life: 10.0,
+            lifetime: 10.0,
+            color: [255; 4],
+        });
+        let mut out = vec![];
+        (0..60)
+            .map(|_| {
+                fixed.accumulate_overstep(Duration::from_secs_f64(1.0 / 144.0));
+                while fixed.overstep() >= dt {
+                    fixed.discard_overstep(dt);
+                    integrate_pool(&mut pool, &motion, dt.as_secs_f32());
+                }
+                out.clear();
+                out.resize(pool.len(), ParticleInstance::default());
+                let lag = settings.lag(&fixed);
+                let look = Look::default();
+                fill_pool(&mut out, &pool, &look);
+                (pool.positions()[0].x, out[0].drawn_position(lag)[0])
+            })
+            .collect()
+    }
 
     #[test]
-    fn sizes_pack_to_the_bits_of_a_hardware_conversion() {
-        let mut x = 1.0e-9f32;
-        while x < 70000.0 {
-            for v in [x, x * 1.000_123, x * 0.999_877] {
-                let want = half::f16::from_f32(v.min(65504.0)).to_bits() as u32;
-                assert_eq!(size_bits(v), want, "size {v:e}");
+    fn interpolated_particles_move_every_frame_between_ticks() {
+        let on = frames(true);
+        // Once the particle is older than a tick.
+        let steady = &on[4..];
+        let still = steady.windows(2).filter(|w| w[1].0 == w[0].0).count();
+        assert!(
+            still > 20,
+            "frames shorter than ticks: the simulation stands still between ticks ({still} of {})",
+            steady.len()
+        );
+        for w in steady.windows(2) {
+            assert!(w[1].1 > w[0].1, "the drawn position stopped: {w:?}");
+        }
+        // Never ahead of the simulation, and at most one tick (0.01) behind.
+        let behind = |&(sim, drawn): &(f32, f32)| drawn <= sim && sim - drawn <= 0.6 / 60.0 + 1e-6;
+        assert!(steady.iter().all(behind));
+        // Off, the particle is drawn where the simulation has it (still between ticks).
+        assert!(frames(false).iter().all(|&(sim, drawn)| sim == drawn));
+    }
+
+    #[test]
+    fn rough_halves_are_within_a_step_below() {
+        let f16 = |bits: u32| half::f16::from_bits(bits as u16).to_f32();
+        let mut x = 1.0e-4f32;
+        while x < 65000.0 {
+            for v in [x, -x * 1.000_37] {
+                let got = f16(rough_half_bits(v));
+                assert!(got.signum() == v.signum(), "{v:e}: the sign");
+                let (got, v) = (got.abs(), v.abs());
+                assert!(got <= v && v - got <= v / 1024.0, "{v:e}: {got:e}");
             }
             x *= 1.37;
         }
-        assert_eq!(size_bits(0.0), 0);
-        assert_eq!(size_bits(-1.0), 0);
-        assert_eq!(size_bits(f32::NAN), 0);
-        assert_eq!(size_bits(1.0e9), 0x7bff);
+        assert_eq!(
+            rough_half_bits(1.0 / 16384.0),
+            0x0400,
+            "the smallest normal"
+        );
+        for tiny in [0.0, -0.0, 6.0e-5, -1.0e-30, f32::NAN] {
+            assert_eq!(rough_half_bits(tiny), 0, "{tiny:e}");
+        }
+        assert_eq!(f16(rough_half_bits(-1.0e9)), -65504.0);
+        assert_eq!(rough_half_bits(-1.0e9) >> 16, 0, "nothing past 16 bits");
+        // A drawn size: never negative.
+        assert_eq!(pack_size_angle(-1.0, 0.0), 0);
+        assert_eq!(pack_size_angle(f32::NAN, 0.0), 0);
+    }
+
+    #[test]
+    fn instances_are_drawn_back_along_their_velocity() {
+        let i = ParticleInstance {
+            position: [1.0, 2.0],
+            velocity: pack_velocity([-4.0, 0.5]),
+            look: with_age(pack_look(3, true), 0.25),
+            ..Default::default()
+        };
+        // Drawn back along the velocity by the lag, never further back than its birth.
+        let near = |[x, y]: [f32; 2], [wx, wy]: [f32; 2]| (x - wx).abs() + (y - wy).abs() < 1e-3;
+        assert!(near(i.drawn_position(0.1), [1.4, 1.95]));
+        assert!(near(i.drawn_position(1.0), [2.0, 1.875]));
+        assert_eq!(i.drawn_position(0.0), [1.0, 2.0]);
+        assert_eq!(i.look & 0xffff, pack_look(3, true));
     }
 
     #[test]

@@ -11,12 +11,15 @@
 @group(1) @binding(0) var masks: texture_2d_array<f32>;
 @group(1) @binding(1) var masks_sampler: sampler;
 
-// The particles in pool order, five words each: x, y (f32 bits); size (f16) and angle (a
-// fraction of a turn, 16 bits); texture layer (bits 0-7) and additive (bit 8); sRGB colour
-// (8 bits a channel, alpha = opacity).
+// The particles in pool order as the last tick left them, six words each: x, y (f32 bits);
+// velocity (two f16); size (f16) and angle (a fraction of a turn, 16 bits); texture layer
+// (bits 0-7), additive (bit 8) and age in seconds (f16, bits 16-31); sRGB colour (8 bits a
+// channel, alpha = opacity).
 @group(2) @binding(0) var<storage, read> particles: array<u32>;
 // For each drawn slot (the instance index), the particle drawn there: spawn order per system.
 @group(2) @binding(1) var<storage, read> order: array<u32>;
+// x: how far behind the simulation the frame is drawn, seconds (the interpolation's lag).
+@group(2) @binding(2) var<uniform> frame: vec4<f32>;
 
 struct Instance {
     position: vec2<f32>,
@@ -26,12 +29,16 @@ struct Instance {
 };
 
 fn instance_at(slot: u32) -> Instance {
-    let base = order[slot] * 5u;
+    let base = order[slot] * 6u;
     var out: Instance;
-    out.position = vec2<f32>(bitcast<f32>(particles[base]), bitcast<f32>(particles[base + 1u]));
-    out.size_angle = particles[base + 2u];
-    out.look = particles[base + 3u];
-    out.color = unpack4x8unorm(particles[base + 4u]);
+    let at_tick = vec2<f32>(bitcast<f32>(particles[base]), bitcast<f32>(particles[base + 1u]));
+    let velocity = unpack2x16float(particles[base + 2u]);
+    out.size_angle = particles[base + 3u];
+    out.look = particles[base + 4u];
+    out.color = unpack4x8unorm(particles[base + 5u]);
+    // Drawn `lag` back along its velocity, or at its birth place if it is younger.
+    let age = unpack2x16float(out.look).y;
+    out.position = at_tick - velocity * max(min(frame.x, age), 0.0);
     return out;
 }
 

@@ -4,7 +4,8 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::{
-    BindGroup, BindGroupEntries, BufferId, BufferUsages, PipelineCache, RawBufferVec, TextureViewId,
+    BindGroup, BindGroupEntries, Buffer, BufferDescriptor, BufferId, BufferUsages, PipelineCache,
+    RawBufferVec, TextureViewId,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::texture::GpuImage;
@@ -28,7 +29,9 @@ pub struct ParticleGpu {
     pub order: RawBufferVec<u32>,
     /// The order changed since it was last written.
     order_stale: bool,
-    /// Group 2: the two buffers, made again when either is reallocated.
+    /// The frame's uniform (its lag, the only thing a frame between ticks uploads), made once.
+    pub frame: Option<Buffer>,
+    /// Group 2: the three buffers, made again when either storage buffer is reallocated.
     pub data: Option<BindGroup>,
     data_buffers: Option<(BufferId, BufferId)>,
     /// Instances written this frame.
@@ -51,6 +54,7 @@ impl Default for ParticleGpu {
             instances: RawBufferVec::new(BufferUsages::STORAGE),
             order: RawBufferVec::new(BufferUsages::STORAGE),
             order_stale: true,
+            frame: None,
             data: None,
             data_buffers: None,
             count: 0,
@@ -62,6 +66,9 @@ impl Default for ParticleGpu {
         }
     }
 }
+
+/// The frame uniform's size: the lag and padding to 16 bytes (`vec4<f32>`).
+const FRAME_BYTES: u64 = 16;
 
 /// A view's bind group for group 0.
 #[derive(Component)]
@@ -90,18 +97,31 @@ fn upload(
 ) -> (u64, u64) {
     gpu.count = extracted.live as u32;
     core::mem::swap(&mut gpu.groups, &mut extracted.groups);
+    let frame = gpu.frame.get_or_insert_with(|| {
+        device.create_buffer(&BufferDescriptor {
+            label: Some("ips_particle_frame"),
+            size: FRAME_BYTES,
+            usage: BufferUsages::UNIFORM | BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    });
+    queue.write_buffer(
+        frame,
+        0,
+        bytemuck::bytes_of(&[extracted.lag, 0.0, 0.0, 0.0]),
+    );
     gpu.order_stale |= extracted.order_changed;
     if gpu.count == 0 {
         return (0, 0);
     }
     gpu.reserve(device, extracted.capacity.max(extracted.live));
-    if !extracted.staged {
+    if extracted.packed && !extracted.staged {
         core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
         gpu.instances.write_buffer(device, queue);
         core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
     }
     let n = gpu.count as u64;
-    let mut bytes = n * core::mem::size_of::<ParticleInstance>() as u64;
+    let mut bytes = n * core::mem::size_of::<ParticleInstance>() as u64 * extracted.packed as u64;
     if gpu.order_stale && extracted.order.len() == gpu.count as usize {
         core::mem::swap(gpu.order.values_mut(), &mut extracted.order);
         gpu.order.write_buffer(device, queue);
@@ -135,10 +155,14 @@ pub(crate) struct BindGroupLayouts<'w> {
     pipeline: Res<'w, ParticlePipeline>,
 }
 
-/// Group 2 of the particle pipeline: the particle and order buffers, made again when either
-/// buffer is reallocated.
+/// Group 2 of the particle pipeline: the particle and order buffers and the frame uniform,
+/// made again when either storage buffer is reallocated.
 fn prepare_data_bind_group(layouts: &BindGroupLayouts, gpu: &mut ParticleGpu) {
-    let (Some(instances), Some(order)) = (gpu.instances.buffer(), gpu.order.buffer()) else {
+    let (Some(instances), Some(order), Some(frame)) = (
+        gpu.instances.buffer(),
+        gpu.order.buffer(),
+        gpu.frame.as_ref(),
+    ) else {
         return;
     };
     let ids = (instances.id(), order.id());
@@ -151,7 +175,11 @@ fn prepare_data_bind_group(layouts: &BindGroupLayouts, gpu: &mut ParticleGpu) {
     let group = layouts.device.create_bind_group(
         "ips_particle_data",
         &layout,
-        &BindGroupEntries::sequential((instances.as_entire_binding(), order.as_entire_binding())),
+        &BindGroupEntries::sequential((
+            instances.as_entire_binding(),
+            order.as_entire_binding(),
+            frame.as_entire_binding(),
+        )),
     );
     gpu.data = Some(group);
     gpu.data_buffers = Some(ids);

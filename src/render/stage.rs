@@ -19,11 +19,10 @@ const BATCH: usize = 256;
 /// Bytes of one parallel piece of the staging memory: [`CHUNK`] instances.
 const PIECE: usize = CHUNK * size_of::<ParticleInstance>();
 
-/// One system's particles to pack: its pool, how it is drawn, and how far back it is drawn.
+/// One system's particles to pack: its pool and how it is drawn.
 pub(super) struct Job<'a> {
     pub pool: &'a ParticlePool,
     pub look: Look<'a>,
-    pub lag: f32,
 }
 
 impl ParticleGpu {
@@ -86,7 +85,7 @@ fn pack_span(jobs: &[Job], starts: &[usize], first: usize, mut out: WriteOnly<'_
             let take = (m - filled).min(starts[j + 1] - g);
             let job = &jobs[j];
             let slots = &mut batch[filled..filled + take];
-            pack_range(job.pool, &job.look, job.lag, g - starts[j], slots);
+            pack_range(job.pool, &job.look, g - starts[j], slots);
             filled += take;
         }
         out.slice(done * size..(done + m) * size)

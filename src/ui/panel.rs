@@ -19,6 +19,10 @@ pub struct PanelState {
     pub refusal: Option<String>,
     /// How many particles an emitter's "burst" button queues.
     pub burst: u32,
+    /// Whether [`IpsEguiPlugin`](super::IpsEguiPlugin) draws its window (true by default). A
+    /// hidden panel costs nothing to draw: set it false for a player's build or a measurement
+    /// of the game's own frame, and bind a key to toggle it (the examples use H).
+    pub shown: bool,
 }
 
 impl Default for PanelState {
@@ -26,6 +30,7 @@ impl Default for PanelState {
         Self {
             refusal: None,
             burst: 100,
+            shown: true,
         }
     }
 }
@@ -41,8 +46,12 @@ impl PanelState {
     }
 }
 
-/// `EguiPrimaryContextPass`: draws the panel in its own window on the primary egui context.
+/// `EguiPrimaryContextPass`: draws the panel in its own window on the primary egui context,
+/// unless [`PanelState::shown`] is false.
 pub(crate) fn draw_panel(world: &mut World) {
+    if world.get_resource::<PanelState>().is_some_and(|s| !s.shown) {
+        return;
+    }
     let mut contexts = world.query_filtered::<&mut EguiContext, With<PrimaryEguiContext>>();
     let Ok(mut context) = contexts.single_mut(world) else {
         return;

@@ -61,3 +61,48 @@ fn particles_are_drawn_in_spawn_order_after_the_grid_sorts_the_pool() {
         "the oldest gone, the rest in spawn order"
     );
 }
+
+#[test]
+fn a_frame_without_a_tick_packs_nothing_and_draws_the_same() {
+    let mut app = app(4);
+    let e = Preset::new("sparks", 500).spawn_in(app.world_mut());
+    let mut pool = app.world_mut().get_mut::<ParticlePool>(e).unwrap();
+    for k in 0..300 {
+        let mut p = still(Vec2::new(k as f32 * 0.01 - 1.5, 0.0), 0.02);
+        p.velocity = Vec2::new(0.3, 0.1);
+        pool.spawn(p);
+    }
+    tick(&mut app, 2);
+    let (mut out, mut scratch) = (ExtractedParticles::default(), DrawOrderScratch::default());
+    extract_particles_from(app.world_mut(), &mut out, &mut scratch);
+    assert!(out.packed, "the first frame packs");
+    let first = out.instances.clone();
+    // The next frame, with no tick between: nothing packed, the same instances drawn as a
+    // fresh extraction of the same state makes.
+    extract_particles_from(app.world_mut(), &mut out, &mut scratch);
+    assert!(
+        !out.packed,
+        "a frame between ticks packed the particles again"
+    );
+    let (mut fresh, mut fresh_scratch) =
+        (ExtractedParticles::default(), DrawOrderScratch::default());
+    extract_particles_from(app.world_mut(), &mut fresh, &mut fresh_scratch);
+    assert!(out.instances == first && fresh.instances == first);
+    // A tick moves them: packed again.
+    tick(&mut app, 1);
+    extract_particles_from(app.world_mut(), &mut out, &mut scratch);
+    assert!(out.packed, "a frame after a tick did not pack");
+    assert!(out.instances[0].position[0] > first[0].position[0]);
+    // A look added, then taken away, without a tick: packed each time, in the look's colours.
+    let red = ColorOverLife::new([(0.0, Color::srgb(1.0, 0.0, 0.0))]).unwrap();
+    app.world_mut().entity_mut(e).insert(red);
+    extract_particles_from(app.world_mut(), &mut out, &mut scratch);
+    assert!(out.packed, "a new curve was not drawn");
+    assert_eq!(out.instances[0].color[..3], [255, 0, 0]);
+    extract_particles_from(app.world_mut(), &mut out, &mut scratch);
+    assert!(!out.packed);
+    app.world_mut().entity_mut(e).remove::<ColorOverLife>();
+    extract_particles_from(app.world_mut(), &mut out, &mut scratch);
+    assert!(out.packed, "a removed curve was still drawn");
+    assert_eq!(out.instances[0].color[..3], [255, 255, 255]);
+}

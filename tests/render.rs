@@ -315,7 +315,10 @@ fn a_game_image_colours_the_particles() -> Result<(), String> {
     let shot = Shot::load(&path)?;
     let _ = std::fs::remove_file(&path);
     let (w, h) = shot.size();
-    let pale = |c: [u8; 3]| c[0] > 200 && c[1] > 185 && (120..230).contains(&c[2]);
+    // Warm: blue well under red, which no grey (a white particle drawn with its mask) has.
+    let pale = |c: [u8; 3]| {
+        c[0] > 200 && c[1] > 185 && (120..230).contains(&c[2]) && c[0] >= c[2].saturating_add(30)
+    };
     let unimaged = |c: [u8; 3]| c[0] > 150 && c[2] < 60;
     // Right of the panel.
     let (pale, unimaged) = (

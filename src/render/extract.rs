@@ -12,7 +12,7 @@ use super::ParticleRenderSettings;
 use super::images::{ImageLayers, ParticleImage};
 pub use super::order::DrawOrderScratch;
 pub use super::pack::ParticleInstance;
-use super::pack::{Curves, Look, fill_pool};
+use super::pack::{Curves, Look, fill_pool, fill_turns};
 use super::prepare::ParticleGpu;
 use super::stage::{Job, pack_jobs};
 use crate::math::Execution;
@@ -59,6 +59,16 @@ pub struct ExtractedParticles {
     /// Whether they were packed straight into the upload's staging memory (then `instances`
     /// is empty); otherwise they are in `instances`, for the preparation to upload.
     pub staged: bool,
+    /// The per-system table, one entry a drawn system in data order: the index of its first
+    /// particle and its look ([`pack_system_look`](super::pack::pack_system_look)). Made every
+    /// frame (a few bytes); uploaded with the instances.
+    pub systems: Vec<[u32; 2]>,
+    /// The turns (angle and texture layer, [`pack_turn`](super::pack::pack_turn)) of the
+    /// particles of systems that turn them or play a flipbook, those systems one after
+    /// another; `turn_ranges` says which particles (data indices) they are.
+    pub turns: Vec<u32>,
+    /// The data indices whose turns `turns` holds, in its order.
+    pub turn_ranges: Vec<core::ops::Range<u32>>,
     /// Whether the instances were packed this frame. False when nothing drawn changed since
     /// the last frame (no tick ran, nothing was edited): what was uploaded then still holds.
     pub packed: bool,
@@ -232,6 +242,7 @@ fn plan<'a>(
         systems,
     } = main;
     out.groups.clear();
+    out.systems.clear();
     (out.capacity, out.live) = (0, 0);
     let base = settings.as_ref().map_or(0.0, |s| s.z);
     out.lag = match (settings.as_ref(), fixed.as_ref()) {
@@ -261,10 +272,9 @@ fn plan<'a>(
         let start = out.live;
         out.live += pool.len();
         draw.add_system(s.entity, pool, start as u32, &key_of(&s));
-        jobs.push(Job {
-            pool,
-            look: look_of(&s, images),
-        });
+        let look = look_of(&s, images);
+        out.systems.push([start as u32, look.system_bits()]);
+        jobs.push(Job { pool, look });
         out.capacity += pool.capacity().max(pool.len());
         let blend = s.blend.as_deref().copied().unwrap_or_default();
         let group = DrawGroup {
@@ -297,12 +307,14 @@ fn key_of(s: &SystemLookItem) -> [u32; 10] {
     ]
 }
 
-/// The jobs' instances into `staging` when given, else into `out.instances`.
+/// The jobs' instances into `staging` when given, else into `out.instances`; their turns into
+/// `out.turns`.
 fn write_instances(
     jobs: &[Job],
     out: &mut ExtractedParticles,
     staging: Option<WriteOnly<'_, [u8]>>,
 ) {
+    write_turns(jobs, out);
     let Some(bytes) = staging else {
         // Sized once: a frame with as many particles as the last writes over the last's
         // instances (nothing cleared, nothing filled twice).
@@ -317,6 +329,23 @@ fn write_instances(
     };
     out.instances.clear();
     pack_jobs(jobs, bytes);
+}
+
+/// The turns of the particles of the jobs that turn them ([`Look::turned`]).
+fn write_turns(jobs: &[Job], out: &mut ExtractedParticles) {
+    out.turns.clear();
+    out.turn_ranges.clear();
+    let mut start = 0u32;
+    for job in jobs {
+        let n = job.pool.len() as u32;
+        if job.look.turned() && n > 0 {
+            let from = out.turns.len();
+            out.turns.resize(from + n as usize, 0);
+            fill_turns(&mut out.turns[from..], job.pool, &job.look);
+            out.turn_ranges.push(start..start + n);
+        }
+        start += n;
+    }
 }
 
 /// How a system is drawn: its mask, blend, image and its frame-0 layer, rotation and curves.

@@ -1,8 +1,10 @@
-//! Packing: each particle into the 24 bytes the GPU reads, one sequential pass over a pool's
-//! arrays (in parallel chunks), with a plain path for systems drawn without curves, images or
-//! rotation (the common case: a copy with the age's opacity). Each instance holds the tick's
-//! state (place, velocity, age): the vertex shader draws it back along its velocity by the
-//! frame's interpolation lag, so a frame without a tick packs nothing.
+//! Packing: each particle into the 20 bytes the GPU reads, one sequential pass over a pool's
+//! arrays (in parallel chunks), with a plain path for systems drawn without curves over life
+//! (a copy with the age's opacity). Each instance holds the tick's state (place, velocity,
+//! age): the vertex shader draws it back along its velocity by the frame's interpolation lag,
+//! so a frame without a tick packs nothing. What is the same for a whole system (its mask,
+//! blend) is one entry of a small per-system table; a system that turns its particles or plays
+//! a flipbook also has a 4-byte [turn](pack_turn) a particle (angle and texture layer).
 
 use bevy::math::Vec2;
 use bytemuck::{Pod, Zeroable};
@@ -12,7 +14,7 @@ use super::images::ParticleImage;
 use crate::math::par::for_chunks_mut;
 use crate::sim::{ColorOverLife, OpacityOverLife, ParticlePool, ParticleRotation, SizeOverLife};
 
-/// One particle as the GPU sees it: 24 bytes.
+/// One particle as the GPU sees it: 20 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
 pub struct ParticleInstance {
@@ -20,11 +22,8 @@ pub struct ParticleInstance {
     pub position: [f32; 2],
     /// Velocity, world units a second: x in bits 0–15, y in bits 16–31, each f16.
     pub velocity: u32,
-    /// Bits 0–15: drawn size as f16; bits 16–31: angle as a fraction of a turn (u16).
-    pub size_angle: u32,
-    /// Bits 0–7: texture-array layer; bit 8: additive (the premultiplied colour's alpha is
-    /// written as 0); bits 16–31: age in seconds as f16.
-    pub look: u32,
+    /// Bits 0–15: drawn size as f16; bits 16–31: age in seconds as f16.
+    pub size_age: u32,
     /// sRGB colour (8 bits a channel), alpha = opacity.
     pub color: [u8; 4],
 }
@@ -35,7 +34,7 @@ impl ParticleInstance {
     /// `lag` back along its velocity, or at its birth place if it is younger.
     pub fn drawn_position(&self, lag: f32) -> [f32; 2] {
         let f16 = |bits: u32| half::f16::from_bits(bits as u16).to_f32();
-        let age = f16(self.look >> 16);
+        let age = f16(self.size_age >> 16);
         let back = lag.min(age).max(0.0);
         let [x, y] = self.position;
         [
@@ -43,21 +42,26 @@ impl ParticleInstance {
             y - f16(self.velocity >> 16) * back,
         ]
     }
+
+    /// The drawn size, world units.
+    pub fn size(&self) -> f32 {
+        half::f16::from_bits(self.size_age as u16).to_f32()
+    }
 }
 
-/// Packs a drawn size (f16 by [`rough_half_bits`]; negative and NaN give 0) and an angle in
-/// radians.
-pub fn pack_size_angle(size: f32, angle: f32) -> u32 {
+/// A particle's turn (for a system with a rotation or an image): bits 0–7 its texture-array
+/// layer, bits 16–31 its angle in radians as a fraction of a turn (u16).
+pub fn pack_turn(layer: u32, angle: f32) -> u32 {
     let turn = angle * (1.0 / core::f32::consts::TAU);
     // The angle's fraction of a turn, wrapped by the integer's low bits (no float remainder).
     let turn = ((turn * 65536.0) as i64 & 0xffff) as u32;
-    rough_half_bits(size.max(0.0)) | (turn << 16)
+    layer.min(255) | (turn << 16)
 }
 
-/// A value as f16 bits for what is drawn (a size, a velocity, an age): the magnitude truncated to f16
-/// (at most one f16 step, 1/1024 of it, toward zero), saturating at 65504, and 0 below f16's
-/// smallest normal (2⁻¹⁴, far below a pixel) or for NaN; the sign kept. A few branch-free
-/// instructions: it runs four times a particle a frame.
+/// A value as f16 bits for what is drawn (a size, a velocity, an age): the magnitude truncated
+/// to f16 (at most one f16 step, 1/1024 of it, toward zero), saturating at 65504, and 0 below
+/// f16's smallest normal (2⁻¹⁴, far below a pixel) or for NaN; the sign kept. A few
+/// branch-free instructions: it runs four times a particle a frame.
 #[inline(always)]
 pub fn rough_half_bits(x: f32) -> u32 {
     const SMALLEST_NORMAL: f32 = 1.0 / 16384.0;
@@ -75,15 +79,16 @@ pub fn pack_velocity(v: [f32; 2]) -> u32 {
     rough_half_bits(v[0]) | (rough_half_bits(v[1]) << 16)
 }
 
-/// Packs a texture layer (at most 255) and the additive flag.
-pub fn pack_look(layer: u32, additive: bool) -> u32 {
-    layer.min(255) | ((additive as u32) << 8)
+/// Packs a drawn size (negative and NaN give 0) and an age (seconds), each f16.
+#[inline(always)]
+pub fn pack_size_age(size: f32, age: f32) -> u32 {
+    rough_half_bits(size.max(0.0)) | (rough_half_bits(age.max(0.0)) << 16)
 }
 
-/// A packed look with the particle's age (seconds, non-negative) in its high half.
-#[inline(always)]
-fn with_age(look: u32, age: f32) -> u32 {
-    look | (rough_half_bits(age) << 16)
+/// A system's entry in the per-system table: bits 0–7 its mask's texture layer, bit 8 additive
+/// (the premultiplied colour's alpha is written as 0), bit 9 whether its particles have turns.
+pub fn pack_system_look(layer: u32, additive: bool, turned: bool) -> u32 {
+    layer.min(255) | ((additive as u32) << 8) | ((turned as u32) << 9)
 }
 
 /// A system's curves over life, each optional.
@@ -94,15 +99,10 @@ pub(crate) struct Curves<'a> {
     pub size: Option<&'a SizeOverLife>,
 }
 
-impl Look<'_> {
-    /// Drawn in the particle's own colour and size, upright, with the mask: nothing to look up.
-    fn is_plain(&self) -> bool {
-        let c = &self.curves;
-        self.image.is_none()
-            && self.rotation.is_none()
-            && c.color.is_none()
-            && c.opacity.is_none()
-            && c.size.is_none()
+impl Curves<'_> {
+    /// No curve: the particle's own colour at the age's opacity and its own size.
+    fn is_none(&self) -> bool {
+        self.color.is_none() && self.opacity.is_none() && self.size.is_none()
     }
 }
 
@@ -118,11 +118,30 @@ pub(crate) struct Look<'a> {
     pub curves: Curves<'a>,
 }
 
+impl Look<'_> {
+    /// Whether each particle has a turn of its own (an angle, a flipbook frame).
+    pub fn turned(&self) -> bool {
+        self.image.is_some() || self.rotation.is_some()
+    }
+
+    /// The system's entry in the per-system table ([`pack_system_look`]).
+    pub fn system_bits(&self) -> u32 {
+        pack_system_look(self.mask, self.additive, self.turned())
+    }
+}
+
 /// Writes the instances of `pool` into `out` (one per live particle) in the pool's order, drawn
 /// with `look`.
 pub(crate) fn fill_pool(out: &mut [ParticleInstance], pool: &ParticlePool, look: &Look) {
     debug_assert_eq!(out.len(), pool.len());
     for_chunks_mut(out, |first, chunk| pack_range(pool, look, first, chunk));
+}
+
+/// Writes the turns of `pool`'s particles into `out` (one per live particle), for a system that
+/// [`Look::turned`].
+pub(crate) fn fill_turns(out: &mut [u32], pool: &ParticlePool, look: &Look) {
+    debug_assert_eq!(out.len(), pool.len());
+    for_chunks_mut(out, |first, chunk| turn_range(pool, look, first, chunk));
 }
 
 /// The instances of particles `first..first + out.len()` of `pool` into `out`.
@@ -132,17 +151,16 @@ pub(super) fn pack_range(
     first: usize,
     out: &mut [ParticleInstance],
 ) {
-    if look.is_plain() {
-        plain_range(pool, pack_look(look.mask, look.additive), first, out);
+    if look.curves.is_none() {
+        plain_range(pool, first, out);
     } else {
-        looked_range(pool, look, first, out);
+        curved_range(pool, look.curves, first, out);
     }
 }
 
-/// [`pack_range`] for a system drawn in its own colour and size, upright, with its mask: each
-/// instance is the particle's place, velocity, size and age, and its colour at the opacity of
-/// its age.
-fn plain_range(pool: &ParticlePool, look: u32, first: usize, out: &mut [ParticleInstance]) {
+/// [`pack_range`] for a system drawn in its own colour and size: each instance is the
+/// particle's place, velocity, size and age, and its colour at the opacity of its age.
+fn plain_range(pool: &ParticlePool, first: usize, out: &mut [ParticleInstance]) {
     let end = first + out.len();
     let arrays = PlainArrays {
         p: &pool.positions()[first..end],
@@ -152,7 +170,7 @@ fn plain_range(pool: &ParticlePool, look: u32, first: usize, out: &mut [Particle
         l: &pool.lives()[first..end],
         lt: &pool.lifetimes()[first..end],
     };
-    plain_kernel(&arrays, look, out);
+    plain_kernel(&arrays, out);
 }
 
 /// The pool's arrays [`plain_kernel`] reads, each as long as its output.
@@ -168,9 +186,10 @@ struct PlainArrays<'a> {
 crate::math::simd::dispatch! {
     /// [`plain_range`]'s loop: branch-free, so that the wide versions pack several particles at
     /// once.
-    fn plain_kernel(a: &PlainArrays, look: u32, out: &mut [ParticleInstance]) {
+    fn plain_kernel(a: &PlainArrays, out: &mut [ParticleInstance]) {
         let n = out.len();
-        let (p, v, s, c, l, lt) = (&a.p[..n], &a.v[..n], &a.s[..n], &a.c[..n], &a.l[..n], &a.lt[..n]);
+        let (p, v, s, c) = (&a.p[..n], &a.v[..n], &a.s[..n], &a.c[..n]);
+        let (l, lt) = (&a.l[..n], &a.lt[..n]);
         for k in 0..n {
             let (life, lifetime) = (l[k], lt[k]);
             let opacity = (life / lifetime).clamp(0.0, 1.0);
@@ -179,40 +198,48 @@ crate::math::simd::dispatch! {
             out[k] = ParticleInstance {
                 position: p[k].to_array(),
                 velocity: pack_velocity(v[k].to_array()),
-                size_angle: rough_half_bits(s[k].max(0.0)),
-                look: with_age(look, lifetime - life),
+                size_age: pack_size_age(s[k], lifetime - life),
                 color: ((color & 0x00ff_ffff) | (alpha << 24)).to_le_bytes(),
             };
         }
     }
 }
 
-/// [`pack_range`] for a system with curves over life, an image or a rotation.
-fn looked_range(pool: &ParticlePool, look: &Look, first: usize, out: &mut [ParticleInstance]) {
+/// [`pack_range`] for a system with curves over life.
+fn curved_range(pool: &ParticlePool, curves: Curves, first: usize, out: &mut [ParticleInstance]) {
     let positions = pool.positions();
     let velocities = pool.velocities();
     let sizes = pool.sizes();
     let lives = pool.lives();
     let lifetimes = pool.lifetimes();
     let colors = pool.colors();
-    let ids = pool.ids();
     for (k, slot) in out.iter_mut().enumerate() {
         let i = first + k;
         let (life, lifetime) = (lives[i], lifetimes[i]);
-        let age = lifetime - life;
         let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
-        let (color, size) = looks(look.curves, colors[i], sizes[i], t);
-        let angle = look.rotation.map_or(0.0, |r| r.at(ids[i], age));
-        let layer = look.image.map_or(look.mask, |(image, frame0)| {
-            frame0 + image.frames.start + image.frame_at(t)
-        });
+        let (color, size) = looks(curves, colors[i], sizes[i], t);
         *slot = ParticleInstance {
             position: positions[i].to_array(),
             velocity: pack_velocity(velocities[i].to_array()),
-            size_angle: pack_size_angle(size, angle),
-            look: with_age(pack_look(layer, look.additive), age),
+            size_age: pack_size_age(size, lifetime - life),
             color,
         };
+    }
+}
+
+/// The turns of particles `first..first + out.len()` of `pool`: each one's angle (its
+/// rotation's, else 0) and texture layer (its flipbook frame's, else the mask's).
+fn turn_range(pool: &ParticlePool, look: &Look, first: usize, out: &mut [u32]) {
+    let (lives, lifetimes, ids) = (pool.lives(), pool.lifetimes(), pool.ids());
+    for (k, slot) in out.iter_mut().enumerate() {
+        let i = first + k;
+        let (life, lifetime) = (lives[i], lifetimes[i]);
+        let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
+        let angle = look.rotation.map_or(0.0, |r| r.at(ids[i], lifetime - life));
+        let layer = look.image.map_or(look.mask, |(image, frame0)| {
+            frame0 + image.frames.start + image.frame_at(t)
+        });
+        *slot = pack_turn(layer, angle);
     }
 }
 
@@ -328,9 +355,9 @@ mod tests {
         }
         assert_eq!(f16(rough_half_bits(-1.0e9)), -65504.0);
         assert_eq!(rough_half_bits(-1.0e9) >> 16, 0, "nothing past 16 bits");
-        // A drawn size: never negative.
-        assert_eq!(pack_size_angle(-1.0, 0.0), 0);
-        assert_eq!(pack_size_angle(f32::NAN, 0.0), 0);
+        // A drawn size and an age: never negative.
+        assert_eq!(pack_size_age(-1.0, -1.0), 0);
+        assert_eq!(pack_size_age(f32::NAN, 0.0), 0);
     }
 
     #[test]
@@ -338,20 +365,21 @@ mod tests {
         let i = ParticleInstance {
             position: [1.0, 2.0],
             velocity: pack_velocity([-4.0, 0.5]),
-            look: with_age(pack_look(3, true), 0.25),
+            size_age: pack_size_age(0.5, 0.25),
             ..Default::default()
         };
+        assert_eq!(i.size(), 0.5);
         // Drawn back along the velocity by the lag, never further back than its birth.
         let near = |[x, y]: [f32; 2], [wx, wy]: [f32; 2]| (x - wx).abs() + (y - wy).abs() < 1e-3;
         assert!(near(i.drawn_position(0.1), [1.4, 1.95]));
         assert!(near(i.drawn_position(1.0), [2.0, 1.875]));
         assert_eq!(i.drawn_position(0.0), [1.0, 2.0]);
-        assert_eq!(i.look & 0xffff, pack_look(3, true));
     }
 
     #[test]
     fn angles_wrap_to_a_fraction_of_a_turn() {
-        let turn = |a: f32| pack_size_angle(0.0, a) >> 16;
+        let turn = |a: f32| pack_turn(7, a) >> 16;
+        assert_eq!(pack_turn(7, 1.0) & 0xffff, 7);
         assert_eq!(turn(0.0), 0);
         assert_eq!(turn(core::f32::consts::PI), 32768);
         assert_eq!(turn(-core::f32::consts::FRAC_PI_2), 49152);

@@ -11,34 +11,64 @@
 @group(1) @binding(0) var masks: texture_2d_array<f32>;
 @group(1) @binding(1) var masks_sampler: sampler;
 
-// The particles in pool order as the last tick left them, six words each: x, y (f32 bits);
-// velocity (two f16); size (f16) and angle (a fraction of a turn, 16 bits); texture layer
-// (bits 0-7), additive (bit 8) and age in seconds (f16, bits 16-31); sRGB colour (8 bits a
-// channel, alpha = opacity).
+// The particles in pool order as the last tick left them, five words each: x, y (f32 bits);
+// velocity (two f16); size and age in seconds (two f16); sRGB colour (8 bits a channel,
+// alpha = opacity).
 @group(2) @binding(0) var<storage, read> particles: array<u32>;
 // For each drawn slot (the instance index), the particle drawn there: spawn order per system.
 @group(2) @binding(1) var<storage, read> order: array<u32>;
-// x: how far behind the simulation the frame is drawn, seconds (the interpolation's lag).
-@group(2) @binding(2) var<uniform> frame: vec4<f32>;
+// x: how far behind the simulation the frame is drawn, seconds (f32 bits: the interpolation's
+// lag); y: the number of entries in `systems`.
+@group(2) @binding(2) var<uniform> frame: vec4<u32>;
+// Per drawn system, in pool order, two words: the index of its first particle, and its look:
+// mask layer (bits 0-7), additive (bit 8), whose particles have turns (bit 9).
+@group(2) @binding(3) var<storage, read> systems: array<u32>;
+// Per particle of a system with turns: texture layer (bits 0-7) and angle (a fraction of a
+// turn, bits 16-31).
+@group(2) @binding(4) var<storage, read> turns: array<u32>;
 
 struct Instance {
     position: vec2<f32>,
-    size_angle: u32,
+    size: f32,
+    // Bits 0-7: texture layer; bit 8: additive; bits 16-31: angle.
     look: u32,
     color: vec4<f32>,
 };
 
+// The look of the system particle `index` belongs to: that of the last entry in `systems`
+// starting at or before it.
+fn look_of(index: u32) -> u32 {
+    var lo = 0u;
+    var hi = frame.y;
+    while (hi - lo > 1u) {
+        let mid = (lo + hi) / 2u;
+        if (systems[2u * mid] <= index) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return systems[2u * lo + 1u];
+}
+
 fn instance_at(slot: u32) -> Instance {
-    let base = order[slot] * 6u;
+    let index = order[slot];
+    let base = index * 5u;
     var out: Instance;
     let at_tick = vec2<f32>(bitcast<f32>(particles[base]), bitcast<f32>(particles[base + 1u]));
     let velocity = unpack2x16float(particles[base + 2u]);
-    out.size_angle = particles[base + 3u];
-    out.look = particles[base + 4u];
-    out.color = unpack4x8unorm(particles[base + 5u]);
+    let size_age = unpack2x16float(particles[base + 3u]);
+    out.size = size_age.x;
+    out.color = unpack4x8unorm(particles[base + 4u]);
     // Drawn `lag` back along its velocity, or at its birth place if it is younger.
-    let age = unpack2x16float(out.look).y;
-    out.position = at_tick - velocity * max(min(frame.x, age), 0.0);
+    let lag = bitcast<f32>(frame.x);
+    out.position = at_tick - velocity * max(min(lag, size_age.y), 0.0);
+    let look = look_of(index);
+    out.look = look & 0x1ffu;
+    if ((look & 0x200u) != 0u) {
+        let turn = turns[index];
+        out.look = (look & 0x100u) | (turn & 0xffff00ffu);
+    }
     return out;
 }
 
@@ -76,8 +106,8 @@ fn vertex(
         var cy = array<f32, 3>(1.5, 0.0, 0.0);
         corner = vec2<f32>(cx[vertex_index], cy[vertex_index]);
     }
-    let size = unpack2x16float(instance.size_angle).x;
-    let angle = f32(instance.size_angle >> 16u) * (6.283185307 / 65536.0);
+    let size = instance.size;
+    let angle = f32(instance.look >> 16u) * (6.283185307 / 65536.0);
     let c = cos(angle);
     let s = sin(angle);
     let local = (corner - vec2<f32>(0.5)) * size;

@@ -26,8 +26,9 @@ pub struct ParticlePipeline {
     pub view_layout: BindGroupLayoutDescriptor,
     /// Group 1: the mask array and its sampler.
     pub masks_layout: BindGroupLayoutDescriptor,
-    /// Group 2: the particles (in pool order), the drawing order and the frame uniform (the
-    /// lag), read in the vertex stage.
+    /// Group 2: the particles (in pool order), the drawing order, the frame uniform (the lag
+    /// and the number of systems), the per-system table and the particles' turns, read in the
+    /// vertex stage.
     pub data_layout: BindGroupLayoutDescriptor,
     shader: Handle<Shader>,
 }
@@ -94,7 +95,9 @@ pub fn init_particle_pipeline(mut commands: Commands, shader: Res<ParticleShader
             (
                 storage_buffer_read_only::<u32>(false),
                 storage_buffer_read_only::<u32>(false),
-                uniform_buffer::<Vec4>(false),
+                uniform_buffer::<UVec4>(false),
+                storage_buffer_read_only::<u32>(false),
+                storage_buffer_read_only::<u32>(false),
             ),
         ),
     );

@@ -29,11 +29,17 @@ pub struct ParticleGpu {
     pub order: RawBufferVec<u32>,
     /// The order changed since it was last written.
     order_stale: bool,
+    /// The per-system table (two words a drawn system: first particle, look), written with
+    /// the instances.
+    pub systems: RawBufferVec<u32>,
+    /// The particles' turns (a storage buffer, in pool order, sized like the instances'),
+    /// written for the particles of systems that turn them.
+    pub turns: RawBufferVec<u32>,
     /// The frame's uniform (its lag, the only thing a frame between ticks uploads), made once.
     pub frame: Option<Buffer>,
-    /// Group 2: the three buffers, made again when either storage buffer is reallocated.
+    /// Group 2: the five buffers, made again when a storage buffer is reallocated.
     pub data: Option<BindGroup>,
-    data_buffers: Option<(BufferId, BufferId)>,
+    data_buffers: Option<[BufferId; 4]>,
     /// Instances written this frame.
     pub count: u32,
     /// This frame's draws (z, render layers, instance range), as extracted.
@@ -54,6 +60,8 @@ impl Default for ParticleGpu {
             instances: RawBufferVec::new(BufferUsages::STORAGE),
             order: RawBufferVec::new(BufferUsages::STORAGE),
             order_stale: true,
+            systems: RawBufferVec::new(BufferUsages::STORAGE),
+            turns: RawBufferVec::new(BufferUsages::STORAGE),
             frame: None,
             data: None,
             data_buffers: None,
@@ -67,7 +75,8 @@ impl Default for ParticleGpu {
     }
 }
 
-/// The frame uniform's size: the lag and padding to 16 bytes (`vec4<f32>`).
+/// The frame uniform's size: the lag (f32 bits), the number of drawn systems and padding to 16
+/// bytes (`vec4<u32>`).
 const FRAME_BYTES: u64 = 16;
 
 /// A view's bind group for group 0.
@@ -121,7 +130,11 @@ fn upload(
         core::mem::swap(gpu.instances.values_mut(), &mut extracted.instances);
     }
     let n = gpu.count as u64;
-    let mut bytes = n * core::mem::size_of::<ParticleInstance>() as u64 * extracted.packed as u64;
+    let mut bytes = 0;
+    if extracted.packed {
+        bytes += n * core::mem::size_of::<ParticleInstance>() as u64;
+        bytes += write_table(device, queue, extracted, gpu);
+    }
     if gpu.order_stale && extracted.order.len() == gpu.count as usize {
         core::mem::swap(gpu.order.values_mut(), &mut extracted.order);
         gpu.order.write_buffer(device, queue);
@@ -132,14 +145,41 @@ fn upload(
     (n, bytes)
 }
 
+/// Writes the per-system table and the turns: the bytes written.
+fn write_table(
+    device: &RenderDevice,
+    queue: &RenderQueue,
+    extracted: &mut ExtractedParticles,
+    gpu: &mut ParticleGpu,
+) -> u64 {
+    let values = gpu.systems.values_mut();
+    values.clear();
+    values.extend(extracted.systems.iter().flatten());
+    gpu.systems.write_buffer(device, queue);
+    let mut bytes = 8 * extracted.systems.len() as u64;
+    let Some(turns) = gpu.turns.buffer() else {
+        return bytes;
+    };
+    let mut from = 0;
+    for range in &extracted.turn_ranges {
+        let to = from + range.len();
+        let data: &[u8] = bytemuck::cast_slice(&extracted.turns[from..to]);
+        queue.write_buffer(turns, range.start as u64 * 4, data);
+        bytes += data.len() as u64;
+        from = to;
+    }
+    bytes
+}
+
 impl ParticleGpu {
-    /// Sizes both buffers for `capacity` instances (at least one), reallocating only when that
+    /// Sizes the buffers for `capacity` instances (at least one), reallocating only when that
     /// grows (a pool grew), so that they are made once for a game's pools.
     pub(super) fn reserve(&mut self, device: &RenderDevice, capacity: usize) {
         let want = capacity.max(1);
         if want > self.reserved {
             self.instances.reserve(want, device);
             self.order.reserve(want, device);
+            self.turns.reserve(want, device);
             self.reserved = want;
             self.reallocations += 1;
             self.order_stale = true;
@@ -155,17 +195,19 @@ pub(crate) struct BindGroupLayouts<'w> {
     pipeline: Res<'w, ParticlePipeline>,
 }
 
-/// Group 2 of the particle pipeline: the particle and order buffers and the frame uniform,
-/// made again when either storage buffer is reallocated.
+/// Group 2 of the particle pipeline: the particle, order, per-system and turn buffers and the
+/// frame uniform, made again when a storage buffer is reallocated.
 fn prepare_data_bind_group(layouts: &BindGroupLayouts, gpu: &mut ParticleGpu) {
-    let (Some(instances), Some(order), Some(frame)) = (
+    let (Some(instances), Some(order), Some(frame), Some(systems), Some(turns)) = (
         gpu.instances.buffer(),
         gpu.order.buffer(),
         gpu.frame.as_ref(),
+        gpu.systems.buffer(),
+        gpu.turns.buffer(),
     ) else {
         return;
     };
-    let ids = (instances.id(), order.id());
+    let ids = [instances.id(), order.id(), systems.id(), turns.id()];
     if gpu.data_buffers == Some(ids) {
         return;
     }
@@ -179,6 +221,8 @@ fn prepare_data_bind_group(layouts: &BindGroupLayouts, gpu: &mut ParticleGpu) {
             instances.as_entire_binding(),
             order.as_entire_binding(),
             frame.as_entire_binding(),
+            systems.as_entire_binding(),
+            turns.as_entire_binding(),
         )),
     );
     gpu.data = Some(group);

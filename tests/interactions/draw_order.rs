@@ -106,3 +106,34 @@ fn a_frame_without_a_tick_packs_nothing_and_draws_the_same() {
     assert!(out.packed, "a removed curve was still drawn");
     assert_eq!(out.instances[0].color[..3], [255, 255, 255]);
 }
+
+#[test]
+fn only_turned_systems_have_a_turn_a_particle() {
+    let mut app = app(5);
+    let plain = Preset::new("plain", 100).spawn_in(app.world_mut());
+    let turned = Preset::new("turned", 100).spawn_in(app.world_mut());
+    app.world_mut()
+        .entity_mut(turned)
+        .insert(ParticleRotation::tumbling(2.0));
+    for (e, n) in [(plain, 30), (turned, 20)] {
+        let mut pool = app.world_mut().get_mut::<ParticlePool>(e).unwrap();
+        for k in 0..n {
+            pool.spawn(still(Vec2::new(k as f32 * 0.02, 0.0), 0.02));
+        }
+    }
+    tick(&mut app, 1);
+    let (mut out, mut scratch) = (ExtractedParticles::default(), DrawOrderScratch::default());
+    extract_particles_from(app.world_mut(), &mut out, &mut scratch);
+    assert_eq!(out.instances.len(), 50);
+    // One table entry a system: its first particle, and whether it has turns (bit 9).
+    let entries: Vec<(u32, bool)> = out
+        .systems
+        .iter()
+        .map(|[f, l]| (*f, l & 0x200 != 0))
+        .collect();
+    assert_eq!(entries, [(0, false), (30, true)]);
+    // Turns for the turned system's 20 particles only, each at its own angle.
+    assert_eq!(out.turn_ranges, [30..50]);
+    let angles: BTreeSet<u32> = out.turns.iter().map(|t| t >> 16).collect();
+    assert!(angles.len() > 15, "{} distinct angles of 20", angles.len());
+}

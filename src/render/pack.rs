@@ -183,24 +183,43 @@ struct PlainArrays<'a> {
     lt: &'a [f32],
 }
 
+/// Particles [`plain_kernel`] packs a block at a time: each word of the block is computed in a
+/// loop of its own (which the compiler vectorises), then the words are interleaved.
+const BLOCK: usize = 64;
+
 crate::math::simd::dispatch! {
-    /// [`plain_range`]'s loop: branch-free, so that the wide versions pack several particles at
-    /// once.
+    /// [`plain_range`]'s loop, a [`BLOCK`] at a time: branch-free, so that the wide versions
+    /// pack several particles at once.
     fn plain_kernel(a: &PlainArrays, out: &mut [ParticleInstance]) {
-        let n = out.len();
-        let (p, v, s, c) = (&a.p[..n], &a.v[..n], &a.s[..n], &a.c[..n]);
-        let (l, lt) = (&a.l[..n], &a.lt[..n]);
-        for k in 0..n {
-            let (life, lifetime) = (l[k], lt[k]);
-            let opacity = (life / lifetime).clamp(0.0, 1.0);
-            let color = u32::from_le_bytes(c[k]);
-            let alpha = (opacity * (color >> 24) as f32 + 0.5) as u32;
-            out[k] = ParticleInstance {
-                position: p[k].to_array(),
-                velocity: pack_velocity(v[k].to_array()),
-                size_age: pack_size_age(s[k], lifetime - life),
-                color: ((color & 0x00ff_ffff) | (alpha << 24)).to_le_bytes(),
-            };
+        let mut velocity = [0u32; BLOCK];
+        let mut size_age = [0u32; BLOCK];
+        let mut color = [0u32; BLOCK];
+        for (b, out) in out.chunks_mut(BLOCK).enumerate() {
+            let (from, n) = (b * BLOCK, out.len());
+            let to = from + n;
+            let (v, s, c) = (&a.v[from..to], &a.s[from..to], &a.c[from..to]);
+            let (l, lt, p) = (&a.l[from..to], &a.lt[from..to], &a.p[from..to]);
+            for k in 0..n {
+                velocity[k] = pack_velocity(v[k].to_array());
+            }
+            for k in 0..n {
+                size_age[k] = pack_size_age(s[k], lt[k] - l[k]);
+            }
+            for k in 0..n {
+                let opacity = (l[k] / lt[k]).clamp(0.0, 1.0);
+                let own = u32::from_le_bytes(c[k]);
+                // In 0..=255.5, so the truncation needs no saturation.
+                let alpha = (opacity * (own >> 24) as f32 + 0.5) as i32 as u32;
+                color[k] = (own & 0x00ff_ffff) | (alpha << 24);
+            }
+            for k in 0..n {
+                out[k] = ParticleInstance {
+                    position: p[k].to_array(),
+                    velocity: velocity[k],
+                    size_age: size_age[k],
+                    color: color[k].to_le_bytes(),
+                };
+            }
         }
     }
 }

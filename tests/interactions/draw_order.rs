@@ -133,7 +133,8 @@ fn only_turned_systems_have_a_turn_a_particle() {
         .collect();
     assert_eq!(entries, [(0, false), (30, true)]);
     // Turns for the turned system's 20 particles only, each at its own angle.
-    assert_eq!(out.turn_ranges, [30..50]);
+    assert_eq!(out.turn_ranges.len(), 1);
+    assert_eq!(out.turn_ranges[0], 30..50);
     let angles: BTreeSet<u32> = out.turns.iter().map(|t| t >> 16).collect();
     assert!(angles.len() > 15, "{} distinct angles of 20", angles.len());
 }

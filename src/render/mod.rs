@@ -1,17 +1,18 @@
 //! The single-batch particle renderer (feature `render`): every particle of every system in one
 //! instanced draw call per view.
 //!
-//! One private file per job: `extract` packs the pools, each in its own order in one sequential
-//! pass (`pack`: 24 bytes a particle, the tick's state), straight into the upload's staging
-//! memory (`stage`), and only in a frame where something drawn changed (a frame between ticks
-//! uploads only its lag), with the drawing order beside it (`order`: each system in spawn
-//! order, kept between frames and made again only for a pool whose indices changed); `prepare`
-//! keeps both in persistent storage buffers (reallocated only when the total capacity grows;
-//! the order uploaded only when it changed), writes the frame uniform and makes the bind
-//! groups; `queue` adds one `Transparent2d` item per view; `draw` binds and issues
-//! `draw(0..3, range)` per draw group, the vertex shader reading the particle of each slot
-//! through the order and drawing it back along its velocity by the frame's lag; and `pipeline` holds the specialised pipeline. The masks ([`textures`]) are one texture array, so the batch
-//! stays single whatever textures the systems use.
+//! One private file per job: `extract` packs the pools, each in its own order in one
+//! sequential pass (`pack`: 20 bytes a particle, the tick's state, beside a small per-system
+//! table), straight into the upload's staging memory (`stage`), and only in a frame where
+//! something drawn changed (a frame between ticks uploads only its lag), with the drawing order
+//! beside it (`order`: each system in spawn order, kept between frames and made again only for
+//! a pool whose indices changed); `prepare` keeps both in persistent storage buffers
+//! (reallocated only when the total capacity grows; the order uploaded only when it changed),
+//! writes the frame uniform and makes the bind groups; `queue` adds one `Transparent2d` item
+//! per view; `draw` binds and issues `draw(0..3, range)` per draw group, the vertex shader
+//! reading the particle of each slot through the order and drawing it back along its velocity
+//! by the frame's lag; and `pipeline` holds the specialised pipeline. The masks ([`textures`])
+//! are one texture array, so the batch stays single whatever textures the systems use.
 //!
 //! Everything is set up in [`Plugin::finish`] and only when the app has a `RenderApp`, so an app
 //! without a renderer (headless, tests) runs the simulation unchanged.

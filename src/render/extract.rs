@@ -60,11 +60,11 @@ pub struct ExtractedParticles {
     /// is empty); otherwise they are in `instances`, for the preparation to upload.
     pub staged: bool,
     /// The per-system table, one entry a drawn system in data order: the index of its first
-    /// particle and its look ([`pack_system_look`](super::pack::pack_system_look)). Made every
-    /// frame (a few bytes); uploaded with the instances.
+    /// particle and its look (bits 0–7 its mask's texture layer, bit 8 additive, bit 9 whether
+    /// its particles have turns). Made every frame (a few bytes); uploaded with the instances.
     pub systems: Vec<[u32; 2]>,
-    /// The turns (angle and texture layer, [`pack_turn`](super::pack::pack_turn)) of the
-    /// particles of systems that turn them or play a flipbook, those systems one after
+    /// The turns (bits 0–7 the texture layer, bits 16–31 the angle as a fraction of a turn)
+    /// of the particles of systems that turn them or play a flipbook, those systems one after
     /// another; `turn_ranges` says which particles (data indices) they are.
     pub turns: Vec<u32>,
     /// The data indices whose turns `turns` holds, in its order.

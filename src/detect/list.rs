@@ -151,8 +151,9 @@ impl Writer<'_> {
     }
 
     /// The next [`LANES`] slots past the end, for a kernel that stores a block's kept pairs at
-    /// their start and then calls [`kept`](Self::kept).
+    /// their start and then calls [`kept`](Self::kept) (the x86 kernels; elsewhere unused).
     #[inline(always)]
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     pub(crate) fn room(&mut self) -> &mut [u64; LANES] {
         self.reserve();
         let len = self.len;
@@ -161,6 +162,7 @@ impl Writer<'_> {
 
     /// Counts `n` pairs written into [`room`](Self::room).
     #[inline(always)]
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     pub(crate) fn kept(&mut self, n: usize) {
         self.len += n;
     }

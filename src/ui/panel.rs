@@ -222,3 +222,36 @@ fn frame_plot(ui: &mut egui::Ui, f: &PanelFigures) {
         egui::Color32::GRAY,
     );
 }
+
+#[cfg(test)]
+mod tests {
+    use core::time::Duration;
+
+    use super::*;
+
+    /// The shapes one egui pass of the panel's window paints over `world`.
+    fn painted(world: &mut World) -> usize {
+        let mut contexts = world.query_filtered::<&mut EguiContext, With<PrimaryEguiContext>>();
+        let ctx = contexts.single_mut(world).unwrap().get_mut().clone();
+        ctx.begin_pass(egui::RawInput::default());
+        draw_panel(world);
+        let mut output = ctx.end_pass();
+        // The font atlas's upload, which a renderer would take.
+        output.textures_delta.clear();
+        output.shapes.len()
+    }
+
+    #[test]
+    fn a_hidden_panel_paints_nothing() {
+        let step = Duration::from_secs_f64(crate::DEFAULT_TIMESTEP);
+        let mut app = crate::headless_app(IpsConfig::default(), step);
+        let world = app.world_mut();
+        world.spawn(PrimaryEguiContext);
+        world.init_resource::<PanelState>();
+        assert!(painted(world) > 0, "the panel shown paints its window");
+        world.resource_mut::<PanelState>().shown = false;
+        assert_eq!(painted(world), 0, "the panel hidden painted");
+        world.resource_mut::<PanelState>().shown = true;
+        assert!(painted(world) > 0, "shown again");
+    }
+}

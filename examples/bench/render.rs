@@ -152,17 +152,36 @@ fn app(n: usize) -> App {
     app
 }
 
+/// One frame, then a wait for the GPU to finish it. Without a GPU the device is a software one
+/// (llvmpipe) whose copy of the upload into the particle buffer runs on the same cores, where
+/// it would overlap the next frame's tick and extraction; with a real GPU it is the GPU's own
+/// transfer. Waiting keeps the rows the CPU cost of the crate's code.
+fn frame(app: &mut App) {
+    app.update();
+    let device = app
+        .sub_app(bevy::render::RenderApp)
+        .world()
+        .resource::<bevy::render::renderer::RenderDevice>();
+    let wait = bevy::render::render_resource::PollType::Wait {
+        submission_index: None,
+        timeout: None,
+    };
+    if let Err(e) = device.poll(wait) {
+        eprintln!("bench --render: waiting for the GPU failed: {e}");
+    }
+}
+
 /// The medians over `frames` frames of 2 × `n`.
 fn measure(n: usize, frames: usize) -> RenderRow {
     let mut app = app(n);
     for _ in 0..WARM_FRAMES {
-        app.update();
+        frame(&mut app);
     }
     let stats = app.world().resource::<ParticleRenderStats>().clone();
     let (mut tick, mut extract, mut prepare, mut bytes) = (vec![], vec![], vec![], vec![]);
     let mut particles = 0;
     for _ in 0..frames {
-        app.update();
+        frame(&mut app);
         tick.push(
             app.world()
                 .resource::<IpsStats>()

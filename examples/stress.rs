@@ -8,7 +8,8 @@
 //!
 //! `--blend alpha|additive|multiply` draws both systems with that blend mode; `--image PATH`
 //! (an asset path) draws white particles with a game image, `--sheet CxR` plays its frames over
-//! life, and `--spin RATE` turns them.
+//! life, and `--spin RATE` turns them. `--curve` draws the red system blue through a colour
+//! curve over life (evaluated by the vertex shader) and leaves the yellow one its own colour.
 //!
 //! The JSON line also has the mean `tick_ms` and the last frame's `upload_bytes` and
 //! `bytes_per_particle`; `--per-frame` prints each frame's tick, extract, prepare and upload on
@@ -19,7 +20,7 @@
 //! rasteriser the panel alone costs about a fifth of an empty frame): `--panel` or H shows it.
 //!
 //! Keys: M next detection method, Space pause, R reset, H show or hide the panel. Options: `--n N`, `--size S`, `--per-frame`, `--panel`, `--layers`,
-//! `--blend MODE`, `--image PATH`, `--sheet CxR`, `--spin RATE`, `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
+//! `--blend MODE`, `--image PATH`, `--sheet CxR`, `--spin RATE`, `--curve`, `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
 
 mod cli;
 mod common;
@@ -37,6 +38,8 @@ struct Options {
     /// A game image (asset path) and its sheet's columns and rows.
     image: Option<(String, UVec2)>,
     spin: f32,
+    /// The first system drawn blue by a colour curve.
+    curve: bool,
     /// The particles' size times this (0: particles that cover no pixel).
     size: f32,
     /// A JSON line on stderr every frame.
@@ -45,13 +48,14 @@ struct Options {
     panel: bool,
 }
 
-const USAGE: &str = "Usage: stress [OPTIONS]\n\nTwo soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --size S           the particles' size times S (0: no pixels, the CPU and vertex cost alone)\n  --per-frame        a JSON line on stderr every frame: tick, extract, prepare, bytes uploaded\n  --panel            start with the tuning panel shown (H shows or hides it)\n  --layers           red behind a grey sprite, yellow in front of it\n  --blend MODE       alpha (default), additive or multiply\n  --image PATH       draw white particles with this image asset (e.g. textures/ember_sheet.png)\n  --sheet CxR        the image is a sheet of C columns and R rows played over life (default 1x1)\n  --spin RATE        random angles, turning at up to RATE radians a second";
+const USAGE: &str = "Usage: stress [OPTIONS]\n\nTwo soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --size S           the particles' size times S (0: no pixels, the CPU and vertex cost alone)\n  --per-frame        a JSON line on stderr every frame: tick, extract, prepare, bytes uploaded\n  --panel            start with the tuning panel shown (H shows or hides it)\n  --layers           red behind a grey sprite, yellow in front of it\n  --blend MODE       alpha (default), additive or multiply\n  --image PATH       draw white particles with this image asset (e.g. textures/ember_sheet.png)\n  --sheet CxR        the image is a sheet of C columns and R rows played over life (default 1x1)\n  --spin RATE        random angles, turning at up to RATE radians a second\n  --curve            the red system drawn blue by a colour curve over life, the yellow its own";
 
 impl Options {
     /// Takes `flag` if it is one of this example's.
     fn take(&mut self, cli: &mut cli::Cli, flag: &str) -> bool {
         match flag {
             "layers" => self.layers = true,
+            "curve" => self.curve = true,
             "blend" => {
                 let v: String = cli.value("blend");
                 match ParticleBlend::ALL.into_iter().find(|b| b.name() == v) {
@@ -169,6 +173,7 @@ fn main() {
         blend: ParticleBlend::Alpha,
         image: None,
         spin: 0.0,
+        curve: false,
         size: 1.0,
         per_frame: false,
         panel: false,
@@ -199,6 +204,12 @@ fn main() {
         if o.image.is_some() {
             p.template.color = ColorDist::Fixed(Color::WHITE);
         }
+    }
+    if o.curve
+        && let Some(first) = scene.systems.first_mut()
+    {
+        let blue = Color::srgb(0.0, 0.3, 1.0);
+        first.color_over_life = Some(ColorOverLife::new([(0.0, blue), (1.0, blue)]).unwrap());
     }
     if o.layers {
         for (p, z) in scene.systems.iter_mut().zip([-1.0, 1.0]) {

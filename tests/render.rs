@@ -73,6 +73,10 @@ fn main() {
             "a_game_image_colours_the_particles",
             a_game_image_colours_the_particles(),
         );
+        check(
+            "a_colour_curve_colours_its_system_only",
+            a_colour_curve_colours_its_system_only(),
+        );
     }
     println!("\n{passed} passed, {failed} failed");
     if failed > 0 {
@@ -303,6 +307,8 @@ fn a_game_image_colours_the_particles() -> Result<(), String> {
             "textures/ember_sheet.png",
             "--sheet",
             "4x1",
+            "--spin",
+            "2",
             "--frames",
             "60",
             "--screenshot",
@@ -328,6 +334,42 @@ fn a_game_image_colours_the_particles() -> Result<(), String> {
     if pale < 100 || unimaged > 0 {
         return Err(format!(
             "{pale} pixels in the sheet's first colour (want >= 100), {unimaged} in the systems' own (want 0)"
+        ));
+    }
+    Ok(())
+}
+
+/// `stress --curve`: the red system has a colour curve to blue, the yellow one has none, and
+/// both are one draw. The vertex shader evaluates the curve from the red system's record, so
+/// blue is drawn, red is not, and yellow still is (each particle reads its own system's entry).
+fn a_colour_curve_colours_its_system_only() -> Result<(), String> {
+    let path = std::env::temp_dir().join(format!("ips_curve_{}.png", std::process::id()));
+    let line = run_example(
+        "stress",
+        &[
+            "--n",
+            "20000",
+            "--curve",
+            "--frames",
+            "60",
+            "--screenshot",
+            path.to_str().unwrap(),
+        ],
+    )?;
+    if field(&line, "draws") != Some(1.0) {
+        return Err(format!("expected one draw: {line}"));
+    }
+    let shot = Shot::load(&path)?;
+    let _ = std::fs::remove_file(&path);
+    let (w, h) = shot.size();
+    let blue = |c: [u8; 3]| c[2] > 180 && c[0] < 60 && (40..140).contains(&c[1]);
+    let red = |c: [u8; 3]| c[0] > 180 && c[1] < 70 && c[2] < 70;
+    let yellow = |c: [u8; 3]| c[0] > 180 && c[1] > 180 && c[2] < 90;
+    let [blue, red, yellow] =
+        [&blue as &dyn Fn([u8; 3]) -> bool, &red, &yellow].map(|f| shot.count(0, w, 0, h, f));
+    if blue < 100 || red > 0 || yellow < 100 {
+        return Err(format!(
+            "{blue} blue pixels (want >= 100), {red} red (want 0), {yellow} yellow (want >= 100)"
         ));
     }
     Ok(())

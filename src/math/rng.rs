@@ -58,6 +58,12 @@ impl CounterRng {
         }
     }
 
+    /// The multiplier and the mask of the index (`draw(i)` hashes `i * mul ^ xor`), for a
+    /// shader that makes the same draws.
+    pub(crate) const fn parts(&self) -> (u32, u32) {
+        (self.mul, self.xor)
+    }
+
     /// A uniform integer in `0..2^24` for particle `i`.
     #[inline(always)]
     pub fn draw(&self, i: u32) -> u32 {

@@ -10,9 +10,10 @@ use bevy::ecs::system::SystemParam;
 
 use super::ParticleRenderSettings;
 use super::images::{ImageLayers, ParticleImage};
+use super::looks::write_record;
 pub use super::order::DrawOrderScratch;
 pub use super::pack::ParticleInstance;
-use super::pack::{Curves, Look, fill_pool, fill_turns};
+use super::pack::{Curves, Look, fill_lives, fill_pool};
 use super::prepare::ParticleGpu;
 use super::stage::{Job, pack_jobs};
 use crate::math::Execution;
@@ -60,15 +61,20 @@ pub struct ExtractedParticles {
     /// is empty); otherwise they are in `instances`, for the preparation to upload.
     pub staged: bool,
     /// The per-system table, one entry a drawn system in data order: the index of its first
-    /// particle and its look (bits 0–7 its mask's texture layer, bit 8 additive, bit 9 whether
-    /// its particles have turns). Made every frame (a few bytes); uploaded with the instances.
-    pub systems: Vec<[u32; 2]>,
-    /// The turns (bits 0–7 the texture layer, bits 16–31 the angle as a fraction of a turn)
-    /// of the particles of systems that turn them or play a flipbook, those systems one after
-    /// another; `turn_ranges` says which particles (data indices) they are.
-    pub turns: Vec<u32>,
-    /// The data indices whose turns `turns` holds, in its order.
-    pub turn_ranges: Vec<core::ops::Range<u32>>,
+    /// particle, its look bits (bits 0–7 its mask's texture layer, then flags: bit 8
+    /// additive, bit 9 life words, bits 10–14 what its record holds: rotation, flipbook, colour,
+    /// opacity and size curves), the offset of
+    /// its record in `records`, and a padding word. Made every frame (a few bytes); uploaded
+    /// with the instances.
+    pub systems: Vec<[u32; 4]>,
+    /// The systems' records (rotation draws, flipbook, curve stops), one after another.
+    pub records: Vec<u32>,
+    /// The life words (bits 0–15 the age fraction, bits 16–31 the rotation key) of the
+    /// particles of systems that have them (a rotation, an image or a curve), those systems one
+    /// after another; `life_ranges` says which particles (data indices) they are.
+    pub lives: Vec<u32>,
+    /// The data indices whose life words `lives` holds, in its order.
+    pub life_ranges: Vec<core::ops::Range<u32>>,
     /// Whether the instances were packed this frame. False when nothing drawn changed since
     /// the last frame (no tick ran, nothing was edited): what was uploaded then still holds.
     pub packed: bool,
@@ -243,6 +249,7 @@ fn plan<'a>(
     } = main;
     out.groups.clear();
     out.systems.clear();
+    out.records.clear();
     (out.capacity, out.live) = (0, 0);
     let base = settings.as_ref().map_or(0.0, |s| s.z);
     out.lag = match (settings.as_ref(), fixed.as_ref()) {
@@ -273,7 +280,9 @@ fn plan<'a>(
         out.live += pool.len();
         draw.add_system(s.entity, pool, start as u32, &key_of(&s));
         let look = look_of(&s, images);
-        out.systems.push([start as u32, look.system_bits()]);
+        let record = out.records.len() as u32;
+        let bits = write_record(&look, &mut out.records);
+        out.systems.push([start as u32, bits, record, 0]);
         jobs.push(Job { pool, look });
         out.capacity += pool.capacity().max(pool.len());
         let blend = s.blend.as_deref().copied().unwrap_or_default();
@@ -307,14 +316,14 @@ fn key_of(s: &SystemLookItem) -> [u32; 10] {
     ]
 }
 
-/// The jobs' instances into `staging` when given, else into `out.instances`; their turns into
-/// `out.turns`.
+/// The jobs' instances into `staging` when given, else into `out.instances`; their life words
+/// into `out.lives`.
 fn write_instances(
     jobs: &[Job],
     out: &mut ExtractedParticles,
     staging: Option<WriteOnly<'_, [u8]>>,
 ) {
-    write_turns(jobs, out);
+    write_lives(jobs, out);
     let Some(bytes) = staging else {
         // Sized once: a frame with as many particles as the last writes over the last's
         // instances (nothing cleared, nothing filled twice).
@@ -331,18 +340,18 @@ fn write_instances(
     pack_jobs(jobs, bytes);
 }
 
-/// The turns of the particles of the jobs that turn them ([`Look::turned`]).
-fn write_turns(jobs: &[Job], out: &mut ExtractedParticles) {
-    out.turns.clear();
-    out.turn_ranges.clear();
+/// The life words of the particles of the jobs that have them ([`Look::lived`]).
+fn write_lives(jobs: &[Job], out: &mut ExtractedParticles) {
+    out.lives.clear();
+    out.life_ranges.clear();
     let mut start = 0u32;
     for job in jobs {
         let n = job.pool.len() as u32;
-        if job.look.turned() && n > 0 {
-            let from = out.turns.len();
-            out.turns.resize(from + n as usize, 0);
-            fill_turns(&mut out.turns[from..], job.pool, &job.look);
-            out.turn_ranges.push(start..start + n);
+        if job.look.lived() && n > 0 {
+            let from = out.lives.len();
+            out.lives.resize(from + n as usize, 0);
+            fill_lives(&mut out.lives[from..], job.pool);
+            out.life_ranges.push(start..start + n);
         }
         start += n;
     }

@@ -17,9 +17,9 @@
 //! Everything is set up in [`Plugin::finish`] and only when the app has a `RenderApp`, so an app
 //! without a renderer (headless, tests) runs the simulation unchanged.
 
-mod color;
 mod draw;
 mod extract;
+mod looks;
 mod order;
 mod overlay;
 mod pack;
@@ -27,6 +27,7 @@ mod stage;
 pub use extract::{
     DrawGroup, DrawOrderScratch, ExtractedParticles, ParticleInstance, extract_particles_from,
 };
+pub use looks::DrawnParticle;
 pub use overlay::FieldOverlay;
 pub mod images;
 mod pipeline;

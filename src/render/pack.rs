@@ -1,16 +1,17 @@
 //! Packing: each particle into the 20 bytes the GPU reads, one sequential pass over a pool's
-//! arrays (in parallel chunks), with a plain path for systems drawn without curves over life
-//! (a copy with the age's opacity). Each instance holds the tick's state (place, velocity,
-//! age): the vertex shader draws it back along its velocity by the frame's interpolation lag,
-//! so a frame without a tick packs nothing. What is the same for a whole system (its mask,
-//! blend) is one entry of a small per-system table; a system that turns its particles or plays
-//! a flipbook also has a 4-byte [turn](pack_turn) a particle (angle and texture layer).
+//! arrays (in parallel chunks), branch-free and vectorised: a copy with the age's opacity.
+//! Each instance holds the tick's state (place, velocity, age): the vertex shader draws it back
+//! along its velocity by the frame's interpolation lag, so a frame without a tick packs
+//! nothing. What is the same for a whole system is its entry and record in a small per-system
+//! table ([`looks`](super::looks)); a system that turns its particles, plays a flipbook or has
+//! curves over life also has a 4-byte [life word](pack_life) a particle, from which the shader
+//! evaluates them.
 
 use bevy::math::Vec2;
 use bytemuck::{Pod, Zeroable};
 
-use super::color;
 use super::images::ParticleImage;
+pub use super::looks::pack_life;
 use crate::math::par::for_chunks_mut;
 use crate::sim::{ColorOverLife, OpacityOverLife, ParticlePool, ParticleRotation, SizeOverLife};
 
@@ -24,7 +25,8 @@ pub struct ParticleInstance {
     pub velocity: u32,
     /// Bits 0–15: drawn size as f16; bits 16–31: age in seconds as f16.
     pub size_age: u32,
-    /// sRGB colour (8 bits a channel), alpha = opacity.
+    /// sRGB colour (8 bits a channel), alpha = opacity; for a system with life words, the
+    /// particle's own alpha (the shader applies the opacity over life).
     pub color: [u8; 4],
 }
 
@@ -47,15 +49,6 @@ impl ParticleInstance {
     pub fn size(&self) -> f32 {
         half::f16::from_bits(self.size_age as u16).to_f32()
     }
-}
-
-/// A particle's turn (for a system with a rotation or an image): bits 0–7 its texture-array
-/// layer, bits 16–31 its angle in radians as a fraction of a turn (u16).
-pub fn pack_turn(layer: u32, angle: f32) -> u32 {
-    let turn = angle * (1.0 / core::f32::consts::TAU);
-    // The angle's fraction of a turn, wrapped by the integer's low bits (no float remainder).
-    let turn = ((turn * 65536.0) as i64 & 0xffff) as u32;
-    layer.min(255) | (turn << 16)
 }
 
 /// A value as f16 bits for what is drawn (a size, a velocity, an age): the magnitude truncated
@@ -85,25 +78,12 @@ pub fn pack_size_age(size: f32, age: f32) -> u32 {
     rough_half_bits(size.max(0.0)) | (rough_half_bits(age.max(0.0)) << 16)
 }
 
-/// A system's entry in the per-system table: bits 0–7 its mask's texture layer, bit 8 additive
-/// (the premultiplied colour's alpha is written as 0), bit 9 whether its particles have turns.
-pub fn pack_system_look(layer: u32, additive: bool, turned: bool) -> u32 {
-    layer.min(255) | ((additive as u32) << 8) | ((turned as u32) << 9)
-}
-
 /// A system's curves over life, each optional.
 #[derive(Clone, Copy, Default)]
 pub(crate) struct Curves<'a> {
     pub color: Option<&'a ColorOverLife>,
     pub opacity: Option<&'a OpacityOverLife>,
     pub size: Option<&'a SizeOverLife>,
-}
-
-impl Curves<'_> {
-    /// No curve: the particle's own colour at the age's opacity and its own size.
-    fn is_none(&self) -> bool {
-        self.color.is_none() && self.opacity.is_none() && self.size.is_none()
-    }
 }
 
 /// How one system's particles are drawn.
@@ -119,14 +99,14 @@ pub(crate) struct Look<'a> {
 }
 
 impl Look<'_> {
-    /// Whether each particle has a turn of its own (an angle, a flipbook frame).
-    pub fn turned(&self) -> bool {
-        self.image.is_some() || self.rotation.is_some()
-    }
-
-    /// The system's entry in the per-system table ([`pack_system_look`]).
-    pub fn system_bits(&self) -> u32 {
-        pack_system_look(self.mask, self.additive, self.turned())
+    /// Whether each particle has a life word (for an angle, a flipbook frame or a curve).
+    pub fn lived(&self) -> bool {
+        let c = &self.curves;
+        self.image.is_some()
+            || self.rotation.is_some()
+            || c.color.is_some()
+            || c.opacity.is_some()
+            || c.size.is_some()
     }
 }
 
@@ -137,30 +117,22 @@ pub(crate) fn fill_pool(out: &mut [ParticleInstance], pool: &ParticlePool, look:
     for_chunks_mut(out, |first, chunk| pack_range(pool, look, first, chunk));
 }
 
-/// Writes the turns of `pool`'s particles into `out` (one per live particle), for a system that
-/// [`Look::turned`].
-pub(crate) fn fill_turns(out: &mut [u32], pool: &ParticlePool, look: &Look) {
+/// Writes the life words of `pool`'s particles into `out` (one per live particle), for a system
+/// that [`Look::lived`].
+pub(crate) fn fill_lives(out: &mut [u32], pool: &ParticlePool) {
     debug_assert_eq!(out.len(), pool.len());
-    for_chunks_mut(out, |first, chunk| turn_range(pool, look, first, chunk));
+    for_chunks_mut(out, |first, chunk| life_range(pool, first, chunk));
 }
 
-/// The instances of particles `first..first + out.len()` of `pool` into `out`.
+/// The instances of particles `first..first + out.len()` of `pool` into `out`: each the
+/// particle's place, velocity, size and age, and its colour, at the opacity of its age unless
+/// the system has life words (then the shader applies the opacity).
 pub(super) fn pack_range(
     pool: &ParticlePool,
     look: &Look,
     first: usize,
     out: &mut [ParticleInstance],
 ) {
-    if look.curves.is_none() {
-        plain_range(pool, first, out);
-    } else {
-        curved_range(pool, look.curves, first, out);
-    }
-}
-
-/// [`pack_range`] for a system drawn in its own colour and size: each instance is the
-/// particle's place, velocity, size and age, and its colour at the opacity of its age.
-fn plain_range(pool: &ParticlePool, first: usize, out: &mut [ParticleInstance]) {
     let end = first + out.len();
     let arrays = PlainArrays {
         p: &pool.positions()[first..end],
@@ -170,7 +142,11 @@ fn plain_range(pool: &ParticlePool, first: usize, out: &mut [ParticleInstance]) 
         l: &pool.lives()[first..end],
         lt: &pool.lifetimes()[first..end],
     };
-    plain_kernel(&arrays, out);
+    if look.lived() {
+        plain_kernel::<false>(&arrays, out);
+    } else {
+        plain_kernel::<true>(&arrays, out);
+    }
 }
 
 /// The pool's arrays [`plain_kernel`] reads, each as long as its output.
@@ -188,9 +164,9 @@ struct PlainArrays<'a> {
 const BLOCK: usize = 64;
 
 crate::math::simd::dispatch! {
-    /// [`plain_range`]'s loop, a [`BLOCK`] at a time: branch-free, so that the wide versions
-    /// pack several particles at once.
-    fn plain_kernel(a: &PlainArrays, out: &mut [ParticleInstance]) {
+    /// [`pack_range`]'s loop, a [`BLOCK`] at a time: branch-free, so that the wide versions
+    /// pack several particles at once. `FADE`: alpha times the opacity of the age.
+    fn plain_kernel<const FADE: bool>(a: &PlainArrays, out: &mut [ParticleInstance]) {
         let mut velocity = [0u32; BLOCK];
         let mut size_age = [0u32; BLOCK];
         let mut color = [0u32; BLOCK];
@@ -206,7 +182,7 @@ crate::math::simd::dispatch! {
                 size_age[k] = pack_size_age(s[k], lt[k] - l[k]);
             }
             for k in 0..n {
-                let opacity = (l[k] / lt[k]).clamp(0.0, 1.0);
+                let opacity = if FADE { (l[k] / lt[k]).clamp(0.0, 1.0) } else { 1.0 };
                 let own = u32::from_le_bytes(c[k]);
                 // In 0..=255.5, so the truncation needs no saturation.
                 let alpha = (opacity * (own >> 24) as f32 + 0.5) as i32 as u32;
@@ -224,55 +200,16 @@ crate::math::simd::dispatch! {
     }
 }
 
-/// [`pack_range`] for a system with curves over life.
-fn curved_range(pool: &ParticlePool, curves: Curves, first: usize, out: &mut [ParticleInstance]) {
-    let positions = pool.positions();
-    let velocities = pool.velocities();
-    let sizes = pool.sizes();
-    let lives = pool.lives();
-    let lifetimes = pool.lifetimes();
-    let colors = pool.colors();
-    for (k, slot) in out.iter_mut().enumerate() {
-        let i = first + k;
-        let (life, lifetime) = (lives[i], lifetimes[i]);
-        let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
-        let (color, size) = looks(curves, colors[i], sizes[i], t);
-        *slot = ParticleInstance {
-            position: positions[i].to_array(),
-            velocity: pack_velocity(velocities[i].to_array()),
-            size_age: pack_size_age(size, lifetime - life),
-            color,
-        };
+crate::math::simd::dispatch! {
+    /// The life words of particles `first..first + out.len()` of `pool` ([`pack_life`]).
+    fn life_range(pool: &ParticlePool, first: usize, out: &mut [u32]) {
+        let end = first + out.len();
+        let (l, lt) = (&pool.lives()[first..end], &pool.lifetimes()[first..end]);
+        let ids = &pool.ids()[first..end];
+        for k in 0..out.len() {
+            out[k] = pack_life(1.0 - l[k] / lt[k], ids[k]);
+        }
     }
-}
-
-/// The turns of particles `first..first + out.len()` of `pool`: each one's angle (its
-/// rotation's, else 0) and texture layer (its flipbook frame's, else the mask's).
-fn turn_range(pool: &ParticlePool, look: &Look, first: usize, out: &mut [u32]) {
-    let (lives, lifetimes, ids) = (pool.lives(), pool.lifetimes(), pool.ids());
-    for (k, slot) in out.iter_mut().enumerate() {
-        let i = first + k;
-        let (life, lifetime) = (lives[i], lifetimes[i]);
-        let t = 1.0 - (life / lifetime).clamp(0.0, 1.0);
-        let angle = look.rotation.map_or(0.0, |r| r.at(ids[i], lifetime - life));
-        let layer = look.image.map_or(look.mask, |(image, frame0)| {
-            frame0 + image.frames.start + image.frame_at(t)
-        });
-        *slot = pack_turn(layer, angle);
-    }
-}
-
-/// A particle's drawn colour (8-bit sRGB, alpha = opacity) and size from its own colour and size
-/// at age fraction `t`: without curves, its own colour at opacity `1 − t = life / lifetime` (the
-/// thesis's) and its own size.
-fn looks(curves: Curves, own: [u8; 4], size: f32, t: f32) -> ([u8; 4], f32) {
-    let mut c = match curves.color {
-        None => own,
-        Some(curve) => color::to_srgb8(curve.at(color::to_linear(own), t)),
-    };
-    let opacity = curves.opacity.map_or(1.0 - t, |o| o.at(t)).clamp(0.0, 1.0);
-    c[3] = (opacity * c[3] as f32 + 0.5) as u8;
-    (c, size * curves.size.map_or(1.0, |s| s.at(t)))
 }
 
 #[cfg(test)]
@@ -396,12 +333,18 @@ mod tests {
     }
 
     #[test]
-    fn angles_wrap_to_a_fraction_of_a_turn() {
-        let turn = |a: f32| pack_turn(7, a) >> 16;
-        assert_eq!(pack_turn(7, 1.0) & 0xffff, 7);
-        assert_eq!(turn(0.0), 0);
-        assert_eq!(turn(core::f32::consts::PI), 32768);
-        assert_eq!(turn(-core::f32::consts::FRAC_PI_2), 49152);
-        assert_eq!(turn(5.0 * core::f32::consts::TAU + 1e-3), turn(1e-3));
+    fn life_words_hold_the_age_fraction_and_the_key() {
+        assert_eq!(pack_life(0.0, 7), 7 << 16);
+        assert_eq!(pack_life(1.0, 0x1_0003) & 0xffff, 0xffff);
+        assert_eq!(
+            pack_life(0.5, 0x1_0003) >> 16,
+            3,
+            "the serial's low 16 bits"
+        );
+        assert_eq!(pack_life(0.5, 0) & 0xffff, 32768);
+        for bad in [-1.0, f32::NAN] {
+            assert_eq!(pack_life(bad, 0), 0, "{bad}");
+        }
+        assert_eq!(pack_life(2.0, 0), 0xffff);
     }
 }

@@ -13,42 +13,171 @@
 
 // The particles in pool order as the last tick left them, five words each: x, y (f32 bits);
 // velocity (two f16); size and age in seconds (two f16); sRGB colour (8 bits a channel,
-// alpha = opacity).
+// alpha = opacity, or the own alpha for a system with life words).
 @group(2) @binding(0) var<storage, read> particles: array<u32>;
 // For each drawn slot (the instance index), the particle drawn there: spawn order per system.
 @group(2) @binding(1) var<storage, read> order: array<u32>;
 // x: how far behind the simulation the frame is drawn, seconds (f32 bits: the interpolation's
 // lag); y: the number of entries in `systems`.
 @group(2) @binding(2) var<uniform> frame: vec4<u32>;
-// Per drawn system, in pool order, two words: the index of its first particle, and its look:
-// mask layer (bits 0-7), additive (bit 8), whose particles have turns (bit 9).
+// Per drawn system, in pool order, four words: the index of its first particle; its look
+// (mask layer in bits 0-7, then the flags below); the offset of its record from the first
+// record word (which follows the last entry); padding. Then the records: in flag order, the
+// rotation's draws (angle min and span, spin min and span, then the two draws' multiplier and
+// mask), the flipbook (first layer, frames, cycles) and each curve (its stop count n, its n
+// times, then its n stops' values: five for colour, tint rgba and base, one for the others).
 @group(2) @binding(3) var<storage, read> systems: array<u32>;
-// Per particle of a system with turns: texture layer (bits 0-7) and angle (a fraction of a
-// turn, bits 16-31).
-@group(2) @binding(4) var<storage, read> turns: array<u32>;
+// Per particle of a system with life words: its age fraction (unorm, bits 0-15) and its
+// rotation key (bits 16-31).
+@group(2) @binding(4) var<storage, read> lives: array<u32>;
+
+const ADDITIVE: u32 = 0x100u;
+const LIVED: u32 = 0x200u;
+const ROTATION: u32 = 0x400u;
+const FLIPBOOK: u32 = 0x800u;
+const COLOR: u32 = 0x1000u;
+const OPACITY: u32 = 0x2000u;
+const SIZE: u32 = 0x4000u;
 
 struct Instance {
     position: vec2<f32>,
     size: f32,
-    // Bits 0-7: texture layer; bit 8: additive; bits 16-31: angle.
-    look: u32,
+    // Linear colour, alpha the opacity.
     color: vec4<f32>,
+    layer: u32,
+    additive: bool,
+    angle: f32,
 };
 
-// The look of the system particle `index` belongs to: that of the last entry in `systems`
-// starting at or before it.
-fn look_of(index: u32) -> u32 {
+// The table entry of the system particle `index` belongs to: the last one starting at or
+// before it.
+fn entry_of(index: u32) -> u32 {
     var lo = 0u;
     var hi = frame.y;
     while (hi - lo > 1u) {
         let mid = (lo + hi) / 2u;
-        if (systems[2u * mid] <= index) {
+        if (systems[4u * mid] <= index) {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    return systems[2u * lo + 1u];
+    return 4u * lo;
+}
+
+fn word(at: u32) -> f32 {
+    return bitcast<f32>(systems[at]);
+}
+
+// Where a curve (its words from `at`) is at `t`: the stop before and the fraction to the next,
+// clamped to the first and last stops.
+struct Between {
+    lo: u32,
+    hi: u32,
+    f: f32,
+};
+
+fn between(at: u32, t: f32) -> Between {
+    let n = systems[at];
+    var out = Between(0u, 0u, 0.0);
+    if (t <= word(at + 1u)) {
+        return out;
+    }
+    if (t >= word(at + n)) {
+        out.lo = n - 1u;
+        out.hi = n - 1u;
+        return out;
+    }
+    var lo = 0u;
+    var hi = n - 1u;
+    while (hi - lo > 1u) {
+        let mid = (lo + hi) / 2u;
+        if (word(at + 1u + mid) <= t) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let t0 = word(at + 1u + lo);
+    out.lo = lo;
+    out.hi = hi;
+    out.f = (t - t0) / (word(at + 1u + hi) - t0);
+    return out;
+}
+
+fn scalar_at(at: u32, t: f32) -> f32 {
+    let b = between(at, t);
+    let values = at + 1u + systems[at];
+    let a = word(values + b.lo);
+    return a + (word(values + b.hi) - a) * b.f;
+}
+
+// The colour curve at `t` applied to the own colour (linear): tint + own * base.
+fn color_at(at: u32, t: f32, own: vec4<f32>) -> vec4<f32> {
+    let b = between(at, t);
+    let values = at + 1u + systems[at];
+    let p = values + 5u * b.lo;
+    let q = values + 5u * b.hi;
+    let tint0 = vec4<f32>(word(p), word(p + 1u), word(p + 2u), word(p + 3u));
+    let tint1 = vec4<f32>(word(q), word(q + 1u), word(q + 2u), word(q + 3u));
+    let base0 = word(p + 4u);
+    let tint = tint0 + (tint1 - tint0) * b.f;
+    let base = base0 + (word(q + 4u) - base0) * b.f;
+    return clamp(tint + own * base, vec4<f32>(0.0), vec4<f32>(1.0));
+}
+
+fn curve_words(at: u32, width: u32) -> u32 {
+    return 1u + systems[at] * (1u + width);
+}
+
+// A counter draw in 0..1 (24 bits) of the key: lowbias32 of key * mul ^ xor.
+fn uniform_draw(key: u32, mul: u32, xor: u32) -> f32 {
+    var x = (key * mul) ^ xor;
+    x ^= x >> 16u;
+    x *= 0x7feb352du;
+    x ^= x >> 15u;
+    x *= 0x846ca68bu;
+    x ^= x >> 16u;
+    return f32(x >> 8u) * (1.0 / 16777216.0);
+}
+
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    let lo = c / 12.92;
+    let hi = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
+    return select(hi, lo, c <= vec3<f32>(0.04045));
+}
+
+// What a system with life words adds: angle, flipbook frame, curves (the record from `at`).
+fn apply_life(out: ptr<function, Instance>, look: u32, at_record: u32, life: u32, age: f32) {
+    let t = f32(life & 0xffffu) / 65535.0;
+    let key = life >> 16u;
+    var at = at_record;
+    if ((look & ROTATION) != 0u) {
+        let angle = word(at) + word(at + 1u) * uniform_draw(key, systems[at + 4u], systems[at + 5u]);
+        let spin = word(at + 2u) + word(at + 3u) * uniform_draw(key, systems[at + 6u], systems[at + 7u]);
+        (*out).angle = angle + spin * age;
+        at += 8u;
+    }
+    if ((look & FLIPBOOK) != 0u) {
+        let frames = systems[at + 1u];
+        let cycles = word(at + 2u);
+        let k = u32(clamp(t, 0.0, 1.0) * cycles * f32(frames));
+        (*out).layer = systems[at] + select(k % frames, min(k, frames - 1u), cycles <= 1.0);
+        at += 3u;
+    }
+    var opacity = 1.0 - t;
+    if ((look & COLOR) != 0u) {
+        (*out).color = color_at(at, t, (*out).color);
+        at += curve_words(at, 5u);
+    }
+    if ((look & OPACITY) != 0u) {
+        opacity = scalar_at(at, t);
+        at += curve_words(at, 1u);
+    }
+    (*out).color.a *= clamp(opacity, 0.0, 1.0);
+    if ((look & SIZE) != 0u) {
+        (*out).size *= scalar_at(at, t);
+    }
 }
 
 fn instance_at(slot: u32) -> Instance {
@@ -59,15 +188,19 @@ fn instance_at(slot: u32) -> Instance {
     let velocity = unpack2x16float(particles[base + 2u]);
     let size_age = unpack2x16float(particles[base + 3u]);
     out.size = size_age.x;
-    out.color = unpack4x8unorm(particles[base + 4u]);
+    let c = unpack4x8unorm(particles[base + 4u]);
+    out.color = vec4<f32>(srgb_to_linear(c.rgb), c.a);
     // Drawn `lag` back along its velocity, or at its birth place if it is younger.
     let lag = bitcast<f32>(frame.x);
     out.position = at_tick - velocity * max(min(lag, size_age.y), 0.0);
-    let look = look_of(index);
-    out.look = look & 0x1ffu;
-    if ((look & 0x200u) != 0u) {
-        let turn = turns[index];
-        out.look = (look & 0x100u) | (turn & 0xffff00ffu);
+    let entry = entry_of(index);
+    let look = systems[entry + 1u];
+    out.layer = look & 0xffu;
+    out.additive = (look & ADDITIVE) != 0u;
+    out.angle = 0.0;
+    if ((look & LIVED) != 0u) {
+        let record = 4u * frame.y + systems[entry + 2u];
+        apply_life(&out, look, record, lives[index], size_age.y);
     }
     return out;
 }
@@ -84,19 +217,13 @@ struct VertexOutput {
     @location(3) @interpolate(flat) keep_alpha: f32,
 };
 
-fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    let lo = c / 12.92;
-    let hi = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
-    return select(hi, lo, c <= vec3<f32>(0.04045));
-}
-
 @vertex
 fn vertex(
     @builtin(vertex_index) vertex_index: u32,
     @builtin(instance_index) slot: u32,
 ) -> VertexOutput {
     let instance = instance_at(slot);
-    let layer = i32(instance.look & 0xffu);
+    let layer = i32(instance.layer);
     // In square units (the particle's square is 0..1): for a texture, a right triangle with legs
     // of twice the side, corners (0,0) (2,0) (0,2); for the procedural circle, the equilateral
     // triangle around the circle (35% less area to rasterise), corners 1 from the centre.
@@ -107,17 +234,16 @@ fn vertex(
         corner = vec2<f32>(cx[vertex_index], cy[vertex_index]);
     }
     let size = instance.size;
-    let angle = f32(instance.look >> 16u) * (6.283185307 / 65536.0);
-    let c = cos(angle);
-    let s = sin(angle);
+    let c = cos(instance.angle);
+    let s = sin(instance.angle);
     let local = (corner - vec2<f32>(0.5)) * size;
     let world = instance.position + vec2<f32>(c * local.x - s * local.y, s * local.x + c * local.y);
     var out: VertexOutput;
     out.clip_position = view.clip_from_world * vec4<f32>(world, 0.0, 1.0);
     out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
-    out.color = vec4<f32>(srgb_to_linear(instance.color.rgb), instance.color.a);
+    out.color = instance.color;
     out.layer = select(layer, -1, layer == 0);
-    out.keep_alpha = f32(((instance.look >> 8u) & 1u) == 0u);
+    out.keep_alpha = select(1.0, 0.0, instance.additive);
     return out;
 }
 

@@ -27,7 +27,7 @@ pub struct ParticlePipeline {
     /// Group 1: the mask array and its sampler.
     pub masks_layout: BindGroupLayoutDescriptor,
     /// Group 2: the particles (in pool order), the drawing order, the frame uniform (the lag
-    /// and the number of systems), the per-system table and the particles' turns, read in the
+    /// and the number of systems), the per-system table and the particles' life words, read in the
     /// vertex stage.
     pub data_layout: BindGroupLayoutDescriptor,
     shader: Handle<Shader>,

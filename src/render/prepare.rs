@@ -29,12 +29,12 @@ pub struct ParticleGpu {
     pub order: RawBufferVec<u32>,
     /// The order changed since it was last written.
     order_stale: bool,
-    /// The per-system table (two words a drawn system: first particle, look), written with
-    /// the instances.
+    /// The per-system table (four words a drawn system: first particle, look, record offset,
+    /// padding; then the records), written with the instances.
     pub systems: RawBufferVec<u32>,
-    /// The particles' turns (a storage buffer, in pool order, sized like the instances'),
-    /// written for the particles of systems that turn them.
-    pub turns: RawBufferVec<u32>,
+    /// The particles' life words (a storage buffer, in pool order, sized like the instances'),
+    /// written for the particles of systems that have them.
+    pub lives: RawBufferVec<u32>,
     /// The frame's uniform (its lag, the only thing a frame between ticks uploads), made once.
     pub frame: Option<Buffer>,
     /// Group 2: the five buffers, made again when a storage buffer is reallocated.
@@ -61,7 +61,7 @@ impl Default for ParticleGpu {
             order: RawBufferVec::new(BufferUsages::STORAGE),
             order_stale: true,
             systems: RawBufferVec::new(BufferUsages::STORAGE),
-            turns: RawBufferVec::new(BufferUsages::STORAGE),
+            lives: RawBufferVec::new(BufferUsages::STORAGE),
             frame: None,
             data: None,
             data_buffers: None,
@@ -114,11 +114,7 @@ fn upload(
             mapped_at_creation: false,
         })
     });
-    queue.write_buffer(
-        frame,
-        0,
-        bytemuck::bytes_of(&[extracted.lag, 0.0, 0.0, 0.0]),
-    );
+    queue.write_buffer(frame, 0, bytemuck::bytes_of(&frame_words(extracted)));
     gpu.order_stale |= extracted.order_changed;
     if gpu.count == 0 {
         return (0, 0);
@@ -145,7 +141,18 @@ fn upload(
     (n, bytes)
 }
 
-/// Writes the per-system table and the turns: the bytes written.
+/// The frame uniform: the lag's bits, the number of table entries, padding.
+fn frame_words(extracted: &ExtractedParticles) -> [u32; 4] {
+    [
+        extracted.lag.to_bits(),
+        extracted.systems.len() as u32,
+        0,
+        0,
+    ]
+}
+
+/// Writes the per-system table (the entries, then the records) and the life words: the bytes
+/// written.
 fn write_table(
     device: &RenderDevice,
     queue: &RenderQueue,
@@ -155,16 +162,17 @@ fn write_table(
     let values = gpu.systems.values_mut();
     values.clear();
     values.extend(extracted.systems.iter().flatten());
+    values.extend(&extracted.records);
     gpu.systems.write_buffer(device, queue);
-    let mut bytes = 8 * extracted.systems.len() as u64;
-    let Some(turns) = gpu.turns.buffer() else {
+    let mut bytes = 4 * gpu.systems.len() as u64;
+    let Some(lives) = gpu.lives.buffer() else {
         return bytes;
     };
     let mut from = 0;
-    for range in &extracted.turn_ranges {
+    for range in &extracted.life_ranges {
         let to = from + range.len();
-        let data: &[u8] = bytemuck::cast_slice(&extracted.turns[from..to]);
-        queue.write_buffer(turns, range.start as u64 * 4, data);
+        let data: &[u8] = bytemuck::cast_slice(&extracted.lives[from..to]);
+        queue.write_buffer(lives, range.start as u64 * 4, data);
         bytes += data.len() as u64;
         from = to;
     }
@@ -179,7 +187,7 @@ impl ParticleGpu {
         if want > self.reserved {
             self.instances.reserve(want, device);
             self.order.reserve(want, device);
-            self.turns.reserve(want, device);
+            self.lives.reserve(want, device);
             self.reserved = want;
             self.reallocations += 1;
             self.order_stale = true;
@@ -195,19 +203,19 @@ pub(crate) struct BindGroupLayouts<'w> {
     pipeline: Res<'w, ParticlePipeline>,
 }
 
-/// Group 2 of the particle pipeline: the particle, order, per-system and turn buffers and the
+/// Group 2 of the particle pipeline: the particle, order, per-system and life-word buffers and the
 /// frame uniform, made again when a storage buffer is reallocated.
 fn prepare_data_bind_group(layouts: &BindGroupLayouts, gpu: &mut ParticleGpu) {
-    let (Some(instances), Some(order), Some(frame), Some(systems), Some(turns)) = (
+    let (Some(instances), Some(order), Some(frame), Some(systems), Some(lives)) = (
         gpu.instances.buffer(),
         gpu.order.buffer(),
         gpu.frame.as_ref(),
         gpu.systems.buffer(),
-        gpu.turns.buffer(),
+        gpu.lives.buffer(),
     ) else {
         return;
     };
-    let ids = [instances.id(), order.id(), systems.id(), turns.id()];
+    let ids = [instances.id(), order.id(), systems.id(), lives.id()];
     if gpu.data_buffers == Some(ids) {
         return;
     }
@@ -222,7 +230,7 @@ fn prepare_data_bind_group(layouts: &BindGroupLayouts, gpu: &mut ParticleGpu) {
             order.as_entire_binding(),
             frame.as_entire_binding(),
             systems.as_entire_binding(),
-            turns.as_entire_binding(),
+            lives.as_entire_binding(),
         )),
     );
     gpu.data = Some(group);

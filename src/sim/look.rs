@@ -135,9 +135,18 @@ impl ParticleRotation {
     }
 
     /// The drawn angle, radians, of the particle with spawn serial `serial` at `age` seconds.
+    /// The serial's low 16 bits pick the particle's angle and spin (the key the vertex shader
+    /// gets, beside the particle's age fraction, in 4 bytes): 65,536 distinct tumbles.
     pub fn at(&self, serial: u32, age: f32) -> f32 {
-        let pick = |r: &UniformF32, rng: &CounterRng| r.min + (r.max - r.min) * rng.uniform(serial);
+        let key = serial & 0xffff;
+        let pick = |r: &UniformF32, rng: &CounterRng| r.min + (r.max - r.min) * rng.uniform(key);
         pick(&self.angle, &ANGLES) + pick(&self.spin, &SPINS) * age
+    }
+
+    /// The counter draws of the angle and of the spin (for the vertex shader, which makes the
+    /// same draws from the particle's key).
+    pub(crate) fn draws() -> [CounterRng; 2] {
+        [ANGLES, SPINS]
     }
 }
 

@@ -98,17 +98,21 @@ fn a_frame_without_a_tick_packs_nothing_and_draws_the_same() {
     app.world_mut().entity_mut(e).insert(red);
     extract_particles_from(app.world_mut(), &mut out, &mut scratch);
     assert!(out.packed, "a new curve was not drawn");
-    assert_eq!(out.instances[0].color[..3], [255, 0, 0]);
+    let rgb = |out: &ExtractedParticles| {
+        let c = out.drawn(0).expect("a particle").color;
+        [c.red, c.green, c.blue]
+    };
+    assert_eq!(rgb(&out), [1.0, 0.0, 0.0]);
     extract_particles_from(app.world_mut(), &mut out, &mut scratch);
     assert!(!out.packed);
     app.world_mut().entity_mut(e).remove::<ColorOverLife>();
     extract_particles_from(app.world_mut(), &mut out, &mut scratch);
     assert!(out.packed, "a removed curve was still drawn");
-    assert_eq!(out.instances[0].color[..3], [255, 255, 255]);
+    assert_eq!(rgb(&out), [1.0, 1.0, 1.0]);
 }
 
 #[test]
-fn only_turned_systems_have_a_turn_a_particle() {
+fn only_turned_systems_have_a_life_word_a_particle() {
     let mut app = app(5);
     let plain = Preset::new("plain", 100).spawn_in(app.world_mut());
     let turned = Preset::new("turned", 100).spawn_in(app.world_mut());
@@ -125,16 +129,20 @@ fn only_turned_systems_have_a_turn_a_particle() {
     let (mut out, mut scratch) = (ExtractedParticles::default(), DrawOrderScratch::default());
     extract_particles_from(app.world_mut(), &mut out, &mut scratch);
     assert_eq!(out.instances.len(), 50);
-    // One table entry a system: its first particle, and whether it has turns (bit 9).
+    // One table entry a system: its first particle, and whether it has life words (bit 9).
     let entries: Vec<(u32, bool)> = out
         .systems
         .iter()
-        .map(|[f, l]| (*f, l & 0x200 != 0))
+        .map(|e| (e[0], e[1] & 0x200 != 0))
         .collect();
     assert_eq!(entries, [(0, false), (30, true)]);
-    // Turns for the turned system's 20 particles only, each at its own angle.
-    assert_eq!(out.turn_ranges.len(), 1);
-    assert_eq!(out.turn_ranges[0], 30..50);
-    let angles: BTreeSet<u32> = out.turns.iter().map(|t| t >> 16).collect();
+    // Life words for the turned system's 20 particles only, each drawn at its own angle; the
+    // others upright.
+    assert_eq!(out.life_ranges.len(), 1);
+    assert_eq!(out.life_ranges[0], 30..50);
+    assert_eq!(out.lives.len(), 20);
+    let angle = |i: usize| out.drawn(i).expect("a particle").angle;
+    assert!((0..30).all(|i| angle(i) == 0.0));
+    let angles: BTreeSet<u32> = (30..50).map(|i| angle(i).to_bits()).collect();
     assert!(angles.len() > 15, "{} distinct angles of 20", angles.len());
 }

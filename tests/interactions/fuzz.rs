@@ -370,6 +370,13 @@ fn run_case(text: &str) -> Result<Outcome, TestCaseError> {
     }
     prop_assert_eq!(out.instances.len(), alive, "every live particle extracted");
     prop_assert!(out.instances.iter().all(|i| i.position[0].is_finite()));
+    // Every particle as the vertex shader draws it, from the table's records: finite.
+    for i in 0..alive {
+        let d = out.drawn(i).expect("every live particle is drawn");
+        let c = d.color;
+        let finite = [d.size, d.angle, c.red, c.green, c.blue, c.alpha];
+        prop_assert!(finite.iter().all(|v| v.is_finite()), "particle {i}: {d:?}");
+    }
     Ok(Outcome::Ran)
 }
 

@@ -80,8 +80,10 @@ Options:
                     heat scene's tick against the kernel version's at scale 10
   --render          only the renderer's CPU side per frame, with no window: the tick, the
                     extraction and the upload of the probabilistic soup at 2 x 10k, 2 x 100k
-                    and 2 x 1M (--n N: only 2 x N; --quick: 2 x 10k), and the bytes uploaded
-                    per particle (needs the render feature and a GPU adapter, software or not)
+                    and 2 x 1M (--n N: only 2 x N; --quick: 2 x 10k), the bytes uploaded
+                    per particle, and a plain memory copy of those bytes timed beside each
+                    frame (over_copy: the extraction against it; needs the render feature and
+                    a GPU adapter, software or not)
   --json            one JSON object per line per measurement instead of the table
   --csv FILE        also write the table as CSV
   --plot FILE       also plot ms per step against particles per system (PNG)

@@ -8,6 +8,12 @@
 //! over the timed frames of the tick, the extraction, the preparation (the upload), their sum
 //! per particle, and the bytes uploaded per particle. The compute pool has every core (Bevy's
 //! default keeps one for IO and one for async work).
+//!
+//! Beside each frame the bench times a plain memory copy of as many bytes as the frame uploaded
+//! (`copy_from_slice` between two buffers, in halves on the compute pool's threads), so each row
+//! also says what the extraction costs against a copy in the same minute of the same machine:
+//! `copy_ns_per_particle` and `over_copy` (`ns_per_particle` / `copy_ns_per_particle`). On a
+//! shared host whose speed moves between hours, that ratio is what holds.
 
 use core::time::Duration;
 
@@ -35,12 +41,24 @@ pub struct RenderRow {
     pub extract_ms: f64,
     pub prepare_ms: f64,
     pub bytes_per_particle: f64,
+    /// A plain copy of the uploaded bytes, ms (median, timed beside the frames).
+    pub copy_ms: f64,
 }
 
 impl RenderRow {
     /// Extract + prepare (upload) per particle per frame.
     pub fn ns_per_particle(&self) -> f64 {
         (self.extract_ms + self.prepare_ms) * 1e6 / self.particles.max(1) as f64
+    }
+
+    /// The copy of the uploaded bytes, per particle.
+    pub fn copy_ns_per_particle(&self) -> f64 {
+        self.copy_ms * 1e6 / self.particles.max(1) as f64
+    }
+
+    /// The extraction and upload against the copy.
+    pub fn over_copy(&self) -> f64 {
+        self.ns_per_particle() / self.copy_ns_per_particle().max(1e-9)
     }
 
     /// A frame's CPU: tick + extract + prepare.
@@ -62,6 +80,8 @@ impl RenderRow {
             "frame_ms": r(self.frame_ms(), 1e3),
             "ns_per_particle": r(self.ns_per_particle(), 1e2),
             "bytes_per_particle": r(self.bytes_per_particle, 1e2),
+            "copy_ns_per_particle": r(self.copy_ns_per_particle(), 1e2),
+            "over_copy": r(self.over_copy(), 1e2),
         })
     }
 }
@@ -85,19 +105,21 @@ pub fn run(quick: bool, only_n: Option<usize>, as_json: bool) {
     }
     if !as_json {
         println!(
-            "| particles | tick ms | extract ms | prepare ms | frame ms | ns/particle | bytes/particle |"
+            "| particles | tick ms | extract ms | prepare ms | frame ms | ns/particle | bytes/particle | copy ns/particle | over copy |"
         );
-        println!("|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|");
         for r in &rows {
             println!(
-                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1} |",
+                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1} | {:.2} | {:.2} |",
                 r.particles,
                 r.tick_ms,
                 r.extract_ms,
                 r.prepare_ms,
                 r.frame_ms(),
                 r.ns_per_particle(),
-                r.bytes_per_particle
+                r.bytes_per_particle,
+                r.copy_ns_per_particle(),
+                r.over_copy()
             );
         }
     }
@@ -179,9 +201,12 @@ fn measure(n: usize, frames: usize) -> RenderRow {
     }
     let stats = app.world().resource::<ParticleRenderStats>().clone();
     let (mut tick, mut extract, mut prepare, mut bytes) = (vec![], vec![], vec![], vec![]);
+    let mut copy = ReferenceCopy::default();
+    let mut copies = vec![];
     let mut particles = 0;
     for _ in 0..frames {
         frame(&mut app);
+        copies.push(copy.time(stats.last_upload_bytes() as usize));
         tick.push(
             app.world()
                 .resource::<IpsStats>()
@@ -206,5 +231,35 @@ fn measure(n: usize, frames: usize) -> RenderRow {
         extract_ms: median(extract),
         prepare_ms: median(prepare),
         bytes_per_particle: median(bytes),
+        copy_ms: median(copies),
+    }
+}
+
+/// Two buffers for the reference copy, kept between frames.
+#[derive(Default)]
+struct ReferenceCopy {
+    from: Vec<u8>,
+    to: Vec<u8>,
+}
+
+impl ReferenceCopy {
+    /// Copies `bytes` bytes from one buffer to the other, split over the compute pool's threads
+    /// as the extraction is: ms.
+    fn time(&mut self, bytes: usize) -> f64 {
+        if self.from.len() != bytes {
+            self.from = (0..bytes).map(|i| i as u8).collect();
+            self.to = vec![0; bytes];
+        }
+        let pool = bevy::tasks::ComputeTaskPool::get();
+        let piece = bytes.div_ceil(pool.thread_num().max(1)).max(1);
+        let started = std::time::Instant::now();
+        pool.scope(|scope| {
+            for (to, from) in self.to.chunks_mut(piece).zip(self.from.chunks(piece)) {
+                scope.spawn(async move { to.copy_from_slice(from) });
+            }
+        });
+        let ms = started.elapsed().as_secs_f64() * 1e3;
+        std::hint::black_box(&self.to);
+        ms
     }
 }

@@ -340,14 +340,14 @@ fn write_instances(
     pack_jobs(jobs, bytes);
 }
 
-/// The life words of the particles of the jobs that have them ([`Look::lived`]).
+/// The life words of the particles of the jobs that have them ([`Look::has_life_words`]).
 fn write_lives(jobs: &[Job], out: &mut ExtractedParticles) {
     out.lives.clear();
     out.life_ranges.clear();
     let mut start = 0u32;
     for job in jobs {
         let n = job.pool.len() as u32;
-        if job.look.lived() && n > 0 {
+        if job.look.has_life_words() && n > 0 {
             let from = out.lives.len();
             out.lives.resize(from + n as usize, 0);
             fill_lives(&mut out.lives[from..], job.pool);

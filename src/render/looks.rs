@@ -18,7 +18,7 @@ use crate::sim::{LifeColor, ParticleRotation};
 /// Look bit: the premultiplied colour's alpha is written as 0 (additive blending).
 pub const ADDITIVE: u32 = 1 << 8;
 /// Look bit: the system's particles have life words (every bit from here on needs them).
-pub const LIVED: u32 = 1 << 9;
+pub const LIFE_WORDS: u32 = 1 << 9;
 /// Look bit: the record starts with the rotation's draws.
 pub const ROTATION: u32 = 1 << 10;
 /// Look bit: the record has a flipbook (its first layer, frame count and cycles).
@@ -71,7 +71,7 @@ pub(crate) fn write_record(look: &Look, records: &mut Vec<u32>) -> u32 {
         write_curve(&s.0, records, |v: &f32| [*v]);
     }
     if bits & !(255 | ADDITIVE) != 0 {
-        bits |= LIVED;
+        bits |= LIFE_WORDS;
     }
     bits
 }
@@ -144,7 +144,7 @@ pub fn drawn(
         layer: bits & 255,
         angle: 0.0,
     };
-    if bits & LIVED == 0 {
+    if bits & LIFE_WORDS == 0 {
         return out;
     }
     let t = (life & 0xffff) as f32 / 65535.0;
@@ -288,7 +288,7 @@ mod tests {
         assert_eq!(bits & 255, 3);
         assert_eq!(
             bits & !255,
-            ADDITIVE | LIVED | ROTATION | FLIPBOOK | COLOR | OPACITY | SIZE
+            ADDITIVE | LIFE_WORDS | ROTATION | FLIPBOOK | COLOR | OPACITY | SIZE
         );
         let own = [40u8, 200, 90, 230];
         for (t, serial, age) in [(0.1, 5, 0.25), (0.45, 70_000, 1.5), (0.9, 123_456, 3.0)] {
@@ -320,7 +320,7 @@ mod tests {
     fn a_plain_system_draws_the_instance() {
         let mut records = Vec::new();
         let bits = write_record(&Look::default(), &mut records);
-        assert!(records.is_empty() && bits & LIVED == 0);
+        assert!(records.is_empty() && bits & LIFE_WORDS == 0);
         let instance = ParticleInstance {
             position: [1.0, 2.0],
             velocity: pack_velocity([2.0, 0.0]),

@@ -11,7 +11,7 @@ use bevy::math::Vec2;
 use bytemuck::{Pod, Zeroable};
 
 use super::images::ParticleImage;
-pub use super::looks::pack_life;
+use super::looks::pack_life;
 use crate::math::par::for_chunks_mut;
 use crate::sim::{ColorOverLife, OpacityOverLife, ParticlePool, ParticleRotation, SizeOverLife};
 
@@ -100,7 +100,7 @@ pub(crate) struct Look<'a> {
 
 impl Look<'_> {
     /// Whether each particle has a life word (for an angle, a flipbook frame or a curve).
-    pub fn lived(&self) -> bool {
+    pub fn has_life_words(&self) -> bool {
         let c = &self.curves;
         self.image.is_some()
             || self.rotation.is_some()
@@ -118,7 +118,7 @@ pub(crate) fn fill_pool(out: &mut [ParticleInstance], pool: &ParticlePool, look:
 }
 
 /// Writes the life words of `pool`'s particles into `out` (one per live particle), for a system
-/// that [`Look::lived`].
+/// that [`Look::has_life_words`].
 pub(crate) fn fill_lives(out: &mut [u32], pool: &ParticlePool) {
     debug_assert_eq!(out.len(), pool.len());
     for_chunks_mut(out, |first, chunk| life_range(pool, first, chunk));
@@ -142,7 +142,7 @@ pub(super) fn pack_range(
         l: &pool.lives()[first..end],
         lt: &pool.lifetimes()[first..end],
     };
-    if look.lived() {
+    if look.has_life_words() {
         plain_kernel::<false>(&arrays, out);
     } else {
         plain_kernel::<true>(&arrays, out);

@@ -32,7 +32,7 @@
 @group(2) @binding(4) var<storage, read> lives: array<u32>;
 
 const ADDITIVE: u32 = 0x100u;
-const LIVED: u32 = 0x200u;
+const LIFE_WORDS: u32 = 0x200u;
 const ROTATION: u32 = 0x400u;
 const FLIPBOOK: u32 = 0x800u;
 const COLOR: u32 = 0x1000u;
@@ -198,7 +198,7 @@ fn instance_at(slot: u32) -> Instance {
     out.layer = look & 0xffu;
     out.additive = (look & ADDITIVE) != 0u;
     out.angle = 0.0;
-    if ((look & LIVED) != 0u) {
+    if ((look & LIFE_WORDS) != 0u) {
         let record = 4u * frame.y + systems[entry + 2u];
         apply_life(&out, look, record, lives[index], size_age.y);
     }

@@ -103,6 +103,12 @@ pub struct DrawnParticle {
 }
 
 impl ExtractedParticles {
+    /// Whether a drawn system has life words, so that the frame needs the shader that reads
+    /// them.
+    pub(crate) fn has_life_words(&self) -> bool {
+        self.systems.iter().any(|entry| entry[1] & LIFE_WORDS != 0)
+    }
+
     /// What the vertex shader draws particle `index` (a data index: systems by layer, each in
     /// its pool's order) as, from this frame's instances, life words and table; `None` past the
     /// live particles, or when the instances went straight to the GPU

@@ -198,10 +198,13 @@ fn instance_at(slot: u32) -> Instance {
     out.layer = look & 0xffu;
     out.additive = (look & ADDITIVE) != 0u;
     out.angle = 0.0;
+    // Compiled in only when a drawn system has life words (the pipeline's key).
+#ifdef ANY_LIFE_WORDS
     if ((look & LIFE_WORDS) != 0u) {
         let record = 4u * frame.y + systems[entry + 2u];
         apply_life(&out, look, record, lives[index], size_age.y);
     }
+#endif
     return out;
 }
 

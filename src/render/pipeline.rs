@@ -33,8 +33,8 @@ pub struct ParticlePipeline {
     shader: Handle<Shader>,
 }
 
-/// What the pipeline is specialised on: the view's colour format and sample count, and the
-/// blend state.
+/// What the pipeline is specialised on: the view's colour format and sample count, the blend
+/// state, and whether the vertex shader has the code for life words.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ParticlePipelineKey {
     /// The view target's format.
@@ -43,6 +43,11 @@ pub struct ParticlePipelineKey {
     pub samples: u32,
     /// Multiply blending (else premultiplied alpha, which also draws additive systems).
     pub multiply: bool,
+    /// The vertex shader draws curves, flipbooks and rotation from life words (the
+    /// `ANY_LIFE_WORDS` shader def). Without it the shader is the plain one: a software
+    /// rasteriser runs a branch's code even when no vertex takes it, and this code doubles its
+    /// vertex cost.
+    pub life_words: bool,
 }
 
 /// Premultiplied alpha (`src + dst · (1 − src.a)`: alpha and additive systems), or multiply
@@ -123,6 +128,11 @@ impl SpecializedRenderPipeline for ParticlePipeline {
             // No vertex buffers: the vertex shader reads the particle from group 2.
             vertex: VertexState {
                 shader: self.shader.clone(),
+                shader_defs: if key.life_words {
+                    vec!["ANY_LIFE_WORDS".into()]
+                } else {
+                    Vec::new()
+                },
                 ..default()
             },
             fragment: Some(FragmentState {

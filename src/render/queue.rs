@@ -79,8 +79,15 @@ pub fn queue_particles(
             format: view.target_format,
             samples: msaa.samples(),
             multiply: false,
+            life_words: false,
         };
-        let premultiplied = pipelines.specialize(key);
+        // Both shaders are specialised from the first frame, so that a system with life words
+        // spawned later is drawn at once, not after its pipeline compiles.
+        let plain = pipelines.specialize(key);
+        key.life_words = true;
+        let with_life = pipelines.specialize(key);
+        key.life_words = extracted.has_life_words();
+        let premultiplied = if key.life_words { with_life } else { plain };
         key.multiply = true;
         let multiply = extracted
             .groups

@@ -170,6 +170,18 @@ fn run_example(name: &str, args: &[&str]) -> Result<String, String> {
     Ok(line.to_string())
 }
 
+/// Runs example `name` with `args` and a screenshot to a temporary file named after `tag`: its
+/// JSON line and the picture (the file is removed).
+fn run_for_shot(name: &str, tag: &str, args: &[&str]) -> Result<(String, Shot), String> {
+    let path = std::env::temp_dir().join(format!("ips_{tag}_{}.png", std::process::id()));
+    let mut args = args.to_vec();
+    args.extend(["--screenshot", path.to_str().unwrap()]);
+    let line = run_example(name, &args)?;
+    let shot = Shot::load(&path);
+    let _ = std::fs::remove_file(&path);
+    Ok((line, shot?))
+}
+
 fn field(json: &str, key: &str) -> Option<f64> {
     let at = json.find(&format!("\"{key}\":"))? + key.len() + 3;
     let rest = &json[at..];
@@ -201,24 +213,11 @@ fn shelter_hears_its_reactions() -> Result<(), String> {
 /// `stress --layers`: red particles at z = −1, a grey sprite at z = 0 over the middle, yellow
 /// particles at z = +1. Over the sprite only yellow shows; beside it both do; two draws.
 fn a_sprite_between_two_particle_layers() -> Result<(), String> {
-    let path = std::env::temp_dir().join(format!("ips_layers_{}.png", std::process::id()));
-    let line = run_example(
-        "stress",
-        &[
-            "--n",
-            "20000",
-            "--layers",
-            "--frames",
-            "90",
-            "--screenshot",
-            path.to_str().unwrap(),
-        ],
-    )?;
+    let args = ["--n", "20000", "--layers", "--frames", "90"];
+    let (line, shot) = run_for_shot("stress", "layers", &args)?;
     if field(&line, "draws") != Some(2.0) {
         return Err(format!("expected one draw per layer, two: {line}"));
     }
-    let shot = Shot::load(&path)?;
-    let _ = std::fs::remove_file(&path);
     let (w, h) = shot.size();
     let red = |c: [u8; 3]| c[0] > 180 && c[1] < 70 && c[2] < 70;
     let yellow = |c: [u8; 3]| c[0] > 180 && c[1] > 180 && c[2] < 90;
@@ -248,18 +247,13 @@ fn a_sprite_between_two_particle_layers() -> Result<(), String> {
 /// layers, each in one draw.
 fn additive_adds_light_and_multiply_tints() -> Result<(), String> {
     let shot = |blend: &str| -> Result<Shot, String> {
-        let path = std::env::temp_dir().join(format!("ips_{blend}_{}.png", std::process::id()));
         let args = [
             "--n", "20000", "--layers", "--blend", blend, "--frames", "90",
         ];
-        let mut args = args.to_vec();
-        args.extend(["--screenshot", path.to_str().unwrap()]);
-        let line = run_example("stress", &args)?;
+        let (line, shot) = run_for_shot("stress", blend, &args)?;
         if field(&line, "draws") != Some(2.0) {
             return Err(format!("{blend}: expected two draws: {line}"));
         }
-        let shot = Shot::load(&path)?;
-        let _ = std::fs::remove_file(&path);
         Ok(shot)
     };
     let additive = shot("additive")?;
@@ -297,29 +291,22 @@ fn additive_adds_light_and_multiply_tints() -> Result<(), String> {
 /// the systems' own red or yellow (whose blue is 0), so no system fell back to its mask. Still
 /// one draw: the frames are layers of the one texture array.
 fn a_game_image_colours_the_particles() -> Result<(), String> {
-    let path = std::env::temp_dir().join(format!("ips_image_{}.png", std::process::id()));
-    let line = run_example(
-        "stress",
-        &[
-            "--n",
-            "20000",
-            "--image",
-            "textures/ember_sheet.png",
-            "--sheet",
-            "4x1",
-            "--spin",
-            "2",
-            "--frames",
-            "60",
-            "--screenshot",
-            path.to_str().unwrap(),
-        ],
-    )?;
+    let args = [
+        "--n",
+        "20000",
+        "--image",
+        "textures/ember_sheet.png",
+        "--sheet",
+        "4x1",
+        "--spin",
+        "2",
+        "--frames",
+        "60",
+    ];
+    let (line, shot) = run_for_shot("stress", "image", &args)?;
     if field(&line, "draws") != Some(1.0) {
         return Err(format!("expected one draw: {line}"));
     }
-    let shot = Shot::load(&path)?;
-    let _ = std::fs::remove_file(&path);
     let (w, h) = shot.size();
     // Warm: blue well under red, which no grey (a white particle drawn with its mask) has.
     let pale = |c: [u8; 3]| {
@@ -343,24 +330,11 @@ fn a_game_image_colours_the_particles() -> Result<(), String> {
 /// both are one draw. The vertex shader evaluates the curve from the red system's record, so
 /// blue is drawn, red is not, and yellow still is (each particle reads its own system's entry).
 fn a_colour_curve_colours_its_system_only() -> Result<(), String> {
-    let path = std::env::temp_dir().join(format!("ips_curve_{}.png", std::process::id()));
-    let line = run_example(
-        "stress",
-        &[
-            "--n",
-            "20000",
-            "--curve",
-            "--frames",
-            "60",
-            "--screenshot",
-            path.to_str().unwrap(),
-        ],
-    )?;
+    let args = ["--n", "20000", "--curve", "--frames", "60"];
+    let (line, shot) = run_for_shot("stress", "curve", &args)?;
     if field(&line, "draws") != Some(1.0) {
         return Err(format!("expected one draw: {line}"));
     }
-    let shot = Shot::load(&path)?;
-    let _ = std::fs::remove_file(&path);
     let (w, h) = shot.size();
     let blue = |c: [u8; 3]| c[2] > 180 && c[0] < 60 && (40..140).contains(&c[1]);
     let red = |c: [u8; 3]| c[0] > 180 && c[1] < 70 && c[2] < 70;
@@ -422,16 +396,10 @@ impl Shot {
 }
 
 fn fire_and_snow_screenshot() -> Result<(), String> {
-    let path = std::env::temp_dir().join(format!("ips_fire_and_snow_{}.png", std::process::id()));
-    let line = run_example(
-        "fire_and_snow",
-        &["--frames", "300", "--screenshot", path.to_str().unwrap()],
-    )?;
+    let (line, shot) = run_for_shot("fire_and_snow", "fire_and_snow", &["--frames", "300"])?;
     if field(&line, "draws") != Some(1.0) {
         return Err(format!("expected exactly one particle draw call: {line}"));
     }
-    let shot = Shot::load(&path)?;
-    let _ = std::fs::remove_file(&path);
     let (w, h) = shot.size();
     let fire_like = |c: [u8; 3]| c[0] > 150 && c[2] < 80 && c[1] < c[0];
     let snow_like = |c: [u8; 3]| c.iter().all(|&v| v > 200);

@@ -87,7 +87,7 @@ impl CounterRng {
 
 /// Chris Wellons's `lowbias32` integer hash: a 32-bit bijection with full avalanche.
 #[inline(always)]
-const fn lowbias32(mut x: u32) -> u32 {
+pub(crate) const fn lowbias32(mut x: u32) -> u32 {
     x ^= x >> 16;
     x = x.wrapping_mul(0x7feb_352d);
     x ^= x >> 15;

@@ -13,6 +13,7 @@ use bevy::math::curve::cores::UnevenCore;
 
 use super::extract::ExtractedParticles;
 use super::pack::{Look, ParticleInstance};
+use crate::math::rng::lowbias32;
 use crate::sim::{LifeColor, ParticleRotation};
 
 /// Look bit: the premultiplied colour's alpha is written as 0 (additive blending).
@@ -70,7 +71,7 @@ pub(crate) fn write_record(look: &Look, records: &mut Vec<u32>) -> u32 {
         bits |= SIZE;
         write_curve(&s.0, records, |v: &f32| [*v]);
     }
-    if bits & !(255 | ADDITIVE) != 0 {
+    if look.has_life_words() {
         bits |= LIFE_WORDS;
     }
     bits
@@ -199,13 +200,7 @@ fn f16(bits: u32) -> f32 {
 
 /// The counter draw `uniform(key)` of the draws with these parts (as `CounterRng` makes it).
 fn uniform(key: u32, mul: u32, xor: u32) -> f32 {
-    let mut x = key.wrapping_mul(mul) ^ xor;
-    x ^= x >> 16;
-    x = x.wrapping_mul(0x7feb_352d);
-    x ^= x >> 15;
-    x = x.wrapping_mul(0x846c_a68b);
-    x ^= x >> 16;
-    (x >> 8) as f32 * (1.0 / 16_777_216.0)
+    (lowbias32(key.wrapping_mul(mul) ^ xor) >> 8) as f32 * (1.0 / 16_777_216.0)
 }
 
 /// The flipbook's frame at age fraction `t` (as `ParticleImage::frame_at`).

@@ -49,8 +49,10 @@ Options:
   --save FILE         write the scene or effect as an effect file, then run it
   --method NAME       naive, grid, adaptive, probabilistic, independent (default: grid, or
                       independent for a scene without interactions)
-  --n N               particles per system, soup and random emissions (default 1000)
-  --scale S           multiplies pool capacities and emission rates (default 1)
+  --n N               particles per system, soup and random emissions (default 1000;
+                      named scenes only)
+  --scale S           multiplies pool capacities and emission rates (default 1; named
+                      scenes only)
   --steps K           ticks to run (default 600, at most 10000000)
   --seed S            the seed (default 0)
   --world-scale W     multiplies both half-extents of the world (default 1)
@@ -82,6 +84,8 @@ struct Args {
     save: Option<String>,
     method: Option<DetectionMethod>,
     scale: f32,
+    /// Whether `--n` or `--scale` was given (named scenes only).
+    sized: bool,
     list_methods: bool,
     n: usize,
     steps: u64,
@@ -102,6 +106,7 @@ fn parse() -> Args {
         save: None,
         method: None,
         scale: 1.0,
+        sized: false,
         list_methods: false,
         n: 1000,
         steps: 600,
@@ -118,9 +123,15 @@ fn parse() -> Args {
             Long("effect") => a.effect = Some(cli.raw("effect")),
             Long("save") => a.save = Some(cli.raw("save")),
             Long("method") => a.method = Some(cli.method("method")),
-            Long("scale") => a.scale = cli.positive("scale", MAX_SCALE) as f32,
+            Long("scale") => {
+                a.scale = cli.positive("scale", MAX_SCALE) as f32;
+                a.sized = true;
+            }
             Long("list-methods") => a.list_methods = true,
-            Long("n") => a.n = cli.positive("n", MAX_N) as usize,
+            Long("n") => {
+                a.n = cli.positive("n", MAX_N) as usize;
+                a.sized = true;
+            }
             Long("steps") => a.steps = cli.count("steps", MAX_STEPS),
             Long("seed") => a.seed = cli.value("seed"),
             Long("world-scale") => a.world_scale = cli.positive("world-scale", MAX_SCALE) as f32,
@@ -149,6 +160,11 @@ fn parse() -> Args {
     }
     if a.effect.is_some() && !a.scene.is_empty() {
         cli.fail("--scene and --effect are alternatives: give one");
+    }
+    if a.effect.is_some() && a.sized {
+        cli.fail(
+            "--n and --scale size a named scene; an effect file sets its own capacities and rates",
+        );
     }
     if a.n == 0 {
         cli.fail("--n must be at least 1");
@@ -325,8 +341,9 @@ fn main() -> ExitCode {
     let line = json!({
         "scene": &*scene_name,
         "method": method.name(),
-        "n": args.n,
-        "scale": args.scale,
+        // An effect file sets its own sizes: null there.
+        "n": args.effect.is_none().then_some(args.n),
+        "scale": args.effect.is_none().then_some(args.scale),
         "steps": args.steps,
         "seed": args.seed,
         "world_scale": args.world_scale,

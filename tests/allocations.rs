@@ -244,3 +244,87 @@ fn fields_that_follow_a_camera_allocate_nothing_once_warm() {
         );
     }
 }
+
+/// Centre `x0 + 640 · tick / (WARM + TICKS)`: a 1280 × 720 pixel view panned 640 px to the
+/// right over the run, by a fraction of a pixel a tick.
+fn pan_from<const X0: u32>(
+    mut camera: Query<&mut GlobalTransform, With<BoundsFollow>>,
+    tick: Res<IpsTick>,
+) {
+    let x = X0 as f32 + 640.0 * tick.0 as f32 / (WARM + TICKS) as f32;
+    for mut at in &mut camera {
+        *at = GlobalTransform::from_xyz(x, 200.0, 0.0);
+    }
+}
+
+#[test]
+fn a_field_panned_far_from_the_origin_keeps_its_shape_and_its_peak_and_allocates_nothing() {
+    use bevy_ips::fields::{FieldEdges, FieldSpec, Fields};
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    // The centres where a 1280-wide world stops being exact in f32 (its ends pass 2^13).
+    let follow = |app: &mut App| {
+        let half = Vec2::new(640.0, 360.0);
+        let mut config = app.world().resource::<IpsConfig>().clone();
+        config.bounds = Rect::from_center_half_size(Vec2::new(7552.0, 200.0), half);
+        config.cell_size = 10.0;
+        app.insert_resource(config.clone());
+        let mut fields = app.world_mut().resource_mut::<Fields>();
+        fields.set_world(config.bounds, 10.0).unwrap();
+        let smoke = FieldSpec::new("smoke").with_edges(FieldEdges::Closed);
+        fields.add(smoke).unwrap();
+        // A peak of 100 at x = 7,900: inside the view from the first tick to the last.
+        let f = fields.get_mut("smoke").unwrap();
+        let g = *f.geometry();
+        let cell = ((7900.0 - g.origin.x) / 10.0) as usize + 36 * g.cols as usize;
+        f.values_mut()[cell] = 100.0;
+        app.world_mut()
+            .spawn((BoundsFollow::new(half), GlobalTransform::default()));
+        app.add_systems(
+            FixedUpdate,
+            (pan_from::<7552>, check_shape).before(bevy_ips::IpsSystems::Emit),
+        );
+    };
+    let (per, _, app) = allocations_with(None, DetectionMethod::Grid, WARM, follow);
+    let fields = app.world().resource::<Fields>();
+    let f = fields.get("smoke").unwrap();
+    let g = f.geometry();
+    let centre = g.origin.x + 0.5 * g.cols as f32 * g.cell_size;
+    assert!(
+        (centre - 8192.0).abs() <= 10.0,
+        "the field followed the view to x = {centre}"
+    );
+    assert_eq!(f.max(), 100.0, "the peak is kept whole: no resampling");
+    assert_eq!(f.total(), 100.0 * 100.0, "nothing blurred, nothing lost");
+    assert!(
+        per[..5].iter().all(|&n| n == 0),
+        "allocations in Emit, Integrate, BuildGrid, Interact, Apply over {TICKS} ticks of the \
+         pan: {:?}",
+        &per[..5]
+    );
+}
+
+/// Every tick of the pan, the field and the interaction grid have 128 × 72 cells.
+fn check_shape(
+    fields: Res<bevy_ips::fields::Fields>,
+    grid: Res<bevy_ips::detect::ParticleGrid>,
+    config: Res<IpsConfig>,
+) {
+    if grid.cols() > 0 {
+        assert_eq!(
+            (grid.cols(), grid.rows()),
+            (128, 72),
+            "the grid over {:?}",
+            config.bounds
+        );
+    }
+    for f in fields.iter() {
+        let g = f.geometry();
+        assert_eq!(
+            (g.cols, g.rows),
+            (128, 72),
+            "bounds {:?} (width {})",
+            config.bounds,
+            config.bounds.width()
+        );
+    }
+}

@@ -61,10 +61,15 @@ pub struct IpsConfig {
     /// live choice).
     pub method: DetectionMethod,
     /// At most this many contacts are listed in a tick, over all pairs of systems (the exact
-    /// methods' lists for consuming rules, `within` and the game's requests; 8 bytes each).
-    /// Contacts past it are counted ([`ContactSet::overflow`](crate::detect::ContactSet::overflow))
-    /// and not seen by the rules, so that a pathological layout (every particle of a system on
-    /// one spot: n²/2 contacts) costs time but never an allocation without bound.
+    /// methods' lists for consuming rules, `within` and the game's requests; 8 bytes each), so
+    /// that a pathological layout (every particle of a system on one spot: n²/2 contacts) costs
+    /// time but never an allocation without bound. The budget is spent pair of systems by pair
+    /// in request order, all or nothing: a pair with more contacts than the budget has left
+    /// lists none that tick, and they are counted
+    /// ([`ContactSet::overflow`](crate::detect::ContactSet::overflow)) and not seen by its
+    /// rules. So the contacts kept are the same under naive, grid and adaptive, serial or
+    /// parallel. Rules that only mark which particles touch keep a bit a particle and are not
+    /// limited by it.
     pub max_listed_contacts: usize,
 }
 

@@ -10,6 +10,7 @@ use super::grid::ParticleGrid;
 use super::list::ContactList;
 use super::naive::naive_contacts;
 use super::requests::{ContactRequests, merge_requests};
+use super::touching::ContactSink;
 use crate::config::DetectionMethod;
 use crate::math::par::chunked_bits;
 use crate::sim::{ParticlePool, ParticleSystemRegistry};
@@ -69,8 +70,6 @@ impl PairContacts {
 pub struct ContactSet {
     pairs: Vec<PairContacts>,
     adaptive: AdaptiveCells,
-    /// Where methods without a marking scan list the pairs of an unlisted pair of systems.
-    scratch: ContactList,
     since_start: u64,
     overflow_since_start: u64,
 }
@@ -139,7 +138,7 @@ impl ContactSet {
     /// Bytes held by the fine grids and contact lists (for the memory report).
     pub fn bytes(&self) -> usize {
         let pair = |p: &PairContacts| p.list.bytes() + 8 * p.touched.capacity();
-        self.adaptive.bytes() + self.scratch.bytes() + self.pairs.iter().map(pair).sum::<usize>()
+        self.adaptive.bytes() + self.pairs.iter().map(pair).sum::<usize>()
     }
 }
 
@@ -226,17 +225,16 @@ fn find_into(
 }
 
 /// Which particles of `pa` touch `pb` (different systems), into the bitset `touched`, with an
-/// exact `method`; returns the number of contacts. The grid and adaptive methods mark them as
-/// they scan; naive lists the pairs in `scratch` (at most `cap`) and marks from the list: every
-/// method gives the same bits while the list is within its cap.
+/// exact `method`; returns the number of contacts. Every method marks them as it scans (naive
+/// with a sink that sets the bits), so no list is made and no budget applies: every method
+/// gives the same bits.
 fn touch_into(
     search: Search,
     table: &mut AdaptiveCells,
-    (a, pa): Side,
+    (_, pa): Side,
     (b, pb): Side,
     touched: &mut Vec<u64>,
-    (scratch, cap): (&mut ContactList, usize),
-) -> (u64, u64) {
+) -> u64 {
     let Search {
         method,
         grid,
@@ -245,30 +243,45 @@ fn touch_into(
     let n = pa.len();
     touched.clear();
     touched.resize(n.div_ceil(64), 0);
-    if method == DetectionMethod::Adaptive {
-        let Some(g) = table.build_pools(bounds, pa, (b, pb), false) else {
-            return (0, 0);
-        };
-        let cells = &*table;
-        let (pos, size) = (pa.positions(), pa.sizes());
-        let found = chunked_bits(n, touched, |r, words| cells.touch(&g, pos, size, r, words));
-        return (found, 0);
-    }
-    if method == DetectionMethod::Grid {
-        if !grid.is_sorted() || pb.is_empty() {
-            return (0, 0);
+    match method {
+        DetectionMethod::Adaptive => {
+            let Some(g) = table.build_pools(bounds, pa, (b, pb), false) else {
+                return 0;
+            };
+            let cells = &*table;
+            let (pos, size) = (pa.positions(), pa.sizes());
+            chunked_bits(n, touched, |r, words| cells.touch(&g, pos, size, r, words))
         }
-        let found = chunked_bits(n, touched, |r, words| {
-            grid_touch_range(grid, (pa, b, pb), r, words)
-        });
-        return (found, 0);
+        DetectionMethod::Grid if grid.is_sorted() && !pb.is_empty() => {
+            chunked_bits(n, touched, |r, words| {
+                grid_touch_range(grid, (pa, b, pb), r, words)
+            })
+        }
+        DetectionMethod::Naive => {
+            let mut sink = TouchBits {
+                words: touched,
+                found: 0,
+            };
+            let (ap, asz) = (pa.positions(), pa.sizes());
+            naive_contacts(ap, asz, pb.positions(), pb.sizes(), false, &mut sink);
+            sink.found
+        }
+        _ => 0,
     }
-    find_into(search, table, ((a, pa), (b, pb)), scratch, cap);
-    for (i, _) in scratch.iter() {
-        touched[i as usize / 64] |= 1 << (i % 64);
+}
+
+/// Naive's marking scan: sets the bit of each contact's first particle and counts the contacts.
+struct TouchBits<'a> {
+    words: &'a mut [u64],
+    found: u64,
+}
+
+impl ContactSink for TouchBits<'_> {
+    #[inline]
+    fn push(&mut self, i: u32, _j: u32) {
+        self.words[i as usize / 64] |= 1 << (i % 64);
+        self.found += 1;
     }
-    let overflow = scratch.overflow();
-    (scratch.len() as u64 + overflow, overflow)
 }
 
 /// What contact detection reads.
@@ -325,7 +338,8 @@ pub(crate) fn detect_contacts(
         let wanted = &mut *wanted;
         wanted_pairs(wanted, &requests, &registry, method.is_exact());
         set.pairs.resize_with(wanted.len(), PairContacts::default);
-        // The tick's budget of listed contacts, spent pair by pair in order.
+        // The tick's budget of listed contacts, spent pair by pair in order; a pair with more
+        // contacts than are left lists none (the same under every exact method).
         let mut budget = config.max_listed_contacts;
         for (slot, &(a, b, listed)) in set.pairs.iter_mut().zip(wanted.iter()) {
             slot.a = a;
@@ -354,14 +368,7 @@ pub(crate) fn detect_contacts(
                 budget -= slot.list.len().min(budget);
             } else {
                 let (table, touched) = (&mut set.adaptive, &mut slot.touched);
-                (slot.found, slot.overflow) = touch_into(
-                    search,
-                    table,
-                    (a, pa),
-                    (b, pb),
-                    touched,
-                    (&mut set.scratch, budget),
-                );
+                slot.found = touch_into(search, table, (a, pa), (b, pb), touched);
             }
         }
         set.since_start += set.total();

@@ -2,6 +2,13 @@
 //! pieces (one per parallel chunk of the searching side, in chunk order), each a buffer of packed
 //! pairs that the scan kernels store into directly, a vector of pairs at a time. A contact is
 //! written once and never copied: the rules read the pieces in place.
+//!
+//! A list has a budget of pairs: all or nothing. When a pair of systems has more contacts than
+//! the budget, none is listed that tick and all are counted as dropped. What is kept is then
+//! the same under every exact method and on any number of threads (each finds the same
+//! contacts), which a budget spent in the order of the search would not be. The chunks share
+//! the budget evenly as they write, so the memory stays within it; a chunk that passes its
+//! share while the whole is within the budget (one dense spot) is written again in one piece.
 
 use super::touching::ContactSink;
 use super::window::LANES;
@@ -50,11 +57,6 @@ impl Piece {
         self.len = 0;
         self.cap = cap;
         self.overflow = 0;
-    }
-
-    /// Pairs found past the cap and dropped.
-    pub(crate) fn overflow(&self) -> u64 {
-        self.overflow
     }
 
     /// The packed pairs.
@@ -180,20 +182,23 @@ impl Drop for Writer<'_> {
     }
 }
 
-/// One pair of systems' contacts: the pieces `pieces[..used]` in order.
+/// One pair of systems' contacts: the pieces `pieces[..used]` in order, or none and every
+/// contact counted in `dropped` when there were more than the budget.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ContactList {
     pieces: Vec<Piece>,
     used: usize,
+    dropped: u64,
 }
 
 impl ContactList {
     /// Empties the list (the pieces' buffers stay).
     pub(crate) fn clear(&mut self) {
         self.used = 0;
+        self.dropped = 0;
     }
 
-    /// The list as one piece of at most `cap` pairs, written by `work`.
+    /// The list as one piece written by `work`, if it finds at most `cap` pairs.
     pub(crate) fn fill_one(&mut self, cap: usize, work: impl FnOnce(&mut Piece)) {
         if self.pieces.is_empty() {
             self.pieces.push(Piece::default());
@@ -201,11 +206,13 @@ impl ContactList {
         self.pieces[0].clear_with_cap(cap);
         work(&mut self.pieces[0]);
         self.used = 1;
+        self.dropped = 0;
+        self.settle(cap);
     }
 
     /// The list written by `work(range, piece)` over `0..n` in chunks (on the compute pool when
     /// `n` is large), one piece per chunk in order: the same pairs in the same order on any
-    /// number of threads. At most `cap` pairs are kept, shared evenly by the chunks.
+    /// number of threads, if there are at most `cap` of them.
     pub(crate) fn fill_chunks(
         &mut self,
         n: usize,
@@ -217,11 +224,38 @@ impl ContactList {
             piece.clear_with_cap(share);
             work(r, piece)
         });
+        self.dropped = 0;
+        let passed_a_share = self.pieces().iter().any(|p| p.overflow > 0);
+        if passed_a_share && self.found() <= cap as u64 {
+            // Within the budget, but one chunk passed its share: the same pairs in one piece.
+            self.fill_one(cap, |piece| work(0..n, piece));
+            return;
+        }
+        self.settle(cap);
     }
 
-    /// Pairs found past the cap and dropped.
+    /// Every contact the pieces met, kept or past a cap.
+    fn found(&self) -> u64 {
+        self.pieces()
+            .iter()
+            .map(|p| p.len as u64 + p.overflow)
+            .sum()
+    }
+
+    /// All or nothing: over `cap`, the pieces are emptied and every contact is counted dropped.
+    fn settle(&mut self, cap: usize) {
+        let found = self.found();
+        if found > cap as u64 {
+            for p in &mut self.pieces[..self.used] {
+                p.len = 0;
+            }
+            self.dropped = found;
+        }
+    }
+
+    /// Contacts found and not listed (all of them, when there were more than the budget).
     pub(crate) fn overflow(&self) -> u64 {
-        self.pieces().iter().map(Piece::overflow).sum()
+        self.dropped
     }
 
     /// The pieces in order.
@@ -284,15 +318,51 @@ mod tests {
             }
             w.put_masked(u32::MAX, 9, |l| l as u32);
         });
-        assert_eq!(list.len(), 100);
-        assert!(list.iter().eq((0..100).map(|k| (2 * k, 2 * k))));
         let lanes = super::LANES as u64;
-        assert_eq!(
-            list.overflow(),
-            2500 - 100 + lanes,
-            "every pair past the cap counted"
-        );
+        assert_eq!(list.len(), 0, "over the budget, nothing is listed");
+        assert_eq!(list.overflow(), 2500 + lanes, "every contact counted");
         assert!(list.bytes() <= 8 * (100 + 2 * super::LANES).max(1024));
+        list.fill_one(2500 + lanes as usize, |p| {
+            let mut w = p.append();
+            for k in 0..5000u32 {
+                w.push(k % 2 == 0, k, k);
+            }
+            w.put_masked(u32::MAX, 9, |l| l as u32);
+        });
+        assert_eq!((list.len() as u64, list.overflow()), (2500 + lanes, 0));
+        assert!(list.iter().take(100).eq((0..100).map(|k| (2 * k, 2 * k))));
+    }
+
+    #[test]
+    fn a_dense_chunk_within_the_budget_keeps_every_pair_and_one_over_it_keeps_none() {
+        // Every contact in the first chunk: it passes its share of any budget that holds them.
+        let n = 4 * crate::math::par::CHUNK;
+        let dense = 3000;
+        let work = |r: core::ops::Range<usize>, p: &mut Piece| {
+            let mut w = p.append();
+            for i in r.filter(|&i| i < dense) {
+                for j in 0..3u32 {
+                    w.push(true, i as u32, j);
+                }
+            }
+        };
+        let mut all = ContactList::default();
+        all.fill_chunks(n, usize::MAX, work);
+        assert_eq!(all.len(), 3 * dense);
+        for threads in [1, 2] {
+            let exec = crate::math::Execution {
+                serial: threads == 1,
+                ..Default::default()
+            };
+            exec.scope(|| {
+                let mut list = ContactList::default();
+                list.fill_chunks(n, 3 * dense, work);
+                assert_eq!(list.overflow(), 0);
+                assert!(list.iter().eq(all.iter()), "every pair, in order");
+                list.fill_chunks(n, 3 * dense - 1, work);
+                assert_eq!((list.len(), list.overflow()), (0, 3 * dense as u64));
+            });
+        }
     }
 
     #[test]

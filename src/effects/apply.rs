@@ -7,7 +7,7 @@ use super::update::update_system;
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::effects::EffectSpec;
 use crate::error::IpsError;
-use crate::fields::Fields;
+use crate::fields::{FieldChanges, Fields};
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::sim::{Emitters, ParticlePool, ParticleSystem, Preset};
@@ -79,8 +79,9 @@ struct Plan {
     pools: Vec<ParticlePool>,
     /// The world's new config and method, when the scene sets the world and it changed.
     config: Option<(IpsConfig, Option<DetectionMethod>)>,
-    /// The world's fields with the scene's, when they changed.
-    fields: Option<Fields>,
+    /// The scene's changes to the world's fields, checked and built, when it changes them or
+    /// the world they lie on.
+    fields: Option<FieldChanges>,
 }
 
 /// Checks everything and reserves all the memory `scene` needs, changing nothing a tick reads
@@ -123,16 +124,24 @@ fn prepare(
             Some(_) => {}
         }
     }
-    let fields = match previous {
-        Some(q) if q.fields == scene.fields && q.air == scene.air => None,
+    let fields_changed = match previous {
+        Some(q) => q.fields != scene.fields || q.air != scene.air,
         // Nothing to add and nothing to remove: the world's fields stay as they are.
-        None if scene.fields.is_empty() && scene.air.is_none() => None,
-        _ => Some(fields_with(
+        None => !scene.fields.is_empty() || scene.air.is_some(),
+    };
+    let has_fields = world
+        .get_resource::<Fields>()
+        .is_some_and(|f| !f.is_empty());
+    // New bounds or a new cell move every field, or give it new cells: checked here too.
+    let fields = if fields_changed || (config.is_some() && has_fields) {
+        Some(field_changes(
             world,
             config.as_ref().map(|c| &c.0),
             previous,
             scene,
-        )?),
+        )?)
+    } else {
+        None
     };
     Ok(Plan {
         parts,
@@ -156,8 +165,8 @@ fn commit(
         config,
         fields,
     } = plan;
-    if let Some(fields) = fields {
-        world.insert_resource(fields);
+    if let Some(changes) = fields {
+        changes.commit(&mut world.get_resource_or_init::<Fields>());
     }
     if let Some((config, method)) = config {
         if let Some(method) = method {
@@ -255,31 +264,40 @@ pub(crate) fn remove_effect_rules(world: &mut World, effect: Entity) {
     }
 }
 
-/// The world's [`Fields`] with `scene`'s: the fields `previous` had and `scene` has not are
-/// removed, the others take the scene's parameters and keep their values, and the air is the
-/// scene's; over the world the new `config` (or the current one) sets.
-fn fields_with(
+/// `scene`'s changes to the world's [`Fields`]: the fields `previous` had and `scene` has not
+/// are removed, those whose parameters the scene changed from `previous` (all of them without
+/// one) take them and keep their values, and the air is the scene's where it changed; over the
+/// world the new `config` (or the current one) sets. Only the fields that are new or get new
+/// cells are built.
+fn field_changes(
     world: &World,
     config: Option<&IpsConfig>,
     previous: Option<&EffectSpec>,
     scene: &EffectSpec,
-) -> Result<Fields, IpsError> {
+) -> Result<FieldChanges, IpsError> {
     let config = config.unwrap_or_else(|| world.resource::<IpsConfig>());
-    let mut fields = world.get_resource::<Fields>().cloned().unwrap_or_default();
-    fields.set_world(config.bounds, config.cell_size)?;
-    for gone in previous.iter().flat_map(|q| &q.fields) {
-        if !scene.fields.iter().any(|f| f.name == gone.name) {
-            fields.remove(&gone.name);
-        }
-    }
-    for spec in &scene.fields {
-        fields.replace(spec.clone())?;
-    }
-    match (&scene.air, previous.and_then(|q| q.air.as_ref())) {
-        (Some(air), _) => fields.set_air(air.clone())?,
+    let empty = Fields::default();
+    let fields = world.get_resource::<Fields>().unwrap_or(&empty);
+    let removed = previous
+        .iter()
+        .flat_map(|q| &q.fields)
+        .filter(|gone| !scene.fields.iter().any(|f| f.name == gone.name))
+        .map(|gone| gone.name.clone())
+        .collect();
+    // Only what the file changed is written, so live edits of the rest stay.
+    let air = match (&scene.air, previous) {
+        (Some(air), Some(q)) if q.air.as_ref() == Some(air) => None,
+        (Some(air), _) => Some(air.clone()),
         // The file no longer sets the air: it goes still.
-        (None, Some(_)) => fields.set_air(crate::fields::AirSpec::still())?,
-        (None, None) => {}
-    }
-    Ok(fields)
+        (None, Some(q)) if q.air.is_some() => Some(crate::fields::AirSpec::still()),
+        (None, _) => None,
+    };
+    let specs: Vec<_> = scene
+        .fields
+        .iter()
+        .filter(|f| previous.is_none_or(|q| !q.fields.contains(f)))
+        .cloned()
+        .collect();
+    let world_cells = (config.bounds, config.cell_size);
+    FieldChanges::prepare(fields, world_cells, removed, &specs, air)
 }

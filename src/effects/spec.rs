@@ -69,10 +69,17 @@ pub struct EffectSpec {
 }
 
 impl EffectSpec {
-    /// Whether `method` makes sense for this scene (a scene without rules only runs
+    /// Whether the scene has interactions: reaction rules, or colliders with rules. Colliders
+    /// run under every method, `independent` included (tested against each particle without a
+    /// grid there).
+    pub fn interacts(&self) -> bool {
+        !self.rules.is_empty() || (!self.colliders.is_empty() && !self.collider_rules.is_empty())
+    }
+
+    /// Whether `method` makes sense for this scene (a scene without interactions only runs
     /// `independent`).
     pub fn supports(&self, method: DetectionMethod) -> Result<(), String> {
-        if self.rules.is_empty() && method != DetectionMethod::Independent {
+        if !self.interacts() && method != DetectionMethod::Independent {
             return Err(format!(
                 "scene '{}' has no interactions; only method 'independent' applies",
                 self.name
@@ -82,7 +89,7 @@ impl EffectSpec {
     }
 
     /// The method a scene runs with when none is asked for: its [`method`](Self::method), else
-    /// `grid`, or `independent` for a scene without interactions.
+    /// `grid`, or `independent` for a scene without reaction rules (its colliders still run).
     pub fn default_method(&self) -> DetectionMethod {
         if let Some(m) = self.method {
             return m;

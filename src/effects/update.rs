@@ -65,8 +65,11 @@ pub(super) fn update_system(
     if changed!(edge) {
         world.entity_mut(e).insert(p.edge);
     }
-    if changed!(texture) || changed!(blend) {
-        world.entity_mut(e).insert((p.texture, p.blend));
+    if changed!(texture) {
+        world.entity_mut(e).insert(p.texture);
+    }
+    if changed!(blend) {
+        world.entity_mut(e).insert(p.blend);
     }
     if changed!(acceleration) {
         set_optional::<Acceleration>(world, e, &p.acceleration);
@@ -105,7 +108,9 @@ pub(super) fn update_system(
         set_optional(world, e, &deposits);
     }
     let emitter_changed = before.is_none_or(|b| match (&b.emitter, &p.emitter) {
-        (Some((x, xp)), Some((y, yp))) => !x.same_settings(y) || xp != yp,
+        (Some((x, xp)), Some((y, yp))) => {
+            !x.same_settings(y) || x.queued() != y.queued() || xp != yp
+        }
         (None, None) => false,
         _ => true,
     });
@@ -152,6 +157,10 @@ fn update_emitter(
                         merge_fields!(emitter, b, settings; rate, shape, template, enabled, prefill, velocity);
                     }
                     None => emitter.set_settings(settings),
+                }
+                // A burst the file changed is queued, to go out on the next tick.
+                if before.is_none_or(|(b, _)| b.queued() != settings.queued()) {
+                    emitter.burst(settings.queued());
                 }
             }
             let moved = before.is_none_or(|(_, b)| b != pos);

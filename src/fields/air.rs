@@ -161,7 +161,13 @@ impl Air {
             return;
         };
         match &mut self.updraft {
-            Some(u) => u.0.move_onto(by.geometry),
+            Some(u) => {
+                if let Err(e) = u.0.move_onto(by.geometry) {
+                    warn_once!("{e} (the air's updraft is dropped this tick)");
+                    self.updraft = None;
+                    return;
+                }
+            }
             slot => *slot = Some(Updraft::on(by)),
         }
         if let Some(u) = &mut self.updraft

@@ -37,11 +37,25 @@ impl ScalarField {
         spec.validate()?;
         let cell = spec.cell_size.unwrap_or(default_cell);
         let geometry = field_geometry(&spec.name, bounds, cell)?;
+        Self::on_cells(spec, geometry)
+    }
+
+    /// The field of `spec` (already checked) on cells `geometry`, at the ambient value; refused
+    /// when its memory cannot be reserved (never an abort).
+    pub(crate) fn on_cells(spec: FieldSpec, geometry: CellGeometry) -> Result<Self, IpsError> {
         let cells = geometry.cells();
+        let in_field = |error| IpsError::InField {
+            name: spec.name.clone(),
+            error: Box::new(error),
+        };
+        let values = filled(cells, spec.ambient).map_err(in_field)?;
+        let pending = filled(cells, 0i64).map_err(in_field)?;
+        let mut scratch = filled(cells, 0.0f32).map_err(in_field)?;
+        scratch.clear();
         Ok(Self {
-            values: vec![spec.ambient; cells],
-            pending: vec![0; cells],
-            scratch: Vec::with_capacity(cells),
+            values,
+            pending,
+            scratch,
             spec,
             geometry,
             limited_steps: 0,
@@ -111,7 +125,11 @@ impl ScalarField {
     }
 
     /// Adds `amount` (value × world units²) at `p`, spread bilinearly to the four nearest
-    /// cells, at the next step. Positions that are not finite are ignored.
+    /// cells, at the next step. A place beyond the grid deposits into the edge cells nearest to
+    /// it (the field covers the world's bounds; what lands outside is not lost). Deposits are
+    /// summed in fixed point, `2^-20` of the field's value a cell, so that their sum does not
+    /// depend on their order: a part smaller than that rounds to nothing. Places and amounts
+    /// that are not finite are ignored.
     pub fn deposit(&mut self, p: Vec2, amount: f32) {
         let per_area = amount * self.geometry.inv_cell.x * self.geometry.inv_cell.y;
         self.deposit_value(p, per_area);
@@ -119,6 +137,9 @@ impl ScalarField {
 
     /// Adds `value` to the cells around `p`, bilinearly weighted, at the next step.
     pub(crate) fn deposit_value(&mut self, p: Vec2, value: f32) {
+        if !value.is_finite() {
+            return;
+        }
         let Some(s) = self.stencil(p) else {
             return;
         };
@@ -231,6 +252,20 @@ pub(crate) fn field_geometry(
         return Err(too_fine());
     }
     Ok(g)
+}
+
+/// `n` copies of `v`, the storage reserved with a refusal path: a field too large for the
+/// memory left is an error naming it, not an abort.
+fn filled<T: Clone>(n: usize, v: T) -> Result<Vec<T>, IpsError> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(n)
+        .map_err(|_| IpsError::OutOfMemory {
+            field: "FieldSpec::cell_size (cells of the field)",
+            value: n as f64,
+            bytes: (n * core::mem::size_of::<T>()) as f64,
+        })?;
+    out.resize(n, v);
+    Ok(out)
 }
 
 /// `v` in fixed point, rounded half away from zero (by arithmetic: `round` is a library call

@@ -18,6 +18,9 @@
 mod air;
 #[cfg(test)]
 mod air_tests;
+mod changes;
+#[cfg(test)]
+mod edges_tests;
 mod field;
 mod moving;
 mod source;
@@ -33,21 +36,26 @@ use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
 pub use air::AirSpec;
+pub(crate) use changes::FieldChanges;
 pub use field::ScalarField;
 pub use source::FieldSource;
-pub use spec::{FieldEdges, FieldSpec, MAX_BLOCKING_GROUPS, MAX_FIELD_CELLS, MAX_FIELD_RATE};
+pub use spec::{
+    FieldEdges, FieldSpec, MAX_BLOCKING_GROUPS, MAX_FIELD_CELLS, MAX_FIELD_RATE,
+    MAX_TOTAL_FIELD_CELLS,
+};
 pub use step::MAX_DIFFUSION_SUBSTEPS;
 
 use crate::config::IpsConfig;
 use crate::error::IpsError;
 use crate::schedule::IpsSystems;
+use changes::check_total;
 
 /// The most fields an app may have.
 pub const MAX_FIELDS: usize = 64;
 
-/// The field stages inside [`IpsSystems::Integrate`], after the particles have moved, in this
-/// order: the fields follow the bounds, colliders block cells, deposits (from particle systems
-/// and the game), then each field's step.
+/// The field stages inside [`IpsSystems::Integrate`], in this order: the fields follow the
+/// bounds, colliders block cells, (the particles age and are pushed in the fields and move,)
+/// deposits (from particle systems and the game), then each field's step.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FieldSystems {
     /// The fields follow the world's bounds ([`Fields::set_world`]).
@@ -91,13 +99,18 @@ impl Fields {
                 max: MAX_FIELDS as f64,
             });
         }
-        let (bounds, cell) = self.world.unwrap_or((Rect::new(0.0, 0.0, 1.0, 1.0), 1.0));
+        let (bounds, cell) = self.world_or_unit();
+        let cells = field::field_geometry(&spec.name, bounds, spec.cell_size.unwrap_or(cell))?;
+        check_total(self.total_cells() + cells.cells())?;
         self.fields.push(ScalarField::new(spec, bounds, cell)?);
         Ok(())
     }
 
-    /// Gives the field of `spec`'s name these parameters, keeping its values (resampled to new
-    /// cells), or adds it; refused (nothing changed) like [`add`](Self::add).
+    /// Gives the field of `spec`'s name these parameters, keeping its values and its pending
+    /// deposits, or adds it; refused (nothing changed) like [`add`](Self::add). A change that
+    /// keeps the field's cells (every parameter but the cell size) changes it in place:
+    /// nothing is allocated or resampled. New cells take the old field's values at their
+    /// centres.
     pub fn replace(&mut self, spec: FieldSpec) -> Result<(), IpsError> {
         let Some(k) = self.index_of(&spec.name) else {
             return self.add(spec);
@@ -105,11 +118,19 @@ impl Fields {
         if self.fields[k].spec() == &spec {
             return Ok(());
         }
-        let (bounds, cell) = self.world.unwrap_or((Rect::new(0.0, 0.0, 1.0, 1.0), 1.0));
-        let mut new = ScalarField::new(spec, bounds, cell)?;
-        new.resample_from(&self.fields[k]);
-        self.fields[k] = new;
+        let respec = self.respec(k, spec, self.world_or_unit())?;
+        self.fields[k].respecified(respec);
         Ok(())
+    }
+
+    /// The bounds and default cell the fields are on (a unit square before any).
+    fn world_or_unit(&self) -> (Rect, f32) {
+        self.world.unwrap_or((Rect::new(0.0, 0.0, 1.0, 1.0), 1.0))
+    }
+
+    /// Cells of every field together.
+    pub fn total_cells(&self) -> usize {
+        self.fields.iter().map(|f| f.geometry.cells()).sum()
     }
 
     /// Removes the field called `name`; whether there was one.
@@ -169,13 +190,29 @@ impl Fields {
         if self.world == Some((bounds, default_cell)) {
             return Ok(());
         }
+        let mut total = 0;
         for f in &self.fields {
-            f.cells_over(bounds, default_cell)?;
+            total += f.cells_over(bounds, default_cell)?.cells();
+        }
+        check_total(total)?;
+        // Fields on new cells are made first (nothing allocated when every field only moves),
+        // so that a refusal changes nothing.
+        let mut remade = Vec::new();
+        for (k, f) in self.fields.iter().enumerate() {
+            let g = f.cells_over(bounds, default_cell)?;
+            if !f.moves_in_place(g) {
+                remade.push((k, ScalarField::on_cells(f.spec.clone(), g)?));
+            }
         }
         for f in &mut self.fields {
-            if let Ok(g) = f.cells_over(bounds, default_cell) {
-                f.move_onto(g);
+            if let Ok(g) = f.cells_over(bounds, default_cell)
+                && f.moves_in_place(g)
+            {
+                f.shift_onto(g);
             }
+        }
+        for (k, new) in remade {
+            self.fields[k].remade_as(new);
         }
         self.world = Some((bounds, default_cell));
         Ok(())

@@ -1,10 +1,11 @@
 //! A field that moves with the world's bounds: by whole cells in place when the bounds only
 //! moved (a camera panning; nothing allocated, no value blurred), resampled onto new cells when
-//! their size changed.
+//! their size changed. The deposits waiting for the next step are kept either way.
 
 use bevy::prelude::*;
 
 use super::field::{ScalarField, field_geometry};
+use super::spec::FieldSpec;
 use crate::error::IpsError;
 use crate::math::CellGeometry;
 
@@ -17,7 +18,18 @@ impl ScalarField {
         bounds: Rect,
         default_cell: f32,
     ) -> Result<CellGeometry, IpsError> {
-        let cell = self.spec.cell_size.unwrap_or(default_cell);
+        self.cells_of(&self.spec, bounds, default_cell)
+    }
+
+    /// [`cells_over`](Self::cells_over) for a field of `spec`'s cell size (the field's own
+    /// name in an error).
+    pub(crate) fn cells_of(
+        &self,
+        spec: &FieldSpec,
+        bounds: Rect,
+        default_cell: f32,
+    ) -> Result<CellGeometry, IpsError> {
+        let cell = spec.cell_size.unwrap_or(default_cell);
         let target = field_geometry(&self.spec.name, bounds, cell)?;
         let g = self.geometry;
         if !same_shape(&g, &target) {
@@ -31,57 +43,62 @@ impl ScalarField {
     }
 
     /// Puts the field on cells `g` from [`cells_over`](Self::cells_over): moved in place when
-    /// `g` is its cells moved by whole cells, else remade on `g` and resampled.
-    pub(crate) fn move_onto(&mut self, g: CellGeometry) {
-        if g == self.geometry {
-            return;
+    /// `g` is its cells moved by whole cells, else remade on `g` and resampled (refused, the
+    /// field unchanged, when its memory cannot be reserved). The pending deposits are kept:
+    /// moved with the cells, or taken into the values before they are resampled.
+    pub(crate) fn move_onto(&mut self, g: CellGeometry) -> Result<(), IpsError> {
+        if self.moves_in_place(g) {
+            self.shift_onto(g);
+            return Ok(());
         }
-        if self.shift_onto(g) {
-            return;
-        }
-        let mut new = self.clone();
-        new.geometry = g;
-        new.values = vec![self.spec.ambient; g.cells()];
-        new.pending = vec![0; g.cells()];
-        new.scratch = Vec::with_capacity(g.cells());
-        new.walls = Vec::new();
-        new.resample_from(self);
-        *self = new;
+        let new = ScalarField::on_cells(self.spec.clone(), g)?;
+        self.remade_as(new);
+        Ok(())
     }
 
-    /// When `g` is these cells moved by whole cells: the values move with them (what the
-    /// deposits held is taken first), the cells coming in at the ambient value; nothing is
-    /// allocated. Whether it was such a move.
-    fn shift_onto(&mut self, g: CellGeometry) -> bool {
+    /// Whether cells `g` are these cells moved by whole cells (or these cells).
+    pub(crate) fn moves_in_place(&self, g: CellGeometry) -> bool {
         let old = self.geometry;
         if !same_shape(&old, &g) {
             return false;
         }
+        // `g` comes from `cells_over`, a whole number of cells away; far from the origin the
+        // difference of two origins is exact only to their last bits.
         let k = (g.origin - old.origin) * old.inv_cell;
-        let (dx, dy) = (k.x.round(), k.y.round());
-        if (k.x - dx).abs() > 1e-3 || (k.y - dy).abs() > 1e-3 {
-            return false;
-        }
+        (k.x - k.x.round()).abs() <= 0.01 && (k.y - k.y.round()).abs() <= 0.01
+    }
+
+    /// Becomes `new` (fresh cells from [`on_cells`](Self::on_cells)), each of its cells taking
+    /// this field's value at its centre, the pending deposits taken into the values first.
+    pub(crate) fn remade_as(&mut self, mut new: ScalarField) {
         self.take_pending();
-        let (cols, rows) = (old.cols as i64, old.rows as i64);
-        let (dx, dy) = (dx as i64, dy as i64);
-        let mut next = core::mem::take(&mut self.scratch);
-        next.clear();
-        next.resize(self.values.len(), self.spec.ambient);
-        // New cell (x, y) is old cell (x + dx, y + dy).
-        let xs = 0.max(-dx)..cols.min(cols - dx);
-        for y in 0.max(-dy)..rows.min(rows - dy) {
-            if xs.is_empty() {
-                break;
-            }
-            let from = ((y + dy) * cols + xs.start + dx) as usize;
-            let to = (y * cols + xs.start) as usize;
-            let n = (xs.end - xs.start) as usize;
-            next[to..to + n].copy_from_slice(&self.values[from..from + n]);
+        new.resample_from(self);
+        *self = new;
+    }
+
+    /// Moves the field onto `g`, which [`moves_in_place`](Self::moves_in_place): the values
+    /// move with their cells (what the deposits held is taken first), the cells coming in at the
+    /// ambient value; nothing is allocated.
+    pub(crate) fn shift_onto(&mut self, g: CellGeometry) {
+        let old = self.geometry;
+        if g == old {
+            return;
         }
+        let k = ((g.origin - old.origin) * old.inv_cell).round();
+        let (cols, rows) = (old.cols as i64, old.rows as i64);
+        let (dx, dy) = (k.x as i64, k.y as i64);
+        // The deposits are taken first, so they move with their cells.
+        self.take_pending();
+        let mut next = core::mem::take(&mut self.scratch);
+        shift_cells(
+            &self.values,
+            &mut next,
+            (cols, rows),
+            (dx, dy),
+            self.spec.ambient,
+        );
         self.scratch = core::mem::replace(&mut self.values, next);
         self.geometry = g;
-        true
     }
 
     /// Each cell takes `old`'s value at its centre (a field moved with the world's bounds).
@@ -94,6 +111,29 @@ impl ScalarField {
             *v = old.sample(centre);
         }
         self.limited_steps = old.limited_steps;
+    }
+}
+
+/// `out` = `v` moved so that new cell `(x, y)` is old cell `(x + dx, y + dy)`, cells coming in
+/// at `fill` (`out`'s storage reused).
+fn shift_cells(
+    v: &[f32],
+    out: &mut Vec<f32>,
+    (cols, rows): (i64, i64),
+    (dx, dy): (i64, i64),
+    fill: f32,
+) {
+    out.clear();
+    out.resize(v.len(), fill);
+    let xs = 0.max(-dx)..cols.min(cols - dx);
+    if xs.is_empty() {
+        return;
+    }
+    for y in 0.max(-dy)..rows.min(rows - dy) {
+        let from = ((y + dy) * cols + xs.start + dx) as usize;
+        let to = (y * cols + xs.start) as usize;
+        let n = (xs.end - xs.start) as usize;
+        out[to..to + n].copy_from_slice(&v[from..from + n]);
     }
 }
 

@@ -7,6 +7,10 @@ use crate::error::{IpsError, at_most, finite, non_negative};
 /// The most cells a field may have (a 2048 × 2048 grid).
 pub const MAX_FIELD_CELLS: usize = 1 << 22;
 
+/// The most cells every field of an app may have together (16 bytes a cell: 256 MiB). A field
+/// that would pass it is refused, naming this budget, before anything is allocated.
+pub const MAX_TOTAL_FIELD_CELLS: usize = 1 << 24;
+
 /// The highest conductivity, relaxation rate or deposit a field accepts: beyond it nothing a
 /// game shows changes, and the fixed-point deposits would overflow.
 pub const MAX_FIELD_RATE: f32 = 1.0e6;
@@ -18,11 +22,14 @@ pub const MAX_BLOCKING_GROUPS: usize = 16;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 pub enum FieldEdges {
-    /// The cells beyond the edges hold the ambient value: the field leaks out (or in) there, as
-    /// open air does.
+    /// The cells beyond the edges hold the ambient value, as open air does: diffusion leaks the
+    /// field out (or in) there, what the wind carries past an edge is gone, and the air the
+    /// wind brings in at the upwind edge holds the ambient value.
     #[default]
     Ambient,
-    /// Nothing crosses the edges: with no relaxation, diffusion keeps the field's total.
+    /// Nothing crosses the edges: with no relaxation, diffusion and the air (wind, updraft,
+    /// walls or none) keep the field's total, and what the wind pushes against an edge piles up
+    /// in the cells along it.
     Closed,
 }
 

@@ -25,75 +25,30 @@ pub(crate) fn step_field(field: &mut ScalarField, dt: f32, air: &Air) {
         field.walls.clear();
     }
     if field.spec.carried_by_air {
-        match &air.updraft {
-            None if field.walls.is_empty() => advect(field, air.spec.wind * dt),
-            up => advect_through(field, air.spec.wind * dt, up.as_ref().map(|u| &u.0), dt),
+        let updraft = air.updraft.as_ref().map(|u| &u.0);
+        if air.spec.wind != Vec2::ZERO || updraft.is_some() {
+            advect(field, air.spec.wind * dt, updraft, dt);
         }
     }
     diffuse(field, dt as f64);
     relax(field, dt as f64);
 }
 
-/// Semi-Lagrangian advection by a uniform displacement `d` (world units): each cell takes the
-/// value the air brings to its centre from `centre − d`, interpolated between the four cells
-/// around it. Air from beyond the edges brings the ambient value (closed edges: their own
-/// edge cell's). Stable for any displacement.
-fn advect(field: &mut ScalarField, d: Vec2) {
-    if d == Vec2::ZERO || !d.is_finite() {
-        return;
-    }
-    let g = field.geometry;
-    let (cols, rows) = (g.cols as usize, g.rows as usize);
-    let shift = d * g.inv_cell;
-    let ambient = match field.spec.edges {
-        FieldEdges::Ambient => Some(field.spec.ambient),
-        FieldEdges::Closed => None,
-    };
-    let mut next = core::mem::take(&mut field.scratch);
-    next.clear();
-    next.resize(field.values.len(), 0.0);
-    let v = &field.values;
-    // One axis's source cells and weight: the same for every cell of a row (or column).
-    let axis = |i: usize, s: f32, n: usize| {
-        let f = i as f32 - s;
-        let lo = f.floor();
-        let t = f - lo;
-        let lo = lo as i64;
-        (lo, lo + 1, t, n as i64)
-    };
-    let read = |x: i64, y: i64| -> f32 {
-        let inside = (0..cols as i64).contains(&x) && (0..rows as i64).contains(&y);
-        match (inside, ambient) {
-            (true, _) => v[y as usize * cols + x as usize],
-            (false, Some(a)) => a,
-            (false, None) => {
-                let (x, y) = (x.clamp(0, cols as i64 - 1), y.clamp(0, rows as i64 - 1));
-                v[y as usize * cols + x as usize]
-            }
-        }
-    };
-    for y in 0..rows {
-        let (y0, y1, ty, _) = axis(y, shift.y, rows);
-        for x in 0..cols {
-            let (x0, x1, tx, _) = axis(x, shift.x, cols);
-            let bottom = read(x0, y0) + (read(x1, y0) - read(x0, y0)) * tx;
-            let top = read(x0, y1) + (read(x1, y1) - read(x0, y1)) * tx;
-            next[y * cols + x] = bottom + (top - bottom) * ty;
-        }
-    }
-    field.scratch = core::mem::replace(&mut field.values, next);
-}
-
-/// Advection by the wind's displacement `d` plus an updraft that varies from cell to cell (world
-/// units a second, for `dt` seconds; also the step of a field with walls, with or without an
-/// updraft), carrying each cell's excess over the ambient forward to
-/// `centre + d + (0, updraft·dt)`, spread bilinearly over the four cells around it (what would
-/// land in a wall stays where it was; a wall's own excess stays). A gather
-/// (semi-Lagrangian) step would lose heat where the air moves only in the hot cells (a cell
-/// above a rising one, itself still, would never take it); this one keeps the amount: what
-/// leaves the grid is lost through open edges and stays at the edge behind closed ones. Stable
-/// for any displacement, in one fixed order (bit-identical on any thread count).
-fn advect_through(field: &mut ScalarField, d: Vec2, updraft: Option<&ScalarField>, dt: f32) {
+/// Advection, the one rule for every carried field: the wind's displacement `d` plus an
+/// updraft that varies from cell to cell (world units a second, for `dt` seconds), carrying
+/// each cell's excess over the ambient forward to `centre + d + (0, updraft·dt)`, spread
+/// bilinearly over the four cells around it (what would land in a wall stays where it was; a
+/// wall's own excess stays).
+///
+/// A scatter, not a gather: a gather (semi-Lagrangian) step reads past a closed edge as the edge
+/// cell itself, so the upwind edge never empties and what reaches the downwind edge is lost,
+/// and it loses heat where the air moves only in the hot cells. This one keeps the amount: at a
+/// closed edge what the air pushes against it piles up in the edge cells and nothing is lost
+/// or made; at an ambient edge what leaves is gone (open air) and the air coming in brings the
+/// ambient value. Under a uniform wind, away from the edges, it moves the values exactly as the
+/// gather does. Stable for any displacement, in one fixed order (bit-identical on any thread
+/// count).
+fn advect(field: &mut ScalarField, d: Vec2, updraft: Option<&ScalarField>, dt: f32) {
     let g = field.geometry;
     let (cols, rows) = (g.cols as usize, g.rows as usize);
     let (ambient, closed) = (field.spec.ambient, field.spec.edges == FieldEdges::Closed);

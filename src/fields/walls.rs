@@ -42,19 +42,27 @@ pub(super) fn diffuse_once(
 /// How far (in cells) what leaves cell `from` travels along `shift` before a wall: the whole
 /// way when no wall cell lies on the path, else up to the last point before the first wall, so
 /// nothing jumps a wall thinner than a tick's travel. The path is walked in steps of at most a
-/// cell, never more steps than the grid is long and wide.
+/// cell; a shift longer than the grid is walked only as far as the grid reaches (past that it
+/// has left the grid, or lies against a closed edge), never more steps than the grid is long and
+/// wide.
 pub(super) fn open_reach(
     from: Vec2,
     shift: Vec2,
     walls: &[bool],
     (cols, rows): (usize, usize),
 ) -> Vec2 {
-    let n = shift.abs().max_element().ceil();
-    if n.is_nan() || n <= 1.0 {
+    let longest = shift.abs().max_element();
+    if longest.is_nan() || longest <= 1.0 {
         return shift;
     }
-    let n = n.min((cols + rows + 2) as f32) as u32;
-    let step = shift / n as f32;
+    let reach = (cols + rows + 2) as f32;
+    let walked = if longest > reach {
+        shift * (reach / longest)
+    } else {
+        shift
+    };
+    let n = walked.abs().max_element().ceil() as u32;
+    let step = walked / n as f32;
     let mut reached = Vec2::ZERO;
     for k in 1..=n {
         let at = from + step * k as f32;

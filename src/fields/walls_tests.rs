@@ -158,3 +158,20 @@ fn the_gradient_of_a_ramp_is_its_slope() {
     let g = fields.get("heat").unwrap().gradient(Vec2::new(7.3, 4.6));
     assert!((g - Vec2::new(3.0, -2.0)).length() < 1e-4, "{g}");
 }
+
+#[test]
+fn a_wind_longer_than_the_grid_in_one_tick_does_not_jump_a_wall() {
+    let mut fields = world(40.0, 20.0, 0.0);
+    // 400 cells a tick: ten times the grid's width.
+    fields.set_wind(Vec2::new(24_000.0, 0.0)).unwrap();
+    wall(&mut fields, Rect::new(25.0, 0.0, 26.0, 20.0));
+    let heat = fields.get_mut("heat").unwrap();
+    heat.deposit(Vec2::new(5.5, 10.5), 10.0);
+    fields.step(1.0 / 60.0);
+    assert_eq!(heat_in(&fields, Rect::new(26.0, 0.0, 40.0, 20.0)), 0.0);
+    let kept = heat_in(&fields, Rect::new(0.0, 0.0, 25.0, 20.0));
+    assert!(
+        (kept - 10.0).abs() < 1e-4,
+        "stopped before the wall: {kept}"
+    );
+}

@@ -50,8 +50,8 @@ impl CellGeometry {
             cell_size: cell.x,
             cell_height: cell.y,
             inv_cell: 1.0 / cell,
-            cols: (size.x.ceil() as u32).max(1),
-            rows: (size.y.ceil() as u32).max(1),
+            cols: cells_across(bounds.min.x, bounds.max.x, cell.x),
+            rows: cells_across(bounds.min.y, bounds.max.y, cell.y),
         };
         (g.cells() <= MAX_CELLS).then_some(g)
     }
@@ -100,6 +100,19 @@ impl CellGeometry {
     }
 }
 
+/// How many cells of side `cell` cover `lo..hi`: `(hi − lo) / cell` rounded up, where a count
+/// that is whole but for the rounding of the ends (an ulp of each, and of the division) counts
+/// as whole. So the shape of a grid over bounds that move (a camera panning: `centre ± half`,
+/// whose width stops being exact in `f32` once the ends pass a power of two) never flips with
+/// the last bit of the width. The bounds are then covered to within that rounding, which the
+/// clamped cell keys absorb.
+/// At least 1; the caller has checked that the count is finite and in range.
+pub(crate) fn cells_across(lo: f32, hi: f32, cell: f32) -> u32 {
+    let n = (hi - lo) / cell;
+    let slack = 4.0 * f32::EPSILON * (lo.abs().max(hi.abs()) / cell + n.abs());
+    ((n - slack).ceil() as u32).max(1)
+}
+
 crate::math::simd::dispatch! {
     /// `out[i] = g.key(pos[i])` (AVX2 where the CPU has it).
     pub(crate) fn keys_into(g: &CellGeometry, pos: &[Vec2], out: &mut [u32]) {
@@ -118,4 +131,45 @@ fn floor_small(x: f32) -> u32 {
     let r = x + MAGIC;
     let i = r.to_bits() - MAGIC.to_bits();
     i - ((r - MAGIC) > x) as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CellGeometry;
+    use bevy::prelude::*;
+
+    #[test]
+    fn a_panned_grid_keeps_its_shape_where_the_width_stops_being_exact() {
+        let half = Vec2::new(640.0, 360.0);
+        let mut inexact = 0;
+        for k in 0..=12_800 {
+            // Centres 1,408 → 2,048 and 7,552 → 8,192 in steps of 0.05 px, and a far one.
+            let x = if k <= 6_400 {
+                1408.0 + 0.1 * k as f32
+            } else {
+                7552.0 + 0.1 * (k - 6_400) as f32
+            };
+            for c in [
+                Vec2::new(x, 0.5 * x),
+                Vec2::new(-x, 3.0 * x),
+                Vec2::splat(1.0e6 + x),
+            ] {
+                let b = Rect::from_center_half_size(c, half);
+                inexact += (b.width() != 1280.0) as u32;
+                let g = CellGeometry::try_new(b, 10.0).unwrap();
+                assert_eq!(
+                    (g.cols, g.rows),
+                    (128, 72),
+                    "centre {c}: width {}",
+                    b.width()
+                );
+            }
+        }
+        assert!(inexact > 1000, "the pan crosses inexact widths ({inexact})");
+        // A width really past a whole number of cells still gets its extra column.
+        let g = CellGeometry::try_new(Rect::new(8000.0, 0.0, 9280.5, 720.0), 10.0).unwrap();
+        assert_eq!(g.cols, 129);
+        let g = CellGeometry::try_new(Rect::new(0.0, 0.0, 1280.01, 720.0), 10.0).unwrap();
+        assert_eq!(g.cols, 129);
+    }
 }

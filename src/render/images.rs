@@ -144,7 +144,11 @@ pub(crate) fn update_image_layers(
     let mut modified = false;
     for event in events.read() {
         if let AssetEvent::Modified { id } | AssetEvent::LoadedWithDependencies { id } = *event {
-            layers.refused.retain(|key, _| key.0 != id);
+            // Read first, written only for an image the particles use: a game that edits
+            // another image every frame must not make every frame repack its particles.
+            if layers.refused.keys().any(|key| key.0 == id) {
+                layers.refused.retain(|key, _| key.0 != id);
+            }
             modified |= layers.built_from.iter().any(|key| key.0 == id);
         }
     }

@@ -148,7 +148,9 @@ pub(crate) fn run_builtin_rules(
             };
             let run = RuleRun {
                 id: RuleId(id as u16),
-                notify: rule.notify,
+                // A rule that releases into the fields records its firings as a rule that
+                // notifies does (the game hears only those that notify).
+                records: buffer.notifies(RuleId(id as u16)),
                 r,
                 subject,
             };
@@ -194,11 +196,11 @@ pub(crate) fn run_builtin_rules(
     })
 }
 
-/// One rule's run in a tick: its id, whether the game is told of each firing, its resolved form
-/// and its subject system's pool.
+/// One rule's run in a tick: its id, whether each firing is recorded where it happens (for the
+/// game's messages and the fields' releases), its resolved form and its subject system's pool.
 struct RuleRun<'a> {
     id: RuleId,
-    notify: bool,
+    records: bool,
     r: &'a ResolvedRule,
     subject: &'a ParticlePool,
 }
@@ -226,7 +228,7 @@ impl RuleRun<'_> {
             // game is told about each.
             let fired: u32 = marks.iter().map(|w| w.count_ones()).sum();
             buffer.detected_n(rid, fired as u64);
-            if self.notify {
+            if self.records {
                 for i in marked(marks) {
                     buffer.notice(rid, r.subject, subject.positions()[i as usize]);
                 }
@@ -265,7 +267,7 @@ impl RuleRun<'_> {
             }
             if !r.effect.changes() {
                 buffer.detected(rid);
-                if self.notify {
+                if self.records {
                     buffer.notice(rid, r.subject, subject.positions()[i as usize]);
                 }
             }
@@ -300,7 +302,7 @@ impl RuleRun<'_> {
             let i = i as u32;
             if !changes {
                 buffer.detected(rid);
-                if self.notify {
+                if self.records {
                     buffer.notice(rid, r.subject, x);
                 }
                 continue;
@@ -328,7 +330,7 @@ impl RuleRun<'_> {
             return;
         }
         let prob = &scratch.field.prob;
-        if !r.effect.changes() && !self.notify {
+        if !r.effect.changes() && !self.records {
             // Detect only: the same draws, counted without listing them.
             buffer.detected_n(rid, count_triggers(keys, ids, prob, rng));
             return;

@@ -21,7 +21,11 @@ use crate::sim::MAX_STOPS;
     feature = "effects",
     serde(try_from = "Vec<(f32, f32)>", into = "Vec<(f32, f32)>")
 )]
-pub struct RateCurve(UnevenCore<f32>);
+pub struct RateCurve {
+    /// The curve; a single stop is held as two (a constant), and said back as one.
+    core: UnevenCore<f32>,
+    single: bool,
+}
 
 impl RateCurve {
     /// The curve through `stops` (`(value, factor)`, values ascending); refused naming
@@ -41,6 +45,7 @@ impl RateCurve {
                 reason: "has values that do not ascend (each stop's value must be greater than the one before)",
             });
         }
+        let single = stops.len() == 1;
         match stops.as_slice() {
             [] => {
                 return Err(IpsError::Unsupported {
@@ -52,7 +57,7 @@ impl RateCurve {
             _ => {}
         }
         UnevenCore::new(stops)
-            .map(Self)
+            .map(|core| Self { core, single })
             .map_err(|_| IpsError::Unsupported {
                 field: FIELD,
                 reason: "could not be built from its stops",
@@ -61,17 +66,23 @@ impl RateCurve {
 
     /// The factor where the field's value is `value`.
     pub fn at(&self, value: f32) -> f32 {
-        self.0
+        self.core
             .sample_with(value, |a: &f32, b: &f32, t| a + (b - a) * t)
     }
 
-    /// The stops, `(value, factor)`.
+    /// The stops, `(value, factor)`, as they were given.
     pub fn stops(&self) -> impl Iterator<Item = (f32, f32)> + '_ {
-        self.0
+        let n = if self.single {
+            1
+        } else {
+            self.core.times.len()
+        };
+        self.core
             .times
             .iter()
             .copied()
-            .zip(self.0.samples.iter().copied())
+            .zip(self.core.samples.iter().copied())
+            .take(n)
     }
 }
 
@@ -153,6 +164,12 @@ mod file_tests {
         let text = ron::to_string(&c).unwrap();
         assert_eq!(text, "[(0.0,0.0),(10.0,1.0)]");
         assert_eq!(ron::from_str::<RateCurve>(&text).unwrap(), c);
+        let one = RateCurve::new([(4.0, 0.25)]).unwrap();
+        assert_eq!(
+            ron::to_string(&one).unwrap(),
+            "[(4.0,0.25)]",
+            "one stop saves as one"
+        );
         let e = ron::from_str::<RateCurve>("[(10.0, 1.0), (0.0, 0.0)]").unwrap_err();
         assert!(e.to_string().contains("RateCurve"), "{e}");
     }

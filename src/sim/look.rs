@@ -107,6 +107,11 @@ pub struct ParticleLayer {
 /// needs no memory in the pool, never touches the simulation's random streams (the state hash is
 /// the same with or without it) and is the same on every run. Without this component particles
 /// are drawn upright.
+///
+/// The angle is `angle + spin · age`, the age drawn as a half float (the renderer's 20-byte
+/// instance), which holds the age in steps of up to 1/1024 of it: a particle that lives long
+/// turns in steps of up to `spin · age / 1024` (0.25 s of spin from 256 s of age, 0.5 s from
+/// 512 s). For particles that spin for minutes, prefer a slow spin or a shorter life.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
 #[reflect(Component)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]

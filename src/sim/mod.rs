@@ -110,6 +110,8 @@ impl Plugin for SimPlugin {
                     )
                         .chain()
                         .in_set(IpsSystems::Integrate)
+                        // The particles read the fields where this tick's bounds put them.
+                        .after(FieldSystems::Block)
                         .before(FieldSystems::Deposit),
                     deposit::deposit_into_fields.in_set(FieldSystems::Deposit),
                 ),

@@ -3,8 +3,10 @@
 //! lengthened; names swapped or misspelt; fields dropped or duplicated; the text truncated).
 //! Each case is either refused with one line naming the file and the place, or accepted, and
 //! then it runs 60 ticks headless and one render extraction (every curve sampled) without a
-//! panic and with balanced accounting. Failing cases are kept by proptest in
-//! `fuzz.proptest-regressions` beside this file and tried first on every run.
+//! panic, with balanced accounting and every position, velocity and field value finite. One
+//! case in four is also reloaded over a running twin of the file it was made from: refused
+//! with the world exactly as it was, or applied and run on. Failing cases are kept by proptest
+//! in `fuzz.proptest-regressions` beside this file and tried first on every run.
 
 use std::path::Path;
 
@@ -370,6 +372,7 @@ fn run_case(text: &str) -> Result<Outcome, TestCaseError> {
     }
     prop_assert_eq!(out.instances.len(), alive, "every live particle extracted");
     prop_assert!(out.instances.iter().all(|i| i.position[0].is_finite()));
+    all_finite(app.world_mut())?;
     // Every particle as the vertex shader draws it, from the table's records: finite.
     for i in 0..alive {
         let d = out.drawn(i).expect("every live particle is drawn");
@@ -378,6 +381,91 @@ fn run_case(text: &str) -> Result<Outcome, TestCaseError> {
         prop_assert!(finite.iter().all(|v| v.is_finite()), "particle {i}: {d:?}");
     }
     Ok(Outcome::Ran)
+}
+
+/// Every live particle's position and velocity and every field's value are finite.
+fn all_finite(world: &mut World) -> Result<(), TestCaseError> {
+    let registry = world.resource::<ParticleSystemRegistry>();
+    for entry in registry.entries() {
+        let pool = world.get::<ParticlePool>(entry.entity).unwrap();
+        let moving = pool.positions().iter().chain(pool.velocities());
+        prop_assert!(
+            moving.clone().all(|v| v.is_finite()),
+            "'{}' has a particle that is not finite",
+            entry.name
+        );
+    }
+    if let Some(fields) = world.get_resource::<bevy_ips::fields::Fields>() {
+        for f in fields.iter() {
+            prop_assert!(
+                f.values().iter().all(|v| v.is_finite()),
+                "field '{}' has a value that is not finite",
+                f.name()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Reloads `text` over a running effect of the file `original`: refused (the loader's error,
+/// or the apply's) with the world exactly as it was, or applied, and then it runs on finite.
+fn reload_case(original: &str, text: &str) -> Result<(), TestCaseError> {
+    use bevy::time::TimeUpdateStrategy;
+    use bevy_ips::effects::{EffectState, EffectStats, IpsEffect, IpsEffectAsset};
+    let base = parse_effect(FILE, original).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let Ok(new) = parse_effect(FILE, text) else {
+        // The loader refuses it: the running asset is never touched.
+        return Ok(());
+    };
+    let config = base.config(IpsConfig {
+        seed: 3,
+        ..Default::default()
+    });
+    let mut app = asset_app(config, None);
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<IpsEffectAsset>>()
+        .add(IpsEffectAsset(base));
+    let effect = app
+        .world_mut()
+        .spawn(IpsEffect::new(handle.clone()).with_world())
+        .id();
+    wait_applied(&mut app, effect);
+    go(&mut app);
+    tick(&mut app, 20);
+    // The clock stops while the reload is tried, so a refusal must change nothing at all.
+    let stop = TimeUpdateStrategy::ManualDuration(core::time::Duration::ZERO);
+    app.insert_resource(stop);
+    app.update();
+    let before = bevy_ips::sim::state_hash(app.world_mut());
+    let applied = |app: &App| {
+        let state = app.world().get::<EffectState>(effect);
+        state.and_then(|s| s.applied()).map(effect_to_ron)
+    };
+    let (was, failures) = (
+        applied(&app),
+        app.world().resource::<EffectStats>().failures,
+    );
+    let _ = app
+        .world_mut()
+        .resource_mut::<Assets<IpsEffectAsset>>()
+        .insert(handle.id(), IpsEffectAsset(new));
+    for _ in 0..3 {
+        app.update();
+    }
+    if app.world().resource::<EffectStats>().failures > failures {
+        prop_assert_eq!(
+            applied(&app),
+            was,
+            "a refused reload changed the applied file"
+        );
+        let after = bevy_ips::sim::state_hash(app.world_mut());
+        prop_assert_eq!(after, before, "a refused reload changed the world");
+        return Ok(());
+    }
+    go(&mut app);
+    tick(&mut app, 30);
+    all_finite(app.world_mut())
 }
 
 /// Cases a CI run tries (the environment variable `IPS_FUZZ_CASES` sets another number).
@@ -399,15 +487,23 @@ fn mutated_effect_files_are_refused_in_one_line_or_run() {
         ..Config::default()
     };
     let mutation = (any::<u8>(), any::<usize>(), any::<usize>());
-    let strategy = (0..files.len(), prop::collection::vec(mutation, 1..4));
+    let reload = prop::bool::weighted(0.25);
+    let strategy = (
+        0..files.len(),
+        prop::collection::vec(mutation, 1..4),
+        reload,
+    );
     let ran = std::sync::atomic::AtomicUsize::new(0);
-    proptest!(config, |((file, changes) in strategy)| {
+    proptest!(config, |((file, changes, reload) in strategy)| {
         let mut text = files[file].1.clone();
         for change in changes {
             text = mutate(&text, change);
         }
         if run_case(&text)? == Outcome::Ran {
             ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        if reload {
+            reload_case(&files[file].1, &text)?;
         }
     });
     // The mutations are not all refused: many cases reach the simulation and the renderer.

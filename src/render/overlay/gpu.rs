@@ -245,11 +245,13 @@ pub(crate) fn queue_overlay(
     if overlay.cells.is_empty() {
         return;
     }
+    // Next to the particles' own z range (0 with no particles drawn), not to 0: particles on
+    // a layer in front of the game's sprites keep the overlay in front of them too.
     let zs = particles.groups.iter().map(|g| g.z);
     let z = if overlay.over_particles {
-        zs.fold(0.0f32, f32::max) + OVERLAY_Z_GAP
+        zs.reduce(f32::max).unwrap_or(0.0) + OVERLAY_Z_GAP
     } else {
-        zs.fold(0.0f32, f32::min) - OVERLAY_Z_GAP
+        zs.reduce(f32::min).unwrap_or(0.0) - OVERLAY_Z_GAP
     };
     let draw = pipelines.draw_functions.read().id::<DrawOverlay>();
     for (view, msaa) in &views {

@@ -104,11 +104,13 @@ pub(crate) fn run_collider_rules(
 ) {
     contacts.last = 0;
     contacts.moves.clear();
-    let enabled = w.rules.rules().iter().any(|r| r.enabled);
-    if !enabled || *w.method == DetectionMethod::Independent || w.grid.systems() != w.registry.len()
-    {
+    if !w.rules.rules().iter().any(|r| r.enabled) {
         return;
     }
+    // Under `independent` no grid is built: each particle is tested against every collider of
+    // the rule (colliders are few), in the order the grid's cell lists hold them, so the
+    // contacts and what they do are the same as through the grid.
+    let gridded = *w.method != DetectionMethod::Independent && w.grid.systems() == w.registry.len();
     let s = &mut *scratch;
     place_colliders(s, &w);
     let mut tell = |hit: IpsColliderHit| {
@@ -126,7 +128,12 @@ pub(crate) fn run_collider_rules(
         if !select_colliders(&w, s, rule) {
             continue;
         }
-        cells_of_colliders(s, &w.grid, subject);
+        if gridded {
+            cells_of_colliders(s, &w.grid, subject);
+        } else {
+            every_collider(s);
+        }
+        let keys = gridded.then(|| w.grid.keys(subject));
         let run = Run {
             rule,
             rid,
@@ -137,7 +144,7 @@ pub(crate) fn run_collider_rules(
             into,
         };
         let moves = &mut contacts.moves;
-        let n = scan(&run, pool, &w.grid, s, &mut buffer, moves, &mut tell);
+        let n = scan(&run, pool, keys, s, &mut buffer, moves, &mut tell);
         contacts.last += n;
     }
     contacts.total += contacts.last;
@@ -240,6 +247,12 @@ fn cells_of_colliders(s: &mut ColliderScratch, grid: &ParticleGrid, system: usiz
     }
 }
 
+/// The colliders `s.mine` as one list that every particle reads (no grid).
+fn every_collider(s: &mut ColliderScratch) {
+    s.list.clear();
+    s.list.extend(s.mine.iter().map(|&m| m as u32));
+}
+
 /// One collider rule's run.
 struct Run<'a> {
     rule: &'a ColliderRule,
@@ -252,25 +265,31 @@ struct Run<'a> {
     into: Option<usize>,
 }
 
-/// Tests every particle of `pool` against the colliders of its cell; returns the contacts.
+/// Tests every particle of `pool` against the colliders of its cell (by the grid's `keys`), or
+/// against every collider of the rule without a grid; returns the contacts.
 fn scan(
     run: &Run,
     pool: &ParticlePool,
-    grid: &ParticleGrid,
+    keys: Option<&[u32]>,
     s: &ColliderScratch,
     buffer: &mut ReactionBuffer,
     moves: &mut Vec<Move>,
     tell: &mut impl FnMut(IpsColliderHit),
 ) -> u64 {
-    let keys = grid.keys(run.subject);
     let (pos, size, vel) = (pool.positions(), pool.sizes(), pool.velocities());
-    if keys.len() != pos.len() {
+    if keys.is_some_and(|k| k.len() != pos.len()) {
         return 0;
     }
+    let near_of = |i: usize| match keys {
+        Some(keys) => {
+            let cell = keys[i] as usize;
+            &s.list[s.start[cell] as usize..s.start[cell + 1] as usize]
+        }
+        None => &s.list[..],
+    };
     let mut found = 0;
-    for (i, &cell) in keys.iter().enumerate() {
-        let cell = cell as usize;
-        let near = &s.list[s.start[cell] as usize..s.start[cell + 1] as usize];
+    for i in 0..pos.len() {
+        let near = near_of(i);
         let (p, r) = (pos[i], 0.5 * size[i]);
         let mut first = None;
         for &m in near {

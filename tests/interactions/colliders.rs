@@ -82,10 +82,12 @@ fn rain_and_colliders(method: DetectionMethod, n: usize, outcome: ColliderOutcom
 
 #[test]
 fn collider_contacts_are_the_naive_scans() {
+    // Under `independent` no grid is built: the colliders are tested without one.
     for method in [
         DetectionMethod::Grid,
         DetectionMethod::Adaptive,
         DetectionMethod::Probabilistic,
+        DetectionMethod::Independent,
     ] {
         let mut app = rain_and_colliders(method, 60, ColliderOutcome::Detect);
         let mut checked = 0;
@@ -120,6 +122,30 @@ fn collider_contacts_are_the_naive_scans() {
             assert_eq!(stats.collider_hits.0 as usize, naive.len());
         });
         assert!(checked > 1000, "{method:?}: {checked} contacts checked");
+    }
+}
+
+/// Colliders are interactions of their own: with no reaction rule at all they bounce, kill and
+/// turn particles the same under every method, `independent` included.
+#[test]
+fn colliders_without_reaction_rules_act_the_same_under_every_method() {
+    let mut seen = Vec::new();
+    for method in DetectionMethod::ALL {
+        for outcome in [
+            ColliderOutcome::Bounce { restitution: 0.5 },
+            ColliderOutcome::Die,
+        ] {
+            let mut app = rain_and_colliders(method, 40, outcome.clone());
+            assert!(app.world().resource::<ReactionRules>().rules().is_empty());
+            tick(&mut app, 120);
+            let hits = app.world().resource::<IpsStats>().collider_hits.1;
+            seen.push((method, hits, bevy_ips::sim::state_hash(app.world_mut())));
+        }
+    }
+    assert!(seen.iter().all(|s| s.1 > 100), "{seen:?}");
+    for pair in seen.chunks(2) {
+        assert_eq!((pair[0].1, pair[0].2), (seen[0].1, seen[0].2), "{seen:?}");
+        assert_eq!((pair[1].1, pair[1].2), (seen[1].1, seen[1].2), "{seen:?}");
     }
 }
 

@@ -603,3 +603,49 @@ fn a_reloaded_effect_changes_its_fields_and_keeps_their_heat() {
     replace_asset(&mut app, &handle, gone);
     assert!(app.world().resource::<Fields>().get("heat").is_none());
 }
+
+/// A reload that changes only the world's bounds or cell is checked against the fields before
+/// anything changes: refused whole when a field cannot cover the new world, else the fields are
+/// on the new bounds at once.
+#[test]
+fn a_reload_of_the_bounds_alone_is_checked_against_the_fields() {
+    use bevy_ips::fields::{Fields, MAX_FIELD_CELLS};
+    let mut app = asset_app(config(9, DetectionMethod::Grid), None);
+    let base = scene("fire_and_snow_heat");
+    let (effect, handle) = spawn_added(&mut app, base.clone());
+    go(&mut app);
+    tick(&mut app, 30);
+    // The field's cells are the interaction grid's.
+    assert!(base.fields[0].cell_size.is_none() && base.cell_size.is_none());
+    let field_cell = app.world().resource::<IpsConfig>().cell_size;
+    // Bounds the interaction grid can take but the field not: more than its cell budget.
+    let side = field_cell * (MAX_FIELD_CELLS as f32).sqrt() * 1.5;
+    let mut huge = base.clone();
+    huge.bounds = Rect::new(0.0, 0.0, side, side);
+    let failures = app.world().resource::<EffectStats>().failures;
+    replace_asset(&mut app, &handle, huge);
+    let stats = app.world().resource::<EffectStats>();
+    assert_eq!(stats.failures, failures + 1, "refused");
+    let line = stats.last_error.clone().unwrap_or_default();
+    assert!(line.contains("heat") && line.contains("cells"), "{line}");
+    assert_eq!(app.world().resource::<IpsConfig>().bounds, base.bounds);
+    let state = app.world().get::<bevy_ips::effects::EffectState>(effect);
+    let applied = state.unwrap().applied();
+    assert_eq!(applied.map(|s| s.bounds), Some(base.bounds));
+    // Bounds moved by a few cells: taken, and the field is on them before the next tick.
+    let mut moved = base.clone();
+    let shift = Vec2::new(3.0 * field_cell, 0.0);
+    moved.bounds = Rect::from_corners(base.bounds.min + shift, base.bounds.max + shift);
+    replace_asset(&mut app, &handle, moved.clone());
+    assert_eq!(app.world().resource::<IpsConfig>().bounds, moved.bounds);
+    let g = *app
+        .world()
+        .resource::<Fields>()
+        .get("heat")
+        .unwrap()
+        .geometry();
+    assert!(
+        (g.origin - moved.bounds.min).abs().max_element() < 0.5 * field_cell,
+        "{g:?}"
+    );
+}

@@ -351,3 +351,115 @@ fn each_reaction_releases_its_amount_where_it_happens() {
     let stats = app.world().resource::<IpsStats>();
     assert_eq!(stats.system("fire").unwrap().alive, 0);
 }
+
+/// Detect-only rules release into the fields whether or not they notify: a marking contact
+/// rule, a consuming one whose outcomes detect, a probabilistic one and a field trigger. With
+/// `notify` on or off the state hash, the counts and the field are the same; only the messages
+/// differ.
+#[test]
+fn detect_only_rules_release_whether_or_not_they_notify() {
+    use bevy_ips::fields::{FieldEdges, FieldSpec};
+    use bevy_ips::rules::{Kernel, Outcome, ReactionRules};
+    use bevy_ips::sim::{Particle, ParticlePool, Preset, state_hash};
+    let rules = || {
+        let probability = ReactionRule::probabilistic(
+            "seen nearby",
+            "rain",
+            &[("fire", 1.0)],
+            Kernel::own_cell(),
+            Outcome::Detect,
+        );
+        let warm =
+            ReactionRule::when_field_above("warm", "fire", "heat", 0.0, 30.0, Outcome::Detect);
+        [
+            ReactionRule::on_contact("touch", "fire", &["rain"], Outcome::Detect),
+            ReactionRule::on_contact_pair(
+                "pair",
+                "rain",
+                &["fire"],
+                Outcome::Detect,
+                Outcome::Detect,
+            ),
+            probability,
+            warm,
+        ]
+        .map(|r| r.releasing("heat", 0.25))
+    };
+    let run = |method: DetectionMethod, notify: bool| {
+        let mut app = app_with(IpsConfig {
+            seed: 3,
+            method,
+            ..default()
+        });
+        let closed = FieldSpec::new("heat").with_edges(FieldEdges::Closed);
+        app.world_mut()
+            .resource_mut::<Fields>()
+            .add(closed)
+            .unwrap();
+        let mut rs = rules();
+        for r in &mut rs {
+            r.notify = notify;
+        }
+        app.world_mut().resource_mut::<ReactionRules>().extend(rs);
+        for (name, dx) in [("fire", 0.0), ("rain", 0.005)] {
+            let e = Preset::new(name, 100).spawn_in(app.world_mut());
+            let mut pool = app.world_mut().get_mut::<ParticlePool>(e).unwrap();
+            for i in 0..30 {
+                let position = Vec2::new(-1.2 + 0.08 * i as f32 + dx, -0.2);
+                pool.spawn(Particle {
+                    position,
+                    velocity: Vec2::ZERO,
+                    size: 0.02,
+                    life: 10.0,
+                    lifetime: 10.0,
+                    color: [255; 4],
+                });
+            }
+        }
+        app.init_resource::<HeardReactions>()
+            .add_systems(Last, hear);
+        tick(&mut app, 30);
+        let stats = app.world().resource::<IpsStats>().clone();
+        let counts: Vec<u64> = ["touch", "pair", "seen nearby", "warm"]
+            .iter()
+            .map(|r| stats.reactions_of(r))
+            .collect();
+        let heard = app.world().resource::<HeardReactions>().0;
+        let hash = state_hash(app.world_mut());
+        // The last tick's releases wait for the next step: taken in, without a step.
+        let mut fields = app.world_mut().resource_mut::<Fields>();
+        fields.step(0.0);
+        (hash, counts, fields.get("heat").unwrap().total(), heard)
+    };
+    for method in [DetectionMethod::Grid, DetectionMethod::Probabilistic] {
+        let (quiet, loud) = (run(method, false), run(method, true));
+        let fired: u64 = quiet.1.iter().sum();
+        assert!(
+            fired > 0 && quiet.1.iter().filter(|&&n| n > 0).count() >= 2,
+            "{quiet:?}"
+        );
+        assert!(
+            (quiet.2 - 0.25 * fired as f64).abs() < 1e-3 * fired as f64,
+            "{method:?}: {fired} firings release {}",
+            quiet.2
+        );
+        assert_eq!(
+            (quiet.0, &quiet.1, quiet.2),
+            (loud.0, &loud.1, loud.2),
+            "{method:?}"
+        );
+        assert_eq!(quiet.3, 0, "a rule that does not notify sends nothing");
+        assert_eq!(loud.3, fired, "{method:?}: one message a firing");
+    }
+}
+
+/// Reaction messages heard by the game.
+#[derive(Resource, Default)]
+struct HeardReactions(u64);
+
+fn hear(
+    mut reader: MessageReader<bevy_ips::rules::IpsReaction>,
+    mut heard: ResMut<HeardReactions>,
+) {
+    heard.0 += reader.read().count() as u64;
+}

@@ -409,13 +409,13 @@ fn all_finite(world: &mut World) -> Result<(), TestCaseError> {
 
 /// Reloads `text` over a running effect of the file `original`: refused (the loader's error,
 /// or the apply's) with the world exactly as it was, or applied, and then it runs on finite.
-fn reload_case(original: &str, text: &str) -> Result<(), TestCaseError> {
+fn reload_case(original: &str, text: &str) -> Result<Reload, TestCaseError> {
     use bevy::time::TimeUpdateStrategy;
     use bevy_ips::effects::{EffectState, EffectStats, IpsEffect, IpsEffectAsset};
     let base = parse_effect(FILE, original).map_err(|e| TestCaseError::fail(e.to_string()))?;
     let Ok(new) = parse_effect(FILE, text) else {
         // The loader refuses it: the running asset is never touched.
-        return Ok(());
+        return Ok(Reload::NotRead);
     };
     let config = base.config(IpsConfig {
         seed: 3,
@@ -461,11 +461,20 @@ fn reload_case(original: &str, text: &str) -> Result<(), TestCaseError> {
         );
         let after = bevy_ips::sim::state_hash(app.world_mut());
         prop_assert_eq!(after, before, "a refused reload changed the world");
-        return Ok(());
+        return Ok(Reload::Refused);
     }
     go(&mut app);
     tick(&mut app, 30);
-    all_finite(app.world_mut())
+    all_finite(app.world_mut())?;
+    Ok(Reload::Applied)
+}
+
+/// What became of a reload.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Reload {
+    NotRead,
+    Refused,
+    Applied,
 }
 
 /// Cases a CI run tries (the environment variable `IPS_FUZZ_CASES` sets another number).
@@ -494,6 +503,7 @@ fn mutated_effect_files_are_refused_in_one_line_or_run() {
         reload,
     );
     let ran = std::sync::atomic::AtomicUsize::new(0);
+    let reloads = std::sync::Mutex::new([0u32; 3]);
     proptest!(config, |((file, changes, reload) in strategy)| {
         let mut text = files[file].1.clone();
         for change in changes {
@@ -503,9 +513,16 @@ fn mutated_effect_files_are_refused_in_one_line_or_run() {
             ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
         if reload {
-            reload_case(&files[file].1, &text)?;
+            let r = reload_case(&files[file].1, &text)?;
+            reloads.lock().unwrap()[r as usize] += 1;
         }
     });
+    let [not_read, refused, applied] = reloads.into_inner().unwrap();
+    println!("reloads: {not_read} not read, {refused} refused by the apply, {applied} applied");
+    assert!(
+        applied > 0 && refused + applied > 0,
+        "reloads reach the running effect"
+    );
     // The mutations are not all refused: many cases reach the simulation and the renderer.
     let ran = ran.into_inner();
     println!("{} cases: {ran} ran, the rest were refused", cases());

@@ -5,6 +5,8 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+/// The contact budget reached by one dense spot.
+mod budget;
 mod cell_keys;
 /// Game entities as partners.
 mod colliders;

@@ -17,17 +17,27 @@ use crate::sim::{
     ParticleRotation, ParticleSystem, ParticleTemplate, ParticleTexture, Preset, SizeOverLife,
 };
 
+/// Marks an emitter or a collider of an effect whose live place [`save_effect`] (and
+/// [`capture_effect`]) writes. Without it they write the place the file gave: where the game
+/// moves an emitter or a collider at run time (a torch in the player's hand, a platform) is
+/// the game's, not an edit of the effect. The tuning panel puts it on an emitter whose position
+/// it edits; a game may put it on a part it places by hand to have the place saved.
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component)]
+pub struct SavesPlace;
+
 /// The effect on `effect` as it runs now: its systems with their live settings (in the order of
-/// its file), emitters at their places relative to the effect, its rules and colliders as the
-/// game or the panel left them, and its world (from [`IpsConfig`] if the effect sets the world).
-/// `None` if the entity runs no effect yet.
+/// its file), its rules, its colliders' shapes and rules as the game or the panel left them, and
+/// its world (from [`IpsConfig`] if the effect sets the world). Emitters and colliders are at the
+/// places the file gives them (relative to the effect), or at their live places where marked
+/// [`SavesPlace`]. `None` if the entity runs no effect yet.
 pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
     let applied = world.get::<EffectState>(effect)?.applied()?;
     let mut scene = applied.clone();
     let parts = world.get::<EffectParts>(effect)?.entities().to_vec();
     let mut systems: Vec<(Option<usize>, Preset)> = parts
         .iter()
-        .filter_map(|&e| preset_of(world, effect, e))
+        .filter_map(|&e| preset_of(world, effect, e, applied))
         .map(|p| {
             let order = applied
                 .systems
@@ -58,13 +68,24 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
         .get_resource::<ColliderRules>()
         .map(|r| r.owned(effect).cloned().collect())
         .unwrap_or_default();
-    scene.colliders = parts
+    let colliders: Vec<(IpsCollider, Transform, bool)> = parts
         .iter()
         .filter_map(|&e| {
             Some((
                 world.get::<IpsCollider>(e)?.clone(),
                 *world.get::<Transform>(e)?,
+                world.get::<SavesPlace>(e).is_some(),
             ))
+        })
+        .collect();
+    // The colliders are spawned in the file's order: the k-th is the file's k-th.
+    let same_list = colliders.len() == applied.colliders.len();
+    scene.colliders = colliders
+        .into_iter()
+        .enumerate()
+        .map(|(k, (c, live, keeps))| match same_list && !keeps {
+            true => (c, applied.colliders[k].1),
+            false => (c, live),
         })
         .collect();
     if world.get::<IpsEffect>(effect).is_some_and(|f| f.world) {
@@ -80,13 +101,23 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
     Some(scene)
 }
 
-/// The live settings of particle system `e` (a part of `effect`) as a preset.
-fn preset_of(world: &World, effect: Entity, e: Entity) -> Option<Preset> {
+/// The live settings of particle system `e` (a part of `effect`) as a preset, its emitter at
+/// the place `applied` gives it unless marked [`SavesPlace`].
+fn preset_of(world: &World, effect: Entity, e: Entity, applied: &EffectSpec) -> Option<Preset> {
     let system = world.get::<ParticleSystem>(e)?.clone();
     let pool = world.get::<ParticlePool>(e)?;
+    let filed = applied
+        .systems
+        .iter()
+        .find(|p| p.system.name == system.name)
+        .and_then(|p| p.emitter.as_ref().map(|(_, at)| *at));
     let emitter = emitter_of(world, effect, e).and_then(|em| {
         let emitter = world.get::<Emitter>(em)?.clone();
-        let at = world.get::<Transform>(em)?.translation.truncate();
+        let live = world.get::<Transform>(em)?.translation.truncate();
+        let at = match filed {
+            Some(at) if world.get::<SavesPlace>(em).is_none() => at,
+            _ => live,
+        };
         Some((emitter, at))
     });
     Some(Preset {
@@ -149,6 +180,7 @@ pub fn save_effect(world: &mut World, effect: Entity) -> Result<String, String> 
         .map_err(|e| format!("{path}: {e}"))?;
     if let Some(mut state) = world.get_mut::<EffectState>(effect) {
         state.applied = Some(scene.clone());
+        state.baseline += 1;
     }
     let _ = world
         .resource_mut::<Assets<IpsEffectAsset>>()

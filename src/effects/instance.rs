@@ -92,12 +92,21 @@ pub struct EffectState {
     pub(crate) pending: Pending,
     /// The scene last applied (what a reload compares against).
     pub(crate) applied: Option<EffectSpec>,
+    /// Counts the times the running effect became its file whole: loaded, reverted or saved.
+    pub(crate) baseline: u64,
 }
 
 impl EffectState {
     /// The effect's scene as last applied (`None` until its asset has loaded).
     pub fn applied(&self) -> Option<&EffectSpec> {
         self.applied.as_ref()
+    }
+
+    /// How many times the running effect became its file whole: it was loaded, reverted or
+    /// saved (a reload writes only what the file changed, so it is not counted). A tool that
+    /// notes an edit with this number knows whether the file has caught up since.
+    pub fn baseline(&self) -> u64 {
+        self.baseline
     }
 }
 
@@ -192,6 +201,9 @@ pub(crate) fn apply_effects(world: &mut World) {
         match result {
             Ok(()) => {
                 state.applied = Some(scene);
+                if pending != Pending::Reload {
+                    state.baseline += 1;
+                }
                 if pending == Pending::Reload && changed {
                     world.resource_mut::<EffectStats>().reloads += 1;
                 }

@@ -33,7 +33,7 @@ mod update;
 #[cfg(feature = "effects")]
 pub use asset::{IpsEffectAsset, IpsEffectLoader};
 #[cfg(feature = "effects")]
-pub use capture::{capture_effect, save_effect};
+pub use capture::{SavesPlace, capture_effect, save_effect};
 #[cfg(feature = "effects")]
 pub use file::{
     EXTENSION, EffectError, EffectPlace, effect_to_ron, parse_effect, parse_effect_bytes,

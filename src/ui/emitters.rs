@@ -154,7 +154,8 @@ fn shape_controls(ui: &mut egui::Ui, shape: &mut EmitterShape, scale: Scale) -> 
     changed
 }
 
-/// The emitter's position (its `Transform`, relative to its parent if it has one).
+/// The emitter's position (its `Transform`, relative to its parent if it has one); a position
+/// set here is what Save writes for it (`SavesPlace`).
 fn position_controls(
     ui: &mut egui::Ui,
     world: &mut World,
@@ -173,6 +174,8 @@ fn position_controls(
             && let Some(mut t) = world.get_mut::<Transform>(entity)
         {
             t.translation = at.extend(t.translation.z);
+            #[cfg(feature = "effects")]
+            world.entity_mut(entity).insert(crate::effects::SavesPlace);
         }
     }
 }

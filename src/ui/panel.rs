@@ -82,6 +82,9 @@ pub fn tuning_ui(ui: &mut egui::Ui, world: &mut World) {
     world.init_resource::<PanelFigures>();
     figures(ui, world);
     ui.separator();
+    // The pass's edits get a change tick of their own, so that they are told from the game's.
+    #[cfg(feature = "effects")]
+    let start = world.increment_change_tick();
     world.resource_scope(|world, mut state: Mut<PanelState>| {
         refusal(ui, &mut state);
         #[cfg(feature = "effects")]
@@ -94,6 +97,8 @@ pub fn tuning_ui(ui: &mut egui::Ui, world: &mut World) {
         super::colliders::collider_sections(ui, world, &mut state);
         super::fields::field_sections(ui, world, &mut state);
     });
+    #[cfg(feature = "effects")]
+    super::effects::note_edits(world, start);
 }
 
 /// The live figures, two to a row so that no line wraps at the panel's width.

@@ -422,19 +422,29 @@ fn a_rule_switched_off_stops_reacting() {
 /// Fire and snow loaded from a copy of its effect file in a folder of its own (the asset source
 /// `tmp`), one tick per update once loaded; returns the harness and the copy's path.
 fn effect_panel(name: &str) -> (Harness<'static, App>, std::path::PathBuf) {
+    effect_panel_of(
+        name,
+        "fire_and_snow.ips.ron",
+        DetectionMethod::Probabilistic,
+    )
+}
+
+/// [`effect_panel`] for the shipped effect file `effect`, under `method`.
+fn effect_panel_of(
+    name: &str,
+    effect: &str,
+    method: DetectionMethod,
+) -> (Harness<'static, App>, std::path::PathBuf) {
     let dir = crate::common::temp_dir(name);
-    let file = dir.join("fire_and_snow.ips.ron");
-    let shipped = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/assets/effects/fire_and_snow.ips.ron"
-    );
-    std::fs::copy(shipped, &file).unwrap();
+    let file = dir.join(effect);
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/effects");
+    std::fs::copy(shipped.join(effect), &file).unwrap();
     let config = IpsConfig {
-        method: DetectionMethod::Probabilistic,
+        method,
         ..default()
     };
     let mut app = crate::common::asset_app(config, Some(&dir));
-    let path = bevy::asset::AssetPath::from("fire_and_snow.ips.ron").with_source("tmp");
+    let path = bevy::asset::AssetPath::from(effect.to_string()).with_source("tmp");
     let handle = app.world().resource::<AssetServer>().load(path);
     let effect = app
         .world_mut()
@@ -492,14 +502,9 @@ fn save_writes_the_tuned_rate_to_the_file_and_revert_restores_it() {
     );
     assert!(!has_label(&h, "edited"), "saved: nothing left to save");
 
-    // A change after the save, then Revert: back to the saved file.
-    let fire = entity_of(h.state_mut().world_mut(), "fire");
-    let world = h.state_mut().world_mut();
-    let emitter = world
-        .get::<bevy_ips::sim::Emitters>(fire)
-        .unwrap()
-        .entities()[0];
-    world.get_mut::<Emitter>(emitter).unwrap().rate = 1.0;
+    // A change in the panel after the save, then Revert: back to the saved file.
+    drag_slider(&mut h, "rate /s", false);
+    assert_ne!(emitter_of(h.state_mut(), "fire").rate, tuned);
     ticks(&mut h, 1);
     assert!(has_label(&h, "edited"));
     h.get_by_role_and_label(Role::Button, "Revert").click();
@@ -592,4 +597,57 @@ fn the_fields_section_lifts_the_air_closes_the_edges_and_draws_a_field() {
     h.get_by_label("heat: draw").click();
     settle(&mut h);
     assert_eq!(h.state().world().resource::<FieldOverlay>().field, None);
+}
+
+/// What the game does at run time is not an edit: in the shelter, the game moves the torch (a
+/// collider of the effect) and an emitter every frame and drives a rate; the panel does not say
+/// "edited", and a Save writes the file's places, not where the game had put them.
+#[test]
+fn what_the_game_moves_is_not_an_edit_and_save_keeps_the_file_s_places() {
+    use bevy_ips::rules::colliders::IpsCollider;
+    let (mut h, file) = effect_panel_of("panel_game", "shelter.ips.ron", DetectionMethod::Grid);
+    let filed = parse_effect("file", &std::fs::read_to_string(&file).unwrap()).unwrap();
+    for k in 0..30 {
+        let world = h.state_mut().world_mut();
+        let mut torches = world.query::<(&IpsCollider, &mut Transform)>();
+        for (c, mut t) in torches.iter_mut(world) {
+            if c.group == "torch" {
+                t.translation.x += 3.0 + k as f32;
+            }
+        }
+        let mut emitters =
+            world.query_filtered::<&mut Transform, (With<Emitter>, Without<IpsCollider>)>();
+        for mut t in emitters.iter_mut(world) {
+            t.translation.y -= 1.0;
+        }
+        ticks(&mut h, 1);
+        assert!(
+            !has_label(&h, "edited"),
+            "frame {k}: the game's moves are not edits"
+        );
+    }
+    h.get_by_role_and_label(Role::Button, "Save").click();
+    settle(&mut h);
+    let saved = parse_effect("saved", &std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(
+        saved.colliders, filed.colliders,
+        "the file's places of the colliders"
+    );
+    let places = |s: &EffectSpec| -> Vec<Vec2> {
+        s.systems
+            .iter()
+            .filter_map(|p| p.emitter.as_ref().map(|e| e.1))
+            .collect()
+    };
+    assert_eq!(
+        places(&saved),
+        places(&filed),
+        "the file's places of the emitters"
+    );
+    // An edit in the panel is one.
+    open_system(&mut h, "rain");
+    drag_slider(&mut h, "rate /s", true);
+    ticks(&mut h, 1);
+    assert!(has_label(&h, "edited"), "the panel's edit");
+    let _ = std::fs::remove_dir_all(file.parent().unwrap());
 }

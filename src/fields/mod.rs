@@ -23,6 +23,8 @@ mod changes;
 mod edges_tests;
 mod field;
 mod moving;
+#[cfg(feature = "effects")]
+mod reload;
 mod source;
 mod spec;
 mod step;
@@ -36,8 +38,9 @@ use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;
 
 pub use air::AirSpec;
-pub(crate) use changes::FieldChanges;
 pub use field::ScalarField;
+#[cfg(feature = "effects")]
+pub(crate) use reload::FieldChanges;
 pub use source::FieldSource;
 pub use spec::{
     FieldEdges, FieldSpec, MAX_BLOCKING_GROUPS, MAX_FIELD_CELLS, MAX_FIELD_RATE,

@@ -60,6 +60,7 @@ impl CounterRng {
 
     /// The multiplier and the mask of the index (`draw(i)` hashes `i * mul ^ xor`), for a
     /// shader that makes the same draws.
+    #[cfg_attr(not(feature = "render"), allow(dead_code))]
     pub(crate) const fn parts(&self) -> (u32, u32) {
         (self.mul, self.xor)
     }

@@ -150,6 +150,7 @@ impl ParticleRotation {
 
     /// The counter draws of the angle and of the spin (for the vertex shader, which makes the
     /// same draws from the particle's key).
+    #[cfg_attr(not(feature = "render"), allow(dead_code))]
     pub(crate) fn draws() -> [CounterRng; 2] {
         [ANGLES, SPINS]
     }

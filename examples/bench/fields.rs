@@ -1,7 +1,8 @@
 //! `bench --fields`: the cost of fields. A field's step alone at The Powder Toy's air grid (153 ×
 //! 96 cells of 4 px under a 612 × 384 screen) and at the 2 × 1M soup's world at the thesis cell
-//! (about 41k cells), in still air and with heat lifting the air; then the whole tick of the heat variant of fire and snow against the
-//! kernel version, at scale 10, timed in turns in the same run.
+//! (about 41k cells), in still air, in a wind and with heat lifting the air; then the whole tick
+//! of the heat variant of fire and snow against the kernel version, at scale 10, timed in turns
+//! in the same run.
 
 use std::time::Instant;
 
@@ -30,15 +31,15 @@ pub fn run(as_json: bool) {
         ("powder_toy_air", powder, 4.0),
         ("soup_2x1m_world", soup, THESIS_CELL_SIZE),
     ];
-    for (lifted, (label, bounds, cell)) in [false, true]
+    for (air, (label, bounds, cell)) in [Air::Still, Air::Wind, Air::Lifted]
         .into_iter()
-        .flat_map(|l| grids.map(|g| (l, g)))
+        .flat_map(|a| grids.map(|g| (a, g)))
     {
-        let (cells, ms) = time_field_step(bounds, cell, lifted);
-        let case = if lifted {
-            "field_step_lifted"
-        } else {
-            "field_step"
+        let (cells, ms) = time_field_step(bounds, cell, air);
+        let case = match air {
+            Air::Still => "field_step",
+            Air::Wind => "field_step_windy",
+            Air::Lifted => "field_step_lifted",
         };
         let row = serde_json::json!({
             "case": case,
@@ -96,11 +97,20 @@ fn heat_scene_cells() -> usize {
     bevy_ips::math::CellGeometry::new(THESIS_BOUNDS, THESIS_CELL_SIZE).cells()
 }
 
+/// The air a timed field step is in.
+#[derive(Clone, Copy, PartialEq)]
+enum Air {
+    Still,
+    /// A wind of a cell a second: every step carries the field.
+    Wind,
+    /// The wind, and the heat lifting the air.
+    Lifted,
+}
+
 /// One field over `bounds` with cells of `cell`, a blob of heat in the middle, stepped at 60 Hz
-/// with a diffusivity of a tenth of a cell² a tick and relaxation (and, when `lifted`, a wind
-/// and the heat lifting the air, so every step carries the field cell by cell): its cells and
-/// the median ms of a step.
-fn time_field_step(bounds: Rect, cell: f32, lifted: bool) -> (usize, f64) {
+/// with a diffusivity of a tenth of a cell² a tick and relaxation, in `air`: its cells and the
+/// median ms of a step.
+fn time_field_step(bounds: Rect, cell: f32, air: Air) -> (usize, f64) {
     let mut fields = Fields::default();
     fields
         .set_world(bounds, cell)
@@ -110,14 +120,14 @@ fn time_field_step(bounds: Rect, cell: f32, lifted: bool) -> (usize, f64) {
         .with_relaxation(0.2)
         .with_ambient(20.0);
     fields.add(spec).expect("the bench's field is valid");
-    if lifted {
-        // A cell a second of wind; the blob's peak lifts its air about a cell a tick.
-        let air = AirSpec::still().with_wind(Vec2::new(cell, 0.0)).lifted_by(
-            "heat",
-            cell * 60.0 / 1e6,
-            1.0,
-        );
-        fields.set_air(air).expect("the bench's air is valid");
+    let wind = AirSpec::still().with_wind(Vec2::new(cell, 0.0));
+    match air {
+        Air::Still => {}
+        Air::Wind => fields.set_air(wind).expect("the bench's air is valid"),
+        // The blob's peak lifts its air about a cell a tick.
+        Air::Lifted => fields
+            .set_air(wind.lifted_by("heat", cell * 60.0 / 1e6, 1.0))
+            .expect("the bench's air is valid"),
     }
     let heat = fields.get_mut("heat").expect("just added");
     heat.deposit(bounds.center(), 1e6 * cell * cell);

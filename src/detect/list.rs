@@ -7,8 +7,9 @@
 //! the budget, none is listed that tick and all are counted as dropped. What is kept is then
 //! the same under every exact method and on any number of threads (each finds the same
 //! contacts), which a budget spent in the order of the search would not be. The chunks share
-//! the budget evenly as they write, so the memory stays within it; a chunk that passes its
-//! share while the whole is within the budget (one dense spot) is written again in one piece.
+//! the budget evenly as they write; a chunk that passes its share while the whole is within
+//! the budget (one dense spot) is written again in one piece, on one thread. The pieces' kept
+//! buffers so hold at most twice the budget.
 
 use super::touching::ContactSink;
 use super::window::LANES;

@@ -45,9 +45,9 @@ pub(crate) fn step_field(field: &mut ScalarField, dt: f32, air: &Air) {
 /// and it loses heat where the air moves only in the hot cells. This one keeps the amount: at a
 /// closed edge what the air pushes against it piles up in the edge cells and nothing is lost
 /// or made; at an ambient edge what leaves is gone (open air) and the air coming in brings the
-/// ambient value. Under a uniform wind, away from the edges, it moves the values exactly as the
-/// gather does. Stable for any displacement, in one fixed order (bit-identical on any thread
-/// count).
+/// ambient value. Under a uniform wind, away from the edges, it moves the values as the gather
+/// does (to rounding). Stable for any displacement, in one fixed order (bit-identical on any
+/// thread count).
 fn advect(field: &mut ScalarField, d: Vec2, updraft: Option<&ScalarField>, dt: f32) {
     let g = field.geometry;
     let (cols, rows) = (g.cols as usize, g.rows as usize);
@@ -65,35 +65,39 @@ fn advect(field: &mut ScalarField, d: Vec2, updraft: Option<&ScalarField>, dt: f
         }
     };
     let (last_x, last_y) = ((cols - 1) as f32, (rows - 1) as f32);
-    for (i, &v) in field.values.iter().enumerate() {
-        let excess = v - ambient;
-        if excess == 0.0 {
-            continue;
+    // Row by row (no division a cell), in the cells' order.
+    for y in 0..rows {
+        for x in 0..cols {
+            let i = y * cols + x;
+            let excess = field.values[i] - ambient;
+            if excess == 0.0 {
+                continue;
+            }
+            if wall(i) {
+                add(i, x as i64, y as i64, excess);
+                continue;
+            }
+            let up = match updraft {
+                None => 0.0,
+                Some(u) if u.geometry == g => u.values[i],
+                Some(u) => u.sample(g.origin + (Vec2::new(x as f32, y as f32) + 0.5) / g.inv_cell),
+            };
+            let mut shift = (d + Vec2::new(0.0, up * dt)) * g.inv_cell;
+            if !walls.is_empty() {
+                let from = Vec2::new(x as f32, y as f32);
+                shift = walls::open_reach(from, shift, walls, (cols, rows));
+            }
+            let (mut fx, mut fy) = (x as f32 + shift.x, y as f32 + shift.y);
+            if closed {
+                (fx, fy) = (fx.clamp(0.0, last_x), fy.clamp(0.0, last_y));
+            }
+            let (x0, y0) = (floor(fx), floor(fy));
+            let (tx, ty) = (fx - x0 as f32, fy - y0 as f32);
+            add(i, x0, y0, excess * (1.0 - tx) * (1.0 - ty));
+            add(i, x0 + 1, y0, excess * tx * (1.0 - ty));
+            add(i, x0, y0 + 1, excess * (1.0 - tx) * ty);
+            add(i, x0 + 1, y0 + 1, excess * tx * ty);
         }
-        if wall(i) {
-            add(i, (i % cols) as i64, (i / cols) as i64, excess);
-            continue;
-        }
-        let (x, y) = (i % cols, i / cols);
-        let up = match updraft {
-            None => 0.0,
-            Some(u) if u.geometry == g => u.values[i],
-            Some(u) => u.sample(g.origin + (Vec2::new(x as f32, y as f32) + 0.5) / g.inv_cell),
-        };
-        let mut shift = (d + Vec2::new(0.0, up * dt)) * g.inv_cell;
-        if !walls.is_empty() {
-            shift = walls::open_reach(Vec2::new(x as f32, y as f32), shift, walls, (cols, rows));
-        }
-        let (mut fx, mut fy) = (x as f32 + shift.x, y as f32 + shift.y);
-        if closed {
-            (fx, fy) = (fx.clamp(0.0, last_x), fy.clamp(0.0, last_y));
-        }
-        let (x0, y0) = (floor(fx), floor(fy));
-        let (tx, ty) = (fx - x0 as f32, fy - y0 as f32);
-        add(i, x0, y0, excess * (1.0 - tx) * (1.0 - ty));
-        add(i, x0 + 1, y0, excess * tx * (1.0 - ty));
-        add(i, x0, y0 + 1, excess * (1.0 - tx) * ty);
-        add(i, x0 + 1, y0 + 1, excess * tx * ty);
     }
     field.scratch = core::mem::replace(&mut field.values, next);
 }

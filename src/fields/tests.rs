@@ -229,6 +229,36 @@ fn a_world_too_large_for_a_field_is_refused_and_nothing_changes() {
 }
 
 #[test]
+fn fields_past_the_budget_of_all_of_them_are_refused_naming_it() {
+    use super::MAX_TOTAL_FIELD_CELLS;
+    // Each field at its own limit: the budget of all of them holds four.
+    let side = (MAX_FIELD_CELLS as f32).sqrt();
+    let mut fields = Fields::default();
+    fields
+        .set_world(Rect::new(0.0, 0.0, side, side), 1.0)
+        .unwrap();
+    let per = MAX_FIELD_CELLS;
+    for k in 0..MAX_TOTAL_FIELD_CELLS / per {
+        fields.add(FieldSpec::new(format!("f{k}"))).unwrap();
+    }
+    let e = fields
+        .add(FieldSpec::new("one more"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("MAX_TOTAL_FIELD_CELLS"), "{e}");
+    assert_eq!(fields.total_cells(), MAX_TOTAL_FIELD_CELLS);
+    // A finer cell for one of them is refused the same way, and changes nothing.
+    let finer = FieldSpec::new("f0").with_cell_size(0.9);
+    assert!(fields.replace(finer).is_err());
+    assert_eq!(fields.get("f0").unwrap().spec().cell_size, None);
+    // Neither may the world grow past it.
+    let grown = Rect::new(0.0, 0.0, side, side * 1.01);
+    let e = fields.set_world(grown, 1.0).unwrap_err().to_string();
+    assert!(e.contains("cells"), "{e}");
+    assert_eq!(fields.total_cells(), MAX_TOTAL_FIELD_CELLS);
+}
+
+#[test]
 fn a_moved_world_keeps_the_values_where_they_were() {
     let mut fields = one(FieldSpec::new("heat").with_ambient(1.0), 10.0);
     fields

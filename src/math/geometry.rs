@@ -104,12 +104,14 @@ impl CellGeometry {
 /// that is whole but for the rounding of the ends (an ulp of each, and of the division) counts
 /// as whole. So the shape of a grid over bounds that move (a camera panning: `centre ± half`,
 /// whose width stops being exact in `f32` once the ends pass a power of two) never flips with
-/// the last bit of the width. The bounds are then covered to within that rounding, which the
-/// clamped cell keys absorb.
-/// At least 1; the caller has checked that the count is finite and in range.
+/// the last bit of the width. The bounds are then covered to within that rounding (half a cell
+/// at most), which the clamped cell keys absorb. At least 1; the caller has checked that the
+/// count is finite and in range.
 pub(crate) fn cells_across(lo: f32, hi: f32, cell: f32) -> u32 {
     let n = (hi - lo) / cell;
-    let slack = 4.0 * f32::EPSILON * (lo.abs().max(hi.abs()) / cell + n.abs());
+    // Twice the rounding of the ends and of the division, and never more than half a cell (a
+    // world so far out that its ends are not exact to a cell is left a cell short at worst).
+    let slack = (4.0 * f32::EPSILON * (lo.abs().max(hi.abs()) / cell + n.abs())).min(0.5);
     ((n - slack).ceil() as u32).max(1)
 }
 

@@ -259,29 +259,37 @@ fn pan_from<const X0: u32>(
 
 #[test]
 fn a_field_panned_far_from_the_origin_keeps_its_shape_and_its_peak_and_allocates_nothing() {
+    // The centres where a 1280-wide world stops being exact in f32: its right end passes 2^11,
+    // then its ends pass 2^13.
+    panned_from::<1408>();
+    panned_from::<7552>();
+}
+
+/// A pan of 640 px to the right from centre `X0`, a peak of 100 in the middle of its way.
+fn panned_from<const X0: u32>() {
     use bevy_ips::fields::{FieldEdges, FieldSpec, Fields};
     let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    // The centres where a 1280-wide world stops being exact in f32 (its ends pass 2^13).
+    let (start, peak) = (X0 as f32, X0 as f32 + 348.0);
     let follow = |app: &mut App| {
         let half = Vec2::new(640.0, 360.0);
         let mut config = app.world().resource::<IpsConfig>().clone();
-        config.bounds = Rect::from_center_half_size(Vec2::new(7552.0, 200.0), half);
+        config.bounds = Rect::from_center_half_size(Vec2::new(start, 200.0), half);
         config.cell_size = 10.0;
         app.insert_resource(config.clone());
         let mut fields = app.world_mut().resource_mut::<Fields>();
         fields.set_world(config.bounds, 10.0).unwrap();
         let smoke = FieldSpec::new("smoke").with_edges(FieldEdges::Closed);
         fields.add(smoke).unwrap();
-        // A peak of 100 at x = 7,900: inside the view from the first tick to the last.
+        // A peak of 100 inside the view from the first tick to the last.
         let f = fields.get_mut("smoke").unwrap();
         let g = *f.geometry();
-        let cell = ((7900.0 - g.origin.x) / 10.0) as usize + 36 * g.cols as usize;
+        let cell = ((peak - g.origin.x) / 10.0) as usize + 36 * g.cols as usize;
         f.values_mut()[cell] = 100.0;
         app.world_mut()
             .spawn((BoundsFollow::new(half), GlobalTransform::default()));
         app.add_systems(
             FixedUpdate,
-            (pan_from::<7552>, check_shape).before(bevy_ips::IpsSystems::Emit),
+            (pan_from::<X0>, check_shape).before(bevy_ips::IpsSystems::Emit),
         );
     };
     let (per, _, app) = allocations_with(None, DetectionMethod::Grid, WARM, follow);
@@ -290,8 +298,8 @@ fn a_field_panned_far_from_the_origin_keeps_its_shape_and_its_peak_and_allocates
     let g = f.geometry();
     let centre = g.origin.x + 0.5 * g.cols as f32 * g.cell_size;
     assert!(
-        (centre - 8192.0).abs() <= 10.0,
-        "the field followed the view to x = {centre}"
+        (centre - (start + 640.0)).abs() <= 10.0,
+        "the field followed the view from {start} to x = {centre}"
     );
     assert_eq!(f.max(), 100.0, "the peak is kept whole: no resampling");
     assert_eq!(f.total(), 100.0 * 100.0, "nothing blurred, nothing lost");

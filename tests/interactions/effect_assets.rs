@@ -632,6 +632,19 @@ fn a_reload_of_the_bounds_alone_is_checked_against_the_fields() {
     let state = app.world().get::<bevy_ips::effects::EffectState>(effect);
     let applied = state.unwrap().applied();
     assert_eq!(applied.map(|s| s.bounds), Some(base.bounds));
+    // A cell alone that the interaction grid can take but the field not: refused the same way.
+    let area = base.bounds.width() * base.bounds.height();
+    let fine = (area / (2.0 * MAX_FIELD_CELLS as f32)).sqrt();
+    let mut finer = base.clone();
+    finer.cell_size = Some(fine);
+    replace_asset(&mut app, &handle, finer);
+    let stats = app.world().resource::<EffectStats>();
+    assert_eq!(
+        stats.failures,
+        failures + 2,
+        "a cell-only reload is checked too"
+    );
+    assert_eq!(app.world().resource::<IpsConfig>().cell_size, field_cell);
     // Bounds moved by a few cells: taken, and the field is on them before the next tick.
     let mut moved = base.clone();
     let shift = Vec2::new(3.0 * field_cell, 0.0);

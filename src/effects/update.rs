@@ -92,6 +92,28 @@ pub(super) fn update_system(
     if changed!(rotation) {
         set_optional(world, e, &p.rotation);
     }
+    update_field_settings(world, e, p, before);
+    let emitter_changed = before.is_none_or(|b| match (&b.emitter, &p.emitter) {
+        (Some((x, xp)), Some((y, yp))) => {
+            !x.same_settings(y) || x.queued() != y.queued() || xp != yp
+        }
+        (None, None) => false,
+        _ => true,
+    });
+    if emitter_changed {
+        let before = before.and_then(|b| b.emitter.as_ref());
+        update_emitter(world, effect, e, before, p.emitter.as_ref());
+    }
+}
+
+/// What system `e` does in the air and the fields (carried by the wind, ageing, pushes,
+/// deposits), where `p` differs from `before`.
+fn update_field_settings(world: &mut World, e: Entity, p: &Preset, before: Option<&Preset>) {
+    macro_rules! changed {
+        ($field:ident) => {
+            before.is_none_or(|b| b.$field != p.$field)
+        };
+    }
     if changed!(carried_by_wind) {
         set_optional(world, e, &p.carried_by_wind.then_some(CarriedByWind));
     }
@@ -106,17 +128,6 @@ pub(super) fn update_system(
     if changed!(deposits) {
         let deposits = (!p.deposits.is_empty()).then(|| FieldDeposits(p.deposits.clone()));
         set_optional(world, e, &deposits);
-    }
-    let emitter_changed = before.is_none_or(|b| match (&b.emitter, &p.emitter) {
-        (Some((x, xp)), Some((y, yp))) => {
-            !x.same_settings(y) || x.queued() != y.queued() || xp != yp
-        }
-        (None, None) => false,
-        _ => true,
-    });
-    if emitter_changed {
-        let before = before.and_then(|b| b.emitter.as_ref());
-        update_emitter(world, effect, e, before, p.emitter.as_ref());
     }
 }
 

@@ -163,6 +163,24 @@ mod assets {
         panic!("the effect never loaded");
     }
 
+    /// Spawns `scene` as an effect (setting the world) from an asset added in code, and waits
+    /// until it runs; returns the effect and its handle.
+    pub fn spawn_added(
+        app: &mut App,
+        scene: bevy_ips::effects::EffectSpec,
+    ) -> (Entity, Handle<IpsEffectAsset>) {
+        let handle = app
+            .world_mut()
+            .resource_mut::<Assets<IpsEffectAsset>>()
+            .add(IpsEffectAsset(scene));
+        let effect = app
+            .world_mut()
+            .spawn(IpsEffect::new(handle.clone()).with_world())
+            .id();
+        wait_applied(app, effect);
+        (effect, handle)
+    }
+
     /// A temporary folder of its own for one test.
     pub fn temp_dir(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("bevy_ips_{name}_{}", std::process::id()));

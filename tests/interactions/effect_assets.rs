@@ -51,20 +51,6 @@ fn every_effect_file_spawned_as_an_asset_is_its_scene() {
     }
 }
 
-/// Spawns `scene` as an effect from an asset added in code; returns the effect and its handle.
-fn spawn_added(app: &mut App, scene: EffectSpec) -> (Entity, Handle<IpsEffectAsset>) {
-    let handle = app
-        .world_mut()
-        .resource_mut::<Assets<IpsEffectAsset>>()
-        .add(IpsEffectAsset(scene));
-    let effect = app
-        .world_mut()
-        .spawn(IpsEffect::new(handle.clone()).with_world())
-        .id();
-    wait_applied(app, effect);
-    (effect, handle)
-}
-
 fn emitter_rate(app: &mut App, system: &str) -> f32 {
     let target = system_entity(app, system);
     let mut q = app.world_mut().query::<(&Emitter, &EmitsInto)>();

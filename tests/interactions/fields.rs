@@ -307,14 +307,13 @@ fn a_system_ages_in_a_field_by_its_excess_and_dies_by_age() {
     assert_eq!(pool.counters().died_of(DeathCause::Age), 1);
 }
 
-#[test]
-fn each_reaction_releases_its_amount_where_it_happens() {
+/// An app of `seed` under `method` with a closed field "heat" at ambient 0 that neither spreads
+/// nor relaxes: it keeps every release.
+fn with_closed_heat(seed: u64, method: DetectionMethod) -> App {
     use bevy_ips::fields::{FieldEdges, FieldSpec};
-    use bevy_ips::rules::ReactionRules;
-    use bevy_ips::sim::{Particle, ParticlePool, Preset};
     let mut app = app_with(IpsConfig {
-        seed: 1,
-        method: DetectionMethod::Grid,
+        seed,
+        method,
         ..default()
     });
     let closed = FieldSpec::new("heat").with_edges(FieldEdges::Closed);
@@ -322,6 +321,14 @@ fn each_reaction_releases_its_amount_where_it_happens() {
         .resource_mut::<Fields>()
         .add(closed)
         .unwrap();
+    app
+}
+
+#[test]
+fn each_reaction_releases_its_amount_where_it_happens() {
+    use bevy_ips::rules::ReactionRules;
+    use bevy_ips::sim::{Particle, ParticlePool, Preset};
+    let mut app = with_closed_heat(1, DetectionMethod::Grid);
     let rule = ReactionRule::annihilate("fire", "rain").releasing("heat", -0.5);
     app.world_mut().resource_mut::<ReactionRules>().add(rule);
     let at = |i: usize| Vec2::new(-1.5 + 0.1 * i as f32, 0.3);
@@ -358,7 +365,6 @@ fn each_reaction_releases_its_amount_where_it_happens() {
 /// differ.
 #[test]
 fn detect_only_rules_release_whether_or_not_they_notify() {
-    use bevy_ips::fields::{FieldEdges, FieldSpec};
     use bevy_ips::rules::{Kernel, Outcome, ReactionRules};
     use bevy_ips::sim::{Particle, ParticlePool, Preset, state_hash};
     let rules = || {
@@ -386,16 +392,7 @@ fn detect_only_rules_release_whether_or_not_they_notify() {
         .map(|r| r.releasing("heat", 0.25))
     };
     let run = |method: DetectionMethod, notify: bool| {
-        let mut app = app_with(IpsConfig {
-            seed: 3,
-            method,
-            ..default()
-        });
-        let closed = FieldSpec::new("heat").with_edges(FieldEdges::Closed);
-        app.world_mut()
-            .resource_mut::<Fields>()
-            .add(closed)
-            .unwrap();
+        let mut app = with_closed_heat(3, method);
         let mut rs = rules();
         for r in &mut rs {
             r.notify = notify;

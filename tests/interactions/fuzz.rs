@@ -411,7 +411,7 @@ fn all_finite(world: &mut World) -> Result<(), TestCaseError> {
 /// or the apply's) with the world exactly as it was, or applied, and then it runs on finite.
 fn reload_case(original: &str, text: &str) -> Result<Reload, TestCaseError> {
     use bevy::time::TimeUpdateStrategy;
-    use bevy_ips::effects::{EffectState, EffectStats, IpsEffect, IpsEffectAsset};
+    use bevy_ips::effects::{EffectState, EffectStats, IpsEffectAsset};
     let base = parse_effect(FILE, original).map_err(|e| TestCaseError::fail(e.to_string()))?;
     let Ok(new) = parse_effect(FILE, text) else {
         // The loader refuses it: the running asset is never touched.
@@ -422,15 +422,7 @@ fn reload_case(original: &str, text: &str) -> Result<Reload, TestCaseError> {
         ..Default::default()
     });
     let mut app = asset_app(config, None);
-    let handle = app
-        .world_mut()
-        .resource_mut::<Assets<IpsEffectAsset>>()
-        .add(IpsEffectAsset(base));
-    let effect = app
-        .world_mut()
-        .spawn(IpsEffect::new(handle.clone()).with_world())
-        .id();
-    wait_applied(&mut app, effect);
+    let (effect, handle) = spawn_added(&mut app, base);
     go(&mut app);
     tick(&mut app, 20);
     // The clock stops while the reload is tried, so a refusal must change nothing at all.

@@ -3,6 +3,7 @@
 use bevy::prelude::*;
 
 mod capacity;
+mod hash;
 mod order;
 mod reorder;
 mod replace;
@@ -326,26 +327,6 @@ impl ParticlePool {
         id
     }
 
-    /// Index of the particle with the largest age (`lifetime - life`, a NaN age largest of
-    /// all); ties go to the one spawned first, so the choice does not depend on the pool's order.
-    pub fn oldest(&self) -> Option<usize> {
-        (0..self.len())
-            .map(|i| self.victim(i))
-            .max()
-            .map(|v| v.slot())
-    }
-
-    fn write(&mut self, i: usize, p: &Particle) {
-        self.cell_keys.geometry = None;
-        self.size_bound = self.size_bound.max(p.size);
-        self.position[i] = p.position;
-        self.velocity[i] = p.velocity;
-        self.size[i] = p.size;
-        self.life[i] = p.life;
-        self.lifetime[i] = p.lifetime;
-        self.color[i] = p.color;
-    }
-
     /// Kills particle `i` by swap-remove (O(1)): the last live particle moves to `i`.
     ///
     /// # Panics
@@ -386,36 +367,5 @@ impl ParticlePool {
         self.truncate(0);
         self.next_id = 0;
         self.counters = PoolCounters::default();
-    }
-
-    /// Feeds the pool's exact state into `hasher` (for the state hash): every live particle's
-    /// bits together with its serial, combined so that the pool's order does not matter, then
-    /// the spawn counter and the counters.
-    pub fn hash_into(&self, hasher: &mut impl core::hash::Hasher) {
-        use core::hash::{BuildHasher, Hasher as _};
-        hasher.write_usize(self.len());
-        let mut sum = 0u64;
-        for i in 0..self.len() {
-            let mut h = bevy::platform::hash::FixedHasher.build_hasher();
-            h.write_u32(self.id[i]);
-            for v in [self.position[i], self.velocity[i]] {
-                h.write_u32(v.x.to_bits());
-                h.write_u32(v.y.to_bits());
-            }
-            for f in [self.size[i], self.life[i], self.lifetime[i]] {
-                h.write_u32(f.to_bits());
-            }
-            h.write_u32(u32::from_le_bytes(self.color[i]));
-            sum = sum.wrapping_add(crate::math::rng::mix64(h.finish()));
-        }
-        hasher.write_u64(sum);
-        hasher.write_u32(self.next_id);
-        let c = &self.counters;
-        hasher.write_u64(c.spawned);
-        for d in c.died {
-            hasher.write_u64(d);
-        }
-        hasher.write_u64(c.dropped);
-        hasher.write_u64(c.rejected);
     }
 }

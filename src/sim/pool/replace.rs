@@ -116,6 +116,28 @@ impl ParticlePool {
     }
 }
 
+impl ParticlePool {
+    /// Index of the particle with the largest age (`lifetime - life`, a NaN age largest of
+    /// all); ties go to the one spawned first, so the choice does not depend on the pool's order.
+    pub fn oldest(&self) -> Option<usize> {
+        (0..self.len())
+            .map(|i| self.victim(i))
+            .max()
+            .map(|v| v.slot())
+    }
+
+    fn write(&mut self, i: usize, p: &Particle) {
+        self.cell_keys.geometry = None;
+        self.size_bound = self.size_bound.max(p.size);
+        self.position[i] = p.position;
+        self.velocity[i] = p.velocity;
+        self.size[i] = p.size;
+        self.life[i] = p.life;
+        self.lifetime[i] = p.lifetime;
+        self.color[i] = p.color;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use bevy::prelude::*;

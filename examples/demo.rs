@@ -25,10 +25,10 @@ mod common;
 
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
-use bevy_ips::THESIS_BOUNDS;
 use bevy_ips::fields::Fields;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::heat::HEAT;
+use bevy_ips::{IpsRun, THESIS_BOUNDS};
 
 /// Degrees above the air's ambient at the campfire's bed when it burns at full heat.
 const FULL_HEAT: f32 = 120.0;
@@ -82,17 +82,15 @@ fn main() {
     );
     let start = common::Start::Effect("demo.ips.ron");
     let mut app = common::example_app("demo", start, args, DetectionMethod::Probabilistic);
-    app.init_resource::<Game>().add_systems(
-        FixedUpdate,
-        (storm, campfire).chain().before(IpsSystems::Emit),
-    );
+    app.init_resource::<Game>()
+        .add_systems(FixedUpdate, (storm, campfire).chain().before(IpsRun));
     app.add_systems(Update, (title, report));
     if let Some(a) = autoplay {
         app.insert_resource(a)
             .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
                 core::time::Duration::from_secs_f64(AUTOPLAY_FRAME),
             ))
-            .add_systems(FixedUpdate, play.before(IpsSystems::Emit));
+            .add_systems(FixedUpdate, play.before(IpsRun));
     }
     app.add_systems(bevy_egui::EguiPrimaryContextPass, game_window);
     if autoplay.is_none() {

@@ -83,7 +83,7 @@ pub mod ui;
 pub use config::{DEFAULT_TIMESTEP, IpsConfig, THESIS_BOUNDS, THESIS_CELL_SIZE};
 pub use error::IpsError;
 pub use plugin::{IpsPlugin, headless_app, headless_app_on_threads, run_ticks};
-pub use schedule::{IpsSystems, IpsTick};
+pub use schedule::{IpsRun, IpsSchedule, IpsSystems, IpsTick};
 
 /// The types a game needs most, made to be glob-imported beside `bevy::prelude::*`: no name here
 /// is one of Bevy's (the velocity drag is [`sim::Drag`], not here, because Bevy's picking
@@ -106,5 +106,5 @@ pub mod prelude {
     pub use crate::sim::{IpsBurst, IpsCommandsExt, OneShot, ParticleBlend, ParticleLayer};
     pub use crate::sim::{LifeColor, OpacityOverLife, ParticleRotation, SizeOverLife};
     pub use crate::stats::IpsStats;
-    pub use crate::{IpsConfig, IpsError, IpsPlugin, IpsSystems, IpsTick};
+    pub use crate::{IpsConfig, IpsError, IpsPlugin, IpsSchedule, IpsSystems, IpsTick};
 }

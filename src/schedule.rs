@@ -1,13 +1,34 @@
-//! The order of one tick: the [`IpsSystems`] sets, the sets inside them ([`RuleSystems`],
-//! [`ApplySystems`]), and [`IpsTick`] with the system that advances it. Modules order their
-//! systems against each other only through these sets.
+//! The order of one tick: [`IpsSchedule`], the schedule of the crate's own that holds it, the
+//! [`IpsSystems`] sets, the sets inside them ([`RuleSystems`], [`ApplySystems`]), and
+//! [`IpsTick`] with the system that advances it. Modules order their systems against each other
+//! only through these sets.
 
-use bevy::ecs::schedule::InternedScheduleLabel;
+use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel, SingleThreadedExecutor};
 use bevy::prelude::*;
 
 use crate::config::IpsConfig;
 
-/// The stages of one simulation tick, chained in this order in the plugin's schedule.
+/// The schedule of one simulation tick: every system of the crate, in the [`IpsSystems`] sets.
+/// The plugin runs it once per step of the game's schedule (`FixedUpdate` by default), from
+/// [`IpsRun`] there, on one thread: the crate's passes that are worth it split themselves over
+/// the compute task pool, and a tick with nothing to do costs no hand-off of ~40 systems to
+/// other threads (a millisecond on two cores). Your own rule systems go here:
+/// `app.add_systems(IpsSchedule, my_rule.in_set(RuleSystems))`.
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+pub struct IpsSchedule;
+
+/// The set in the game's schedule (`FixedUpdate` by default) that runs [`IpsSchedule`]: order a
+/// game system `.before(IpsRun)` to act before the tick (moving what the particles meet), or
+/// `.after(IpsRun)` to read its result.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct IpsRun;
+
+/// [`IpsRun`]: one simulation tick.
+fn run_tick(world: &mut World) {
+    world.run_schedule(IpsSchedule);
+}
+
+/// The stages of one simulation tick, chained in this order in [`IpsSchedule`].
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum IpsSystems {
     /// Emitters add particles to their pools (and the system registry is refreshed).
@@ -130,16 +151,21 @@ pub(crate) fn tick_admitted(budget: Res<TickBudget>) -> bool {
     budget.admitted
 }
 
-/// Configures the sets in the simulation's schedule and adds [`IpsTick`] with its advance.
+/// Adds [`IpsSchedule`] (on one thread) and runs it from [`IpsRun`] in `runner`, configures
+/// its sets, and adds [`IpsTick`] with its advance.
 pub(crate) struct SchedulePlugin {
-    /// The schedule the simulation runs in.
-    pub schedule: InternedScheduleLabel,
+    /// The game's schedule that runs the tick.
+    pub runner: InternedScheduleLabel,
 }
 
 impl Plugin for SchedulePlugin {
     fn build(&self, app: &mut App) {
         use IpsSystems::*;
-        let schedule = self.schedule;
+        let mut tick = Schedule::new(IpsSchedule);
+        tick.set_executor(SingleThreadedExecutor::new());
+        app.add_schedule(tick)
+            .add_systems(self.runner, run_tick.in_set(IpsRun));
+        let schedule = IpsSchedule.intern();
         app.init_resource::<IpsTick>()
             .init_resource::<TickBudget>()
             .register_type::<IpsTick>()

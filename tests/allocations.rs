@@ -95,11 +95,6 @@ fn allocations_with(
         },
         frame,
     );
-    // One thread runs the systems, so the executor's own allocations (tasks for systems run in
-    // parallel) are the same in both apps.
-    app.edit_schedule(FixedUpdate, |s| {
-        s.set_executor(bevy::ecs::schedule::SingleThreadedExecutor::new());
-    });
     if let Some((name, params)) = scene {
         let scene = EffectSpec::by_name(name, params).unwrap();
         app.world_mut().insert_resource(scene.config(IpsConfig {
@@ -111,7 +106,7 @@ fn allocations_with(
     extra(&mut app);
     use bevy_ips::IpsSystems::*;
     app.init_resource::<PerSet>().add_systems(
-        FixedUpdate,
+        bevy_ips::IpsSchedule,
         (
             mark::<0>.before(Emit),
             mark::<1>.after(Emit).before(Integrate),
@@ -221,7 +216,7 @@ fn fields_that_follow_a_camera_allocate_nothing_once_warm() {
         let half = app.world().resource::<IpsConfig>().bounds.half_size();
         app.world_mut()
             .spawn((BoundsFollow::new(half), GlobalTransform::default()));
-        app.add_systems(FixedUpdate, pan.before(bevy_ips::IpsSystems::Emit));
+        app.add_systems(FixedUpdate, pan.before(bevy_ips::IpsRun));
     };
     for scene in ["fire_and_snow_heat", "smoke_in_wind"] {
         let (per, _, app) =
@@ -289,7 +284,7 @@ fn panned_from<const X0: u32>() {
             .spawn((BoundsFollow::new(half), GlobalTransform::default()));
         app.add_systems(
             FixedUpdate,
-            (pan_from::<X0>, check_shape).before(bevy_ips::IpsSystems::Emit),
+            (pan_from::<X0>, check_shape).before(bevy_ips::IpsRun),
         );
     };
     let (per, _, app) = allocations_with(None, DetectionMethod::Grid, WARM, follow);

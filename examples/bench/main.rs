@@ -4,6 +4,7 @@
 //! ```text
 //! cargo run --release --example bench                      # the full sweep (minutes)
 //! cargo run --release --example bench -- --quick           # under a minute
+//! cargo run --release --example bench -- --empty           # the tick with no particle
 //! cargo run --release --example bench -- --json --scene soup2 --n 100000 --method grid
 //! cargo run --release --example bench -- --csv out.csv --plot docs/soup.png
 //! ```
@@ -25,6 +26,7 @@
 mod cases;
 #[path = "../cli/mod.rs"]
 mod cli;
+mod empty;
 mod fields;
 mod plot;
 #[cfg(feature = "render")]
@@ -51,6 +53,7 @@ struct Args {
     world_scale: Option<f32>,
     cell: Option<f32>,
     dense: bool,
+    empty: bool,
     fields: bool,
     render: bool,
     quick: bool,
@@ -76,6 +79,8 @@ Options:
                     run with it and with the particles' diameter, 0.01)
   --dense           only the dense soups (many particles a cell, the thesis world)
   --quick           a sub-minute subset
+  --empty           only the empty tick: the plugin with no particle, its tick and the
+                    whole update around it (the cost a game pays before any particle)
   --fields          only the fields: a field's step at 153 x 96 and about 41k cells, and the
                     heat scene's tick against the kernel version's at scale 10
   --render          only the renderer's CPU side per frame, with no window: the tick, the
@@ -110,6 +115,7 @@ fn parse() -> Args {
         world_scale: None,
         cell: None,
         dense: false,
+        empty: false,
         fields: false,
         render: false,
         quick: false,
@@ -127,6 +133,7 @@ fn parse() -> Args {
             Long("world-scale") => a.world_scale = Some(cli.positive("world-scale", 1000.0) as f32),
             Long("cell") => a.cell = Some(cli.positive("cell", 1000.0) as f32),
             Long("dense") => a.dense = true,
+            Long("empty") => a.empty = true,
             Long("fields") => a.fields = true,
             Long("render") => a.render = true,
             Long("quick") => a.quick = true,
@@ -152,6 +159,10 @@ fn parse() -> Args {
 
 fn main() -> ExitCode {
     let args = parse();
+    if args.empty {
+        empty::run(args.json);
+        return ExitCode::SUCCESS;
+    }
     if args.fields {
         fields::run(args.json);
         return ExitCode::SUCCESS;

@@ -12,13 +12,15 @@ use crate::config::{DetectionMethod, IpsConfig};
 use crate::detect::DetectPlugin;
 use crate::fields::FieldsPlugin;
 use crate::rules::RulesPlugin;
-use crate::schedule::SchedulePlugin;
+use crate::schedule::{IpsSchedule, SchedulePlugin};
 use crate::sim::SimPlugin;
 use crate::stats::StatsPlugin;
 
 /// Interdependent particle systems.
 ///
-/// Adds, in the chosen schedule (default [`FixedUpdate`]), the
+/// Adds [`IpsSchedule`](crate::schedule::IpsSchedule), run once per step of the chosen
+/// schedule (default [`FixedUpdate`]) from its [`IpsRun`](crate::schedule::IpsRun) set, on one
+/// thread (the heavy passes split themselves over the compute task pool); in it the
 /// [`IpsSystems`](crate::schedule::IpsSystems) sets chained
 /// `Emit → Integrate → BuildGrid → Interact → Apply` (then
 /// [`TickSystems`](crate::schedule::TickSystems)), and these systems:
@@ -70,7 +72,7 @@ impl Default for IpsPlugin {
 }
 
 impl IpsPlugin {
-    /// The plugin, running in `schedule` with the default configuration.
+    /// The plugin, its tick run once per step of `schedule`, with the default configuration.
     pub fn new(schedule: impl ScheduleLabel) -> Self {
         Self {
             schedule: schedule.intern(),
@@ -147,7 +149,7 @@ impl IpsPlugin {
         self
     }
 
-    /// The schedule the simulation runs in.
+    /// The game's schedule that runs the simulation's ([`IpsSchedule`]) once a step.
     pub fn schedule(&self) -> InternedScheduleLabel {
         self.schedule
     }
@@ -164,12 +166,15 @@ impl Plugin for IpsPlugin {
         if let Some(ts) = self.config.timestep {
             app.insert_resource(Time::<Fixed>::from_seconds(ts));
         }
-        let schedule = self.schedule;
+        // Every system of the crate runs in its own schedule, which `self.schedule` runs.
+        let schedule = IpsSchedule.intern();
         app.insert_resource(self.config.clone())
             .insert_resource(self.config.method)
             .register_type::<IpsConfig>()
             .add_plugins((
-                SchedulePlugin { schedule },
+                SchedulePlugin {
+                    runner: self.schedule,
+                },
                 FieldsPlugin { schedule },
                 SimPlugin { schedule },
                 DetectPlugin { schedule },
@@ -183,7 +188,7 @@ impl Plugin for IpsPlugin {
             use crate::render::ParticleRenderSettings;
             if !app.world().contains_resource::<ParticleRenderSettings>() {
                 // Ticks in another schedule are frames: nothing to interpolate between.
-                let interpolate = schedule == FixedUpdate.intern();
+                let interpolate = self.schedule == FixedUpdate.intern();
                 app.insert_resource(ParticleRenderSettings {
                     interpolate,
                     ..default()

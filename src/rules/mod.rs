@@ -2,7 +2,7 @@
 //! rule writes into during `Interact`, and its application in `Apply`.
 //!
 //! # Writing a rule as a system
-//! A game's own rule is an ordinary Bevy system in [`RuleSystems`] (inside
+//! A game's own rule is an ordinary Bevy system in [`RuleSystems`], in [`IpsSchedule`](crate::schedule::IpsSchedule) (inside
 //! [`IpsSystems::Interact`]). It reads the [`ContactSet`] (ask for a
 //! pair with [`ContactRequests::add`]) or the [`ParticleGrid`]'s counts, and the pools, and writes
 //! into the [`ReactionBuffer`]; nothing changes until `Apply`, so it sees the same state as every
@@ -36,7 +36,7 @@
 //!
 //! let mut app = App::new();
 //! app.add_plugins((MinimalPlugins, IpsPlugin::default()))
-//!     .add_systems(FixedUpdate, rain_douses_low_fire.in_set(RuleSystems));
+//!     .add_systems(IpsSchedule, rain_douses_low_fire.in_set(RuleSystems));
 //! app.world_mut().resource_mut::<ContactRequests>().add("fire", "rain");
 //! ```
 

@@ -60,14 +60,14 @@ fn grid_keys_always_match_the_positions() {
             }));
             scene.spawn_in(app.world_mut());
             app.init_resource::<KeyCheck>().add_systems(
-                FixedUpdate,
+                IpsSchedule,
                 check_keys
                     .after(IpsSystems::BuildGrid)
                     .before(IpsSystems::Interact),
             );
             if nudged {
                 app.add_systems(
-                    FixedUpdate,
+                    IpsSchedule,
                     nudge
                         .after(IpsSystems::Integrate)
                         .before(IpsSystems::BuildGrid),

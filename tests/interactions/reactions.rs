@@ -131,7 +131,7 @@ fn rain_douses_low_fire(
 #[test]
 fn user_rule_systems_write_into_the_buffer() {
     let mut app = app(2);
-    app.add_systems(FixedUpdate, rain_douses_low_fire.in_set(RuleSystems));
+    app.add_systems(IpsSchedule, rain_douses_low_fire.in_set(RuleSystems));
     app.world_mut()
         .resource_mut::<ContactRequests>()
         .add("fire", "rain");
@@ -170,7 +170,7 @@ fn reckless(registry: Res<ParticleSystemRegistry>, mut buffer: ResMut<ReactionBu
 #[test]
 fn bad_buffer_writes_are_refused_and_counted_and_the_rest_applies() {
     let mut app = app(4);
-    app.add_systems(FixedUpdate, reckless.in_set(RuleSystems));
+    app.add_systems(IpsSchedule, reckless.in_set(RuleSystems));
     let fire = Preset::new("fire", 8).spawn_in(app.world_mut());
     {
         let mut pool = app.world_mut().get_mut::<ParticlePool>(fire).unwrap();

@@ -217,7 +217,7 @@ fn a_system_losing_its_pool_or_entity_mid_tick_breaks_nothing() {
             ..default()
         }));
         scene.spawn_in(app.world_mut());
-        app.add_systems(FixedUpdate, vandal.in_set(RuleSystems));
+        app.add_systems(IpsSchedule, vandal.in_set(RuleSystems));
         tick(&mut app, 120);
         let grid = app.world().resource::<ParticleGrid>();
         let registry = app.world().resource::<ParticleSystemRegistry>();

@@ -11,7 +11,7 @@
 //! - One tick runs the [`IpsSystems`] sets `Emit → Integrate → BuildGrid → Interact → Apply` in
 //!   the schedule of your choice (default `FixedUpdate`), seeded and deterministic.
 //! - [`IpsStats`](stats::IpsStats) accounts for every particle (spawned = alive + died, by cause).
-//! - Interactions are found by a [`DetectionMethod`](detect::DetectionMethod) switchable at run
+//! - Interactions are found by a [`DetectionMethod`](config::DetectionMethod) switchable at run
 //!   time (`naive`, `grid`, `adaptive` exact; `probabilistic`), and applied by
 //!   [`ReactionRule`](rules::ReactionRule)s (data) or by your own systems writing the
 //!   [`ReactionBuffer`](rules::ReactionBuffer).

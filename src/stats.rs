@@ -18,10 +18,6 @@ use crate::schedule::{
 };
 use crate::sim::{DeathCause, ParticlePool, ParticleSystemRegistry, PoolCounters};
 
-/// The old name of [`ParticleSystemStats`].
-#[deprecated(note = "renamed `ParticleSystemStats`")]
-pub type SystemStats = ParticleSystemStats;
-
 /// Accounting of one particle system.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ParticleSystemStats {

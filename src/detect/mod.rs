@@ -12,7 +12,6 @@ mod requests;
 mod touching;
 mod window;
 
-pub use crate::config::{DetectionMethod, MethodKind};
 // Reached by the crate's integration tests (the methods compared pair by pair), not an API.
 #[doc(hidden)]
 pub use adaptive::AdaptiveCells;
@@ -28,7 +27,7 @@ use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
-use crate::config::IpsConfig;
+use crate::config::{DetectionMethod, IpsConfig};
 use crate::schedule::{IpsSystems, IpsTick, RuleSystems};
 use crate::sim::{CellKeying, ParticlePool, ParticleSystemRegistry};
 

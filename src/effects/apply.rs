@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 
 use super::instance::{EffectParts, PartOfEffect};
-use super::update::update_system;
+use super::update::update_particle_system;
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::effects::EffectSpec;
 use crate::error::IpsError;
@@ -53,65 +53,65 @@ pub(crate) fn emitter_of(world: &World, effect: Entity, system: Entity) -> Optio
         .find(|e| world.get::<PartOfEffect>(*e).is_some_and(|p| p.0 == effect))
 }
 
-/// Makes the world run `scene` as `effect`: spawns what is new, despawns what the scene no
+/// Makes the world run `spec` as `effect`: spawns what is new, despawns what the effect no
 /// longer has, and on systems that stay writes every setting that differs from `previous` (all
 /// of them when `previous` is `None`).
 ///
-/// Atomic: everything that can fail — the scene's checks, the world's config and cell, the new
+/// Atomic: everything that can fail — the effect's checks, the world's config and cell, the new
 /// pools and every changed capacity — is checked and reserved first, and only then is anything
-/// changed, by steps that cannot fail. A refused scene leaves the world exactly as it was.
-pub(crate) fn apply_scene(
+/// changed, by steps that cannot fail. A refused effect leaves the world exactly as it was.
+pub(crate) fn apply_spec(
     world: &mut World,
     effect: Entity,
-    scene: &EffectSpec,
+    spec: &EffectSpec,
     previous: Option<&EffectSpec>,
     sets_world: bool,
 ) -> Result<(), IpsError> {
-    let plan = prepare(world, effect, scene, previous, sets_world)?;
-    commit(world, effect, scene, previous, plan);
+    let plan = prepare(world, effect, spec, previous, sets_world)?;
+    commit(world, effect, spec, previous, plan);
     Ok(())
 }
 
 /// What [`prepare`] checked and reserved, for [`commit`] to put in place.
 struct Plan {
     parts: Parts,
-    /// A pool for each new system, in the scene's order.
+    /// A pool for each new system, in the effect's order.
     pools: Vec<ParticlePool>,
-    /// The world's new config and method, when the scene sets the world and it changed.
+    /// The world's new config and method, when the effect sets the world and it changed.
     config: Option<(IpsConfig, Option<DetectionMethod>)>,
-    /// The scene's changes to the world's fields, checked and built, when it changes them or
+    /// The effect's changes to the world's fields, checked and built, when it changes them or
     /// the world they lie on.
     fields: Option<FieldChanges>,
 }
 
-/// Checks everything and reserves all the memory `scene` needs, changing nothing a tick reads
+/// Checks everything and reserves all the memory `spec` needs, changing nothing a tick reads
 /// (a reserved capacity is spare storage, not state).
 fn prepare(
     world: &mut World,
     effect: Entity,
-    scene: &EffectSpec,
+    spec: &EffectSpec,
     previous: Option<&EffectSpec>,
     sets_world: bool,
 ) -> Result<Plan, IpsError> {
     // An asset made in code has not been through the loader's checks.
-    scene.validate()?;
+    spec.validate()?;
     let parts = parts_of(world, effect);
     let world_changed = |q: &EffectSpec| {
-        q.bounds != scene.bounds || q.cell_size != scene.cell_size || q.method != scene.method
+        q.bounds != spec.bounds || q.cell_size != spec.cell_size || q.method != spec.method
     };
     let config = if sets_world && previous.is_none_or(world_changed) {
         let mut config = world.resource::<IpsConfig>().clone();
-        config.bounds = scene.bounds;
-        if let Some(cell) = scene.cell_size {
+        config.bounds = spec.bounds;
+        if let Some(cell) = spec.cell_size {
             config.cell_size = cell;
         }
         config.validate()?;
-        Some((config, scene.method))
+        Some((config, spec.method))
     } else {
         None
     };
     let mut pools = Vec::new();
-    for p in &scene.systems {
+    for p in &spec.systems {
         let before =
             previous.and_then(|q| q.systems.iter().find(|o| o.system.name == p.system.name));
         match parts.system(&p.system.name) {
@@ -125,9 +125,9 @@ fn prepare(
         }
     }
     let fields_changed = match previous {
-        Some(q) => q.fields != scene.fields || q.air != scene.air,
+        Some(q) => q.fields != spec.fields || q.air != spec.air,
         // Nothing to add and nothing to remove: the world's fields stay as they are.
-        None => !scene.fields.is_empty() || scene.air.is_some(),
+        None => !spec.fields.is_empty() || spec.air.is_some(),
     };
     let has_fields = world
         .get_resource::<Fields>()
@@ -138,7 +138,7 @@ fn prepare(
             world,
             config.as_ref().map(|c| &c.0),
             previous,
-            scene,
+            spec,
         )?)
     } else {
         None
@@ -151,11 +151,11 @@ fn prepare(
     })
 }
 
-/// Puts a [`prepare`]d scene in place: nothing here can fail.
+/// Puts a [`prepare`]d effect in place: nothing here can fail.
 fn commit(
     world: &mut World,
     effect: Entity,
-    scene: &EffectSpec,
+    spec: &EffectSpec,
     previous: Option<&EffectSpec>,
     plan: Plan,
 ) {
@@ -174,53 +174,53 @@ fn commit(
         }
         *world.resource_mut::<IpsConfig>() = config;
     }
-    if previous.is_none_or(|q| q.rules != scene.rules) {
+    if previous.is_none_or(|q| q.rules != spec.rules) {
         let mut rules = world.resource_mut::<ReactionRules>();
-        rules.replace_owned(effect, scene.rules.iter().cloned());
+        rules.replace_owned(effect, spec.rules.iter().cloned());
     }
-    apply_colliders(world, effect, scene, previous, &parts.colliders);
+    apply_colliders(world, effect, spec, previous, &parts.colliders);
     for (name, e) in &parts.systems {
-        if !scene.systems.iter().any(|p| &*p.system.name == name) {
-            despawn_system(world, effect, *e);
+        if !spec.systems.iter().any(|p| &*p.system.name == name) {
+            despawn_particle_system(world, effect, *e);
         }
     }
     let mut pools = pools.into_iter();
-    for p in &scene.systems {
+    for p in &spec.systems {
         let before =
             previous.and_then(|q| q.systems.iter().find(|o| o.system.name == p.system.name));
         match parts.system(&p.system.name) {
-            Some(e) => update_system(world, effect, e, p, before),
+            Some(e) => update_particle_system(world, effect, e, p, before),
             // `prepare` made a pool for every new system, in this order.
             None => {
                 if let Some(pool) = pools.next() {
-                    spawn_system(world, effect, p.clone(), pool);
+                    spawn_particle_system(world, effect, p.clone(), pool);
                 }
             }
         }
     }
 }
 
-/// Colliders and their rules, replaced whole when the scene's differ from `previous` (the
+/// Colliders and their rules, replaced whole when the effect's differ from `previous` (the
 /// rules in their place among the others').
 fn apply_colliders(
     world: &mut World,
     effect: Entity,
-    scene: &EffectSpec,
+    spec: &EffectSpec,
     previous: Option<&EffectSpec>,
     current: &[Entity],
 ) {
-    if previous.is_none_or(|q| q.collider_rules != scene.collider_rules) {
+    if previous.is_none_or(|q| q.collider_rules != spec.collider_rules) {
         let mut rules = world.get_resource_or_init::<ColliderRules>();
-        // The scene was validated, so its collider rules are.
-        if let Err(e) = rules.replace_owned(effect, &scene.collider_rules) {
+        // The effect was validated, so its collider rules are.
+        if let Err(e) = rules.replace_owned(effect, &spec.collider_rules) {
             error!("{e} (the effect's collider rules stay as they were)");
         }
     }
-    if previous.is_none_or(|q| q.colliders != scene.colliders) {
+    if previous.is_none_or(|q| q.colliders != spec.colliders) {
         for &e in current {
             world.despawn(e);
         }
-        for (c, t) in &scene.colliders {
+        for (c, t) in &spec.colliders {
             world.spawn((
                 c.clone(),
                 *t,
@@ -233,7 +233,7 @@ fn apply_colliders(
 }
 
 /// Spawns `preset` as a part of `effect` (its emitter a child of the effect).
-fn spawn_system(world: &mut World, effect: Entity, preset: Preset, pool: ParticlePool) {
+fn spawn_particle_system(world: &mut World, effect: Entity, preset: Preset, pool: ParticlePool) {
     let system = preset.spawn_with_in(pool, world);
     world.entity_mut(system).insert(PartOfEffect(effect));
     if let Some(emitter) = world
@@ -247,7 +247,7 @@ fn spawn_system(world: &mut World, effect: Entity, preset: Preset, pool: Particl
 }
 
 /// Despawns a system of `effect` and the effect's emitters that feed it.
-fn despawn_system(world: &mut World, effect: Entity, system: Entity) {
+fn despawn_particle_system(world: &mut World, effect: Entity, system: Entity) {
     while let Some(emitter) = emitter_of(world, effect, system) {
         world.despawn(emitter);
     }
@@ -264,16 +264,16 @@ pub(crate) fn remove_effect_rules(world: &mut World, effect: Entity) {
     }
 }
 
-/// `scene`'s changes to the world's [`Fields`]: the fields `previous` had and `scene` has not
-/// are removed, those whose parameters the scene changed from `previous` (all of them without
-/// one) take them and keep their values, and the air is the scene's where it changed; over the
+/// `spec`'s changes to the world's [`Fields`]: the fields `previous` had and `spec` has not
+/// are removed, those whose parameters the effect changed from `previous` (all of them without
+/// one) take them and keep their values, and the air is the effect's where it changed; over the
 /// world the new `config` (or the current one) sets. Only the fields that are new or get new
 /// cells are built.
 fn field_changes(
     world: &World,
     config: Option<&IpsConfig>,
     previous: Option<&EffectSpec>,
-    scene: &EffectSpec,
+    spec: &EffectSpec,
 ) -> Result<FieldChanges, IpsError> {
     let config = config.unwrap_or_else(|| world.resource::<IpsConfig>());
     let empty = Fields::default();
@@ -281,23 +281,23 @@ fn field_changes(
     let removed = previous
         .iter()
         .flat_map(|q| &q.fields)
-        .filter(|gone| !scene.fields.iter().any(|f| f.name == gone.name))
+        .filter(|gone| !spec.fields.iter().any(|f| f.name == gone.name))
         .map(|gone| gone.name.clone())
         .collect();
     // Only what the file changed is written, so live edits of the rest stay.
-    let air = match (&scene.air, previous) {
+    let air = match (&spec.air, previous) {
         (Some(air), Some(q)) if q.air.as_ref() == Some(air) => None,
         (Some(air), _) => Some(air.clone()),
         // The file no longer sets the air: it goes still.
         (None, Some(q)) if q.air.is_some() => Some(crate::fields::AirSpec::still()),
         (None, _) => None,
     };
-    let specs: Vec<_> = scene
+    let field_specs: Vec<_> = spec
         .fields
         .iter()
         .filter(|f| previous.is_none_or(|q| !q.fields.contains(f)))
         .cloned()
         .collect();
     let world_cells = (config.bounds, config.cell_size);
-    FieldChanges::prepare(fields, world_cells, removed, &specs, air)
+    FieldChanges::prepare(fields, world_cells, removed, &field_specs, air)
 }

@@ -33,7 +33,7 @@ pub struct SavesPlace;
 /// [`SavesPlace`]. `None` if the entity runs no effect yet.
 pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
     let applied = world.get::<EffectState>(effect)?.applied()?;
-    let mut scene = applied.clone();
+    let mut spec = applied.clone();
     let parts = world.get::<EffectParts>(effect)?.entities().to_vec();
     let mut systems: Vec<(Option<usize>, Preset)> = parts
         .iter()
@@ -49,22 +49,22 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
     systems.sort_by(|a, b| {
         (a.0.is_none(), a.0, &a.1.system.name).cmp(&(b.0.is_none(), b.0, &b.1.system.name))
     });
-    scene.systems = systems.into_iter().map(|(_, p)| p).collect();
-    scene.rules = world
+    spec.systems = systems.into_iter().map(|(_, p)| p).collect();
+    spec.rules = world
         .get_resource::<ReactionRules>()
         .map(|r| r.owned(effect).cloned().collect())
         .unwrap_or_default();
     if let Some(fields) = world.get_resource::<crate::fields::Fields>() {
-        for f in &mut scene.fields {
+        for f in &mut spec.fields {
             if let Some(live) = fields.get(&f.name) {
                 *f = live.spec().clone();
             }
         }
-        if scene.air.is_some() {
-            scene.air = Some(fields.air().clone());
+        if spec.air.is_some() {
+            spec.air = Some(fields.air().clone());
         }
     }
-    scene.collider_rules = world
+    spec.collider_rules = world
         .get_resource::<ColliderRules>()
         .map(|r| r.owned(effect).cloned().collect())
         .unwrap_or_default();
@@ -80,7 +80,7 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
         .collect();
     // The colliders are spawned in the file's order: the k-th is the file's k-th.
     let same_list = colliders.len() == applied.colliders.len();
-    scene.colliders = colliders
+    spec.colliders = colliders
         .into_iter()
         .enumerate()
         .map(|(k, (c, live, keeps))| match same_list && !keeps {
@@ -90,15 +90,15 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
         .collect();
     if world.get::<IpsEffect>(effect).is_some_and(|f| f.world) {
         let config = world.resource::<IpsConfig>();
-        scene.bounds = config.bounds;
-        if scene.cell_size.is_some() {
-            scene.cell_size = Some(config.cell_size);
+        spec.bounds = config.bounds;
+        if spec.cell_size.is_some() {
+            spec.cell_size = Some(config.cell_size);
         }
-        if scene.method.is_some() {
-            scene.method = world.get_resource::<DetectionMethod>().copied();
+        if spec.method.is_some() {
+            spec.method = world.get_resource::<DetectionMethod>().copied();
         }
     }
-    Some(scene)
+    Some(spec)
 }
 
 /// The live settings of particle system `e` (a part of `effect`) as a preset, its emitter at
@@ -157,9 +157,8 @@ fn preset_of(world: &World, effect: Entity, e: Entity, applied: &EffectSpec) -> 
 /// kept). The written version becomes the one [`IpsEffect::revert`] returns to. Returns the
 /// file's asset path, or a one-line reason.
 pub fn save_effect(world: &mut World, effect: Entity) -> Result<String, String> {
-    let scene = capture_effect(world, effect).ok_or("the effect has not loaded yet")?;
-    scene
-        .validate()
+    let spec = capture_effect(world, effect).ok_or("the effect has not loaded yet")?;
+    spec.validate()
         .map_err(|e| format!("the running effect is not valid: {e}"))?;
     let handle = world
         .get::<IpsEffect>(effect)
@@ -175,15 +174,15 @@ pub fn save_effect(world: &mut World, effect: Entity) -> Result<String, String> 
         .get_source(path.source())
         .map_err(|e| e.to_string())?;
     let writer = source.writer().map_err(|e| format!("{path}: {e}"))?;
-    let text = effect_to_ron(&scene);
+    let text = effect_to_ron(&spec);
     bevy::tasks::block_on(writer.write_bytes(path.path(), text.as_bytes()))
         .map_err(|e| format!("{path}: {e}"))?;
     if let Some(mut state) = world.get_mut::<EffectState>(effect) {
-        state.applied = Some(scene.clone());
+        state.applied = Some(spec.clone());
         state.baseline += 1;
     }
     let _ = world
         .resource_mut::<Assets<IpsEffectAsset>>()
-        .insert(handle.id(), IpsEffectAsset(scene));
+        .insert(handle.id(), IpsEffectAsset(spec));
     Ok(path.to_string())
 }

@@ -64,7 +64,7 @@ pub fn parse_effect(file: &str, text: &str) -> Result<EffectSpec, EffectError> {
         let start = EffectPlace::At { line: 1, column: 1 };
         return Err(error(start, "the file is empty".into()));
     }
-    let scene: EffectSpec = ron::Options::default().from_str(text).map_err(|e| {
+    let spec: EffectSpec = ron::Options::default().from_str(text).map_err(|e| {
         let (line, column) = (e.span.start.line, e.span.start.col);
         let code = e.code.to_string();
         // A value refused on the way in (a curve, say) carries the crate's own error.
@@ -74,12 +74,12 @@ pub fn parse_effect(file: &str, text: &str) -> Result<EffectSpec, EffectError> {
         }
         error(EffectPlace::At { line, column }, message)
     })?;
-    scene.validate().map_err(|e| {
+    spec.validate().map_err(|e| {
         let text = e.to_string();
         let message = text.strip_prefix("bevy_ips: ").unwrap_or(&text).to_string();
         error(EffectPlace::Field(field_of(&e)), message)
     })?;
-    Ok(scene)
+    Ok(spec)
 }
 
 /// Reads the effect in the bytes of `file`: [`parse_effect`] after checking that they are UTF-8
@@ -133,10 +133,10 @@ fn field_of(e: &IpsError) -> String {
 }
 
 /// The effect as a formatted `.ips.ron` file (comments of a file it was read from are not kept).
-pub fn effect_to_ron(scene: &EffectSpec) -> String {
+pub fn effect_to_ron(spec: &EffectSpec) -> String {
     let config = PrettyConfig::default().struct_names(false);
     let mut text =
-        ron::ser::to_string_pretty(scene, config).expect("every field of a scene serialises");
+        ron::ser::to_string_pretty(spec, config).expect("every field of a spec serialises");
     text.push('\n');
     text
 }

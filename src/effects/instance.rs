@@ -4,7 +4,7 @@
 use bevy::asset::AssetLoadFailedEvent;
 use bevy::prelude::*;
 
-use super::apply::{apply_scene, remove_effect_rules};
+use super::apply::{apply_spec, remove_effect_rules};
 use super::asset::IpsEffectAsset;
 use crate::effects::EffectSpec;
 use crate::effects::effect_to_ron;
@@ -27,7 +27,7 @@ pub struct IpsEffect {
     /// The effect file.
     pub handle: Handle<IpsEffectAsset>,
     /// Whether the effect also sets the world: [`IpsConfig::bounds`](crate::IpsConfig::bounds)
-    /// and, if the file has one, the cell size (for an app that runs one effect as its scene).
+    /// and, if the file has one, the cell size (for an app whose whole world is one effect).
     pub world: bool,
 }
 
@@ -90,14 +90,14 @@ pub(crate) enum Pending {
 #[derive(Component, Debug, Clone, Default)]
 pub struct EffectState {
     pub(crate) pending: Pending,
-    /// The scene last applied (what a reload compares against).
+    /// The effect last applied (what a reload compares against).
     pub(crate) applied: Option<EffectSpec>,
     /// Counts the times the running effect became its file whole: loaded, reverted or saved.
     pub(crate) baseline: u64,
 }
 
 impl EffectState {
-    /// The effect's scene as last applied (`None` until its asset has loaded).
+    /// The effect's spec as last applied (`None` until its asset has loaded).
     pub fn applied(&self) -> Option<&EffectSpec> {
         self.applied.as_ref()
     }
@@ -176,7 +176,7 @@ pub(crate) fn apply_effects(world: &mut World) {
         }
     }
     for (entity, pending, sets_world, handle) in todo {
-        let Some(scene) = world
+        let Some(spec) = world
             .resource::<Assets<IpsEffectAsset>>()
             .get(&handle)
             .map(|a| a.0.clone())
@@ -192,15 +192,15 @@ pub(crate) fn apply_effects(world: &mut World) {
         // A reload that changes nothing (the file saved as it was) is not counted.
         let changed = previous
             .as_ref()
-            .is_none_or(|p| effect_to_ron(p) != effect_to_ron(&scene));
-        let result = apply_scene(world, entity, &scene, previous.as_ref(), sets_world);
+            .is_none_or(|p| effect_to_ron(p) != effect_to_ron(&spec));
+        let result = apply_spec(world, entity, &spec, previous.as_ref(), sets_world);
         let Some(mut state) = world.get_mut::<EffectState>(entity) else {
             continue;
         };
         state.pending = Pending::None;
         match result {
             Ok(()) => {
-                state.applied = Some(scene);
+                state.applied = Some(spec);
                 if pending != Pending::Reload {
                     state.baseline += 1;
                 }
@@ -209,7 +209,7 @@ pub(crate) fn apply_effects(world: &mut World) {
                 }
             }
             Err(e) => {
-                let line = format!("effect '{}': {e}", scene.name);
+                let line = format!("effect '{}': {e}", spec.name);
                 error!("{line} (the effect keeps its last good version)");
                 let mut stats = world.resource_mut::<EffectStats>();
                 stats.failures += 1;
@@ -264,7 +264,7 @@ pub fn warn_without_assets(added: Query<(), Added<IpsEffect>>, mut warned: Local
         warn!(
             "an IpsEffect was spawned in an app without an asset server (AssetPlugin): it will \
              not load; read the file with bevy_ips::effects::parse_effect and spawn the \
-             scene instead"
+             spec instead"
         );
     }
 }

@@ -12,13 +12,13 @@ use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::sim::Preset;
 
-/// Marks the entities a scene spawned besides its particle systems (its colliders), so that a
+/// Marks the entities an effect spawned besides its particle systems (its colliders), so that a
 /// reset removes them with the systems.
 #[derive(Component, Debug, Clone, Copy, Default)]
 pub struct SceneEntity;
 
 impl EffectSpec {
-    /// The scene in units `k` times smaller (`k` pixels per thesis unit): bounds, the cell it
+    /// The effect in units `k` times smaller (`k` pixels per thesis unit): bounds, the cell it
     /// is made for, every preset ([`Preset::scaled`]), rule and collider. Run it with
     /// `scaled.config(base.scaled(k))`: [`config`](Self::config) takes the scaled bounds.
     ///
@@ -50,7 +50,7 @@ impl EffectSpec {
         self
     }
 
-    /// `base` with this scene's bounds (and its cell, if it has one).
+    /// `base` with this effect's bounds (and its cell, if it has one).
     pub fn config(&self, base: IpsConfig) -> IpsConfig {
         IpsConfig {
             bounds: self.bounds,
@@ -59,7 +59,7 @@ impl EffectSpec {
         }
     }
 
-    /// Spawns every system of the scene and its colliders, and adds its rules to
+    /// Spawns every system of the effect and its colliders, and adds its rules to
     /// [`ReactionRules`] and [`ColliderRules`] (which the command adds if the app has none).
     pub fn spawn(self, commands: &mut Commands) -> Vec<Entity> {
         let (rules, collider_rules) = (self.rules, self.collider_rules);
@@ -85,10 +85,10 @@ impl EffectSpec {
             .collect()
     }
 
-    /// Spawns every system of the scene into `world` and adds its rules.
+    /// Spawns every system of the effect into `world` and adds its rules.
     ///
     /// # Panics
-    /// If the scene is invalid (see [`try_spawn_in`](Self::try_spawn_in)).
+    /// If the effect is invalid (see [`try_spawn_in`](Self::try_spawn_in)).
     pub fn spawn_in(self, world: &mut World) -> Vec<Entity> {
         self.try_spawn_in(world).unwrap_or_else(|e| panic!("{e}"))
     }
@@ -123,7 +123,7 @@ impl EffectSpec {
     }
 }
 
-/// A scene's collider entity: placed now (its `GlobalTransform` too, so the first tick sees it).
+/// An effect's collider entity: placed now (its `GlobalTransform` too, so the first tick sees it).
 fn collider_bundle(
     c: IpsCollider,
     t: Transform,
@@ -131,15 +131,15 @@ fn collider_bundle(
     (c, t, GlobalTransform::from(t), SceneEntity)
 }
 
-/// Adds `specs` to the world's [`Fields`] (made if the app has none, over the config's world),
-/// each at its ambient value, replacing a field of the same name, and sets the `air`. All or
-/// nothing.
+/// Adds `field_specs` to the world's [`Fields`] (made if the app has none, over the config's
+/// world), each at its ambient value, replacing a field of the same name, and sets the `air`.
+/// All or nothing.
 pub(crate) fn add_fields(
     world: &mut World,
-    specs: Vec<FieldSpec>,
+    field_specs: Vec<FieldSpec>,
     air: Option<AirSpec>,
 ) -> Result<(), IpsError> {
-    if specs.is_empty() && air.is_none() {
+    if field_specs.is_empty() && air.is_none() {
         return Ok(());
     }
     let config = world
@@ -148,9 +148,9 @@ pub(crate) fn add_fields(
         .unwrap_or_default();
     let mut fields = world.get_resource::<Fields>().cloned().unwrap_or_default();
     fields.set_world(config.bounds, config.cell_size)?;
-    for spec in specs {
-        fields.remove(&spec.name);
-        fields.add(spec)?;
+    for field in field_specs {
+        fields.remove(&field.name);
+        fields.add(field)?;
     }
     if let Some(air) = air {
         fields.set_air(air)?;

@@ -11,19 +11,19 @@ use crate::rules::colliders::{ColliderRule, IpsCollider};
 use crate::rules::{Outcome, ReactionRule, Trigger};
 use crate::sim::{EdgeBehavior, Preset};
 
-/// A scene: the world it needs, the particle systems it spawns, their rules, and the game
+/// An effect: the world it needs, the particle systems it spawns, their rules, and the game
 /// entities (colliders) that take part.
 #[derive(Debug, Clone, Default)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "effects", serde(deny_unknown_fields, default))]
 pub struct EffectSpec {
-    /// The scene's name, as the runner takes it.
+    /// The effect's name, as the runner takes it.
     pub name: std::borrow::Cow<'static, str>,
-    /// The world bounds the scene is laid out in (put them in [`IpsConfig::bounds`](crate::IpsConfig::bounds)).
+    /// The world bounds the effect is laid out in (put them in [`IpsConfig::bounds`](crate::IpsConfig::bounds)).
     pub bounds: Rect,
     /// The systems, with their emitters.
     pub systems: Vec<Preset>,
-    /// The reaction rules: an exact and a probabilistic variant of the scene's chemistry, each
+    /// The reaction rules: an exact and a probabilistic variant of the effect's chemistry, each
     /// marked with [`ReactionRule::only_for`].
     #[cfg_attr(feature = "effects", serde(default))]
     pub rules: Vec<ReactionRule>,
@@ -33,24 +33,24 @@ pub struct EffectSpec {
     /// What the colliders do to particles.
     #[cfg_attr(feature = "effects", serde(default))]
     pub collider_rules: Vec<ColliderRule>,
-    /// The grid cell the scene is made for (`None`: the config's).
+    /// The grid cell the effect is made for (`None`: the config's).
     #[cfg_attr(feature = "effects", serde(default))]
     pub cell_size: Option<f32>,
-    /// The detection method the scene is made for (`None`: [`default_method`](Self::default_method)
+    /// The detection method the effect is made for (`None`: [`default_method`](Self::default_method)
     /// decides); an effect spawned with its world sets it.
     #[cfg_attr(
         feature = "effects",
         serde(default, skip_serializing_if = "Option::is_none")
     )]
     pub method: Option<DetectionMethod>,
-    /// Systems of other effects (or of the game) that this scene's rules name: a rule may name
-    /// a system only if the scene has it or lists it here, so a misspelt name is still an error.
+    /// Systems of other effects (or of the game) that this effect's rules name: a rule may name
+    /// a system only if the effect has it or lists it here, so a misspelt name is still an error.
     #[cfg_attr(
         feature = "effects",
         serde(default, skip_serializing_if = "Vec::is_empty")
     )]
     pub uses: Vec<std::borrow::Cow<'static, str>>,
-    /// Fields the scene's systems deposit into and its rules read (added to [`Fields`] when
+    /// Fields the effect's systems deposit into and its rules read (added to [`Fields`] when
     /// it spawns, at their ambient values, replacing fields of the same names).
     ///
     /// [`Fields`]: crate::fields::Fields
@@ -59,7 +59,7 @@ pub struct EffectSpec {
         serde(default, skip_serializing_if = "Vec::is_empty")
     )]
     pub fields: Vec<crate::fields::FieldSpec>,
-    /// The air the scene's fields and wind-carried systems move in (its wind, and the field
+    /// The air the effect's fields and wind-carried systems move in (its wind, and the field
     /// that lifts it); `None`: the world's air is left as it is.
     #[cfg_attr(
         feature = "effects",
@@ -69,27 +69,27 @@ pub struct EffectSpec {
 }
 
 impl EffectSpec {
-    /// Whether the scene has interactions: reaction rules, or colliders with rules. Colliders
+    /// Whether the effect has interactions: reaction rules, or colliders with rules. Colliders
     /// run under every method, `independent` included (tested against each particle without a
     /// grid there).
     pub fn interacts(&self) -> bool {
         !self.rules.is_empty() || (!self.colliders.is_empty() && !self.collider_rules.is_empty())
     }
 
-    /// Whether `method` makes sense for this scene (a scene without interactions only runs
+    /// Whether `method` makes sense for this effect (an effect without interactions only runs
     /// `independent`).
     pub fn supports(&self, method: DetectionMethod) -> Result<(), String> {
         if !self.interacts() && method != DetectionMethod::Independent {
             return Err(format!(
-                "scene '{}' has no interactions; only method 'independent' applies",
+                "effect '{}' has no interactions; only method 'independent' applies",
                 self.name
             ));
         }
         Ok(())
     }
 
-    /// The method a scene runs with when none is asked for: its [`method`](Self::method), else
-    /// `grid`, or `independent` for a scene without reaction rules (its colliders still run).
+    /// The method an effect runs with when none is asked for: its [`method`](Self::method), else
+    /// `grid`, or `independent` for an effect without reaction rules (its colliders still run).
     pub fn default_method(&self) -> DetectionMethod {
         if let Some(m) = self.method {
             return m;

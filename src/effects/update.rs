@@ -35,7 +35,7 @@ fn set_optional<T: Component + Clone>(world: &mut World, e: Entity, value: &Opti
 }
 
 /// Writes the settings of `p` that differ from `before` (all when `None`) on system `e`.
-pub(super) fn update_system(
+pub(super) fn update_particle_system(
     world: &mut World,
     effect: Entity,
     e: Entity,

@@ -102,7 +102,7 @@ pub(crate) fn apply_reactions(
             notify: &buffer.notify,
             notices: &mut buffer.notices,
         };
-        apply_effects(
+        apply_reaction_effects(
             &buffer.reactions,
             registry,
             &mut w.pools,
@@ -202,7 +202,7 @@ struct Tell<'a> {
 /// Marks the deaths and subtracts the life losses of the sorted `list`, queues the
 /// transformations' spawns, records the reactions of rules that notify, then removes the dead
 /// from every pool.
-fn apply_effects(
+fn apply_reaction_effects(
     list: &[Reaction],
     registry: &ParticleSystemRegistry,
     pools: &mut Pools,

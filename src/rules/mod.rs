@@ -2,10 +2,12 @@
 //! rule writes into during `Interact`, and its application in `Apply`.
 //!
 //! # Writing a rule as a system
-//! A game's own rule is an ordinary Bevy system in [`RuleSystems`], in [`IpsSchedule`](crate::schedule::IpsSchedule) (inside
-//! [`IpsSystems::Interact`]). It reads the [`ContactSet`] (ask for a
-//! pair with [`ContactRequests::add`]) or the [`ParticleGrid`]'s counts, and the pools, and writes
-//! into the [`ReactionBuffer`]; nothing changes until `Apply`, so it sees the same state as every
+//! A game's own rule is an ordinary Bevy system in [`RuleSystems`], in
+//! [`IpsSchedule`](crate::schedule::IpsSchedule) (inside [`IpsSystems::Interact`]). It reads
+//! the [`ContactSet`](crate::detect::ContactSet) (ask for a pair with
+//! [`ContactRequests::add`](crate::detect::ContactRequests::add)) or the
+//! [`ParticleGrid`](crate::detect::ParticleGrid)'s counts, and the pools, and writes into the
+//! [`ReactionBuffer`]; nothing changes until `Apply`, so it sees the same state as every
 //! other rule:
 //!
 //! ```
@@ -60,9 +62,6 @@ mod trigger;
 
 pub use buffer::{FreeSpawn, Reaction, ReactionBuffer, ReactionEffect, RuleId};
 
-/// The old name of [`ReactionEffect`] ("effect" alone names an effect file's `IpsEffect`).
-#[deprecated(note = "renamed `ReactionEffect`")]
-pub type Effect = ReactionEffect;
 pub use counts::{ReactionCounts, RuleMemory, RuleStats, TransformStats};
 pub use notify::{IpsReaction, IpsReactionEvent};
 pub use ranked::ReactionRules;
@@ -72,9 +71,6 @@ pub use release::FieldRelease;
 pub use trigger::{
     Kernel, KernelTap, MAX_KERNEL_OFFSET, MAX_KERNEL_TAPS, MAX_PARTNERS, THESIS_HZ, Trigger,
 };
-
-#[doc(no_inline)]
-pub use crate::detect::{ContactRequests, ContactSet, ParticleGrid};
 
 use bevy::ecs::schedule::InternedScheduleLabel;
 use bevy::prelude::*;

@@ -40,9 +40,6 @@ pub use pool::{
 pub use preset::Preset;
 pub use registry::{ParticleSystemRegistry, RegistryEntry};
 
-/// The old name of [`ParticleSystemRegistry`] ("system" alone also names Bevy's systems).
-#[deprecated(note = "renamed `ParticleSystemRegistry`")]
-pub type SystemRegistry = ParticleSystemRegistry;
 pub use system::{Acceleration, CarriedByWind, Drag, EdgeBehavior, ParticleSystem};
 pub use template::{ColorDist, ParticleTemplate, UniformF32, from_rgba8, to_rgba8};
 pub use units::check_scale;

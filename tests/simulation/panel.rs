@@ -11,7 +11,8 @@ use bevy_egui::egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::{Harness, HarnessBuilder};
 
-use bevy_ips::detect::{DetectionMethod, ParticleGrid};
+use bevy_ips::config::DetectionMethod;
+use bevy_ips::detect::ParticleGrid;
 use bevy_ips::effects::EffectSpec;
 use bevy_ips::effects::IpsEffect;
 use bevy_ips::effects::parse_effect;

@@ -161,9 +161,11 @@ pub(crate) struct SchedulePlugin {
 impl Plugin for SchedulePlugin {
     fn build(&self, app: &mut App) {
         use IpsSystems::*;
-        let mut tick = Schedule::new(IpsSchedule);
-        tick.set_executor(SingleThreadedExecutor::new());
-        app.add_schedule(tick)
+        // Edited, not replaced: systems a game added to it before the plugin stay.
+        app.init_schedule(IpsSchedule)
+            .edit_schedule(IpsSchedule, |tick| {
+                tick.set_executor(SingleThreadedExecutor::new());
+            })
             .add_systems(self.runner, run_tick.in_set(IpsRun));
         let schedule = IpsSchedule.intern();
         app.init_resource::<IpsTick>()

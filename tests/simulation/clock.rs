@@ -80,3 +80,46 @@ fn a_long_frame_runs_at_most_the_bound_and_counts_the_rest() {
 /// The game's own fixed steps.
 #[derive(Resource, Default)]
 struct Steps(u64);
+
+/// Ticks a game's own system counted from inside the tick.
+#[derive(Resource, Default)]
+struct InTick(u64);
+
+/// The tick runs in `IpsSchedule`, once a fixed step: a system the game adds there runs inside
+/// the tick (between `Interact` and `Apply`, the place of rule systems), also when it was added
+/// before the plugin.
+#[test]
+fn the_tick_runs_in_its_own_schedule_with_the_game_s_rule_systems() {
+    use bevy_ips::IpsSchedule;
+    use bevy_ips::rules::RuleSystems;
+    let mut app = App::new();
+    let count = |mut n: ResMut<InTick>, tick: Res<IpsTick>, mut seen: Local<u64>| {
+        // Inside the tick: the tick has not advanced yet.
+        assert_eq!(
+            tick.0, *seen,
+            "a rule system sees the tick before it advances"
+        );
+        *seen += 1;
+        n.0 += 1;
+    };
+    app.init_resource::<InTick>()
+        .add_systems(IpsSchedule, count.in_set(RuleSystems))
+        .add_plugins((bevy::app::TaskPoolPlugin::default(), bevy::time::TimePlugin))
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+            20,
+        )))
+        .insert_resource(Time::<Fixed>::from_hz(50.0))
+        .add_plugins(IpsPlugin::default());
+    app.finish();
+    app.cleanup();
+    for _ in 0..30 {
+        app.update();
+    }
+    let ticks = app.world().resource::<IpsTick>().0;
+    assert!(ticks >= 28, "{ticks} ticks");
+    assert_eq!(
+        app.world().resource::<InTick>().0,
+        ticks,
+        "once a tick, inside it"
+    );
+}

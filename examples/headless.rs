@@ -280,7 +280,7 @@ fn main() -> ExitCode {
     let mut set_ms: Vec<Vec<f64>> = vec![Vec::new(); 5];
     run_ticks(&mut app, args.steps, |app| {
         let stats = app.world().resource::<IpsStats>();
-        step_ms.push(stats.set_ms.iter().sum());
+        step_ms.push(stats.tick_ms());
         for (k, v) in set_ms.iter_mut().enumerate() {
             v.push(stats.set_ms[k]);
         }

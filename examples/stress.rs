@@ -134,7 +134,7 @@ fn report_frame(
     use bevy_ips::render::RenderPhase;
     // The last tick's sets, once for each tick this frame ran.
     let ticks = ticked.this_frame();
-    let tick_ms = stats.set_ms.iter().sum::<f64>() * ticks as f64;
+    let tick_ms = stats.tick_ms() * ticks as f64;
     report.frames += 1;
     report.ticks += ticks as u64;
     report.tick_ms += tick_ms;

@@ -114,6 +114,11 @@ impl IpsStats {
     pub fn set_ms(&self, set: IpsSystems) -> f64 {
         self.set_ms[set as usize]
     }
+
+    /// Milliseconds of the last tick, every set together.
+    pub fn tick_ms(&self) -> f64 {
+        self.set_ms.iter().sum()
+    }
 }
 
 /// Diagnostic paths published by the plugin. Per system also `ips/<name>/alive`, `spawned`,

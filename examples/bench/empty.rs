@@ -27,13 +27,7 @@ pub fn run(as_json: bool) {
         let t = Instant::now();
         app.update();
         whole.push(t.elapsed().as_secs_f64() * 1e3);
-        tick.push(
-            app.world()
-                .resource::<IpsStats>()
-                .set_ms
-                .iter()
-                .sum::<f64>(),
-        );
+        tick.push(app.world().resource::<IpsStats>().tick_ms());
     }
     for v in [&mut tick, &mut whole] {
         v.sort_by(f64::total_cmp);

@@ -207,13 +207,7 @@ fn measure(n: usize, frames: usize) -> RenderRow {
     for _ in 0..frames {
         frame(&mut app);
         copies.push(copy.time(stats.last_upload_bytes() as usize));
-        tick.push(
-            app.world()
-                .resource::<IpsStats>()
-                .set_ms
-                .iter()
-                .sum::<f64>(),
-        );
+        tick.push(app.world().resource::<IpsStats>().tick_ms());
         extract.push(stats.last_ms(RenderPhase::Extract));
         prepare.push(stats.last_ms(RenderPhase::Prepare));
         let uploaded = stats.last_upload_instances().max(1);

@@ -127,8 +127,8 @@ impl Running {
         let steps = steps.min(self.left);
         for _ in 0..steps {
             self.app.update();
-            let set_ms = &self.app.world().resource::<IpsStats>().set_ms;
-            self.ms.push(set_ms.iter().sum::<f64>());
+            self.ms
+                .push(self.app.world().resource::<IpsStats>().tick_ms());
         }
         self.left -= steps;
     }

@@ -49,6 +49,8 @@ pub struct ExampleArgs {
     pub effect: Option<PathBuf>,
     /// Draw this field as a colour map.
     pub overlay: Option<String>,
+    /// Advance the game's clock by this many ticks a frame, whatever the wall clock does.
+    pub ticks_per_frame: Option<u32>,
 }
 
 /// What an example runs when `--effect` does not say.
@@ -76,6 +78,8 @@ Options:
                      file while the example runs changes the effect in place
   --overlay FIELD    draw the field FIELD (e.g. heat) as a colour map under the particles
                      (off: none)
+  --ticks-per-frame K  advance the game's clock by K ticks (1 to 4) a frame whatever the wall
+                     clock does: a scripted run whose picture does not depend on the machine
   --help             print this and exit";
 
 /// Parses the shared options of the example `name`; a bad one prints a line and exits with
@@ -104,6 +108,10 @@ pub fn parse_args_with(
             Long("seed") => a.seed = cli.value("seed"),
             Long("effect") => a.effect = Some(PathBuf::from(cli.raw("effect"))),
             Long("overlay") => a.overlay = Some(cli.raw("overlay")),
+            Long("ticks-per-frame") => match cli.count("ticks-per-frame", 4) {
+                0 => cli.fail("--ticks-per-frame: must be a whole number from 1 to 4"),
+                k => a.ticks_per_frame = Some(k as u32),
+            },
             other => {
                 let flag = if let Long(f) = &other {
                     f.to_string()
@@ -188,6 +196,12 @@ pub fn example_app(
         bevy_egui::EguiPlugin::default(),
         bevy_ips::ui::IpsEguiPlugin,
     ));
+    if let Some(k) = args.ticks_per_frame {
+        let frame = k as f64 * bevy_ips::DEFAULT_TIMESTEP;
+        app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+            core::time::Duration::from_secs_f64(frame),
+        ));
+    }
     if let Some(field) = args.overlay.as_ref().filter(|f| *f != "off") {
         app.insert_resource(bevy_ips::render::FieldOverlay::of(field.clone()));
     }

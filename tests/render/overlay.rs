@@ -4,12 +4,15 @@
 use super::{Shot, run_example};
 
 /// The mean colour of the patch `x0..x1 × y0..y1` of a screenshot of the smoke example run
-/// with `--overlay overlay`.
+/// with `--overlay overlay`, three ticks a frame (7.5 s of the game after 150 frames, however
+/// fast the machine draws: at one tick a frame the first puff of smoke is still over the patch).
 fn smoke_patch(overlay: &str, (x0, x1, y0, y1): (u32, u32, u32, u32)) -> Result<[f64; 3], String> {
     let path = std::env::temp_dir().join(format!("ips_smoke_{overlay}_{}.png", std::process::id()));
     let args = [
         "--frames",
         "150",
+        "--ticks-per-frame",
+        "3",
         "--overlay",
         overlay,
         "--screenshot",

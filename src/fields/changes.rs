@@ -42,17 +42,18 @@ impl ScalarField {
 
 impl Fields {
     /// Field `k` with `spec`'s parameters over `world`, checked (and made, when its cells
-    /// change) against the budget the other fields leave.
+    /// change) against the budget that `others` cells of other fields leave.
     pub(crate) fn respec(
         &self,
         k: usize,
         spec: FieldSpec,
         (bounds, cell): (Rect, f32),
+        others: usize,
     ) -> Result<Respec, IpsError> {
         spec.validate()?;
         let old = &self.fields[k];
         let g = old.cells_of(&spec, bounds, cell)?;
-        check_total(self.total_cells() - old.geometry.cells() + g.cells())?;
+        check_total(others + g.cells())?;
         if old.moves_in_place(g) {
             return Ok(Respec::InPlace(spec));
         }

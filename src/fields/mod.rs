@@ -121,7 +121,8 @@ impl Fields {
         if self.fields[k].spec() == &spec {
             return Ok(());
         }
-        let respec = self.respec(k, spec, self.world_or_unit())?;
+        let others = self.total_cells() - self.fields[k].geometry.cells();
+        let respec = self.respec(k, spec, self.world_or_unit(), others)?;
         self.fields[k].respecified(respec);
         Ok(())
     }

@@ -56,7 +56,8 @@ impl FieldChanges {
             }
             match specs.iter().find(|s| s.name == f.name()) {
                 Some(spec) if spec != f.spec() => {
-                    let respec = fields.respec(k, spec.clone(), world)?;
+                    // Checked alone here; the whole effect's cells are checked below.
+                    let respec = fields.respec(k, spec.clone(), world, 0)?;
                     total += cells(&respec, f);
                     changes.changed.push((k, respec));
                 }

@@ -25,10 +25,11 @@ mod common;
 
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
+use bevy_ips::IpsRun;
+use bevy_ips::config::THESIS_BOUNDS;
 use bevy_ips::fields::Fields;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::heat::HEAT;
-use bevy_ips::{IpsRun, THESIS_BOUNDS};
 
 /// Degrees above the air's ambient at the campfire's bed when it burns at full heat.
 const FULL_HEAT: f32 = 120.0;

@@ -80,7 +80,7 @@ pub mod stats;
 #[cfg(feature = "egui")]
 pub mod ui;
 
-pub use config::{DEFAULT_TIMESTEP, IpsConfig, THESIS_BOUNDS, THESIS_CELL_SIZE};
+pub use config::{DEFAULT_TIMESTEP, IpsConfig};
 pub use error::IpsError;
 pub use plugin::{IpsPlugin, headless_app, headless_app_on_threads, run_ticks};
 pub use schedule::{IpsRun, IpsSchedule, IpsSystems, IpsTick};

@@ -91,7 +91,7 @@ fn allocations_with(
     let mut app = headless_app(
         IpsConfig {
             method,
-            ..default()
+            ..IpsConfig::thesis()
         },
         frame,
     );
@@ -99,7 +99,7 @@ fn allocations_with(
         let scene = EffectSpec::by_name(name, params).unwrap();
         app.world_mut().insert_resource(scene.config(IpsConfig {
             method,
-            ..default()
+            ..IpsConfig::thesis()
         }));
         scene.spawn_in(app.world_mut());
     }

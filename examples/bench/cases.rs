@@ -1,7 +1,7 @@
 //! What the bench measures: the cases, from the thesis's tables and beyond, filtered by the
 //! command line.
 
-use bevy_ips::THESIS_CELL_SIZE;
+use bevy_ips::config::THESIS_CELL_SIZE;
 use bevy_ips::prelude::*;
 
 use super::Args;

@@ -18,7 +18,7 @@ const TIMED: usize = 2000;
 /// Prints the row (JSON with `--json`, else a line).
 pub fn run(as_json: bool) {
     let frame = core::time::Duration::from_secs_f64(DEFAULT_TIMESTEP);
-    let mut app = headless_app(IpsConfig::default(), frame);
+    let mut app = headless_app(IpsConfig::thesis(), frame);
     for _ in 0..WARM {
         app.update();
     }

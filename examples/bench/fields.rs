@@ -7,7 +7,7 @@
 use std::time::Instant;
 
 use bevy::prelude::*;
-use bevy_ips::THESIS_BOUNDS;
+use bevy_ips::config::THESIS_BOUNDS;
 use bevy_ips::config::THESIS_CELL_SIZE;
 use bevy_ips::fields::{AirSpec, FieldSpec, Fields};
 use bevy_ips::prelude::*;

@@ -12,6 +12,17 @@ use bevy::prelude::*;
 
 use crate::error::{IpsError, positive};
 
+/// The default world: a 1280 × 720 window in pixels, centred on the origin (what Bevy's default
+/// `Camera2d` shows in such a window).
+pub const DEFAULT_BOUNDS: Rect = Rect {
+    min: Vec2::new(-640.0, -360.0),
+    max: Vec2::new(640.0, 360.0),
+};
+
+/// The default grid cell: 15 px (86 × 48 cells over [`DEFAULT_BOUNDS`]), about the size of the
+/// presets' particles; the thesis's cell in pixels.
+pub const DEFAULT_CELL_SIZE: f32 = 15.0;
+
 /// The thesis world: x in `±16/9`, y in `±1` (a 1280×720 window at 360 px a unit).
 pub const THESIS_BOUNDS: Rect = Rect {
     min: Vec2::new(-16.0 / 9.0, -1.0),
@@ -77,8 +88,8 @@ impl Default for IpsConfig {
     fn default() -> Self {
         Self {
             seed: 0,
-            bounds: THESIS_BOUNDS,
-            cell_size: THESIS_CELL_SIZE,
+            bounds: DEFAULT_BOUNDS,
+            cell_size: DEFAULT_CELL_SIZE,
             timestep: None,
             max_ticks_per_frame: DEFAULT_MAX_TICKS_PER_FRAME,
             method: DetectionMethod::default(),
@@ -88,6 +99,18 @@ impl Default for IpsConfig {
 }
 
 impl IpsConfig {
+    /// The thesis's setup: its world (x in ±16/9, y in ±1, [`THESIS_BOUNDS`]) and cell (1/24,
+    /// [`THESIS_CELL_SIZE`]), for the thesis's own presets
+    /// ([`presets::thesis`](crate::sim::presets::thesis)) and scenes; everything else as
+    /// [`default`](Self::default).
+    pub fn thesis() -> Self {
+        Self {
+            bounds: THESIS_BOUNDS,
+            cell_size: THESIS_CELL_SIZE,
+            ..Self::default()
+        }
+    }
+
     /// The config in units `k` times smaller: bounds and cell size times `k` (the seed, rates
     /// and method as they are).
     pub fn scaled(self, k: f32) -> Self {

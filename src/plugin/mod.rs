@@ -99,22 +99,6 @@ impl IpsPlugin {
         self
     }
 
-    /// The game's units: `pixels_per_unit` world units (pixels, in a default `Camera2d`) per
-    /// thesis unit. The world bounds and the cell become the current ones times it (the thesis
-    /// world at 360 is 1280×720 pixels); scale the effects the same way with
-    /// [`Preset::scaled`](crate::sim::Preset::scaled) and
-    /// [`EffectSpec::scaled`](crate::effects::EffectSpec::scaled).
-    ///
-    /// # Panics
-    /// If `pixels_per_unit` is not finite and positive (the message names it).
-    pub fn with_units(mut self, pixels_per_unit: f32) -> Self {
-        if let Err(e) = crate::sim::check_scale("IpsPlugin::with_units", pixels_per_unit) {
-            panic!("{e}");
-        }
-        self.config = self.config.scaled(pixels_per_unit);
-        self
-    }
-
     /// Sets the grid cell size in world units.
     pub fn with_cell_size(mut self, cell_size: f32) -> Self {
         self.config.cell_size = cell_size;

@@ -4,7 +4,7 @@
 use bevy::prelude::*;
 
 use super::heat::{FLAME_HEAT, HEAT, heat_field, heat_rules};
-use super::{EffectSpec, SceneParams, world};
+use super::{EffectSpec, SceneParams, thesis_spec, world};
 use crate::sim::{EmitterShape, ParticleBlend, UniformF32, presets};
 
 /// The heat a torch flame gives the air, per second: half a campfire flame's, so the
@@ -36,11 +36,11 @@ impl EffectSpec {
     /// 100°, steam condenses below 60°.
     pub fn demo(params: SceneParams) -> EffectSpec {
         let b = world(&params);
-        let campfire = presets::fire()
+        let campfire = presets::thesis::fire()
             .at(Vec2::new(0.0, b.min.y + 0.2))
             .with_capacity(6000)
             .with_deposit(HEAT, FLAME_HEAT);
-        let mut torch = presets::fire()
+        let mut torch = presets::thesis::fire()
             .named("torch")
             .with_capacity(1500)
             .with_draw_order(5)
@@ -57,8 +57,8 @@ impl EffectSpec {
                 spread: Vec2::splat(0.02),
             };
         }
-        let mut rain = presets::rain(b).with_capacity(4000);
-        let mut snow = presets::snow(b).with_capacity(4000);
+        let mut rain = presets::thesis::rain(b).with_capacity(4000);
+        let mut snow = presets::thesis::snow(b).with_capacity(4000);
         for (p, half) in [(&mut rain, 0.45), (&mut snow, 0.6)] {
             if let Some((e, pos)) = &mut p.emitter {
                 e.shape = EmitterShape::Line {
@@ -68,14 +68,14 @@ impl EffectSpec {
                 *pos = Vec2::new(0.0, b.max.y);
             }
         }
-        let steam = presets::steam().with_capacity(1500);
+        let steam = presets::thesis::steam().with_capacity(1500);
         EffectSpec {
             name: "demo".into(),
             bounds: b,
             systems: vec![campfire, torch, rain, snow, steam],
             rules: demo_rules(),
             fields: vec![heat_field()],
-            ..default()
+            ..thesis_spec()
         }
     }
 }

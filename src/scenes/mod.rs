@@ -19,7 +19,7 @@ pub use chemistry::{fire_and_snow_chemistry, fire_and_snow_rules};
 
 use bevy::prelude::*;
 
-use crate::config::{MethodKind, THESIS_BOUNDS};
+use crate::config::{MethodKind, THESIS_BOUNDS, THESIS_CELL_SIZE};
 use crate::effects::EffectSpec;
 use crate::rules::{Kernel, Outcome, ReactionRule};
 use crate::sim::{Preset, presets};
@@ -89,6 +89,15 @@ fn scaled(n: usize, scale: f32) -> usize {
     ((n as f64 * scale as f64).round() as usize).max(1)
 }
 
+/// An empty spec on the thesis's grid cell: every thesis scene carries its own world (bounds and
+/// cell), so it runs as the thesis has it under any [`IpsConfig`](crate::IpsConfig).
+fn thesis_spec() -> EffectSpec {
+    EffectSpec {
+        cell_size: Some(THESIS_CELL_SIZE),
+        ..default()
+    }
+}
+
 fn world(params: &SceneParams) -> Rect {
     Rect {
         min: THESIS_BOUNDS.min * params.world_scale,
@@ -125,13 +134,13 @@ impl EffectSpec {
     /// One fire at thesis parameters (pool 5000 at 400/s), near the bottom centre.
     pub fn fire(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
-        let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
+        let fire = presets::thesis::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
         EffectSpec {
             name: "fire".into(),
             bounds,
             systems: vec![Self::scale(fire, params.scale)],
             rules: Vec::new(),
-            ..default()
+            ..thesis_spec()
         }
     }
 
@@ -141,9 +150,9 @@ impl EffectSpec {
         EffectSpec {
             name: "rain".into(),
             bounds,
-            systems: vec![Self::scale(presets::rain(bounds), params.scale)],
+            systems: vec![Self::scale(presets::thesis::rain(bounds), params.scale)],
             rules: Vec::new(),
-            ..default()
+            ..thesis_spec()
         }
     }
 
@@ -153,9 +162,9 @@ impl EffectSpec {
         EffectSpec {
             name: "snow".into(),
             bounds,
-            systems: vec![Self::scale(presets::snow(bounds), params.scale)],
+            systems: vec![Self::scale(presets::thesis::snow(bounds), params.scale)],
             rules: Vec::new(),
-            ..default()
+            ..thesis_spec()
         }
     }
 
@@ -197,10 +206,10 @@ impl EffectSpec {
             systems: SOUP_COLORS
                 .iter()
                 .take(systems)
-                .map(|(name, c)| presets::soup(name, bounds, n, *c))
+                .map(|(name, c)| presets::thesis::soup(name, bounds, n, *c))
                 .collect(),
             rules,
-            ..default()
+            ..thesis_spec()
         }
     }
 
@@ -225,10 +234,10 @@ impl EffectSpec {
             systems: RANDOM_COLORS
                 .iter()
                 .take(systems)
-                .map(|(name, c)| presets::random(name, bounds, n, n as f32 / 10.0, *c))
+                .map(|(name, c)| presets::thesis::random(name, bounds, n, n as f32 / 10.0, *c))
                 .collect(),
             rules: annihilate_all(&names),
-            ..default()
+            ..thesis_spec()
         }
     }
 
@@ -236,16 +245,16 @@ impl EffectSpec {
     /// that annihilate on contact. The fire is concentrated in a small area.
     pub fn fire_and_rain(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
-        let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
+        let fire = presets::thesis::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
         EffectSpec {
             name: "fire_and_rain".into(),
             bounds,
             systems: vec![
                 Self::scale(fire, params.scale),
-                Self::scale(presets::rain(bounds), params.scale),
+                Self::scale(presets::thesis::rain(bounds), params.scale),
             ],
             rules: annihilate_all(&["fire", "rain"]),
-            ..default()
+            ..thesis_spec()
         }
     }
 
@@ -254,21 +263,21 @@ impl EffectSpec {
     /// variant of the same chemistry for the exact methods.
     pub fn fire_and_snow(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
-        let fire = presets::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
-        let mut rain = presets::rain(bounds).with_capacity(1000);
+        let fire = presets::thesis::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
+        let mut rain = presets::thesis::rain(bounds).with_capacity(1000);
         rain.emitter = None;
         let systems = vec![
             Self::scale(fire, params.scale),
             Self::scale(rain, params.scale),
-            Self::scale(presets::steam(), params.scale),
-            Self::scale(presets::snow(bounds), params.scale),
+            Self::scale(presets::thesis::steam(), params.scale),
+            Self::scale(presets::thesis::snow(bounds), params.scale),
         ];
         EffectSpec {
             name: "fire_and_snow".into(),
             bounds,
             systems,
             rules: fire_and_snow_rules(),
-            ..default()
+            ..thesis_spec()
         }
     }
 }

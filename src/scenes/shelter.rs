@@ -29,8 +29,8 @@ impl EffectSpec {
     /// steam ("torch boils rain", whose hits notify).
     pub fn shelter(params: SceneParams) -> EffectSpec {
         let bounds = world(&params);
-        let fire = presets::fire().at(CAMPFIRE);
-        let mut steam = presets::steam();
+        let fire = presets::thesis::fire().at(CAMPFIRE);
+        let mut steam = presets::thesis::steam();
         steam.emitter = None;
         let slope = |side: f32| {
             let at = HOUSE + Vec2::new(side * 0.2, 0.0);
@@ -51,7 +51,7 @@ impl EffectSpec {
             bounds,
             systems: vec![
                 Self::scale(fire, params.scale),
-                Self::scale(presets::rain(bounds), params.scale),
+                Self::scale(presets::thesis::rain(bounds), params.scale),
                 Self::scale(steam, params.scale),
             ],
             rules,

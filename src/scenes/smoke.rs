@@ -3,7 +3,7 @@
 
 use bevy::prelude::*;
 
-use super::{SceneParams, world};
+use super::{SceneParams, thesis_spec, world};
 use crate::effects::EffectSpec;
 use crate::fields::{AirSpec, FieldEdges, FieldSpec};
 use crate::sim::{
@@ -67,7 +67,7 @@ impl EffectSpec {
         let bounds = world(&params);
         let at = Vec2::new(-0.8, bounds.min.y + 0.2);
         let flame = FLAME_HEAT / params.scale.max(1e-6);
-        let fire = presets::fire().at(at).with_deposit(HEAT, flame);
+        let fire = presets::thesis::fire().at(at).with_deposit(HEAT, flame);
         let smoke = smoke(at + Vec2::new(0.0, 0.1));
         EffectSpec {
             name: "smoke_in_wind".into(),
@@ -78,7 +78,7 @@ impl EffectSpec {
             ],
             fields: vec![smoke_heat_field()],
             air: Some(smoke_air()),
-            ..default()
+            ..thesis_spec()
         }
     }
 }

@@ -93,15 +93,15 @@ fn duplicate_names(entries: &[RegistryEntry]) -> Vec<String> {
     duplicates
 }
 
-/// Rebuilds the registry when systems come, go or change.
+/// Rebuilds the registry when systems come, go or change. A system that went is seen by the
+/// count, not by `RemovedComponents`: those are cleared at the end of every frame, and a frame
+/// with no simulation tick (a paused or slow clock) would lose them.
 pub(crate) fn update_registry(
     changed: Query<(), Changed<ParticleSystem>>,
-    mut removed: RemovedComponents<ParticleSystem>,
     all: Query<(Entity, &ParticleSystem)>,
     mut registry: ResMut<ParticleSystemRegistry>,
 ) {
-    let removed_any = removed.read().count() > 0;
-    if changed.is_empty() && !removed_any {
+    if changed.is_empty() && all.iter().len() == registry.entries.len() {
         return;
     }
     let mut entries: Vec<RegistryEntry> = all

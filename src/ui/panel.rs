@@ -249,7 +249,7 @@ mod tests {
     #[test]
     fn a_hidden_panel_paints_nothing() {
         let step = Duration::from_secs_f64(crate::config::DEFAULT_TIMESTEP);
-        let mut app = crate::plugin::headless_app(IpsConfig::default(), step);
+        let mut app = crate::plugin::headless_app(IpsConfig::thesis(), step);
         let world = app.world_mut();
         world.spawn(PrimaryEguiContext);
         world.init_resource::<PanelState>();

@@ -23,7 +23,7 @@ pub fn app_with(config: IpsConfig) -> App {
 pub fn app(seed: u64) -> App {
     app_with(IpsConfig {
         seed,
-        ..Default::default()
+        ..IpsConfig::thesis()
     })
 }
 
@@ -66,7 +66,7 @@ pub fn run_scene_hash_with(
     let mut app = app_with(scene.config(IpsConfig {
         seed,
         method,
-        ..Default::default()
+        ..IpsConfig::thesis()
     }));
     app.insert_resource(exec);
     scene.spawn_in(app.world_mut());

@@ -18,7 +18,7 @@ fn dense_spot(method: DetectionMethod, cap: usize, serial: bool) -> (u64, u64, u
         seed: 2,
         method,
         max_listed_contacts: cap,
-        ..default()
+        ..IpsConfig::thesis()
     });
     app.insert_resource(Execution {
         serial,

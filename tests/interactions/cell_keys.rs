@@ -56,7 +56,7 @@ fn grid_keys_always_match_the_positions() {
             let mut app = app_with(scene.config(IpsConfig {
                 seed: 3,
                 method,
-                ..Default::default()
+                ..IpsConfig::thesis()
             }));
             scene.spawn_in(app.world_mut());
             app.init_resource::<KeyCheck>().add_systems(

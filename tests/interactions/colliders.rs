@@ -40,9 +40,9 @@ fn rain_and_colliders(method: DetectionMethod, n: usize, outcome: ColliderOutcom
     let mut app = app_with(IpsConfig {
         seed: 9,
         method,
-        ..default()
+        ..IpsConfig::thesis()
     });
-    let mut rain = presets::rain(THESIS_BOUNDS).with_capacity(6000);
+    let mut rain = presets::thesis::rain(THESIS_BOUNDS).with_capacity(6000);
     rain.template.lifetime = UniformF32::constant(100.0);
     if let Some((e, _)) = &mut rain.emitter {
         e.rate = 3000.0;
@@ -152,10 +152,10 @@ fn colliders_without_reaction_rules_act_the_same_under_every_method() {
 /// A roof over the middle of the world and rain falling on it under `outcome`.
 fn roof(outcome: ColliderOutcome) -> App {
     let mut app = app(2);
-    let mut rain = presets::rain(THESIS_BOUNDS);
+    let mut rain = presets::thesis::rain(THESIS_BOUNDS);
     rain.template.lifetime = UniformF32::constant(100.0);
     rain.spawn_in(app.world_mut());
-    let mut steam = presets::steam();
+    let mut steam = presets::thesis::steam();
     steam.emitter = None;
     steam.spawn_in(app.world_mut());
     let t = Transform::from_xyz(0.0, 0.0, 0.0);
@@ -294,7 +294,7 @@ fn in_the_shelter_no_rain_falls_under_the_roof() {
     let scene = EffectSpec::by_name("shelter", SceneParams::default()).unwrap();
     let mut app = app_with(scene.config(IpsConfig {
         seed: 3,
-        ..default()
+        ..IpsConfig::thesis()
     }));
     scene.spawn_in(app.world_mut());
     let (house, under) = (HOUSE * SHELTER_UNITS, 0.05 * SHELTER_UNITS);

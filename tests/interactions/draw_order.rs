@@ -21,7 +21,7 @@ fn particles_are_drawn_in_spawn_order_after_the_grid_sorts_the_pool() {
     let mut app = app_with(IpsConfig {
         seed: 2,
         method: DetectionMethod::Grid,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let e = Preset::new("dots", 1000).spawn_in(app.world_mut());
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);

@@ -20,7 +20,7 @@ fn config(seed: u64, method: DetectionMethod) -> IpsConfig {
     IpsConfig {
         seed,
         method,
-        ..Default::default()
+        ..IpsConfig::thesis()
     }
 }
 
@@ -449,6 +449,29 @@ fn replace_asset(app: &mut App, handle: &Handle<IpsEffectAsset>, scene: EffectSp
     }
 }
 
+/// A system that a reload removes while the clock stands still (no tick that frame) leaves the
+/// registry at the next tick: the registry does not depend on removal events, which a frame
+/// without a tick drops.
+#[test]
+fn a_system_removed_on_a_frame_without_a_tick_leaves_the_registry() {
+    use bevy::time::TimeUpdateStrategy;
+    let mut app = asset_app(config(3, DetectionMethod::Grid), None);
+    let (_, handle) = spawn_added(&mut app, scene("fire"));
+    go(&mut app);
+    tick(&mut app, 10);
+    assert_eq!(app.world().resource::<ParticleSystemRegistry>().len(), 1);
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(
+        core::time::Duration::ZERO,
+    ));
+    let mut empty = scene("fire");
+    empty.systems.clear();
+    replace_asset(&mut app, &handle, empty);
+    go(&mut app);
+    tick(&mut app, 2);
+    let registry = app.world().resource::<ParticleSystemRegistry>();
+    assert_eq!(registry.len(), 0, "{:?}", registry.entries());
+}
+
 #[test]
 fn a_refused_reload_leaves_the_world_as_its_twin_that_never_saw_it() {
     let start = || {
@@ -602,7 +625,7 @@ fn a_reload_of_the_bounds_alone_is_checked_against_the_fields() {
     go(&mut app);
     tick(&mut app, 30);
     // The field's cells are the interaction grid's.
-    assert!(base.fields[0].cell_size.is_none() && base.cell_size.is_none());
+    assert!(base.fields[0].cell_size.is_none());
     let field_cell = app.world().resource::<IpsConfig>().cell_size;
     // Bounds the interaction grid can take but the field not: more than its cell budget.
     let side = field_cell * (MAX_FIELD_CELLS as f32).sqrt() * 1.5;

@@ -128,7 +128,7 @@ fn soup_contacts_agree_across_methods_through_the_plugin() {
         let mut app = app_with(scene.config(IpsConfig {
             seed: 4,
             method: m,
-            ..default()
+            ..IpsConfig::thesis()
         }));
         scene.spawn_in(app.world_mut());
         tick(&mut app, 30);
@@ -159,7 +159,7 @@ fn unlisted_pairs_mark_the_same_subjects_as_listed_ones() {
                 let mut app = app_with(scene.config(IpsConfig {
                     seed: 9,
                     method: m,
-                    ..default()
+                    ..IpsConfig::thesis()
                 }));
                 scene.spawn_in(app.world_mut());
                 if listed {

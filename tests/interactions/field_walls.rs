@@ -13,7 +13,7 @@ use bevy_ips::sim::{ParticlePool, Preset};
 fn heat_below(roof: bool, y: f32) -> (f64, usize) {
     let mut app = app_with(IpsConfig {
         seed: 1,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let heat = FieldSpec::new("heat")
         .with_conductivity(0.002)
@@ -63,7 +63,7 @@ fn a_field_rule_fires_at_its_rate_times_the_curve_at_the_value() {
     // Left half at 5, right half at 15; the curve's factor is 0.5 and 1.5 there.
     let mut app = app_with(IpsConfig {
         seed: 3,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let mut fields = app.world_mut().resource_mut::<Fields>();
     fields.add(FieldSpec::new("heat")).unwrap();
@@ -110,7 +110,7 @@ fn a_system_is_pushed_down_a_field_s_gradient() {
     use bevy_ips::sim::Particle;
     let mut app = app_with(IpsConfig {
         seed: 1,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let mut fields = app.world_mut().resource_mut::<Fields>();
     fields.add(FieldSpec::new("gas")).unwrap();

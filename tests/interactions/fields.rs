@@ -53,7 +53,7 @@ fn run(method: DetectionMethod, ticks: u64) -> App {
     let mut app = app_with(scene.config(IpsConfig {
         seed: 5,
         method,
-        ..default()
+        ..IpsConfig::thesis()
     }));
     app.init_resource::<Checked>().add_systems(Update, check);
     scene.spawn_in(app.world_mut());
@@ -117,7 +117,7 @@ fn a_source_adds_its_amount_every_second_where_it_stands() {
     use bevy_ips::fields::{FieldEdges, FieldSource, FieldSpec};
     let mut app = app_with(IpsConfig {
         seed: 1,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let spec = FieldSpec::new("heat")
         .with_conductivity(0.001)
@@ -149,7 +149,7 @@ fn the_wind_carries_a_system_that_it_carries_and_no_other() {
     use bevy_ips::sim::{CarriedByWind, Drag, ParticlePool, Preset};
     let mut app = app_with(IpsConfig {
         seed: 1,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let wind = Vec2::new(0.3, -0.1);
     let mut fields = app.world_mut().resource_mut::<Fields>();
@@ -211,7 +211,7 @@ fn smoke_drift(wind: f32, lift: f32) -> Vec2 {
     let mut app = app_with(scene.config(IpsConfig {
         seed: 3,
         method: DetectionMethod::Independent,
-        ..default()
+        ..IpsConfig::thesis()
     }));
     scene.spawn_in(app.world_mut());
     tick(&mut app, 600);
@@ -250,7 +250,7 @@ fn the_smoke_scene_is_the_same_on_one_thread_and_without_simd() {
         let mut app = app_with(scene.config(IpsConfig {
             seed: 5,
             method: DetectionMethod::Independent,
-            ..default()
+            ..IpsConfig::thesis()
         }));
         app.insert_resource(bevy_ips::math::Execution {
             serial,
@@ -270,7 +270,7 @@ fn a_system_ages_in_a_field_by_its_excess_and_dies_by_age() {
     use bevy_ips::sim::{DeathCause, Particle, ParticlePool, Preset};
     let mut app = app_with(IpsConfig {
         seed: 1,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let mut fields = app.world_mut().resource_mut::<Fields>();
     fields.add(FieldSpec::new("heat")).unwrap();
@@ -314,7 +314,7 @@ fn with_closed_heat(seed: u64, method: DetectionMethod) -> App {
     let mut app = app_with(IpsConfig {
         seed,
         method,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let closed = FieldSpec::new("heat").with_edges(FieldEdges::Closed);
     app.world_mut()

@@ -344,7 +344,7 @@ fn run_case(text: &str) -> Result<Outcome, TestCaseError> {
     prop_assert_eq!(effect_to_ron(&back), written);
     let config = scene.config(IpsConfig {
         seed: 3,
-        ..Default::default()
+        ..IpsConfig::thesis()
     });
     if let Err(e) = config.validate() {
         return refused(format!("{FILE}: {e}"));
@@ -419,7 +419,7 @@ fn reload_case(original: &str, text: &str) -> Result<Reload, TestCaseError> {
     };
     let config = base.config(IpsConfig {
         seed: 3,
-        ..Default::default()
+        ..IpsConfig::thesis()
     });
     let mut app = asset_app(config, None);
     let (effect, handle) = spawn_added(&mut app, base);

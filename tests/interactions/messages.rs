@@ -27,7 +27,7 @@ fn run(scene: &str, notifying: &[&str], method: DetectionMethod, ticks: u64) -> 
     let mut app = app_with(scene.config(IpsConfig {
         seed: 11,
         method,
-        ..default()
+        ..IpsConfig::thesis()
     }));
     app.init_resource::<Heard>()
         .init_resource::<Observed>()

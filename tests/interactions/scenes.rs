@@ -9,7 +9,7 @@ fn fire_and_snow_transforms_show_in_the_counters_and_balance() {
         let mut app = app_with(scene.config(IpsConfig {
             seed: 3,
             method,
-            ..default()
+            ..IpsConfig::thesis()
         }));
         scene.spawn_in(app.world_mut());
         common::tick(&mut app, 1);

@@ -49,7 +49,7 @@ fn annihilating_soup(n: usize, method: DetectionMethod, ticks: u64, exec: Execut
     let mut app = app_with(scene.config(IpsConfig {
         seed: 9,
         method,
-        ..default()
+        ..IpsConfig::thesis()
     }));
     app.insert_resource(exec);
     scene.spawn_in(app.world_mut());
@@ -100,7 +100,7 @@ fn consuming_reactions_are_one_to_one_every_tick() {
         let mut app = app_with(scene.config(IpsConfig {
             seed: 3,
             method,
-            ..default()
+            ..IpsConfig::thesis()
         }));
         scene.spawn_in(app.world_mut());
         tick(&mut app, 1);
@@ -141,7 +141,7 @@ fn survivors_at(hz: f64, seconds: f64, n: usize) -> usize {
             seed: 21,
             method: DetectionMethod::Probabilistic,
             timestep: Some(1.0 / hz),
-            ..default()
+            ..IpsConfig::thesis()
         },
         core::time::Duration::from_secs_f64(1.0 / hz),
     );
@@ -214,7 +214,7 @@ fn a_system_losing_its_pool_or_entity_mid_tick_breaks_nothing() {
         let scene = EffectSpec::fire_and_rain(SceneParams::default());
         let mut app = app_with(scene.config(IpsConfig {
             method,
-            ..default()
+            ..IpsConfig::thesis()
         }));
         scene.spawn_in(app.world_mut());
         app.add_systems(IpsSchedule, vandal.in_set(RuleSystems));

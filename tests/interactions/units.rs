@@ -11,7 +11,7 @@ fn trace(name: &str, k: f32, method: DetectionMethod, ticks: u64) -> Trace {
     let mut config = IpsConfig {
         seed: 21,
         method,
-        ..default()
+        ..IpsConfig::thesis()
     };
     if k != 1.0 {
         scene = scene.scaled(k);
@@ -52,19 +52,20 @@ fn a_scene_in_pixels_has_the_counts_and_contacts_of_the_thesis_units() {
 }
 
 #[test]
-fn the_plugin_takes_the_game_units() {
-    let plugin = IpsPlugin::default().with_units(360.0);
-    let b = plugin.config.bounds;
-    assert_eq!(b.size(), THESIS_BOUNDS.size() * 360.0);
-    assert!((b.width() - 1280.0).abs() < 1e-3 && (b.height() - 720.0).abs() < 1e-3);
+fn the_default_world_is_the_thesis_world_in_pixels() {
+    let px = IpsConfig::default();
+    let thesis = IpsConfig::thesis().scaled(360.0);
+    assert_eq!(px.bounds, Rect::new(-640.0, -360.0, 640.0, 360.0));
     assert!(
-        (plugin.config.cell_size - 15.0).abs() < 1e-4,
+        (px.bounds.size() - thesis.bounds.size())
+            .abs()
+            .max_element()
+            < 1e-3
+    );
+    assert_eq!(px.cell_size, 15.0);
+    assert!(
+        (thesis.cell_size - 15.0).abs() < 1e-4,
         "the thesis's 15 px cell"
     );
-}
-
-#[test]
-#[should_panic(expected = "IpsPlugin::with_units must be finite and greater than zero, got NaN")]
-fn bad_units_are_refused_by_name() {
-    let _ = IpsPlugin::default().with_units(f32::NAN);
+    assert_eq!(IpsPlugin::default().config, px);
 }

@@ -6,11 +6,11 @@ use crate::emitters::emitter_app;
 #[test]
 fn accounting_balances_every_tick() {
     let mut app = app(11);
-    presets::fire()
+    presets::thesis::fire()
         .with_capacity(300)
         .with_overflow(OverflowPolicy::ReplaceOldest)
         .spawn_in(app.world_mut());
-    presets::rain(THESIS_BOUNDS)
+    presets::thesis::rain(THESIS_BOUNDS)
         .with_capacity(100)
         .spawn_in(app.world_mut());
     let mut replaced = 0;

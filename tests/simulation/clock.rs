@@ -14,7 +14,7 @@ fn game_at(hz: f64, frame: Duration, plugin: IpsPlugin) -> App {
         .add_plugins(plugin);
     app.finish();
     app.cleanup();
-    presets::fire().spawn_in(app.world_mut());
+    presets::thesis::fire().spawn_in(app.world_mut());
     app
 }
 

@@ -17,7 +17,7 @@ fn build(config: IpsConfig) {
 fn zero_cell_size_panics_with_the_field() {
     build(IpsConfig {
         cell_size: 0.0,
-        ..default()
+        ..IpsConfig::thesis()
     });
 }
 
@@ -26,7 +26,7 @@ fn zero_cell_size_panics_with_the_field() {
 fn negative_cell_size_panics_with_the_field() {
     build(IpsConfig {
         cell_size: -0.5,
-        ..default()
+        ..IpsConfig::thesis()
     });
 }
 
@@ -35,7 +35,7 @@ fn negative_cell_size_panics_with_the_field() {
 fn a_grid_of_too_many_cells_panics_with_the_field() {
     build(IpsConfig {
         cell_size: 1e-6,
-        ..default()
+        ..IpsConfig::thesis()
     });
 }
 
@@ -44,7 +44,7 @@ fn a_grid_of_too_many_cells_panics_with_the_field() {
 fn nan_cell_size_panics_with_the_field() {
     build(IpsConfig {
         cell_size: f32::NAN,
-        ..default()
+        ..IpsConfig::thesis()
     });
 }
 
@@ -53,7 +53,7 @@ fn nan_cell_size_panics_with_the_field() {
 fn zero_timestep_panics_with_the_field() {
     build(IpsConfig {
         timestep: Some(0.0),
-        ..default()
+        ..IpsConfig::thesis()
     });
 }
 
@@ -62,7 +62,7 @@ fn zero_timestep_panics_with_the_field() {
 fn negative_timestep_panics_with_the_field() {
     build(IpsConfig {
         timestep: Some(-0.016),
-        ..default()
+        ..IpsConfig::thesis()
     });
 }
 
@@ -71,7 +71,7 @@ fn negative_timestep_panics_with_the_field() {
 fn empty_bounds_panic() {
     build(IpsConfig {
         bounds: Rect::new(0.0, 0.0, 0.0, 1.0),
-        ..default()
+        ..IpsConfig::thesis()
     });
 }
 
@@ -81,7 +81,9 @@ fn empty_bounds_panic() {
 )]
 fn zero_capacity_preset_panics_with_the_field() {
     let mut world = World::new();
-    presets::fire().with_capacity(0).spawn_in(&mut world);
+    presets::thesis::fire()
+        .with_capacity(0)
+        .spawn_in(&mut world);
 }
 
 #[test]
@@ -145,7 +147,7 @@ fn a_capacity_beyond_the_index_type_or_the_memory_is_an_error_not_an_abort() {
 #[test]
 fn a_bad_run_time_config_edit_is_refused_whole() {
     let mut app = common::app(1);
-    presets::fire().spawn_in(app.world_mut());
+    presets::thesis::fire().spawn_in(app.world_mut());
     tick(&mut app, 2);
     let good = app.world().resource::<IpsConfig>().clone();
     for edit in [
@@ -172,7 +174,7 @@ fn a_bad_run_time_config_edit_is_refused_whole() {
 #[test]
 fn bad_forces_keep_the_last_good_ones() {
     let mut app = common::app(1);
-    let rain = presets::rain(THESIS_BOUNDS).spawn_in(app.world_mut());
+    let rain = presets::thesis::rain(THESIS_BOUNDS).spawn_in(app.world_mut());
     tick(&mut app, 30);
     for bad in [
         (Acceleration(Vec2::new(f32::NAN, 0.0)), None),
@@ -206,6 +208,6 @@ fn bad_forces_keep_the_last_good_ones() {
 fn zero_ticks_a_frame_panics_with_the_field() {
     build(IpsConfig {
         max_ticks_per_frame: 0,
-        ..default()
+        ..IpsConfig::thesis()
     });
 }

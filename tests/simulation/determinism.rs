@@ -5,9 +5,15 @@ use super::*;
 /// The hash after at least `ticks` ticks, and the tick it was taken at (a long frame runs several
 /// ticks per update and can pass `ticks`).
 fn fire_and_rain_hash(seed: u64, frame: Duration, ticks: u64) -> (u64, u64) {
-    let mut app = headless_app(IpsConfig { seed, ..default() }, frame);
-    presets::fire().spawn_in(app.world_mut());
-    presets::rain(THESIS_BOUNDS).spawn_in(app.world_mut());
+    let mut app = headless_app(
+        IpsConfig {
+            seed,
+            ..IpsConfig::thesis()
+        },
+        frame,
+    );
+    presets::thesis::fire().spawn_in(app.world_mut());
+    presets::thesis::rain(THESIS_BOUNDS).spawn_in(app.world_mut());
     run_ticks(&mut app, ticks, |_| {});
     let tick = app.world().resource::<IpsTick>().0;
     (state_hash(app.world_mut()), tick)
@@ -46,7 +52,7 @@ fn prelude_names_do_not_clash_with_bevys(
     _: IpsSystems,
     _: IpsTick,
 ) {
-    let _ = presets::fire;
+    let _ = presets::thesis::fire;
 }
 
 #[test]
@@ -56,7 +62,7 @@ fn the_statistics_change_no_simulation_result() {
         let config = scene.config(IpsConfig {
             seed: 11,
             method: DetectionMethod::Grid,
-            ..default()
+            ..IpsConfig::thesis()
         });
         let mut app = App::new();
         app.add_plugins((
@@ -102,7 +108,7 @@ fn unrelated_entities_and_resources_do_not_change_the_state() {
         let mut app = headless_app(
             IpsConfig {
                 seed: 4,
-                ..default()
+                ..IpsConfig::thesis()
             },
             frame,
         );
@@ -114,8 +120,8 @@ fn unrelated_entities_and_resources_do_not_change_the_state() {
                 app.world_mut().spawn(Transform::default());
             }
         }
-        presets::fire().spawn_in(app.world_mut());
-        presets::rain(THESIS_BOUNDS).spawn_in(app.world_mut());
+        presets::thesis::fire().spawn_in(app.world_mut());
+        presets::thesis::rain(THESIS_BOUNDS).spawn_in(app.world_mut());
         run_ticks(&mut app, 150, |_| {});
         state_hash(app.world_mut())
     };

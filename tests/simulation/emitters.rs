@@ -69,7 +69,7 @@ fn bursts_and_prefill() {
     assert_eq!(pool(&app, "b").len(), 7);
 
     let mut app = common::app(3);
-    presets::soup("s", THESIS_BOUNDS, 123, Color::WHITE).spawn_in(app.world_mut());
+    presets::thesis::soup("s", THESIS_BOUNDS, 123, Color::WHITE).spawn_in(app.world_mut());
     tick(&mut app, 5);
     assert_eq!(pool(&app, "s").len(), 123);
 }
@@ -87,20 +87,20 @@ fn negative_rate_is_an_error() {
 
 #[test]
 fn presets_have_the_thesis_parameters() {
-    let f = presets::fire();
+    let f = presets::thesis::fire();
     assert_eq!(f.capacity, 5000);
     let (e, pos) = f.emitter.unwrap();
     assert_eq!((e.rate, pos), (400.0, Vec2::new(0.0, -0.8)));
     assert_eq!(f.template.lifetime, UniformF32::new(3.0, 10.0));
     assert_eq!(f.template.size, UniformF32::new(0.01, 0.03));
-    let r = presets::rain(THESIS_BOUNDS);
+    let r = presets::thesis::rain(THESIS_BOUNDS);
     assert_eq!(r.acceleration.unwrap().0, Vec2::new(0.0, -0.8));
     assert_eq!(r.template.velocity_y, UniformF32::new(-1.0, -0.7));
-    let s = presets::snow(THESIS_BOUNDS);
+    let s = presets::thesis::snow(THESIS_BOUNDS);
     assert_eq!(s.emitter.unwrap().0.rate, 50.0);
     assert_eq!(s.template.lifetime, UniformF32::constant(30.0));
     assert_eq!(
-        presets::steam().template.lifetime,
+        presets::thesis::steam().template.lifetime,
         UniformF32::new(1.0, 3.0)
     );
 }

@@ -14,7 +14,7 @@ fn scrolling(edge: EdgeBehavior) -> (App, Entity) {
             GlobalTransform::default(),
         ))
         .id();
-    let mut rain = presets::rain(THESIS_BOUNDS).with_edge(edge);
+    let mut rain = presets::thesis::rain(THESIS_BOUNDS).with_edge(edge);
     rain.template.lifetime = UniformF32::constant(100.0);
     rain.spawn_in(app.world_mut());
     (app, camera)

@@ -56,11 +56,11 @@ fn opacity_fades_linearly_and_particles_die_of_age() {
 
 #[test]
 fn fire_drag_and_colour_follow_the_thesis() {
-    let drag = presets::fire().drag.unwrap();
+    let drag = presets::thesis::fire().drag.unwrap();
     // k = 3 - f: 2 when young, 3 when old.
     assert_eq!(drag.old.lerp(drag.young, 1.0).x, 2.0);
     assert_eq!(drag.old.lerp(drag.young, 0.0).x, 3.0);
-    let col = presets::fire().color_over_life.unwrap();
+    let col = presets::thesis::fire().color_over_life.unwrap();
     let own = Color::srgb(1.0, 0.8, 0.0).to_linear();
     // sRGB green = 0.8 * remaining / lifetime at every age, red 1, blue 0.
     for k in 0..=100 {
@@ -110,7 +110,7 @@ fn soup_keeps_a_constant_count() {
             ..default()
         },
     );
-    let mut app = app_with(scene.config(IpsConfig::default()));
+    let mut app = app_with(scene.config(IpsConfig::thesis()));
     scene.spawn_in(app.world_mut());
     run_ticks(&mut app, 600, |app| {
         assert_eq!(app.world().resource::<IpsStats>().alive(), 1000);

@@ -9,6 +9,8 @@ mod bursts;
 /// The game's clock.
 mod clock;
 mod config;
+/// What the defaults give a game.
+mod defaults;
 mod determinism;
 mod emitters;
 /// Bounds that follow the game.
@@ -26,10 +28,11 @@ mod reflect;
 use core::time::Duration;
 
 use bevy::prelude::*;
+use bevy_ips::config::THESIS_BOUNDS;
 use bevy_ips::detect::ParticleGrid;
 use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::{SpawnResult, state_hash};
-use bevy_ips::{DEFAULT_TIMESTEP, THESIS_BOUNDS, headless_app, run_ticks};
+use bevy_ips::{DEFAULT_TIMESTEP, headless_app, run_ticks};
 use common::*;

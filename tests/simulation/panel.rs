@@ -37,7 +37,7 @@ fn scene_app_of(make: fn(SceneParams) -> EffectSpec, seed: u64) -> App {
     let config = scene.config(IpsConfig {
         seed,
         method: DetectionMethod::Probabilistic,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
     app.insert_resource(ActiveScene(scene));
@@ -442,7 +442,7 @@ fn effect_panel_of(
     std::fs::copy(shipped.join(effect), &file).unwrap();
     let config = IpsConfig {
         method,
-        ..default()
+        ..IpsConfig::thesis()
     };
     let mut app = crate::common::asset_app(config, Some(&dir));
     let path = bevy::asset::AssetPath::from(effect.to_string()).with_source("tmp");
@@ -521,7 +521,7 @@ fn a_collider_rule_switched_off_stops_its_hits() {
     let scene = EffectSpec::shelter(SceneParams::default());
     let config = scene.config(IpsConfig {
         method: DetectionMethod::Grid,
-        ..default()
+        ..IpsConfig::thesis()
     });
     let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
     app.insert_resource(ActiveScene(scene));

@@ -9,7 +9,7 @@ use super::*;
 #[test]
 fn an_inspector_finds_and_edits_components_and_resources() {
     let mut app = app(0);
-    let rain = presets::rain(THESIS_BOUNDS).spawn_in(app.world_mut());
+    let rain = presets::thesis::rain(THESIS_BOUNDS).spawn_in(app.world_mut());
     let registry = app.world().resource::<AppTypeRegistry>().clone();
     let registry = registry.read();
     let components = [

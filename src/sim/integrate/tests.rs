@@ -18,7 +18,7 @@ fn app() -> App {
         .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
             100,
         )))
-        .insert_resource(IpsConfig::default())
+        .insert_resource(IpsConfig::thesis())
         .init_resource::<CellKeying>()
         .add_systems(Update, integrate_particles);
     app

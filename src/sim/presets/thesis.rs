@@ -1,14 +1,14 @@
-//! The thesis's particle systems with the exact parameters of its code, as [`Preset`]s a game
-//! spawns in one call and tunes with builder methods.
+//! The thesis's particle systems with the exact parameters of its code, in its units (a world of
+//! x in ±16/9, y in ±1: use them with [`IpsConfig::thesis`](crate::IpsConfig::thesis)).
 
 use bevy::prelude::*;
 
-use super::emitter::{Emitter, EmitterShape};
-use super::look::ParticleTexture;
-use super::over_life::ColorOverLife;
-pub use super::preset::Preset;
-use super::system::{Acceleration, Drag, EdgeBehavior};
-use super::template::{ColorDist, ParticleTemplate, UniformF32};
+use super::{Preset, emitter, top_edge};
+use crate::sim::emitter::{Emitter, EmitterShape};
+use crate::sim::look::ParticleTexture;
+use crate::sim::over_life::ColorOverLife;
+use crate::sim::system::{Acceleration, Drag, EdgeBehavior};
+use crate::sim::template::{ColorDist, ParticleTemplate, UniformF32};
 
 /// The thesis's fire colour, `(1, 0.8·(1 − t), 0)` in sRGB at age fraction `t`, as a gradient
 /// of 17 stops (a linear-light gradient between them: within 0.01 of the formula).
@@ -148,23 +148,4 @@ pub fn soup(name: &'static str, bounds: Rect, n: usize, color: Color) -> Preset 
         bounds.center(),
     ));
     p
-}
-
-/// An emitter along the top edge of `bounds` at `rate` per second (place it at the origin).
-pub fn top_edge(bounds: Rect, rate: f32) -> Emitter {
-    emitter(
-        EmitterShape::Line {
-            start: Vec2::new(bounds.min.x, bounds.max.y),
-            end: Vec2::new(bounds.max.x, bounds.max.y),
-        },
-        rate,
-    )
-}
-
-/// An emitter whose rate is checked when the preset is spawned ([`Preset::validate`]), so that a
-/// scaled-up scene reports a bad rate as an error instead of panicking while it is built.
-fn emitter(shape: EmitterShape, rate: f32) -> Emitter {
-    let mut e = Emitter::new(shape, 0.0);
-    e.rate = rate;
-    e
 }

@@ -6,7 +6,9 @@
 //! - every example runs 120 frames and exits cleanly, printing its JSON line;
 //! - a screenshot of `fire_and_snow` shows orange-to-red fire near the bottom centre, white snow
 //!   in the upper half and the background elsewhere, with exactly one particle draw call;
-//! - the smoke example's heat overlay warms the air beside the fire, and is gone when off.
+//! - the smoke example's heat overlay warms the air beside the fire, and is gone when off;
+//! - `DefaultPlugins`, `IpsPlugin::default()`, a `Camera2d` and `presets::fire()` show fire, and
+//!   `rules_in_code`'s rain puts flames out.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -26,6 +28,8 @@ const EXAMPLES: &[&str] = &[
     "smoke",
 ];
 
+#[path = "render/defaults.rs"]
+mod defaults;
 #[path = "render/overlay.rs"]
 mod overlay;
 
@@ -76,6 +80,15 @@ fn main() {
         check(
             "a_colour_curve_colours_its_system_only",
             a_colour_curve_colours_its_system_only(),
+        );
+        check(
+            "rules_in_code_puts_out_flames",
+            defaults::rules_in_code_puts_out_flames(),
+        );
+        // Last: it runs a window in this process, and a process makes one event loop.
+        check(
+            "the_default_plugin_shows_a_preset_in_a_plain_camera2d",
+            defaults::the_default_plugin_shows_a_preset_in_a_plain_camera2d(),
         );
     }
     println!("\n{passed} passed, {failed} failed");

@@ -30,6 +30,7 @@ use bevy_ips::config::THESIS_BOUNDS;
 use bevy_ips::fields::Fields;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::heat::HEAT;
+use bevy_ips::sim::ParticleSystemRegistry;
 
 /// Degrees above the air's ambient at the campfire's bed when it burns at full heat.
 const FULL_HEAT: f32 = 120.0;

@@ -29,8 +29,8 @@ use bevy_ips::rules::IpsReaction;
 use bevy_ips::scenes::{SceneParams, scene_names};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
 use bevy_ips::stats::ParticleSystemStats;
+use bevy_ips::testing::{headless_app, headless_app_on_threads, run_ticks};
 use bevy_ips::{DEFAULT_TIMESTEP, IpsSystems};
-use bevy_ips::{headless_app, headless_app_on_threads, run_ticks};
 use serde_json::{Map, Value, json};
 
 mod cli;
@@ -260,7 +260,7 @@ fn main() -> ExitCode {
         Some(t) => headless_app_on_threads(config, frame, t),
         None => headless_app(config, frame),
     };
-    app.insert_resource(bevy_ips::math::Execution {
+    app.insert_resource(bevy_ips::Execution {
         baseline_simd: !args.simd,
         ..Default::default()
     });

@@ -16,9 +16,11 @@ mod common;
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
 use bevy_ips::prelude::*;
+use bevy_ips::render::images::ParticleImage;
 use bevy_ips::rules::IpsReaction;
 use bevy_ips::rules::colliders::{ColliderShape, IpsCollider, IpsColliderHit};
 use bevy_ips::scenes::shelter::{CAMPFIRE, HOUSE, SHELTER_UNITS};
+use bevy_ips::sim::{ColorDist, OpacityOverLife, ParticleBlend, ParticleRotation, SizeOverLife};
 
 /// Torch speed with the keys, pixels per second.
 const TORCH_SPEED: f32 = 500.0;

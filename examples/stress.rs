@@ -28,7 +28,9 @@ mod common;
 use bevy::prelude::*;
 use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
+use bevy_ips::render::images::ParticleImage;
 use bevy_ips::scenes::SceneParams;
+use bevy_ips::sim::{ColorDist, ParticleBlend, ParticleLayer, ParticleRotation};
 
 /// The stress example's own options.
 struct Options {

@@ -69,8 +69,7 @@ pub enum IpsError {
     /// World bounds with no area.
     EmptyBounds,
     /// The cell size is so small for the bounds that the grid would have more cells than
-    /// [`MAX_CELLS`](crate::math::MAX_CELLS) (or more than
-    /// [`MAX_AXIS_CELLS`](crate::math::MAX_AXIS_CELLS) a side).
+    /// `config::MAX_CELLS` (or more than `config::MAX_AXIS_CELLS` a side).
     TooManyCells {
         /// The cell size asked for.
         cell_size: f32,

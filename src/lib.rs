@@ -16,8 +16,8 @@
 //!   [`ReactionRule`](rules::ReactionRule)s (data) or by your own systems writing the
 //!   [`ReactionBuffer`](rules::ReactionBuffer).
 //! - The hot loops are vectorised, with AVX2 and AVX-512 versions picked at run time on x86-64
-//!   ([`math::simd`]; the baseline loops everywhere else); the state is bit-identical either
-//!   way. `cargo run --release --example bench` measures every method.
+//!   (the baseline loops everywhere else, or when [`Execution`] asks); the state is bit-identical
+//!   either way. `cargo run --release --example bench` measures every method.
 //! - Bad input — from code, files, live edits or a command line — is refused with the field and
 //!   the value, never a panic inside a tick; a refused effect reload changes nothing.
 //!
@@ -68,43 +68,40 @@ pub mod detect;
 pub mod effects;
 mod error;
 pub mod fields;
-pub mod math;
+mod math;
 mod plugin;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod rules;
+#[cfg(feature = "thesis")]
 pub mod scenes;
 pub mod schedule;
 pub mod sim;
 pub mod stats;
+#[cfg(feature = "testing")]
+pub mod testing;
 #[cfg(feature = "egui")]
 pub mod ui;
 
 pub use config::{DEFAULT_TIMESTEP, IpsConfig};
 pub use error::IpsError;
-pub use plugin::{IpsPlugin, headless_app, headless_app_on_threads, run_ticks};
+pub use math::Execution;
+pub use plugin::IpsPlugin;
 pub use schedule::{IpsRun, IpsSchedule, IpsSystems, IpsTick};
 
-/// The types a game needs most, made to be glob-imported beside `bevy::prelude::*`: no name here
-/// is one of Bevy's (the velocity drag is [`sim::Drag`], not here, because Bevy's picking
-/// prelude has a `Drag` event).
+/// What a game needs on its first day, made to be glob-imported beside `bevy::prelude::*` (no
+/// name here is one of Bevy's): the plugin and its settings, the presets and the parts of a
+/// particle system, reaction rules, effect files and colliders. The rest is in the modules.
 pub mod prelude {
-    pub use crate::config::{BoundsFollow, DetectionMethod};
+    pub use crate::config::DetectionMethod;
     #[cfg(feature = "effects")]
-    pub use crate::effects::{IpsEffect, IpsEffectAsset};
-    pub use crate::fields::{AirSpec, FieldSource, FieldSpec, Fields};
-    #[cfg(feature = "render")]
-    pub use crate::render::images::ParticleImage;
-    pub use crate::rules::colliders::{ColliderOutcome, ColliderRule, ColliderRules, IpsCollider};
-    pub use crate::rules::{IpsReaction, IpsReactionEvent, ReactionRule, ReactionRules};
-    pub use crate::sim::presets;
+    pub use crate::effects::IpsEffect;
+    pub use crate::rules::colliders::{ColliderRule, IpsCollider};
+    pub use crate::rules::{IpsReaction, Outcome, ReactionRule, ReactionRules};
     pub use crate::sim::{
-        Acceleration, ColorDist, ColorOverLife, DeathCause, EdgeBehavior, EmitsInto, Emitter,
-        EmitterShape, Emitters, OverflowPolicy, Particle, ParticlePool, ParticleSystem,
-        ParticleSystemRegistry, ParticleTemplate, ParticleTexture, Preset, UniformF32,
+        ColorOverLife, EmitsInto, Emitter, EmitterShape, IpsCommandsExt, ParticlePool,
+        ParticleSystem, ParticleTemplate, Preset, UniformF32, presets,
     };
-    pub use crate::sim::{IpsBurst, IpsCommandsExt, OneShot, ParticleBlend, ParticleLayer};
-    pub use crate::sim::{LifeColor, OpacityOverLife, ParticleRotation, SizeOverLife};
     pub use crate::stats::IpsStats;
-    pub use crate::{IpsConfig, IpsError, IpsPlugin, IpsSchedule, IpsSystems, IpsTick};
+    pub use crate::{IpsConfig, IpsError, IpsPlugin, IpsSchedule, IpsSystems};
 }

@@ -9,11 +9,14 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use bevy::prelude::*;
+use bevy_ips::DEFAULT_TIMESTEP;
+use bevy_ips::IpsTick;
+use bevy_ips::config::BoundsFollow;
 use bevy_ips::effects::EffectSpec;
-use bevy_ips::math::par::{CHUNK, PARALLEL_MIN};
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::SceneParams;
-use bevy_ips::{DEFAULT_TIMESTEP, headless_app, run_ticks};
+use bevy_ips::testing::{CHUNK, PARALLEL_MIN};
+use bevy_ips::testing::{headless_app, run_ticks};
 
 /// Counts every allocation and reallocation.
 struct Counting;

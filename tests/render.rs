@@ -15,7 +15,7 @@ use std::process::Command;
 
 use bevy::asset::RenderAssetUsages;
 use bevy::image::{CompressedImageFormats, Image, ImageSampler, ImageType};
-use bevy_ips::render::textures::{self, MASK_SIZE};
+use bevy_ips::testing::masks::{self as textures, MASK_SIZE};
 
 const EXAMPLES: &[&str] = &[
     "soup",

@@ -6,8 +6,9 @@
 use std::time::Instant;
 
 use bevy::prelude::*;
+use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::prelude::*;
-use bevy_ips::{DEFAULT_TIMESTEP, headless_app};
+use bevy_ips::testing::headless_app;
 
 use super::runner::percentile;
 

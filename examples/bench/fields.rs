@@ -94,7 +94,7 @@ pub fn run(as_json: bool) {
 
 /// The cells of the heat scene's field (the thesis world at the thesis cell).
 fn heat_scene_cells() -> usize {
-    bevy_ips::math::CellGeometry::new(THESIS_BOUNDS, THESIS_CELL_SIZE).cells()
+    bevy_ips::testing::CellGeometry::new(THESIS_BOUNDS, THESIS_CELL_SIZE).cells()
 }
 
 /// The air a timed field step is in.

@@ -9,7 +9,7 @@ use bevy_ips::prelude::*;
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::SpawnOrderScratch;
 use bevy_ips::stats::simulation_bytes;
-use bevy_ips::{headless_app, run_ticks};
+use bevy_ips::testing::{headless_app, run_ticks};
 
 use super::cases::Case;
 

@@ -18,10 +18,10 @@ use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_dis
 use bevy::window::WindowResolution;
 use bevy_ips::effects::EffectSpec;
 use bevy_ips::effects::parse_effect_bytes;
+use bevy_ips::effects::{ActiveSpec, reset_active_spec};
 use bevy_ips::effects::{EffectState, EffectStats, IpsEffect, restart_effects};
 use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, RenderPhase, world_camera};
-use bevy_ips::scenes::{ActiveScene, reset_active_scene};
 
 use crate::cli::{Cli, Long};
 
@@ -211,7 +211,7 @@ pub fn example_app(
         AssetPath::from(name.into_owned()).with_source(EFFECT_SOURCE)
     });
     if asset.is_none() {
-        app.insert_resource(ActiveScene(scene));
+        app.insert_resource(ActiveSpec(scene));
     } else if let Some(m) = args.method {
         // The effect sets the file's method (if it names one) when it first runs: `--method`
         // wins over it.
@@ -242,7 +242,7 @@ pub fn example_app(
                     Some(path) => {
                         commands.spawn(IpsEffect::new(server.load(path.clone())).with_world());
                     }
-                    None => commands.queue(|world: &mut World| reset_active_scene(world)),
+                    None => commands.queue(|world: &mut World| reset_active_spec(world)),
                 }
             },
         )
@@ -264,8 +264,8 @@ fn cli_method_wins(
 
 /// Starts the run again: the scene, or the effect files.
 pub fn restart(world: &mut World) {
-    if world.contains_resource::<ActiveScene>() {
-        reset_active_scene(world);
+    if world.contains_resource::<ActiveSpec>() {
+        reset_active_spec(world);
     } else {
         restart_effects(world);
     }

@@ -1,5 +1,5 @@
 //! The simulation's settings: [`IpsConfig`] with its validation, the thesis constants, and the
-//! [`DetectionMethod`] a config names. Every layer above reads it; it imports only the crate's error type and [`math`](crate::math).
+//! [`DetectionMethod`] a config names. Every layer above reads it; it imports only the crate's error type and the maths.
 
 mod follow;
 mod method;
@@ -7,6 +7,10 @@ mod method;
 pub use follow::BoundsFollow;
 pub(crate) use follow::follow_bounds;
 pub use method::{DetectionMethod, MethodKind};
+
+/// The most cells a grid may have, in all and along one side: a world and cell that need more
+/// are refused ([`IpsError::TooManyCells`]).
+pub use crate::math::{MAX_AXIS_CELLS, MAX_CELLS};
 
 use bevy::prelude::*;
 

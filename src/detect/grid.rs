@@ -116,7 +116,7 @@ impl ParticleGrid {
     }
 
     /// Side of a cell in world units (the configured size, unless that asked for more than
-    /// [`MAX_CELLS`](crate::math::MAX_CELLS) cells and was coarsened).
+    /// [`MAX_CELLS`](crate::config::MAX_CELLS) cells and was coarsened).
     pub fn cell_size(&self) -> f32 {
         self.geometry.cell_size
     }

@@ -15,6 +15,7 @@
 //! }
 //! ```
 
+mod active;
 #[cfg(feature = "effects")]
 mod apply;
 #[cfg(feature = "effects")]
@@ -30,6 +31,7 @@ mod spec;
 #[cfg(feature = "effects")]
 mod update;
 
+pub use active::{ActiveSpec, reset_active_spec};
 #[cfg(feature = "effects")]
 pub use asset::{IpsEffectAsset, IpsEffectLoader};
 #[cfg(feature = "effects")]

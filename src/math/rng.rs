@@ -78,6 +78,7 @@ impl CounterRng {
     }
 
     /// `out[k] = uniform(ids[k])`: a branch-free loop that vectorises.
+    #[cfg(any(test, feature = "testing"))]
     #[inline(always)]
     pub fn uniforms(&self, ids: &[u32], out: &mut [f32]) {
         for (u, &i) in out.iter_mut().zip(ids) {

@@ -4,9 +4,8 @@ use bevy::app::FixedUpdate;
 use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel};
 use bevy::prelude::*;
 
-mod headless;
-
-pub use headless::{headless_app, headless_app_on_threads, run_ticks};
+#[cfg(any(test, feature = "testing"))]
+pub(crate) mod headless;
 
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::detect::DetectPlugin;

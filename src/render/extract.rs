@@ -182,6 +182,7 @@ struct Source<'a, 'w, 's> {
 }
 
 /// The main world's parts, as [`extract_particles`] reads them.
+#[cfg(any(test, feature = "testing"))]
 type WorldParts = (
     Option<Res<'static, ParticleSystemRegistry>>,
     Option<Res<'static, ParticleRenderSettings>>,
@@ -190,6 +191,7 @@ type WorldParts = (
     Query<'static, 'static, SystemLook>,
 );
 
+#[cfg(any(test, feature = "testing"))]
 /// Runs the renderer's extraction on `world` itself, without a render app: the instances and
 /// draws of this frame into `out`, exactly as the renderer's extract system makes them (the
 /// same functions). For tests that every accepted effect can be drawn, and for measuring the

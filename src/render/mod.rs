@@ -11,29 +11,27 @@
 //! writes the frame uniform and makes the bind groups; `queue` adds one `Transparent2d` item
 //! per view; `draw` binds and issues `draw(0..3, range)` per draw group, the vertex shader
 //! reading the particle of each slot through the order and drawing it back along its velocity
-//! by the frame's lag; and `pipeline` holds the specialised pipeline. The masks ([`textures`])
+//! by the frame's lag; and `pipeline` holds the specialised pipeline. The masks (`textures`)
 //! are one texture array, so the batch stays single whatever textures the systems use.
 //!
 //! Everything is set up in [`Plugin::finish`] and only when the app has a `RenderApp`, so an app
 //! without a renderer (headless, tests) runs the simulation unchanged.
 
 mod draw;
-mod extract;
-mod looks;
+pub(crate) mod extract;
+pub(crate) mod looks;
+#[cfg(any(test, feature = "testing"))]
+pub(crate) mod mirror;
 mod order;
 mod overlay;
 mod pack;
 mod stage;
-pub use extract::{
-    DrawGroup, DrawOrderScratch, ExtractedParticles, ParticleInstance, extract_particles_from,
-};
-pub use looks::DrawnParticle;
 pub use overlay::FieldOverlay;
 pub mod images;
 mod pipeline;
 mod prepare;
 mod queue;
-pub mod textures;
+pub(crate) mod textures;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};

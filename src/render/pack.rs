@@ -31,6 +31,7 @@ pub struct ParticleInstance {
 }
 
 impl ParticleInstance {
+    #[cfg(any(test, feature = "testing"))]
     /// Where the vertex shader draws the particle's centre in a frame drawn `lag` seconds
     /// behind the simulation ([`ParticleRenderSettings::interpolate`](super::ParticleRenderSettings)):
     /// `lag` back along its velocity, or at its birth place if it is younger.
@@ -45,6 +46,7 @@ impl ParticleInstance {
         ]
     }
 
+    #[cfg(any(test, feature = "testing"))]
     /// The drawn size, world units.
     pub fn size(&self) -> f32 {
         half::f16::from_bits(self.size_age as u16).to_f32()

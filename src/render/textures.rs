@@ -18,6 +18,7 @@ pub const SOFT_CIRCLE_PNG: &[u8] = include_bytes!("../../assets/textures/soft_ci
 /// The committed snowflake mask (layer 1).
 pub const SNOWFLAKE_PNG: &[u8] = include_bytes!("../../assets/textures/snowflake.png");
 
+#[cfg(any(test, feature = "testing"))]
 /// A soft round dot: white, alpha falling smoothly from 1 at the centre to 0 at the rim.
 pub fn soft_circle(size: u32) -> Vec<u8> {
     mask(size, |x, y| {
@@ -27,6 +28,7 @@ pub fn soft_circle(size: u32) -> Vec<u8> {
     })
 }
 
+#[cfg(any(test, feature = "testing"))]
 /// A six-armed snowflake: arms with side branches and a small core, anti-aliased.
 pub fn snowflake(size: u32) -> Vec<u8> {
     let px = 2.0 / size as f32;
@@ -64,6 +66,7 @@ pub fn snowflake(size: u32) -> Vec<u8> {
     })
 }
 
+#[cfg(any(test, feature = "testing"))]
 /// White RGBA pixels with alpha `f(x, y)` for `x, y` in `-1..1` at pixel centres.
 fn mask(size: u32, f: impl Fn(f32, f32) -> f32) -> Vec<u8> {
     let mut out = Vec::with_capacity((size * size * 4) as usize);

@@ -6,14 +6,12 @@
 //! a scale factor `scale` that multiplies pool capacities and emission rates, and `world_scale`
 //! that multiplies both half-extents of the world.
 
-mod active;
 mod chemistry;
 mod demo;
 pub mod heat;
 pub mod shelter;
 pub mod smoke;
 
-pub use active::{ActiveScene, reset_active_scene};
 use chemistry::annihilate_all;
 pub use chemistry::{fire_and_snow_chemistry, fire_and_snow_rules};
 

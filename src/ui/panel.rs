@@ -7,8 +7,8 @@ use bevy_egui::{EguiContext, PrimaryEguiContext, egui};
 use super::figures::{PLOT_FRAMES, PanelFigures};
 use super::{particle_systems, rules, widgets};
 use crate::config::{DetectionMethod, IpsConfig};
+use crate::effects::{ActiveSpec, reset_active_spec};
 use crate::error::IpsError;
-use crate::scenes::{ActiveScene, reset_active_scene};
 use crate::schedule::IpsSystems;
 use crate::stats::IpsStats;
 
@@ -189,8 +189,8 @@ fn world_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState) 
 
 /// Starts the run again: the active scene, and every effect.
 fn restart(world: &mut World) {
-    if world.contains_resource::<ActiveScene>() {
-        reset_active_scene(world);
+    if world.contains_resource::<ActiveSpec>() {
+        reset_active_spec(world);
     }
     #[cfg(feature = "effects")]
     crate::effects::restart_effects(world);
@@ -249,7 +249,7 @@ mod tests {
     #[test]
     fn a_hidden_panel_paints_nothing() {
         let step = Duration::from_secs_f64(crate::config::DEFAULT_TIMESTEP);
-        let mut app = crate::plugin::headless_app(IpsConfig::thesis(), step);
+        let mut app = crate::plugin::headless::headless_app(IpsConfig::thesis(), step);
         let world = app.world_mut();
         world.spawn(PrimaryEguiContext);
         world.init_resource::<PanelState>();

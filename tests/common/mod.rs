@@ -7,12 +7,30 @@ use core::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
+use bevy_ips::Execution;
 use bevy_ips::effects::EffectSpec;
-use bevy_ips::math::Execution;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::state_hash;
-use bevy_ips::{headless_app, run_ticks};
+use bevy_ips::testing::{headless_app, run_ticks};
+
+// The crate's names the tests use beside its prelude (a game's first day); each test binary
+// uses a part of them.
+#[allow(unused_imports)]
+pub use bevy_ips::IpsTick;
+#[allow(unused_imports)]
+pub use bevy_ips::config::BoundsFollow;
+#[cfg(feature = "effects")]
+#[allow(unused_imports)]
+pub use bevy_ips::effects::IpsEffectAsset;
+#[allow(unused_imports)]
+pub use bevy_ips::fields::{AirSpec, FieldSource, FieldSpec, Fields};
+#[allow(unused_imports)]
+pub use bevy_ips::rules::IpsReactionEvent;
+#[allow(unused_imports)]
+pub use bevy_ips::rules::colliders::{ColliderOutcome, ColliderRules};
+#[allow(unused_imports)]
+pub use bevy_ips::sim::*;
 
 /// A headless app at 60 Hz (one tick per update) with `config`.
 pub fn app_with(config: IpsConfig) -> App {
@@ -104,7 +122,7 @@ mod assets {
     use bevy::prelude::*;
     use bevy::time::TimeUpdateStrategy;
     use bevy_ips::DEFAULT_TIMESTEP;
-    use bevy_ips::effects::EffectState;
+    use bevy_ips::effects::{EffectState, IpsEffectAsset};
     use bevy_ips::prelude::*;
 
     /// A windowless app with an asset server reading the crate's `assets/` (and, if given, the

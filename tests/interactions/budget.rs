@@ -1,7 +1,7 @@
 //! The contact budget (`IpsConfig::max_listed_contacts`) reached by one dense spot: every exact
 //! method, serial and in parallel chunks, keeps the same contacts and ends in one state hash.
 
-use bevy_ips::math::Execution;
+use bevy_ips::Execution;
 use bevy_ips::sim::state_hash;
 
 use super::*;

@@ -88,7 +88,7 @@ fn wide_and_baseline_loops_give_the_same_state() {
     // operations in the same order: the state is bit-identical. (On a CPU without AVX2 both runs
     // take the baseline and the test compares it with itself.)
     let run = |baseline: bool| {
-        let exec = bevy_ips::math::Execution {
+        let exec = bevy_ips::Execution {
             baseline_simd: baseline,
             ..Default::default()
         };

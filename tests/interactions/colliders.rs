@@ -5,7 +5,7 @@ use super::*;
 use bevy_ips::rules::colliders::{
     ColliderOutcome, ColliderRule, ColliderRules, ColliderShape, IpsCollider, IpsColliderHit,
 };
-use bevy_ips::run_ticks;
+use bevy_ips::testing::run_ticks;
 
 /// The hits read each frame, as a game would.
 #[derive(Resource, Default)]

@@ -2,8 +2,8 @@
 //! put its pool in, the order is kept while no pool's indices change, and it is made again when
 //! one does.
 
-use bevy_ips::render::{DrawOrderScratch, ExtractedParticles, extract_particles_from};
 use bevy_ips::sim::{DeathCause, ParticlePool, Preset};
+use bevy_ips::testing::{DrawOrderScratch, ExtractedParticles, extract_particles_from};
 use rand::{RngExt, SeedableRng};
 
 use super::*;

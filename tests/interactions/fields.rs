@@ -94,7 +94,7 @@ fn the_heat_scene_is_the_same_under_every_exact_method_and_thread_count() {
     let hash = |method: DetectionMethod, serial: bool| {
         let mut app = run(method, 1);
         if serial {
-            app.insert_resource(bevy_ips::math::Execution {
+            app.insert_resource(bevy_ips::Execution {
                 serial: true,
                 baseline_simd: true,
             });
@@ -252,7 +252,7 @@ fn the_smoke_scene_is_the_same_on_one_thread_and_without_simd() {
             method: DetectionMethod::Independent,
             ..IpsConfig::thesis()
         }));
-        app.insert_resource(bevy_ips::math::Execution {
+        app.insert_resource(bevy_ips::Execution {
             serial,
             baseline_simd: serial,
         });

@@ -11,7 +11,7 @@
 use std::path::Path;
 
 use bevy_ips::effects::{effect_to_ron, parse_effect};
-use bevy_ips::render::{DrawOrderScratch, ExtractedParticles, extract_particles_from};
+use bevy_ips::testing::{DrawOrderScratch, ExtractedParticles, extract_particles_from};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence};
 

@@ -39,14 +39,15 @@ mod units;
 use std::collections::BTreeSet;
 
 use bevy::prelude::*;
+use bevy_ips::IpsError;
 use bevy_ips::config::THESIS_BOUNDS;
 use bevy_ips::detect::{AdaptiveCells, ContactRequests, ContactSet, ParticleGrid, find_contacts};
 use bevy_ips::effects::EffectSpec;
-use bevy_ips::math::rng::stream_rng;
 use bevy_ips::prelude::*;
 use bevy_ips::rules::{Kernel, Outcome, ReactionBuffer, ReactionRule, ReactionRules, RuleSystems};
 use bevy_ips::scenes::{SceneParams, scene_names};
-use bevy_ips::{IpsError, headless_app};
+use bevy_ips::testing::headless_app;
+use bevy_ips::testing::stream_rng;
 use common::*;
 use rand::RngExt;
 

@@ -13,7 +13,7 @@ fn fire_and_snow_transforms_show_in_the_counters_and_balance() {
         }));
         scene.spawn_in(app.world_mut());
         common::tick(&mut app, 1);
-        bevy_ips::run_ticks(&mut app, 1800, |app| {
+        bevy_ips::testing::run_ticks(&mut app, 1800, |app| {
             let stats = app.world().resource::<IpsStats>();
             assert!(
                 stats.is_balanced(),

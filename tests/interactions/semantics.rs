@@ -3,8 +3,8 @@
 //! second, and a system that loses its pool or entity mid-tick breaks nothing.
 
 use super::*;
+use bevy_ips::Execution;
 use bevy_ips::config::MethodKind;
-use bevy_ips::math::Execution;
 use bevy_ips::sim::{ColorDist, ParticleTemplate, UniformF32, state_hash};
 
 const EXACT: [DetectionMethod; 3] = [

@@ -1,7 +1,7 @@
 //! The game's units: a scene scaled to pixels runs exactly the thesis-unit scene, larger.
 
 use super::*;
-use bevy_ips::run_ticks;
+use bevy_ips::testing::run_ticks;
 
 /// Per tick: alive per system, contacts, reactions per rule.
 type Trace = Vec<(Vec<usize>, u64, Vec<u64>)>;

@@ -88,7 +88,7 @@ fn zero_capacity_preset_panics_with_the_field() {
 
 #[test]
 fn counter_draws_are_uniform_and_independent() {
-    use bevy_ips::math::rng::CounterRng;
+    use bevy_ips::testing::CounterRng;
     let rng = CounterRng::new(1, 2, 3);
     // The block form is the scalar form, and every draw is in [0, 1).
     let mut block = vec![0.0f32; 1000];

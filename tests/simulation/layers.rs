@@ -25,6 +25,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("scenes", 10),
     ("plugin", 11),
     ("ui", 12),
+    // The hooks for tests, benchmarks and runners (feature `testing`).
+    ("testing", 13),
 ];
 
 /// Modules that may use only the modules listed beside them (besides the layer rule).

@@ -24,15 +24,18 @@ mod panel;
 mod pools;
 /// Reflection for inspectors.
 mod reflect;
+/// What a game sees of the crate.
+mod surface;
 
 use core::time::Duration;
 
 use bevy::prelude::*;
+use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::config::THESIS_BOUNDS;
 use bevy_ips::detect::ParticleGrid;
 use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::{SpawnResult, state_hash};
-use bevy_ips::{DEFAULT_TIMESTEP, headless_app, run_ticks};
+use bevy_ips::testing::{headless_app, run_ticks};
 use common::*;

@@ -16,15 +16,17 @@ use bevy_ips::detect::ParticleGrid;
 use bevy_ips::effects::EffectSpec;
 use bevy_ips::effects::IpsEffect;
 use bevy_ips::effects::parse_effect;
+use bevy_ips::effects::{ActiveSpec, reset_active_spec};
 use bevy_ips::rules::colliders::ColliderRules;
 use bevy_ips::rules::{ReactionCounts, ReactionRules};
-use bevy_ips::scenes::{ActiveScene, SceneParams, reset_active_scene};
+use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::{
     Acceleration, EmitsInto, Emitter, ParticlePool, ParticleSystem, ParticleTemplate,
 };
 use bevy_ips::stats::IpsStats;
+use bevy_ips::testing::{headless_app, run_ticks};
 use bevy_ips::ui::tuning_ui;
-use bevy_ips::{DEFAULT_TIMESTEP, IpsConfig, IpsTick, headless_app, run_ticks};
+use bevy_ips::{DEFAULT_TIMESTEP, IpsConfig, IpsTick};
 
 /// Fire and snow under the probabilistic method (as its example starts), one tick per update.
 fn scene_app(seed: u64) -> App {
@@ -40,8 +42,8 @@ fn scene_app_of(make: fn(SceneParams) -> EffectSpec, seed: u64) -> App {
         ..IpsConfig::thesis()
     });
     let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
-    app.insert_resource(ActiveScene(scene));
-    reset_active_scene(app.world_mut());
+    app.insert_resource(ActiveSpec(scene));
+    reset_active_spec(app.world_mut());
     app
 }
 
@@ -524,8 +526,8 @@ fn a_collider_rule_switched_off_stops_its_hits() {
         ..IpsConfig::thesis()
     });
     let mut app = headless_app(config, Duration::from_secs_f64(DEFAULT_TIMESTEP));
-    app.insert_resource(ActiveScene(scene));
-    reset_active_scene(app.world_mut());
+    app.insert_resource(ActiveSpec(scene));
+    reset_active_spec(app.world_mut());
     let mut h = panel(app);
     ticks(&mut h, 240);
     let roof = |h: &mut Harness<'static, App>| {

@@ -1,20 +1,20 @@
-//! The scene an app is running, and its reset.
+//! The spec an app runs without a file (built in code), and its reset.
 
 use bevy::prelude::*;
 
 use crate::effects::EffectSpec;
 use crate::rules::ReactionRules;
 
-/// The scene an app is running, kept so that it can be reset (the examples' `R` key and the
-/// panel's reset button).
+/// The effect an app runs without a file (an [`EffectSpec`] built in code), kept so that it can
+/// be started again (the panel's reset button, an example's `R` key).
 #[derive(Resource, Debug, Clone)]
-pub struct ActiveScene(pub EffectSpec);
+pub struct ActiveSpec(pub EffectSpec);
 
 /// Despawns every particle system and emitter, clears the rules, the statistics and the tick, and
-/// spawns the [`ActiveScene`] again (with the current seed): a fresh start without restarting the
+/// spawns the [`ActiveSpec`] again (with the current seed): a fresh start without restarting the
 /// app.
-pub fn reset_active_scene(world: &mut World) {
-    let Some(scene) = world.get_resource::<ActiveScene>().map(|s| s.0.clone()) else {
+pub fn reset_active_spec(world: &mut World) {
+    let Some(spec) = world.get_resource::<ActiveSpec>().map(|s| s.0.clone()) else {
         return;
     };
     let doomed: Vec<Entity> = world
@@ -34,5 +34,5 @@ pub fn reset_active_scene(world: &mut World) {
         *colliders = default();
     }
     crate::stats::reset_run_counters(world);
-    scene.spawn_in(world);
+    spec.spawn_in(world);
 }

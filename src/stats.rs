@@ -10,8 +10,8 @@ use bevy::prelude::*;
 
 use crate::detect::ContactSet;
 use crate::detect::ParticleGrid;
+use crate::rules::ReactionCounts;
 use crate::rules::colliders::ColliderContacts;
-use crate::rules::{ReactionCounts, RuleMemory};
 pub use crate::rules::{RuleStats, TransformStats};
 use crate::schedule::{
     ApplySystems, IpsSystems, IpsTick, TickBudget, TickGate, TickSystems, tick_admitted,
@@ -360,9 +360,7 @@ pub fn simulation_bytes(world: &mut World) -> usize {
     let contacts = world
         .get_resource::<ContactSet>()
         .map_or(0, ContactSet::bytes);
-    let rules = world
-        .get_resource::<RuleMemory>()
-        .map_or(0, RuleMemory::bytes);
+    let rules = crate::rules::scratch_bytes(world);
     pools + grid + contacts + rules
 }
 

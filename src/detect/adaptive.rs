@@ -59,7 +59,7 @@ impl FineCells {
     }
 
     /// Bytes held (for the memory report).
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         4 * (self.keys.capacity()
             + self.start.capacity()
             + self.x.capacity()
@@ -228,7 +228,7 @@ pub struct AdaptiveCells {
 
 impl AdaptiveCells {
     /// Bytes held (for the memory report).
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         self.same.bytes() + self.searched.iter().map(FineCells::bytes).sum::<usize>()
     }
 }

@@ -136,7 +136,7 @@ impl ContactSet {
     }
 
     /// Bytes held by the fine grids and contact lists (for the memory report).
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         let pair = |p: &PairContacts| p.list.bytes() + 8 * p.touched.capacity();
         self.adaptive.bytes() + self.pairs.iter().map(pair).sum::<usize>()
     }

@@ -132,7 +132,7 @@ impl ParticleGrid {
     }
 
     /// Bytes the grid holds, counting every array it keeps (for the memory report).
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         let per_system: usize = self
             .systems
             .iter()

@@ -208,11 +208,6 @@ impl ScalarField {
         }
     }
 
-    /// Bytes held.
-    pub fn bytes(&self) -> usize {
-        4 * (self.values.capacity() + self.scratch.capacity()) + 8 * self.pending.capacity()
-    }
-
     /// Hashes the name and every value's bits.
     pub(crate) fn hash_into(&self, hasher: &mut impl core::hash::Hasher) {
         hasher.write(self.spec.name.as_bytes());

@@ -279,11 +279,6 @@ impl Fields {
         self.air.updraft.as_ref().map(|u| &u.0)
     }
 
-    /// Bytes held by every field.
-    pub fn bytes(&self) -> usize {
-        self.fields.iter().map(ScalarField::bytes).sum()
-    }
-
     /// Hashes every field and, with fields, the air (nothing when there is none, so an app
     /// without fields hashes as before fields existed).
     pub fn hash_into(&self, hasher: &mut impl core::hash::Hasher) {

@@ -5,7 +5,7 @@ use bevy::prelude::*;
 use rand::rngs::Xoshiro256PlusPlus;
 
 use super::buffer::{Notice, Reaction, ReactionBuffer, ReactionEffect, RuleId};
-use super::counts::{ReactionCounts, RuleMemory};
+use super::counts::ReactionCounts;
 use crate::config::IpsConfig;
 use crate::math::rng::stream_rng;
 use crate::schedule::IpsTick;
@@ -43,8 +43,8 @@ impl PendingSpawn {
     }
 }
 
-/// Scratch kept between ticks.
-#[derive(Default)]
+/// Scratch kept between ticks (a resource, so that the memory report reads its size when asked).
+#[derive(Resource, Default)]
 pub(crate) struct ApplyScratch {
     causes: Vec<Vec<Option<DeathCause>>>,
     spawns: Vec<PendingSpawn>,
@@ -56,7 +56,7 @@ pub(crate) struct ApplyScratch {
 
 impl ApplyScratch {
     /// Bytes held.
-    fn bytes(&self) -> usize {
+    pub(super) fn bytes(&self) -> usize {
         self.causes.iter().map(Vec::capacity).sum::<usize>()
             + core::mem::size_of::<PendingSpawn>() * self.spawns.capacity()
             + 8 * self.applied.capacity()
@@ -73,8 +73,7 @@ pub(crate) fn apply_reactions(
     mut w: ApplyWorld,
     mut buffer: ResMut<ReactionBuffer>,
     mut counts: ResMut<ReactionCounts>,
-    mut scratch: Local<ApplyScratch>,
-    mut memory: ResMut<RuleMemory>,
+    mut scratch: ResMut<ApplyScratch>,
 ) {
     let buffer = &mut *buffer;
     let scratch = &mut *scratch;
@@ -122,9 +121,6 @@ pub(crate) fn apply_reactions(
         registry,
     );
     scratch.ranks = ranks;
-    memory.apply = scratch.bytes()
-        + core::mem::size_of::<Reaction>() * buffer.reactions.capacity()
-        + core::mem::size_of::<super::buffer::FreeSpawn>() * buffer.spawns.capacity();
 }
 
 /// What applying the reactions reads and writes besides the buffer.

@@ -5,7 +5,6 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
 use super::buffer::{ReactionBuffer, ReactionEffect, RuleId};
-use super::counts::RuleMemory;
 use super::draws::{count_triggers, draw_triggers};
 use super::hits::{mark_contact_hits, marked};
 use super::matching::{Candidate, Claims, match_pairs};
@@ -21,8 +20,9 @@ use crate::math::rng::CounterRng;
 use crate::schedule::IpsTick;
 use crate::sim::{ParticlePool, ParticleSystemRegistry};
 
-/// Scratch kept between ticks so that rules allocate nothing once warm.
-#[derive(Default)]
+/// Scratch kept between ticks so that rules allocate nothing once warm (a resource, so that the
+/// memory report reads its size when asked).
+#[derive(Resource, Default)]
 pub(crate) struct RuleScratch {
     marks: Vec<u64>,
     fired: Vec<(u32, u32)>,
@@ -127,8 +127,7 @@ impl RuleInputs<'_, '_> {
 pub(crate) fn run_builtin_rules(
     inputs: RuleInputs,
     mut buffer: ResMut<ReactionBuffer>,
-    mut scratch: Local<RuleScratch>,
-    mut memory: ResMut<RuleMemory>,
+    mut scratch: ResMut<RuleScratch>,
 ) {
     Execution::of(inputs.exec.as_deref()).scope(|| {
         let kind = inputs.method.kind();
@@ -192,7 +191,6 @@ pub(crate) fn run_builtin_rules(
                 }
             }
         }
-        memory.interact = scratch.bytes();
     })
 }
 

@@ -87,16 +87,19 @@ impl ReactionCounts {
 
 /// Bytes held by the rules' scratch, which grows with particles and contacts: matching, claims,
 /// draws, probability fields (written in `Interact`), the reaction buffer and the application's
-/// scratch (written in `Apply`). Read by the memory report.
-#[derive(Resource, Debug, Default, Clone, Copy)]
-pub struct RuleMemory {
-    pub(crate) interact: usize,
-    pub(crate) apply: usize,
-}
-
-impl RuleMemory {
-    /// Bytes in all.
-    pub fn bytes(&self) -> usize {
-        self.interact + self.apply
-    }
+/// scratch (written in `Apply`). Summed when the memory report asks, never during a tick.
+pub(crate) fn scratch_bytes(world: &World) -> usize {
+    let interact = world
+        .get_resource::<super::builtin::RuleScratch>()
+        .map_or(0, |s| s.bytes());
+    let apply = world
+        .get_resource::<super::apply::ApplyScratch>()
+        .map_or(0, |s| s.bytes());
+    let buffer = world
+        .get_resource::<super::ReactionBuffer>()
+        .map_or(0, |b| {
+            core::mem::size_of::<super::Reaction>() * b.reactions.capacity()
+                + core::mem::size_of::<super::FreeSpawn>() * b.spawns.capacity()
+        });
+    interact + apply + buffer
 }

@@ -48,7 +48,7 @@ impl Claims {
     }
 
     /// Bytes held.
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         self.bits.iter().map(|b| 8 * b.capacity()).sum()
     }
 }

@@ -62,7 +62,8 @@ mod trigger;
 
 pub use buffer::{FreeSpawn, Reaction, ReactionBuffer, ReactionEffect, RuleId};
 
-pub use counts::{ReactionCounts, RuleMemory, RuleStats, TransformStats};
+pub(crate) use counts::scratch_bytes;
+pub use counts::{ReactionCounts, RuleStats, TransformStats};
 pub use notify::{IpsReaction, IpsReactionEvent};
 pub use ranked::ReactionRules;
 pub use rate_curve::RateCurve;
@@ -90,7 +91,8 @@ impl Plugin for RulesPlugin {
         app.init_resource::<ReactionRules>()
             .init_resource::<ReactionCounts>()
             .init_resource::<ReactionBuffer>()
-            .init_resource::<RuleMemory>()
+            .init_resource::<builtin::RuleScratch>()
+            .init_resource::<apply::ApplyScratch>()
             .init_resource::<colliders::ColliderRules>()
             .init_resource::<colliders::ColliderContacts>()
             .register_type::<colliders::IpsCollider>()

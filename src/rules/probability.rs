@@ -78,7 +78,7 @@ crate::math::simd::dispatch! {
 
 impl TriggerField {
     /// Bytes held.
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         4 * (self.total.capacity()
             + self.partner.capacity()
             + self.prob.capacity()

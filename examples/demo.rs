@@ -14,23 +14,32 @@
 //! so a slow frame does not shorten the fight.
 //!
 //! Keys: move the torch with the mouse, or with WASD / the arrow keys; M next detection method,
-//! Space pause, R restart. Options: `--frames N`, `--screenshot FILE`, `--method NAME`,
-//! `--seed S`, and `--autoplay idle|guard`: the torch plays itself (idle: parked in a corner;
-//! guard: held under the heaviest rain coming down on the fire), each frame advancing a fixed
-//! 1/25 s, so the run is the same on any machine. The JSON line adds `"heat"` (0 when the fire is
-//! out), `"survived_s"` and `"best_s"`.
+//! Space pause, R restart. `--autoplay idle|guard`: the torch plays itself (idle: parked in a
+//! corner; guard: held under the heaviest rain coming down on the fire), each frame advancing a
+//! fixed 1/25 s, so the run is the same on any machine. The game publishes its figures as
+//! diagnostics: `demo/heat` (0 when the fire is out), `demo/survived_s` and `demo/best_s`.
+//!
+//! ```text
+//! cargo run --release --features egui,winit --example demo
+//! ```
 
-mod cli;
-mod common;
-
+use bevy::diagnostic::{Diagnostic, DiagnosticPath, Diagnostics, RegisterDiagnostic};
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
 use bevy_ips::IpsRun;
 use bevy_ips::config::THESIS_BOUNDS;
 use bevy_ips::fields::Fields;
 use bevy_ips::prelude::*;
-use bevy_ips::scenes::heat::HEAT;
+use bevy_ips::render::world_camera;
 use bevy_ips::sim::ParticleSystemRegistry;
+use bevy_ips::ui::IpsEguiPlugin;
+
+/// The heat field of the effect file.
+const HEAT: &str = "heat";
+/// The game's figures.
+const HEAT_NOW: DiagnosticPath = DiagnosticPath::const_new("demo/heat");
+const SURVIVED: DiagnosticPath = DiagnosticPath::const_new("demo/survived_s");
+const BEST: DiagnosticPath = DiagnosticPath::const_new("demo/best_s");
 
 /// Degrees above the air's ambient at the campfire's bed when it burns at full heat.
 const FULL_HEAT: f32 = 120.0;
@@ -66,42 +75,64 @@ struct Game {
 }
 
 fn main() {
-    let mut autoplay = None;
-    let args = common::parse_args_with(
-        "demo",
-        "Usage: demo [OPTIONS]\n\nCampfire in a storm: carry the torch (mouse or WASD) to keep the campfire burning. Keys: M next method, Space pause, R restart.\n\n  --autoplay idle|guard  the torch plays itself, each frame a fixed 1/25 s",
-        |cli, flag| {
-            if flag != "autoplay" {
-                return false;
-            }
-            autoplay = Some(match cli.raw("autoplay").as_str() {
-                "idle" => Autoplay::Idle,
-                "guard" => Autoplay::Guard,
-                other => cli.fail(format!("--autoplay: expected idle or guard, got '{other}'")),
-            });
-            true
-        },
+    let autoplay = autoplay_from_args();
+    let mut app = App::new();
+    // The examples' harness (keys, --frames, --screenshot, the JSON line): delete to copy.
+    app.add_plugins(
+        bevy_ips_examples::ExamplePlugin::new("demo", ABOUT).allows("autoplay", "idle|guard"),
     );
-    let start = common::Start::Effect("demo.ips.ron");
-    let mut app = common::example_app("demo", start, args, DetectionMethod::Probabilistic);
-    app.init_resource::<Game>()
-        .add_systems(FixedUpdate, (storm, campfire).chain().before(IpsRun));
-    app.add_systems(Update, (title, report));
+    app.add_plugins(DefaultPlugins)
+        .add_plugins(IpsPlugin::default().with_config(IpsConfig {
+            method: DetectionMethod::Probabilistic,
+            ..IpsConfig::thesis()
+        }))
+        .add_plugins((bevy_egui::EguiPlugin::default(), IpsEguiPlugin))
+        .insert_resource(Time::<Fixed>::from_hz(60.0))
+        .insert_resource(ClearColor(Color::srgb(0.1, 0.1, 0.1)))
+        .register_diagnostic(Diagnostic::new(HEAT_NOW))
+        .register_diagnostic(Diagnostic::new(SURVIVED))
+        .register_diagnostic(Diagnostic::new(BEST))
+        .init_resource::<Game>()
+        .add_systems(Startup, setup)
+        .add_systems(FixedUpdate, (storm, campfire).chain().before(IpsRun))
+        .add_systems(Update, (title, report))
+        .add_systems(bevy_egui::EguiPrimaryContextPass, game_window);
     if let Some(a) = autoplay {
         app.insert_resource(a)
             .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
                 core::time::Duration::from_secs_f64(AUTOPLAY_FRAME),
             ))
             .add_systems(FixedUpdate, play.before(IpsRun));
-    }
-    app.add_systems(bevy_egui::EguiPrimaryContextPass, game_window);
-    if autoplay.is_none() {
+    } else {
         app.add_systems(
             PostUpdate,
             move_torch.after(bevy_egui::EguiPostUpdateSet::ProcessOutput),
         );
     }
     app.run();
+}
+
+const ABOUT: &str = "Campfire in a storm: carry the torch (mouse or WASD) to keep the campfire burning. Keys: M next method, Space pause, R restart.";
+
+/// `--autoplay idle|guard` from the command line, if given; anything else exits 2.
+fn autoplay_from_args() -> Option<Autoplay> {
+    let args: Vec<String> = std::env::args().collect();
+    let i = args.iter().position(|a| a == "--autoplay")?;
+    match args.get(i + 1).map(String::as_str) {
+        Some("idle") => Some(Autoplay::Idle),
+        Some("guard") => Some(Autoplay::Guard),
+        other => {
+            eprintln!("demo: --autoplay: expected idle or guard, got {other:?}");
+            std::process::exit(2)
+        }
+    }
+}
+
+/// The camera on the thesis world and the effect, which sets the world.
+fn setup(mut commands: Commands, assets: Res<AssetServer>) {
+    commands.spawn(world_camera(THESIS_BOUNDS));
+    let effect = assets.load("effects/demo.ips.ron");
+    commands.spawn(IpsEffect::new(effect).with_world());
 }
 
 /// The emitter feeding the system called `name`.
@@ -129,17 +160,14 @@ fn move_torch(
     camera: Single<(&Camera, &GlobalTransform)>,
     registry: Res<ParticleSystemRegistry>,
     mut emitters: Query<(&mut Emitter, &mut Transform, &EmitsInto)>,
-    #[cfg(feature = "egui")] wants: Res<bevy_egui::input::EguiWantsInput>,
+    wants: Res<bevy_egui::input::EguiWantsInput>,
 ) {
     // The panel keeps the pointer while it is over it, and the keys while one of its fields has
     // focus (typing "w" into a field must not move the torch).
-    #[cfg(feature = "egui")]
     let (over_panel, typing) = (
         wants.wants_any_pointer_input(),
         wants.wants_any_keyboard_input(),
     );
-    #[cfg(not(feature = "egui"))]
-    let (over_panel, typing) = (false, false);
     let Some((_, mut t)) = emitter_of("torch", &registry, &mut emitters) else {
         return;
     };
@@ -154,7 +182,7 @@ fn move_torch(
     if typing {
         return;
     }
-    let d = common::wasd(&keys);
+    let d = wasd(&keys);
     let b = THESIS_BOUNDS;
     let p = (t.translation.truncate() + d * TORCH_SPEED * time.delta_secs()).clamp(b.min, b.max);
     t.translation = p.extend(0.0);
@@ -270,14 +298,19 @@ fn heaviest_rain_x(rain: &ParticlePool) -> f32 {
     -0.55 + 0.1 * k as f32
 }
 
-/// The game's figures in the JSON line.
-fn report(game: Res<Game>, mut extra: ResMut<common::ExtraJson>) {
-    let round = |x: f32| (x as f64 * 100.0).round() / 100.0;
-    extra.0.insert("heat".into(), round(game.heat).into());
-    extra
-        .0
-        .insert("survived_s".into(), round(game.elapsed).into());
-    extra.0.insert("best_s".into(), round(game.best).into());
+/// The game's figures, as diagnostics.
+fn report(game: Res<Game>, mut diagnostics: Diagnostics) {
+    diagnostics.add_measurement(&HEAT_NOW, || game.heat as f64);
+    diagnostics.add_measurement(&SURVIVED, || game.elapsed as f64);
+    diagnostics.add_measurement(&BEST, || game.best as f64);
+}
+
+/// The unit direction WASD or the arrow keys point (zero when none or opposite keys are held).
+fn wasd(keys: &ButtonInput<KeyCode>) -> Vec2 {
+    let key = |a: KeyCode, b: KeyCode| (keys.pressed(a) || keys.pressed(b)) as i32 as f32;
+    let x = key(KeyCode::KeyD, KeyCode::ArrowRight) - key(KeyCode::KeyA, KeyCode::ArrowLeft);
+    let y = key(KeyCode::KeyW, KeyCode::ArrowUp) - key(KeyCode::KeyS, KeyCode::ArrowDown);
+    Vec2::new(x, y).normalize_or_zero()
 }
 
 fn status(game: &Game) -> String {
@@ -305,7 +338,6 @@ fn title(game: Res<Game>, mut window: Single<&mut Window, With<PrimaryWindow>>) 
 }
 
 /// The score beside the panel.
-#[cfg(feature = "egui")]
 fn game_window(game: Res<Game>, mut contexts: bevy_egui::EguiContexts) -> Result {
     use bevy_egui::egui;
     egui::Window::new("Campfire")

@@ -33,9 +33,7 @@ use bevy_ips::testing::{headless_app, headless_app_on_threads, run_ticks};
 use bevy_ips::{DEFAULT_TIMESTEP, IpsSystems};
 use serde_json::{Map, Value, json};
 
-mod cli;
-
-use cli::{Cli, Long};
+use bevy_ips_examples::cli::{Cli, Long};
 
 const USAGE: &str = "\
 Usage: headless (--scene NAME | --effect FILE) [OPTIONS]

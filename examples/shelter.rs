@@ -6,21 +6,33 @@
 //! that boils the rain it touches into steam. Nothing here plays a sound: the reactions' messages
 //! drive the counters on screen, as they would drive a game's sounds and score.
 //!
-//! Keys: M next detection method, Space pause, R restart. Options: `--frames N`,
-//! `--screenshot FILE`, `--method NAME`, `--seed S`; the JSON line adds `"messages"` (gameplay
-//! messages received) and `"collider_hits"`.
+//! The effect is `assets/effects/shelter.ips.ron`; the sprites and the counters are the game's.
+//! It publishes its counters as diagnostics (`shelter/messages`, `shelter/collider_hits`).
+//!
+//! ```text
+//! cargo run --release --features egui,winit --example shelter
+//! ```
 
-mod cli;
-mod common;
-
+use bevy::diagnostic::{Diagnostic, DiagnosticPath, Diagnostics, RegisterDiagnostic};
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
 use bevy_ips::prelude::*;
 use bevy_ips::render::images::ParticleImage;
 use bevy_ips::rules::IpsReaction;
 use bevy_ips::rules::colliders::{ColliderShape, IpsCollider, IpsColliderHit};
-use bevy_ips::scenes::shelter::{CAMPFIRE, HOUSE, SHELTER_UNITS};
 use bevy_ips::sim::{ColorDist, OpacityOverLife, ParticleBlend, ParticleRotation, SizeOverLife};
+use bevy_ips::ui::IpsEguiPlugin;
+
+/// Pixels per unit of the places below (the effect file's own: the thesis world is 1280 × 720).
+const SHELTER_UNITS: f32 = 360.0;
+/// Where the house stands: its roof's two slopes meet above this point (as in the effect file).
+const HOUSE: Vec2 = Vec2::new(-0.8, -0.35);
+/// Where the campfire burns (as in the effect file).
+const CAMPFIRE: Vec2 = Vec2::new(0.7, -0.85);
+
+/// Every message the game heard, and the collider hits.
+const MESSAGES: DiagnosticPath = DiagnosticPath::const_new("shelter/messages");
+const COLLIDER_HITS: DiagnosticPath = DiagnosticPath::const_new("shelter/collider_hits");
 
 /// Torch speed with the keys, pixels per second.
 const TORCH_SPEED: f32 = 500.0;
@@ -37,15 +49,18 @@ struct Heard {
 }
 
 fn main() {
-    let args = common::parse_args(
-        "shelter",
-        "Usage: shelter [OPTIONS]\n\nRain, a house whose roof stops it, a campfire it puts out and a torch (mouse or WASD) that boils it. Keys: M next method, Space pause, R restart.",
-    );
-    let start = common::Start::Effect("shelter.ips.ron");
-    let mut app = common::example_app("shelter", start, args, DetectionMethod::Grid);
-    app.insert_resource(common::PlainCamera)
+    App::new()
+        // The examples' harness (keys, --frames, --screenshot, the JSON line): delete to copy.
+        .add_plugins(bevy_ips_examples::ExamplePlugin::new("shelter", ABOUT))
+        .add_plugins(DefaultPlugins)
+        .add_plugins(IpsPlugin::default())
+        .add_plugins((bevy_egui::EguiPlugin::default(), IpsEguiPlugin))
+        .insert_resource(Time::<Fixed>::from_hz(60.0))
+        .insert_resource(ClearColor(Color::srgb(0.1, 0.1, 0.1)))
+        .register_diagnostic(Diagnostic::new(MESSAGES))
+        .register_diagnostic(Diagnostic::new(COLLIDER_HITS))
         .init_resource::<Heard>()
-        .add_systems(Startup, scenery)
+        .add_systems(Startup, (setup, scenery))
         .add_systems(
             Update,
             (dress_colliders, listen, embers, embers_follow_the_fire),
@@ -54,8 +69,17 @@ fn main() {
         .add_systems(
             PostUpdate,
             move_torch.after(bevy_egui::EguiPostUpdateSet::ProcessOutput),
-        );
-    app.run();
+        )
+        .run();
+}
+
+const ABOUT: &str = "Rain, a house whose roof stops it, a campfire it puts out and a torch (mouse or WASD) that boils it. Keys: M next method, Space pause, R restart.";
+
+/// A plain camera (a unit a pixel) and the effect, which sets the world.
+fn setup(mut commands: Commands, assets: Res<AssetServer>) {
+    commands.spawn(Camera2d);
+    let effect = assets.load("effects/shelter.ips.ron");
+    commands.spawn(IpsEffect::new(effect).with_world());
 }
 
 /// The house's walls, the ground and the campfire's logs (the roof and the torch are drawn on
@@ -203,7 +227,7 @@ fn listen(
     mut hits: MessageReader<IpsColliderHit>,
     mut heard: ResMut<Heard>,
     stats: Res<IpsStats>,
-    mut extra: ResMut<common::ExtraJson>,
+    mut diagnostics: Diagnostics,
 ) {
     for r in reactions.read() {
         heard.messages += 1;
@@ -217,10 +241,8 @@ fn listen(
             heard.boiled += 1;
         }
     }
-    extra.0.insert("messages".into(), heard.messages.into());
-    extra
-        .0
-        .insert("collider_hits".into(), stats.collider_hits.1.into());
+    diagnostics.add_measurement(&MESSAGES, || heard.messages as f64);
+    diagnostics.add_measurement(&COLLIDER_HITS, || stats.collider_hits.1 as f64);
 }
 
 /// The counters on screen.
@@ -268,6 +290,13 @@ fn move_torch(
     if wants.wants_any_keyboard_input() {
         return;
     }
-    let d = common::wasd(&keys);
-    t.translation += (d * TORCH_SPEED * time.delta_secs()).extend(0.0);
+    t.translation += (wasd(&keys) * TORCH_SPEED * time.delta_secs()).extend(0.0);
+}
+
+/// The unit direction WASD or the arrow keys point (zero when none or opposite keys are held).
+fn wasd(keys: &ButtonInput<KeyCode>) -> Vec2 {
+    let key = |a: KeyCode, b: KeyCode| (keys.pressed(a) || keys.pressed(b)) as i32 as f32;
+    let x = key(KeyCode::KeyD, KeyCode::ArrowRight) - key(KeyCode::KeyA, KeyCode::ArrowLeft);
+    let y = key(KeyCode::KeyW, KeyCode::ArrowUp) - key(KeyCode::KeyS, KeyCode::ArrowDown);
+    Vec2::new(x, y).normalize_or_zero()
 }

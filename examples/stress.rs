@@ -22,15 +22,13 @@
 //! Keys: M next detection method, Space pause, R reset, H show or hide the panel. Options: `--n N`, `--size S`, `--per-frame`, `--panel`, `--layers`,
 //! `--blend MODE`, `--image PATH`, `--sheet CxR`, `--spin RATE`, `--curve`, `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
 
-mod cli;
-mod common;
-
 use bevy::prelude::*;
-use bevy_ips::effects::EffectSpec;
+use bevy_ips::effects::{ActiveSpec, EffectSpec, reset_active_spec};
 use bevy_ips::prelude::*;
 use bevy_ips::render::images::ParticleImage;
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::{ColorDist, ParticleBlend, ParticleLayer, ParticleRotation};
+use bevy_ips_examples::{ExamplePlugin, ExtraJson, cli};
 
 /// The stress example's own options.
 struct Options {
@@ -50,7 +48,7 @@ struct Options {
     panel: bool,
 }
 
-const USAGE: &str = "Usage: stress [OPTIONS]\n\nTwo soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --size S           the particles' size times S (0: no pixels, the CPU and vertex cost alone)\n  --per-frame        a JSON line on stderr every frame: tick, extract, prepare, bytes uploaded\n  --panel            start with the tuning panel shown (H shows or hides it)\n  --layers           red behind a grey sprite, yellow in front of it\n  --blend MODE       alpha (default), additive or multiply\n  --image PATH       draw white particles with this image asset (e.g. textures/ember_sheet.png)\n  --sheet CxR        the image is a sheet of C columns and R rows played over life (default 1x1)\n  --spin RATE        random angles, turning at up to RATE radians a second\n  --curve            the red system drawn blue by a colour curve over life, the yellow its own";
+const USAGE: &str = "Two soup systems of N particles each, detection off: the drawing cost.\n\n  --n N              particles per system (default 10000, at most 4000000)\n  --size S           the particles' size times S (0: no pixels, the CPU and vertex cost alone)\n  --per-frame        a JSON line on stderr every frame: tick, extract, prepare, bytes uploaded\n  --panel            start with the tuning panel shown (H shows or hides it)\n  --layers           red behind a grey sprite, yellow in front of it\n  --blend MODE       alpha (default), additive or multiply\n  --image PATH       draw white particles with this image asset (e.g. textures/ember_sheet.png)\n  --sheet CxR        the image is a sheet of C columns and R rows played over life (default 1x1)\n  --spin RATE        random angles, turning at up to RATE radians a second\n  --curve            the red system drawn blue by a colour curve over life, the yellow its own";
 
 impl Options {
     /// Takes `flag` if it is one of this example's.
@@ -131,7 +129,7 @@ fn report_frame(
     stats: Res<IpsStats>,
     ticked: Res<bevy_ips::schedule::TickBudget>,
     render: Res<bevy_ips::render::ParticleRenderStats>,
-    mut extra: ResMut<common::ExtraJson>,
+    mut extra: ResMut<ExtraJson>,
 ) {
     use bevy_ips::render::RenderPhase;
     // The last tick's sets, once for each tick this frame ran.
@@ -180,7 +178,7 @@ fn main() {
         per_frame: false,
         panel: false,
     };
-    let args = common::parse_args_with("stress", USAGE, |cli, flag| o.take(cli, flag));
+    let harness = ExamplePlugin::new("stress", USAGE).parse_with(|cli, flag| o.take(cli, flag));
     if o.image.as_ref().is_some_and(|i| i.0.is_empty()) {
         cli::fail("stress", "--sheet needs --image PATH");
     }
@@ -218,8 +216,26 @@ fn main() {
             p.layer = Some(ParticleLayer { z });
         }
     }
-    let start = common::Start::EffectSpec(Box::new(scene));
-    let mut app = common::example_app("stress", start, args, DetectionMethod::Independent);
+    let mut app = App::new();
+    let config = scene.config(IpsConfig {
+        method: DetectionMethod::Independent,
+        ..IpsConfig::thesis()
+    });
+    let bounds = scene.bounds;
+    app.add_plugins(harness)
+        .add_plugins(DefaultPlugins)
+        .add_plugins(IpsPlugin::default().with_config(config))
+        .add_plugins((
+            bevy_egui::EguiPlugin::default(),
+            bevy_ips::ui::IpsEguiPlugin,
+        ))
+        .insert_resource(Time::<Fixed>::from_hz(60.0))
+        .insert_resource(ClearColor(Color::srgb(0.1, 0.1, 0.1)))
+        .insert_resource(ActiveSpec(scene))
+        .add_systems(Startup, move |mut commands: Commands| {
+            commands.spawn(bevy_ips::render::world_camera(bounds));
+            commands.queue(reset_active_spec);
+        });
     app.insert_resource(FrameReport {
         per_frame: o.per_frame,
         ..default()

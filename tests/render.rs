@@ -17,15 +17,16 @@ use bevy::asset::RenderAssetUsages;
 use bevy::image::{CompressedImageFormats, Image, ImageSampler, ImageType};
 use bevy_ips::testing::masks::{self as textures, MASK_SIZE};
 
-const EXAMPLES: &[&str] = &[
-    "soup",
-    "random_emissions",
-    "fire_and_rain",
-    "fire_and_snow",
-    "demo",
-    "shelter",
-    "stress",
-    "smoke",
+/// Every windowed example (and the thesis example once a scene), with its arguments.
+const EXAMPLES: &[(&str, &[&str])] = &[
+    ("thesis", &["--scene", "soup3"]),
+    ("thesis", &["--scene", "random_emissions"]),
+    ("thesis", &["--scene", "fire_and_rain"]),
+    ("thesis", &["--scene", "fire_and_snow"]),
+    ("demo", &[]),
+    ("shelter", &[]),
+    ("stress", &[]),
+    ("smoke", &[]),
 ];
 
 #[path = "render/defaults.rs"]
@@ -53,10 +54,13 @@ fn main() {
             Err("no DISPLAY: run the render tests under xvfb-run (see README)".into()),
         );
     } else {
-        for name in EXAMPLES {
+        for (name, args) in EXAMPLES {
+            let label = args
+                .last()
+                .map_or(name.to_string(), |s| format!("{name}_{s}"));
             check(
-                &format!("example_{name}_runs_120_frames"),
-                example_runs(name),
+                &format!("example_{label}_runs_120_frames"),
+                example_runs(name, args),
             );
         }
         check("fire_and_snow_screenshot", fire_and_snow_screenshot());
@@ -202,8 +206,10 @@ fn field(json: &str, key: &str) -> Option<f64> {
     rest[..end].trim().parse().ok()
 }
 
-fn example_runs(name: &str) -> Result<(), String> {
-    let line = run_example(name, &["--frames", "120"])?;
+fn example_runs(name: &str, args: &[&str]) -> Result<(), String> {
+    let mut args = args.to_vec();
+    args.extend(["--frames", "120"]);
+    let line = run_example(name, &args)?;
     if !line.contains(&format!("\"example\":\"{name}\"")) || field(&line, "frames") != Some(120.0) {
         return Err(format!("unexpected summary: {line}"));
     }
@@ -409,7 +415,8 @@ impl Shot {
 }
 
 fn fire_and_snow_screenshot() -> Result<(), String> {
-    let (line, shot) = run_for_shot("fire_and_snow", "fire_and_snow", &["--frames", "300"])?;
+    let args = ["--scene", "fire_and_snow", "--frames", "300"];
+    let (line, shot) = run_for_shot("thesis", "fire_and_snow", &args)?;
     if field(&line, "draws") != Some(1.0) {
         return Err(format!("expected exactly one particle draw call: {line}"));
     }

@@ -24,8 +24,6 @@
 //! ratios, not absolute values.
 
 mod cases;
-#[path = "../cli/mod.rs"]
-mod cli;
 mod empty;
 mod fields;
 mod plot;
@@ -37,7 +35,7 @@ mod runner;
 use std::process::ExitCode;
 
 use bevy_ips::prelude::*;
-use cli::{Cli, Long};
+use bevy_ips_examples::cli::{Cli, Long};
 
 use cases::{Case, cases};
 use plot::plot;

@@ -1,7 +1,6 @@
-//! The command line every example shares: [`lexopt`] reads the options, these helpers turn its
+//! The command line every example and tool shares: [`lexopt`] reads the options, these helpers turn its
 //! values into numbers and methods with one-line errors, and [`Cli::fail`] prints such an error
 //! and exits with code 2 (`--help` prints the example's usage and exits 0).
-#![allow(dead_code)]
 
 use std::io::Write as _;
 use std::process::exit;

@@ -15,6 +15,7 @@
 //! use bevy_ips::prelude::*;
 //! use bevy_ips::detect::{ContactRequests, ContactSet};
 //! use bevy_ips::rules::{ReactionBuffer, RuleSystems};
+//! use bevy_ips::sim::ParticleSystemRegistry;
 //!
 //! /// Rain puts out fire, but only below y = 0.
 //! fn rain_douses_low_fire(

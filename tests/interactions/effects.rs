@@ -26,45 +26,176 @@ fn every_effect_file_is_its_scene() {
     assert_eq!(checked.len(), scene_names().count());
 }
 
-/// Every file in `tests/bad_effects/`, the place its error must name (a `line:column`, or the
-/// field) and words the message must have (the value, or the name that is wrong).
-const BAD_FILES: &[(&str, &str, &str)] = &[
-    ("curve_without_stops", "221:59", "SizeOverLife"),
-    ("duplicate_system", "systems", "fire"),
-    ("empty", "1:1", "empty"),
-    ("kernel_too_far", "KernelTap::offset", "2147483647"),
-    ("nan_rate", "Emitter::rate", "NaN"),
-    ("negative_capacity", "13:24", "-5"),
-    ("negative_rate", "Emitter::rate", "-3"),
-    ("not_utf8", "241:25", "UTF-8"),
-    ("string_for_number", "13:22", "many"),
-    ("truncated", "241:25", "Unexpected end"),
-    ("unknown_blend", "224:20", "Glow"),
-    ("unknown_field", "13:13", "capacty"),
-    ("unknown_system", "rule 'fire+rain'", "fyre"),
-    ("wrap_in_contact_rule", "EdgeBehavior::Wrap", "seam"),
-    ("zero_capacity", "ParticlePool::capacity", "0"),
-    ("zero_cell", "cell_size", "0"),
+/// A bad file made from a shipped one: `(name, base file, change, the place its error must name
+/// (a `line:column`, or the field), words the message must have)`.
+type BadFile = (
+    &'static str,
+    &'static str,
+    Change,
+    &'static str,
+    &'static str,
+);
+
+/// How a shipped file is spoilt.
+#[derive(Clone, Copy)]
+enum Change {
+    /// On this line (1-based), this text replaced by that; the line must have it.
+    Line(usize, &'static str, &'static str),
+    /// These bytes inserted after this text on this line.
+    Bytes(usize, &'static str, &'static [u8]),
+    /// Only the first lines.
+    FirstLines(usize),
+    /// Nothing at all.
+    Empty,
+}
+
+const BAD_FILES: &[BadFile] = &[
+    (
+        "curve_without_stops",
+        "fire",
+        Change::Line(
+            221,
+            "size_over_life: None",
+            "size_over_life: Some(((times: [], samples: [])))",
+        ),
+        "221:59",
+        "SizeOverLife",
+    ),
+    (
+        "duplicate_system",
+        "fire_and_rain",
+        Change::Line(241, "\"rain\"", "\"fire\""),
+        "systems",
+        "fire",
+    ),
+    ("empty", "fire", Change::Empty, "1:1", "empty"),
+    (
+        "kernel_too_far",
+        "fire_and_snow",
+        Change::Line(392, "offset: (0, 0)", "offset: (2147483647, 0)"),
+        "KernelTap::offset",
+        "2147483647",
+    ),
+    (
+        "nan_rate",
+        "fire_and_rain",
+        Change::Line(228, "rate: 400.0", "rate: NaN"),
+        "Emitter::rate",
+        "NaN",
+    ),
+    (
+        "negative_capacity",
+        "fire_and_rain",
+        Change::Line(13, "capacity: 5000", "capacity: -5"),
+        "13:24",
+        "-5",
+    ),
+    (
+        "negative_rate",
+        "fire_and_rain",
+        Change::Line(228, "rate: 400.0", "rate: -3.0"),
+        "Emitter::rate",
+        "-3",
+    ),
+    (
+        "not_utf8",
+        "fire_and_rain",
+        Change::Bytes(241, "\"r", &[0xFF]),
+        "241:25",
+        "UTF-8",
+    ),
+    (
+        "string_for_number",
+        "fire_and_rain",
+        Change::Line(13, "capacity: 5000", "capacity: \"many\""),
+        "13:22",
+        "many",
+    ),
+    (
+        "truncated",
+        "fire_and_rain",
+        Change::FirstLines(175),
+        "175:37",
+        "Unexpected end",
+    ),
+    (
+        "unknown_blend",
+        "fire_and_rain",
+        Change::Line(224, "blend: Alpha", "blend: Glow"),
+        "224:20",
+        "Glow",
+    ),
+    (
+        "unknown_field",
+        "fire_and_rain",
+        Change::Line(13, "capacity:", "capacty:"),
+        "13:13",
+        "capacty",
+    ),
+    (
+        "unknown_system",
+        "fire_and_rain",
+        Change::Line(297, "subject: \"fire\"", "subject: \"fyre\""),
+        "rule 'fire+rain'",
+        "fyre",
+    ),
+    (
+        "wrap_in_contact_rule",
+        "fire_and_rain",
+        Change::Line(222, "edge: Die", "edge: Wrap"),
+        "EdgeBehavior::Wrap",
+        "seam",
+    ),
+    (
+        "zero_capacity",
+        "fire_and_rain",
+        Change::Line(13, "capacity: 5000", "capacity: 0"),
+        "ParticlePool::capacity",
+        "0",
+    ),
+    (
+        "zero_cell",
+        "fire_and_rain",
+        Change::Line(361, "cell_size: Some(0.041666668)", "cell_size: Some(0.0)"),
+        "cell_size",
+        "0",
+    ),
 ];
+
+/// The bytes of `base` spoilt by `change`; a change whose line does not have its text fails,
+/// so a shipped file that moves on cannot leave a case testing nothing.
+fn spoil(name: &str, base: &str, change: Change) -> Vec<u8> {
+    let mut lines: Vec<Vec<u8>> = base.split('\n').map(|l| l.as_bytes().to_vec()).collect();
+    let at = |line: usize, text: &str| -> (usize, usize) {
+        let l = String::from_utf8(lines[line - 1].clone()).unwrap();
+        let col = l
+            .find(text)
+            .unwrap_or_else(|| panic!("{name}: line {line} has no '{text}': {l}"));
+        (line - 1, col)
+    };
+    match change {
+        Change::Line(line, from, to) => {
+            let (i, col) = at(line, from);
+            lines[i].splice(col..col + from.len(), to.bytes());
+        }
+        Change::Bytes(line, after, bytes) => {
+            let (i, col) = at(line, after);
+            let end = col + after.len();
+            lines[i].splice(end..end, bytes.iter().copied());
+        }
+        Change::FirstLines(n) => lines.truncate(n),
+        Change::Empty => return Vec::new(),
+    }
+    lines.join(&b'\n')
+}
 
 #[test]
 fn every_bad_file_is_refused_with_its_file_place_and_value() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_effects");
-    let mut files: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    files.sort();
-    let listed: Vec<String> = BAD_FILES
-        .iter()
-        .map(|(f, ..)| format!("{f}.ips.ron"))
-        .collect();
-    assert_eq!(files, listed, "every bad file has its expectation");
-    for (name, place, words) in BAD_FILES {
-        let path = dir.join(format!("{name}.ips.ron"));
-        let file = path.display().to_string();
-        let bytes = std::fs::read(&path).unwrap();
-        let e = parse_effect_bytes(&file, bytes).unwrap_err();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/effects");
+    for &(name, base, change, place, words) in BAD_FILES {
+        let text = std::fs::read_to_string(dir.join(format!("{base}.ips.ron"))).unwrap();
+        let file = format!("{name}.ips.ron");
+        let e = parse_effect_bytes(&file, spoil(name, &text, change)).unwrap_err();
         let line = e.to_string();
         println!("{name}: {line}");
         assert!(!line.contains('\n'), "one line: {line}");
@@ -74,11 +205,7 @@ fn every_bad_file_is_refused_with_its_file_place_and_value() {
             EffectPlace::Field(f) => f.clone(),
             other => panic!("a place this test does not know: {other:?}"),
         };
-        if name != &"truncated" {
-            assert_eq!(&at, place, "{line}");
-        } else {
-            assert!(matches!(e.place, EffectPlace::At { .. }), "{line}");
-        }
+        assert_eq!(at, place, "{line}");
         assert!(line.contains(words), "{line} (wants '{words}')");
     }
 }

@@ -7,11 +7,11 @@ pub use crate::math::rng::{CounterRng, stream_rng};
 pub use crate::math::{CellGeometry, MAX_AXIS_CELLS, MAX_CELLS};
 pub use crate::plugin::headless::{headless_app, headless_app_on_threads, run_ticks};
 #[cfg(feature = "render")]
-pub use crate::render::extract::{
-    DrawGroup, DrawOrderScratch, ExtractedParticles, ParticleInstance, extract_particles_from,
-};
+pub use crate::render::extract::{DrawOrderScratch, extract_particles_from};
 #[cfg(feature = "render")]
 pub use crate::render::mirror::DrawnParticle;
+#[cfg(feature = "render")]
+pub use crate::render::world::{DrawGroup, ExtractedParticles, ParticleInstance};
 
 /// The particle masks: the generator of the committed PNGs, and the PNGs.
 #[cfg(feature = "render")]

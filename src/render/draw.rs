@@ -12,9 +12,8 @@ use bevy::render::render_phase::{
 use bevy::render::render_resource::BindGroup;
 use bevy::render::view::ViewUniformOffset;
 
-use super::ParticleRenderStats;
-use super::prepare::{ParticleGpu, ParticleViewBindGroup};
-use super::queue::{GroupIndex, MAX_GROUPS};
+use super::settings::ParticleRenderStats;
+use super::world::{GroupIndex, MAX_GROUPS, ParticleGpu, ParticleViewBindGroup};
 
 /// The draw function of the batch.
 pub type DrawParticles = (

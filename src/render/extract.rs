@@ -8,14 +8,13 @@ use bevy::ecs::change_detection::Tick;
 use bevy::ecs::query::QueryData;
 use bevy::ecs::system::SystemParam;
 
-use super::ParticleRenderSettings;
 use super::images::{ImageLayers, ParticleImage};
 use super::looks::write_record;
 pub use super::order::DrawOrderScratch;
-pub use super::pack::ParticleInstance;
 use super::pack::{Curves, Look, fill_lives, fill_pool};
-use super::prepare::ParticleGpu;
+use super::settings::{ParticleRenderSettings, ParticleRenderStats, RenderPhase};
 use super::stage::{Job, pack_jobs};
+use super::world::{DrawGroup, ExtractedParticles, ParticleGpu, ParticleInstance};
 use crate::math::Execution;
 use crate::sim::{
     ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
@@ -23,66 +22,6 @@ use crate::sim::{
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use wgpu_types::WriteOnly;
-
-/// One draw: the instances of consecutive systems that share a z, render layers and blend
-/// state (alpha and additive share one; multiply has its own).
-#[derive(Clone, Debug, PartialEq)]
-pub struct DrawGroup {
-    /// Its z among the 2D items (the renderer's base z plus the systems' layer).
-    pub z: f32,
-    /// The render layers its systems are on (cameras that see none of them skip it).
-    pub layers: RenderLayers,
-    /// Drawn with the multiply blend state.
-    pub multiply: bool,
-    /// Its instances.
-    pub range: core::ops::Range<u32>,
-}
-
-/// The instances of this frame, the order they are drawn in, and the total pool capacity (the
-/// GPU buffers' size).
-#[derive(Resource, Default)]
-pub struct ExtractedParticles {
-    /// Every live particle: systems by layer z (then registry order), each system's particles
-    /// in its pool's order.
-    pub instances: Vec<ParticleInstance>,
-    /// The drawing order: for each drawn slot, the index in `instances` of the particle drawn
-    /// there (each system's particles in spawn order). Kept between frames.
-    pub order: Vec<u32>,
-    /// Whether `order` changed this frame (a pool's indices changed, or the systems drawn).
-    pub order_changed: bool,
-    /// The draws: one per run of systems with the same z and render layers, as ranges of
-    /// drawn slots.
-    pub groups: Vec<DrawGroup>,
-    /// Sum of the pools' capacities.
-    pub capacity: usize,
-    /// The particles extracted this frame.
-    pub live: usize,
-    /// Whether they were packed straight into the upload's staging memory (then `instances`
-    /// is empty); otherwise they are in `instances`, for the preparation to upload.
-    pub staged: bool,
-    /// The per-system table, one entry a drawn system in data order: the index of its first
-    /// particle, its look bits (bits 0–7 its mask's texture layer, then flags: bit 8
-    /// additive, bit 9 life words, bits 10–14 what its record holds: rotation, flipbook, colour,
-    /// opacity and size curves), the offset of
-    /// its record in `records`, and a padding word. Made every frame (a few bytes); uploaded
-    /// with the instances.
-    pub systems: Vec<[u32; 4]>,
-    /// The systems' records (rotation draws, flipbook, curve stops), one after another.
-    pub records: Vec<u32>,
-    /// The life words (bits 0–15 the age fraction, bits 16–31 the rotation key) of the
-    /// particles of systems that have them (a rotation, an image or a curve), those systems one
-    /// after another; `life_ranges` says which particles (data indices) they are.
-    pub lives: Vec<u32>,
-    /// The data indices whose life words `lives` holds, in its order.
-    pub life_ranges: Vec<core::ops::Range<u32>>,
-    /// Whether the instances were packed this frame. False when nothing drawn changed since
-    /// the last frame (no tick ran, nothing was edited): what was uploaded then still holds.
-    pub packed: bool,
-    /// How far behind the simulation this frame is drawn, seconds (the vertex shader draws
-    /// each particle that far back along its velocity): see
-    /// [`ParticleRenderSettings::interpolate`].
-    pub lag: f32,
-}
 
 /// What the extraction reads of a system (with change ticks: a system none of whose parts
 /// changed since the last frame needs no packing).
@@ -112,7 +51,7 @@ pub struct SystemLook {
 /// (a frame between ticks), nothing is packed or uploaded: only the new lag goes up.
 pub fn extract_particles(
     main: MainWorld,
-    stats: Res<super::ParticleRenderStats>,
+    stats: Res<ParticleRenderStats>,
     mut out: ResMut<ExtractedParticles>,
     mut draw: Local<DrawOrderScratch>,
     upload: GpuUpload,
@@ -149,7 +88,7 @@ pub fn extract_particles(
         let staging = view.as_mut().map(|v| v.slice(..));
         exec.scope(|| write_instances(&jobs, &mut out, staging));
     }
-    stats.record_phase(super::RenderPhase::Extract, started.elapsed());
+    stats.record_phase(RenderPhase::Extract, started.elapsed());
 }
 
 /// The render world's side of the extraction's upload: the device, the queue and the buffers.
@@ -388,5 +327,15 @@ fn add_to_groups(groups: &mut Vec<DrawGroup>, group: DrawGroup) {
         }
         _ if group.range.is_empty() => {}
         _ => groups.push(group),
+    }
+}
+
+impl ExtractedParticles {
+    /// Whether a drawn system has life words, so that the frame needs the shader that reads
+    /// them.
+    pub(crate) fn has_life_words(&self) -> bool {
+        self.systems
+            .iter()
+            .any(|entry| entry[1] & super::looks::LIFE_WORDS != 0)
     }
 }

@@ -136,7 +136,7 @@ impl ImageLayers {
 /// and drawn with its mask.
 pub(crate) fn update_image_layers(
     systems: Query<Ref<ParticleImage>>,
-    masks: Res<super::prepare::ParticleMasks>,
+    masks: Res<super::world::ParticleMasks>,
     mut events: MessageReader<AssetEvent<Image>>,
     mut images: ResMut<Assets<Image>>,
     mut layers: ResMut<ImageLayers>,

@@ -9,7 +9,6 @@
 
 use bevy::math::curve::cores::UnevenCore;
 
-use super::extract::ExtractedParticles;
 use super::pack::Look;
 use crate::sim::{LifeColor, ParticleRotation};
 
@@ -27,14 +26,6 @@ pub const COLOR: u32 = 1 << 12;
 pub const OPACITY: u32 = 1 << 13;
 /// Look bit: the record has a size curve.
 pub const SIZE: u32 = 1 << 14;
-
-/// A particle's life word: its age fraction `t = 1 − life/lifetime` in bits 0–15 (unorm, so
-/// 0 and 1 exactly) and its rotation key (the spawn serial's low 16 bits) in bits 16–31.
-#[inline(always)]
-pub fn pack_life(t: f32, serial: u32) -> u32 {
-    // NaN converts to 0; the clamp keeps the rounding inside 16 bits.
-    ((t.clamp(0.0, 1.0) * 65535.0 + 0.5) as u32) | (serial << 16)
-}
 
 /// Writes `look`'s record at the end of `records` and gives the system's look bits: bits 0–7
 /// the mask's layer, then [`ADDITIVE`] and the flags of what the record holds, in its order.
@@ -83,12 +74,4 @@ fn write_curve<T, const N: usize>(
     out.push(core.times.len() as u32);
     out.extend(core.times.iter().map(|t| t.to_bits()));
     out.extend(core.samples.iter().flat_map(&values).map(f32::to_bits));
-}
-
-impl ExtractedParticles {
-    /// Whether a drawn system has life words, so that the frame needs the shader that reads
-    /// them.
-    pub(crate) fn has_life_words(&self) -> bool {
-        self.systems.iter().any(|entry| entry[1] & LIFE_WORDS != 0)
-    }
 }

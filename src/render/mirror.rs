@@ -5,9 +5,8 @@
 use bevy::color::LinearRgba;
 use bevy::math::Vec2;
 
-use super::extract::ExtractedParticles;
 use super::looks::*;
-use super::pack::ParticleInstance;
+use super::world::{ExtractedParticles, ParticleInstance};
 use crate::math::rng::lowbias32;
 
 /// What the vertex shader draws of one particle.
@@ -166,7 +165,7 @@ mod tests {
     use bevy::color::{Color, ColorToComponents, Srgba};
 
     use super::super::images::ParticleImage;
-    use super::super::pack::{Curves, Look, pack_size_age, pack_velocity};
+    use super::super::pack::{Curves, Look, pack_life, pack_size_age, pack_velocity};
     use crate::sim::{
         ColorOverLife, LifeColor, OpacityOverLife, ParticleRotation, SizeOverLife, UniformF32,
     };

@@ -8,27 +8,11 @@
 //! evaluates them.
 
 use bevy::math::Vec2;
-use bytemuck::{Pod, Zeroable};
 
 use super::images::ParticleImage;
-use super::looks::pack_life;
+use super::world::ParticleInstance;
 use crate::math::par::for_chunks_mut;
 use crate::sim::{ColorOverLife, OpacityOverLife, ParticlePool, ParticleRotation, SizeOverLife};
-
-/// One particle as the GPU sees it: 20 bytes.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
-pub struct ParticleInstance {
-    /// Centre at the last tick, world units.
-    pub position: [f32; 2],
-    /// Velocity, world units a second: x in bits 0–15, y in bits 16–31, each f16.
-    pub velocity: u32,
-    /// Bits 0–15: drawn size as f16; bits 16–31: age in seconds as f16.
-    pub size_age: u32,
-    /// sRGB colour (8 bits a channel), alpha = opacity; for a system with life words, the
-    /// particle's own alpha (the shader applies the opacity over life).
-    pub color: [u8; 4],
-}
 
 impl ParticleInstance {
     #[cfg(any(test, feature = "testing"))]
@@ -56,6 +40,14 @@ impl ParticleInstance {
 /// A value as f16 bits for what is drawn (a size, a velocity, an age): the magnitude truncated
 /// to f16 (at most one f16 step, 1/1024 of it, toward zero), saturating at 65504, and 0 below
 /// f16's smallest normal (2⁻¹⁴, far below a pixel) or for NaN; the sign kept. A few
+/// A particle's life word: its age fraction `t = 1 − life/lifetime` in bits 0–15 (unorm, so
+/// 0 and 1 exactly) and its rotation key (the spawn serial's low 16 bits) in bits 16–31.
+#[inline(always)]
+pub fn pack_life(t: f32, serial: u32) -> u32 {
+    // NaN converts to 0; the clamp keeps the rounding inside 16 bits.
+    ((t.clamp(0.0, 1.0) * 65535.0 + 0.5) as u32) | (serial << 16)
+}
+
 /// branch-free instructions: it runs four times a particle a frame.
 #[inline(always)]
 pub fn rough_half_bits(x: f32) -> u32 {
@@ -221,7 +213,7 @@ mod tests {
 
     use bevy::prelude::*;
 
-    use crate::render::ParticleRenderSettings;
+    use crate::render::settings::ParticleRenderSettings;
     use crate::sim::{EdgeBehavior, Motion, Particle, integrate_pool};
 
     /// A 60 Hz simulation shown at 144 frames a second, stepped as Bevy's fixed loop steps it:

@@ -4,84 +4,21 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::{
-    BindGroup, BindGroupEntries, Buffer, BufferDescriptor, BufferId, BufferUsages, PipelineCache,
-    RawBufferVec, TextureViewId,
+    BindGroupEntries, BufferDescriptor, BufferUsages, PipelineCache,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::texture::GpuImage;
 use bevy::render::view::{ExtractedView, ViewUniforms};
 
-use super::extract::{ExtractedParticles, ParticleInstance};
 use super::pipeline::ParticlePipeline;
-
-/// The mask array's handle.
-#[derive(Resource, Clone)]
-pub struct ParticleMasks(pub Handle<Image>);
-
-/// The GPU side: the persistent particle and order buffers, and the bind groups.
-#[derive(Resource)]
-pub struct ParticleGpu {
-    /// The instances (a storage buffer, in pool order); its GPU buffer is sized to the total
-    /// pool capacity and reallocated only when that grows.
-    pub instances: RawBufferVec<ParticleInstance>,
-    /// The drawing order (a storage buffer: for each drawn slot, the instance drawn there),
-    /// written only when it changed.
-    pub order: RawBufferVec<u32>,
-    /// The order changed since it was last written.
-    order_stale: bool,
-    /// The per-system table (four words a drawn system: first particle, look, record offset,
-    /// padding; then the records), written with the instances.
-    pub systems: RawBufferVec<u32>,
-    /// The particles' life words (a storage buffer, in pool order, sized like the instances'),
-    /// written for the particles of systems that have them.
-    pub lives: RawBufferVec<u32>,
-    /// The frame's uniform (its lag, the only thing a frame between ticks uploads), made once.
-    pub frame: Option<Buffer>,
-    /// Group 2: the five buffers, made again when a storage buffer is reallocated.
-    pub data: Option<BindGroup>,
-    data_buffers: Option<[BufferId; 4]>,
-    /// Instances written this frame.
-    pub count: u32,
-    /// This frame's draws (z, render layers, instance range), as extracted.
-    pub groups: Vec<super::extract::DrawGroup>,
-    /// The masks bind group, made once the texture is on the GPU (and again when the array is
-    /// rebuilt for the game's images).
-    pub masks: Option<BindGroup>,
-    /// The texture view the masks bind group was made for.
-    masks_view: Option<TextureViewId>,
-    /// Buffer reallocations so far.
-    pub reallocations: u64,
-    reserved: usize,
-}
-
-impl Default for ParticleGpu {
-    fn default() -> Self {
-        Self {
-            instances: RawBufferVec::new(BufferUsages::STORAGE),
-            order: RawBufferVec::new(BufferUsages::STORAGE),
-            order_stale: true,
-            systems: RawBufferVec::new(BufferUsages::STORAGE),
-            lives: RawBufferVec::new(BufferUsages::STORAGE),
-            frame: None,
-            data: None,
-            data_buffers: None,
-            count: 0,
-            groups: Vec::new(),
-            masks: None,
-            masks_view: None,
-            reallocations: 0,
-            reserved: 0,
-        }
-    }
-}
+use super::settings::{ParticleRenderStats, RenderPhase};
+use super::world::{
+    ExtractedParticles, ParticleGpu, ParticleInstance, ParticleMasks, ParticleViewBindGroup,
+};
 
 /// The frame uniform's size: the lag (f32 bits), the number of drawn systems and padding to 16
 /// bytes (`vec4<u32>`).
 const FRAME_BYTES: u64 = 16;
-
-/// A view's bind group for group 0.
-#[derive(Component)]
-pub struct ParticleViewBindGroup(pub BindGroup);
 
 /// `PrepareResources`: uploads this frame's instances.
 pub fn prepare_particle_buffer(
@@ -89,12 +26,12 @@ pub fn prepare_particle_buffer(
     queue: Res<RenderQueue>,
     mut extracted: ResMut<ExtractedParticles>,
     mut gpu: ResMut<ParticleGpu>,
-    stats: Res<super::ParticleRenderStats>,
+    stats: Res<ParticleRenderStats>,
 ) {
     let started = bevy::platform::time::Instant::now();
     let (instances, bytes) = upload(&device, &queue, &mut extracted, &mut gpu);
     stats.record_upload(instances, bytes);
-    stats.record_phase(super::RenderPhase::Prepare, started.elapsed());
+    stats.record_phase(RenderPhase::Prepare, started.elapsed());
 }
 
 /// The body of [`prepare_particle_buffer`]: the instances and bytes written.

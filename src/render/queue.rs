@@ -12,22 +12,9 @@ use bevy::render::sync_world::MainEntity;
 use bevy::render::view::{ExtractedView, Msaa};
 
 use super::draw::DrawParticles;
-use super::extract::ExtractedParticles;
 use super::pipeline::{ParticlePipeline, ParticlePipelineKey};
-use super::prepare::ParticleGpu;
-
-/// At most this many draw groups a frame (distinct layers in use); systems past it are drawn
-/// with the last group's item, at its z.
-pub const MAX_GROUPS: usize = 64;
-
-/// The render-world entities the draw groups' phase items point at: entity `k` carries
-/// [`GroupIndex`] `k`.
-#[derive(Resource)]
-pub struct ParticleBatchEntities(pub Vec<Entity>);
-
-/// Which draw group a phase item draws.
-#[derive(Component, Clone, Copy, Debug)]
-pub struct GroupIndex(pub usize);
+use super::world::ParticleGpu;
+use super::world::{ExtractedParticles, GroupIndex, MAX_GROUPS, ParticleBatchEntities};
 
 /// `RenderStartup`: spawns the group entities.
 pub fn spawn_batch_entities(mut commands: Commands) {

@@ -6,8 +6,8 @@ use bevy::render::render_resource::BufferSize;
 use bevy::render::renderer::RenderDevice;
 use wgpu_types::WriteOnly;
 
-use super::pack::{Look, ParticleInstance, pack_range};
-use super::prepare::ParticleGpu;
+use super::pack::{Look, pack_range};
+use super::world::{ParticleGpu, ParticleInstance};
 use crate::math::Execution;
 use crate::math::par::{CHUNK, compute_pool, parallel};
 use crate::sim::ParticlePool;

@@ -24,6 +24,9 @@ mod panel;
 mod pools;
 /// Reflection for inspectors.
 mod reflect;
+/// The renderer's files import one way.
+#[cfg(feature = "render")]
+mod render_imports;
 /// What a game sees of the crate.
 mod surface;
 

@@ -25,7 +25,7 @@ use bevy::render::sync_world::MainEntity;
 use bevy::render::view::{ExtractedView, Msaa};
 
 use super::super::draw::SetParticleViewBindGroup;
-use super::super::extract::ExtractedParticles;
+use super::super::world::ExtractedParticles;
 use super::ExtractedOverlay;
 
 /// The overlay shader's handle.

@@ -378,7 +378,7 @@ struct Heard(u64);
 /// line naming the file and the place).
 fn load_scene(args: &Args, params: SceneParams) -> Result<EffectSpec, String> {
     let Some(path) = &args.effect else {
-        return EffectSpec::by_name(&args.scene, params);
+        return bevy_ips::scenes::scene(&args.scene, params);
     };
     let bytes = std::fs::read(path).map_err(|e| format!("{path}: {e}"))?;
     parse_effect_bytes(path, bytes).map_err(|e| e.to_string())

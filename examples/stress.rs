@@ -23,7 +23,7 @@
 //! `--blend MODE`, `--image PATH`, `--sheet CxR`, `--spin RATE`, `--curve`, `--frames N`, `--screenshot FILE`, `--method NAME`, `--seed S`.
 
 use bevy::prelude::*;
-use bevy_ips::effects::{ActiveSpec, EffectSpec, reset_active_spec};
+use bevy_ips::effects::{ActiveSpec, reset_active_spec};
 use bevy_ips::prelude::*;
 use bevy_ips::render::images::ParticleImage;
 use bevy_ips::scenes::SceneParams;
@@ -182,13 +182,14 @@ fn main() {
     if o.image.as_ref().is_some_and(|i| i.0.is_empty()) {
         cli::fail("stress", "--sheet needs --image PATH");
     }
-    let mut scene = EffectSpec::soup(
-        2,
+    let mut scene = bevy_ips::scenes::scene(
+        "soup2",
         SceneParams {
             n: o.n.max(1),
             ..Default::default()
         },
-    );
+    )
+    .unwrap();
     if o.n == 0 {
         // The empty frame: no systems at all.
         scene.systems.clear();

@@ -12,7 +12,6 @@ use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::IpsTick;
 use bevy_ips::config::BoundsFollow;
-use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::testing::{CHUNK, PARALLEL_MIN};
@@ -99,7 +98,7 @@ fn allocations_with(
         frame,
     );
     if let Some((name, params)) = scene {
-        let scene = EffectSpec::by_name(name, params).unwrap();
+        let scene = bevy_ips::scenes::scene(name, params).unwrap();
         app.world_mut().insert_resource(scene.config(IpsConfig {
             method,
             ..IpsConfig::thesis()

@@ -22,7 +22,6 @@ use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
 use bevy::time::TimeUpdateStrategy;
 use bevy::window::ExitCondition;
 use bevy_ips::DEFAULT_TIMESTEP;
-use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, RenderPhase};
 use bevy_ips::scenes::SceneParams;
@@ -132,7 +131,7 @@ fn app(n: usize) -> App {
         world_scale: soup_world_scale(n),
         ..default()
     };
-    let scene = EffectSpec::by_name("soup2", params).expect("the soup exists");
+    let scene = bevy_ips::scenes::scene("soup2", params).expect("the soup exists");
     let config = scene.config(IpsConfig {
         seed: 1,
         method: DetectionMethod::Probabilistic,

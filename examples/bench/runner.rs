@@ -4,7 +4,6 @@ use core::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
-use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::SpawnOrderScratch;
@@ -57,7 +56,7 @@ pub fn prepare(case: &Case) -> Result<Running, Box<Row>> {
         scale: case.scale,
         world_scale: case.world_scale,
     };
-    let scene = EffectSpec::by_name(case.scene, params).expect("bench scenes exist");
+    let scene = bevy_ips::scenes::scene(case.scene, params).expect("bench scenes exist");
     let warm_method = if case.method == DetectionMethod::Naive {
         DetectionMethod::Adaptive
     } else {

@@ -1,31 +1,23 @@
-//! The content: the thesis scenes, the demo's and the shelter's chemistry, as constructors of
-//! [`EffectSpec`]s (the effect format, in [`effects`](crate::effects)), shared by the examples,
-//! the tests and the benchmark, and listed in [`SCENES`].
+//! The shipped scenes (feature `thesis`): the thesis's, and the demo's, the shelter's and the
+//! smoke's, read from their effect files under `assets/effects/` — the one source of each — and
+//! sized for the tests and the benchmark by [`SceneParams`].
 //!
-//! Each scene is built from [`SceneParams`]: `n` particles per system (soup, random emissions),
-//! a scale factor `scale` that multiplies pool capacities and emission rates, and `world_scale`
-//! that multiplies both half-extents of the world.
-
-mod chemistry;
-mod demo;
-pub mod heat;
-pub mod shelter;
-pub mod smoke;
-
-use chemistry::annihilate_all;
-pub use chemistry::{fire_and_snow_chemistry, fire_and_snow_rules};
+//! [`SceneParams`] changes a scene as the benchmark needs it: `n` particles a system for the
+//! soups and the random emissions (their pools, and the emissions' rate of `n / 10` a second),
+//! `scale` times the pools and the rates of every system, and `world_scale` times the world's
+//! half-extents, with the emitters that span the world (the soups' and emissions' rectangles,
+//! the top edge the rain and snow fall from) and the places kept at their height above the
+//! ground. At the defaults a scene is its file exactly.
 
 use bevy::prelude::*;
 
-use crate::config::{MethodKind, THESIS_BOUNDS, THESIS_CELL_SIZE};
-use crate::effects::EffectSpec;
-use crate::rules::{Kernel, Outcome, ReactionRule};
-use crate::sim::{Preset, presets};
+use crate::effects::{EffectSpec, parse_effect};
+use crate::sim::{EmitterShape, Preset};
 
-/// Inputs of a scene constructor.
+/// Inputs of a scene: its size for a test or the benchmark.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SceneParams {
-    /// Particles per system (soup and random emissions).
+    /// Particles per system (soups and random emissions).
     pub n: usize,
     /// Multiplies pool capacities and emission rates.
     pub scale: f32,
@@ -34,6 +26,7 @@ pub struct SceneParams {
 }
 
 impl Default for SceneParams {
+    /// The scene as its file has it: 1000 particles a system, scale 1, the file's world.
     fn default() -> Self {
         Self {
             n: 1000,
@@ -43,239 +36,177 @@ impl Default for SceneParams {
     }
 }
 
-/// A scene constructor.
-pub type SceneFn = fn(SceneParams) -> EffectSpec;
-
-/// Every named scene and its constructor: the one list that [`EffectSpec::by_name`] and
-/// [`scene_names`] (and so the runner) read.
-pub const SCENES: &[(&str, SceneFn)] = &[
-    ("fire", EffectSpec::fire),
-    ("rain", EffectSpec::rain),
-    ("snow", EffectSpec::snow),
-    ("soup2", |p| EffectSpec::soup(2, p)),
-    ("soup3", |p| EffectSpec::soup(3, p)),
-    ("random_emissions", |p| EffectSpec::random_emissions(2, p)),
-    ("random_emissions3", |p| EffectSpec::random_emissions(3, p)),
-    ("fire_and_rain", EffectSpec::fire_and_rain),
-    ("fire_and_snow", EffectSpec::fire_and_snow),
-    ("fire_and_snow_heat", EffectSpec::fire_and_snow_heat),
-    ("smoke_in_wind", EffectSpec::smoke_in_wind),
-    ("shelter", EffectSpec::shelter),
-    ("demo", EffectSpec::demo),
+/// Every scene and its file, in the order the runner lists them.
+const SCENES: &[(&str, &str)] = &[
+    ("fire", include_str!("../../assets/effects/fire.ips.ron")),
+    ("rain", include_str!("../../assets/effects/rain.ips.ron")),
+    ("snow", include_str!("../../assets/effects/snow.ips.ron")),
+    ("soup2", include_str!("../../assets/effects/soup2.ips.ron")),
+    ("soup3", include_str!("../../assets/effects/soup3.ips.ron")),
+    (
+        "random_emissions",
+        include_str!("../../assets/effects/random_emissions.ips.ron"),
+    ),
+    (
+        "random_emissions3",
+        include_str!("../../assets/effects/random_emissions3.ips.ron"),
+    ),
+    (
+        "fire_and_rain",
+        include_str!("../../assets/effects/fire_and_rain.ips.ron"),
+    ),
+    (
+        "fire_and_snow",
+        include_str!("../../assets/effects/fire_and_snow.ips.ron"),
+    ),
+    (
+        "fire_and_snow_heat",
+        include_str!("../../assets/effects/fire_and_snow_heat.ips.ron"),
+    ),
+    (
+        "smoke_in_wind",
+        include_str!("../../assets/effects/smoke_in_wind.ips.ron"),
+    ),
+    (
+        "shelter",
+        include_str!("../../assets/effects/shelter.ips.ron"),
+    ),
+    ("demo", include_str!("../../assets/effects/demo.ips.ron")),
 ];
 
-/// The names [`EffectSpec::by_name`] knows, in [`SCENES`] order.
+/// The names [`scene`] knows, in the runner's order.
 pub fn scene_names() -> impl Iterator<Item = &'static str> {
     SCENES.iter().map(|(name, _)| *name)
 }
 
-/// Random-emission colours: red, yellow, cyan.
-pub const RANDOM_COLORS: [(&str, Color); 3] = [
-    ("red", Color::srgb(1.0, 0.0, 0.0)),
-    ("yellow", Color::srgb(1.0, 1.0, 0.0)),
-    ("cyan", Color::srgb(0.0, 1.0, 1.0)),
-];
+/// The scene called `name` at `params`, or an error listing the known names (or the file's
+/// error, which a test of the shipped files would have caught).
+pub fn scene(name: &str, params: SceneParams) -> Result<EffectSpec, String> {
+    let Some((_, text)) = SCENES.iter().find(|(n, _)| *n == name) else {
+        let known: Vec<&str> = scene_names().collect();
+        return Err(format!(
+            "unknown scene '{name}' (known: {})",
+            known.join(", ")
+        ));
+    };
+    let mut spec = parse_effect(&format!("{name}.ips.ron"), text).map_err(|e| e.to_string())?;
+    params.apply(name, &mut spec);
+    Ok(spec)
+}
 
-/// Soup colours: red, yellow, magenta (the thesis's).
-pub const SOUP_COLORS: [(&str, Color); 3] = [
-    ("red", Color::srgb(1.0, 0.0, 0.0)),
-    ("yellow", Color::srgb(1.0, 1.0, 0.0)),
-    ("magenta", Color::srgb(1.0, 0.0, 1.0)),
-];
+impl SceneParams {
+    /// Sizes `spec`, the scene `name`, as these parameters say.
+    fn apply(&self, name: &str, spec: &mut EffectSpec) {
+        let per_system = name.starts_with("soup") || name.starts_with("random_emissions");
+        for p in &mut spec.systems {
+            if per_system {
+                let n = scaled(self.n, self.scale);
+                p.capacity = n;
+                if name.starts_with("random_emissions") {
+                    set_rate(p, n as f32 / 10.0);
+                }
+            } else {
+                p.capacity = scaled(p.capacity, self.scale);
+                if let Some((e, _)) = &p.emitter {
+                    let rate = e.rate * self.scale;
+                    set_rate(p, rate);
+                }
+            }
+        }
+        if self.world_scale != 1.0 {
+            self.grow_world(spec);
+        }
+    }
 
+    /// The world's half-extents times `world_scale`, with the emitters that span it, and every
+    /// other emitter kept at its height above the ground.
+    fn grow_world(&self, spec: &mut EffectSpec) {
+        let (old, k) = (spec.bounds, self.world_scale);
+        spec.bounds = Rect {
+            min: old.min * k,
+            max: old.max * k,
+        };
+        let lift = spec.bounds.min.y - old.min.y;
+        for p in &mut spec.systems {
+            let Some((e, at)) = &mut p.emitter else {
+                continue;
+            };
+            match &mut e.shape {
+                EmitterShape::Rect { half_extents } if *half_extents == old.half_size() => {
+                    *half_extents *= k;
+                    *at *= k;
+                }
+                EmitterShape::Line { start, end } if start.y == old.max.y => {
+                    *start *= k;
+                    *end *= k;
+                }
+                _ => at.y += lift,
+            }
+        }
+    }
+}
+
+/// `n` times `scale`, rounded, at least 1.
 fn scaled(n: usize, scale: f32) -> usize {
     ((n as f64 * scale as f64).round() as usize).max(1)
 }
 
-/// An empty spec on the thesis's grid cell: every thesis scene carries its own world (bounds and
-/// cell), so it runs as the thesis has it under any [`IpsConfig`](crate::IpsConfig).
-fn thesis_spec() -> EffectSpec {
-    EffectSpec {
-        cell_size: Some(THESIS_CELL_SIZE),
-        ..default()
+fn set_rate(p: &mut Preset, rate: f32) {
+    if let Some((e, _)) = &mut p.emitter {
+        e.rate = rate;
     }
 }
 
-fn world(params: &SceneParams) -> Rect {
-    Rect {
-        min: THESIS_BOUNDS.min * params.world_scale,
-        max: THESIS_BOUNDS.max * params.world_scale,
-    }
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-impl EffectSpec {
-    /// The scene called `name`, or an error listing the known names.
-    pub fn by_name(name: &str, params: SceneParams) -> Result<EffectSpec, String> {
-        match SCENES.iter().find(|(n, _)| *n == name) {
-            Some((_, build)) => Ok(build(params)),
-            None => {
-                let known: Vec<&str> = scene_names().collect();
-                Err(format!(
-                    "unknown scene '{name}' (known: {})",
-                    known.join(", ")
-                ))
+    #[test]
+    fn every_scene_reads_and_is_valid() {
+        for name in scene_names() {
+            let spec = scene(name, SceneParams::default()).unwrap();
+            spec.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+        assert!(
+            scene("nope", SceneParams::default())
+                .unwrap_err()
+                .contains("soup2")
+        );
+    }
+
+    #[test]
+    fn params_size_the_pools_rates_and_world() {
+        let big = SceneParams {
+            n: 500,
+            scale: 2.0,
+            world_scale: 2.0,
+        };
+        let soup = scene("soup2", big).unwrap();
+        assert!(soup.systems.iter().all(|p| p.capacity == 1000));
+        let (e, _) = soup.systems[0].emitter.clone().unwrap();
+        assert_eq!(
+            e.shape,
+            EmitterShape::Rect {
+                half_extents: soup.bounds.half_size()
             }
-        }
-    }
-
-    /// Scales a preset's capacity and rate by `scale`.
-    fn scale(p: Preset, scale: f32) -> Preset {
-        let cap = scaled(p.capacity, scale);
-        let rate = p.emitter.as_ref().map(|(e, _)| e.rate * scale);
-        let p = p.with_capacity(cap);
-        match rate {
-            Some(r) => p.with_rate(r),
-            None => p,
-        }
-    }
-
-    /// One fire at thesis parameters (pool 5000 at 400/s), near the bottom centre.
-    pub fn fire(params: SceneParams) -> EffectSpec {
-        let bounds = world(&params);
-        let fire = presets::thesis::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
-        EffectSpec {
-            name: "fire".into(),
-            bounds,
-            systems: vec![Self::scale(fire, params.scale)],
-            rules: Vec::new(),
-            ..thesis_spec()
-        }
-    }
-
-    /// Rain at thesis parameters (pool 2000 at 200/s) along the top edge.
-    pub fn rain(params: SceneParams) -> EffectSpec {
-        let bounds = world(&params);
-        EffectSpec {
-            name: "rain".into(),
-            bounds,
-            systems: vec![Self::scale(presets::thesis::rain(bounds), params.scale)],
-            rules: Vec::new(),
-            ..thesis_spec()
-        }
-    }
-
-    /// Snow at thesis parameters (pool 3000 at 50/s) along the top edge.
-    pub fn snow(params: SceneParams) -> EffectSpec {
-        let bounds = world(&params);
-        EffectSpec {
-            name: "snow".into(),
-            bounds,
-            systems: vec![Self::scale(presets::thesis::snow(bounds), params.scale)],
-            rules: Vec::new(),
-            ..thesis_spec()
-        }
-    }
-
-    /// The thesis soup with `systems` (2 or 3) systems of `n` particles each.
-    pub fn soup(systems: usize, params: SceneParams) -> EffectSpec {
-        let bounds = world(&params);
-        let n = scaled(params.n, params.scale);
-        let names: Vec<&str> = SOUP_COLORS.iter().take(systems).map(|(n, _)| *n).collect();
-        let mut rules = Vec::new();
-        // Detect only: every pair of different systems once (exact); each system's probability
-        // of meeting another (probabilistic).
-        for (k, a) in names.iter().enumerate() {
-            let later: Vec<&str> = names[k + 1..].to_vec();
-            if !later.is_empty() {
-                rules.push(
-                    ReactionRule::on_contact(format!("{a} meets"), *a, &later, Outcome::Detect)
-                        .only_for(MethodKind::Exact),
-                );
-            }
-            let others: Vec<(&str, f32)> = names
-                .iter()
-                .filter(|o| *o != a)
-                .map(|o| (*o, 1.0))
-                .collect();
-            rules.push(
-                ReactionRule::probabilistic(
-                    format!("{a} meets"),
-                    *a,
-                    &others,
-                    Kernel::own_cell(),
-                    Outcome::Detect,
-                )
-                .only_for(MethodKind::Probabilistic),
-            );
-        }
-        EffectSpec {
-            name: if systems == 2 { "soup2" } else { "soup3" }.into(),
-            bounds,
-            systems: SOUP_COLORS
-                .iter()
-                .take(systems)
-                .map(|(name, c)| presets::thesis::soup(name, bounds, n, *c))
-                .collect(),
-            rules,
-            ..thesis_spec()
-        }
-    }
-
-    /// The thesis's random emissions (table 3.3): `systems` (2 or 3) systems, pools of `n`
-    /// emitting `n / 10` per second uniformly over the world; particles of different systems that
-    /// touch both die; particles that leave the world die.
-    pub fn random_emissions(systems: usize, params: SceneParams) -> EffectSpec {
-        let bounds = world(&params);
-        let n = scaled(params.n, params.scale);
-        let names: Vec<&str> = RANDOM_COLORS
-            .iter()
-            .take(systems)
-            .map(|(n, _)| *n)
-            .collect();
-        EffectSpec {
-            name: if systems == 2 {
-                "random_emissions".into()
-            } else {
-                "random_emissions3".into()
+        );
+        let base = scene("random_emissions", SceneParams::default()).unwrap();
+        let emissions = scene(
+            "random_emissions",
+            SceneParams {
+                n: 4000,
+                ..default()
             },
-            bounds,
-            systems: RANDOM_COLORS
-                .iter()
-                .take(systems)
-                .map(|(name, c)| presets::thesis::random(name, bounds, n, n as f32 / 10.0, *c))
-                .collect(),
-            rules: annihilate_all(&names),
-            ..thesis_spec()
-        }
-    }
-
-    /// Fire (pool 5000 at 400/s, bottom centre) and rain (pool 2000 at 200/s over the top edge)
-    /// that annihilate on contact. The fire is concentrated in a small area.
-    pub fn fire_and_rain(params: SceneParams) -> EffectSpec {
-        let bounds = world(&params);
-        let fire = presets::thesis::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
-        EffectSpec {
-            name: "fire_and_rain".into(),
-            bounds,
-            systems: vec![
-                Self::scale(fire, params.scale),
-                Self::scale(presets::thesis::rain(bounds), params.scale),
-            ],
-            rules: annihilate_all(&["fire", "rain"]),
-            ..thesis_spec()
-        }
-    }
-
-    /// The thesis's fire and snow: fire 5000 at 400/s, rain 1000 (made only by reactions),
-    /// steam 500, snow 3000 at 50/s; the thesis's four probabilistic rules, plus an exact-contact
-    /// variant of the same chemistry for the exact methods.
-    pub fn fire_and_snow(params: SceneParams) -> EffectSpec {
-        let bounds = world(&params);
-        let fire = presets::thesis::fire().at(Vec2::new(0.0, bounds.min.y + 0.2));
-        let mut rain = presets::thesis::rain(bounds).with_capacity(1000);
-        rain.emitter = None;
-        let systems = vec![
-            Self::scale(fire, params.scale),
-            Self::scale(rain, params.scale),
-            Self::scale(presets::thesis::steam(), params.scale),
-            Self::scale(presets::thesis::snow(bounds), params.scale),
-        ];
-        EffectSpec {
-            name: "fire_and_snow".into(),
-            bounds,
-            systems,
-            rules: fire_and_snow_rules(),
-            ..thesis_spec()
-        }
+        )
+        .unwrap();
+        let rate = |s: &EffectSpec| s.systems[0].emitter.as_ref().unwrap().0.rate;
+        assert_eq!((rate(&base), rate(&emissions)), (100.0, 400.0));
+        let fire = scene("fire", big).unwrap();
+        let fire0 = scene("fire", SceneParams::default()).unwrap();
+        let (f, f0) = (&fire.systems[0], &fire0.systems[0]);
+        assert_eq!(f.capacity, 2 * f0.capacity);
+        let above_ground =
+            |s: &EffectSpec, p: &Preset| p.emitter.as_ref().unwrap().1.y - s.bounds.min.y;
+        assert!((above_ground(&fire, f) - above_ground(&fire0, f0)).abs() < 1e-6);
     }
 }

@@ -60,7 +60,7 @@ pub fn scene_hash(
     ticks: u64,
 ) -> u64 {
     run_scene_hash(
-        EffectSpec::by_name(name, params).unwrap(),
+        bevy_ips::scenes::scene(name, params).unwrap(),
         method,
         seed,
         ticks,

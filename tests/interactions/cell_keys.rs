@@ -52,7 +52,7 @@ fn grid_keys_always_match_the_positions() {
         DetectionMethod::Probabilistic,
     ] {
         for nudged in [false, true] {
-            let scene = EffectSpec::by_name("fire_and_snow", SceneParams::default()).unwrap();
+            let scene = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
             let mut app = app_with(scene.config(IpsConfig {
                 seed: 3,
                 method,
@@ -102,7 +102,7 @@ fn wide_and_baseline_loops_give_the_same_state() {
                 n: 40_000,
                 ..Default::default()
             };
-            let scene = EffectSpec::by_name(scene, params).unwrap();
+            let scene = bevy_ips::scenes::scene(scene, params).unwrap();
             hashes.push(run_scene_hash_with(scene, method, 11, 90, exec));
         }
         hashes

@@ -290,8 +290,10 @@ fn a_particle_bounces_off_a_floor_keeping_the_restitution() {
 
 #[test]
 fn in_the_shelter_no_rain_falls_under_the_roof() {
-    use bevy_ips::scenes::shelter::{HOUSE, SHELTER_UNITS};
-    let scene = EffectSpec::by_name("shelter", SceneParams::default()).unwrap();
+    // The shelter file's house (its roof's slopes meet above it), at 360 px a unit.
+    const SHELTER_UNITS: f32 = 360.0;
+    const HOUSE: Vec2 = Vec2::new(-0.8, -0.35);
+    let scene = bevy_ips::scenes::scene("shelter", SceneParams::default()).unwrap();
     let mut app = app_with(scene.config(IpsConfig {
         seed: 3,
         ..IpsConfig::thesis()

@@ -25,7 +25,7 @@ fn config(seed: u64, method: DetectionMethod) -> IpsConfig {
 }
 
 fn scene(name: &str) -> EffectSpec {
-    EffectSpec::by_name(name, SceneParams::default()).unwrap()
+    bevy_ips::scenes::scene(name, SceneParams::default()).unwrap()
 }
 
 #[test]

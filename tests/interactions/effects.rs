@@ -1,5 +1,5 @@
-//! The scenes as effect files: every file under `assets/effects/` builds exactly the state of
-//! its Rust constructor.
+//! The effect files: every shipped file is a scene the runner knows (the files are the scenes'
+//! one source), bad files are refused with their place and value, and what is saved reads back.
 
 use std::path::Path;
 
@@ -8,22 +8,31 @@ use bevy_ips::effects::{EffectPlace, effect_to_ron, parse_effect, parse_effect_b
 use super::*;
 
 #[test]
-fn every_effect_file_is_its_scene() {
+fn every_shipped_effect_file_is_a_scene_the_runner_knows() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/effects");
-    let mut checked = Vec::new();
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            name.strip_suffix(".ips.ron").map(String::from)
+        })
+        // The minimal example's effect is in pixels for a game, not a scene of the runner.
+        .filter(|name| name != "minimal")
+        .collect();
+    files.sort();
+    let mut scenes: Vec<String> = scene_names().map(String::from).collect();
+    scenes.sort();
+    assert_eq!(files, scenes);
     for name in scene_names() {
-        let path = dir.join(format!("{name}.ips.ron"));
-        let text = std::fs::read_to_string(&path)
-            .unwrap_or_else(|e| panic!("every scene ships as a file: {}: {e}", path.display()));
-        let file =
-            parse_effect(&path.display().to_string(), &text).unwrap_or_else(|e| panic!("{e}"));
-        let scene = EffectSpec::by_name(name, SceneParams::default()).unwrap();
-        let method = scene.default_method();
-        let from_code = run_scene_hash(scene, method, 4, 300);
-        assert_eq!(run_scene_hash(file, method, 4, 300), from_code, "{name}");
-        checked.push(name);
+        let text = std::fs::read_to_string(dir.join(format!("{name}.ips.ron"))).unwrap();
+        let file = parse_effect(name, &text).unwrap_or_else(|e| panic!("{e}"));
+        let scene = bevy_ips::scenes::scene(name, SceneParams::default()).unwrap();
+        assert_eq!(
+            effect_to_ron(&scene),
+            effect_to_ron(&file),
+            "{name} is its file"
+        );
     }
-    assert_eq!(checked.len(), scene_names().count());
 }
 
 /// A bad file made from a shipped one: `(name, base file, change, the place its error must name
@@ -213,7 +222,7 @@ fn every_bad_file_is_refused_with_its_file_place_and_value() {
 #[test]
 fn every_scene_reads_back_as_itself() {
     for name in scene_names() {
-        let scene = EffectSpec::by_name(name, SceneParams::default()).unwrap();
+        let scene = bevy_ips::scenes::scene(name, SceneParams::default()).unwrap();
         let text = effect_to_ron(&scene);
         let back = parse_effect(name, &text).unwrap_or_else(|e| panic!("{e}\n{text}"));
         assert_eq!(effect_to_ron(&back), text, "{name}");
@@ -223,7 +232,7 @@ fn every_scene_reads_back_as_itself() {
 #[test]
 fn bad_files_name_the_file_and_the_place() {
     let good =
-        effect_to_ron(&EffectSpec::by_name("fire_and_snow", SceneParams::default()).unwrap());
+        effect_to_ron(&bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap());
     let cases = [
         ("", "e.ips.ron:1:1: the file is empty"),
         ("   \n", "e.ips.ron:1:1: the file is empty"),

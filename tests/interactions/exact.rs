@@ -118,13 +118,14 @@ fn soup_contacts_agree_across_methods_through_the_plugin() {
         .into_iter()
         .filter(|m| m.is_exact())
     {
-        let scene = EffectSpec::soup(
-            3,
+        let scene = bevy_ips::scenes::scene(
+            "soup3",
             SceneParams {
                 n: 800,
                 ..default()
             },
-        );
+        )
+        .unwrap();
         let mut app = app_with(scene.config(IpsConfig {
             seed: 4,
             method: m,
@@ -155,7 +156,8 @@ fn unlisted_pairs_mark_the_same_subjects_as_listed_ones() {
                 continue;
             }
             for listed in [false, true] {
-                let scene = EffectSpec::soup(2, SceneParams { n, ..default() });
+                let scene =
+                    bevy_ips::scenes::scene("soup2", SceneParams { n, ..default() }).unwrap();
                 let mut app = app_with(scene.config(IpsConfig {
                     seed: 9,
                     method: m,

@@ -5,7 +5,11 @@
 use super::*;
 use bevy_ips::fields::Fields;
 use bevy_ips::rules::IpsReaction;
-use bevy_ips::scenes::heat::{BOILS_ABOVE, CONDENSES_BELOW, HEAT, MELTS_ABOVE};
+// The thresholds of `fire_and_snow_heat.ips.ron`'s rules and its field.
+const HEAT: &str = "heat";
+const MELTS_ABOVE: f32 = 0.0;
+const BOILS_ABOVE: f32 = 100.0;
+const CONDENSES_BELOW: f32 = 60.0;
 
 /// Each tick's reactions with the heat at their places, read right after the tick.
 #[derive(Resource, Default)]
@@ -49,7 +53,7 @@ fn check(
 
 /// The heat scene run `ticks` ticks under `method`, checked after every tick.
 fn run(method: DetectionMethod, ticks: u64) -> App {
-    let scene = EffectSpec::by_name("fire_and_snow_heat", SceneParams::default()).unwrap();
+    let scene = bevy_ips::scenes::scene("fire_and_snow_heat", SceneParams::default()).unwrap();
     let mut app = app_with(scene.config(IpsConfig {
         seed: 5,
         method,
@@ -200,9 +204,8 @@ fn the_wind_carries_a_system_that_it_carries_and_no_other() {
 /// The smoke scene run 600 ticks (10 s) in a wind of `wind` with the heat lifting the air by
 /// `lift`: the smoke's mean position relative to its emitter.
 fn smoke_drift(wind: f32, lift: f32) -> Vec2 {
-    use bevy_ips::scenes::smoke::HEAT;
     use bevy_ips::sim::{ParticlePool, ParticleSystem};
-    let mut scene = EffectSpec::by_name("smoke_in_wind", SceneParams::default()).unwrap();
+    let mut scene = bevy_ips::scenes::scene("smoke_in_wind", SceneParams::default()).unwrap();
     let air = scene.air.as_mut().unwrap();
     air.wind = Vec2::new(wind, 0.0);
     air.lift = lift;
@@ -227,7 +230,8 @@ fn smoke_drift(wind: f32, lift: f32) -> Vec2 {
 
 #[test]
 fn smoke_rises_with_the_heat_and_bends_with_the_wind() {
-    let lift = bevy_ips::scenes::smoke::smoke_air().lift;
+    let smoke = bevy_ips::scenes::scene("smoke_in_wind", SceneParams::default()).unwrap();
+    let lift = smoke.air.expect("the smoke scene has air").lift;
     let right = smoke_drift(0.25, lift);
     let left = smoke_drift(-0.25, lift);
     let unlifted = smoke_drift(0.25, 0.0);
@@ -246,7 +250,7 @@ fn smoke_rises_with_the_heat_and_bends_with_the_wind() {
 #[test]
 fn the_smoke_scene_is_the_same_on_one_thread_and_without_simd() {
     let hash = |serial: bool| {
-        let scene = EffectSpec::by_name("smoke_in_wind", SceneParams::default()).unwrap();
+        let scene = bevy_ips::scenes::scene("smoke_in_wind", SceneParams::default()).unwrap();
         let mut app = app_with(scene.config(IpsConfig {
             seed: 5,
             method: DetectionMethod::Independent,

@@ -20,7 +20,7 @@ fn listen(mut reader: MessageReader<IpsReaction>, mut heard: ResMut<Heard>) {
 /// `scene` with `notify` applied to the rules named in `notifying`, run `ticks` ticks under
 /// `method`, hearing its messages and the fire's observer events.
 fn run(scene: &str, notifying: &[&str], method: DetectionMethod, ticks: u64) -> App {
-    let mut scene = EffectSpec::by_name(scene, SceneParams::default()).unwrap();
+    let mut scene = bevy_ips::scenes::scene(scene, SceneParams::default()).unwrap();
     for r in &mut scene.rules {
         r.notify = notifying.contains(&r.name.as_str());
     }
@@ -115,7 +115,7 @@ fn a_rule_that_does_not_notify_sends_nothing() {
 #[test]
 fn probabilistic_and_transforming_rules_notify_each_reaction() {
     // Fire and snow under the probabilistic method: every rule of its chemistry notifies.
-    let scene = EffectSpec::by_name("fire_and_snow", SceneParams::default()).unwrap();
+    let scene = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
     let names: Vec<String> = scene
         .rules
         .iter()

@@ -5,7 +5,7 @@ use super::*;
 #[test]
 fn fire_and_snow_transforms_show_in_the_counters_and_balance() {
     for method in [DetectionMethod::Probabilistic, DetectionMethod::Grid] {
-        let scene = EffectSpec::fire_and_snow(SceneParams::default());
+        let scene = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
         let mut app = app_with(scene.config(IpsConfig {
             seed: 3,
             method,
@@ -45,7 +45,7 @@ fn every_scene_and_method_is_deterministic() {
         ..default()
     };
     for name in scene_names() {
-        let scene = EffectSpec::by_name(name, params).unwrap();
+        let scene = bevy_ips::scenes::scene(name, params).unwrap();
         for method in DetectionMethod::ALL {
             if scene.supports(method).is_err() {
                 continue;
@@ -67,8 +67,8 @@ fn every_scene_and_method_is_deterministic() {
 
 #[test]
 fn scenes_without_rules_refuse_detection_methods() {
-    let scene = EffectSpec::fire(SceneParams::default());
+    let scene = bevy_ips::scenes::scene("fire", SceneParams::default()).unwrap();
     assert!(scene.supports(DetectionMethod::Grid).is_err());
     assert!(scene.supports(DetectionMethod::Independent).is_ok());
-    assert!(EffectSpec::by_name("nope", SceneParams::default()).is_err());
+    assert!(bevy_ips::scenes::scene("nope", SceneParams::default()).is_err());
 }

@@ -20,7 +20,7 @@ fn every_exact_method_gives_the_same_state_on_every_scene() {
             n: 400,
             ..default()
         };
-        let scene = EffectSpec::by_name(name, params).unwrap();
+        let scene = bevy_ips::scenes::scene(name, params).unwrap();
         if scene.supports(DetectionMethod::Grid).is_err() {
             continue;
         }
@@ -38,14 +38,15 @@ fn every_exact_method_gives_the_same_state_on_every_scene() {
 /// Two prefilled soups of `n` that annihilate one-to-one (exact) or by cell counts
 /// (probabilistic), run for `ticks`; the state hash.
 fn annihilating_soup(n: usize, method: DetectionMethod, ticks: u64, exec: Execution) -> u64 {
-    let scene = EffectSpec::soup(
-        2,
+    let scene = bevy_ips::scenes::scene(
+        "soup2",
         SceneParams {
             n,
             world_scale: 2.0,
             ..default()
         },
-    );
+    )
+    .unwrap();
     let mut app = app_with(scene.config(IpsConfig {
         seed: 9,
         method,
@@ -96,7 +97,7 @@ fn the_thread_count_and_the_simd_paths_change_nothing() {
 #[test]
 fn consuming_reactions_are_one_to_one_every_tick() {
     for method in [DetectionMethod::Grid, DetectionMethod::Adaptive] {
-        let scene = EffectSpec::fire_and_rain(SceneParams::default());
+        let scene = bevy_ips::scenes::scene("fire_and_rain", SceneParams::default()).unwrap();
         let mut app = app_with(scene.config(IpsConfig {
             seed: 3,
             method,
@@ -211,7 +212,7 @@ fn a_system_losing_its_pool_or_entity_mid_tick_breaks_nothing() {
         DetectionMethod::Adaptive,
         DetectionMethod::Probabilistic,
     ] {
-        let scene = EffectSpec::fire_and_rain(SceneParams::default());
+        let scene = bevy_ips::scenes::scene("fire_and_rain", SceneParams::default()).unwrap();
         let mut app = app_with(scene.config(IpsConfig {
             method,
             ..IpsConfig::thesis()

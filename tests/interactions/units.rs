@@ -7,7 +7,7 @@ use bevy_ips::testing::run_ticks;
 type Trace = Vec<(Vec<usize>, u64, Vec<u64>)>;
 
 fn trace(name: &str, k: f32, method: DetectionMethod, ticks: u64) -> Trace {
-    let mut scene = EffectSpec::by_name(name, SceneParams::default()).unwrap();
+    let mut scene = bevy_ips::scenes::scene(name, SceneParams::default()).unwrap();
     let mut config = IpsConfig {
         seed: 21,
         method,

@@ -58,7 +58,7 @@ fn prelude_names_do_not_clash_with_bevys(
 #[test]
 fn the_statistics_change_no_simulation_result() {
     let run = |stats: bool| {
-        let scene = EffectSpec::fire_and_snow(SceneParams::default());
+        let scene = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
         let config = scene.config(IpsConfig {
             seed: 11,
             method: DetectionMethod::Grid,

@@ -103,13 +103,14 @@ fn edges_die_bounce_and_wrap() {
 
 #[test]
 fn soup_keeps_a_constant_count() {
-    let scene = EffectSpec::soup(
-        2,
+    let scene = bevy_ips::scenes::scene(
+        "soup2",
         SceneParams {
             n: 500,
             ..default()
         },
-    );
+    )
+    .unwrap();
     let mut app = app_with(scene.config(IpsConfig::thesis()));
     scene.spawn_in(app.world_mut());
     run_ticks(&mut app, 600, |app| {

@@ -36,7 +36,6 @@ use bevy::prelude::*;
 use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::config::THESIS_BOUNDS;
 use bevy_ips::detect::ParticleGrid;
-use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::{SpawnResult, state_hash};

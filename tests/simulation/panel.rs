@@ -30,12 +30,12 @@ use bevy_ips::{DEFAULT_TIMESTEP, IpsConfig, IpsTick};
 
 /// Fire and snow under the probabilistic method (as its example starts), one tick per update.
 fn scene_app(seed: u64) -> App {
-    scene_app_of(EffectSpec::fire_and_snow, seed)
+    scene_app_of("fire_and_snow", seed)
 }
 
 /// The scene `make` builds, probabilistic, one tick per update.
-fn scene_app_of(make: fn(SceneParams) -> EffectSpec, seed: u64) -> App {
-    let scene = make(SceneParams::default());
+fn scene_app_of(name: &str, seed: u64) -> App {
+    let scene = bevy_ips::scenes::scene(name, SceneParams::default()).unwrap();
     let config = scene.config(IpsConfig {
         seed,
         method: DetectionMethod::Probabilistic,
@@ -520,7 +520,7 @@ fn save_writes_the_tuned_rate_to_the_file_and_revert_restores_it() {
 
 #[test]
 fn a_collider_rule_switched_off_stops_its_hits() {
-    let scene = EffectSpec::shelter(SceneParams::default());
+    let scene = bevy_ips::scenes::scene("shelter", SceneParams::default()).unwrap();
     let config = scene.config(IpsConfig {
         method: DetectionMethod::Grid,
         ..IpsConfig::thesis()
@@ -555,7 +555,7 @@ fn a_collider_rule_switched_off_stops_its_hits() {
 #[test]
 fn the_fields_section_sets_the_wind_and_a_fields_conductivity() {
     use bevy_ips::fields::Fields;
-    let mut h = panel(scene_app_of(EffectSpec::fire_and_snow_heat, 2));
+    let mut h = panel(scene_app_of("fire_and_snow_heat", 2));
     ticks(&mut h, 5);
     h.get_by(|n| n.label().is_some_and(|l| l.starts_with("Fields (1)")))
         .click();
@@ -575,7 +575,7 @@ fn the_fields_section_sets_the_wind_and_a_fields_conductivity() {
 fn the_fields_section_lifts_the_air_closes_the_edges_and_draws_a_field() {
     use bevy_ips::fields::{FieldEdges, Fields};
     use bevy_ips::render::FieldOverlay;
-    let mut app = scene_app_of(EffectSpec::smoke_in_wind, 2);
+    let mut app = scene_app_of("smoke_in_wind", 2);
     // What the renderer adds; the headless app has none.
     app.init_resource::<FieldOverlay>();
     let mut h = panel(app);

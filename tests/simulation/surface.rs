@@ -49,7 +49,7 @@ fn the_default_build_has_no_scenes_and_no_testing_hooks() {
     for feature in ["thesis", "testing"] {
         assert!(!line.contains(feature), "{line}");
         assert!(
-            manifest.contains(&format!("\n{feature} = []")),
+            manifest.contains(&format!("\n{feature} = [")),
             "{feature} is a feature of its own"
         );
     }

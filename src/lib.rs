@@ -28,7 +28,7 @@
 //! | `egui` | no | [`ui::IpsEguiPlugin`]: the tuning panel (used by the examples) |
 //! | `effects` | yes | effect files: serde on the crate's types, `*.ips.ron` ([`effects::parse_effect`]), the [`effects::IpsEffect`] asset and its loader, the panel's Save and Revert |
 //! | `file_watcher` | no | hot reload of effect files (Bevy's `file_watcher`; the examples have it) |
-//! | `thesis` | no | the thesis's scenes and the demo's content as code (`scenes`), for the examples, tests and bench |
+//! | `thesis` | no | the shipped scenes by name, read from their effect files and sized for tests (`scenes`), for the examples, tests and bench |
 //! | `testing` | no | hooks for tests, benchmarks and runners (`testing`): headless apps, the shader's CPU mirror; not a game's API |
 //!
 //! ## Example

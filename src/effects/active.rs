@@ -21,7 +21,7 @@ pub fn reset_active_spec(world: &mut World) {
         .query_filtered::<Entity, Or<(
             With<crate::sim::ParticleSystem>,
             With<crate::sim::Emitter>,
-            With<crate::effects::SceneEntity>,
+            With<crate::effects::SpecEntity>,
         )>>()
         .iter(world)
         .collect();

@@ -45,7 +45,7 @@ pub use instance::{
     EffectParts, EffectState, EffectStats, IpsEffect, PartOfEffect, restart_effects,
     warn_without_assets,
 };
-pub use spawn::SceneEntity;
+pub use spawn::SpecEntity;
 pub use spec::{EffectSpec, MAX_COLLIDERS, MAX_RULES, MAX_SYSTEMS};
 
 #[cfg(feature = "effects")]

@@ -15,7 +15,7 @@ use crate::sim::Preset;
 /// Marks the entities an effect spawned besides its particle systems (its colliders), so that a
 /// reset removes them with the systems.
 #[derive(Component, Debug, Clone, Copy, Default)]
-pub struct SceneEntity;
+pub struct SpecEntity;
 
 impl EffectSpec {
     /// The effect in units `k` times smaller (`k` pixels per thesis unit): bounds, the cell it
@@ -127,8 +127,8 @@ impl EffectSpec {
 fn collider_bundle(
     c: IpsCollider,
     t: Transform,
-) -> (IpsCollider, Transform, GlobalTransform, SceneEntity) {
-    (c, t, GlobalTransform::from(t), SceneEntity)
+) -> (IpsCollider, Transform, GlobalTransform, SpecEntity) {
+    (c, t, GlobalTransform::from(t), SpecEntity)
 }
 
 /// Adds `field_specs` to the world's [`Fields`] (made if the app has none, over the config's

@@ -24,17 +24,13 @@ pub fn fire() -> Preset {
 /// Rain falling from the top edge of `bounds` (pixels), 200 drops a second under a gravity of
 /// 288 px/s²: the thesis's [`thesis::rain`] in pixels.
 pub fn rain(bounds: Rect) -> Preset {
-    let mut p = thesis::rain(bounds).scaled(PIXELS_PER_THESIS_UNIT);
-    p.emitter = Some((top_edge(bounds, 200.0), Vec2::ZERO));
-    p
+    with_pixel_emitter(thesis::rain(bounds))
 }
 
 /// Snow drifting down from the top edge of `bounds` (pixels), 50 flakes a second, 7–14 px
 /// across: the thesis's [`thesis::snow`] in pixels.
 pub fn snow(bounds: Rect) -> Preset {
-    let mut p = thesis::snow(bounds).scaled(PIXELS_PER_THESIS_UNIT);
-    p.emitter = Some((top_edge(bounds, 50.0), Vec2::ZERO));
-    p
+    with_pixel_emitter(thesis::snow(bounds))
 }
 
 /// Steam, with no emitter (reactions make it): rising 36–72 px/s for 1–3 s; the thesis's
@@ -52,29 +48,21 @@ pub fn random(
     rate: f32,
     color: Color,
 ) -> Preset {
-    let mut p = thesis::random(name, bounds, capacity, rate, color).scaled(PIXELS_PER_THESIS_UNIT);
-    p.emitter = Some((
-        emitter(
-            EmitterShape::Rect {
-                half_extents: bounds.half_size(),
-            },
-            rate,
-        ),
-        bounds.center(),
-    ));
-    p
+    with_pixel_emitter(thesis::random(name, bounds, capacity, rate, color))
 }
 
 /// A pool of `n` filled at once over `bounds` (pixels), bouncing at the world's edge: the
 /// thesis's [`thesis::soup`] in pixels.
 pub fn soup(name: &'static str, bounds: Rect, n: usize, color: Color) -> Preset {
-    let mut p = thesis::soup(name, bounds, n, color).scaled(PIXELS_PER_THESIS_UNIT);
-    p.emitter = Some((
-        Emitter::prefill(EmitterShape::Rect {
-            half_extents: bounds.half_size(),
-        }),
-        bounds.center(),
-    ));
+    with_pixel_emitter(thesis::soup(name, bounds, n, color))
+}
+
+/// A thesis preset whose emitter was made from bounds in pixels already: everything else in
+/// pixels, the emitter as it is.
+fn with_pixel_emitter(mut p: Preset) -> Preset {
+    let emitter = p.emitter.take();
+    p = p.scaled(PIXELS_PER_THESIS_UNIT);
+    p.emitter = emitter;
     p
 }
 

@@ -115,7 +115,7 @@ fn parse() -> Args {
         threads: None,
         simd: true,
     };
-    while let Some(arg) = cli.next() {
+    while let Some(arg) = cli.next_arg() {
         match arg {
             Long("scene") => a.scene = cli.raw("scene"),
             Long("effect") => a.effect = Some(cli.raw("effect")),

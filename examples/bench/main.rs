@@ -121,7 +121,7 @@ fn parse() -> Args {
         csv: None,
         plot: None,
     };
-    while let Some(arg) = cli.next() {
+    while let Some(arg) = cli.next_arg() {
         match arg {
             Long("scene") => a.scene = Some(cli.raw("scene")),
             Long("method") => a.method = Some(cli.method("method")),

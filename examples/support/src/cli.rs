@@ -30,7 +30,7 @@ impl Cli {
 
     /// The next option, or `None` at the end. `--help` prints the usage and exits 0; anything
     /// that is not an option (a stray value) exits 2.
-    pub fn next(&mut self) -> Option<lexopt::Arg<'_>> {
+    pub fn next_arg(&mut self) -> Option<lexopt::Arg<'_>> {
         match self.parser.next() {
             Ok(Some(Long("help"))) | Ok(Some(Short('h'))) => {
                 // A closed pipe (`--help | head`) is not an error worth a panic.

@@ -97,7 +97,7 @@ impl ExamplePlugin {
     fn parse(&self, mut extra: impl FnMut(&mut Cli, &str) -> bool) -> ExampleArgs {
         let mut cli = Cli::from_env(self.name, self.usage());
         let mut a = ExampleArgs::default();
-        while let Some(arg) = cli.next() {
+        while let Some(arg) = cli.next_arg() {
             match arg {
                 Long("frames") => a.frames = Some(cli.count("frames", MAX_FRAMES)),
                 Long("screenshot") => a.screenshot = Some(PathBuf::from(cli.raw("screenshot"))),

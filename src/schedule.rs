@@ -35,6 +35,9 @@ pub enum IpsSystems {
     Emit,
     /// Ageing, forces, drag, motion; deaths by age, bounds and invalid state.
     Integrate,
+    /// The force rules push the particles of the systems they name (after they move, before
+    /// the grid is built).
+    Forces,
     /// The [`ParticleGrid`](crate::detect::ParticleGrid) is rebuilt from every pool.
     BuildGrid,
     /// Built-in and user rules read the grid and pools and write the
@@ -47,9 +50,10 @@ pub enum IpsSystems {
 
 impl IpsSystems {
     /// Every set, in order.
-    pub const ALL: [IpsSystems; 5] = [
+    pub const ALL: [IpsSystems; 6] = [
         IpsSystems::Emit,
         IpsSystems::Integrate,
+        IpsSystems::Forces,
         IpsSystems::BuildGrid,
         IpsSystems::Interact,
         IpsSystems::Apply,
@@ -60,6 +64,7 @@ impl IpsSystems {
         match self {
             IpsSystems::Emit => "emit",
             IpsSystems::Integrate => "integrate",
+            IpsSystems::Forces => "forces",
             IpsSystems::BuildGrid => "build_grid",
             IpsSystems::Interact => "interact",
             IpsSystems::Apply => "apply",
@@ -178,6 +183,7 @@ impl Plugin for SchedulePlugin {
                     TickGate,
                     Emit,
                     Integrate,
+                    Forces,
                     BuildGrid,
                     Interact,
                     Apply,
@@ -187,7 +193,16 @@ impl Plugin for SchedulePlugin {
             )
             .configure_sets(
                 schedule,
-                (Emit, Integrate, BuildGrid, Interact, Apply, TickSystems).run_if(tick_admitted),
+                (
+                    Emit,
+                    Integrate,
+                    Forces,
+                    BuildGrid,
+                    Interact,
+                    Apply,
+                    TickSystems,
+                )
+                    .run_if(tick_admitted),
             )
             .add_systems(First, new_frame)
             .add_systems(schedule, admit_tick.in_set(TickGate))

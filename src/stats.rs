@@ -52,7 +52,7 @@ pub struct IpsStats {
     pub systems: Vec<ParticleSystemStats>,
     /// Milliseconds spent in each [`IpsSystems`] set in the last tick, in [`IpsSystems::ALL`]
     /// order.
-    pub set_ms: [f64; 5],
+    pub set_ms: [f64; 6],
     /// Distinct contacting pairs found in the last tick (exact methods).
     pub contacts: u64,
     /// Contacting pairs found since start.
@@ -131,19 +131,20 @@ pub mod paths {
     /// Contacts found in the last tick.
     pub const CONTACTS: DiagnosticPath = DiagnosticPath::const_new("ips/contacts");
     /// Milliseconds per set, in [`IpsSystems::ALL`](crate::IpsSystems::ALL) order.
-    pub const SET_MS: [DiagnosticPath; 5] = [
+    pub const SET_MS: [DiagnosticPath; 6] = [
         DiagnosticPath::const_new("ips/ms/emit"),
         DiagnosticPath::const_new("ips/ms/integrate"),
+        DiagnosticPath::const_new("ips/ms/forces"),
         DiagnosticPath::const_new("ips/ms/build_grid"),
         DiagnosticPath::const_new("ips/ms/interact"),
         DiagnosticPath::const_new("ips/ms/apply"),
     ];
 }
 
-/// The per-set clock: `stamps[k]` is when set `k` began; `stamps[5]` when the tick ended.
+/// The per-set clock: `stamps[k]` is when set `k` began; `stamps[6]` when the tick ended.
 #[derive(Resource, Debug, Default)]
 struct SetClock {
-    stamps: [Option<Instant>; 6],
+    stamps: [Option<Instant>; 7],
 }
 
 fn stamp<const K: usize>(mut clock: ResMut<SetClock>) {
@@ -218,8 +219,8 @@ fn finish_tick(
     mut cache: Local<PathCache>,
 ) {
     let now = Instant::now();
-    clock.stamps[5] = Some(now);
-    for k in 0..5 {
+    clock.stamps[6] = Some(now);
+    for k in 0..6 {
         if let (Some(a), Some(b)) = (clock.stamps[k], clock.stamps[k + 1]) {
             stats.set_ms[k] = (b - a).as_secs_f64() * 1e3;
         }
@@ -336,9 +337,10 @@ impl Plugin for StatsPlugin {
             (
                 stamp::<0>.after(TickGate).before(Emit),
                 stamp::<1>.after(Emit).before(Integrate),
-                stamp::<2>.after(Integrate).before(BuildGrid),
-                stamp::<3>.after(BuildGrid).before(Interact),
-                stamp::<4>.after(Interact).before(Apply),
+                stamp::<2>.after(Integrate).before(Forces),
+                stamp::<3>.after(Forces).before(BuildGrid),
+                stamp::<4>.after(BuildGrid).before(Interact),
+                stamp::<5>.after(Interact).before(Apply),
                 update_stats.in_set(ApplySystems::Record),
                 finish_tick.after(TickSystems),
             )

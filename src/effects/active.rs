@@ -33,6 +33,9 @@ pub fn reset_active_spec(world: &mut World) {
     {
         *colliders = default();
     }
+    if let Some(mut forces) = world.get_resource_mut::<crate::rules::forces::ForceRules>() {
+        forces.clear();
+    }
     crate::stats::reset_run_counters(world);
     spec.spawn_in(world);
 }

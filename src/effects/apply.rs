@@ -10,6 +10,7 @@ use crate::error::IpsError;
 use crate::fields::{FieldChanges, Fields};
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
+use crate::rules::forces::ForceRules;
 use crate::sim::{Emitters, ParticlePool, ParticleSystem, Preset};
 
 /// The parts of `effect` now in the world: its systems by name, and its colliders.
@@ -179,6 +180,7 @@ fn commit(
         rules.replace_owned(effect, spec.rules.iter().cloned());
     }
     apply_colliders(world, effect, spec, previous, &parts.colliders);
+    apply_forces(world, effect, spec, previous);
     for (name, e) in &parts.systems {
         if !spec.systems.iter().any(|p| &*p.system.name == name) {
             despawn_particle_system(world, effect, *e);
@@ -232,6 +234,28 @@ fn apply_colliders(
     }
 }
 
+/// The force rules, replaced whole in their place among the others' when the effect's differ
+/// from `previous`, and the solver's settings where the effect has them and they changed.
+fn apply_forces(
+    world: &mut World,
+    effect: Entity,
+    spec: &EffectSpec,
+    previous: Option<&EffectSpec>,
+) {
+    if previous.is_none_or(|q| q.forces != spec.forces) {
+        let mut rules = world.get_resource_or_init::<ForceRules>();
+        // The effect was validated, so its force rules are.
+        if let Err(e) = rules.replace_owned(effect, &spec.forces) {
+            error!("{e} (the effect's force rules stay as they were)");
+        }
+    }
+    if let Some(solver) = spec.force_solver
+        && previous.is_none_or(|q| q.force_solver != spec.force_solver)
+    {
+        world.insert_resource(solver);
+    }
+}
+
 /// Spawns `preset` as a part of `effect` (its emitter a child of the effect).
 fn spawn_particle_system(world: &mut World, effect: Entity, preset: Preset, pool: ParticlePool) {
     let system = preset.spawn_with_in(pool, world);
@@ -260,6 +284,9 @@ pub(crate) fn remove_effect_rules(world: &mut World, effect: Entity) {
         rules.remove_owned(effect);
     }
     if let Some(mut rules) = world.get_resource_mut::<ColliderRules>() {
+        rules.remove_owned(effect);
+    }
+    if let Some(mut rules) = world.get_resource_mut::<ForceRules>() {
         rules.remove_owned(effect);
     }
 }

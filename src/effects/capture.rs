@@ -11,6 +11,7 @@ use crate::effects::EffectSpec;
 use crate::effects::effect_to_ron;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
+use crate::rules::forces::{ForceRules, ForceSolver};
 use crate::sim::{
     Acceleration, CarriedByWind, ColorOverLife, Drag, EdgeBehavior, Emitter, FieldAgings,
     FieldDeposits, FieldPushes, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool,
@@ -63,6 +64,13 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
         if spec.air.is_some() {
             spec.air = Some(fields.air().clone());
         }
+    }
+    spec.forces = world
+        .get_resource::<ForceRules>()
+        .map(|r| r.owned(effect).cloned().collect())
+        .unwrap_or_default();
+    if spec.force_solver.is_some() {
+        spec.force_solver = world.get_resource::<ForceSolver>().copied();
     }
     spec.collider_rules = world
         .get_resource::<ColliderRules>()

@@ -10,6 +10,7 @@ use crate::fields::{AirSpec, FieldSpec, Fields};
 use crate::rules::ReactionRule;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
+use crate::rules::forces::{ForceRule, ForceRules, ForceSolver};
 use crate::sim::Preset;
 
 /// Marks the entities an effect spawned besides its particle systems (its colliders), so that a
@@ -47,6 +48,7 @@ impl EffectSpec {
             *c = c.clone().scaled(k);
             t.translation *= k;
         }
+        self.forces = self.forces.into_iter().map(|r| r.scaled(k)).collect();
         self
     }
 
@@ -64,9 +66,13 @@ impl EffectSpec {
     pub fn spawn(self, commands: &mut Commands) -> Vec<Entity> {
         let (rules, collider_rules) = (self.rules, self.collider_rules);
         let (fields, air) = (self.fields, self.air);
+        let (forces, solver) = (self.forces, self.force_solver);
         commands.queue(move |world: &mut World| {
             if let Err(e) = add_fields(world, fields, air) {
                 error!("{e} (the fields are left out)");
+            }
+            if let Err(e) = add_forces(world, forces, solver) {
+                error!("{e} (the force rules are left out)");
             }
             world.get_resource_or_init::<ReactionRules>().extend(rules);
             let mut colliders = world.get_resource_or_init::<ColliderRules>();
@@ -103,7 +109,12 @@ impl EffectSpec {
             .collect::<Result<Vec<_>, _>>()?;
         self.rules.iter().try_for_each(ReactionRule::validate)?;
         self.collider_rules.iter().try_for_each(|r| r.validate())?;
+        self.forces.iter().try_for_each(ForceRule::validate)?;
+        if let Some(s) = &self.force_solver {
+            s.validate()?;
+        }
         add_fields(world, self.fields, self.air)?;
+        add_forces(world, self.forces, self.force_solver)?;
         world
             .get_resource_or_init::<ReactionRules>()
             .extend(self.rules);
@@ -156,5 +167,24 @@ pub(crate) fn add_fields(
         fields.set_air(air)?;
     }
     world.insert_resource(fields);
+    Ok(())
+}
+
+/// Adds `forces` to the app's [`ForceRules`] and puts `solver` in place (every rule checked
+/// first: on an error nothing is added).
+fn add_forces(
+    world: &mut World,
+    forces: Vec<ForceRule>,
+    solver: Option<ForceSolver>,
+) -> Result<(), IpsError> {
+    forces.iter().try_for_each(ForceRule::validate)?;
+    if let Some(s) = solver {
+        s.validate()?;
+        world.insert_resource(s);
+    }
+    let mut rules = world.get_resource_or_init::<ForceRules>();
+    for r in forces {
+        rules.add(r)?;
+    }
     Ok(())
 }

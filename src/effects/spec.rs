@@ -8,6 +8,7 @@ use bevy::prelude::*;
 use crate::config::DetectionMethod;
 use crate::error::IpsError;
 use crate::rules::colliders::{ColliderRule, IpsCollider};
+use crate::rules::forces::{ForceRule, ForceSolver};
 use crate::rules::{Outcome, ReactionRule, Trigger};
 use crate::sim::{EdgeBehavior, Preset};
 
@@ -33,6 +34,19 @@ pub struct EffectSpec {
     /// What the colliders do to particles.
     #[cfg_attr(feature = "effects", serde(default))]
     pub collider_rules: Vec<ColliderRule>,
+    /// How the effect's particles push each other (liquids, sand, crowds).
+    #[cfg_attr(
+        feature = "effects",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
+    pub forces: Vec<ForceRule>,
+    /// The force solver's settings the effect is made for (`None`: the app's are left as they
+    /// are).
+    #[cfg_attr(
+        feature = "effects",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub force_solver: Option<ForceSolver>,
     /// The grid cell the effect is made for (`None`: the config's).
     #[cfg_attr(feature = "effects", serde(default))]
     pub cell_size: Option<f32>,
@@ -69,11 +83,13 @@ pub struct EffectSpec {
 }
 
 impl EffectSpec {
-    /// Whether the effect has interactions: reaction rules, or colliders with rules. Colliders
-    /// run under every method, `independent` included (tested against each particle without a
-    /// grid there).
+    /// Whether the effect has interactions: reaction rules, force rules, or colliders with
+    /// rules. Colliders run under every method, `independent` included (tested against each
+    /// particle without a grid there); force rules under every method but `independent`.
     pub fn interacts(&self) -> bool {
-        !self.rules.is_empty() || (!self.colliders.is_empty() && !self.collider_rules.is_empty())
+        !self.rules.is_empty()
+            || !self.forces.is_empty()
+            || (!self.colliders.is_empty() && !self.collider_rules.is_empty())
     }
 
     /// Whether `method` makes sense for this effect (an effect without interactions only runs
@@ -89,12 +105,13 @@ impl EffectSpec {
     }
 
     /// The method an effect runs with when none is asked for: its [`method`](Self::method), else
-    /// `grid`, or `independent` for an effect without reaction rules (its colliders still run).
+    /// `grid`, or `independent` for an effect without reaction or force rules (its colliders
+    /// still run).
     pub fn default_method(&self) -> DetectionMethod {
         if let Some(m) = self.method {
             return m;
         }
-        if self.rules.is_empty() {
+        if self.rules.is_empty() && self.forces.is_empty() {
             DetectionMethod::Independent
         } else {
             DetectionMethod::Grid
@@ -121,6 +138,7 @@ impl EffectSpec {
             ("rules", self.rules.len(), MAX_RULES),
             ("colliders", self.colliders.len(), MAX_COLLIDERS),
             ("collider_rules", self.collider_rules.len(), MAX_RULES),
+            ("forces", self.forces.len(), MAX_RULES),
             ("uses", self.uses.len(), MAX_SYSTEMS),
         ];
         for (field, n, max) in counts {
@@ -177,7 +195,36 @@ impl EffectSpec {
             r.validate()?;
             known(&format!("collider rule '{}'", r.name), &r.subject)?;
         }
+        self.check_forces(&known)?;
         self.check_wrap()
+    }
+
+    /// Each force rule's numbers and names, and at most one rule a pair of systems.
+    fn check_forces(
+        &self,
+        known: &impl Fn(&str, &str) -> Result<(), IpsError>,
+    ) -> Result<(), IpsError> {
+        if let Some(s) = &self.force_solver {
+            s.validate()?;
+        }
+        let mut pairs: Vec<(&str, &str)> = Vec::new();
+        for r in &self.forces {
+            r.validate()?;
+            let context = format!("force rule '{}'", r.name);
+            known(&context, &r.between.0)?;
+            known(&context, &r.between.1)?;
+            let (a, b) = (r.between.0.as_str(), r.between.1.as_str());
+            let pair = if a <= b { (a, b) } else { (b, a) };
+            if pairs.contains(&pair) {
+                return Err(IpsError::Unsupported {
+                    field: "ForceRule::between",
+                    reason: "names a pair of systems that an earlier force rule has: one rule a \
+                             pair (its parts combine pressure, separation, friction...)",
+                });
+            }
+            pairs.push(pair);
+        }
+        Ok(())
     }
 
     /// Contacts are not detected across the seam of a wrapping world, so a system that wraps

@@ -139,6 +139,27 @@ pub(crate) fn for_chunks_mut<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [
     });
 }
 
+/// Runs `work(first, rows)` over pieces of [`CHUNK`] rows of `stride` items each of `out`
+/// (`first`: the index of the piece's first row), on the compute pool from [`PARALLEL_MIN`] rows
+/// on, in one piece below.
+pub(crate) fn for_rows_mut<T: Send>(
+    out: &mut [T],
+    stride: usize,
+    work: impl Fn(usize, &mut [T]) + Sync,
+) {
+    if stride == 0 || !parallel(out.len() / stride) {
+        work(0, out);
+        return;
+    }
+    let work = &work;
+    let exec = Execution::current();
+    compute_pool().scope(|scope| {
+        for (k, chunk) in out.chunks_mut(CHUNK * stride).enumerate() {
+            scope.spawn(async move { exec.scope(|| work(k * CHUNK, chunk)) });
+        }
+    });
+}
+
 /// Runs `work(first, a, b, c)` over the same [`CHUNK`]-sized pieces of three slices of one
 /// length (`first`: the index of the pieces' first item), on the compute pool from
 /// [`PARALLEL_MIN`] items on, in one piece below; returns the largest of the pieces' results

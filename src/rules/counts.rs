@@ -101,5 +101,8 @@ pub(crate) fn scratch_bytes(world: &World) -> usize {
             core::mem::size_of::<super::Reaction>() * b.reactions.capacity()
                 + core::mem::size_of::<super::FreeSpawn>() * b.spawns.capacity()
         });
-    interact + apply + buffer
+    let forces = world
+        .get_resource::<super::forces::ForceScratch>()
+        .map_or(0, |s| s.bytes());
+    interact + apply + buffer + forces
 }

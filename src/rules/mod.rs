@@ -50,6 +50,7 @@ mod checks;
 pub mod colliders;
 mod counts;
 mod draws;
+pub mod forces;
 mod hits;
 mod matching;
 mod notify;
@@ -89,6 +90,7 @@ pub(crate) struct RulesPlugin {
 
 impl Plugin for RulesPlugin {
     fn build(&self, app: &mut App) {
+        forces::build(app, self.schedule);
         app.init_resource::<ReactionRules>()
             .init_resource::<ReactionCounts>()
             .init_resource::<ReactionBuffer>()

@@ -92,6 +92,8 @@ pub fn integrate_pool(pool: &mut ParticlePool, motion: &Motion, dt: f32) {
         (EdgeBehavior::Wrap, true) => run!(EDGE_WRAP, true),
         (EdgeBehavior::Keep, false) => run!(EDGE_KEEP, false),
         (EdgeBehavior::Keep, true) => run!(EDGE_KEEP, true),
+        (EdgeBehavior::Stop, false) => run!(EDGE_STOP, false),
+        (EdgeBehavior::Stop, true) => run!(EDGE_STOP, true),
     };
     if let Some(first) = first_death {
         let (bounds, expired, die) = (motion.bounds, expiry(dt), motion.edge == EdgeBehavior::Die);
@@ -175,6 +177,7 @@ const EDGE_DIE: u8 = 0;
 const EDGE_BOUNCE: u8 = 1;
 const EDGE_WRAP: u8 = 2;
 const EDGE_KEEP: u8 = 3;
+const EDGE_STOP: u8 = 4;
 
 /// Life left at or below this is death by age: a thousandth of a tick absorbs the f32 rounding of
 /// `life -= dt`, so that a 1 s particle dies on tick 60 at 60 Hz, not tick 61.
@@ -244,6 +247,9 @@ fn advance<const EDGE: u8, const DRAG: bool>(
     if EDGE == EDGE_BOUNCE {
         (pp.x, vv.x) = bounce_axis(pp.x, vv.x, b.min.x, b.max.x);
         (pp.y, vv.y) = bounce_axis(pp.y, vv.y, b.min.y, b.max.y);
+    } else if EDGE == EDGE_STOP {
+        (pp.x, vv.x) = stop_axis(pp.x, vv.x, b.min.x, b.max.x);
+        (pp.y, vv.y) = stop_axis(pp.y, vv.y, b.min.y, b.max.y);
     } else if EDGE == EDGE_WRAP && !contains(b, pp) {
         let size = b.size();
         pp.x = b.min.x + (pp.x - b.min.x).rem_euclid(size.x);
@@ -324,6 +330,22 @@ fn bounce_axis(p: f32, v: f32, min: f32, max: f32) -> (f32, f32) {
         v
     };
     (p, v)
+}
+
+/// Stops one coordinate at the `[min, max]` walls, branch-free: the position is put back on the
+/// wall it passed and the velocity's outward part removed.
+#[inline(always)]
+fn stop_axis(p: f32, v: f32, min: f32, max: f32) -> (f32, f32) {
+    let below = p < min;
+    let above = p > max;
+    let v = if below {
+        v.max(0.0)
+    } else if above {
+        v.min(0.0)
+    } else {
+        v
+    };
+    (p.clamp(min, max), v)
 }
 
 /// What integration reads and writes of a particle system.

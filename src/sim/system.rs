@@ -128,15 +128,20 @@ pub enum EdgeBehavior {
     /// crowd the border cells: their contacts are still exact, but cost more there (and a
     /// probabilistic rule sees them as in that cell).
     Keep,
+    /// It stays at the edge: put back on it, its outward velocity removed. The world's edges
+    /// are then the walls of a box that liquids fill and sand piles in; a system in a force rule
+    /// also meets them as walls in the force pass (its pressure and friction act there).
+    Stop,
 }
 
 impl EdgeBehavior {
     /// Every behaviour, for pickers.
-    pub const ALL: [EdgeBehavior; 4] = [
+    pub const ALL: [EdgeBehavior; 5] = [
         EdgeBehavior::Die,
         EdgeBehavior::Bounce,
         EdgeBehavior::Wrap,
         EdgeBehavior::Keep,
+        EdgeBehavior::Stop,
     ];
 
     /// A short lower-case name.
@@ -146,6 +151,7 @@ impl EdgeBehavior {
             EdgeBehavior::Bounce => "bounce",
             EdgeBehavior::Wrap => "wrap",
             EdgeBehavior::Keep => "keep",
+            EdgeBehavior::Stop => "stop",
         }
     }
 }

@@ -1,0 +1,135 @@
+//! Particles that push each other: [`ForceRule`]s between systems (a system with itself
+//! included) — separation, a liquid's pressure (double density relaxation, Clavet et al. 2005)
+//! with near-pressure, viscosity, cohesion and friction — solved once a tick in
+//! [`IpsSystems::Forces`](crate::schedule::IpsSystems::Forces), after the particles move and
+//! before the grid is built.
+//!
+//! The pass has a neighbour grid of its own, with cells as wide as the largest force radius:
+//! the particles of the systems taking part are copied in and sorted by cell, then system, then
+//! spawn rank, so every neighbour sum runs in the same order whatever order the pools are in
+//! (the interaction grid re-sorts them, and differently under each detection method). Each
+//! particle gathers its own change from its neighbours (at most
+//! [`ForceSolver::max_neighbours`], the nearest cells first, counted when reached), so the
+//! result is the same on any thread count and SIMD level. A system that stops at the world's
+//! edges ([`EdgeBehavior::Stop`](crate::sim::EdgeBehavior::Stop)) meets them as walls: a
+//! particle near one acts with its mirror image, so a liquid keeps its density at the floor and
+//! sand rubs on it.
+
+mod bodies;
+mod pairs;
+mod rule;
+mod run;
+mod solve;
+#[cfg(test)]
+mod tests;
+
+pub use rule::{
+    ForceRule, ForceSolver, MAX_FORCE_ITERATIONS, MAX_FORCE_NEIGHBOURS, MAX_FORCE_RADIUS,
+    MAX_FORCE_STIFFNESS, Pressure, Viscosity,
+};
+pub(crate) use run::ForceScratch;
+pub(crate) use run::apply_forces;
+
+use bevy::prelude::*;
+
+use crate::error::IpsError;
+use crate::rules::owned::Owned;
+
+/// The force rules of the app, each with the entity (an effect) it belongs to, if any.
+#[derive(Resource, Debug, Default, Clone)]
+pub struct ForceRules {
+    rules: Owned<ForceRule>,
+}
+
+impl ForceRules {
+    /// Adds `rule`, or refuses it with an error naming the field and the value.
+    pub fn add(&mut self, rule: ForceRule) -> Result<&mut Self, IpsError> {
+        self.add_owned(None, rule)
+    }
+
+    /// [`add`](Self::add) a rule that belongs to `owner` (an effect entity).
+    pub fn add_owned(
+        &mut self,
+        owner: Option<Entity>,
+        rule: ForceRule,
+    ) -> Result<&mut Self, IpsError> {
+        rule.validate()?;
+        self.rules.push(owner, rule);
+        Ok(self)
+    }
+
+    /// Removes the rules that belong to `owner`.
+    pub fn remove_owned(&mut self, owner: Entity) {
+        self.rules.remove_owned(owner);
+    }
+
+    /// Replaces the rules of `owner` with `rules` at the place of its first rule (last if it had
+    /// none); every rule is validated first, and on an error nothing changes.
+    pub fn replace_owned(&mut self, owner: Entity, rules: &[ForceRule]) -> Result<(), IpsError> {
+        rules.iter().try_for_each(ForceRule::validate)?;
+        self.rules.replace_owned(owner, rules.iter().cloned());
+        Ok(())
+    }
+
+    /// The rules that belong to `owner`, in order.
+    pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &ForceRule> {
+        self.rules.owned(owner)
+    }
+
+    /// The rules, in the order added.
+    pub fn rules(&self) -> &[ForceRule] {
+        &self.rules
+    }
+
+    /// Replaces rule `index` (validated first; on error the old rule stays): the panel's edits.
+    pub fn set(&mut self, index: usize, rule: ForceRule) -> Result<(), IpsError> {
+        rule.validate()?;
+        let len = self.rules.len();
+        let slot = self
+            .rules
+            .get_mut(index)
+            .ok_or(IpsError::UnknownRule { index, len })?;
+        *slot = rule;
+        Ok(())
+    }
+
+    /// Removes every rule.
+    pub fn clear(&mut self) {
+        self.rules.clear();
+    }
+}
+
+/// What the force pass did in the last tick (owned by the pass, read by the stats and runners).
+#[derive(Resource, Debug, Clone, Default, PartialEq)]
+pub struct ForceStats {
+    /// Particles that took part.
+    pub particles: usize,
+    /// Particles that had more neighbours than [`ForceSolver::max_neighbours`] (they summed the
+    /// first ones, in a fixed order).
+    pub capped: u64,
+    /// [`capped`](Self::capped) summed over every tick.
+    pub capped_total: u64,
+    /// The fastest particle's speed after the pass (world units a second).
+    pub max_speed: f32,
+    /// Milliseconds in the pass's parts: the neighbours (copy, sort, lists), the viscosity, the
+    /// relaxations (densities, pressure, separation, cohesion, friction), the write-back.
+    pub ms: [f64; 4],
+}
+
+impl ForceStats {
+    /// The names of [`ms`](Self::ms)'s parts.
+    pub const PARTS: [&'static str; 4] = ["neighbours", "viscosity", "pressure", "write"];
+}
+
+/// Registers the force rules, their solver settings, statistics and pass.
+pub(crate) fn build(app: &mut App, schedule: bevy::ecs::schedule::InternedScheduleLabel) {
+    app.init_resource::<ForceRules>()
+        .init_resource::<ForceSolver>()
+        .init_resource::<ForceStats>()
+        .init_resource::<ForceScratch>()
+        .register_type::<ForceSolver>()
+        .add_systems(
+            schedule,
+            apply_forces.in_set(crate::schedule::IpsSystems::Forces),
+        );
+}

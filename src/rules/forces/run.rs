@@ -1,0 +1,276 @@
+//! `Forces`: the force rules' pass over the pools, once a tick after `Integrate` and before the
+//! grid is built (so the grid, the contacts, the colliders and the rules see where the forces
+//! left the particles).
+
+use std::time::Instant;
+
+use bevy::ecs::system::SystemParam;
+use bevy::prelude::*;
+
+use super::bodies::Bodies;
+use super::pairs::{Pairs, Walls};
+use super::rule::ForceSolver;
+use super::solve::{Ctx, Density, Push, densities, relax, viscosity};
+use super::{ForceRules, ForceStats};
+use crate::config::{DetectionMethod, IpsConfig};
+use crate::sim::{EdgeBehavior, ParticlePool, ParticleSystemRegistry};
+
+/// What the pass keeps between ticks.
+#[derive(Resource, Debug, Default)]
+pub(crate) struct ForceScratch {
+    pub(crate) pairs: Pairs,
+    pub(crate) bodies: Bodies,
+    dens: Vec<Density>,
+    push: Vec<Push>,
+    dv: Vec<Vec2>,
+    total: Vec<Vec2>,
+    /// Per system taking part: its first particle in the copy, its edge behaviour.
+    offset: Vec<usize>,
+    edge: Vec<EdgeBehavior>,
+    stops: Vec<bool>,
+    /// The canonical place of every copied particle.
+    place: Vec<u32>,
+    skipped: Vec<String>,
+    warned: Vec<String>,
+}
+
+impl ForceScratch {
+    /// Bytes kept.
+    pub(crate) fn bytes(&self) -> usize {
+        self.bodies.bytes()
+            + 12 * self.dens.capacity()
+            + 16 * self.push.capacity()
+            + 8 * (self.dv.capacity() + self.total.capacity())
+            + 4 * self.place.capacity()
+    }
+}
+
+/// What the pass reads.
+#[derive(SystemParam)]
+pub(crate) struct ForceWorld<'w> {
+    exec: Option<Res<'w, crate::math::Execution>>,
+    config: Res<'w, IpsConfig>,
+    method: Res<'w, DetectionMethod>,
+    registry: Res<'w, ParticleSystemRegistry>,
+    rules: Res<'w, ForceRules>,
+    solver: Res<'w, ForceSolver>,
+    time: Res<'w, Time>,
+}
+
+/// `IpsSystems::Forces`: every enabled force rule, in one pass over the systems they name.
+pub(crate) fn apply_forces(
+    w: ForceWorld,
+    mut pools: Query<(Entity, &mut ParticlePool, &EdgeBehavior)>,
+    mut scratch: ResMut<ForceScratch>,
+    mut stats: ResMut<ForceStats>,
+) {
+    stats.particles = 0;
+    stats.capped = 0;
+    stats.max_speed = 0.0;
+    let dt = w.time.delta_secs();
+    let rules = w.rules.rules.iter().filter(|r| r.enabled);
+    if *w.method == DetectionMethod::Independent || dt <= 0.0 || rules.clone().next().is_none() {
+        return;
+    }
+    let s = &mut *scratch;
+    s.pairs.reset();
+    s.skipped.clear();
+    let registry = &*w.registry;
+    s.pairs
+        .resolve(rules, |name| registry.index_of(name), &mut s.skipped);
+    warn_skipped(s);
+    if s.pairs.is_empty() {
+        return;
+    }
+    crate::math::Execution::of(w.exec.as_deref()).scope(|| {
+        let t0 = Instant::now();
+        copy_in(s, registry, &pools);
+        s.bodies.sort(w.config.bounds, s.pairs.h_max);
+        let n = s.bodies.len();
+        if n == 0 {
+            return;
+        }
+        let max = w.solver.max_neighbours as usize;
+        stats.capped = s.bodies.find_neighbours(&s.pairs, max);
+        stats.capped_total += stats.capped;
+        let t1 = Instant::now();
+        solve(s, w.config.bounds, dt, w.solver.iterations, &mut stats);
+        let t2 = Instant::now();
+        copy_out(s, registry, &mut pools, w.config.bounds);
+        stats.particles = n;
+        stats.max_speed = s.bodies.vel.iter().map(|v| v.length()).fold(0.0, f32::max);
+        let t3 = Instant::now();
+        stats.ms[0] = ms(t1 - t0);
+        stats.ms[3] = ms(t3 - t2);
+    });
+}
+
+fn ms(d: core::time::Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// Warns once per rule that names a system not there or a pair that already has a rule.
+fn warn_skipped(s: &mut ForceScratch) {
+    for name in &s.skipped {
+        if !s.warned.contains(name) {
+            warn!(
+                "force rule '{name}' is skipped: a system it names is missing, or its pair has \
+                 an earlier rule"
+            );
+            s.warned.push(name.clone());
+        }
+    }
+}
+
+/// Copies the particles of every system taking part into the pass.
+fn copy_in(
+    s: &mut ForceScratch,
+    registry: &ParticleSystemRegistry,
+    pools: &Query<(Entity, &mut ParticlePool, &EdgeBehavior)>,
+) {
+    let k = s.pairs.systems.len();
+    s.offset.clear();
+    s.offset.resize(k, 0);
+    s.edge.clear();
+    s.edge.resize(k, EdgeBehavior::Die);
+    s.bodies.begin();
+    let mut at = 0;
+    for (e, pool, edge) in pools.iter() {
+        let Some(local) = local_of(&s.pairs, registry, e) else {
+            continue;
+        };
+        s.offset[local] = at;
+        s.edge[local] = *edge;
+        s.bodies.add(local as u16, pool);
+        at += pool.len();
+    }
+}
+
+/// The place among the systems taking part of the system on entity `e`.
+fn local_of(pairs: &Pairs, registry: &ParticleSystemRegistry, e: Entity) -> Option<usize> {
+    let i = registry.index_of_entity(e)?;
+    pairs.systems.binary_search(&i).ok()
+}
+
+/// Viscosity, the relaxations, the velocities from the displacements, friction.
+fn solve(s: &mut ForceScratch, bounds: Rect, dt: f32, iterations: u32, stats: &mut ForceStats) {
+    s.stops.clear();
+    s.stops
+        .extend(s.edge.iter().map(|e| matches!(e, EdgeBehavior::Stop)));
+    let stops = core::mem::take(&mut s.stops);
+    let walls = Walls { bounds };
+    let n = s.bodies.len();
+    let mut pos = core::mem::take(&mut s.bodies.pos);
+    let mut vel = core::mem::take(&mut s.bodies.vel);
+    let t = Instant::now();
+    if s.pairs.any_viscosity {
+        let c = Ctx {
+            bodies: &s.bodies,
+            pos: &pos,
+            vel: &vel,
+            pairs: &s.pairs,
+            stops: &stops,
+            walls,
+            dt,
+        };
+        viscosity(&c, &mut s.dv);
+        for ((p, v), dv) in pos.iter_mut().zip(vel.iter_mut()).zip(&s.dv) {
+            *v += *dv;
+            *p += *dv * dt;
+        }
+    }
+    let t1 = Instant::now();
+    s.total.clear();
+    s.total.resize(n, Vec2::ZERO);
+    for it in 0..iterations {
+        let c = Ctx {
+            bodies: &s.bodies,
+            pos: &pos,
+            vel: &vel,
+            pairs: &s.pairs,
+            stops: &stops,
+            walls,
+            dt,
+        };
+        if s.pairs.any_pressure {
+            densities(&c, &mut s.dens);
+        } else {
+            s.dens.clear();
+            s.dens.resize(n, Density::default());
+        }
+        relax(&c, &s.dens, it == 0 && s.pairs.any_friction, &mut s.push);
+        for ((p, t), push) in pos.iter_mut().zip(s.total.iter_mut()).zip(&s.push) {
+            *p += push.dx;
+            *t += push.dx;
+        }
+    }
+    let inv_dt = 1.0 / dt;
+    for ((v, t), push) in vel.iter_mut().zip(&s.total).zip(&s.push) {
+        *v += *t * inv_dt;
+        if s.pairs.any_friction {
+            *v += push.dv;
+        }
+    }
+    s.bodies.pos = pos;
+    s.bodies.vel = vel;
+    s.stops = stops;
+    stats.ms[1] = ms(t1 - t);
+    stats.ms[2] = ms(t1.elapsed());
+}
+
+/// Writes the particles back to their pools, each kept inside the bounds if its system stops or
+/// bounces at the edges.
+fn copy_out(
+    s: &mut ForceScratch,
+    registry: &ParticleSystemRegistry,
+    pools: &mut Query<(Entity, &mut ParticlePool, &EdgeBehavior)>,
+    bounds: Rect,
+) {
+    let b = &mut s.bodies;
+    for (d, &(sys, _)) in b.back.iter().enumerate() {
+        let (p, v) = (&mut b.pos[d], &mut b.vel[d]);
+        match s.edge[sys as usize] {
+            EdgeBehavior::Stop => keep_in(p, v, bounds, 0.0),
+            EdgeBehavior::Bounce => keep_in(p, v, bounds, -1.0),
+            _ => {}
+        }
+    }
+    s.place.clear();
+    s.place.resize(b.len(), 0);
+    for (d, &(sys, i)) in b.back.iter().enumerate() {
+        s.place[s.offset[sys as usize] + i as usize] = d as u32;
+    }
+    for (e, mut pool, _) in pools.iter_mut() {
+        let Some(local) = local_of(&s.pairs, registry, e) else {
+            continue;
+        };
+        let first = s.offset[local];
+        let places = &s.place[first..first + pool.len()];
+        for (p, &d) in pool.positions_mut().iter_mut().zip(places) {
+            *p = b.pos[d as usize];
+        }
+        for (v, &d) in pool.velocities_mut().iter_mut().zip(places) {
+            *v = b.vel[d as usize];
+        }
+    }
+}
+
+/// Puts `p` back inside `bounds`, its outward velocity scaled by `keep` (0: stopped, −1:
+/// reflected).
+#[inline]
+fn keep_in(p: &mut Vec2, v: &mut Vec2, bounds: Rect, keep: f32) {
+    for axis in 0..2 {
+        let (lo, hi) = (bounds.min[axis], bounds.max[axis]);
+        if p[axis] < lo {
+            p[axis] = lo;
+            if v[axis] < 0.0 {
+                v[axis] *= keep;
+            }
+        } else if p[axis] > hi {
+            p[axis] = hi;
+            if v[axis] > 0.0 {
+                v[axis] *= keep;
+            }
+        }
+    }
+}

@@ -1,0 +1,177 @@
+//! The force pass in a small app: pairs push apart equal and opposite, the pool's order does not
+//! change the result, bad numbers are refused by name.
+
+use core::time::Duration;
+
+use bevy::prelude::*;
+
+use super::{ForceRule, ForceRules, ForceSolver, ForceStats};
+use crate::config::{DetectionMethod, IpsConfig};
+use crate::error::IpsError;
+use crate::plugin::headless::{headless_app, run_ticks};
+use crate::sim::{EdgeBehavior, Particle, ParticlePool, ParticleSystem, PoolScratch};
+
+fn particle(position: Vec2, velocity: Vec2) -> Particle {
+    Particle {
+        position,
+        velocity,
+        size: 4.0,
+        life: 100.0,
+        lifetime: 100.0,
+        color: [255; 4],
+    }
+}
+
+/// An app at 60 Hz with `rule` on system "a", its particles at `at`.
+fn app_with(rule: ForceRule, at: &[(Vec2, Vec2)], method: DetectionMethod) -> (App, Entity) {
+    let mut app = headless_app(IpsConfig::default(), Duration::from_secs_f64(1.0 / 60.0));
+    *app.world_mut().resource_mut::<DetectionMethod>() = method;
+    app.world_mut()
+        .resource_mut::<ForceRules>()
+        .add(rule)
+        .unwrap();
+    let mut pool = ParticlePool::new(at.len().max(1));
+    for &(p, v) in at {
+        pool.spawn(particle(p, v));
+    }
+    let e = app
+        .world_mut()
+        .spawn((ParticleSystem::new("a"), pool, EdgeBehavior::Keep))
+        .id();
+    (app, e)
+}
+
+fn liquid() -> ForceRule {
+    ForceRule::new("water", "a", "a", 8.0)
+        .pressure(2.0, 20_000.0, 40_000.0)
+        .viscosity(0.5, 0.01)
+        .separation(0.2)
+}
+
+#[test]
+fn two_close_particles_move_apart_equal_and_opposite() {
+    let at = [
+        (Vec2::new(-1.5, 0.25), Vec2::new(3.0, 0.0)),
+        (Vec2::new(1.5, -0.25), Vec2::new(-1.0, 0.5)),
+    ];
+    // A low rest density: two particles alone are compressed, and push.
+    let rule = ForceRule::new("push", "a", "a", 8.0)
+        .pressure(0.1, 20_000.0, 40_000.0)
+        .separation(0.3)
+        .viscosity(0.5, 0.01);
+    let (mut app, e) = app_with(rule, &at, DetectionMethod::Grid);
+    let momentum = at[0].1 + at[1].1;
+    run_ticks(&mut app, 1, |_| {});
+    let pool = app.world().get::<ParticlePool>(e).unwrap();
+    let (p, v) = (pool.positions(), pool.velocities());
+    let (a, b) = if pool.ids()[0] == 0 { (0, 1) } else { (1, 0) };
+    let apart = p[a].distance(p[b]);
+    assert!(apart > 3.0_f32.hypot(0.5) + 0.5, "pushed apart: {apart}");
+    // Free motion would have moved the centre by the mean velocity's step.
+    let centre = (at[0].0 + at[1].0 + momentum / 60.0) * 0.5;
+    let moved = (p[a] + p[b]) * 0.5;
+    assert!(moved.distance(centre) < 1e-4, "{moved} vs {centre}");
+    assert!(
+        (v[a] + v[b]).distance(momentum) < 1e-3,
+        "momentum kept: {} vs {momentum}",
+        v[a] + v[b]
+    );
+    assert_eq!(app.world().resource::<ForceStats>().particles, 2);
+}
+
+#[test]
+fn a_pool_in_another_order_gives_the_same_next_state() {
+    let at: Vec<(Vec2, Vec2)> = (0..200)
+        .map(|k| {
+            let (x, y) = ((k % 20) as f32 * 3.0, (k / 20) as f32 * 3.0);
+            (Vec2::new(x, y), Vec2::new((k % 7) as f32, -(k % 5) as f32))
+        })
+        .collect();
+    let run = |reorder: bool| {
+        let (mut app, e) = app_with(liquid(), &at, DetectionMethod::Naive);
+        if reorder {
+            let mut pool = app.world_mut().get_mut::<ParticlePool>(e).unwrap();
+            let order: Vec<u32> = (0..pool.len() as u32).rev().collect();
+            pool.permute(&order, &mut PoolScratch::default());
+        }
+        run_ticks(&mut app, 3, |_| {});
+        let pool = app.world().get::<ParticlePool>(e).unwrap();
+        let mut state: Vec<(u32, [u32; 4])> = (0..pool.len())
+            .map(|i| {
+                let (p, v) = (pool.positions()[i], pool.velocities()[i]);
+                let bits = [p.x, p.y, v.x, v.y].map(f32::to_bits);
+                (pool.ids()[i], bits)
+            })
+            .collect();
+        state.sort_unstable();
+        state
+    };
+    assert_eq!(run(false), run(true));
+}
+
+#[test]
+fn a_crowded_particle_sums_at_most_the_cap_and_is_counted() {
+    let at: Vec<(Vec2, Vec2)> = (0..100)
+        .map(|k| {
+            (
+                Vec2::new((k % 10) as f32 * 0.5, (k / 10) as f32 * 0.5),
+                Vec2::ZERO,
+            )
+        })
+        .collect();
+    let (mut app, _) = app_with(liquid(), &at, DetectionMethod::Grid);
+    app.world_mut().insert_resource(ForceSolver {
+        iterations: 1,
+        max_neighbours: 16,
+    });
+    run_ticks(&mut app, 1, |_| {});
+    let stats = app.world().resource::<ForceStats>();
+    assert!(stats.capped > 50, "capped: {}", stats.capped);
+    assert_eq!(stats.capped_total, stats.capped);
+}
+
+#[test]
+fn no_force_runs_under_independent() {
+    let at = [(Vec2::ZERO, Vec2::ZERO), (Vec2::new(1.0, 0.0), Vec2::ZERO)];
+    let (mut app, e) = app_with(liquid(), &at, DetectionMethod::Independent);
+    run_ticks(&mut app, 1, |_| {});
+    let pool = app.world().get::<ParticlePool>(e).unwrap();
+    assert_eq!(pool.positions()[0].distance(pool.positions()[1]), 1.0);
+}
+
+#[test]
+fn bad_numbers_are_refused_by_name() {
+    let cases = [
+        (ForceRule::new("r", "a", "a", 0.0), "ForceRule::radius"),
+        (
+            ForceRule::new("r", "a", "a", 1.0).separation(1.5),
+            "ForceRule::separation",
+        ),
+        (
+            ForceRule::new("r", "a", "a", 1.0).pressure(f32::NAN, 1.0, 1.0),
+            "Pressure::rest_density",
+        ),
+        (
+            ForceRule::new("r", "a", "a", 1.0).pressure(1.0, -1.0, 1.0),
+            "Pressure::stiffness",
+        ),
+        (
+            ForceRule::new("r", "a", "a", 1.0).viscosity(f32::INFINITY, 0.0),
+            "Viscosity::linear",
+        ),
+        (
+            ForceRule::new("r", "a", "a", 1.0).friction(11.0),
+            "ForceRule::friction",
+        ),
+    ];
+    for (rule, field) in cases {
+        let e = rule.validate().unwrap_err();
+        assert!(e.to_string().contains(field), "{e} names {field}");
+    }
+    let bad = ForceSolver {
+        iterations: 0,
+        max_neighbours: 32,
+    };
+    assert!(matches!(bad.validate(), Err(IpsError::NotPositive { .. })));
+    assert!(ForceSolver::default().validate().is_ok());
+}

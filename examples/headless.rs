@@ -26,6 +26,7 @@ use bevy_ips::effects::{effect_to_ron, parse_effect_bytes};
 use bevy_ips::fields::Fields;
 use bevy_ips::prelude::*;
 use bevy_ips::rules::IpsReaction;
+use bevy_ips::rules::forces::{ForceRules, ForceStats, measure_compression};
 use bevy_ips::scenes::{SceneParams, scene_names};
 use bevy_ips::sim::{DeathCause, state_hash_hex};
 use bevy_ips::stats::ParticleSystemStats;
@@ -275,7 +276,7 @@ fn main() -> ExitCode {
     );
 
     let mut step_ms = Vec::with_capacity(args.steps as usize);
-    let mut set_ms: Vec<Vec<f64>> = vec![Vec::new(); 5];
+    let mut set_ms: Vec<Vec<f64>> = vec![Vec::new(); IpsSystems::ALL.len()];
     run_ticks(&mut app, args.steps, |app| {
         let stats = app.world().resource::<IpsStats>();
         step_ms.push(stats.tick_ms());
@@ -285,6 +286,11 @@ fn main() -> ExitCode {
     });
 
     let hash = state_hash_hex(app.world_mut());
+    // The liquids' compression and the fastest particle the force rules left (null without
+    // force rules).
+    let density_error = measure_compression(app.world_mut()).map(|e| rounded(e as f64));
+    let forced = !app.world().resource::<ForceRules>().rules().is_empty();
+    let max_speed = forced.then(|| rounded(app.world().resource::<ForceStats>().max_speed as f64));
     let stats = app.world().resource::<IpsStats>();
     let per_system = |f: &dyn Fn(&ParticleSystemStats) -> Value| -> Map<String, Value> {
         stats
@@ -361,6 +367,8 @@ fn main() -> ExitCode {
         "fields": fields,
         "air": air,
         "state_hash": hash,
+        "density_error": density_error,
+        "max_speed": max_speed,
         "ms_per_step": rounded(median(&mut step_ms)),
         "mean_ms_per_step": rounded(step_ms.iter().sum::<f64>() / step_ms.len().max(1) as f64),
         "ms_per_set": sets,

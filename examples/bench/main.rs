@@ -5,6 +5,7 @@
 //! cargo run --release --example bench                      # the full sweep (minutes)
 //! cargo run --release --example bench -- --quick           # under a minute
 //! cargo run --release --example bench -- --empty           # the tick with no particle
+//! cargo run --release --example bench -- --forces --json   # the liquid and the sand
 //! cargo run --release --example bench -- --json --scene soup2 --n 100000 --method grid
 //! cargo run --release --example bench -- --csv out.csv --plot docs/soup.png
 //! ```
@@ -26,11 +27,13 @@
 mod cases;
 mod empty;
 mod fields;
+mod forces;
 mod plot;
 #[cfg(feature = "render")]
 mod render;
 mod report;
 mod runner;
+mod sandpile;
 
 use std::process::ExitCode;
 
@@ -53,6 +56,7 @@ struct Args {
     dense: bool,
     empty: bool,
     fields: bool,
+    forces: bool,
     render: bool,
     quick: bool,
     json: bool,
@@ -81,6 +85,9 @@ Options:
                     whole update around it (the cost a game pays before any particle)
   --fields          only the fields: a field's step at 153 x 96 and about 41k cells, and the
                     heat scene's tick against the kernel version's at scale 10
+  --forces          only the liquid: the dam break at 5k, 20k and 100k particles (1, 2 and 3
+                    solver iterations at 20k; --quick: 2k), the settled dam break after 20 s,
+                    the sand pile's slope
   --render          only the renderer's CPU side per frame, with no window: the tick, the
                     extraction and the upload of the probabilistic soup at 2 x 10k, 2 x 100k
                     and 2 x 1M (--n N: only 2 x N; --quick: 2 x 10k), the bytes uploaded
@@ -115,6 +122,7 @@ fn parse() -> Args {
         dense: false,
         empty: false,
         fields: false,
+        forces: false,
         render: false,
         quick: false,
         json: false,
@@ -133,6 +141,7 @@ fn parse() -> Args {
             Long("dense") => a.dense = true,
             Long("empty") => a.empty = true,
             Long("fields") => a.fields = true,
+            Long("forces") => a.forces = true,
             Long("render") => a.render = true,
             Long("quick") => a.quick = true,
             Long("json") => a.json = true,
@@ -163,6 +172,10 @@ fn main() -> ExitCode {
     }
     if args.fields {
         fields::run(args.json);
+        return ExitCode::SUCCESS;
+    }
+    if args.forces {
+        forces::run(args.quick, args.json);
         return ExitCode::SUCCESS;
     }
     if args.render {

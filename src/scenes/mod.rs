@@ -38,6 +38,14 @@ impl Default for SceneParams {
 
 /// Every scene and its file, in the order the runner lists them.
 const SCENES: &[(&str, &str)] = &[
+    (
+        "dam_break",
+        include_str!("../../assets/effects/dam_break.ips.ron"),
+    ),
+    (
+        "sandpile",
+        include_str!("../../assets/effects/sandpile.ips.ron"),
+    ),
     ("fire", include_str!("../../assets/effects/fire.ips.ron")),
     ("rain", include_str!("../../assets/effects/rain.ips.ron")),
     ("snow", include_str!("../../assets/effects/snow.ips.ron")),

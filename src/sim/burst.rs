@@ -193,8 +193,11 @@ fn emit_one(
         name_key(&burst.system),
         0xB075_0000_0000 ^ (tick << 16) ^ place,
     );
+    let mut k = 0;
     pool.spawn_batch(n, || {
-        let mut p = template.sample(burst.position + burst.shape.sample(&mut rng), &mut rng);
+        let offset = burst.shape.offset(k, &mut rng);
+        k += 1;
+        let mut p = template.sample(burst.position + offset, &mut rng);
         if burst.velocity != Vec2::ZERO {
             p.velocity += burst.velocity;
         }

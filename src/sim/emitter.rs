@@ -220,6 +220,10 @@ impl Emitter {
                 check("EmitterShape::Line::start", start)?;
                 check("EmitterShape::Line::end", end)?
             }
+            EmitterShape::Lattice { columns, spacing } => {
+                crate::error::positive("EmitterShape::Lattice::columns", columns as f64)?;
+                crate::error::positive("EmitterShape::Lattice::spacing", spacing as f64)?
+            }
         }
         check("Emitter::velocity", self.velocity)?;
         if let Some(t) = &self.template {
@@ -332,8 +336,11 @@ pub(crate) fn emit_particles(
             let when = if once { tick.0 << 24 } else { 0 };
             stream_rng(seed, name_key(name), (0xE417_0000 + place as u64) ^ when)
         });
+        let mut k = 0;
         pool.spawn_batch(n, || {
-            let mut p = template.sample(origin + shape.sample(rng), rng);
+            let offset = shape.offset(k, rng);
+            k += 1;
+            let mut p = template.sample(origin + offset, rng);
             if velocity != Vec2::ZERO {
                 p.velocity += velocity;
             }

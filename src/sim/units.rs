@@ -53,6 +53,10 @@ impl EmitterShape {
             EmitterShape::Rect { half_extents } => EmitterShape::Rect {
                 half_extents: half_extents * k,
             },
+            EmitterShape::Lattice { columns, spacing } => EmitterShape::Lattice {
+                columns,
+                spacing: spacing * k,
+            },
         }
     }
 }

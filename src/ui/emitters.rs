@@ -27,7 +27,7 @@ impl ShapeKind {
         match shape {
             EmitterShape::Point { .. } => ShapeKind::Point,
             EmitterShape::Line { .. } => ShapeKind::Line,
-            EmitterShape::Rect { .. } => ShapeKind::Rect,
+            EmitterShape::Rect { .. } | EmitterShape::Lattice { .. } => ShapeKind::Rect,
         }
     }
 
@@ -45,6 +45,9 @@ impl ShapeKind {
             EmitterShape::Point { spread } => spread,
             EmitterShape::Rect { half_extents } => half_extents,
             EmitterShape::Line { start, end } => (end - start).abs() * 0.5,
+            EmitterShape::Lattice { columns, spacing } => {
+                Vec2::splat(columns as f32 * spacing * 0.5)
+            }
         };
         match self {
             ShapeKind::Point => EmitterShape::Point { spread: half },
@@ -149,6 +152,10 @@ fn shape_controls(ui: &mut egui::Ui, shape: &mut EmitterShape, scale: Scale) -> 
         EmitterShape::Line { start, end } => {
             widgets::vec2(ui, "line start", start, reach.clone(), speed)
                 | widgets::vec2(ui, "line end", end, reach, speed)
+        }
+        EmitterShape::Lattice { spacing, .. } => {
+            let low = *reach.end() * 1e-4;
+            widgets::number(ui, "lattice spacing", spacing, low..=*reach.end(), speed)
         }
     };
     changed

@@ -178,7 +178,7 @@ fn row_of(
             let Some(pair) = pairs.get(si, sys[j]) else {
                 continue;
             };
-            if pos[j].distance_squared(p) < pair.h * pair.h {
+            if pos[j].distance_squared(p) < pair.list * pair.list {
                 if count == max {
                     row[0] = count as u32;
                     return true;

@@ -16,6 +16,7 @@
 //! sand rubs on it.
 
 mod bodies;
+mod measure;
 mod pairs;
 mod rule;
 mod run;
@@ -23,6 +24,7 @@ mod solve;
 #[cfg(test)]
 mod tests;
 
+pub use measure::measure_compression;
 pub use rule::{
     ForceRule, ForceSolver, MAX_FORCE_ITERATIONS, MAX_FORCE_NEIGHBOURS, MAX_FORCE_RADIUS,
     MAX_FORCE_STIFFNESS, Pressure, Viscosity,

@@ -5,6 +5,9 @@ use bevy::prelude::*;
 
 use super::rule::ForceRule;
 
+/// How much farther than its radius a pair with friction rubs.
+pub(crate) const FRICTION_REACH: f32 = 1.25;
+
 /// One pair's settings, as the passes read them.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct Pair {
@@ -12,6 +15,10 @@ pub(crate) struct Pair {
     pub h: f32,
     /// `1 / h`.
     pub inv_h: f32,
+    /// How far the pair's neighbours are listed: `h`, or with friction [`FRICTION_REACH`]
+    /// times it (grains at rest touch at about `h`, where the push apart ends: their friction
+    /// must still hold them).
+    pub list: f32,
     /// The share of the overlap removed per iteration.
     pub separation: f32,
     /// Whether the pair has a pressure (and its density counts).
@@ -48,6 +55,11 @@ impl Pair {
         Self {
             h: rule.radius,
             inv_h: 1.0 / rule.radius,
+            list: if rule.friction > 0.0 {
+                FRICTION_REACH * rule.radius
+            } else {
+                rule.radius
+            },
             separation: rule.separation,
             pressure: rule.pressure.is_some(),
             rest2: 2.0 * p.rest_density,
@@ -124,12 +136,12 @@ impl Pairs {
             self.table[a * s + b] = Some(pair);
             self.table[b * s + a] = Some(pair);
             for x in [a, b] {
-                self.reach[x] = self.reach[x].max(pair.h);
+                self.reach[x] = self.reach[x].max(pair.list);
             }
             if a == b && pair.pressure {
                 self.rest[a] = pair.rest2 / 2.0;
             }
-            self.h_max = self.h_max.max(pair.h);
+            self.h_max = self.h_max.max(pair.list);
             self.any_pressure |= pair.pressure;
             self.any_viscosity |= pair.viscous;
             self.any_friction |= pair.friction > 0.0;

@@ -10,7 +10,7 @@ use bevy::prelude::*;
 use super::bodies::Bodies;
 use super::pairs::{Pairs, Walls};
 use super::rule::ForceSolver;
-use super::solve::{Ctx, Density, Push, densities, relax, viscosity};
+use super::solve::{Ctx, Density, Push, densities, friction, relax, viscosity};
 use super::{ForceRules, ForceStats};
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::sim::{EdgeBehavior, ParticlePool, ParticleSystemRegistry};
@@ -24,10 +24,14 @@ pub(crate) struct ForceScratch {
     push: Vec<Push>,
     dv: Vec<Vec2>,
     total: Vec<Vec2>,
+    firmed: Vec<Vec2>,
     /// Per system taking part: its first particle in the copy, its edge behaviour.
     offset: Vec<usize>,
     edge: Vec<EdgeBehavior>,
     stops: Vec<bool>,
+    start: Vec<Vec2>,
+    pre: Vec<Vec2>,
+    fix: Vec<Vec2>,
     /// The canonical place of every copied particle.
     place: Vec<u32>,
     skipped: Vec<String>,
@@ -40,7 +44,8 @@ impl ForceScratch {
         self.bodies.bytes()
             + 12 * self.dens.capacity()
             + 16 * self.push.capacity()
-            + 8 * (self.dv.capacity() + self.total.capacity())
+            + 8 * (self.dv.capacity() + self.total.capacity() + self.firmed.capacity())
+            + 8 * (self.start.capacity() + self.pre.capacity() + self.fix.capacity())
             + 4 * self.place.capacity()
     }
 }
@@ -157,65 +162,143 @@ fn solve(s: &mut ForceScratch, bounds: Rect, dt: f32, iterations: u32, stats: &m
     s.stops.clear();
     s.stops
         .extend(s.edge.iter().map(|e| matches!(e, EdgeBehavior::Stop)));
-    let stops = core::mem::take(&mut s.stops);
-    let walls = Walls { bounds };
-    let n = s.bodies.len();
     let mut pos = core::mem::take(&mut s.bodies.pos);
     let mut vel = core::mem::take(&mut s.bodies.vel);
+    // Where each particle was before this tick's step, for the friction.
+    s.start.clear();
+    s.start
+        .extend(pos.iter().zip(&vel).map(|(p, v)| *p - *v * dt));
     let t = Instant::now();
+    let mut dv = core::mem::take(&mut s.dv);
     if s.pairs.any_viscosity {
-        let c = Ctx {
-            bodies: &s.bodies,
-            pos: &pos,
-            vel: &vel,
-            pairs: &s.pairs,
-            stops: &stops,
-            walls,
-            dt,
-        };
-        viscosity(&c, &mut s.dv);
-        for ((p, v), dv) in pos.iter_mut().zip(vel.iter_mut()).zip(&s.dv) {
+        viscosity(&ctx(s, &pos, &vel, bounds, dt), &mut dv);
+        for ((p, v), dv) in pos.iter_mut().zip(vel.iter_mut()).zip(&dv) {
             *v += *dv;
             *p += *dv * dt;
         }
     }
     let t1 = Instant::now();
-    s.total.clear();
-    s.total.resize(n, Vec2::ZERO);
-    for it in 0..iterations {
-        let c = Ctx {
-            bodies: &s.bodies,
-            pos: &pos,
-            vel: &vel,
-            pairs: &s.pairs,
-            stops: &stops,
-            walls,
-            dt,
-        };
-        if s.pairs.any_pressure {
-            densities(&c, &mut s.dens);
-        } else {
-            s.dens.clear();
-            s.dens.resize(n, Density::default());
-        }
-        relax(&c, &s.dens, it == 0 && s.pairs.any_friction, &mut s.push);
-        for ((p, t), push) in pos.iter_mut().zip(s.total.iter_mut()).zip(&s.push) {
-            *p += push.dx;
-            *t += push.dx;
-        }
-    }
+    relax_all(s, &mut pos, &vel, bounds, dt, iterations);
     let inv_dt = 1.0 / dt;
-    for ((v, t), push) in vel.iter_mut().zip(&s.total).zip(&s.push) {
+    for ((v, t), w) in vel.iter_mut().zip(&s.total).zip(&s.firmed) {
         *v += *t * inv_dt;
-        if s.pairs.any_friction {
-            *v += push.dv;
-        }
+        *v = stopped_by(*v, *w * inv_dt);
     }
+    s.dv = dv;
     s.bodies.pos = pos;
     s.bodies.vel = vel;
-    s.stops = stops;
     stats.ms[1] = ms(t1 - t);
     stats.ms[2] = ms(t1.elapsed());
+}
+
+/// What the passes read, over `pos` and `vel`.
+fn ctx<'a>(
+    s: &'a ForceScratch,
+    pos: &'a [Vec2],
+    vel: &'a [Vec2],
+    bounds: Rect,
+    dt: f32,
+) -> Ctx<'a> {
+    Ctx {
+        bodies: &s.bodies,
+        pos,
+        vel,
+        pairs: &s.pairs,
+        stops: &s.stops,
+        walls: Walls { bounds },
+        dt,
+    }
+}
+
+/// The relaxations: the densities and the pushes from the positions the last one left; sums
+/// each particle's displacement (`total`: what becomes velocity, `firmed`: what only stops).
+fn relax_all(
+    s: &mut ForceScratch,
+    pos: &mut [Vec2],
+    vel: &[Vec2],
+    bounds: Rect,
+    dt: f32,
+    iterations: u32,
+) {
+    let n = pos.len();
+    s.total.clear();
+    s.total.resize(n, Vec2::ZERO);
+    s.firmed.clear();
+    s.firmed.resize(n, Vec2::ZERO);
+    let (mut dens, mut push) = (core::mem::take(&mut s.dens), core::mem::take(&mut s.push));
+    let mut fix = core::mem::take(&mut s.fix);
+    for _ in 0..iterations {
+        s.pre.clear();
+        s.pre.extend_from_slice(pos);
+        let c = ctx(s, pos, vel, bounds, dt);
+        if s.pairs.any_pressure {
+            densities(&c, &mut dens);
+        } else {
+            dens.clear();
+            dens.resize(n, Density::default());
+        }
+        relax(&c, &dens, &mut push);
+        let moved = pos
+            .iter_mut()
+            .zip(s.total.iter_mut())
+            .zip(s.firmed.iter_mut());
+        for (((p, t), w), push) in moved.zip(&push) {
+            *p += push.dx;
+            *t += push.dx - push.firm;
+            *w += push.firm;
+        }
+        if s.pairs.any_friction {
+            // Against each contact's sliding since the tick began, with what it pressed in this
+            // relaxation.
+            friction(
+                &ctx(s, pos, vel, bounds, dt),
+                &s.start,
+                &s.pre,
+                false,
+                &mut fix,
+            );
+            apply_fix(pos, &mut s.total, &fix);
+        }
+    }
+    if s.pairs.any_friction {
+        // The last relaxation's rubbing between particles can shove one along a wall: the
+        // walls hold what they carry.
+        friction(
+            &ctx(s, pos, vel, bounds, dt),
+            &s.start,
+            &s.pre,
+            true,
+            &mut fix,
+        );
+        apply_fix(pos, &mut s.total, &fix);
+    }
+    (s.dens, s.push, s.fix) = (dens, push, fix);
+}
+
+/// Moves the particles by the friction's `fix`, which their velocities take too.
+fn apply_fix(pos: &mut [Vec2], total: &mut [Vec2], fix: &[Vec2]) {
+    for ((p, t), f) in pos.iter_mut().zip(total.iter_mut()).zip(fix) {
+        *p += *f;
+        *t += *f;
+    }
+}
+
+/// Velocity `v` after the separation and the walls moved its particle at `w` a second: they
+/// stop a particle moving against them (as far as they moved it) but never throw it back, so a
+/// wall does not bounce a liquid and sand comes to rest.
+#[inline]
+fn stopped_by(v: Vec2, w: Vec2) -> Vec2 {
+    let len = w.length();
+    if len <= 0.0 {
+        return v;
+    }
+    let d = w / len;
+    let against = -v.dot(d);
+    if against > 0.0 {
+        v + d * len.min(against)
+    } else {
+        v
+    }
 }
 
 /// Writes the particles back to their pools, each kept inside the bounds if its system stops or

@@ -19,12 +19,13 @@ pub(crate) struct Density {
     pub sides: u8,
 }
 
-/// A particle's change from one relaxation: its displacement and (on the first) the friction's
-/// change of velocity.
+/// A particle's change from one relaxation: its displacement, and the part of it that only
+/// stops (the separation's and the walls': it cancels an approach, it never throws the particle
+/// back, so sand and walls do not bounce).
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Push {
     pub dx: Vec2,
-    pub dv: Vec2,
+    pub firm: Vec2,
 }
 
 /// What every pass reads.
@@ -60,12 +61,22 @@ impl Ctx<'_> {
     /// `f(pair, r, n, None)` for each wall mirror within the radius of the system's own rule.
     #[inline(always)]
     fn each(&self, i: usize, mut f: impl FnMut(&Pair, f32, Vec2, Option<usize>)) {
+        self.each_listed(i, |pair, r, n, j| {
+            if r < pair.h {
+                f(pair, r, n, j);
+            }
+        });
+    }
+
+    /// [`each`](Self::each), out to where the pair lists its neighbours (farther with friction).
+    #[inline(always)]
+    fn each_listed(&self, i: usize, mut f: impl FnMut(&Pair, f32, Vec2, Option<usize>)) {
         let si = self.bodies.sys[i];
         for &j in self.bodies.neighbours(i) {
             let j = j as usize;
             let pair = self.pairs.get(si, self.bodies.sys[j]).expect("listed pair");
             let (r, n) = self.toward(i, j);
-            if r < pair.h {
+            if r < pair.list {
                 f(pair, r, n, Some(j));
             }
         }
@@ -73,7 +84,7 @@ impl Ctx<'_> {
             && let Some(pair) = self.pairs.get(si, si)
         {
             self.walls
-                .near(self.pos[i], pair.h, |r, n| f(pair, r, n, None));
+                .near(self.pos[i], pair.list, |r, n| f(pair, r, n, None));
         }
     }
 }
@@ -85,23 +96,33 @@ pub(crate) fn viscosity(c: &Ctx, out: &mut Vec<Vec2>) {
         for (k, dv) in piece.iter_mut().enumerate() {
             let i = first + k;
             let vi = c.vel[i];
-            let mut sum = Vec2::ZERO;
+            let (mut sum, mut share) = (Vec2::ZERO, 0.0);
             c.each(i, |pair, r, n, j| {
                 if !pair.viscous {
                     return;
                 }
                 // A wall's mirror image moves with the particle's velocity mirrored.
-                let u = match j {
-                    Some(j) => (vi - c.vel[j]).dot(n),
-                    None => 2.0 * vi.dot(n),
+                let rel = match j {
+                    Some(j) => vi - c.vel[j],
+                    None => 2.0 * vi,
                 };
-                if u > 0.0 {
-                    let q = r * pair.inv_h;
-                    let f = (c.dt * (1.0 - q) * (pair.linear + pair.quadratic * u)).min(1.0);
-                    sum -= 0.5 * f * u * n;
-                }
+                let u = rel.dot(n);
+                // The linear part damps the whole relative velocity (shear too); the quadratic
+                // part only stops approaches (Clavet et al.'s radial impulse).
+                let q = r * pair.inv_h;
+                let a = c.dt * (1.0 - q);
+                let f = (a * pair.linear).min(1.0);
+                let g = (a * pair.quadratic * u.max(0.0)).min(1.0 - f);
+                sum -= 0.5 * (f * rel + g * u * n);
+                share += 0.5 * (f + g);
             });
-            *dv = sum;
+            // Summed over many neighbours the pulls could pass the neighbours' mean velocity and
+            // reverse the motion (unstable): at most half the way there a tick.
+            *dv = if share > 0.5 {
+                sum * (0.5 / share)
+            } else {
+                sum
+            };
         }
     });
 }
@@ -135,17 +156,16 @@ fn side_bits(n: Vec2) -> u8 {
 }
 
 /// One relaxation: `out[i].dx`, particle `i`'s displacement (pressure, near-pressure,
-/// separation, cohesion), at most a quarter of its system's largest radius; with `friction`,
-/// `out[i].dv`, the friction's change of its velocity.
-pub(crate) fn relax(c: &Ctx, dens: &[Density], friction: bool, out: &mut Vec<Push>) {
+/// separation, cohesion), and `out[i].firm`, the separation's and the walls' part of it (at most
+/// [`LIMIT`] and [`FIRM_LIMIT`] of its system's largest radius).
+pub(crate) fn relax(c: &Ctx, dens: &[Density], out: &mut Vec<Push>) {
     out.resize(c.pos.len(), Push::default());
     let dt2 = c.dt * c.dt;
     for_chunks_mut(out, |first, piece| {
         for (k, push) in piece.iter_mut().enumerate() {
             let i = first + k;
             let di = dens[i];
-            let vi = c.vel[i];
-            let (mut dx, mut dv) = (Vec2::ZERO, Vec2::ZERO);
+            let (mut dx, mut firm) = (Vec2::ZERO, Vec2::ZERO);
             c.each(i, |pair, r, n, j| {
                 let dj = j.map_or(di, |j| dens[j]);
                 let q = r * pair.inv_h;
@@ -155,35 +175,82 @@ pub(crate) fn relax(c: &Ctx, dens: &[Density], friction: bool, out: &mut Vec<Pus
                     let p = pair.k * (di.rho + dj.rho - pair.rest2) * a;
                     away += 0.5 * dt2 * (p + pair.k_near * (di.near + dj.near) * a * a);
                 }
-                away += 0.5 * pair.separation * (pair.h - r);
                 away -= 2.0 * dt2 * pair.cohesion * q * a;
-                dx -= away * n;
-                if friction && pair.friction > 0.0 {
-                    dv += rub(pair, r, n, vi, j.map(|j| c.vel[j]), c.dt);
+                let apart = 0.5 * pair.separation * (pair.h - r);
+                match j {
+                    Some(_) => {
+                        dx -= away * n;
+                        firm -= apart * n;
+                    }
+                    None => firm -= (away + apart) * n,
                 }
             });
-            let limit = 0.25 * c.pairs.reach[c.bodies.sys[i] as usize];
-            let len2 = dx.length_squared();
-            if len2 > limit * limit {
-                dx *= limit / len2.sqrt();
-            }
-            *push = Push { dx, dv };
+            let reach = c.pairs.reach[c.bodies.sys[i] as usize];
+            dx = dx.clamp_length_max(LIMIT * reach);
+            firm = firm.clamp_length_max(FIRM_LIMIT * reach);
+            *push = Push {
+                dx: dx + firm,
+                firm,
+            };
         }
     });
 }
 
-/// Coulomb friction between touching particles: the tangential part of their relative velocity
-/// falls by at most `friction` times the overlap a tick (what the push apart removes), never
-/// past zero; half on each (a wall, which does not move, takes none: the particle all).
-#[inline(always)]
-fn rub(pair: &Pair, r: f32, n: Vec2, vi: Vec2, vj: Option<Vec2>, dt: f32) -> Vec2 {
-    let rel = vi - vj.unwrap_or(Vec2::ZERO);
-    let vt = rel - rel.dot(n) * n;
-    let t = vt.length();
-    if t <= 1e-9 {
-        return Vec2::ZERO;
-    }
-    let f = (pair.friction * (pair.h - r) / (dt * t)).min(1.0);
-    let share = if vj.is_some() { 0.5 } else { 1.0 };
-    -share * f * vt
+/// The most the pressure and the cohesion move a particle in one relaxation, as a share of its
+/// system's largest radius: a blob pressed together cannot throw its particles out in one tick.
+const LIMIT: f32 = 0.1;
+
+/// The most the separation and the walls move a particle in one relaxation, as a share of its
+/// system's largest radius (they only stop: a deep overlap is undone over a few ticks).
+const FIRM_LIMIT: f32 = 0.5;
+
+/// Coulomb friction between touching particles, on their motion over the tick (the
+/// integration's step and the relaxations' pushes, from `start`): the sliding of a contact (the
+/// tangential part of the two particles' relative displacement) is undone while it is at most
+/// `friction` times what the contact pressed (their approach, and their overlap at `pre`, before
+/// the relaxations), and cut by
+/// that much when it is more; half on each particle (a wall, which does not move, takes none).
+/// `out[i]` is particle `i`'s correction, summed over its contacts but no longer than the
+/// largest of them; with `walls_only`, only the walls'.
+pub(crate) fn friction(
+    c: &Ctx,
+    start: &[Vec2],
+    pre: &[Vec2],
+    walls_only: bool,
+    out: &mut Vec<Vec2>,
+) {
+    out.resize(c.pos.len(), Vec2::ZERO);
+    for_chunks_mut(out, |first, piece| {
+        for (k, fix) in piece.iter_mut().enumerate() {
+            let i = first + k;
+            let moved = c.pos[i] - start[i];
+            let (mut sum, mut most) = (Vec2::ZERO, 0.0f32);
+            c.each_listed(i, |pair, r, n, j| {
+                if pair.friction <= 0.0 || (walls_only && j.is_some()) {
+                    return;
+                }
+                let rel = moved - j.map_or(Vec2::ZERO, |j| c.pos[j] - start[j]);
+                let along = rel.dot(n);
+                let slide = rel - along * n;
+                let t = slide.length();
+                if t <= 1e-9 {
+                    return;
+                }
+                // The overlap before the relaxations pushed the pair apart: what carries the
+                // weight of the particles above.
+                let before = match j {
+                    Some(j) => pre[j].distance(pre[i]),
+                    None => r + 2.0 * (c.pos[i] - pre[i]).dot(n),
+                };
+                let pressed = along.max(0.0) + (pair.h - before).max(0.0);
+                let f = (pair.friction * pressed / t).min(1.0);
+                let half = if j.is_some() { 0.5 } else { 1.0 };
+                sum -= half * f * slide;
+                most = most.max(half * f * t);
+            });
+            // Contacts that undo the same sliding must not add up past it: at most the largest
+            // single correction.
+            *fix = sum.clamp_length_max(most);
+        }
+    });
 }

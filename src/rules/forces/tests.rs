@@ -175,3 +175,37 @@ fn bad_numbers_are_refused_by_name() {
     assert!(matches!(bad.validate(), Err(IpsError::NotPositive { .. })));
     assert!(ForceSolver::default().validate().is_ok());
 }
+
+#[test]
+fn a_grain_resting_on_another_at_a_gentle_offset_stays() {
+    let floor = IpsConfig::default().bounds.min.y;
+    let at = [
+        (Vec2::new(0.0, floor + 3.0), Vec2::ZERO),
+        (Vec2::new(1.5, floor + 8.8), Vec2::ZERO),
+    ];
+    let rule = ForceRule::new("sand", "a", "a", 6.0)
+        .separation(0.5)
+        .friction(1.0);
+    let (mut app, e) = app_with(rule, &at, DetectionMethod::Grid);
+    app.world_mut().entity_mut(e).insert((
+        EdgeBehavior::Stop,
+        crate::sim::Acceleration(Vec2::new(0.0, -800.0)),
+    ));
+    run_ticks(&mut app, 120, |_| {});
+    let pool = app.world().get::<ParticlePool>(e).unwrap();
+    let p = pool.positions();
+    let (low, high) = if p[0].y < p[1].y {
+        (p[0], p[1])
+    } else {
+        (p[1], p[0])
+    };
+    // The lower grain holds on the floor, the upper one on it: neither slides off.
+    assert!(
+        low.x.abs() < 0.5,
+        "the lower grain slid along the floor to {low}"
+    );
+    assert!(
+        (high.x - low.x).abs() < 2.5 && high.y > low.y + 4.0,
+        "the upper grain slid off: {low} {high}"
+    );
+}

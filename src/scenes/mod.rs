@@ -46,6 +46,10 @@ const SCENES: &[(&str, &str)] = &[
         "sandpile",
         include_str!("../../assets/effects/sandpile.ips.ron"),
     ),
+    (
+        "lava_and_water",
+        include_str!("../../assets/effects/lava_and_water.ips.ron"),
+    ),
     ("fire", include_str!("../../assets/effects/fire.ips.ron")),
     ("rain", include_str!("../../assets/effects/rain.ips.ron")),
     ("snow", include_str!("../../assets/effects/snow.ips.ron")),

@@ -671,3 +671,36 @@ fn a_reload_of_the_bounds_alone_is_checked_against_the_fields() {
         "{g:?}"
     );
 }
+
+/// A reload that changes a force rule's stiffness changes the running rule and keeps every
+/// particle (the liquid is not spawned again), and a bad one is refused whole.
+#[test]
+fn a_reload_that_stiffens_the_liquid_keeps_its_particles() {
+    use bevy_ips::rules::forces::ForceRules;
+    let mut app = asset_app(config(4, DetectionMethod::Grid), None);
+    let (_, handle) = spawn_added(&mut app, scene("dam_break"));
+    go(&mut app);
+    tick(&mut app, 60);
+    let ids = |app: &App| {
+        let mut v = pool(app, "water").ids().to_vec();
+        v.sort_unstable();
+        v
+    };
+    let before = ids(&app);
+    assert_eq!(before.len(), 3000);
+    let stiffness = |app: &App| {
+        let rules = app.world().resource::<ForceRules>();
+        rules.rules()[0].pressure.unwrap().stiffness
+    };
+    let mut s = scene("dam_break");
+    s.forces[0].pressure.as_mut().unwrap().stiffness *= 2.0;
+    let want = s.forces[0].pressure.unwrap().stiffness;
+    replace_asset(&mut app, &handle, s.clone());
+    assert_eq!(stiffness(&app), want);
+    assert_eq!(ids(&app), before, "the same particles, none spawned again");
+    let mut bad = s;
+    bad.forces[0].pressure.as_mut().unwrap().stiffness = -1.0;
+    replace_asset(&mut app, &handle, bad);
+    assert_eq!(stiffness(&app), want, "a bad reload is refused whole");
+    assert_eq!(ids(&app), before);
+}

@@ -23,6 +23,9 @@ mod exact;
 /// Colliders that block fields, rates that follow a field, pushes down its gradient.
 mod field_walls;
 mod fields;
+/// Particles that push each other.
+#[cfg(feature = "effects")]
+mod forces;
 /// Mutated effect files: refused in one line, or run.
 #[cfg(all(feature = "effects", feature = "render"))]
 mod fuzz;

@@ -1,0 +1,175 @@
+//! Force rules: one state under every exact method, thread count and SIMD level; stable at the
+//! usual tick rates; a liquid at rest stays at rest; where water meets lava the reaction and the
+//! push work together.
+
+use bevy_ips::Execution;
+use bevy_ips::rules::forces::ForceStats;
+use bevy_ips::testing::run_ticks;
+
+use super::*;
+
+/// The shipped dam break with `n` particles in `columns`, in a world tall enough for them.
+fn dam_break(n: usize, columns: u32) -> EffectSpec {
+    let mut spec = bevy_ips::scenes::scene("dam_break", SceneParams::default()).unwrap();
+    let water = &mut spec.systems[0];
+    let d = water.template.size.max;
+    water.capacity = n;
+    if let Some((e, at)) = &mut water.emitter {
+        e.shape = EmitterShape::Lattice {
+            columns,
+            spacing: d,
+        };
+        *at = Vec2::new(
+            spec.bounds.min.x + columns as f32 * 0.5 * d,
+            spec.bounds.min.y + 0.5 * d,
+        );
+    }
+    let rows = n.div_ceil(columns as usize) as f32;
+    spec.bounds.max.y = spec.bounds.min.y + 2.0 * rows * d;
+    spec
+}
+
+fn hash(spec: &EffectSpec, method: DetectionMethod, ticks: u64, exec: Execution) -> u64 {
+    run_scene_hash_with(spec.clone(), method, 5, ticks, exec)
+}
+
+/// Big enough that the passes split over the compute pool (more than two chunks).
+#[test]
+fn a_liquid_has_one_state_under_every_exact_method_thread_count_and_simd() {
+    let spec = dam_break(40_000, 200);
+    let base = hash(&spec, DetectionMethod::Grid, 12, Execution::default());
+    for method in [DetectionMethod::Naive, DetectionMethod::Adaptive] {
+        assert_eq!(
+            hash(&spec, method, 12, Execution::default()),
+            base,
+            "{method:?}"
+        );
+    }
+    let serial = Execution {
+        serial: true,
+        ..default()
+    };
+    assert_eq!(
+        hash(&spec, DetectionMethod::Grid, 12, serial),
+        base,
+        "one thread"
+    );
+    let baseline = Execution {
+        baseline_simd: true,
+        ..default()
+    };
+    assert_eq!(
+        hash(&spec, DetectionMethod::Grid, 12, baseline),
+        base,
+        "no SIMD"
+    );
+}
+
+/// The dam's fall speed, `sqrt(2 g h)` for the block's height.
+fn fall_speed(spec: &EffectSpec, n: usize, columns: u32) -> f32 {
+    let water = &spec.systems[0];
+    let g = water.acceleration.unwrap().0.length();
+    let h = n.div_ceil(columns as usize) as f32 * water.template.size.max;
+    (2.0 * g * h).sqrt()
+}
+
+#[test]
+fn the_dam_break_is_stable_at_30_60_and_120_hz() {
+    let (n, columns) = (2000, 40);
+    let spec = dam_break(n, columns);
+    let fall = fall_speed(&spec, n, columns);
+    for hz in [30.0, 60.0, 120.0] {
+        let mut app = app_with(spec.config(IpsConfig {
+            timestep: Some(1.0 / hz),
+            method: DetectionMethod::Grid,
+            ..IpsConfig::thesis()
+        }));
+        app.insert_resource(Time::<Fixed>::from_hz(hz));
+        spec.clone().spawn_in(app.world_mut());
+        let mut fastest = 0.0f32;
+        let ticks = (4.0 * hz) as u64;
+        run_ticks(&mut app, ticks, |app| {
+            fastest = fastest.max(app.world().resource::<ForceStats>().max_speed);
+        });
+        let water = pool(&app, "water");
+        assert_eq!(water.len(), n, "{hz} Hz: nothing lost");
+        assert_eq!(water.counters().died_of(DeathCause::Invalid), 0);
+        assert!(
+            fastest < 3.0 * fall,
+            "{hz} Hz: a particle at {fastest} (the fall is {fall})"
+        );
+        let b = spec.bounds;
+        assert!(
+            water.positions().iter().all(|p| b.contains(*p)),
+            "{hz} Hz: in the box"
+        );
+    }
+}
+
+/// A column of liquid at rest keeps its height within one particle radius over 10,000 ticks.
+#[test]
+fn a_column_of_liquid_at_rest_keeps_its_height() {
+    let (n, columns) = (200, 10);
+    let mut spec = dam_break(n, columns);
+    // The box as wide as the column: nothing to flow into.
+    let d = spec.systems[0].template.size.max;
+    spec.bounds.max.x = spec.bounds.min.x + columns as f32 * d;
+    for hz in [60.0, 120.0] {
+        let mut app = app_with(spec.config(IpsConfig {
+            timestep: Some(1.0 / hz),
+            method: DetectionMethod::Grid,
+            ..IpsConfig::thesis()
+        }));
+        app.insert_resource(Time::<Fixed>::from_hz(hz));
+        spec.clone().spawn_in(app.world_mut());
+        let top = |app: &App| {
+            pool(app, "water")
+                .positions()
+                .iter()
+                .map(|p| p.y)
+                .fold(f32::MIN, f32::max)
+        };
+        tick(&mut app, (5.0 * hz) as u64);
+        let settled = top(&app);
+        let (mut low, mut high) = (settled, settled);
+        for _ in 0..100 {
+            tick(&mut app, 100);
+            (low, high) = (low.min(top(&app)), high.max(top(&app)));
+        }
+        assert!(
+            high - low <= 0.5 * d,
+            "{hz} Hz: the top moved between {low} and {high} (settled at {settled})"
+        );
+    }
+}
+
+#[test]
+fn water_meeting_lava_turns_to_stone_and_steam_and_the_rest_push() {
+    let spec = bevy_ips::scenes::scene("lava_and_water", SceneParams::default()).unwrap();
+    let mut app = app_with(spec.config(IpsConfig {
+        seed: 3,
+        method: DetectionMethod::Grid,
+        ..IpsConfig::thesis()
+    }));
+    spec.spawn_in(app.world_mut());
+    tick(&mut app, 600);
+    let stats = app.world().resource::<IpsStats>();
+    let met = stats.reactions_of("water+lava");
+    assert!(met > 50, "water met lava {met} times");
+    assert_eq!(pool(&app, "stone").counters().spawned, met);
+    assert!(
+        stats.reactions_of("water boils") > 0,
+        "the heat boils water"
+    );
+    // Every contact that did not react pushes: no water sits inside the lava.
+    let (water, lava) = (pool(&app, "water"), pool(&app, "lava"));
+    let deepest = water
+        .positions()
+        .iter()
+        .flat_map(|w| lava.positions().iter().map(move |l| w.distance(*l)))
+        .fold(f32::MAX, f32::min);
+    assert!(
+        deepest > 2.0,
+        "a drop {deepest} from a lava particle's centre"
+    );
+}

@@ -100,6 +100,7 @@ pub mod prelude {
     #[cfg(feature = "effects")]
     pub use crate::effects::IpsEffect;
     pub use crate::rules::colliders::{ColliderRule, IpsCollider};
+    pub use crate::rules::forces::{ForceRule, ForceRules};
     pub use crate::rules::{IpsReaction, Outcome, ReactionRule, ReactionRules};
     pub use crate::sim::{
         ColorOverLife, EmitsInto, Emitter, EmitterShape, IpsCommandsExt, ParticlePool,

@@ -36,7 +36,7 @@ fn the_prelude_is_a_first_day() {
     let names = prelude_names();
     assert!(names.contains(&"IpsPlugin".to_string()), "{names:?}");
     assert!(names.contains(&"presets".to_string()), "{names:?}");
-    assert!(names.len() <= 25, "{} names: {names:?}", names.len());
+    assert!(names.len() <= 27, "{} names: {names:?}", names.len());
 }
 
 #[test]

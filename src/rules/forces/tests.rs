@@ -8,7 +8,7 @@ use bevy::prelude::*;
 use super::{ForceRule, ForceRules, ForceSolver, ForceStats};
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::error::IpsError;
-use crate::plugin::headless::{headless_app, run_ticks};
+use crate::schedule::{IpsSchedule, IpsTick, SchedulePlugin};
 use crate::sim::{EdgeBehavior, Particle, ParticlePool, ParticleSystem, PoolScratch};
 
 fn particle(position: Vec2, velocity: Vec2) -> Particle {
@@ -22,10 +22,50 @@ fn particle(position: Vec2, velocity: Vec2) -> Particle {
     }
 }
 
+/// The simulation's own plugins (not the crate's `IpsPlugin`, a layer above this module) at
+/// 60 Hz, one tick an update.
+fn headless(method: DetectionMethod) -> App {
+    use bevy::ecs::schedule::ScheduleLabel;
+    let mut app = App::new();
+    let schedule = IpsSchedule.intern();
+    app.add_plugins((
+        bevy::app::TaskPoolPlugin::default(),
+        bevy::time::TimePlugin,
+        bevy::transform::TransformPlugin,
+    ))
+    .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+        Duration::from_secs_f64(1.0 / 60.0),
+    ))
+    .insert_resource(Time::<Fixed>::from_hz(60.0))
+    .insert_resource(IpsConfig::default())
+    .insert_resource(method)
+    .add_plugins((
+        SchedulePlugin {
+            runner: FixedUpdate.intern(),
+        },
+        crate::fields::FieldsPlugin { schedule },
+        crate::sim::SimPlugin { schedule },
+        crate::detect::DetectPlugin { schedule },
+        crate::rules::RulesPlugin { schedule },
+    ));
+    app.finish();
+    app
+}
+
+/// Updates `app` until it has run `ticks` ticks.
+fn run_ticks(app: &mut App, ticks: u64) {
+    for _ in 0..10 * ticks + 10 {
+        if app.world().resource::<IpsTick>().0 >= ticks {
+            return;
+        }
+        app.update();
+    }
+    panic!("no {ticks} ticks");
+}
+
 /// An app at 60 Hz with `rule` on system "a", its particles at `at`.
 fn app_with(rule: ForceRule, at: &[(Vec2, Vec2)], method: DetectionMethod) -> (App, Entity) {
-    let mut app = headless_app(IpsConfig::default(), Duration::from_secs_f64(1.0 / 60.0));
-    *app.world_mut().resource_mut::<DetectionMethod>() = method;
+    let mut app = headless(method);
     app.world_mut()
         .resource_mut::<ForceRules>()
         .add(rule)
@@ -61,7 +101,7 @@ fn two_close_particles_move_apart_equal_and_opposite() {
         .viscosity(0.5, 0.01);
     let (mut app, e) = app_with(rule, &at, DetectionMethod::Grid);
     let momentum = at[0].1 + at[1].1;
-    run_ticks(&mut app, 1, |_| {});
+    run_ticks(&mut app, 1);
     let pool = app.world().get::<ParticlePool>(e).unwrap();
     let (p, v) = (pool.positions(), pool.velocities());
     let (a, b) = if pool.ids()[0] == 0 { (0, 1) } else { (1, 0) };
@@ -94,7 +134,7 @@ fn a_pool_in_another_order_gives_the_same_next_state() {
             let order: Vec<u32> = (0..pool.len() as u32).rev().collect();
             pool.permute(&order, &mut PoolScratch::default());
         }
-        run_ticks(&mut app, 3, |_| {});
+        run_ticks(&mut app, 3);
         let pool = app.world().get::<ParticlePool>(e).unwrap();
         let mut state: Vec<(u32, [u32; 4])> = (0..pool.len())
             .map(|i| {
@@ -124,7 +164,7 @@ fn a_crowded_particle_sums_at_most_the_cap_and_is_counted() {
         iterations: 1,
         max_neighbours: 16,
     });
-    run_ticks(&mut app, 1, |_| {});
+    run_ticks(&mut app, 1);
     let stats = app.world().resource::<ForceStats>();
     assert!(stats.capped > 50, "capped: {}", stats.capped);
     assert_eq!(stats.capped_total, stats.capped);
@@ -134,7 +174,7 @@ fn a_crowded_particle_sums_at_most_the_cap_and_is_counted() {
 fn no_force_runs_under_independent() {
     let at = [(Vec2::ZERO, Vec2::ZERO), (Vec2::new(1.0, 0.0), Vec2::ZERO)];
     let (mut app, e) = app_with(liquid(), &at, DetectionMethod::Independent);
-    run_ticks(&mut app, 1, |_| {});
+    run_ticks(&mut app, 1);
     let pool = app.world().get::<ParticlePool>(e).unwrap();
     assert_eq!(pool.positions()[0].distance(pool.positions()[1]), 1.0);
 }
@@ -191,7 +231,7 @@ fn a_grain_resting_on_another_at_a_gentle_offset_stays() {
         EdgeBehavior::Stop,
         crate::sim::Acceleration(Vec2::new(0.0, -800.0)),
     ));
-    run_ticks(&mut app, 120, |_| {});
+    run_ticks(&mut app, 120);
     let pool = app.world().get::<ParticlePool>(e).unwrap();
     let p = pool.positions();
     let (low, high) = if p[0].y < p[1].y {

@@ -70,6 +70,10 @@ fn main() {
         );
         check("shelter_hears_its_reactions", shelter_hears_its_reactions());
         check(
+            "the_dam_breaks_and_the_water_runs_along_the_floor",
+            the_dam_breaks_and_the_water_runs_along_the_floor(),
+        );
+        check(
             "a_sprite_between_two_particle_layers",
             a_sprite_between_two_particle_layers(),
         );
@@ -225,6 +229,24 @@ fn shelter_hears_its_reactions() -> Result<(), String> {
     let (messages, hits) = (field(&line, "messages"), field(&line, "collider_hits"));
     if !messages.is_some_and(|m| m > 0.0) || !hits.is_some_and(|h| h > 0.0) {
         return Err(format!("no messages or no collider hits: {line}"));
+    }
+    Ok(())
+}
+
+/// `liquids --scene dam_break`, 90 ticks (1.5 s): the block of water in the bottom-left corner
+/// has fallen and run along the floor past the middle; nothing is left up where it stood.
+fn the_dam_breaks_and_the_water_runs_along_the_floor() -> Result<(), String> {
+    let args = ["--scene", "dam_break", "--ticks-per-frame", "1", "--frames", "90"];
+    let (_, shot) = run_for_shot("liquids", "dam_break", &args)?;
+    let (w, h) = shot.size();
+    let water = |c: [u8; 3]| c[2] > 150 && c[0] < 120;
+    // The right half of the floor (the lowest tenth), and above the block's old top.
+    let floor_right = shot.count(w / 2, w, h - h / 10, h, &water);
+    let high = shot.count(w / 3, w, 0, h / 3, &water);
+    if floor_right < 2000 || high > 0 {
+        return Err(format!(
+            "water on the right half of the floor {floor_right} px (want 2000+), high up {high}"
+        ));
     }
     Ok(())
 }

@@ -236,7 +236,14 @@ fn shelter_hears_its_reactions() -> Result<(), String> {
 /// `liquids --scene dam_break`, 90 ticks (1.5 s): the block of water in the bottom-left corner
 /// has fallen and run along the floor past the middle; nothing is left up where it stood.
 fn the_dam_breaks_and_the_water_runs_along_the_floor() -> Result<(), String> {
-    let args = ["--scene", "dam_break", "--ticks-per-frame", "1", "--frames", "90"];
+    let args = [
+        "--scene",
+        "dam_break",
+        "--ticks-per-frame",
+        "1",
+        "--frames",
+        "90",
+    ];
     let (_, shot) = run_for_shot("liquids", "dam_break", &args)?;
     let (w, h) = shot.size();
     let water = |c: [u8; 3]| c[2] > 150 && c[0] < 120;

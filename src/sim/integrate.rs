@@ -1,5 +1,5 @@
-//! `Integrate`: ageing, forces, drag and motion, then deaths by age, by leaving the world and by
-//! invalid (non-finite) state.
+//! `Integrate`: ageing, acceleration, drag and motion, then deaths by age, by leaving the world
+//! and by invalid (non-finite) state.
 
 use bevy::prelude::*;
 use bevy::tasks::ParallelSliceMut;
@@ -325,7 +325,7 @@ pub(crate) fn integrate_particles(
     time: Res<Time>,
     fields: Option<Res<Fields>>,
     mut systems: Query<SystemMotion>,
-    mut last_good: Local<LastGoodForces>,
+    mut last_good: Local<LastGoodMotion>,
 ) {
     crate::math::Execution::of(exec.as_deref()).scope(|| {
         let dt = time.delta_secs();
@@ -335,7 +335,7 @@ pub(crate) fn integrate_particles(
         let wind = fields.as_ref().map_or(Vec2::ZERO, |f| f.wind());
         let updraft = fields.as_deref().and_then(Fields::updraft);
         for (entity, mut pool, acceleration, drag, edge, carried) in &mut systems {
-            let (acceleration, drag) = forces(entity, acceleration, drag, &mut last_good);
+            let (acceleration, drag) = motion_of(entity, acceleration, drag, &mut last_good);
             let motion = Motion {
                 acceleration,
                 drag,
@@ -355,8 +355,8 @@ pub(crate) fn integrate_particles(
 mod air;
 mod edges;
 use edges::{bounce_axis, stop_axis};
-mod forces;
-use forces::{LastGoodForces, forces};
+mod motion;
+use motion::{LastGoodMotion, motion_of};
 
 #[cfg(test)]
 mod tests;

@@ -95,6 +95,7 @@ pub fn tuning_ui(ui: &mut egui::Ui, world: &mut World) {
         ui.separator();
         rules::rule_sections(ui, world, &mut state);
         super::colliders::collider_sections(ui, world, &mut state);
+        super::forces::force_sections(ui, world, &mut state);
         super::fields::field_sections(ui, world, &mut state);
     });
     #[cfg(feature = "effects")]

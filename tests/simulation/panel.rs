@@ -654,3 +654,27 @@ fn what_the_game_moves_is_not_an_edit_and_save_keeps_the_file_s_places() {
     assert!(has_label(&h, "edited"), "the panel's edit");
     let _ = std::fs::remove_dir_all(file.parent().unwrap());
 }
+
+#[test]
+fn the_panel_tunes_a_liquid_s_stiffness_and_its_solver() {
+    use bevy_ips::rules::forces::{ForceRules, ForceSolver};
+    let mut h = panel(scene_app_of("dam_break", 1));
+    ticks(&mut h, 5);
+    h.get_by(|n| n.label().is_some_and(|l| l.starts_with("Forces (1)")))
+        .click();
+    settle(&mut h);
+    h.get_by(|n| {
+        n.label()
+            .is_some_and(|l| l.starts_with("water — water · water"))
+    })
+    .click();
+    settle(&mut h);
+    type_into(&mut h, "stiffness", "12345");
+    type_into(&mut h, "iterations", "3");
+    ticks(&mut h, 2);
+    let world = h.state().world();
+    let rule = &world.resource::<ForceRules>().rules()[0];
+    assert_eq!(rule.pressure.unwrap().stiffness, 12345.0);
+    assert_eq!(world.resource::<ForceSolver>().iterations, 3);
+    assert_eq!(alive(h.state_mut(), "water"), 3000, "the liquid is kept");
+}

@@ -173,3 +173,29 @@ fn water_meeting_lava_turns_to_stone_and_steam_and_the_rest_push() {
         "a drop {deepest} from a lava particle's centre"
     );
 }
+
+/// Gameplay asks how many drops are in a shape: the right half of the floor fills as the dam
+/// breaks.
+#[test]
+fn a_bucket_on_the_floor_fills_as_the_dam_breaks() {
+    use bevy_ips::rules::colliders::IpsCollider;
+    let spec = bevy_ips::scenes::scene("dam_break", SceneParams::default()).unwrap();
+    let bucket = IpsCollider::rect("bucket", Vec2::new(160.0, 60.0));
+    let at = GlobalTransform::from_translation(Vec3::new(400.0, -300.0, 0.0));
+    let mut app = app_with(spec.config(IpsConfig {
+        method: DetectionMethod::Grid,
+        ..IpsConfig::thesis()
+    }));
+    spec.spawn_in(app.world_mut());
+    tick(&mut app, 1);
+    assert_eq!(bucket.count_inside(pool(&app, "water"), &at), 0);
+    tick(&mut app, 150);
+    let filled = bucket.count_inside(pool(&app, "water"), &at);
+    let by_hand = pool(&app, "water")
+        .positions()
+        .iter()
+        .filter(|p| (p.x - 400.0).abs() <= 160.0 && (p.y + 300.0).abs() <= 60.0)
+        .count();
+    assert!(filled > 100, "{filled} drops in the bucket");
+    assert_eq!(filled, by_hand);
+}

@@ -65,6 +65,23 @@ impl IpsCollider {
             shape: ColliderShape::Rect { half_size },
         }
     }
+
+    /// How many particles of `pool` have their centre inside the collider placed at
+    /// `transform` (a bucket that fills, a goal a liquid reaches); 0 for a shape with an extent
+    /// that is not finite and positive. A pass over the pool: ask once a tick or less.
+    pub fn count_inside(
+        &self,
+        pool: &crate::sim::ParticlePool,
+        transform: &GlobalTransform,
+    ) -> usize {
+        let Some(placed) = Placed::new(self.shape, transform) else {
+            return 0;
+        };
+        pool.positions()
+            .iter()
+            .filter(|p| placed.touches(**p, 0.0))
+            .count()
+    }
 }
 
 /// A collider placed in the world this tick.

@@ -199,3 +199,73 @@ fn a_bucket_on_the_floor_fills_as_the_dam_breaks() {
     assert!(filled > 100, "{filled} drops in the bucket");
     assert_eq!(filled, by_hand);
 }
+
+/// A cup of three colliders, one particle thick (6 px), with its floor at `y = -100`.
+fn cup() -> Vec<(bevy_ips::rules::colliders::IpsCollider, Transform)> {
+    use bevy_ips::rules::colliders::IpsCollider;
+    let at = |x: f32, y: f32| Transform::from_xyz(x, y, 0.0);
+    vec![
+        (
+            IpsCollider::rect("cup", Vec2::new(90.0, 3.0)),
+            at(0.0, -100.0),
+        ),
+        (
+            IpsCollider::rect("cup", Vec2::new(3.0, 70.0)),
+            at(-87.0, -30.0),
+        ),
+        (
+            IpsCollider::rect("cup", Vec2::new(3.0, 70.0)),
+            at(87.0, -30.0),
+        ),
+    ]
+}
+
+/// Water dropped from 350 px above into a cup (it lands at about 13 px a tick, twice the walls'
+/// thickness) stays in the cup, and goes with it when the game moves the cup.
+#[test]
+fn water_poured_into_a_cup_stays_in_and_moves_with_it() {
+    use bevy_ips::rules::colliders::{ColliderOutcome, ColliderRule, IpsCollider};
+    let mut spec = dam_break(300, 20);
+    spec.bounds = IpsConfig::default().bounds;
+    if let Some((_, at)) = &mut spec.systems[0].emitter {
+        *at = Vec2::new(0.0, 250.0);
+    }
+    spec.colliders = cup();
+    let hold = ColliderOutcome::Bounce { restitution: 0.0 };
+    spec.collider_rules = vec![ColliderRule::new("cup holds water", "water", "cup", hold)];
+    let mut app = app_with(spec.config(IpsConfig {
+        method: DetectionMethod::Grid,
+        ..IpsConfig::thesis()
+    }));
+    spec.spawn_in(app.world_mut());
+    let inside = |app: &App, dx: f32| {
+        let w = pool(app, "water");
+        let n = w.positions().iter();
+        n.filter(|p| (p.x - dx).abs() < 84.0 && p.y > -97.0 && p.y < 200.0)
+            .count()
+    };
+    let mut lowest = f32::MAX;
+    for _ in 0..240 {
+        tick(&mut app, 1);
+        let w = pool(&app, "water");
+        let y = w.positions().iter().map(|p| p.y).fold(f32::MAX, f32::min);
+        lowest = lowest.min(y);
+    }
+    assert!(lowest > -100.0, "a drop went through the floor to {lowest}");
+    assert_eq!(inside(&app, 0.0), 300, "every drop in the cup");
+    // The game moves the cup 60 px to the right, half a pixel a tick.
+    for _ in 0..120 {
+        let world = app.world_mut();
+        let mut q = world.query_filtered::<&mut Transform, With<IpsCollider>>();
+        for mut t in q.iter_mut(world) {
+            t.translation.x += 0.5;
+        }
+        tick(&mut app, 1);
+    }
+    tick(&mut app, 60);
+    assert!(
+        inside(&app, 60.0) >= 295,
+        "{} of 300 moved with the cup",
+        inside(&app, 60.0)
+    );
+}

@@ -14,4 +14,5 @@ pub(crate) use block::block_fields;
 pub use rule::{ColliderOutcome, ColliderRule, ColliderRules};
 pub use run::{ColliderContacts, IpsColliderHit, IpsColliderHitEvent};
 pub(crate) use run::{apply_collider_moves, run_collider_rules};
+pub(crate) use shape::Placed;
 pub use shape::{ColliderShape, IpsCollider};

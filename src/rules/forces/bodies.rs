@@ -17,6 +17,8 @@ pub(crate) struct Bodies {
     pub pos: Vec<Vec2>,
     /// Velocities, in canonical order.
     pub vel: Vec<Vec2>,
+    /// Radii (half the sizes), in canonical order.
+    pub radius: Vec<f32>,
     /// The system (its place among those taking part) of each.
     pub sys: Vec<u16>,
     /// Where each came from: its system (among those taking part) and its pool index.
@@ -32,6 +34,7 @@ pub(crate) struct Bodies {
     key: Vec<u64>,
     in_pos: Vec<Vec2>,
     in_vel: Vec<Vec2>,
+    in_radius: Vec<f32>,
     in_back: Vec<(u16, u32)>,
 }
 
@@ -53,6 +56,7 @@ impl Bodies {
     pub fn begin(&mut self) {
         self.in_pos.clear();
         self.in_vel.clear();
+        self.in_radius.clear();
         self.in_back.clear();
         self.key.clear();
     }
@@ -61,6 +65,7 @@ impl Bodies {
     pub fn add(&mut self, s: u16, pool: &ParticlePool) {
         self.in_pos.extend_from_slice(pool.positions());
         self.in_vel.extend_from_slice(pool.velocities());
+        self.in_radius.extend(pool.sizes().iter().map(|s| 0.5 * s));
         let n = pool.len() as u32;
         self.in_back.extend((0..n).map(|i| (s, i)));
         let high = (s as u64) << 32;
@@ -100,6 +105,9 @@ impl Bodies {
         self.vel.clear();
         self.vel
             .extend(order.iter().map(|&i| self.in_vel[i as usize]));
+        self.radius.clear();
+        self.radius
+            .extend(order.iter().map(|&i| self.in_radius[i as usize]));
         self.back.clear();
         self.back
             .extend(order.iter().map(|&i| self.in_back[i as usize]));
@@ -142,6 +150,7 @@ impl Bodies {
             + self.in_pos.capacity()
             + self.in_vel.capacity())
             + 2 * self.sys.capacity()
+            + 4 * (self.radius.capacity() + self.in_radius.capacity())
             + 8 * (self.back.capacity() + self.in_back.capacity() + self.key.capacity())
             + 4 * (self.rows.capacity()
                 + self.start.capacity()

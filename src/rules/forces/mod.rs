@@ -20,6 +20,7 @@ mod measure;
 mod pairs;
 mod rule;
 mod run;
+mod solid;
 mod solve;
 #[cfg(test)]
 mod tests;

@@ -10,9 +10,11 @@ use bevy::prelude::*;
 use super::bodies::Bodies;
 use super::pairs::{Pairs, Walls};
 use super::rule::ForceSolver;
+use super::solid::Solids;
 use super::solve::{Ctx, Density, Push, densities, friction, relax, viscosity};
 use super::{ForceRules, ForceStats};
 use crate::config::{DetectionMethod, IpsConfig};
+use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::sim::{EdgeBehavior, ParticlePool, ParticleSystemRegistry};
 
 /// What the pass keeps between ticks.
@@ -31,6 +33,7 @@ pub(crate) struct ForceScratch {
     stops: Vec<bool>,
     start: Vec<Vec2>,
     pre: Vec<Vec2>,
+    solids: Solids,
     fix: Vec<Vec2>,
     /// The canonical place of every copied particle.
     place: Vec<u32>,
@@ -52,8 +55,10 @@ impl ForceScratch {
 
 /// What the pass reads.
 #[derive(SystemParam)]
-pub(crate) struct ForceWorld<'w> {
+pub(crate) struct ForceWorld<'w, 's> {
     exec: Option<Res<'w, crate::math::Execution>>,
+    colliders: Query<'w, 's, (&'static IpsCollider, &'static GlobalTransform)>,
+    collider_rules: Option<Res<'w, ColliderRules>>,
     config: Res<'w, IpsConfig>,
     method: Res<'w, DetectionMethod>,
     registry: Res<'w, ParticleSystemRegistry>,
@@ -90,6 +95,9 @@ pub(crate) fn apply_forces(
     crate::math::Execution::of(w.exec.as_deref()).scope(|| {
         let t0 = Instant::now();
         copy_in(s, registry, &pools);
+        let rules = w.collider_rules.as_deref();
+        s.solids
+            .gather(&s.pairs, registry, rules, w.colliders.iter());
         s.bodies.sort(w.config.bounds, s.pairs.h_max);
         let n = s.bodies.len();
         if n == 0 {
@@ -227,6 +235,7 @@ fn relax_all(
     s.firmed.resize(n, Vec2::ZERO);
     let (mut dens, mut push) = (core::mem::take(&mut s.dens), core::mem::take(&mut s.push));
     let mut fix = core::mem::take(&mut s.fix);
+    hold(s, pos, &mut fix);
     for _ in 0..iterations {
         s.pre.clear();
         s.pre.extend_from_slice(pos);
@@ -247,6 +256,7 @@ fn relax_all(
             *t += push.dx - push.firm;
             *w += push.firm;
         }
+        hold(s, pos, &mut fix);
         if s.pairs.any_friction {
             // Against each contact's sliding since the tick began, with what it pressed in this
             // relaxation.
@@ -273,6 +283,19 @@ fn relax_all(
         apply_fix(pos, &mut s.total, &fix);
     }
     (s.dens, s.push, s.fix) = (dens, push, fix);
+}
+
+/// Keeps the particles out of their systems' colliders along their step since the tick began;
+/// the correction only stops them (`firmed`), as the world's edges do.
+fn hold(s: &mut ForceScratch, pos: &mut [Vec2], fix: &mut Vec<Vec2>) {
+    if s.solids.is_empty() {
+        return;
+    }
+    s.solids.hold_out(&s.bodies, pos, &s.start, fix);
+    for ((p, w), f) in pos.iter_mut().zip(s.firmed.iter_mut()).zip(fix.iter()) {
+        *p += *f;
+        *w += *f;
+    }
 }
 
 /// Moves the particles by the friction's `fix`, which their velocities take too.

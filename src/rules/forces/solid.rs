@@ -1,0 +1,96 @@
+//! Colliders as solid walls for the force pass: a system in a force rule meets, as walls, the
+//! colliders of every group that one of its collider rules stops or bounces it on. A particle
+//! is kept out of them along its whole step (sampled at most its radius apart, so a wall one
+//! particle thick stops it at any speed) and pushed out through the side it came in by; like
+//! the world's edges, a wall stops a particle and does not throw it back. A wall the game moves
+//! pushes what it meets, so a cup carries its water.
+
+use bevy::prelude::*;
+
+use crate::math::par::for_chunks_mut;
+use crate::rules::colliders::{ColliderOutcome, ColliderRules, IpsCollider, Placed};
+use crate::sim::ParticleSystemRegistry;
+
+use super::bodies::Bodies;
+use super::pairs::Pairs;
+
+/// The walls of each system taking part: `placed[of[s].0..of[s].1]`.
+#[derive(Debug, Default)]
+pub(crate) struct Solids {
+    placed: Vec<Placed>,
+    of: Vec<(u32, u32)>,
+}
+
+/// The most samples a step is tested at.
+const MAX_SAMPLES: usize = 64;
+
+impl Solids {
+    /// Places the walls of every system taking part from the collider rules that stop or
+    /// bounce it.
+    pub fn gather<'a>(
+        &mut self,
+        pairs: &Pairs,
+        registry: &ParticleSystemRegistry,
+        rules: Option<&ColliderRules>,
+        colliders: impl Iterator<Item = (&'a IpsCollider, &'a GlobalTransform)> + Clone,
+    ) {
+        self.placed.clear();
+        self.of.clear();
+        for &i in &pairs.systems {
+            let first = self.placed.len() as u32;
+            let name = &registry.entries()[i].name;
+            let holds = rules.into_iter().flat_map(|r| r.rules()).filter(|r| {
+                r.enabled
+                    && r.subject == *name
+                    && matches!(
+                        r.outcome,
+                        ColliderOutcome::Stop | ColliderOutcome::Bounce { .. }
+                    )
+            });
+            for rule in holds {
+                let mine = colliders.clone().filter(|(c, _)| c.group == rule.group);
+                self.placed
+                    .extend(mine.filter_map(|(c, t)| Placed::new(c.shape, t)));
+            }
+            self.of.push((first, self.placed.len() as u32));
+        }
+    }
+
+    /// Whether no system has a wall.
+    pub fn is_empty(&self) -> bool {
+        self.placed.is_empty()
+    }
+
+    /// `fix[i]`: how far particle `i`, which moved from `start[i]` to `pos[i]`, must move to stay
+    /// out of its system's walls.
+    pub fn hold_out(&self, b: &Bodies, pos: &[Vec2], start: &[Vec2], fix: &mut Vec<Vec2>) {
+        fix.resize(pos.len(), Vec2::ZERO);
+        for_chunks_mut(fix, |first, piece| {
+            for (k, f) in piece.iter_mut().enumerate() {
+                let i = first + k;
+                let (a, z) = self.of[b.sys[i] as usize];
+                let walls = &self.placed[a as usize..z as usize];
+                *f = if walls.is_empty() {
+                    Vec2::ZERO
+                } else {
+                    held(start[i], pos[i], b.radius[i], walls) - pos[i]
+                };
+            }
+        });
+    }
+}
+
+/// Where a particle of radius `r` moving from `from` to `to` ends, kept out of `walls`: at the
+/// first sample of its step that touches one, pushed back out the way it came in.
+fn held(from: Vec2, to: Vec2, r: f32, walls: &[Placed]) -> Vec2 {
+    let step = to - from;
+    let samples = ((step.length() / r.max(1e-3)).ceil() as usize).clamp(1, MAX_SAMPLES);
+    for k in 1..=samples {
+        let q = from + step * (k as f32 / samples as f32);
+        if let Some(w) = walls.iter().find(|w| w.touches(q, r)) {
+            let t = w.touch(q, r, step);
+            return q + t.normal * t.depth.max(0.0);
+        }
+    }
+    to
+}

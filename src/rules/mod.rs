@@ -67,6 +67,7 @@ pub use buffer::{FreeSpawn, Reaction, ReactionBuffer, ReactionEffect, RuleId};
 pub(crate) use counts::scratch_bytes;
 pub use counts::{ReactionCounts, RuleStats, TransformStats};
 pub use notify::{IpsReaction, IpsReactionEvent};
+pub use owned::{CheckedRule, OwnedRules};
 pub use ranked::ReactionRules;
 pub use rate_curve::RateCurve;
 pub use reaction::{LifeLoss, Outcome, ReactionRule};

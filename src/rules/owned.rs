@@ -4,6 +4,8 @@ use core::ops::{Deref, DerefMut};
 
 use bevy::prelude::*;
 
+use crate::error::IpsError;
+
 /// Items in the order added, each with its owner, if any: removing one owner's items leaves every
 /// other item in its order. It reads (and its items change in place) as a slice; items are
 /// added and removed only through it, so the owners stay beside their items.
@@ -77,6 +79,83 @@ impl<T> Deref for Owned<T> {
 impl<T> DerefMut for Owned<T> {
     fn deref_mut(&mut self) -> &mut [T] {
         &mut self.items
+    }
+}
+
+/// A rule that checks its own numbers before it is added or replaced.
+pub trait CheckedRule: Clone + Send + Sync + 'static {
+    /// An error naming the field and the value, or `Ok`.
+    fn check(&self) -> Result<(), IpsError>;
+}
+
+/// The rules of one kind in the app ([`ColliderRules`](crate::rules::colliders::ColliderRules),
+/// [`ForceRules`](crate::rules::forces::ForceRules)), each with the entity (an effect) it
+/// belongs to, if any: every rule is checked on the way in, and an effect's rules are replaced
+/// at their place among the others'.
+#[derive(Resource, Debug, Clone)]
+pub struct OwnedRules<T> {
+    rules: Owned<T>,
+}
+
+impl<T> Default for OwnedRules<T> {
+    fn default() -> Self {
+        Self {
+            rules: Owned::default(),
+        }
+    }
+}
+
+impl<T: CheckedRule> OwnedRules<T> {
+    /// Adds `rule`, or refuses it with an error naming the field and the value.
+    pub fn add(&mut self, rule: T) -> Result<&mut Self, IpsError> {
+        self.add_owned(None, rule)
+    }
+
+    /// [`add`](Self::add) a rule that belongs to `owner` (an effect entity).
+    pub fn add_owned(&mut self, owner: Option<Entity>, rule: T) -> Result<&mut Self, IpsError> {
+        rule.check()?;
+        self.rules.push(owner, rule);
+        Ok(self)
+    }
+
+    /// Removes the rules that belong to `owner`.
+    pub fn remove_owned(&mut self, owner: Entity) {
+        self.rules.remove_owned(owner);
+    }
+
+    /// Replaces the rules of `owner` with `rules` at the place of its first rule (last if it had
+    /// none); every rule is checked first, and on an error nothing changes.
+    pub fn replace_owned(&mut self, owner: Entity, rules: &[T]) -> Result<(), IpsError> {
+        rules.iter().try_for_each(T::check)?;
+        self.rules.replace_owned(owner, rules.iter().cloned());
+        Ok(())
+    }
+
+    /// The rules that belong to `owner`, in order.
+    pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &T> {
+        self.rules.owned(owner)
+    }
+
+    /// The rules, in the order added.
+    pub fn rules(&self) -> &[T] {
+        &self.rules
+    }
+
+    /// Replaces rule `index` (checked first; on error the old rule stays): the panel's edits.
+    pub fn set(&mut self, index: usize, rule: T) -> Result<(), IpsError> {
+        rule.check()?;
+        let len = self.rules.len();
+        let slot = self
+            .rules
+            .get_mut(index)
+            .ok_or(IpsError::UnknownRule { index, len })?;
+        *slot = rule;
+        Ok(())
+    }
+
+    /// Removes every rule.
+    pub fn clear(&mut self) {
+        self.rules.clear();
     }
 }
 

@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 
 use crate::error::{IpsError, non_negative, positive};
-use crate::rules::owned::Owned;
+use crate::rules::owned::{CheckedRule, OwnedRules};
 
 /// What a particle that touches a collider does.
 #[derive(Debug, Clone, PartialEq, Reflect)]
@@ -114,62 +114,11 @@ impl ColliderRule {
     }
 }
 
-/// The collider rules of the app.
-#[derive(Resource, Debug, Default, Clone)]
-pub struct ColliderRules {
-    /// The rules, each with the entity (an effect) it belongs to, if any.
-    rules: Owned<ColliderRule>,
-}
+/// The collider rules of the app, each with the effect it belongs to, if any.
+pub type ColliderRules = OwnedRules<ColliderRule>;
 
-impl ColliderRules {
-    /// Adds `rule`, or refuses it with an error naming the field and the value.
-    pub fn add(&mut self, rule: ColliderRule) -> Result<&mut Self, IpsError> {
-        self.add_owned(None, rule)
-    }
-
-    /// [`add`](Self::add) a rule that belongs to `owner` (an effect entity).
-    pub fn add_owned(
-        &mut self,
-        owner: Option<Entity>,
-        rule: ColliderRule,
-    ) -> Result<&mut Self, IpsError> {
-        rule.validate()?;
-        self.rules.push(owner, rule);
-        Ok(self)
-    }
-
-    /// Removes the rules that belong to `owner`.
-    pub fn remove_owned(&mut self, owner: Entity) {
-        self.rules.remove_owned(owner);
-    }
-
-    /// Replaces the rules of `owner` with `rules` at the place of its first rule (last if it had
-    /// none); every rule is validated first, and on an error nothing changes.
-    pub fn replace_owned(&mut self, owner: Entity, rules: &[ColliderRule]) -> Result<(), IpsError> {
-        rules.iter().try_for_each(ColliderRule::validate)?;
-        self.rules.replace_owned(owner, rules.iter().cloned());
-        Ok(())
-    }
-
-    /// The rules that belong to `owner`, in order.
-    pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &ColliderRule> {
-        self.rules.owned(owner)
-    }
-
-    /// The rules, in the order added.
-    pub fn rules(&self) -> &[ColliderRule] {
-        &self.rules
-    }
-
-    /// Replaces rule `index` (validated first; on error the old rule stays).
-    pub fn set(&mut self, index: usize, rule: ColliderRule) -> Result<(), IpsError> {
-        rule.validate()?;
-        let len = self.rules.len();
-        let slot = self
-            .rules
-            .get_mut(index)
-            .ok_or(IpsError::UnknownRule { index, len })?;
-        *slot = rule;
-        Ok(())
+impl CheckedRule for ColliderRule {
+    fn check(&self) -> Result<(), IpsError> {
+        self.validate()
     }
 }

@@ -36,69 +36,14 @@ pub(crate) use run::apply_forces;
 use bevy::prelude::*;
 
 use crate::error::IpsError;
-use crate::rules::owned::Owned;
+use crate::rules::owned::{CheckedRule, OwnedRules};
 
-/// The force rules of the app, each with the entity (an effect) it belongs to, if any.
-#[derive(Resource, Debug, Default, Clone)]
-pub struct ForceRules {
-    rules: Owned<ForceRule>,
-}
+/// The force rules of the app, each with the effect it belongs to, if any.
+pub type ForceRules = OwnedRules<ForceRule>;
 
-impl ForceRules {
-    /// Adds `rule`, or refuses it with an error naming the field and the value.
-    pub fn add(&mut self, rule: ForceRule) -> Result<&mut Self, IpsError> {
-        self.add_owned(None, rule)
-    }
-
-    /// [`add`](Self::add) a rule that belongs to `owner` (an effect entity).
-    pub fn add_owned(
-        &mut self,
-        owner: Option<Entity>,
-        rule: ForceRule,
-    ) -> Result<&mut Self, IpsError> {
-        rule.validate()?;
-        self.rules.push(owner, rule);
-        Ok(self)
-    }
-
-    /// Removes the rules that belong to `owner`.
-    pub fn remove_owned(&mut self, owner: Entity) {
-        self.rules.remove_owned(owner);
-    }
-
-    /// Replaces the rules of `owner` with `rules` at the place of its first rule (last if it had
-    /// none); every rule is validated first, and on an error nothing changes.
-    pub fn replace_owned(&mut self, owner: Entity, rules: &[ForceRule]) -> Result<(), IpsError> {
-        rules.iter().try_for_each(ForceRule::validate)?;
-        self.rules.replace_owned(owner, rules.iter().cloned());
-        Ok(())
-    }
-
-    /// The rules that belong to `owner`, in order.
-    pub fn owned(&self, owner: Entity) -> impl Iterator<Item = &ForceRule> {
-        self.rules.owned(owner)
-    }
-
-    /// The rules, in the order added.
-    pub fn rules(&self) -> &[ForceRule] {
-        &self.rules
-    }
-
-    /// Replaces rule `index` (validated first; on error the old rule stays): the panel's edits.
-    pub fn set(&mut self, index: usize, rule: ForceRule) -> Result<(), IpsError> {
-        rule.validate()?;
-        let len = self.rules.len();
-        let slot = self
-            .rules
-            .get_mut(index)
-            .ok_or(IpsError::UnknownRule { index, len })?;
-        *slot = rule;
-        Ok(())
-    }
-
-    /// Removes every rule.
-    pub fn clear(&mut self) {
-        self.rules.clear();
+impl CheckedRule for ForceRule {
+    fn check(&self) -> Result<(), IpsError> {
+        self.validate()
     }
 }
 

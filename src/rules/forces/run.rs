@@ -78,7 +78,7 @@ pub(crate) fn apply_forces(
     stats.capped = 0;
     stats.max_speed = 0.0;
     let dt = w.time.delta_secs();
-    let rules = w.rules.rules.iter().filter(|r| r.enabled);
+    let rules = w.rules.rules().iter().filter(|r| r.enabled);
     if *w.method == DetectionMethod::Independent || dt <= 0.0 || rules.clone().next().is_none() {
         return;
     }

@@ -65,6 +65,19 @@ fn a_liquid_has_one_state_under_every_exact_method_thread_count_and_simd() {
     );
 }
 
+/// `spec` spawned in an app under `grid` at `hz` ticks a second with `seed`.
+fn running(spec: &EffectSpec, hz: f64, seed: u64) -> App {
+    let mut app = app_with(spec.config(IpsConfig {
+        seed,
+        timestep: Some(1.0 / hz),
+        method: DetectionMethod::Grid,
+        ..IpsConfig::thesis()
+    }));
+    app.insert_resource(Time::<Fixed>::from_hz(hz));
+    spec.clone().spawn_in(app.world_mut());
+    app
+}
+
 /// The dam's fall speed, `sqrt(2 g h)` for the block's height.
 fn fall_speed(spec: &EffectSpec, n: usize, columns: u32) -> f32 {
     let water = &spec.systems[0];
@@ -79,13 +92,7 @@ fn the_dam_break_is_stable_at_30_60_and_120_hz() {
     let spec = dam_break(n, columns);
     let fall = fall_speed(&spec, n, columns);
     for hz in [30.0, 60.0, 120.0] {
-        let mut app = app_with(spec.config(IpsConfig {
-            timestep: Some(1.0 / hz),
-            method: DetectionMethod::Grid,
-            ..IpsConfig::thesis()
-        }));
-        app.insert_resource(Time::<Fixed>::from_hz(hz));
-        spec.clone().spawn_in(app.world_mut());
+        let mut app = running(&spec, hz, 0);
         let mut fastest = 0.0f32;
         let ticks = (4.0 * hz) as u64;
         run_ticks(&mut app, ticks, |app| {
@@ -115,13 +122,7 @@ fn a_column_of_liquid_at_rest_keeps_its_height() {
     let d = spec.systems[0].template.size.max;
     spec.bounds.max.x = spec.bounds.min.x + columns as f32 * d;
     for hz in [60.0, 120.0] {
-        let mut app = app_with(spec.config(IpsConfig {
-            timestep: Some(1.0 / hz),
-            method: DetectionMethod::Grid,
-            ..IpsConfig::thesis()
-        }));
-        app.insert_resource(Time::<Fixed>::from_hz(hz));
-        spec.clone().spawn_in(app.world_mut());
+        let mut app = running(&spec, hz, 0);
         let top = |app: &App| {
             pool(app, "water")
                 .positions()
@@ -146,12 +147,7 @@ fn a_column_of_liquid_at_rest_keeps_its_height() {
 #[test]
 fn water_meeting_lava_turns_to_stone_and_steam_and_the_rest_push() {
     let spec = bevy_ips::scenes::scene("lava_and_water", SceneParams::default()).unwrap();
-    let mut app = app_with(spec.config(IpsConfig {
-        seed: 3,
-        method: DetectionMethod::Grid,
-        ..IpsConfig::thesis()
-    }));
-    spec.spawn_in(app.world_mut());
+    let mut app = running(&spec, 60.0, 3);
     tick(&mut app, 600);
     let stats = app.world().resource::<IpsStats>();
     let met = stats.reactions_of("water+lava");
@@ -182,11 +178,7 @@ fn a_bucket_on_the_floor_fills_as_the_dam_breaks() {
     let spec = bevy_ips::scenes::scene("dam_break", SceneParams::default()).unwrap();
     let bucket = IpsCollider::rect("bucket", Vec2::new(160.0, 60.0));
     let at = GlobalTransform::from_translation(Vec3::new(400.0, -300.0, 0.0));
-    let mut app = app_with(spec.config(IpsConfig {
-        method: DetectionMethod::Grid,
-        ..IpsConfig::thesis()
-    }));
-    spec.spawn_in(app.world_mut());
+    let mut app = running(&spec, 60.0, 0);
     tick(&mut app, 1);
     assert_eq!(bucket.count_inside(pool(&app, "water"), &at), 0);
     tick(&mut app, 150);
@@ -233,11 +225,7 @@ fn water_poured_into_a_cup_stays_in_and_moves_with_it() {
     spec.colliders = cup();
     let hold = ColliderOutcome::Bounce { restitution: 0.0 };
     spec.collider_rules = vec![ColliderRule::new("cup holds water", "water", "cup", hold)];
-    let mut app = app_with(spec.config(IpsConfig {
-        method: DetectionMethod::Grid,
-        ..IpsConfig::thesis()
-    }));
-    spec.spawn_in(app.world_mut());
+    let mut app = running(&spec, 60.0, 0);
     let inside = |app: &App, dx: f32| {
         let w = pool(app, "water");
         let n = w.positions().iter();

@@ -1,6 +1,8 @@
 //! One section per force rule: on/off, the radius, and each part (separation, pressure,
 //! viscosity, cohesion, friction); the solver's iterations and neighbour cap; what the pass did.
 
+use core::ops::RangeInclusive;
+
 use bevy::prelude::*;
 use bevy_egui::egui;
 
@@ -53,19 +55,27 @@ fn solver_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState)
         .get_resource::<ForceSolver>()
         .copied()
         .unwrap_or_default();
-    let (mut iterations, mut cap) = (solver.iterations as f32, solver.max_neighbours as f32);
-    let max_it = MAX_FORCE_ITERATIONS as f32;
-    let mut changed = widgets::number(ui, "iterations", &mut iterations, 1.0..=max_it, 0.05);
-    let max_n = MAX_FORCE_NEIGHBOURS as f32;
-    changed |= widgets::number(ui, "most neighbours", &mut cap, 4.0..=max_n, 0.2);
+    let its = 1..=MAX_FORCE_ITERATIONS;
+    let mut changed = whole(ui, "iterations", &mut solver.iterations, its);
+    let cap = 4..=MAX_FORCE_NEIGHBOURS;
+    changed |= whole(ui, "most neighbours", &mut solver.max_neighbours, cap);
     if changed {
-        (solver.iterations, solver.max_neighbours) = (iterations as u32, cap as u32);
         let result = solver.validate();
         if result.is_ok() {
             world.insert_resource(solver);
         }
         state.check(result);
     }
+}
+
+/// `name [value]`: a whole number in `range`, dragged or typed.
+fn whole(ui: &mut egui::Ui, name: &str, value: &mut u32, range: RangeInclusive<u32>) -> bool {
+    ui.horizontal(|ui| {
+        let label = ui.label(name);
+        let r = ui.add(egui::DragValue::new(value).range(range).speed(0.05));
+        r.labelled_by(label.id).changed()
+    })
+    .inner
 }
 
 /// The rule's editable fields; returns whether any changed.

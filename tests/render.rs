@@ -234,7 +234,8 @@ fn shelter_hears_its_reactions() -> Result<(), String> {
 }
 
 /// `liquids --scene dam_break`, 90 ticks (1.5 s): the block of water in the bottom-left corner
-/// has fallen and run along the floor past the middle; nothing is left up where it stood.
+/// has fallen and run along the floor past the middle; nothing is left up where it stood; it
+/// is drawn as one surface.
 fn the_dam_breaks_and_the_water_runs_along_the_floor() -> Result<(), String> {
     let args = [
         "--scene",
@@ -254,6 +255,13 @@ fn the_dam_breaks_and_the_water_runs_along_the_floor() -> Result<(), String> {
         return Err(format!(
             "water on the right half of the floor {floor_right} px (want 2000+), high up {high}"
         ));
+    }
+    // Drawn as a liquid (the file's `liquid`): deep in the pool there are no gaps between the
+    // drops (drawn as dots, about half of it is background).
+    let (x0, x1, y0, y1) = (w / 100, w / 5, h * 92 / 100, h * 99 / 100);
+    let filled = shot.count(x0, x1, y0, y1, &water) as f32 / ((x1 - x0) * (y1 - y0)) as f32;
+    if filled < 0.95 {
+        return Err(format!("the pool is {filled:.2} water, not one surface"));
     }
     Ok(())
 }

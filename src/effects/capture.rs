@@ -14,8 +14,9 @@ use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::rules::forces::{ForceRules, ForceSolver};
 use crate::sim::{
     Acceleration, CarriedByWind, ColorOverLife, Drag, EdgeBehavior, Emitter, FieldAgings,
-    FieldDeposits, FieldPushes, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool,
-    ParticleRotation, ParticleSystem, ParticleTemplate, ParticleTexture, Preset, SizeOverLife,
+    FieldDeposits, FieldPushes, OpacityOverLife, ParticleBlend, ParticleLayer, ParticleLiquid,
+    ParticlePool, ParticleRotation, ParticleSystem, ParticleTemplate, ParticleTexture, Preset,
+    SizeOverLife,
 };
 
 /// Marks an emitter or a collider of an effect whose live place [`save_effect`] (and
@@ -143,6 +144,7 @@ fn preset_of(world: &World, effect: Entity, e: Entity, applied: &EffectSpec) -> 
         blend: world.get::<ParticleBlend>(e).copied().unwrap_or_default(),
         layer: world.get::<ParticleLayer>(e).copied(),
         rotation: world.get::<ParticleRotation>(e).copied(),
+        liquid: world.get::<ParticleLiquid>(e).copied(),
         emitter,
         carried_by_wind: world.get::<CarriedByWind>(e).is_some(),
         deposits: world

@@ -92,6 +92,9 @@ pub(super) fn update_particle_system(
     if changed!(rotation) {
         set_optional(world, e, &p.rotation);
     }
+    if changed!(liquid) {
+        set_optional(world, e, &p.liquid);
+    }
     update_field_settings(world, e, p, before);
     let emitter_changed = before.is_none_or(|b| match (&b.emitter, &p.emitter) {
         (Some((x, xp)), Some((y, yp))) => {

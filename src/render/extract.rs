@@ -9,6 +9,7 @@ use bevy::ecs::query::QueryData;
 use bevy::ecs::system::SystemParam;
 
 use super::images::{ImageLayers, ParticleImage};
+use super::liquid::LiquidLayers;
 use super::looks::write_record;
 pub use super::order::DrawOrderScratch;
 use super::pack::{Curves, Look, fill_lives, fill_pool};
@@ -17,8 +18,8 @@ use super::stage::{Job, pack_jobs};
 use super::world::{DrawGroup, ExtractedParticles, ParticleGpu, ParticleInstance};
 use crate::math::Execution;
 use crate::sim::{
-    ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticlePool, ParticleRotation,
-    ParticleSystemRegistry, ParticleTexture, SizeOverLife,
+    ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticleLiquid, ParticlePool,
+    ParticleRotation, ParticleSystemRegistry, ParticleTexture, SizeOverLife,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use wgpu_types::WriteOnly;
@@ -38,6 +39,7 @@ pub struct SystemLook {
     rotation: Option<Ref<'static, ParticleRotation>>,
     layer: Option<Ref<'static, ParticleLayer>>,
     render_layers: Option<Ref<'static, RenderLayers>>,
+    liquid: Option<Ref<'static, ParticleLiquid>>,
 }
 
 /// Copies every pool into [`ExtractedParticles`], with the curves over life, images and
@@ -62,6 +64,7 @@ pub fn extract_particles(
         settings: main.settings.as_deref(),
         fixed: main.fixed.as_deref(),
         images: main.images.as_deref(),
+        liquids: main.liquids.as_deref(),
         systems: &main.systems,
     };
     let GpuUpload {
@@ -106,6 +109,7 @@ pub struct MainWorld<'w, 's> {
     settings: Extract<'w, 's, Option<Res<'static, ParticleRenderSettings>>>,
     fixed: Extract<'w, 's, Option<Res<'static, Time<Fixed>>>>,
     images: Extract<'w, 's, Option<Res<'static, ImageLayers>>>,
+    liquids: Extract<'w, 's, Option<Res<'static, LiquidLayers>>>,
     systems: Extract<'w, 's, Query<'static, 'static, SystemLook>>,
     exec: Extract<'w, 's, Option<Res<'static, Execution>>>,
 }
@@ -117,6 +121,7 @@ struct Source<'a, 'w, 's> {
     settings: Option<&'a ParticleRenderSettings>,
     fixed: Option<&'a Time<Fixed>>,
     images: Option<&'a ImageLayers>,
+    liquids: Option<&'a LiquidLayers>,
     systems: &'a Query<'w, 's, SystemLook>,
 }
 
@@ -158,6 +163,7 @@ pub fn extract_particles_from(
         settings: settings.as_deref(),
         fixed: fixed.as_deref(),
         images: images.as_deref(),
+        liquids: None,
         systems: &systems,
     };
     let jobs = exec.scope(|| plan(&source, out, scratch));
@@ -186,6 +192,7 @@ fn plan<'a>(
         settings,
         fixed,
         images,
+        liquids,
         systems,
     } = main;
     out.groups.clear();
@@ -219,11 +226,18 @@ fn plan<'a>(
         let pool = Ref::into_inner(s.pool);
         let start = out.live;
         out.live += pool.len();
-        draw.add_system(s.entity, pool, start as u32, &key_of(&s));
+        // A liquid's slot (none before its offscreen layer exists: drawn as particles).
+        let liquid = s
+            .liquid
+            .as_deref()
+            .and_then(|l| Some((l, (*liquids)?.slot_of(z)?)));
+        let slot = liquid.map_or(u32::MAX, |l| l.1 as u32);
+        draw.add_system(s.entity, pool, start as u32, &key_of(&s, slot));
         let look = look_of(&s, images);
         let record = out.records.len() as u32;
         let bits = write_record(&look, &mut out.records);
-        out.systems.push([start as u32, bits, record, 0]);
+        let spread = liquid.map_or(0, |(l, _)| l.spread.to_bits());
+        out.systems.push([start as u32, bits, record, spread]);
         jobs.push(Job { pool, look });
         out.capacity += pool.capacity().max(pool.len());
         let blend = s.blend.as_deref().copied().unwrap_or_default();
@@ -231,6 +245,7 @@ fn plan<'a>(
             z: base + z,
             layers: s.render_layers.as_deref().cloned().unwrap_or_default(),
             multiply: blend == ParticleBlend::Multiply,
+            liquid: liquid.map(|l| l.1),
             range: start as u32..out.live as u32,
         };
         add_to_groups(&mut out.groups, group);
@@ -240,8 +255,8 @@ fn plan<'a>(
 }
 
 /// A system's part of the frame's key: the last change of each of its parts (`u32::MAX` for
-/// one it lacks).
-fn key_of(s: &SystemLookItem) -> [u32; 10] {
+/// one it lacks) and its liquid slot.
+fn key_of(s: &SystemLookItem, liquid_slot: u32) -> [u32; 12] {
     let t = |tick: Option<Tick>| change_tick(tick);
     [
         s.pool.last_changed().get(),
@@ -254,6 +269,8 @@ fn key_of(s: &SystemLookItem) -> [u32; 10] {
         t(s.rotation.map(|r| r.last_changed())),
         t(s.layer.map(|r| r.last_changed())),
         t(s.render_layers.map(|r| r.last_changed())),
+        t(s.liquid.map(|r| r.last_changed())),
+        liquid_slot,
     ]
 }
 
@@ -322,7 +339,12 @@ fn look_of<'a>(s: &SystemLookItem<'a, '_>, images: &Option<&'a ImageLayers>) -> 
 /// state; otherwise starts a new one (none for an empty range).
 fn add_to_groups(groups: &mut Vec<DrawGroup>, group: DrawGroup) {
     match groups.last_mut() {
-        Some(g) if g.z == group.z && g.layers == group.layers && g.multiply == group.multiply => {
+        Some(g)
+            if g.z == group.z
+                && g.layers == group.layers
+                && g.multiply == group.multiply
+                && g.liquid == group.liquid =>
+        {
             g.range.end = group.range.end
         }
         _ if group.range.is_empty() => {}

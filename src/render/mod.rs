@@ -22,6 +22,7 @@
 
 mod draw;
 pub(crate) mod extract;
+mod liquid;
 pub(crate) mod looks;
 #[cfg(any(test, feature = "testing"))]
 pub(crate) mod mirror;
@@ -29,6 +30,7 @@ mod order;
 mod overlay;
 mod pack;
 mod stage;
+pub use liquid::{LiquidCamera, MAX_LIQUID_LAYERS};
 pub use overlay::FieldOverlay;
 pub mod images;
 mod pipeline;
@@ -108,6 +110,14 @@ impl Plugin for IpsRenderPlugin {
             .register_type::<images::ParticleImage>()
             .add_systems(PostUpdate, images::update_image_layers);
         overlay::setup(app, overlay_shader);
+        let liquid_shader =
+            app.world_mut()
+                .resource_mut::<Assets<Shader>>()
+                .add(Shader::from_wgsl(
+                    include_str!("liquid/liquid.wgsl"),
+                    "bevy_ips/render/liquid.wgsl",
+                ));
+        liquid::setup(app, liquid_shader);
         let render_app = app.sub_app_mut(RenderApp);
         render_app
             .insert_resource(stats)

@@ -22,10 +22,11 @@
 @group(2) @binding(2) var<uniform> frame: vec4<u32>;
 // Per drawn system, in pool order, four words: the index of its first particle; its look
 // (mask layer in bits 0-7, then the flags below); the offset of its record from the first
-// record word (which follows the last entry); padding. Then the records: in flag order, the
-// rotation's draws (angle min and span, spin min and span, then the two draws' multiplier and
-// mask), the flipbook (first layer, frames, cycles) and each curve (its stop count n, its n
-// times, then its n stops' values: five for colour, tint rgba and base, one for the others).
+// record word (which follows the last entry); for a liquid, its spread (f32 bits). Then the
+// records: in flag order, the rotation's draws (angle min and span, spin min and span, then
+// the two draws' multiplier and mask), the flipbook (first layer, frames, cycles) and each
+// curve (its stop count n, its n times, then its n stops' values: five for colour, tint rgba
+// and base, one for the others).
 @group(2) @binding(3) var<storage, read> systems: array<u32>;
 // Per particle of a system with life words: its age fraction (unorm, bits 0-15) and its
 // rotation key (bits 16-31).
@@ -198,6 +199,12 @@ fn instance_at(slot: u32) -> Instance {
     out.layer = look & 0xffu;
     out.additive = (look & ADDITIVE) != 0u;
     out.angle = 0.0;
+#ifdef LIQUID
+    // The liquid's soft disk: the procedural circle, `spread` (the entry's last word) times
+    // the size across.
+    out.layer = 0u;
+    out.size *= word(entry + 3u);
+#endif
     // Compiled in only when a drawn system has life words (the pipeline's key).
 #ifdef ANY_LIFE_WORDS
     if ((look & LIFE_WORDS) != 0u) {
@@ -252,6 +259,16 @@ fn vertex(
 
 @fragment
 fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
+#ifdef LIQUID
+    // A disk's weight (1 − r²)², its opacity included; the colour weighted by it (added).
+    let p = in.uv * 2.0 - vec2<f32>(1.0);
+    let k = 1.0 - dot(p, p);
+    if (k <= 0.0) {
+        discard;
+    }
+    let w = k * k * in.color.a;
+    return vec4<f32>(in.color.rgb * w, w);
+#else
     var texel = vec4<f32>(1.0);
     if (in.layer < 0) {
         // The soft circle: smoothstep of 1 - r, the committed mask's formula.
@@ -271,4 +288,5 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
     }
     let a = in.color.a * texel.a;
     return vec4<f32>(in.color.rgb * texel.rgb * a, a * in.keep_alpha);
+#endif
 }

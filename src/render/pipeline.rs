@@ -48,12 +48,27 @@ pub struct ParticlePipelineKey {
     /// rasteriser runs a branch's code even when no vertex takes it, and this code doubles its
     /// vertex cost.
     pub life_words: bool,
+    /// The liquid look's offscreen pass (the `LIQUID` shader def): each particle a soft disk
+    /// `spread` times its size across, its colour times its weight and the weight in alpha,
+    /// added (never blended) into a half-float target.
+    pub liquid: bool,
 }
 
 /// Premultiplied alpha (`src + dst · (1 − src.a)`: alpha and additive systems), or multiply
 /// (`dst · src + dst · (1 − src.a)` with a premultiplied `src`, so `dst · (1 − a + colour · a)`;
 /// the target's alpha kept).
-fn blend_state(multiply: bool) -> BlendState {
+fn blend_state(multiply: bool, liquid: bool) -> BlendState {
+    if liquid {
+        let add = BlendComponent {
+            src_factor: BlendFactor::One,
+            dst_factor: BlendFactor::One,
+            operation: BlendOperation::Add,
+        };
+        return BlendState {
+            color: add,
+            alpha: add,
+        };
+    }
     if !multiply {
         return BlendState::PREMULTIPLIED_ALPHA_BLENDING;
     }
@@ -114,6 +129,18 @@ pub fn init_particle_pipeline(mut commands: Commands, shader: Res<ParticleShader
     });
 }
 
+/// The shader defs of `key`: `ANY_LIFE_WORDS`, `LIQUID`.
+fn shader_defs(key: ParticlePipelineKey) -> Vec<bevy::shader::ShaderDefVal> {
+    let mut defs = Vec::new();
+    if key.life_words {
+        defs.push("ANY_LIFE_WORDS".into());
+    }
+    if key.liquid {
+        defs.push("LIQUID".into());
+    }
+    defs
+}
+
 impl SpecializedRenderPipeline for ParticlePipeline {
     type Key = ParticlePipelineKey;
 
@@ -128,18 +155,15 @@ impl SpecializedRenderPipeline for ParticlePipeline {
             // No vertex buffers: the vertex shader reads the particle from group 2.
             vertex: VertexState {
                 shader: self.shader.clone(),
-                shader_defs: if key.life_words {
-                    vec!["ANY_LIFE_WORDS".into()]
-                } else {
-                    Vec::new()
-                },
+                shader_defs: shader_defs(key),
                 ..default()
             },
             fragment: Some(FragmentState {
                 shader: self.shader.clone(),
+                shader_defs: shader_defs(key),
                 targets: vec![Some(ColorTargetState {
                     format: key.format,
-                    blend: Some(blend_state(key.multiply)),
+                    blend: Some(blend_state(key.multiply, key.liquid)),
                     write_mask: ColorWrites::ALL,
                 })],
                 ..default()

@@ -12,6 +12,7 @@ use bevy::render::sync_world::MainEntity;
 use bevy::render::view::{ExtractedView, Msaa};
 
 use super::draw::DrawParticles;
+use super::liquid::LiquidCamera;
 use super::pipeline::{ParticlePipeline, ParticlePipelineKey};
 use super::world::ParticleGpu;
 use super::world::{ExtractedParticles, GroupIndex, MAX_GROUPS, ParticleBatchEntities};
@@ -51,14 +52,19 @@ pub fn queue_particles(
     extracted: Res<ExtractedParticles>,
     batch: Res<ParticleBatchEntities>,
     mut phases: ResMut<ViewSortedRenderPhases<Transparent2d>>,
-    views: Query<(&ExtractedView, &Msaa, Option<&RenderLayers>)>,
+    views: Query<(
+        &ExtractedView,
+        &Msaa,
+        Option<&RenderLayers>,
+        Option<&LiquidCamera>,
+    )>,
 ) {
     if extracted.live == 0 || gpu.masks.is_none() {
         return;
     }
     let draw = pipelines.draw_functions.read().id::<DrawParticles>();
     let seen_by_default = RenderLayers::default();
-    for (view, msaa, view_layers) in &views {
+    for (view, msaa, view_layers, liquid) in &views {
         let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
             continue;
         };
@@ -67,6 +73,7 @@ pub fn queue_particles(
             samples: msaa.samples(),
             multiply: false,
             life_words: false,
+            liquid: liquid.is_some(),
         };
         // Both shaders are specialised from the first frame, so that a system with life words
         // spawned later is drawn at once, not after its pipeline compiles.
@@ -84,7 +91,13 @@ pub fn queue_particles(
         let view_layers = view_layers.unwrap_or(&seen_by_default);
         // This frame's groups: `Queue` runs before `Prepare` moves them to the GPU side.
         for (k, group) in extracted.groups.iter().enumerate().take(MAX_GROUPS) {
-            if !group.layers.intersects(view_layers) {
+            // A liquid group is drawn only by its layer's offscreen camera, which draws
+            // nothing else.
+            let seen = match liquid {
+                Some(c) => group.liquid == Some(c.slot),
+                None => group.liquid.is_none() && group.layers.intersects(view_layers),
+            };
+            if !seen {
                 continue;
             }
             phase.add_transient(Transparent2d {

@@ -27,8 +27,8 @@ pub struct ParticleInstance {
     pub color: [u8; 4],
 }
 
-/// One draw: the instances of consecutive systems that share a z, render layers and blend
-/// state (alpha and additive share one; multiply has its own).
+/// One draw: the instances of consecutive systems that share a z, render layers, blend state
+/// (alpha and additive share one; multiply has its own) and liquid layer.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DrawGroup {
     /// Its z among the 2D items (the renderer's base z plus the systems' layer).
@@ -37,6 +37,9 @@ pub struct DrawGroup {
     pub layers: RenderLayers,
     /// Drawn with the multiply blend state.
     pub multiply: bool,
+    /// The liquid layer its systems are drawn in (their disks summed by that layer's offscreen
+    /// camera, not in the game's views), if they are liquids.
+    pub liquid: Option<u8>,
     /// Its instances.
     pub range: core::ops::Range<u32>,
 }

@@ -102,6 +102,55 @@ pub struct ParticleLayer {
     pub z: f32,
 }
 
+/// Draws a system as a liquid: one continuous surface instead of separate dots. The
+/// renderer adds each particle's soft disk (`spread` times its size across) into an offscreen
+/// half-resolution target, weighted and coloured, and one full-screen pass then draws the sum
+/// where it reaches `threshold`, in the particles' average colour, with a lighter rim at the
+/// surface (2D metaballs). Systems with this component on the same [`ParticleLayer`] z share
+/// one surface (and one offscreen pass); at most four such layers are drawn as liquids (a
+/// fifth joins the fourth's pass). Everything else stays in the single batch, and an app
+/// without a liquid system pays nothing. The simulation never reads it.
+///
+/// The offscreen target follows the first active `Camera2d` that draws to a window (lowest
+/// `order`): its transform and projection. A camera of the game's on
+/// [`LIQUID_RENDER_LAYER`] would see nothing of the game there.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Component)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields, default))]
+pub struct ParticleLiquid {
+    /// The summed weight where the surface is (`> 0`, at most 4): a lone particle's disk peaks at 1,
+    /// so below 1 a lone drop shows as a small round drop, above it only where drops gather.
+    pub threshold: f32,
+    /// The soft disk's width as a multiple of the particle's size (`> 0`, at most 6): wider joins drops
+    /// further apart into one surface and rounds it more.
+    pub spread: f32,
+}
+
+impl Default for ParticleLiquid {
+    fn default() -> Self {
+        Self {
+            threshold: 0.6,
+            spread: 2.5,
+        }
+    }
+}
+
+impl ParticleLiquid {
+    /// Checks both values; the error names the field and the value.
+    pub fn validate(&self) -> Result<(), IpsError> {
+        let (t, s) = (self.threshold as f64, self.spread as f64);
+        crate::error::positive("ParticleLiquid::threshold", t)?;
+        crate::error::at_most("ParticleLiquid::threshold", t, 4.0)?;
+        crate::error::positive("ParticleLiquid::spread", s)?;
+        crate::error::at_most("ParticleLiquid::spread", s, 6.0)
+    }
+}
+
+/// The render layer the liquid look's offscreen cameras draw ([`ParticleLiquid`]): nothing
+/// else of a game should be on it.
+pub const LIQUID_RENDER_LAYER: usize = 31;
+
 /// Particles drawn turned: each starts at an angle drawn from `angle` and turns at a rate drawn
 /// from `spin`. Both are drawn per particle from its spawn serial by a counter hash, so rotation
 /// needs no memory in the pool, never touches the simulation's random streams (the state hash is

@@ -28,7 +28,10 @@ pub use field_aging::{FieldAging, FieldAgings};
 pub use field_push::{FieldPush, FieldPushes};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
-pub use look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
+pub use look::{
+    LIQUID_RENDER_LAYER, ParticleBlend, ParticleLayer, ParticleLiquid, ParticleRotation,
+    ParticleTexture,
+};
 pub use over_life::{ColorOverLife, LifeColor, MAX_STOPS, OpacityOverLife, SizeOverLife};
 pub(crate) use pool::PoolScratch;
 #[cfg(test)]
@@ -73,6 +76,7 @@ impl Plugin for SimPlugin {
             .register_type::<ParticleBlend>()
             .register_type::<ParticleTexture>()
             .register_type::<ParticleRotation>()
+            .register_type::<ParticleLiquid>()
             .register_type::<ColorOverLife>()
             .register_type::<OpacityOverLife>()
             .register_type::<SizeOverLife>()

@@ -7,7 +7,9 @@ use super::deposit::{FieldDeposit, FieldDeposits};
 use super::emitter::{EmitsInto, Emitter};
 use super::field_aging::{FieldAging, FieldAgings};
 use super::field_push::{FieldPush, FieldPushes};
-use super::look::{ParticleBlend, ParticleLayer, ParticleRotation, ParticleTexture};
+use super::look::{
+    ParticleBlend, ParticleLayer, ParticleLiquid, ParticleRotation, ParticleTexture,
+};
 use super::over_life::{ColorOverLife, OpacityOverLife, SizeOverLife};
 use super::pool::{OverflowPolicy, ParticlePool};
 use super::system::{Acceleration, CarriedByWind, Drag, EdgeBehavior, ParticleSystem};
@@ -47,6 +49,9 @@ pub struct Preset {
     pub layer: Option<ParticleLayer>,
     /// Rotation when drawn (`None`: upright).
     pub rotation: Option<ParticleRotation>,
+    /// Drawn as a liquid's continuous surface (`None`: as particles).
+    #[cfg_attr(feature = "effects", serde(skip_serializing_if = "Option::is_none"))]
+    pub liquid: Option<ParticleLiquid>,
     /// An emitter and its position, if any.
     pub emitter: Option<(Emitter, Vec2)>,
     /// Whether its drag pulls toward the wind ([`CarriedByWind`]).
@@ -92,6 +97,7 @@ impl Preset {
             blend: ParticleBlend::Alpha,
             layer: None,
             rotation: None,
+            liquid: None,
             emitter: None,
             carried_by_wind: false,
             deposits: Vec::new(),
@@ -130,6 +136,12 @@ impl Preset {
     /// Draws the system with `blend` (e.g. [`ParticleBlend::Additive`] for fire that glows).
     pub fn with_blend(mut self, blend: ParticleBlend) -> Self {
         self.blend = blend;
+        self
+    }
+
+    /// Draws the system as a liquid's surface ([`ParticleLiquid`], builder style).
+    pub fn with_liquid(mut self, liquid: ParticleLiquid) -> Self {
+        self.liquid = Some(liquid);
         self
     }
 
@@ -215,6 +227,9 @@ impl Preset {
         if let Some(r) = &self.rotation {
             r.validate()?;
         }
+        if let Some(l) = &self.liquid {
+            l.validate()?;
+        }
         if let Some(z) = self.layer {
             crate::error::finite("ParticleLayer::z", z.z as f64)?;
         }
@@ -280,6 +295,9 @@ impl Preset {
         }
         if let Some(r) = self.rotation {
             e.insert(r);
+        }
+        if let Some(l) = self.liquid {
+            e.insert(l);
         }
         if !self.deposits.is_empty() {
             e.insert(FieldDeposits(self.deposits));

@@ -16,7 +16,7 @@ use crate::config::IpsConfig;
 use crate::error::IpsError;
 use crate::sim::{
     Acceleration, ColorDist, ColorOverLife, Drag, EdgeBehavior, OverflowPolicy, ParticleBlend,
-    ParticlePool, ParticleSystem, ParticleTemplate, ParticleTexture,
+    ParticleLiquid, ParticlePool, ParticleSystem, ParticleTemplate, ParticleTexture,
 };
 
 /// The largest capacity the panel offers (32 bytes a particle: 128 MiB a pool).
@@ -211,6 +211,30 @@ fn look_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity, name: &st
         &ParticleBlend::ALL,
         label,
     );
+    liquid_controls(ui, world, entity);
+}
+
+/// Whether the system is drawn as a liquid's surface, and the surface's threshold and spread
+/// (the widgets' ranges are the ones [`ParticleLiquid::validate`] accepts).
+fn liquid_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity) {
+    let current = world.get::<ParticleLiquid>(entity).copied();
+    let mut on = current.is_some();
+    if ui.checkbox(&mut on, "drawn as a liquid").changed() {
+        if on {
+            world.entity_mut(entity).insert(ParticleLiquid::default());
+        } else {
+            world.entity_mut(entity).remove::<ParticleLiquid>();
+        }
+        return;
+    }
+    let Some(mut liquid) = current else {
+        return;
+    };
+    let a = widgets::number(ui, "surface at", &mut liquid.threshold, 0.05..=4.0, 0.01);
+    let b = widgets::number(ui, "disk spread", &mut liquid.spread, 0.5..=6.0, 0.05);
+    if (a || b) && liquid.validate().is_ok() {
+        world.entity_mut(entity).insert(liquid);
+    }
 }
 
 /// One button per colour stop of the colour over life, in time order (a stop that is the

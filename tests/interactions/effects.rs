@@ -158,9 +158,16 @@ const BAD_FILES: &[BadFile] = &[
     (
         "negative_stiffness",
         "dam_break",
-        Change::Line(32, "stiffness: 8000.0", "stiffness: -1.0"),
+        Change::Line(34, "stiffness: 8000.0", "stiffness: -1.0"),
         "Pressure::stiffness",
         "-1",
+    ),
+    (
+        "negative_liquid_threshold",
+        "dam_break",
+        Change::Line(22, "threshold: 0.6", "threshold: -0.5"),
+        "ParticleLiquid::threshold",
+        "-0.5",
     ),
     (
         "nan_force_radius",
@@ -172,7 +179,7 @@ const BAD_FILES: &[BadFile] = &[
     (
         "unknown_force_system",
         "lava_and_water",
-        Change::Line(113, "(\"stone\", \"lava\")", "(\"stone\", \"lavva\")"),
+        Change::Line(119, "(\"stone\", \"lava\")", "(\"stone\", \"lavva\")"),
         "force rule 'stone on lava'",
         "lavva",
     ),

@@ -25,6 +25,7 @@ use bevy::render::sync_world::MainEntity;
 use bevy::render::view::{ExtractedView, Msaa};
 
 use super::super::draw::SetParticleViewBindGroup;
+use super::super::liquid::LiquidCamera;
 use super::super::world::ExtractedParticles;
 use super::ExtractedOverlay;
 
@@ -240,7 +241,7 @@ pub(crate) fn queue_overlay(
     entity: Res<OverlayEntity>,
     mut pipelines: OverlayPipelines,
     mut phases: ResMut<ViewSortedRenderPhases<Transparent2d>>,
-    views: Query<(&ExtractedView, &Msaa)>,
+    views: Query<(&ExtractedView, &Msaa), Without<LiquidCamera>>,
 ) {
     if overlay.cells.is_empty() {
         return;

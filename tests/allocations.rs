@@ -78,13 +78,18 @@ fn allocations_after(
     method: DetectionMethod,
     warm: u64,
 ) -> ([u64; 6], f64) {
-    let (per, total, _) = allocations_with(scene, method, warm, |_| {});
+    let (per, total, _) = allocations_with(named(scene), method, warm, |_| {});
     (per, total)
+}
+
+/// The shipped scene `name` sized by the parameters.
+fn named(scene: Option<(&str, SceneParams)>) -> Option<bevy_ips::effects::EffectSpec> {
+    scene.map(|(name, params)| bevy_ips::scenes::scene(name, params).unwrap())
 }
 
 /// [`allocations_after`] in an app that `extra` adds to.
 fn allocations_with(
-    scene: Option<(&str, SceneParams)>,
+    scene: Option<bevy_ips::effects::EffectSpec>,
     method: DetectionMethod,
     warm: u64,
     extra: impl FnOnce(&mut App),
@@ -97,8 +102,7 @@ fn allocations_with(
         },
         frame,
     );
-    if let Some((name, params)) = scene {
-        let scene = bevy_ips::scenes::scene(name, params).unwrap();
+    if let Some(scene) = scene {
         app.world_mut().insert_resource(scene.config(IpsConfig {
             method,
             ..IpsConfig::thesis()
@@ -200,6 +204,60 @@ fn a_warm_tick_on_the_parallel_paths_allocates_per_chunk_not_per_particle() {
     }
 }
 
+/// The shipped dam break with `n` drops in `columns`, in a box twice the block's height.
+fn big_dam_break(n: usize, columns: u32) -> bevy_ips::effects::EffectSpec {
+    let mut spec = bevy_ips::scenes::scene("dam_break", SceneParams::default()).unwrap();
+    let water = &mut spec.systems[0];
+    let d = water.template.size.max;
+    water.capacity = n;
+    let (e, at) = water.emitter.as_mut().unwrap();
+    e.shape = EmitterShape::Lattice {
+        columns,
+        spacing: d,
+    };
+    *at = Vec2::new(
+        spec.bounds.min.x + columns as f32 * 0.5 * d,
+        spec.bounds.min.y + 0.5 * d,
+    );
+    spec.bounds.max.x = spec.bounds.min.x + 2.0 * columns as f32 * d;
+    spec.bounds.max.y = spec.bounds.min.y + 2.0 * n.div_ceil(columns as usize) as f32 * d;
+    spec
+}
+
+#[test]
+fn warm_liquids_and_sand_allocate_nothing_per_particle() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    // The force pass runs between Integrate and BuildGrid (counted with Integrate).
+    for scene in ["dam_break", "sandpile", "lava_and_water"] {
+        let spec = named(Some((scene, SceneParams::default())));
+        let (per, _, _) = allocations_with(spec, DetectionMethod::Grid, 300, |_| {});
+        println!("{scene}: {per:?} in the sets over {TICKS} ticks");
+        assert!(
+            per[..5].iter().all(|&n| n <= 2),
+            "{scene}: allocations in Emit, Integrate + Forces, BuildGrid, Interact, Apply over \
+             {TICKS} ticks: {:?}",
+            &per[..5]
+        );
+    }
+    // On the parallel paths: the scopes' tasks, a bounded number a chunk of each parallel pass
+    // (the force pass has about ten: neighbours, viscosity, per iteration the densities and the
+    // displacements, friction, walls), never one a particle.
+    let n = 2 * PARALLEL_MIN;
+    let (per, _, _) = allocations_with(
+        Some(big_dam_break(n, 400)),
+        DetectionMethod::Grid,
+        60,
+        |_| {},
+    );
+    let per_tick = per[..5].iter().sum::<u64>() as f64 / TICKS as f64;
+    let chunks = n.div_ceil(CHUNK) as f64;
+    println!("dam break of {n}: {per_tick} allocations a tick, {chunks} chunks ({per:?})");
+    assert!(
+        per_tick <= 16.0 * chunks + 48.0,
+        "dam break of {n}: {per_tick} allocations a tick for {chunks} chunks ({per:?})"
+    );
+}
+
 /// Moves the followed entity a little each tick: the bounds, and the fields with them, move.
 fn pan(mut camera: Query<&mut GlobalTransform, With<BoundsFollow>>, tick: Res<IpsTick>) {
     for mut at in &mut camera {
@@ -221,8 +279,12 @@ fn fields_that_follow_a_camera_allocate_nothing_once_warm() {
         app.add_systems(FixedUpdate, pan.before(bevy_ips::IpsRun));
     };
     for scene in ["fire_and_snow_heat", "smoke_in_wind"] {
-        let (per, _, app) =
-            allocations_with(Some((scene, params)), DetectionMethod::Grid, WARM, follow);
+        let (per, _, app) = allocations_with(
+            named(Some((scene, params))),
+            DetectionMethod::Grid,
+            WARM,
+            follow,
+        );
         println!("{scene}, the bounds panning: {per:?} in the sets over {TICKS} ticks");
         // The fields did move with the camera (0.013 × 700 ticks to the right, by whole cells).
         let heat = app.world().resource::<bevy_ips::fields::Fields>();

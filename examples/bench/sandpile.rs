@@ -82,15 +82,21 @@ fn fit_angle(pts: &[(f64, f64)]) -> f64 {
     (sxy / sxx).abs().atan().to_degrees()
 }
 
-/// The `bench --forces` row.
+/// The `bench --forces` row: the angles 3 s after the pouring ends (13.3 s), and (not quick)
+/// at 60 s, which shows how far the pile has crept since.
 pub fn slope_row(quick: bool) -> Value {
     let seconds = if quick { 6 } else { 16 };
     let (l1, r1) = pile_angles(seconds, true);
     let (l2, r2) = pile_angles(seconds, false);
+    let later = (!quick).then(|| {
+        let (l, r) = pile_angles(60, false);
+        [round(l, 1), round(r, 1)]
+    });
     json!({
         "case": "sandpile",
         "seconds": seconds,
         "angle_deg_one_thread": [round(l1, 1), round(r1, 1)],
         "angle_deg_all_threads": [round(l2, 1), round(r2, 1)],
+        "angle_deg_at_60_s": later,
     })
 }

@@ -4,16 +4,13 @@
 use bevy::prelude::*;
 use rand::rngs::Xoshiro256PlusPlus;
 
-use super::pool::{OverflowPolicy, ParticlePool};
-use super::system::ParticleSystem;
 use super::template::ParticleTemplate;
-use crate::config::IpsConfig;
 use crate::error::{IpsError, at_most, finite, non_negative};
-use crate::math::rng::stream_rng;
-use crate::schedule::IpsTick;
 
+mod emit;
 mod shape;
-pub use shape::EmitterShape;
+pub(crate) use emit::{despawn_spent, emit_particles};
+pub use shape::{EmitDirection, EmitterShape};
 
 /// Marks an emitter entity to despawn once its queued burst has been emitted (or dropped): a
 /// one-shot emitter ([`Emitter::one_shot`]). Its random stream is keyed by the tick too, so two
@@ -70,6 +67,23 @@ pub struct Emitter {
     /// Added to every new particle's velocity: what the particles inherit from what emits
     /// them (a moving torch, a ricochet), in world units per second.
     pub velocity: Vec2,
+    /// Which way new particles move: the template's velocity turned by the emitter's
+    /// rotation (the default), or its speed away from the shape's centre, or along the
+    /// emitter's up.
+    #[cfg_attr(
+        feature = "effects",
+        serde(skip_serializing_if = "EmitDirection::is_template")
+    )]
+    pub direction: EmitDirection,
+    /// The share of the emitter's own velocity (its motion over the last fixed tick, so the
+    /// same at any frame rate) that new particles take: 0 (the default) none, 1 all of it.
+    #[cfg_attr(feature = "effects", serde(skip_serializing_if = "is_zero"))]
+    pub inherit_velocity: f32,
+    /// Particles per world unit the emitter travels, on top of `rate` (`0..=`
+    /// [`MAX_RATE`](Self::MAX_RATE)): a fast emitter leaves an even line, one particle each
+    /// `1 / per_distance` along its path.
+    #[cfg_attr(feature = "effects", serde(skip_serializing_if = "is_zero"))]
+    pub per_distance: f32,
     /// Particles still to emit at once (a burst; see [`once`](Self::once)).
     #[cfg_attr(feature = "effects", serde(default))]
     burst: u32,
@@ -80,6 +94,12 @@ pub struct Emitter {
     #[reflect(ignore)]
     #[cfg_attr(feature = "effects", serde(skip))]
     rng: Option<Xoshiro256PlusPlus>,
+    /// Where the emitter was at the last tick (its motion since, for the path and the
+    /// inherited velocity), and how far it has travelled past its last particle by distance.
+    #[cfg_attr(feature = "effects", serde(skip))]
+    last: Option<Vec2>,
+    #[cfg_attr(feature = "effects", serde(skip))]
+    travelled: f32,
 }
 
 /// A point emitter with no spread emitting nothing (rate 0): what an effect file's emitter
@@ -109,10 +129,15 @@ impl Emitter {
             enabled: true,
             prefill: false,
             velocity: Vec2::ZERO,
+            direction: EmitDirection::Template,
+            inherit_velocity: 0.0,
+            per_distance: 0.0,
             burst: 0,
             accumulator: 0.0,
             prefilled: false,
             rng: None,
+            last: None,
+            travelled: 0.0,
         };
         e.validate()?;
         Ok(e)
@@ -146,6 +171,26 @@ impl Emitter {
         self
     }
 
+    /// Gives new particles `share` of the emitter's own velocity (builder style): see
+    /// [`inherit_velocity`](Self#structfield.inherit_velocity).
+    pub fn inheriting(mut self, share: f32) -> Self {
+        self.inherit_velocity = share;
+        self
+    }
+
+    /// Emits `per_unit` particles per world unit travelled as well (builder style): see
+    /// [`per_distance`](Self#structfield.per_distance).
+    pub fn per_distance(mut self, per_unit: f32) -> Self {
+        self.per_distance = per_unit;
+        self
+    }
+
+    /// Moves new particles `direction` (builder style).
+    pub fn moving(mut self, direction: EmitDirection) -> Self {
+        self.direction = direction;
+        self
+    }
+
     /// Particles queued for the next tick's burst.
     pub fn queued(&self) -> u32 {
         self.burst
@@ -167,9 +212,10 @@ impl Emitter {
         Ok(())
     }
 
-    /// Takes `other`'s settings (rate, shape, template, enabled, prefill, velocity) and keeps
-    /// this emitter's running state (its accumulator, queued burst and random stream): how a
-    /// reloaded effect changes an emitter in place.
+    /// Takes `other`'s settings (rate, shape, template, enabled, prefill, velocity,
+    /// direction, inherited share, rate by distance) and keeps this emitter's running state
+    /// (its accumulators, queued burst, random stream and last place): how a reloaded effect
+    /// changes an emitter in place.
     pub fn set_settings(&mut self, other: &Emitter) {
         self.rate = other.rate;
         self.shape = other.shape;
@@ -177,6 +223,9 @@ impl Emitter {
         self.enabled = other.enabled;
         self.prefill = other.prefill;
         self.velocity = other.velocity;
+        self.direction = other.direction;
+        self.inherit_velocity = other.inherit_velocity;
+        self.per_distance = other.per_distance;
     }
 
     /// Whether `other` has the same settings (everything [`set_settings`](Self::set_settings)
@@ -188,6 +237,9 @@ impl Emitter {
             && self.enabled == other.enabled
             && self.prefill == other.prefill
             && self.velocity == other.velocity
+            && self.direction == other.direction
+            && self.inherit_velocity == other.inherit_velocity
+            && self.per_distance == other.per_distance
     }
 
     /// Queues `n` particles to be emitted on the next tick, on top of the rate.
@@ -202,6 +254,8 @@ impl Emitter {
         self.accumulator = 0.0;
         self.prefilled = false;
         self.rng = None;
+        self.last = None;
+        self.travelled = 0.0;
     }
 
     /// Checks the rate, the shape and the template override.
@@ -211,154 +265,52 @@ impl Emitter {
             finite(field, v.x as f64)?;
             finite(field, v.y as f64)
         };
-        match self.shape {
-            EmitterShape::Point { spread } => check("EmitterShape::Point::spread", spread)?,
-            EmitterShape::Rect { half_extents } => {
-                check("EmitterShape::Rect::half_extents", half_extents)?
-            }
-            EmitterShape::Line { start, end } => {
-                check("EmitterShape::Line::start", start)?;
-                check("EmitterShape::Line::end", end)?
-            }
-            EmitterShape::Lattice { columns, spacing } => {
-                crate::error::positive("EmitterShape::Lattice::columns", columns as f64)?;
-                crate::error::positive("EmitterShape::Lattice::spacing", spacing as f64)?
-            }
-        }
+        self.shape.validate()?;
         check("Emitter::velocity", self.velocity)?;
+        finite("Emitter::inherit_velocity", self.inherit_velocity as f64)?;
+        non_negative("Emitter::per_distance", self.per_distance)?;
+        at_most(
+            "Emitter::per_distance",
+            self.per_distance as f64,
+            Self::MAX_RATE as f64,
+        )?;
         if let Some(t) = &self.template {
             t.validate()?;
         }
         Ok(())
     }
 
-    /// How many particles to emit this tick, advancing the accumulator.
-    fn take_count(&mut self, dt: f32, free: usize) -> usize {
+    /// The particles to emit at once this tick: the queued burst, and the pool's room on a
+    /// prefill's first tick.
+    fn take_at_once(&mut self, free: usize) -> usize {
         let mut n = core::mem::take(&mut self.burst) as usize;
         if self.prefill && !self.prefilled {
             self.prefilled = true;
             n = n.saturating_add(free);
         }
+        n
+    }
+
+    /// How many particles to emit this tick by rate, advancing the accumulator.
+    fn take_count(&mut self, dt: f32) -> usize {
         self.accumulator += self.rate * dt;
         let whole = self.accumulator.floor();
         self.accumulator -= whole;
         // `as` saturates: a huge step cannot overflow.
-        n.saturating_add(whole as usize)
+        whole as usize
     }
+}
+
+/// Whether a setting is at its default 0 (not written to effect files).
+#[cfg(feature = "effects")]
+fn is_zero(v: &f32) -> bool {
+    *v == 0.0
 }
 
 /// Checks a rate: finite, `>= 0` and at most [`Emitter::MAX_RATE`].
 fn check_rate(rate: f32) -> Result<(), IpsError> {
     non_negative("Emitter::rate", rate)?;
     at_most("Emitter::rate", rate as f64, Emitter::MAX_RATE as f64)
-}
-
-/// What emission reads of an emitter entity.
-type EmitterItem = (
-    Entity,
-    &'static mut Emitter,
-    &'static Transform,
-    Option<&'static ChildOf>,
-    &'static EmitsInto,
-    Has<OneShot>,
-);
-
-/// `Emit`: every enabled emitter adds its particles to its target pool.
-///
-/// Emitters are visited in entity order, so the result depends only on the seed and the order in
-/// which the game spawned them. An emitter's random stream is keyed by its system's name and its
-/// place among that system's emitters, not by its entity id, so unrelated entities and resources
-/// (which shift the ids) do not change the simulation.
-pub(crate) fn emit_particles(
-    (config, time, tick): (Res<IpsConfig>, Res<Time>, Res<IpsTick>),
-    mut emitters: Query<EmitterItem>,
-    parents: Query<&GlobalTransform>,
-    mut systems: Query<(
-        &mut ParticlePool,
-        &ParticleTemplate,
-        Option<&ParticleSystem>,
-        Option<&Emitters>,
-    )>,
-    mut warned: Local<bevy::platform::collections::HashSet<Entity>>,
-    mut order: Local<Vec<Entity>>,
-) {
-    let dt = time.delta_secs();
-    // Entity order, in a buffer kept between ticks.
-    order.clear();
-    order.extend(emitters.iter().map(|(e, ..)| e));
-    order.sort_unstable();
-    for &entity in order.iter() {
-        let Ok((entity, mut emitter, transform, parent, target, once)) = emitters.get_mut(entity)
-        else {
-            continue;
-        };
-        if !emitter.enabled {
-            continue;
-        }
-        if let Err(e) = emitter.validate() {
-            if warned.insert(entity) {
-                error!("{e} (emitter {entity} disabled)");
-            }
-            continue;
-        }
-        let Ok((mut pool, template, system, feeders)) = systems.get_mut(target.0) else {
-            continue;
-        };
-        let free = pool.capacity().saturating_sub(pool.len());
-        let wanted = emitter.take_count(dt, free);
-        // No draws for spawns that cannot happen: a full pool drops them, and replacing more
-        // than a pool's worth in one tick would overwrite this tick's own particles.
-        let room = match pool.overflow() {
-            OverflowPolicy::DropNew => free,
-            OverflowPolicy::ReplaceOldest => pool.capacity(),
-        };
-        let n = wanted.min(room);
-        pool.count_dropped((wanted - n) as u64);
-        if n == 0 {
-            continue;
-        }
-        let template = emitter.template.unwrap_or(*template);
-        // The emitter's own Transform is read directly, so a newly spawned or moved emitter emits
-        // at its place this tick; a parent's GlobalTransform is as of the last propagation.
-        let local = transform.translation;
-        let origin = match parent.and_then(|p| parents.get(p.parent()).ok()) {
-            Some(g) => g.transform_point(local),
-            None => local,
-        }
-        .truncate();
-        let (shape, velocity) = (emitter.shape, emitter.velocity);
-        let seed = config.seed;
-        let rng = emitter.rng.get_or_insert_with(|| {
-            let place = feeders
-                .and_then(|f| f.entities().iter().position(|&e| e == entity))
-                .unwrap_or(0);
-            let name = system.map_or("", |s| &s.name);
-            let when = if once { tick.0 << 24 } else { 0 };
-            stream_rng(seed, name_key(name), (0xE417_0000 + place as u64) ^ when)
-        });
-        let mut k = 0;
-        pool.spawn_batch(n, || {
-            let offset = shape.offset(k, rng);
-            k += 1;
-            let mut p = template.sample(origin + offset, rng);
-            if velocity != Vec2::ZERO {
-                p.velocity += velocity;
-            }
-            p
-        });
-    }
-}
-
-/// `Emit`, after emission: one-shot emitters whose burst is out are despawned.
-pub(crate) fn despawn_spent(
-    spent: Query<(Entity, &Emitter), With<OneShot>>,
-    mut commands: Commands,
-) {
-    for (e, emitter) in &spent {
-        if emitter.enabled && emitter.burst == 0 {
-            commands.entity(e).despawn();
-        }
-    }
 }
 
 /// A stable 64-bit key of a system name (Bevy's fixed-seed hasher, as for the state hash).

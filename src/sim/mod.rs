@@ -23,7 +23,7 @@ mod units;
 pub use burst::{BurstQueue, IpsBurst, IpsCommandsExt};
 pub use cell_keys::CellKeying;
 pub use deposit::{FieldDeposit, FieldDeposits};
-pub use emitter::{EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
+pub use emitter::{EmitDirection, EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
 pub use field_aging::{FieldAging, FieldAgings};
 pub use field_push::{FieldPush, FieldPushes};
 pub use hash::{state_hash, state_hash_hex};

@@ -57,16 +57,32 @@ impl EmitterShape {
                 columns,
                 spacing: spacing * k,
             },
+            EmitterShape::Circle { radius } => EmitterShape::Circle { radius: radius * k },
+            EmitterShape::Ring { radius } => EmitterShape::Ring { radius: radius * k },
+            EmitterShape::Arc {
+                radius,
+                start,
+                sweep,
+            } => EmitterShape::Arc {
+                radius: radius * k,
+                start,
+                sweep,
+            },
+            EmitterShape::RectEdge { half_extents } => EmitterShape::RectEdge {
+                half_extents: half_extents * k,
+            },
         }
     }
 }
 
 impl Emitter {
-    /// Its shape, template override and inherited velocity times `k` (the rate as it is).
+    /// Its shape, template override and inherited velocity times `k`, its rate by distance
+    /// divided by it (the rate as it is).
     pub fn scaled(mut self, k: f32) -> Self {
         self.shape = self.shape.scaled(k);
         self.template = self.template.map(|t| t.scaled(k));
         self.velocity *= k;
+        self.per_distance /= k;
         self
     }
 }

@@ -1,5 +1,5 @@
-//! The controls of the emitters that feed one particle system: on/off, rate, burst, shape and
-//! position.
+//! The controls of the emitters that feed one particle system: on/off, rate, burst, shape,
+//! direction, motion and position.
 
 use bevy::prelude::*;
 use bevy_egui::egui;
@@ -7,7 +7,7 @@ use bevy_egui::egui;
 use super::panel::PanelState;
 use super::particle_systems::{Scale, finite_vec};
 use super::widgets;
-use crate::sim::{Emitter, EmitterShape, Emitters};
+use crate::sim::{EmitDirection, Emitter, EmitterShape, Emitters};
 
 /// The highest rate the panel sets, particles per second.
 const MAX_RATE: f32 = 100_000.0;
@@ -18,16 +18,32 @@ enum ShapeKind {
     Point,
     Line,
     Rect,
+    RectEdge,
+    Circle,
+    Ring,
+    Arc,
 }
 
 impl ShapeKind {
-    const ALL: [ShapeKind; 3] = [ShapeKind::Point, ShapeKind::Line, ShapeKind::Rect];
+    const ALL: [ShapeKind; 7] = [
+        ShapeKind::Point,
+        ShapeKind::Line,
+        ShapeKind::Rect,
+        ShapeKind::RectEdge,
+        ShapeKind::Circle,
+        ShapeKind::Ring,
+        ShapeKind::Arc,
+    ];
 
     fn of(shape: &EmitterShape) -> Self {
         match shape {
             EmitterShape::Point { .. } => ShapeKind::Point,
             EmitterShape::Line { .. } => ShapeKind::Line,
             EmitterShape::Rect { .. } | EmitterShape::Lattice { .. } => ShapeKind::Rect,
+            EmitterShape::RectEdge { .. } => ShapeKind::RectEdge,
+            EmitterShape::Circle { .. } => ShapeKind::Circle,
+            EmitterShape::Ring { .. } => ShapeKind::Ring,
+            EmitterShape::Arc { .. } => ShapeKind::Arc,
         }
     }
 
@@ -36,6 +52,10 @@ impl ShapeKind {
             ShapeKind::Point => "point",
             ShapeKind::Line => "line",
             ShapeKind::Rect => "rectangle",
+            ShapeKind::RectEdge => "rectangle's edge",
+            ShapeKind::Circle => "circle",
+            ShapeKind::Ring => "ring",
+            ShapeKind::Arc => "arc",
         }
     }
 
@@ -48,13 +68,26 @@ impl ShapeKind {
             EmitterShape::Lattice { columns, spacing } => {
                 Vec2::splat(columns as f32 * spacing * 0.5)
             }
+            EmitterShape::RectEdge { half_extents } => half_extents,
+            EmitterShape::Circle { radius }
+            | EmitterShape::Ring { radius }
+            | EmitterShape::Arc { radius, .. } => Vec2::splat(radius),
         };
+        let radius = half.max_element();
         match self {
             ShapeKind::Point => EmitterShape::Point { spread: half },
             ShapeKind::Rect => EmitterShape::Rect { half_extents: half },
+            ShapeKind::RectEdge => EmitterShape::RectEdge { half_extents: half },
             ShapeKind::Line => EmitterShape::Line {
                 start: Vec2::new(-half.x, 0.0),
                 end: Vec2::new(half.x, 0.0),
+            },
+            ShapeKind::Circle => EmitterShape::Circle { radius },
+            ShapeKind::Ring => EmitterShape::Ring { radius },
+            ShapeKind::Arc => EmitterShape::Arc {
+                radius,
+                start: 0.0,
+                sweep: core::f32::consts::PI,
             },
         }
     }
@@ -110,13 +143,7 @@ fn one_emitter(
         changed = true;
     }
     changed |= shape_controls(ui, &mut edited.shape, scale);
-    changed |= widgets::vec2(
-        ui,
-        "inherited velocity",
-        &mut edited.velocity,
-        scale.reach(),
-        scale.speed(),
-    );
+    changed |= motion_controls(ui, &mut edited, scale);
     changed |= ui
         .checkbox(&mut edited.prefill, "fill the pool at start")
         .changed();
@@ -157,7 +184,58 @@ fn shape_controls(ui: &mut egui::Ui, shape: &mut EmitterShape, scale: Scale) -> 
             let low = *reach.end() * 1e-4;
             widgets::number(ui, "lattice spacing", spacing, low..=*reach.end(), speed)
         }
+        EmitterShape::RectEdge { half_extents } => {
+            widgets::vec2(ui, "half extents", half_extents, 0.0..=*reach.end(), speed)
+        }
+        EmitterShape::Circle { radius } | EmitterShape::Ring { radius } => {
+            widgets::number(ui, "radius", radius, 0.0..=*reach.end(), speed)
+        }
+        EmitterShape::Arc {
+            radius,
+            start,
+            sweep,
+        } => {
+            let tau = core::f32::consts::TAU;
+            widgets::number(ui, "radius", radius, 0.0..=*reach.end(), speed)
+                | widgets::number(ui, "arc start (rad)", start, -tau..=tau, 0.01)
+                | widgets::number(ui, "arc sweep (rad)", sweep, -tau..=tau, 0.01)
+        }
     };
+    changed
+}
+
+/// Which way the particles go, the velocity added and inherited, the rate by distance.
+fn motion_controls(ui: &mut egui::Ui, edited: &mut Emitter, scale: Scale) -> bool {
+    let mut changed = widgets::choice(
+        ui,
+        "ips-direction",
+        "direction",
+        &mut edited.direction,
+        &EmitDirection::ALL,
+        |d| d.name().to_string(),
+    );
+    changed |= widgets::vec2(
+        ui,
+        "added velocity",
+        &mut edited.velocity,
+        scale.reach(),
+        scale.speed(),
+    );
+    changed |= widgets::number(
+        ui,
+        "inherits its velocity ×",
+        &mut edited.inherit_velocity,
+        0.0..=2.0,
+        0.01,
+    );
+    let per = 1.0 / scale.speed().max(1e-6);
+    changed |= widgets::number(
+        ui,
+        "per unit travelled",
+        &mut edited.per_distance,
+        0.0..=100.0 * per,
+        0.01 * per,
+    );
     changed
 }
 

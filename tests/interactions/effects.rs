@@ -309,3 +309,52 @@ fn bad_files_name_the_file_and_the_place() {
         "e.ips.ron: Emitter::rate must be finite, got NaN"
     );
 }
+
+#[test]
+fn emitter_motion_settings_are_written_and_read_back() {
+    let mut spec = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
+    let (emitter, _) = spec.systems[0].emitter.as_mut().unwrap();
+    let before = emitter.clone();
+    emitter.shape = EmitterShape::Arc {
+        radius: 0.2,
+        start: 0.5,
+        sweep: -1.5,
+    };
+    emitter.direction = EmitDirection::Outward;
+    emitter.inherit_velocity = 0.5;
+    emitter.per_distance = 12.0;
+    let edited = emitter.clone();
+    let text = effect_to_ron(&spec);
+    for words in [
+        "Arc(",
+        "direction: Outward",
+        "inherit_velocity: 0.5",
+        "per_distance: 12.0",
+    ] {
+        assert!(text.contains(words), "{words} not in the file");
+    }
+    let back = parse_effect("e.ips.ron", &text).unwrap();
+    assert!(
+        back.systems[0]
+            .emitter
+            .as_ref()
+            .unwrap()
+            .0
+            .same_settings(&edited)
+    );
+    // An emitter at the defaults writes none of them.
+    let plain = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
+    let text = effect_to_ron(&plain);
+    assert!(
+        !text.contains("per_distance") && !text.contains("direction:"),
+        "{text}"
+    );
+    assert!(before.same_settings(&plain.systems[0].emitter.as_ref().unwrap().0));
+    let bad = text.replacen("rate: 400.0", "rate: 400.0, per_distance: -2.0", 1);
+    let e = parse_effect("e.ips.ron", &bad).unwrap_err();
+    assert_eq!(
+        e.place,
+        EffectPlace::Field("Emitter::per_distance".into()),
+        "{e}"
+    );
+}

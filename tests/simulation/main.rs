@@ -12,6 +12,7 @@ mod config;
 /// What the defaults give a game.
 mod defaults;
 mod determinism;
+mod emitter_motion;
 mod emitters;
 /// Bounds that follow the game.
 mod follow;

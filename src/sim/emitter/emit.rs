@@ -1,0 +1,255 @@
+//! `Emit`: every emitter adds its particles to its pool, from where it is and how it moved.
+//!
+//! An emitter's place this tick is its `Transform` under its parent's `GlobalTransform` (as of
+//! the last propagation: a parent moved in `Update` is seen the same frame when propagation ran
+//! before the fixed step, else one tick late). Its rotation turns its shape and its particles'
+//! velocities; its motion since the last tick (kept in the emitter, so the same at any frame
+//! rate) gives the velocity it passes on and the path its particles are spread along: the
+//! particles by rate evenly over the path, those by distance one each `1 / per_distance` along
+//! it, a burst or a prefill at its place.
+
+use bevy::prelude::*;
+
+use super::super::pool::{OverflowPolicy, ParticlePool};
+use super::super::system::ParticleSystem;
+use super::super::template::ParticleTemplate;
+use super::{EmitDirection, EmitsInto, Emitter, Emitters, OneShot, name_key};
+use crate::config::IpsConfig;
+use crate::math::rng::stream_rng;
+use crate::schedule::IpsTick;
+
+/// What emission reads of an emitter entity.
+type EmitterItem = (
+    Entity,
+    &'static mut Emitter,
+    &'static Transform,
+    Option<&'static ChildOf>,
+    &'static EmitsInto,
+    Has<OneShot>,
+);
+
+/// What emission reads of a particle system.
+type SystemItem = (
+    &'static mut ParticlePool,
+    &'static ParticleTemplate,
+    Option<&'static ParticleSystem>,
+    Option<&'static Emitters>,
+);
+
+/// An emitter's place this tick, its place at the last, its rotation (as `(cos, sin)`, `None`
+/// for none) and its velocity over the tick.
+#[derive(Clone, Copy, Debug)]
+struct Anchor {
+    origin: Vec2,
+    last: Vec2,
+    turn: Option<Vec2>,
+    velocity: Vec2,
+}
+
+impl Anchor {
+    fn of(
+        transform: &Transform,
+        parent: Option<&GlobalTransform>,
+        last: Option<Vec2>,
+        dt: f32,
+    ) -> Self {
+        let (origin, rotation) = match parent {
+            Some(g) => (
+                g.transform_point(transform.translation),
+                g.rotation() * transform.rotation,
+            ),
+            None => (transform.translation, transform.rotation),
+        };
+        let origin = origin.truncate();
+        let turn = (rotation != Quat::IDENTITY)
+            .then(|| (rotation * Vec3::X).truncate().normalize_or(Vec2::X));
+        let last = last.unwrap_or(origin);
+        let velocity = if dt > 0.0 {
+            (origin - last) / dt
+        } else {
+            Vec2::ZERO
+        };
+        Self {
+            origin,
+            last,
+            turn,
+            velocity,
+        }
+    }
+
+    fn turned(&self, v: Vec2) -> Vec2 {
+        self.turn.map_or(v, |t| t.rotate(v))
+    }
+
+    /// The point a share `f` of the way along the tick's path (the place itself when the
+    /// emitter did not move).
+    fn along(&self, f: f32) -> Vec2 {
+        if self.last == self.origin {
+            self.origin
+        } else {
+            self.last.lerp(self.origin, f)
+        }
+    }
+}
+
+/// This tick's particles of one emitter: at once (a burst, a prefill), by rate, by distance;
+/// and the distance accumulator as it was before the tick.
+#[derive(Clone, Copy, Debug)]
+struct Counts {
+    at_once: usize,
+    by_rate: usize,
+    by_distance: usize,
+    travelled: f32,
+    per_step: f32,
+}
+
+impl Counts {
+    fn total(&self) -> usize {
+        self.at_once
+            .saturating_add(self.by_rate)
+            .saturating_add(self.by_distance)
+    }
+
+    /// Where on the path the `k`-th particle of the batch starts (a share of the path).
+    fn share(&self, k: usize) -> f32 {
+        if k < self.at_once {
+            return 1.0;
+        }
+        let k = k - self.at_once;
+        if k < self.by_rate {
+            return (k + 1) as f32 / self.by_rate as f32;
+        }
+        let j = (k - self.by_rate + 1) as f32;
+        ((j - self.travelled) / self.per_step).clamp(0.0, 1.0)
+    }
+}
+
+/// `Emit`: every enabled emitter adds its particles to its target pool.
+///
+/// Emitters are visited in entity order, so the result depends only on the seed and the order in
+/// which the game spawned them. An emitter's random stream is keyed by its system's name and its
+/// place among that system's emitters, not by its entity id, so unrelated entities and resources
+/// (which shift the ids) do not change the simulation.
+pub(crate) fn emit_particles(
+    (config, time, tick): (Res<IpsConfig>, Res<Time>, Res<IpsTick>),
+    mut emitters: Query<EmitterItem>,
+    parents: Query<&GlobalTransform>,
+    mut systems: Query<SystemItem>,
+    mut warned: Local<bevy::platform::collections::HashSet<Entity>>,
+    mut order: Local<Vec<Entity>>,
+) {
+    let dt = time.delta_secs();
+    // Entity order, in a buffer kept between ticks.
+    order.clear();
+    order.extend(emitters.iter().map(|(e, ..)| e));
+    order.sort_unstable();
+    for &entity in order.iter() {
+        let Ok((entity, mut emitter, transform, parent, target, once)) = emitters.get_mut(entity)
+        else {
+            continue;
+        };
+        let parent = parent.and_then(|p| parents.get(p.parent()).ok());
+        let anchor = Anchor::of(transform, parent, emitter.last, dt);
+        emitter.last = Some(anchor.origin);
+        if !emitter.enabled {
+            continue;
+        }
+        if let Err(e) = emitter.validate() {
+            if warned.insert(entity) {
+                error!("{e} (emitter {entity} disabled)");
+            }
+            continue;
+        }
+        let Ok(system) = systems.get_mut(target.0) else {
+            continue;
+        };
+        let stream = (config.seed, entity, once.then_some(tick.0));
+        emit_one(&mut emitter, system, &anchor, dt, stream);
+    }
+}
+
+/// Emits one emitter's particles into its system.
+fn emit_one(
+    emitter: &mut Emitter,
+    (mut pool, template, system, feeders): bevy::ecs::query::QueryItem<SystemItem>,
+    anchor: &Anchor,
+    dt: f32,
+    (seed, entity, once): (u64, Entity, Option<u64>),
+) {
+    let free = pool.capacity().saturating_sub(pool.len());
+    let counts = emitter.take_counts(dt, free, anchor.origin.distance(anchor.last));
+    let wanted = counts.total();
+    // No draws for spawns that cannot happen: a full pool drops them, and replacing more than
+    // a pool's worth in one tick would overwrite this tick's own particles.
+    let room = match pool.overflow() {
+        OverflowPolicy::DropNew => free,
+        OverflowPolicy::ReplaceOldest => pool.capacity(),
+    };
+    let n = wanted.min(room);
+    pool.count_dropped((wanted - n) as u64);
+    if n == 0 {
+        return;
+    }
+    let template = emitter.template.unwrap_or(*template);
+    let (shape, direction) = (emitter.shape, emitter.direction);
+    let given = match emitter.inherit_velocity {
+        0.0 => emitter.velocity,
+        share => emitter.velocity + anchor.velocity * share,
+    };
+    let rng = emitter.rng.get_or_insert_with(|| {
+        let place = feeders
+            .and_then(|f| f.entities().iter().position(|&e| e == entity))
+            .unwrap_or(0);
+        let name = system.map_or("", |s| &s.name);
+        let when = once.map_or(0, |t| t << 24);
+        stream_rng(seed, name_key(name), (0xE417_0000 + place as u64) ^ when)
+    });
+    let mut k = 0;
+    pool.spawn_batch(n, || {
+        let offset = shape.offset(k as u32, rng);
+        let base = anchor.along(counts.share(k));
+        k += 1;
+        let mut p = template.sample(base + anchor.turned(offset), rng);
+        if direction != EmitDirection::Template {
+            p.velocity = direction.velocity(p.velocity, offset);
+        }
+        p.velocity = anchor.turned(p.velocity);
+        if given != Vec2::ZERO {
+            p.velocity += given;
+        }
+        p
+    });
+}
+
+impl Emitter {
+    /// How many particles to emit this tick (at once, by rate, by distance over
+    /// `moved`), advancing the accumulators.
+    fn take_counts(&mut self, dt: f32, free: usize, moved: f32) -> Counts {
+        let at_once = self.take_at_once(free);
+        let by_rate = self.take_count(dt);
+        let travelled = self.travelled;
+        let per_step = moved * self.per_distance;
+        self.travelled += per_step;
+        let whole = self.travelled.floor();
+        self.travelled -= whole;
+        Counts {
+            at_once,
+            by_rate,
+            by_distance: whole as usize,
+            travelled,
+            per_step,
+        }
+    }
+}
+
+/// `Emit`, after emission: one-shot emitters whose burst is out are despawned.
+pub(crate) fn despawn_spent(
+    spent: Query<(Entity, &Emitter), With<OneShot>>,
+    mut commands: Commands,
+) {
+    for (e, emitter) in &spent {
+        if emitter.enabled && emitter.queued() == 0 {
+            commands.entity(e).despawn();
+        }
+    }
+}

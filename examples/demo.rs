@@ -4,13 +4,15 @@
 //! and the storm grows stronger every second. Rain that falls into fire puts it out but
 //! evaporates into steam. Both fires warm the air (a heat field): snow melts into rain where
 //! the air is above 0°, rain boils into steam above 100°, and steam condenses back into rain
-//! where it has cooled below 60°. You carry a torch: hold it above the campfire to boil the rain
-//! and melt the snow before they reach it. The campfire feeds on the heat at its bed, which the
-//! torch warms too little to keep it alive by itself, so once it weakens it dies fast. Keep it
-//! burning as long as you can.
+//! where it has cooled below 60°. You carry a torch: its flame boils the rain it meets into
+//! steam and its heat melts the snow, and its flame keeps some of the way you swing it; hold it
+//! above the campfire to stop the storm before it reaches it. The campfire feeds on the heat at
+//! its bed, which the torch warms too little to keep it alive by itself, so once it weakens it
+//! dies fast. Keep it burning as long as you can.
 //!
-//! Left alone, the storm puts the fire out in about 20 to 25 s; "best" keeps the longest
-//! survival across restarts. The game runs on the simulation's clock (ticks of `Time<Fixed>`),
+//! Left alone, the storm puts the fire out in about 35 s (`--autoplay idle`: 34.4 s); the torch
+//! held under the heaviest rain keeps it burning past two minutes (`--autoplay guard`); "best"
+//! keeps the longest survival across restarts. The game runs on the simulation's clock (ticks of `Time<Fixed>`),
 //! so a slow frame does not shorten the fight.
 //!
 //! Keys: move the torch with the mouse, or with WASD / the arrow keys; M next detection method,
@@ -49,6 +51,8 @@ const CAMPFIRE_RATE: f32 = 450.0;
 const KINDLING_S: f32 = 5.0;
 /// Below this share of its full heat the campfire is out.
 const OUT_BELOW: f32 = 0.15;
+/// Seconds for the storm to grow by its starting strength.
+const STORM_GROWTH_S: f32 = 60.0;
 /// Torch speed with the keys, world units per second.
 const TORCH_SPEED: f32 = 1.6;
 
@@ -212,7 +216,7 @@ fn storm(
 
 /// How many times stronger than at the start the storm is after `t` seconds.
 fn storm_strength(t: f32) -> f32 {
-    1.0 + t / 24.0
+    1.0 + t / STORM_GROWTH_S
 }
 
 /// The campfire feeds on its own heat: the heat field at its bed (what rain and snow take from

@@ -70,6 +70,10 @@ fn main() {
         );
         check("shelter_hears_its_reactions", shelter_hears_its_reactions());
         check(
+            "the_demo_is_lost_idle_and_held_twice_as_long_by_the_torch",
+            the_demo_is_lost_idle_and_held_twice_as_long_by_the_torch(),
+        );
+        check(
             "the_dam_breaks_and_the_water_runs_along_the_floor",
             the_dam_breaks_and_the_water_runs_along_the_floor(),
         );
@@ -229,6 +233,23 @@ fn shelter_hears_its_reactions() -> Result<(), String> {
     let (messages, hits) = (field(&line, "messages"), field(&line, "collider_hits"));
     if !messages.is_some_and(|m| m > 0.0) || !hits.is_some_and(|h| h > 0.0) {
         return Err(format!("no messages or no collider hits: {line}"));
+    }
+    Ok(())
+}
+
+/// `demo --autoplay idle` (the torch parked in a corner) loses between 30 and 40 s of play
+/// (1,000 frames of 1/25 s); `--autoplay guard` still burns after twice the idle run's time.
+fn the_demo_is_lost_idle_and_held_twice_as_long_by_the_torch() -> Result<(), String> {
+    let idle = run_example("demo", &["--autoplay", "idle", "--frames", "1000"])?;
+    let lost = field(&idle, "survived_s").unwrap_or(f64::NAN);
+    if !(field(&idle, "heat") == Some(0.0) && (30.0..=40.0).contains(&lost)) {
+        return Err(format!("idle: not lost between 30 and 40 s: {idle}"));
+    }
+    let frames = ((2.0 * lost + 1.0) * 25.0).ceil().to_string();
+    let guard = run_example("demo", &["--autoplay", "guard", "--frames", &frames])?;
+    let held = field(&guard, "survived_s").unwrap_or(0.0);
+    if !(field(&guard, "heat").is_some_and(|h| h > 0.0) && held >= 2.0 * lost) {
+        return Err(format!("guard: out before {:.1} s: {guard}", 2.0 * lost));
     }
     Ok(())
 }

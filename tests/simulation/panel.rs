@@ -678,3 +678,42 @@ fn the_panel_tunes_a_liquid_s_stiffness_and_its_solver() {
     assert_eq!(world.resource::<ForceSolver>().iterations, 3);
     assert_eq!(alive(h.state_mut(), "water"), 3000, "the liquid is kept");
 }
+
+#[test]
+fn the_panel_draws_a_system_as_a_liquid_and_tunes_its_surface() {
+    use bevy_ips::sim::ParticleLiquid;
+    let mut h = panel(scene_app_of("dam_break", 1));
+    ticks(&mut h, 2);
+    open_system(&mut h, "water");
+    let liquid = |h: &Harness<'static, App>| {
+        let world = h.state().world();
+        let mut q = world.try_query::<&ParticleLiquid>().unwrap();
+        q.iter(world).next().copied()
+    };
+    assert_eq!(liquid(&h).map(|l| l.threshold), Some(0.6), "the file's");
+    type_into(&mut h, "surface at", "1.5");
+    ticks(&mut h, 1);
+    assert_eq!(liquid(&h).map(|l| l.threshold), Some(1.5));
+    h.get_by_role_and_label(Role::CheckBox, "drawn as a liquid")
+        .click();
+    settle(&mut h);
+    ticks(&mut h, 1);
+    assert_eq!(liquid(&h), None, "drawn as particles again");
+    h.get_by_role_and_label(Role::CheckBox, "drawn as a liquid")
+        .click();
+    settle(&mut h);
+    ticks(&mut h, 1);
+    assert_eq!(liquid(&h), Some(ParticleLiquid::default()));
+}
+
+#[test]
+fn the_panel_sets_what_an_emitter_passes_on_and_its_rate_by_distance() {
+    let mut h = panel(scene_app(1));
+    ticks(&mut h, 2);
+    open_system(&mut h, "fire");
+    type_into(&mut h, "inherits its velocity ×", "0.5");
+    type_into(&mut h, "per unit travelled", "3");
+    ticks(&mut h, 1);
+    let e = emitter_of(h.state_mut(), "fire");
+    assert_eq!((e.inherit_velocity, e.per_distance), (0.5, 3.0));
+}

@@ -39,7 +39,9 @@ pub fn run(quick: bool, as_json: bool) {
             rows.push(timed_row(n, it));
         }
     }
-    rows.push(settled_row(if quick { 2_000 } else { 5_000 }, quick));
+    for iterations in [2, 3] {
+        rows.push(settled_row(if quick { 2_000 } else { 5_000 }, iterations, quick));
+    }
     rows.push(super::sandpile::slope_row(quick));
     for row in &rows {
         if as_json {
@@ -145,9 +147,9 @@ fn timed_row(n: usize, iterations: u32) -> Value {
 /// The dam break after 20 simulated seconds: the spread of the surface (the standard deviation
 /// of the highest particle in each column one diameter wide, in radii), the mean speed as a share
 /// of the dam's fall speed (`sqrt(2 g h)` for the block's height `h`), particles outside the box.
-fn settled_row(n: usize, quick: bool) -> Value {
+fn settled_row(n: usize, iterations: u32, quick: bool) -> Value {
     let spec = dam_break(n);
-    let mut app = app_of(&spec, ForceSolver::default().iterations);
+    let mut app = app_of(&spec, iterations);
     let seconds = if quick { 5 } else { 20 };
     run_ticks(&mut app, 60 * seconds, |_| {});
     let d = spec.systems[0].template.size.max;
@@ -178,6 +180,7 @@ fn settled_row(n: usize, quick: bool) -> Value {
     json!({
         "case": "dam_break_settled",
         "particles": n,
+        "iterations": iterations,
         "seconds": seconds,
         "surface_sd_radii": round(var.sqrt() / (0.5 * d as f64), 3),
         "mean_speed_of_fall": round(speed / fall as f64, 4),

@@ -40,7 +40,11 @@ pub fn run(quick: bool, as_json: bool) {
         }
     }
     for iterations in [2, 3] {
-        rows.push(settled_row(if quick { 2_000 } else { 5_000 }, iterations, quick));
+        rows.push(settled_row(
+            if quick { 2_000 } else { 5_000 },
+            iterations,
+            quick,
+        ));
     }
     rows.push(super::sandpile::slope_row(quick));
     for row in &rows {

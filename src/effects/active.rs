@@ -36,6 +36,9 @@ pub fn reset_active_spec(world: &mut World) {
     if let Some(mut forces) = world.get_resource_mut::<crate::rules::forces::ForceRules>() {
         forces.clear();
     }
+    if let Some(mut spawns) = world.get_resource_mut::<crate::rules::spawns::SpawnRules>() {
+        spawns.clear();
+    }
     crate::stats::reset_run_counters(world);
     spec.spawn_in(world);
 }

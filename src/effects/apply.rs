@@ -11,6 +11,7 @@ use crate::fields::{FieldChanges, Fields};
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::rules::forces::ForceRules;
+use crate::rules::spawns::SpawnRules;
 use crate::sim::{Emitters, ParticlePool, ParticleSystem, Preset};
 
 /// The parts of `effect` now in the world: its systems by name, and its colliders.
@@ -254,6 +255,12 @@ fn apply_forces(
     {
         world.insert_resource(solver);
     }
+    if previous.is_none_or(|q| q.spawns != spec.spawns) {
+        let mut rules = world.get_resource_or_init::<SpawnRules>();
+        if let Err(e) = rules.replace_owned(effect, &spec.spawns) {
+            error!("{e} (the effect's spawn rules stay as they were)");
+        }
+    }
 }
 
 /// Spawns `preset` as a part of `effect` (its emitter a child of the effect).
@@ -287,6 +294,9 @@ pub(crate) fn remove_effect_rules(world: &mut World, effect: Entity) {
         rules.remove_owned(effect);
     }
     if let Some(mut rules) = world.get_resource_mut::<ForceRules>() {
+        rules.remove_owned(effect);
+    }
+    if let Some(mut rules) = world.get_resource_mut::<SpawnRules>() {
         rules.remove_owned(effect);
     }
 }

@@ -73,6 +73,10 @@ pub fn capture_effect(world: &World, effect: Entity) -> Option<EffectSpec> {
     if spec.force_solver.is_some() {
         spec.force_solver = world.get_resource::<ForceSolver>().copied();
     }
+    spec.spawns = world
+        .get_resource::<crate::rules::spawns::SpawnRules>()
+        .map(|r| r.owned(effect).cloned().collect())
+        .unwrap_or_default();
     spec.collider_rules = world
         .get_resource::<ColliderRules>()
         .map(|r| r.owned(effect).cloned().collect())

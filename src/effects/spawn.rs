@@ -11,6 +11,7 @@ use crate::rules::ReactionRule;
 use crate::rules::ReactionRules;
 use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::rules::forces::{ForceRule, ForceRules, ForceSolver};
+use crate::rules::spawns::{SpawnRule, SpawnRules};
 use crate::sim::Preset;
 
 /// Marks the entities an effect spawned besides its particle systems (its colliders), so that a
@@ -66,13 +67,16 @@ impl EffectSpec {
     pub fn spawn(self, commands: &mut Commands) -> Vec<Entity> {
         let (rules, collider_rules) = (self.rules, self.collider_rules);
         let (fields, air) = (self.fields, self.air);
-        let (forces, solver) = (self.forces, self.force_solver);
+        let (forces, solver, spawns) = (self.forces, self.force_solver, self.spawns);
         commands.queue(move |world: &mut World| {
             if let Err(e) = add_fields(world, fields, air) {
                 error!("{e} (the fields are left out)");
             }
             if let Err(e) = add_forces(world, forces, solver) {
                 error!("{e} (the force rules are left out)");
+            }
+            if let Err(e) = add_spawns(world, spawns) {
+                error!("{e} (the spawn rules are left out)");
             }
             world.get_resource_or_init::<ReactionRules>().extend(rules);
             let mut colliders = world.get_resource_or_init::<ColliderRules>();
@@ -113,8 +117,10 @@ impl EffectSpec {
         if let Some(s) = &self.force_solver {
             s.validate()?;
         }
+        self.spawns.iter().try_for_each(SpawnRule::validate)?;
         add_fields(world, self.fields, self.air)?;
         add_forces(world, self.forces, self.force_solver)?;
+        add_spawns(world, self.spawns)?;
         world
             .get_resource_or_init::<ReactionRules>()
             .extend(self.rules);
@@ -167,6 +173,17 @@ pub(crate) fn add_fields(
         fields.set_air(air)?;
     }
     world.insert_resource(fields);
+    Ok(())
+}
+
+/// Adds `spawns` to the app's [`SpawnRules`] (every rule checked first: on an error nothing is
+/// added).
+fn add_spawns(world: &mut World, spawns: Vec<SpawnRule>) -> Result<(), IpsError> {
+    spawns.iter().try_for_each(SpawnRule::validate)?;
+    let mut rules = world.get_resource_or_init::<SpawnRules>();
+    for r in spawns {
+        rules.add(r)?;
+    }
     Ok(())
 }
 

@@ -9,6 +9,7 @@ use crate::config::DetectionMethod;
 use crate::error::IpsError;
 use crate::rules::colliders::{ColliderRule, IpsCollider};
 use crate::rules::forces::{ForceRule, ForceSolver};
+use crate::rules::spawns::SpawnRule;
 use crate::rules::{Outcome, ReactionRule, Trigger};
 use crate::sim::{EdgeBehavior, Preset};
 
@@ -47,6 +48,12 @@ pub struct EffectSpec {
         serde(default, skip_serializing_if = "Option::is_none")
     )]
     pub force_solver: Option<ForceSolver>,
+    /// What the effect's particles make when they die or are born (fireworks, splashes).
+    #[cfg_attr(
+        feature = "effects",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
+    pub spawns: Vec<SpawnRule>,
     /// The grid cell the effect is made for (`None`: the config's).
     #[cfg_attr(feature = "effects", serde(default))]
     pub cell_size: Option<f32>,
@@ -139,6 +146,7 @@ impl EffectSpec {
             ("colliders", self.colliders.len(), MAX_COLLIDERS),
             ("collider_rules", self.collider_rules.len(), MAX_RULES),
             ("forces", self.forces.len(), MAX_RULES),
+            ("spawns", self.spawns.len(), MAX_RULES),
             ("uses", self.uses.len(), MAX_SYSTEMS),
         ];
         for (field, n, max) in counts {
@@ -196,7 +204,22 @@ impl EffectSpec {
             known(&format!("collider rule '{}'", r.name), &r.subject)?;
         }
         self.check_forces(&known)?;
+        self.check_spawns(&known)?;
         self.check_wrap()
+    }
+
+    /// Each spawn rule's numbers and the two systems it names.
+    fn check_spawns(
+        &self,
+        known: &impl Fn(&str, &str) -> Result<(), IpsError>,
+    ) -> Result<(), IpsError> {
+        for r in &self.spawns {
+            r.validate()?;
+            let context = format!("spawn rule '{}'", r.name);
+            known(&context, &r.from)?;
+            known(&context, &r.emit)?;
+        }
+        Ok(())
     }
 
     /// Each force rule's numbers and names, and at most one rule a pair of systems.

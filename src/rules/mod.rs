@@ -60,6 +60,7 @@ mod ranked;
 mod rate_curve;
 mod reaction;
 mod release;
+pub mod spawns;
 mod trigger;
 
 pub use buffer::{FreeSpawn, Reaction, ReactionBuffer, ReactionEffect, RuleId};
@@ -92,6 +93,7 @@ pub(crate) struct RulesPlugin {
 impl Plugin for RulesPlugin {
     fn build(&self, app: &mut App) {
         forces::build(app, self.schedule);
+        spawns::build(app, self.schedule);
         app.init_resource::<ReactionRules>()
             .init_resource::<ReactionCounts>()
             .init_resource::<ReactionBuffer>()

@@ -24,6 +24,7 @@ pub use burst::{BurstQueue, IpsBurst, IpsCommandsExt};
 pub use cell_keys::CellKeying;
 pub use deposit::{FieldDeposit, FieldDeposits};
 pub use emitter::{EmitDirection, EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
+pub(crate) use emitter::{despawn_spent, emit_particles};
 pub use field_aging::{FieldAging, FieldAgings};
 pub use field_push::{FieldPush, FieldPushes};
 pub use hash::{state_hash, state_hash_hex};
@@ -37,10 +38,11 @@ pub(crate) use pool::PoolScratch;
 #[cfg(test)]
 pub(crate) use pool::max_of;
 pub use pool::{
-    DeathCause, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnOrderScratch,
+    DeathCause, LifeEvent, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnOrderScratch,
     SpawnResult,
 };
 pub use preset::Preset;
+pub(crate) use registry::update_registry;
 pub use registry::{ParticleSystemRegistry, RegistryEntry};
 
 pub use system::{Acceleration, CarriedByWind, Drag, EdgeBehavior, ParticleSystem};

@@ -46,6 +46,7 @@ mod forces;
 mod panel;
 mod particle_systems;
 mod rules;
+mod spawns;
 mod widgets;
 
 pub use figures::PanelFigures;

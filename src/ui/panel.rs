@@ -96,6 +96,7 @@ pub fn tuning_ui(ui: &mut egui::Ui, world: &mut World) {
         rules::rule_sections(ui, world, &mut state);
         super::colliders::collider_sections(ui, world, &mut state);
         super::forces::force_sections(ui, world, &mut state);
+        super::spawns::spawn_sections(ui, world, &mut state);
         super::fields::field_sections(ui, world, &mut state);
     });
     #[cfg(feature = "effects")]

@@ -358,3 +358,32 @@ fn emitter_motion_settings_are_written_and_read_back() {
         "{e}"
     );
 }
+
+#[test]
+fn spawn_rules_are_written_read_back_and_checked() {
+    use bevy_ips::rules::spawns::SpawnRule;
+    let mut spec = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
+    let rule = SpawnRule::on_death("embers", "fire", "steam", 3)
+        .on_causes([DeathCause::Age, DeathCause::Reaction])
+        .inheriting(0.5, true);
+    spec.spawns.push(rule.clone());
+    let text = effect_to_ron(&spec);
+    assert!(text.contains("spawns:"), "{text}");
+    let back = parse_effect("e.ips.ron", &text).unwrap();
+    assert_eq!(back.spawns, [rule]);
+    let e = parse_effect("e.ips.ron", &text.replacen("count: 3", "count: 1000000", 1)).unwrap_err();
+    assert_eq!(
+        e.place,
+        EffectPlace::Field("SpawnRule::count".into()),
+        "{e}"
+    );
+    let e = parse_effect(
+        "e.ips.ron",
+        &text.replacen("emit: \"steam\"", "emit: \"stem\"", 1),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("spawn rule 'embers'") && e.to_string().contains("stem"),
+        "{e}"
+    );
+}

@@ -36,6 +36,7 @@ mod properties;
 mod reactions;
 mod scenes;
 mod semantics;
+mod spawns;
 /// The game's units.
 mod units;
 

@@ -717,3 +717,31 @@ fn the_panel_sets_what_an_emitter_passes_on_and_its_rate_by_distance() {
     let e = emitter_of(h.state_mut(), "fire");
     assert_eq!((e.inherit_velocity, e.per_distance), (0.5, 3.0));
 }
+
+#[test]
+fn the_panel_switches_a_spawn_rule_off_and_sets_its_count() {
+    use bevy_ips::rules::spawns::{SpawnRule, SpawnRules};
+    let mut app = scene_app(1);
+    let rule = SpawnRule::on_death("embers", "fire", "steam", 2);
+    app.world_mut()
+        .resource_mut::<SpawnRules>()
+        .add(rule)
+        .unwrap();
+    let mut h = panel(app);
+    ticks(&mut h, 2);
+    h.get_by(|n| n.label().is_some_and(|l| l.starts_with("Spawns (1)")))
+        .click();
+    settle(&mut h);
+    h.get_by(|n| {
+        n.label()
+            .is_some_and(|l| l.starts_with("embers — fire dies"))
+    })
+    .click();
+    settle(&mut h);
+    type_into(&mut h, "particles each", "7");
+    h.get_by_role_and_label(Role::CheckBox, "enabled").click();
+    settle(&mut h);
+    ticks(&mut h, 1);
+    let rule = &h.state().world().resource::<SpawnRules>().rules()[0];
+    assert_eq!((rule.count, rule.enabled), (7, false));
+}

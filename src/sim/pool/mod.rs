@@ -4,11 +4,13 @@ use bevy::prelude::*;
 
 mod capacity;
 mod hash;
+mod log;
 mod order;
 mod reorder;
 mod replace;
 mod types;
 
+pub use log::LifeEvent;
 pub use order::SpawnOrderScratch;
 pub(crate) use reorder::PoolScratch;
 #[cfg(test)]
@@ -56,6 +58,8 @@ pub struct ParticlePool {
     victims: Vec<replace::Victim>,
     /// Bumped whenever a particle is added, removed or moved to another index.
     arrangement: u64,
+    /// The deaths and births since the spawn rules last read them, while a rule reads them.
+    pub(crate) log: Option<Box<log::LifeLog>>,
 }
 
 /// The first [`ParticlePool::arrangement`] of a new pool: distinct for every pool the process
@@ -108,6 +112,7 @@ impl ParticlePool {
             size_bound: 0.0,
             victims: Vec::new(),
             arrangement: fresh_arrangement(),
+            log: None,
         };
         pool.set_capacity(capacity)?;
         Ok(pool)
@@ -285,6 +290,7 @@ impl ParticlePool {
             self.lifetime.push(p.lifetime);
             self.color.push(p.color);
             self.counters.spawned += 1;
+            self.log_birth(i);
             return SpawnResult::Spawned(i);
         }
         match self.overflow {
@@ -337,6 +343,7 @@ impl ParticlePool {
             "ParticlePool::kill: index {i} out of {} live",
             self.len()
         );
+        self.log_death(i, cause);
         self.cell_keys.geometry = None;
         self.rearranged();
         self.id.swap_remove(i);

@@ -35,7 +35,18 @@ impl ParticlePool {
         let mut w = start;
         for r in start..n {
             match cause(self.position[r], self.velocity[r], self.life[r], r) {
-                Some(c) => self.counters.died[c.index()] += 1,
+                Some(c) => {
+                    if let Some(log) = self.log.as_deref_mut() {
+                        log.record(super::LifeEvent {
+                            serial: self.id[r],
+                            position: self.position[r],
+                            velocity: self.velocity[r],
+                            color: self.color[r],
+                            cause: Some(c),
+                        });
+                    }
+                    self.counters.died[c.index()] += 1
+                }
                 None => {
                     if w != r {
                         if with_keys {

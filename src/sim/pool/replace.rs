@@ -107,12 +107,14 @@ impl ParticlePool {
 
     /// Overwrites particle `i` with `p`, a fresh serial, counting the death and the spawn.
     pub(super) fn replace(&mut self, i: usize, p: &Particle) {
+        self.log_death(i, DeathCause::Replaced);
         let id = self.take_id();
         self.rearranged();
         self.id[i] = id;
         self.write(i, p);
         self.counters.died[DeathCause::Replaced.index()] += 1;
         self.counters.spawned += 1;
+        self.log_birth(i);
     }
 }
 

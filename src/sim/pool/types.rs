@@ -5,6 +5,7 @@ use bevy::prelude::*;
 
 /// Why a particle died. Every death is counted by cause in [`PoolCounters`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 pub enum DeathCause {
     /// Its remaining life reached zero.
     Age,

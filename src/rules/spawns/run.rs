@@ -1,0 +1,113 @@
+//! The spawn rules' pass: which pools log what, and the spawns from the logged events.
+
+use bevy::prelude::*;
+
+use super::{SpawnOn, SpawnRule, SpawnRules};
+use crate::config::IpsConfig;
+use crate::math::rng::stream_rng;
+use crate::schedule::IpsTick;
+use crate::sim::{LifeEvent, ParticlePool, ParticleSystemRegistry, ParticleTemplate};
+
+/// The pass's buffers, kept between ticks (nothing allocated once warm), and the rules it has
+/// warned about.
+#[derive(Resource, Default)]
+pub(crate) struct SpawnScratch {
+    /// Per registry index: the events its pool logged since the last tick.
+    events: Vec<Vec<LifeEvent>>,
+    /// Per registry index: (deaths, births) logged.
+    wants: Vec<(bool, bool)>,
+    warned: Vec<String>,
+}
+
+/// The registry indices of a rule's two systems, if both exist.
+fn ends(rule: &SpawnRule, registry: &ParticleSystemRegistry) -> Option<(usize, usize)> {
+    Some((
+        registry.index_of(&rule.from)?,
+        registry.index_of(&rule.emit)?,
+    ))
+}
+
+/// `Emit`, before the emitters: which pools log what (deaths, births) for the enabled rules
+/// from now on; a system no rule reads keeps no log.
+pub(crate) fn log_for_spawn_rules(
+    rules: Res<SpawnRules>,
+    registry: Res<ParticleSystemRegistry>,
+    mut pools: Query<&mut ParticlePool>,
+    mut scratch: ResMut<SpawnScratch>,
+) {
+    let wants = &mut scratch.wants;
+    wants.clear();
+    wants.resize(registry.entries().len(), (false, false));
+    for rule in rules.rules().iter().filter(|r| r.enabled) {
+        let Some(from) = registry.index_of(&rule.from) else {
+            continue;
+        };
+        match rule.on {
+            SpawnOn::Death { .. } => wants[from].0 = true,
+            SpawnOn::Birth => wants[from].1 = true,
+        }
+    }
+    for (k, &(deaths, births)) in wants.iter().enumerate() {
+        if let Ok(mut pool) = pools.get_mut(registry.entity(k)) {
+            pool.set_logging(deaths, births);
+        }
+    }
+}
+
+/// `Emit`, after the emitters: the spawns of every enabled rule from the events logged since
+/// the last tick.
+pub(crate) fn run_spawn_rules(
+    rules: Res<SpawnRules>,
+    registry: Res<ParticleSystemRegistry>,
+    (config, tick): (Res<IpsConfig>, Res<IpsTick>),
+    mut pools: Query<(&mut ParticlePool, &ParticleTemplate)>,
+    mut scratch: ResMut<SpawnScratch>,
+) {
+    let s = &mut *scratch;
+    s.events.resize_with(registry.entries().len(), Vec::new);
+    for (k, events) in s.events.iter_mut().enumerate() {
+        match pools.get_mut(registry.entity(k)) {
+            Ok((mut pool, _)) => pool.take_events(events),
+            Err(_) => events.clear(),
+        }
+        // The same order whatever the pool's order: by kind, then by spawn serial.
+        events.sort_unstable_by_key(|e| (e.cause, e.serial));
+    }
+    for rule in rules.rules().iter().filter(|r| r.enabled) {
+        let Some((from, to)) = ends(rule, &registry) else {
+            warn_once(&mut s.warned, &rule.name);
+            continue;
+        };
+        let Ok((mut pool, template)) = pools.get_mut(registry.entity(to)) else {
+            continue;
+        };
+        let template = *template;
+        let rng = &mut stream_rng(config.seed, name_key(&rule.name), tick.0);
+        let fired = s.events[from].iter().filter(|e| rule.fires_on(e.cause));
+        for event in fired {
+            pool.spawn_batch(rule.count as usize, || {
+                let mut p = template.sample(event.position, rng);
+                if rule.inherit_velocity != 0.0 {
+                    p.velocity += event.velocity * rule.inherit_velocity;
+                }
+                if rule.inherit_color {
+                    p.color = event.color;
+                }
+                p
+            });
+        }
+    }
+}
+
+fn warn_once(warned: &mut Vec<String>, name: &str) {
+    if !warned.iter().any(|w| w == name) {
+        warn!("spawn rule '{name}' is skipped: a system it names is missing");
+        warned.push(name.to_string());
+    }
+}
+
+/// A stable 64-bit key of a rule's name (its random stream).
+fn name_key(name: &str) -> u64 {
+    use core::hash::BuildHasher;
+    bevy::platform::hash::FixedHasher.hash_one(name) ^ 0x5350_4157_4e00_0000
+}

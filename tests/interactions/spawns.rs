@@ -1,0 +1,153 @@
+//! Spawn rules: a rocket that burns out bursts into sparks where it died, taking its velocity
+//! and colour; only the causes named count; a full pool takes what it can and counts the rest;
+//! births fire too; one state on any thread count and method.
+
+use bevy_ips::Execution;
+use bevy_ips::rules::spawns::{SpawnRule, SpawnRules};
+use bevy_ips::sim::DeathCause;
+
+use super::*;
+
+const ROCKETS: usize = 10;
+const SPARKS: u32 = 20;
+
+/// Ten rockets launched upward at 0.5 a second that burn out after half a second, and a spark
+/// pool of `sparks`, with `rule` between them.
+fn launch(sparks: usize, rocket_speed: f32, rule: SpawnRule) -> App {
+    let mut app = app(3);
+    let mut rocket = Preset::new("rocket", ROCKETS);
+    rocket.template.lifetime = UniformF32::constant(0.5);
+    rocket.template.velocity_x = UniformF32::constant(0.0);
+    rocket.template.velocity_y = UniformF32::constant(rocket_speed);
+    rocket.template.color = ColorDist::Fixed(Color::srgb(1.0, 0.0, 0.0));
+    let point = EmitterShape::Point {
+        spread: Vec2::new(0.5, 0.0),
+    };
+    rocket.emitter = Some((Emitter::once(point, ROCKETS as u32), Vec2::new(0.0, -0.5)));
+    rocket.spawn_in(app.world_mut());
+    let mut spark = Preset::new("spark", sparks);
+    spark.template.lifetime = UniformF32::constant(10.0);
+    spark.template.velocity_x = UniformF32::new(-0.1, 0.1);
+    spark.template.velocity_y = UniformF32::new(-0.1, 0.1);
+    spark.template.color = ColorDist::Fixed(Color::srgb(0.0, 0.0, 1.0));
+    spark.spawn_in(app.world_mut());
+    app.world_mut()
+        .resource_mut::<SpawnRules>()
+        .add(rule)
+        .unwrap();
+    app
+}
+
+fn burst() -> SpawnRule {
+    SpawnRule::on_death("burst", "rocket", "spark", SPARKS).inheriting(1.0, true)
+}
+
+#[test]
+fn a_rocket_that_burns_out_bursts_into_sparks_where_it_died() {
+    let mut app = launch(1000, 0.5, burst());
+    tick(&mut app, 29);
+    assert_eq!(
+        pool(&app, "spark").len(),
+        0,
+        "nothing before the rockets die"
+    );
+    tick(&mut app, 3);
+    let rockets = pool(&app, "rocket");
+    assert_eq!(rockets.counters().died_of(DeathCause::Age), ROCKETS as u64);
+    let sparks = pool(&app, "spark");
+    assert_eq!(sparks.len(), ROCKETS * SPARKS as usize);
+    // Each spark: the rocket's velocity (0, 0.5) plus its own U(−0.1, 0.1), the rocket's red,
+    // near where the rockets died (y = −0.5 + 0.5 · 0.5, a tick or two of flight since).
+    for i in 0..sparks.len() {
+        let (v, p) = (sparks.velocities()[i], sparks.positions()[i]);
+        assert!(
+            (v - Vec2::new(0.0, 0.5)).abs().max_element() <= 0.1 + 1e-6,
+            "{v}"
+        );
+        assert!((p.y - -0.25).abs() < 0.05, "{p}");
+        assert_eq!(sparks.colors()[i], [255, 0, 0, 255]);
+    }
+}
+
+#[test]
+fn a_full_pool_takes_what_it_can_and_counts_the_rest() {
+    let mut app = launch(150, 0.5, burst());
+    tick(&mut app, 32);
+    let sparks = pool(&app, "spark");
+    assert_eq!(sparks.len(), 150);
+    assert_eq!(sparks.counters().dropped, 50);
+}
+
+#[test]
+fn only_the_causes_the_rule_names_fire_it() {
+    // Fast rockets leave the world (y > 1) before they burn out.
+    let mut app = launch(1000, 6.0, burst());
+    tick(&mut app, 40);
+    assert_eq!(
+        pool(&app, "rocket").counters().died_of(DeathCause::Bounds),
+        ROCKETS as u64
+    );
+    assert_eq!(pool(&app, "spark").len(), 0, "age only");
+    let rule = burst().on_causes([DeathCause::Age, DeathCause::Bounds]);
+    let mut app = launch(1000, 6.0, rule);
+    tick(&mut app, 40);
+    // Made where the rockets left (outside the world), where they die at once themselves.
+    let sparks = pool(&app, "spark").counters();
+    assert_eq!(sparks.spawned, (ROCKETS * SPARKS as usize) as u64);
+    assert_eq!(sparks.died_of(DeathCause::Bounds), sparks.spawned);
+}
+
+#[test]
+fn births_fire_a_rule_too() {
+    let flash = SpawnRule::on_death("flash", "rocket", "spark", 3).on_birth();
+    let mut app = launch(1000, 0.5, flash);
+    tick(&mut app, 2);
+    assert_eq!(pool(&app, "spark").len(), 3 * ROCKETS);
+    tick(&mut app, 40);
+    assert_eq!(pool(&app, "spark").len(), 3 * ROCKETS, "once each");
+}
+
+#[test]
+fn a_chain_advances_one_step_a_tick() {
+    // Sparks that live a tick and make one spark each when they die: one generation a tick,
+    // never a loop within one.
+    let mut app = launch(1000, 0.5, burst());
+    let sparks = app
+        .world_mut()
+        .query::<(&ParticleSystem, &mut ParticleTemplate)>()
+        .iter_mut(app.world_mut())
+        .find(|(s, _)| s.name == "spark")
+        .map(|(_, t)| t);
+    sparks.unwrap().lifetime = UniformF32::constant(1.0 / 60.0);
+    let again = SpawnRule::on_death("again", "spark", "spark", 1);
+    app.world_mut()
+        .resource_mut::<SpawnRules>()
+        .add(again)
+        .unwrap();
+    tick(&mut app, 31);
+    let first = pool(&app, "spark").counters().spawned;
+    assert_eq!(first, 200);
+    for k in 1..=5 {
+        tick(&mut app, 1);
+        assert_eq!(pool(&app, "spark").counters().spawned, first + 200 * k);
+    }
+}
+
+#[test]
+fn fireworks_have_one_state_on_any_thread_count_and_method() {
+    let mut spec = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
+    spec.spawns
+        .push(SpawnRule::on_death("embers", "fire", "steam", 1).inheriting(0.5, true));
+    let run = |method, exec| run_scene_hash_with(spec.clone(), method, 9, 240, exec);
+    let base = run(DetectionMethod::Grid, Execution::default());
+    let serial = Execution {
+        serial: true,
+        ..default()
+    };
+    assert_eq!(run(DetectionMethod::Grid, serial), base);
+    assert_eq!(run(DetectionMethod::Naive, Execution::default()), base);
+    assert_eq!(run(DetectionMethod::Adaptive, Execution::default()), base);
+    spec.spawns.clear();
+    let without = run_scene_hash_with(spec, DetectionMethod::Grid, 9, 240, Execution::default());
+    assert_ne!(without, base, "the rule changed the run");
+}

@@ -36,7 +36,7 @@ const RESOLUTION: f32 = 0.5;
 /// layer's liquid systems, as soft disks).
 #[derive(Component, Clone, Copy, Debug, ExtractComponent)]
 pub struct LiquidCamera {
-    /// The layer's index in [`LiquidLayers`].
+    /// The layer's index among the liquid layers in use (by rising z).
     pub slot: u8,
 }
 

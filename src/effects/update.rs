@@ -168,7 +168,11 @@ fn update_emitter(
             if let Some(mut emitter) = entity.get_mut::<Emitter>() {
                 match before {
                     Some((b, _)) => {
-                        merge_fields!(emitter, b, settings; rate, shape, template, enabled, prefill, velocity);
+                        merge_fields!(
+                            emitter, b, settings;
+                            rate, shape, template, enabled, prefill, velocity, direction,
+                            inherit_velocity, per_distance
+                        );
                     }
                     None => emitter.set_settings(settings),
                 }

@@ -704,3 +704,61 @@ fn a_reload_that_stiffens_the_liquid_keeps_its_particles() {
     assert_eq!(stiffness(&app), want, "a bad reload is refused whole");
     assert_eq!(ids(&app), before);
 }
+
+#[test]
+fn a_reload_adds_a_spawn_rule_and_an_emitter_s_motion_in_place() {
+    use bevy_ips::rules::spawns::{SpawnRule, SpawnRules};
+    let mut app = asset_app(config(4, DetectionMethod::Probabilistic), None);
+    let (_, handle) = spawn_added(&mut app, scene("fire_and_snow"));
+    go(&mut app);
+    tick(&mut app, 30);
+    let fire = |app: &mut App| {
+        let mut q = app.world_mut().query::<(&Emitter, &EmitsInto)>();
+        let registry = app.world().resource::<ParticleSystemRegistry>();
+        let target = registry.entity(registry.index_of("fire").unwrap());
+        q.iter(app.world())
+            .find(|(_, into)| into.0 == target)
+            .map(|(e, _)| e.clone())
+            .unwrap()
+    };
+    let mut s = scene("fire_and_snow");
+    let embers = SpawnRule::on_death("embers", "fire", "steam", 1);
+    s.spawns.push(embers.on_birth());
+    let (e, _) = s.systems[0].emitter.as_mut().unwrap();
+    e.inherit_velocity = 0.5;
+    e.per_distance = 2.0;
+    replace_asset(&mut app, &handle, s.clone());
+    assert_eq!(app.world().resource::<SpawnRules>().rules().len(), 1);
+    let e = fire(&mut app);
+    assert_eq!((e.inherit_velocity, e.per_distance), (0.5, 2.0));
+    // Every flame born from now on makes a puff of steam (or is counted as dropped).
+    let counts = |app: &App| {
+        let steam = pool(app, "steam").counters();
+        (
+            steam.spawned + steam.dropped,
+            pool(app, "fire").counters().spawned,
+        )
+    };
+    let before = counts(&app);
+    tick(&mut app, 30);
+    let after = counts(&app);
+    let born = after.1 - before.1;
+    assert!(born > 0);
+    assert!(
+        after.0 - before.0 >= born,
+        "{born} flames born, {before:?} → {after:?}"
+    );
+    let mut bad = s;
+    bad.spawns[0].emit = "stem".into();
+    bad.systems[0].emitter.as_mut().unwrap().0.per_distance = 9.0;
+    replace_asset(&mut app, &handle, bad);
+    assert_eq!(
+        fire(&mut app).per_distance,
+        2.0,
+        "a bad reload is refused whole"
+    );
+    assert_eq!(
+        app.world().resource::<SpawnRules>().rules()[0].emit,
+        "steam"
+    );
+}

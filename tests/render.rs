@@ -70,6 +70,10 @@ fn main() {
         );
         check("shelter_hears_its_reactions", shelter_hears_its_reactions());
         check(
+            "rockets_burst_into_sparks_where_they_burn_out",
+            rockets_burst_into_sparks_where_they_burn_out(),
+        );
+        check(
             "the_demo_is_lost_idle_and_held_twice_as_long_by_the_torch",
             the_demo_is_lost_idle_and_held_twice_as_long_by_the_torch(),
         );
@@ -233,6 +237,32 @@ fn shelter_hears_its_reactions() -> Result<(), String> {
     let (messages, hits) = (field(&line, "messages"), field(&line, "collider_hits"));
     if !messages.is_some_and(|m| m > 0.0) || !hits.is_some_and(|h| h > 0.0) {
         return Err(format!("no messages or no collider hits: {line}"));
+    }
+    Ok(())
+}
+
+/// `fireworks`, 150 ticks (2.5 s): the first rockets have burnt out and burst (300 sparks
+/// each, a spawn rule), and the sparks light the upper half of the sky, not the ground.
+fn rockets_burst_into_sparks_where_they_burn_out() -> Result<(), String> {
+    let args = ["--ticks-per-frame", "1", "--frames", "150"];
+    let (line, shot) = run_for_shot("fireworks", "fireworks", &args)?;
+    let at = line.find("\"spark\":").ok_or("no spark count")? + 8;
+    let sparks: f64 = line[at..]
+        .split(|c: char| !c.is_ascii_digit())
+        .next()
+        .and_then(|n| n.parse().ok())
+        .ok_or("no spark count")?;
+    let (w, h) = shot.size();
+    let lit = |c: [u8; 3]| c.iter().map(|&v| v as u32).sum::<u32>() > 240;
+    // The panel covers the top-left corner: the rest of the upper half, and the lower third.
+    let (sky, ground) = (
+        shot.count(w / 3, w, 0, h / 2, &lit),
+        shot.count(w / 3, w, 2 * h / 3, h, &lit),
+    );
+    if sparks < 300.0 || sky < 300 || sky < 10 * ground.max(1) {
+        return Err(format!(
+            "{sparks} sparks, {sky} lit px in the sky, {ground} low: {line}"
+        ));
     }
     Ok(())
 }

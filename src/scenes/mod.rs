@@ -50,6 +50,10 @@ const SCENES: &[(&str, &str)] = &[
         "lava_and_water",
         include_str!("../../assets/effects/lava_and_water.ips.ron"),
     ),
+    (
+        "fireworks",
+        include_str!("../../assets/effects/fireworks.ips.ron"),
+    ),
     ("fire", include_str!("../../assets/effects/fire.ips.ron")),
     ("rain", include_str!("../../assets/effects/rain.ips.ron")),
     ("snow", include_str!("../../assets/effects/snow.ips.ron")),

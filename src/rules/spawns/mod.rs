@@ -18,7 +18,7 @@ use bevy::prelude::*;
 
 use crate::error::{IpsError, at_most, finite};
 use crate::rules::owned::{CheckedRule, OwnedRules};
-use crate::sim::DeathCause;
+use crate::sim::{DeathCause, EmitDirection, EmitterShape};
 
 pub(crate) use run::{SpawnScratch, log_for_spawn_rules, run_spawn_rules};
 
@@ -63,6 +63,15 @@ pub struct SpawnRule {
     pub inherit_velocity: f32,
     /// The new particles take the particle's colour (else the template's).
     pub inherit_color: bool,
+    /// Where around the particle the new ones appear (the default: at it).
+    pub shape: EmitterShape,
+    /// Which way they go, at the template's speed: `Outward` from a `Ring` makes a round
+    /// burst.
+    #[cfg_attr(
+        feature = "effects",
+        serde(skip_serializing_if = "EmitDirection::is_template")
+    )]
+    pub direction: EmitDirection,
     /// When false the rule does nothing (and no log is kept for it).
     pub enabled: bool,
 }
@@ -92,8 +101,18 @@ impl SpawnRule {
             count,
             inherit_velocity: 0.0,
             inherit_color: false,
+            shape: EmitterShape::Point { spread: Vec2::ZERO },
+            direction: EmitDirection::Template,
             enabled: true,
         }
+    }
+
+    /// The new particles appear over `shape` around the particle and go `direction` (builder
+    /// style).
+    pub fn spread(mut self, shape: EmitterShape, direction: EmitDirection) -> Self {
+        self.shape = shape;
+        self.direction = direction;
+        self
     }
 
     /// Fires on the listed death causes (builder style).
@@ -125,7 +144,8 @@ impl SpawnRule {
             self.count as f64,
             MAX_SPAWN_COUNT as f64,
         )?;
-        finite("SpawnRule::inherit_velocity", self.inherit_velocity as f64)
+        finite("SpawnRule::inherit_velocity", self.inherit_velocity as f64)?;
+        self.shape.validate()
     }
 
     /// Whether a death of `cause` (a birth: `None`) fires it.

@@ -84,9 +84,14 @@ pub(crate) fn run_spawn_rules(
         let template = *template;
         let rng = &mut stream_rng(config.seed, name_key(&rule.name), tick.0);
         let fired = s.events[from].iter().filter(|e| rule.fires_on(e.cause));
+        let (shape, direction) = (rule.shape, rule.direction);
         for event in fired {
+            let mut k = 0;
             pool.spawn_batch(rule.count as usize, || {
-                let mut p = template.sample(event.position, rng);
+                let offset = shape.offset(k, rng);
+                k += 1;
+                let mut p = template.sample(event.position + offset, rng);
+                p.velocity = direction.velocity(p.velocity, offset);
                 if rule.inherit_velocity != 0.0 {
                     p.velocity += event.velocity * rule.inherit_velocity;
                 }

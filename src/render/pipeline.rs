@@ -95,6 +95,47 @@ pub(super) fn view_layout() -> BindGroupLayoutDescriptor {
     )
 }
 
+/// A pass drawn over the view among the 2D items (the field overlay, a liquid's surface):
+/// `shader`'s vertex and fragment with `layout`, premultiplied alpha into the view's `format`
+/// at its `samples`, reading the 2D depth (behind opaque items) and never writing it.
+pub(super) fn over_view_pipeline(
+    label: &'static str,
+    layout: Vec<BindGroupLayoutDescriptor>,
+    shader: &Handle<Shader>,
+    (format, samples): (TextureFormat, u32),
+) -> RenderPipelineDescriptor {
+    RenderPipelineDescriptor {
+        label: Some(label.into()),
+        layout,
+        vertex: VertexState {
+            shader: shader.clone(),
+            ..default()
+        },
+        fragment: Some(FragmentState {
+            shader: shader.clone(),
+            targets: vec![Some(ColorTargetState {
+                format,
+                blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                write_mask: ColorWrites::ALL,
+            })],
+            ..default()
+        }),
+        depth_stencil: Some(DepthStencilState {
+            format: CORE_2D_DEPTH_FORMAT,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(CompareFunction::GreaterEqual),
+            stencil: default(),
+            bias: default(),
+        }),
+        multisample: MultisampleState {
+            count: samples,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        },
+        ..default()
+    }
+}
+
 /// `RenderStartup`: makes the layouts.
 pub fn init_particle_pipeline(mut commands: Commands, shader: Res<ParticleShader>) {
     let view_layout = view_layout();

@@ -1,7 +1,7 @@
 //! The liquid look's surface pass: per liquid layer and game view, one full-screen triangle
 //! that reads the layer's summed disks and draws where the sum reaches the threshold.
 
-use bevy::core_pipeline::core_2d::{CORE_2D_DEPTH_FORMAT, Transparent2d};
+use bevy::core_pipeline::core_2d::Transparent2d;
 use bevy::ecs::system::lifetimeless::{Read, SRes};
 use bevy::ecs::system::{SystemParam, SystemParamItem};
 use bevy::math::FloatOrd;
@@ -13,11 +13,10 @@ use bevy::render::render_phase::{
 };
 use bevy::render::render_resource::binding_types::{sampler, texture_2d, uniform_buffer};
 use bevy::render::render_resource::{
-    BindGroup, BindGroupEntries, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BlendState,
-    ColorTargetState, ColorWrites, CompareFunction, DepthStencilState, FilterMode, FragmentState,
-    MultisampleState, PipelineCache, RenderPipelineDescriptor, Sampler, SamplerBindingType,
-    SamplerDescriptor, ShaderStages, SpecializedRenderPipeline, SpecializedRenderPipelines,
-    TextureFormat, TextureSampleType, UniformBuffer, VertexState,
+    BindGroup, BindGroupEntries, BindGroupLayoutDescriptor, BindGroupLayoutEntries, FilterMode,
+    PipelineCache, RenderPipelineDescriptor, Sampler, SamplerBindingType, SamplerDescriptor,
+    ShaderStages, SpecializedRenderPipeline, SpecializedRenderPipelines, TextureFormat,
+    TextureSampleType, UniformBuffer,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::sync_world::MainEntity;
@@ -67,37 +66,9 @@ impl SpecializedRenderPipeline for LiquidPipeline {
     /// The view's colour format and sample count.
     type Key = (TextureFormat, u32);
 
-    fn specialize(&self, (format, samples): Self::Key) -> RenderPipelineDescriptor {
-        RenderPipelineDescriptor {
-            label: Some("ips_liquid_pipeline".into()),
-            layout: vec![self.view_layout.clone(), self.sum_layout.clone()],
-            vertex: VertexState {
-                shader: self.shader.clone(),
-                ..default()
-            },
-            fragment: Some(FragmentState {
-                shader: self.shader.clone(),
-                targets: vec![Some(ColorTargetState {
-                    format,
-                    blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-                    write_mask: ColorWrites::ALL,
-                })],
-                ..default()
-            }),
-            depth_stencil: Some(DepthStencilState {
-                format: CORE_2D_DEPTH_FORMAT,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(CompareFunction::GreaterEqual),
-                stencil: default(),
-                bias: default(),
-            }),
-            multisample: MultisampleState {
-                count: samples,
-                mask: !0,
-                alpha_to_coverage_enabled: false,
-            },
-            ..default()
-        }
+    fn specialize(&self, key: Self::Key) -> RenderPipelineDescriptor {
+        let layout = vec![self.view_layout.clone(), self.sum_layout.clone()];
+        super::super::pipeline::over_view_pipeline("ips_liquid_pipeline", layout, &self.shader, key)
     }
 }
 

@@ -1,7 +1,7 @@
 //! The overlay's GPU side: its pipeline, the field texture (remade only when the field's size
 //! changes, written every frame the overlay is on), the phase item and the draw.
 
-use bevy::core_pipeline::core_2d::{CORE_2D_DEPTH_FORMAT, Transparent2d};
+use bevy::core_pipeline::core_2d::Transparent2d;
 use bevy::ecs::system::lifetimeless::SRes;
 use bevy::ecs::system::{SystemParam, SystemParamItem};
 use bevy::math::FloatOrd;
@@ -12,13 +12,12 @@ use bevy::render::render_phase::{
 };
 use bevy::render::render_resource::binding_types::{sampler, texture_2d, uniform_buffer};
 use bevy::render::render_resource::{
-    BindGroup, BindGroupEntries, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BlendState,
-    ColorTargetState, ColorWrites, CompareFunction, DepthStencilState, Extent3d, FilterMode,
-    FragmentState, MultisampleState, PipelineCache, RenderPipelineDescriptor, Sampler,
-    SamplerBindingType, SamplerDescriptor, ShaderStages, ShaderType, SpecializedRenderPipeline,
+    BindGroup, BindGroupEntries, BindGroupLayoutDescriptor, BindGroupLayoutEntries, Extent3d,
+    FilterMode, PipelineCache, RenderPipelineDescriptor, Sampler, SamplerBindingType,
+    SamplerDescriptor, ShaderStages, ShaderType, SpecializedRenderPipeline,
     SpecializedRenderPipelines, TexelCopyBufferLayout, Texture, TextureDescriptor,
     TextureDimension, TextureFormat, TextureSampleType, TextureUsages, TextureView,
-    TextureViewDescriptor, UniformBuffer, VertexState,
+    TextureViewDescriptor, UniformBuffer,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::sync_world::MainEntity;
@@ -74,37 +73,14 @@ impl SpecializedRenderPipeline for OverlayPipeline {
     /// The view's colour format and sample count.
     type Key = (TextureFormat, u32);
 
-    fn specialize(&self, (format, samples): Self::Key) -> RenderPipelineDescriptor {
-        RenderPipelineDescriptor {
-            label: Some("ips_overlay_pipeline".into()),
-            layout: vec![self.view_layout.clone(), self.field_layout.clone()],
-            vertex: VertexState {
-                shader: self.shader.clone(),
-                ..default()
-            },
-            fragment: Some(FragmentState {
-                shader: self.shader.clone(),
-                targets: vec![Some(ColorTargetState {
-                    format,
-                    blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-                    write_mask: ColorWrites::ALL,
-                })],
-                ..default()
-            }),
-            depth_stencil: Some(DepthStencilState {
-                format: CORE_2D_DEPTH_FORMAT,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(CompareFunction::GreaterEqual),
-                stencil: default(),
-                bias: default(),
-            }),
-            multisample: MultisampleState {
-                count: samples,
-                mask: !0,
-                alpha_to_coverage_enabled: false,
-            },
-            ..default()
-        }
+    fn specialize(&self, key: Self::Key) -> RenderPipelineDescriptor {
+        let layout = vec![self.view_layout.clone(), self.field_layout.clone()];
+        super::super::pipeline::over_view_pipeline(
+            "ips_overlay_pipeline",
+            layout,
+            &self.shader,
+            key,
+        )
     }
 }
 

@@ -151,3 +151,36 @@ fn fireworks_have_one_state_on_any_thread_count_and_method() {
     let without = run_scene_hash_with(spec, DetectionMethod::Grid, 9, 240, Execution::default());
     assert_ne!(without, base, "the rule changed the run");
 }
+
+/// The spawn rules' messages, read in `Update` as a game would.
+#[derive(Resource, Default)]
+struct Heard(Vec<bevy_ips::rules::spawns::IpsSpawned>);
+
+fn listen(
+    mut reader: MessageReader<bevy_ips::rules::spawns::IpsSpawned>,
+    mut heard: ResMut<Heard>,
+) {
+    heard.0.extend(reader.read().cloned());
+}
+
+#[test]
+fn each_burst_is_a_message_with_what_it_made() {
+    // 150 sparks of room for ten bursts of 20: seven full, one of 10, two of none.
+    let mut app = launch(150, 0.5, burst());
+    app.init_resource::<Heard>().add_systems(Update, listen);
+    tick(&mut app, 33);
+    let heard = &app.world().resource::<Heard>().0;
+    assert_eq!(heard.len(), ROCKETS, "one a rocket");
+    let made: Vec<u32> = heard.iter().map(|m| m.spawned).collect();
+    assert_eq!(made.iter().sum::<u32>(), 150);
+    assert_eq!(made.iter().filter(|&&n| n == SPARKS).count(), 7, "{made:?}");
+    assert!(
+        heard
+            .iter()
+            .all(|m| &*m.rule_name == "burst" && m.from != m.into)
+    );
+    assert!(
+        heard.iter().all(|m| (m.position.y - -0.25).abs() < 0.02),
+        "where they died"
+    );
+}

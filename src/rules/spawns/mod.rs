@@ -22,6 +22,24 @@ use crate::sim::{DeathCause, EmitDirection, EmitterShape};
 
 pub(crate) use run::{SpawnScratch, log_for_spawn_rules, run_spawn_rules};
 
+/// One firing of a spawn rule, sent in `Emit` of the tick its particles appeared in: read it
+/// with a `MessageReader<IpsSpawned>` (a burst's sound, a score for each rocket that went off).
+#[derive(Message, Debug, Clone, PartialEq)]
+pub struct IpsSpawned {
+    /// The rule's name (shared, cheap to clone).
+    pub rule_name: std::sync::Arc<str>,
+    /// The system whose particle fired it (its entity).
+    pub from: Entity,
+    /// The system the new particles joined.
+    pub into: Entity,
+    /// Where the particle was.
+    pub position: Vec2,
+    /// How many particles appeared (fewer than the rule's count when the pool was full).
+    pub spawned: u32,
+    /// The simulation tick ([`IpsTick`](crate::IpsTick) before it advanced).
+    pub tick: u64,
+}
+
 /// When a [`SpawnRule`] fires.
 #[derive(Debug, Clone, PartialEq, Eq, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
@@ -171,6 +189,7 @@ impl CheckedRule for SpawnRule {
 pub(crate) fn build(app: &mut App, schedule: bevy::ecs::schedule::InternedScheduleLabel) {
     app.init_resource::<SpawnRules>()
         .init_resource::<SpawnScratch>()
+        .add_message::<IpsSpawned>()
         .add_systems(
             schedule,
             (

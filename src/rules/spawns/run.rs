@@ -2,7 +2,9 @@
 
 use bevy::prelude::*;
 
-use super::{SpawnOn, SpawnRule, SpawnRules};
+use std::sync::Arc;
+
+use super::{IpsSpawned, SpawnOn, SpawnRule, SpawnRules};
 use crate::config::IpsConfig;
 use crate::math::rng::stream_rng;
 use crate::schedule::IpsTick;
@@ -16,7 +18,22 @@ pub(crate) struct SpawnScratch {
     events: Vec<Vec<LifeEvent>>,
     /// Per registry index: (deaths, births) logged.
     wants: Vec<(bool, bool)>,
+    /// The rules' names for their messages, made again only when a rule's name changes.
+    names: Vec<Arc<str>>,
     warned: Vec<String>,
+}
+
+impl SpawnScratch {
+    /// The name of rule `k` (`name`) as shared text.
+    fn name(&mut self, k: usize, name: &str) -> Arc<str> {
+        if self.names.len() <= k {
+            self.names.resize_with(k + 1, || Arc::from(""));
+        }
+        if &*self.names[k] != name {
+            self.names[k] = Arc::from(name);
+        }
+        self.names[k].clone()
+    }
 }
 
 /// The registry indices of a rule's two systems, if both exist.
@@ -62,6 +79,7 @@ pub(crate) fn run_spawn_rules(
     (config, tick): (Res<IpsConfig>, Res<IpsTick>),
     mut pools: Query<(&mut ParticlePool, &ParticleTemplate)>,
     mut scratch: ResMut<SpawnScratch>,
+    mut messages: MessageWriter<IpsSpawned>,
 ) {
     let s = &mut *scratch;
     s.events.resize_with(registry.entries().len(), Vec::new);
@@ -73,11 +91,12 @@ pub(crate) fn run_spawn_rules(
         // The same order whatever the pool's order: by kind, then by spawn serial.
         events.sort_unstable_by_key(|e| (e.cause, e.serial));
     }
-    for rule in rules.rules().iter().filter(|r| r.enabled) {
+    for (index, rule) in rules.rules().iter().enumerate().filter(|r| r.1.enabled) {
         let Some((from, to)) = ends(rule, &registry) else {
             warn_once(&mut s.warned, &rule.name);
             continue;
         };
+        let rule_name = s.name(index, &rule.name);
         let Ok((mut pool, template)) = pools.get_mut(registry.entity(to)) else {
             continue;
         };
@@ -86,6 +105,7 @@ pub(crate) fn run_spawn_rules(
         let fired = s.events[from].iter().filter(|e| rule.fires_on(e.cause));
         let (shape, direction) = (rule.shape, rule.direction);
         for event in fired {
+            let before = pool.counters().spawned;
             let mut k = 0;
             pool.spawn_batch(rule.count as usize, || {
                 let offset = shape.offset(k, rng);
@@ -99,6 +119,14 @@ pub(crate) fn run_spawn_rules(
                     p.color = event.color;
                 }
                 p
+            });
+            messages.write(IpsSpawned {
+                rule_name: rule_name.clone(),
+                from: registry.entity(from),
+                into: registry.entity(to),
+                position: event.position,
+                spawned: (pool.counters().spawned - before) as u32,
+                tick: tick.0,
             });
         }
     }

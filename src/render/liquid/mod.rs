@@ -119,6 +119,10 @@ fn sync_liquid_cameras(
     followed: Query<Followed, (With<Camera2d>, Without<LiquidCamera>)>,
     mut ours: Query<(&mut Camera, &mut Transform, &mut Projection), With<LiquidCamera>>,
 ) {
+    // No liquid system and no layer left: nothing to do (and the layers not marked changed).
+    if systems.is_empty() && layers.0.is_empty() {
+        return;
+    }
     let wanted = wanted_layers(
         systems
             .iter()

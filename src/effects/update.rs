@@ -171,7 +171,7 @@ fn update_emitter(
                         merge_fields!(
                             emitter, b, settings;
                             rate, shape, template, enabled, prefill, velocity, direction,
-                            inherit_velocity, per_distance
+                            inherit_velocity, per_distance, space
                         );
                     }
                     None => emitter.set_settings(settings),

@@ -141,6 +141,15 @@ pub(super) fn pack_range(
     } else {
         plain_kernel::<true>(&arrays, out);
     }
+    if let Some((slots, links)) = pool.drawn_anchors() {
+        let moves = |k: u16| slots.get(k as usize).map(|s| s.drawn);
+        for (i, o) in out.iter_mut().enumerate() {
+            if let Some(m) = moves(links[first + i]).filter(|m| !m.is_still()) {
+                o.position = m.point(arrays.p[i]).to_array();
+                o.velocity = pack_velocity(m.velocity(arrays.v[i]).to_array());
+            }
+        }
+    }
 }
 
 /// The pool's arrays [`plain_kernel`] reads, each as long as its output.

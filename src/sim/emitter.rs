@@ -9,8 +9,47 @@ use crate::error::{IpsError, at_most, finite, non_negative};
 
 mod emit;
 mod shape;
-pub(crate) use emit::{despawn_spent, emit_particles};
+pub(crate) use emit::{despawn_spent, draw_local_anchors, emit_particles};
 pub use shape::{EmitDirection, EmitterShape};
+
+/// Where an emitter's particles live: in the world (the default: once emitted they go their own
+/// way), or in the emitter's local space (they move with it — its translation and rotation,
+/// their velocities turned with it — so a torch carried by a player carries its flames).
+///
+/// Local-space particles are still stored and seen at their world positions: the grid, the
+/// fields, the colliders, the force rules and every reaction meet them where they are drawn.
+/// Each fixed tick, before emission, every local particle is carried by its emitter's motion
+/// since the last tick (read as emission reads it); accelerations, drag and the wind then act
+/// on the velocity relative to the emitter, and a collider bounces or stops that relative
+/// motion (the carry itself is not swept against colliders). A despawned emitter, or one
+/// switched to world space, leaves its particles in the world where they are.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+pub enum SimulationSpace {
+    /// Particles move on their own once emitted.
+    #[default]
+    World,
+    /// Particles move with the emitter that spawned them.
+    Local,
+}
+
+impl SimulationSpace {
+    /// Both spaces, for pickers.
+    pub const ALL: [SimulationSpace; 2] = [SimulationSpace::World, SimulationSpace::Local];
+
+    /// A short lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimulationSpace::World => "world",
+            SimulationSpace::Local => "local",
+        }
+    }
+
+    /// Whether this is world space (the default, not written to effect files).
+    pub fn is_world(&self) -> bool {
+        *self == SimulationSpace::World
+    }
+}
 
 /// Marks an emitter entity to despawn once its queued burst has been emitted (or dropped): a
 /// one-shot emitter ([`Emitter::one_shot`]). Its random stream is keyed by the tick too, so two
@@ -84,6 +123,12 @@ pub struct Emitter {
     /// `1 / per_distance` along its path.
     #[cfg_attr(feature = "effects", serde(skip_serializing_if = "is_zero"))]
     pub per_distance: f32,
+    /// Whether the particles move with the emitter (see [`SimulationSpace`]).
+    #[cfg_attr(
+        feature = "effects",
+        serde(skip_serializing_if = "SimulationSpace::is_world")
+    )]
+    pub space: SimulationSpace,
     /// Particles still to emit at once (a burst; see [`once`](Self::once)).
     #[cfg_attr(feature = "effects", serde(default))]
     burst: u32,
@@ -132,6 +177,7 @@ impl Emitter {
             direction: EmitDirection::Template,
             inherit_velocity: 0.0,
             per_distance: 0.0,
+            space: SimulationSpace::World,
             burst: 0,
             accumulator: 0.0,
             prefilled: false,
@@ -185,6 +231,12 @@ impl Emitter {
         self
     }
 
+    /// Keeps the particles in `space` (builder style): see [`SimulationSpace`].
+    pub fn in_space(mut self, space: SimulationSpace) -> Self {
+        self.space = space;
+        self
+    }
+
     /// Moves new particles `direction` (builder style).
     pub fn moving(mut self, direction: EmitDirection) -> Self {
         self.direction = direction;
@@ -213,7 +265,7 @@ impl Emitter {
     }
 
     /// Takes `other`'s settings (rate, shape, template, enabled, prefill, velocity,
-    /// direction, inherited share, rate by distance) and keeps this emitter's running state
+    /// direction, inherited share, rate by distance, space) and keeps this emitter's running state
     /// (its accumulators, queued burst, random stream and last place): how a reloaded effect
     /// changes an emitter in place.
     pub fn set_settings(&mut self, other: &Emitter) {
@@ -226,6 +278,7 @@ impl Emitter {
         self.direction = other.direction;
         self.inherit_velocity = other.inherit_velocity;
         self.per_distance = other.per_distance;
+        self.space = other.space;
     }
 
     /// Whether `other` has the same settings (everything [`set_settings`](Self::set_settings)
@@ -240,6 +293,7 @@ impl Emitter {
             && self.direction == other.direction
             && self.inherit_velocity == other.inherit_velocity
             && self.per_distance == other.per_distance
+            && self.space == other.space
     }
 
     /// Queues `n` particles to be emitted on the next tick, on top of the rate.

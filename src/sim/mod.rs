@@ -23,7 +23,9 @@ mod units;
 pub use burst::{BurstQueue, IpsBurst, IpsCommandsExt};
 pub use cell_keys::CellKeying;
 pub use deposit::{FieldDeposit, FieldDeposits};
-pub use emitter::{EmitDirection, EmitsInto, Emitter, EmitterShape, Emitters, OneShot};
+pub use emitter::{
+    EmitDirection, EmitsInto, Emitter, EmitterShape, Emitters, OneShot, SimulationSpace,
+};
 pub(crate) use emitter::{despawn_spent, emit_particles};
 pub use field_aging::{FieldAging, FieldAgings};
 pub use field_push::{FieldPush, FieldPushes};
@@ -38,8 +40,8 @@ pub(crate) use pool::PoolScratch;
 #[cfg(test)]
 pub(crate) use pool::max_of;
 pub use pool::{
-    DeathCause, LifeEvent, OverflowPolicy, Particle, ParticlePool, PoolCounters, SpawnOrderScratch,
-    SpawnResult,
+    AnchorMove, DeathCause, LifeEvent, MAX_ANCHORS, OverflowPolicy, Particle, ParticlePool,
+    PoolCounters, Pose, SpawnOrderScratch, SpawnResult,
 };
 pub use preset::Preset;
 pub(crate) use registry::update_registry;
@@ -118,6 +120,10 @@ impl Plugin for SimPlugin {
                         .before(FieldSystems::Deposit),
                     deposit::deposit_into_fields.in_set(FieldSystems::Deposit),
                 ),
+            )
+            .add_systems(
+                PostUpdate,
+                emitter::draw_local_anchors.after(bevy::transform::TransformSystems::Propagate),
             );
     }
 }

@@ -7,7 +7,7 @@ use bevy_egui::egui;
 use super::panel::PanelState;
 use super::particle_systems::{Scale, finite_vec};
 use super::widgets;
-use crate::sim::{EmitDirection, Emitter, EmitterShape, Emitters};
+use crate::sim::{EmitDirection, Emitter, EmitterShape, Emitters, SimulationSpace};
 
 /// The highest rate the panel sets, particles per second.
 const MAX_RATE: f32 = 100_000.0;
@@ -213,6 +213,14 @@ fn motion_controls(ui: &mut egui::Ui, edited: &mut Emitter, scale: Scale) -> boo
         &mut edited.direction,
         &EmitDirection::ALL,
         |d| d.name().to_string(),
+    );
+    changed |= widgets::choice(
+        ui,
+        "ips-space",
+        "particles live in",
+        &mut edited.space,
+        &SimulationSpace::ALL,
+        |s| s.name().to_string(),
     );
     changed |= widgets::vec2(
         ui,

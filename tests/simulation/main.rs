@@ -19,6 +19,8 @@ mod follow;
 mod integration;
 /// The modules of `src/` stay in layers.
 mod layers;
+/// Particles that move with their emitter.
+mod local_space;
 /// The tuning panel, driven by synthetic input.
 #[cfg(all(feature = "egui", feature = "effects"))]
 mod panel;

@@ -10,10 +10,10 @@
 
 use bevy::prelude::*;
 
-use super::super::pool::{OverflowPolicy, ParticlePool};
+use super::super::pool::{NO_ANCHOR, OverflowPolicy, ParticlePool, Pose};
 use super::super::system::ParticleSystem;
 use super::super::template::ParticleTemplate;
-use super::{EmitDirection, EmitsInto, Emitter, Emitters, OneShot, name_key};
+use super::{EmitDirection, EmitsInto, Emitter, Emitters, OneShot, SimulationSpace, name_key};
 use crate::config::IpsConfig;
 use crate::math::rng::stream_rng;
 use crate::schedule::IpsTick;
@@ -39,7 +39,7 @@ type SystemItem = (
 /// An emitter's place this tick, its place at the last, its rotation (as `(cos, sin)`, `None`
 /// for none) and its velocity over the tick.
 #[derive(Clone, Copy, Debug)]
-struct Anchor {
+pub(crate) struct Anchor {
     origin: Vec2,
     last: Vec2,
     turn: Option<Vec2>,
@@ -75,6 +75,11 @@ impl Anchor {
             turn,
             velocity,
         }
+    }
+
+    /// Its place and turn, as its local-space particles follow it.
+    fn pose(&self) -> Pose {
+        Pose::new(self.origin, self.turn.unwrap_or(Vec2::X))
     }
 
     fn turned(&self, v: Vec2) -> Vec2 {
@@ -136,21 +141,35 @@ pub(crate) fn emit_particles(
     parents: Query<&GlobalTransform>,
     mut systems: Query<SystemItem>,
     mut warned: Local<bevy::platform::collections::HashSet<Entity>>,
-    mut order: Local<Vec<Entity>>,
+    mut order: Local<Vec<(Entity, Anchor, Option<u16>)>>,
 ) {
     let dt = time.delta_secs();
-    // Entity order, in a buffer kept between ticks.
+    // Entity order, in a buffer kept between ticks; each emitter's place this tick, and the
+    // anchor slot of a local-space one.
     order.clear();
-    order.extend(emitters.iter().map(|(e, ..)| e));
-    order.sort_unstable();
-    for &entity in order.iter() {
-        let Ok((entity, mut emitter, transform, parent, target, once)) = emitters.get_mut(entity)
-        else {
-            continue;
-        };
+    for (entity, mut emitter, transform, parent, target, _) in &mut emitters {
         let parent = parent.and_then(|p| parents.get(p.parent()).ok());
         let anchor = Anchor::of(transform, parent, emitter.last, dt);
         emitter.last = Some(anchor.origin);
+        let slot = match (emitter.space, systems.get_mut(target.0)) {
+            (SimulationSpace::Local, Ok((mut pool, ..))) => {
+                pool.claim_anchor(entity, anchor.pose())
+            }
+            _ => None,
+        };
+        order.push((entity, anchor, slot));
+    }
+    order.sort_unstable_by_key(|(e, ..)| *e);
+    // Local-space particles move with their anchors before the new ones appear.
+    for (mut pool, ..) in &mut systems {
+        if pool.anchors.is_some() {
+            pool.follow_anchors();
+        }
+    }
+    for &(entity, anchor, slot) in order.iter() {
+        let Ok((entity, mut emitter, _, _, target, once)) = emitters.get_mut(entity) else {
+            continue;
+        };
         if !emitter.enabled {
             continue;
         }
@@ -164,7 +183,8 @@ pub(crate) fn emit_particles(
             continue;
         };
         let stream = (config.seed, entity, once.then_some(tick.0));
-        emit_one(&mut emitter, system, &anchor, dt, stream);
+        let at = (&anchor, slot.unwrap_or(NO_ANCHOR));
+        emit_one(&mut emitter, system, at, dt, stream);
     }
 }
 
@@ -172,7 +192,7 @@ pub(crate) fn emit_particles(
 fn emit_one(
     emitter: &mut Emitter,
     (mut pool, template, system, feeders): bevy::ecs::query::QueryItem<SystemItem>,
-    anchor: &Anchor,
+    (anchor, slot): (&Anchor, u16),
     dt: f32,
     (seed, entity, once): (u64, Entity, Option<u64>),
 ) {
@@ -205,9 +225,15 @@ fn emit_one(
         stream_rng(seed, name_key(name), (0xE417_0000 + place as u64) ^ when)
     });
     let mut k = 0;
+    // A local-space emitter's particles move with it (its slot; none in world space).
+    pool.spawn_with_anchor(slot);
     pool.spawn_batch(n, || {
         let offset = shape.offset(k as u32, rng);
-        let base = anchor.along(counts.share(k));
+        // Local-space particles start at the anchor as it is (they move with it from now on).
+        let base = match slot {
+            NO_ANCHOR => anchor.along(counts.share(k)),
+            _ => anchor.origin,
+        };
         k += 1;
         let mut p = template.sample(base + anchor.turned(offset), rng);
         if direction != EmitDirection::Template {
@@ -219,6 +245,7 @@ fn emit_one(
         }
         p
     });
+    pool.spawn_with_anchor(NO_ANCHOR);
 }
 
 impl Emitter {
@@ -250,6 +277,22 @@ pub(crate) fn despawn_spent(
     for (e, emitter) in &spent {
         if emitter.enabled && emitter.queued() == 0 {
             commands.entity(e).despawn();
+        }
+    }
+}
+
+/// `PostUpdate`, after transform propagation: where each local-space anchor is drawn this
+/// frame (its emitter's `GlobalTransform`), so that the renderer draws local particles with
+/// their emitter as the game moved it in `Update`, between fixed ticks. A pool is written (and
+/// repacked) only when a drawn pose changed.
+pub(crate) fn draw_local_anchors(
+    mut pools: Query<&mut ParticlePool>,
+    transforms: Query<&GlobalTransform, With<Emitter>>,
+) {
+    let pose_of = |e: Entity| transforms.get(e).ok().map(Pose::of);
+    for mut pool in &mut pools {
+        if pool.anchors.is_some() && pool.drawn_anchors_differ(pose_of) {
+            pool.set_drawn_anchors(pose_of);
         }
     }
 }

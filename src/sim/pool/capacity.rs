@@ -80,6 +80,9 @@ impl ParticlePool {
             self.size.try_reserve_exact(extra)?;
             self.life.try_reserve_exact(extra)?;
             self.lifetime.try_reserve_exact(extra)?;
+            if let Some(a) = self.anchors.as_deref_mut() {
+                a.of.try_reserve_exact(extra)?;
+            }
             self.color.try_reserve_exact(extra)
         })();
         if result.is_err() {
@@ -97,5 +100,8 @@ impl ParticlePool {
         self.lifetime.shrink_to(keep);
         self.color.shrink_to(keep);
         self.cell_keys.keys.shrink_to(keep);
+        if let Some(a) = self.anchors.as_deref_mut() {
+            a.of.shrink_to(keep);
+        }
     }
 }

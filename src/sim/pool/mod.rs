@@ -2,6 +2,7 @@
 
 use bevy::prelude::*;
 
+mod anchors;
 mod capacity;
 mod hash;
 mod log;
@@ -10,6 +11,8 @@ mod reorder;
 mod replace;
 mod types;
 
+pub(crate) use anchors::NO_ANCHOR;
+pub use anchors::{AnchorMove, MAX_ANCHORS, Pose};
 pub use log::LifeEvent;
 pub use order::SpawnOrderScratch;
 pub(crate) use reorder::PoolScratch;
@@ -60,6 +63,9 @@ pub struct ParticlePool {
     arrangement: u64,
     /// The deaths and births since the spawn rules last read them, while a rule reads them.
     pub(crate) log: Option<Box<log::LifeLog>>,
+    /// The anchors of local-space particles and each particle's link, once a local-space
+    /// emitter feeds the pool.
+    pub(crate) anchors: Option<Box<anchors::Anchors>>,
 }
 
 /// The first [`ParticlePool::arrangement`] of a new pool: distinct for every pool the process
@@ -113,6 +119,7 @@ impl ParticlePool {
             victims: Vec::new(),
             arrangement: fresh_arrangement(),
             log: None,
+            anchors: None,
         };
         pool.set_capacity(capacity)?;
         Ok(pool)
@@ -149,6 +156,7 @@ impl ParticlePool {
                 + self.lifetime.capacity()
                 + self.color.capacity()
                 + self.cell_keys.keys.capacity())
+            + self.anchor_bytes()
     }
 
     /// Number of live particles.
@@ -289,6 +297,9 @@ impl ParticlePool {
             self.life.push(p.life);
             self.lifetime.push(p.lifetime);
             self.color.push(p.color);
+            if let Some(a) = self.anchors.as_deref_mut() {
+                a.of.push(a.spawning);
+            }
             self.counters.spawned += 1;
             self.log_birth(i);
             return SpawnResult::Spawned(i);
@@ -353,6 +364,9 @@ impl ParticlePool {
         self.life.swap_remove(i);
         self.lifetime.swap_remove(i);
         self.color.swap_remove(i);
+        if let Some(a) = self.anchors.as_deref_mut() {
+            a.of.swap_remove(i);
+        }
         self.counters.died[cause.index()] += 1;
     }
 

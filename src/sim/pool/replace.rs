@@ -137,6 +137,9 @@ impl ParticlePool {
         self.life[i] = p.life;
         self.lifetime[i] = p.lifetime;
         self.color[i] = p.color;
+        if let Some(a) = self.anchors.as_deref_mut() {
+            a.of[i] = a.spawning;
+        }
     }
 }
 

@@ -1,0 +1,305 @@
+//! Local space in the pool: which emitter (anchor) each particle moves with, and where each
+//! anchor was at the last tick and is drawn now. Kept only once a local-space emitter feeds the
+//! pool: a pool without one has no column and pays nothing.
+
+use bevy::prelude::*;
+
+use super::ParticlePool;
+
+/// The anchor index of a particle that moves with none.
+pub(crate) const NO_ANCHOR: u16 = u16::MAX;
+
+/// The most anchors a pool follows at once (local-space emitters feeding it): anchor indices
+/// are 16 bits a particle.
+pub const MAX_ANCHORS: usize = NO_ANCHOR as usize;
+
+/// A place and a turn in the plane: where an anchor is, and how it is rotated (`turn` is
+/// `(cos, sin)` of its angle).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// The anchor's origin, world units.
+    pub origin: Vec2,
+    /// Its rotation as a unit `(cos, sin)`.
+    pub turn: Vec2,
+}
+
+impl Pose {
+    /// The pose at `origin` turned by `turn` (normalised; a zero turn is no turn).
+    pub fn new(origin: Vec2, turn: Vec2) -> Self {
+        Self {
+            origin,
+            turn: turn.normalize_or(Vec2::X),
+        }
+    }
+
+    /// A 2D pose from a 3D transform: its translation's x and y, its rotation about z.
+    pub fn of(transform: &GlobalTransform) -> Self {
+        let (_, rotation, translation) = transform.to_scale_rotation_translation();
+        Self::new(translation.truncate(), (rotation * Vec3::X).truncate())
+    }
+
+    /// The motion from `self` to `to`: what carries a point fixed to the anchor at `self` to
+    /// where it is fixed at `to`.
+    pub fn motion_to(&self, to: &Pose) -> AnchorMove {
+        let turn = to.turn.rotate(Vec2::new(self.turn.x, -self.turn.y));
+        AnchorMove {
+            from: self.origin,
+            to: to.origin,
+            turn,
+            still: self == to,
+        }
+    }
+}
+
+/// An anchor's motion over a tick (or from its last tick to the frame drawn): points turn by
+/// `turn` about `from` and move to `to`; velocities turn by `turn`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnchorMove {
+    from: Vec2,
+    to: Vec2,
+    turn: Vec2,
+    still: bool,
+}
+
+impl AnchorMove {
+    /// No motion.
+    pub const STILL: AnchorMove = AnchorMove {
+        from: Vec2::ZERO,
+        to: Vec2::ZERO,
+        turn: Vec2::X,
+        still: true,
+    };
+
+    /// Whether the anchor did not move.
+    pub fn is_still(&self) -> bool {
+        self.still
+    }
+
+    /// Where the point `p`, fixed to the anchor, is carried.
+    #[inline]
+    pub fn point(&self, p: Vec2) -> Vec2 {
+        self.to + self.turn.rotate(p - self.from)
+    }
+
+    /// The velocity `v` turned with the anchor.
+    #[inline]
+    pub fn velocity(&self, v: Vec2) -> Vec2 {
+        self.turn.rotate(v)
+    }
+}
+
+/// One anchor a pool follows.
+#[derive(Clone, Debug)]
+pub(crate) struct AnchorSlot {
+    /// The emitter that is the anchor (`None`: a free slot).
+    pub emitter: Option<Entity>,
+    /// Its pose at the last tick.
+    pub pose: Pose,
+    /// Its motion this tick, applied to its particles by [`ParticlePool::follow_anchors`].
+    pub moved: AnchorMove,
+    /// From its pose at the last tick to its pose in the frame drawn.
+    pub drawn: AnchorMove,
+    /// Whether an emitter claimed it this tick.
+    pub seen: bool,
+}
+
+/// A pool's anchors and its particles' links to them.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Anchors {
+    pub slots: Vec<AnchorSlot>,
+    /// Per particle, its slot or [`NO_ANCHOR`].
+    pub of: Vec<u16>,
+    /// The slot new spawns take.
+    pub spawning: u16,
+    /// The permutation's scratch.
+    scratch: Vec<u16>,
+}
+
+impl Anchors {
+    /// Reorders the links by `order` (particle `d` takes `order[d]`'s link).
+    pub(super) fn permute(&mut self, order: &[u32]) {
+        self.scratch.clear();
+        self.scratch
+            .extend(order.iter().map(|&s| self.of[s as usize]));
+        core::mem::swap(&mut self.scratch, &mut self.of);
+    }
+}
+
+impl ParticlePool {
+    /// The slot of the local-space `emitter` now at `pose`, claimed for this tick (a new one
+    /// when it has none: the first tick moves nothing); `None` when the pool already follows
+    /// [`MAX_ANCHORS`]. Makes the links (every particle none) the first time.
+    pub(crate) fn claim_anchor(&mut self, emitter: Entity, pose: Pose) -> Option<u16> {
+        let (len, capacity) = (self.len(), self.capacity);
+        let anchors = self.anchors.get_or_insert_with(|| {
+            let mut of = Vec::with_capacity(capacity.max(len));
+            of.resize(len, NO_ANCHOR);
+            Box::new(Anchors {
+                of,
+                spawning: NO_ANCHOR,
+                ..default()
+            })
+        });
+        let slots = &mut anchors.slots;
+        let k = match slots.iter().position(|s| s.emitter == Some(emitter)) {
+            Some(k) => k,
+            None => {
+                let free = slots.iter().position(|s| s.emitter.is_none());
+                let k = free.unwrap_or(slots.len());
+                if k >= MAX_ANCHORS {
+                    return None;
+                }
+                let slot = AnchorSlot {
+                    emitter: Some(emitter),
+                    pose,
+                    moved: AnchorMove::STILL,
+                    drawn: AnchorMove::STILL,
+                    seen: false,
+                };
+                match free {
+                    Some(k) => slots[k] = slot,
+                    None => slots.push(slot),
+                }
+                k
+            }
+        };
+        let slot = &mut slots[k];
+        if !slot.seen {
+            slot.moved = slot.pose.motion_to(&pose);
+            slot.pose = pose;
+            slot.seen = true;
+        }
+        Some(k as u16)
+    }
+
+    /// Sets the anchor that the following spawns take ([`NO_ANCHOR`]: none).
+    pub(crate) fn spawn_with_anchor(&mut self, slot: u16) {
+        if let Some(a) = self.anchors.as_deref_mut() {
+            a.spawning = slot;
+        }
+    }
+
+    /// Moves every particle with its anchor's motion this tick; frees the slots no emitter
+    /// claimed (their particles go on in world space) and makes the rest ready for the next.
+    pub(crate) fn follow_anchors(&mut self) {
+        let Some(a) = self.anchors.as_deref_mut() else {
+            return;
+        };
+        for slot in &mut a.slots {
+            if !slot.seen {
+                slot.moved = AnchorMove::STILL;
+            }
+        }
+        if a.slots.iter().any(|s| !s.moved.is_still()) {
+            self.cell_keys.geometry = None;
+            let (pos, vel) = (&mut self.position, &mut self.velocity);
+            for ((p, v), &k) in pos.iter_mut().zip(vel.iter_mut()).zip(&a.of) {
+                if let Some(m) = a.slots.get(k as usize).map(|s| &s.moved)
+                    && !m.is_still()
+                {
+                    *p = m.point(*p);
+                    *v = m.velocity(*v);
+                }
+            }
+        }
+        for (k, slot) in a.slots.iter_mut().enumerate() {
+            if slot.emitter.is_some() && !slot.seen {
+                slot.emitter = None;
+                let k = k as u16;
+                a.of.iter_mut()
+                    .filter(|l| **l == k)
+                    .for_each(|l| *l = NO_ANCHOR);
+            }
+            slot.seen = false;
+        }
+    }
+
+    /// Bytes the links and the anchors hold (none without a local-space emitter).
+    pub(super) fn anchor_bytes(&self) -> usize {
+        self.anchors.as_deref().map_or(0, |a| {
+            2 * (a.of.capacity() + a.scratch.capacity())
+                + a.slots.capacity() * size_of::<AnchorSlot>()
+        })
+    }
+
+    /// Particle `i`'s anchor slot, if it moves with one.
+    pub(crate) fn anchor_of(&self, i: usize) -> Option<u16> {
+        let k = *self.anchors.as_deref()?.of.get(i)?;
+        (k != NO_ANCHOR).then_some(k)
+    }
+
+    /// How many particles move with an anchor.
+    pub fn anchored(&self) -> usize {
+        self.anchors
+            .as_deref()
+            .map_or(0, |a| a.of.iter().filter(|&&k| k != NO_ANCHOR).count())
+    }
+
+    /// Where particle `i` is seen from its anchor (its position in the anchor's frame), if it
+    /// moves with one.
+    pub fn local_position(&self, i: usize) -> Option<Vec2> {
+        let a = self.anchors.as_deref()?;
+        let pose = a.slots.get(self.anchor_of(i)? as usize)?.pose;
+        let back = Vec2::new(pose.turn.x, -pose.turn.y);
+        Some(back.rotate(self.position[i] - pose.origin))
+    }
+
+    /// Each anchor's motion from its last tick to the frame drawn, and the particles' links:
+    /// what the renderer applies so that local particles are drawn with their anchor as it is
+    /// drawn, not as it was at the tick. `None` when every anchor is drawn where it ticked.
+    pub(crate) fn drawn_anchors(&self) -> Option<(&[AnchorSlot], &[u16])> {
+        let a = self.anchors.as_deref()?;
+        a.slots
+            .iter()
+            .any(|s| !s.drawn.is_still())
+            .then_some((&a.slots[..], &a.of[..]))
+    }
+
+    /// Sets where each anchor is drawn (from each emitter's pose this frame, `None` for one
+    /// that is gone).
+    pub(crate) fn set_drawn_anchors(&mut self, mut pose_of: impl FnMut(Entity) -> Option<Pose>) {
+        let Some(a) = self.anchors.as_deref_mut() else {
+            return;
+        };
+        for slot in &mut a.slots {
+            slot.drawn = slot
+                .emitter
+                .and_then(&mut pose_of)
+                .map_or(AnchorMove::STILL, |now| slot.pose.motion_to(&now));
+        }
+    }
+
+    /// Whether the drawn poses differ from what `pose_of` gives (so that the pool is written
+    /// only when they change).
+    pub(crate) fn drawn_anchors_differ(
+        &self,
+        mut pose_of: impl FnMut(Entity) -> Option<Pose>,
+    ) -> bool {
+        let Some(a) = self.anchors.as_deref() else {
+            return false;
+        };
+        a.slots.iter().any(|slot| {
+            let now = slot
+                .emitter
+                .and_then(&mut pose_of)
+                .map_or(AnchorMove::STILL, |now| slot.pose.motion_to(&now));
+            now != slot.drawn
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_motion_carries_a_fixed_point_and_turns_a_velocity() {
+        let a = Pose::new(Vec2::new(10.0, 0.0), Vec2::X);
+        let b = Pose::new(Vec2::new(0.0, 5.0), Vec2::Y);
+        let m = a.motion_to(&b);
+        // One unit right of the anchor at `a` is one unit up from it at `b`.
+        assert!((m.point(Vec2::new(11.0, 0.0)) - Vec2::new(0.0, 6.0)).length() < 1e-6);
+        assert!((m.velocity(Vec2::X) - Vec2::Y).length() < 1e-6);
+        assert!(a.motion_to(&a).is_still() && !m.is_still());
+    }
+}

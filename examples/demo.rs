@@ -5,7 +5,8 @@
 //! evaporates into steam. Both fires warm the air (a heat field): snow melts into rain where
 //! the air is above 0°, rain boils into steam above 100°, and steam condenses back into rain
 //! where it has cooled below 60°. You carry a torch: its flame boils the rain it meets into
-//! steam and its heat melts the snow, and its flame keeps some of the way you swing it; hold it
+//! steam and its heat melts the snow; its flame moves with it (a local-space emitter) and keeps
+//! some of the way you swing it; hold it
 //! above the campfire to stop the storm before it reaches it. The campfire feeds on the heat at
 //! its bed, which the torch warms too little to keep it alive by itself, so once it weakens it
 //! dies fast. Keep it burning as long as you can.

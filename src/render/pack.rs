@@ -271,6 +271,40 @@ mod tests {
     }
 
     #[test]
+    fn a_local_particle_is_drawn_with_its_anchor_as_the_game_moved_it() {
+        let mut pool = ParticlePool::new(4);
+        let slot = pool.claim_anchor(
+            Entity::PLACEHOLDER,
+            crate::sim::Pose::new(Vec2::ZERO, Vec2::X),
+        );
+        let particle = Particle {
+            position: Vec2::new(10.0, 0.0),
+            velocity: Vec2::new(5.0, 0.0),
+            size: 1.0,
+            life: 0.5,
+            lifetime: 1.0,
+            color: [255; 4],
+        };
+        pool.spawn_with_anchor(slot.unwrap());
+        pool.spawn(particle);
+        pool.spawn_with_anchor(u16::MAX);
+        pool.spawn(particle);
+        // Between ticks the game moved the anchor up 100 and turned it a quarter.
+        let drawn = crate::sim::Pose::new(Vec2::new(0.0, 100.0), Vec2::Y);
+        pool.set_drawn_anchors(|_| Some(drawn));
+        let mut out = vec![ParticleInstance::default(); 2];
+        fill_pool(&mut out, &pool, &Look::default());
+        let at = |k: usize, lag| Vec2::from(out[k].drawn_position(lag));
+        assert!((at(0, 0.0) - Vec2::new(0.0, 110.0)).length() < 1e-4);
+        // Drawn back along its velocity turned with the anchor.
+        assert!((at(0, 0.5) - Vec2::new(0.0, 107.5)).length() < 1e-2);
+        assert_eq!(at(1, 0.0), Vec2::new(10.0, 0.0), "a world particle stays");
+        pool.set_drawn_anchors(|_| Some(crate::sim::Pose::new(Vec2::ZERO, Vec2::X)));
+        fill_pool(&mut out, &pool, &Look::default());
+        assert_eq!(Vec2::from(out[0].drawn_position(0.0)), Vec2::new(10.0, 0.0));
+    }
+
+    #[test]
     fn interpolated_particles_move_every_frame_between_ticks() {
         let on = frames(true);
         // Once the particle is older than a tick.

@@ -727,10 +727,12 @@ fn a_reload_adds_a_spawn_rule_and_an_emitter_s_motion_in_place() {
     let (e, _) = s.systems[0].emitter.as_mut().unwrap();
     e.inherit_velocity = 0.5;
     e.per_distance = 2.0;
+    e.space = SimulationSpace::Local;
     replace_asset(&mut app, &handle, s.clone());
     assert_eq!(app.world().resource::<SpawnRules>().rules().len(), 1);
     let e = fire(&mut app);
     assert_eq!((e.inherit_velocity, e.per_distance), (0.5, 2.0));
+    assert_eq!(e.space, SimulationSpace::Local);
     // Every flame born from now on makes a puff of steam (or is counted as dropped).
     let counts = |app: &App| {
         let steam = pool(app, "steam").counters();

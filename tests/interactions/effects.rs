@@ -323,10 +323,12 @@ fn emitter_motion_settings_are_written_and_read_back() {
     emitter.direction = EmitDirection::Outward;
     emitter.inherit_velocity = 0.5;
     emitter.per_distance = 12.0;
+    emitter.space = SimulationSpace::Local;
     let edited = emitter.clone();
     let text = effect_to_ron(&spec);
     for words in [
         "Arc(",
+        "space: Local",
         "direction: Outward",
         "inherit_velocity: 0.5",
         "per_distance: 12.0",
@@ -346,7 +348,7 @@ fn emitter_motion_settings_are_written_and_read_back() {
     let plain = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
     let text = effect_to_ron(&plain);
     assert!(
-        !text.contains("per_distance") && !text.contains("direction:"),
+        !text.contains("per_distance") && !text.contains("direction:") && !text.contains("space:"),
         "{text}"
     );
     assert!(before.same_settings(&plain.systems[0].emitter.as_ref().unwrap().0));

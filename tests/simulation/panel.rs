@@ -716,6 +716,20 @@ fn the_panel_sets_what_an_emitter_passes_on_and_its_rate_by_distance() {
     ticks(&mut h, 1);
     let e = emitter_of(h.state_mut(), "fire");
     assert_eq!((e.inherit_velocity, e.per_distance), (0.5, 3.0));
+    assert_eq!(e.space, SimulationSpace::World);
+    h.get_by_role_and_label(Role::ComboBox, "particles live in")
+        .click();
+    settle(&mut h);
+    h.get_by_label("local").click();
+    settle(&mut h);
+    ticks(&mut h, 1);
+    let e = emitter_of(h.state_mut(), "fire");
+    assert_eq!(e.space, SimulationSpace::Local);
+    ticks(&mut h, 10);
+    assert!(
+        pool(h.state(), "fire").anchored() > 0,
+        "new flames follow the emitter"
+    );
 }
 
 #[test]

@@ -290,7 +290,47 @@ impl ParticlePool {
 
 #[cfg(test)]
 mod tests {
+    use super::super::{DeathCause, Particle, PoolScratch};
     use super::*;
+
+    #[test]
+    fn links_stay_with_their_particles_through_every_move_of_the_pool() {
+        let mut pool = ParticlePool::new(16);
+        let slot = pool.claim_anchor(Entity::PLACEHOLDER, Pose::new(Vec2::ZERO, Vec2::X));
+        for k in 0..8 {
+            // Even serials move with the anchor.
+            pool.spawn_with_anchor(if k % 2 == 0 { slot.unwrap() } else { NO_ANCHOR });
+            pool.spawn(Particle {
+                position: Vec2::new(k as f32, 0.0),
+                velocity: Vec2::ZERO,
+                size: 1.0,
+                life: 1.0 + k as f32,
+                lifetime: 10.0,
+                color: [255; 4],
+            });
+        }
+        let linked_iff_even = |pool: &ParticlePool| {
+            (0..pool.len()).all(|i| pool.anchor_of(i).is_some() == (pool.ids()[i] % 2 == 0))
+        };
+        let order: Vec<u32> = (0..8).rev().collect();
+        pool.permute(&order, &mut PoolScratch::default());
+        assert!(linked_iff_even(&pool));
+        pool.kill(1, DeathCause::Reaction);
+        assert!(linked_iff_even(&pool));
+        let causes: Vec<_> = (0..pool.len())
+            .map(|i| (i % 3 == 0).then_some(DeathCause::Age))
+            .collect();
+        pool.compact(&causes);
+        assert!(linked_iff_even(&pool) && pool.len() == 4);
+        assert_eq!(pool.anchored(), (0..4).filter(|&i| pool.ids()[i] % 2 == 0).count());
+        // The tick that claimed the anchor keeps it; one in which no emitter claims it lets
+        // its particles go.
+        let linked = pool.anchored();
+        pool.follow_anchors();
+        assert_eq!(pool.anchored(), linked);
+        pool.follow_anchors();
+        assert_eq!(pool.anchored(), 0);
+    }
 
     #[test]
     fn a_motion_carries_a_fixed_point_and_turns_a_velocity() {

@@ -6,6 +6,7 @@
 //! cargo run --release --example bench -- --quick           # under a minute
 //! cargo run --release --example bench -- --empty           # the tick with no particle
 //! cargo run --release --example bench -- --forces --json   # the liquid and the sand
+//! cargo run --release --example bench -- --motion --json   # what local space costs
 //! cargo run --release --example bench -- --json --scene soup2 --n 100000 --method grid
 //! cargo run --release --example bench -- --csv out.csv --plot docs/soup.png
 //! ```
@@ -28,6 +29,7 @@ mod cases;
 mod empty;
 mod fields;
 mod forces;
+mod motion;
 mod plot;
 #[cfg(feature = "render")]
 mod render;
@@ -58,6 +60,7 @@ struct Args {
     fields: bool,
     forces: bool,
     render: bool,
+    motion: bool,
     quick: bool,
     json: bool,
     csv: Option<String>,
@@ -88,6 +91,9 @@ Options:
   --forces          only the liquid: the dam break at 5k, 20k and 100k particles (1, 2 and 3
                     solver iterations at 20k; --quick: 2k), the settled dam break after 20 s,
                     the sand pile's slope
+  --motion          only local space: the probabilistic soup at 2 x 100k (--quick: 2 x 10k)
+                    with its particles in their emitters' local space, the emitters swaying
+                    and turning, against the same soup in world space
   --render          only the renderer's CPU side per frame, with no window: the tick, the
                     extraction and the upload of the probabilistic soup at 2 x 10k, 2 x 100k
                     and 2 x 1M (--n N: only 2 x N; --quick: 2 x 10k), the bytes uploaded
@@ -124,6 +130,7 @@ fn parse() -> Args {
         fields: false,
         forces: false,
         render: false,
+        motion: false,
         quick: false,
         json: false,
         csv: None,
@@ -143,6 +150,7 @@ fn parse() -> Args {
             Long("fields") => a.fields = true,
             Long("forces") => a.forces = true,
             Long("render") => a.render = true,
+            Long("motion") => a.motion = true,
             Long("quick") => a.quick = true,
             Long("json") => a.json = true,
             Long("csv") => a.csv = Some(cli.raw("csv")),
@@ -176,6 +184,10 @@ fn main() -> ExitCode {
     }
     if args.forces {
         forces::run(args.quick, args.json);
+        return ExitCode::SUCCESS;
+    }
+    if args.motion {
+        motion::run(args.quick, args.json);
         return ExitCode::SUCCESS;
     }
     if args.render {

@@ -5,20 +5,22 @@ use bevy::prelude::*;
 use bevy::tasks::ParallelSliceMut;
 
 use super::cell_keys::CellKeying;
-use super::pool::{DeathCause, ParticlePool};
+use super::pool::{AnchorMove, DeathCause, ParticlePool};
 use super::system::{Acceleration, CarriedByWind, Drag, EdgeBehavior};
 use crate::config::IpsConfig;
 use crate::fields::Fields;
 use crate::math::CellGeometry;
 use crate::math::par::CHUNK;
 
-/// Matching slices of positions, velocities, lives, lifetimes and cell keys.
+/// Matching slices of positions, velocities, lives, lifetimes, cell keys and anchor links
+/// (empty when there are none, or no anchor moved).
 type Chunk<'a> = (
     &'a mut [Vec2],
     &'a mut [Vec2],
     &'a mut [f32],
     &'a [f32],
     &'a mut [u32],
+    &'a [u16],
 );
 
 /// The per-system motion parameters of one tick.
@@ -52,6 +54,11 @@ pub struct Motion {
 /// finite ([`DeathCause::Invalid`]). Deaths are removed keeping the order of the survivors.
 ///
 /// With [`Motion::cells`] set, the pass also writes each particle's cell key, for the grid to take.
+///
+/// A local-space particle ([`SimulationSpace::Local`](super::SimulationSpace)) is first carried
+/// by its emitter's motion this tick (its place turned and moved with the emitter, its velocity
+/// turned), in the same pass: what local space costs is a 2-byte link a particle and, while an
+/// emitter moves, a few operations a particle.
 ///
 /// The motion pass is branch-free and writes no per-particle death mark, so it vectorises: it
 /// only counts the deaths of each chunk. The cause of a death is a function of the particle's new
@@ -118,10 +125,19 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         life,
         lifetime,
         cell_keys,
+        anchors,
         ..
     } = pool;
+    // The anchors' motions this tick, taken once: a second integration carries nothing.
+    let (moves, links): (&[AnchorMove], &[u16]) = match anchors.as_deref_mut() {
+        Some(a) if a.moving => {
+            a.moving = false;
+            (&a.moves, &a.of)
+        }
+        _ => (&[], &[]),
+    };
     let cells = motion.cells.unwrap_or_default();
-    let step = |c: &mut Chunk| step_chunk::<EDGE, DRAG, KEYS>(c, motion, &cells, dt);
+    let step = |c: &mut Chunk| step_chunk::<EDGE, DRAG, KEYS>(c, motion, &cells, moves, dt);
     if chunk >= position.len() {
         // One piece: no chunk list (nothing is allocated on the serial path).
         let keys: &mut [u32] = &mut cell_keys.keys;
@@ -131,6 +147,7 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
             &mut life[..],
             &lifetime[..],
             keys,
+            links,
         );
         return (step(&mut c) > 0).then_some(0);
     }
@@ -139,13 +156,17 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         .keys
         .chunks_mut(chunk)
         .chain(core::iter::repeat_with(|| -> &mut [u32] { &mut [] }));
+    let link_chunks = links
+        .chunks(chunk)
+        .chain(core::iter::repeat_with(|| -> &[u16] { &[] }));
     let mut chunks: Vec<Chunk> = position
         .chunks_mut(chunk)
         .zip(velocity.chunks_mut(chunk))
         .zip(life.chunks_mut(chunk))
         .zip(lifetime.chunks(chunk))
         .zip(key_chunks)
-        .map(|((((p, v), l), t), k)| (p, v, l, t, k))
+        .zip(link_chunks)
+        .map(|(((((p, v), l), t), k), a)| (p, v, l, t, k, a))
         .collect();
     // Each group of chunks gives its length and its first chunk with a death; the groups come
     // back in order, so the offsets add up.
@@ -273,9 +294,13 @@ crate::math::simd::dispatch! {
         c: &mut Chunk<'_>,
         m: &Motion,
         cells: &CellGeometry,
+        moves: &[AnchorMove],
         dt: f32,
     ) -> usize {
-        let (position, velocity, life, lifetime, keys) = c;
+        let (position, velocity, life, lifetime, keys, links) = c;
+        if !links.is_empty() {
+            carry(position, velocity, links, moves);
+        }
         let a = m.acceleration;
         let s = Step {
             dt,
@@ -304,6 +329,42 @@ crate::math::simd::dispatch! {
             }
         }
         deaths as usize
+    }
+}
+
+/// Moving anchors up to which [`carry`] takes one branch-free pass over the chunk per anchor
+/// (each particle carried or kept by a select, which vectorises); past it, one pass looking up
+/// each particle's anchor.
+const CARRY_PASSES: usize = 8;
+
+/// `a` where `mask` is all ones, else `b` (bit for bit).
+#[inline(always)]
+fn pick(mask: u32, a: Vec2, b: Vec2) -> Vec2 {
+    let one = |a: f32, b: f32| f32::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask));
+    Vec2::new(one(a.x, b.x), one(a.y, b.y))
+}
+
+/// Carries each linked particle by its anchor's motion (a link past `moves` is none).
+#[inline(always)]
+fn carry(position: &mut [Vec2], velocity: &mut [Vec2], links: &[u16], moves: &[AnchorMove]) {
+    let moving = moves.iter().filter(|m| !m.is_still()).count();
+    if moving > CARRY_PASSES {
+        for ((p, v), &k) in position.iter_mut().zip(velocity.iter_mut()).zip(links) {
+            if let Some(m) = moves.get(k as usize) {
+                *p = m.point(*p);
+                *v = m.velocity(*v);
+            }
+        }
+        return;
+    }
+    for (k, m) in moves.iter().enumerate().filter(|(_, m)| !m.is_still()) {
+        let k = k as u16;
+        for ((p, v), &l) in position.iter_mut().zip(velocity.iter_mut()).zip(links) {
+            // A select by bit masks and a plain store: no conditional (scattered) writes.
+            let mask = 0u32.wrapping_sub((l == k) as u32);
+            *p = pick(mask, m.point(*p), *p);
+            *v = pick(mask, m.velocity(*v), *v);
+        }
     }
 }
 

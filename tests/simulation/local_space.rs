@@ -116,37 +116,47 @@ fn a_moving_anchors_particles_seen_from_it_are_a_still_anchors() {
 
 #[test]
 fn each_emitter_carries_its_own_particles() {
-    // Two torches feeding one system, one going right and one left.
-    let left = Transform::from_xyz(-500.0, 0.0, 0.0);
-    let right = Transform::from_xyz(500.0, 0.0, 0.0);
-    let mut app = app_of(vec![(local_emitter(), left), (local_emitter(), right)]);
-    app.add_systems(
-        IpsSchedule,
-        (|mut q: Query<&mut Transform, With<Emitter>>, time: Res<Time>| {
-            for mut t in &mut q {
-                t.translation.x += t.translation.x.signum() * 600.0 * time.delta_secs();
-            }
-        })
-        .before(IpsSystems::Emit),
-    );
-    tick(&mut app, 60);
-    let xs = app
-        .world_mut()
-        .query_filtered::<&Transform, With<Emitter>>()
-        .iter(app.world())
-        .map(|t| t.translation.x)
-        .collect::<Vec<_>>();
-    let p = pool(&app, "e");
-    assert_eq!(p.anchored(), p.len());
-    // Every particle is within its reach (60 px/s for at most 1 s, plus the shape) of one
-    // emitter, and each emitter has half of them: none left behind where it started.
-    let near = |x: f32| {
-        (0..p.len())
-            .filter(|&i| (p.positions()[i].x - x).abs() < 100.0)
-            .count()
-    };
-    assert_eq!(near(xs[0]) + near(xs[1]), p.len());
-    assert_eq!(near(xs[0]), near(xs[1]));
+    // Torches feeding one system, all running right: two (a pass per moving anchor) and ten
+    // (a look-up per particle).
+    for n in [2, 10] {
+        let at = |k: usize| Transform::from_xyz(-1200.0 + 220.0 * k as f32, 0.0, 0.0);
+        let mut app = app_of((0..n).map(|k| (local_emitter(), at(k))).collect());
+        app.add_systems(
+            IpsSchedule,
+            (|mut q: Query<&mut Transform, With<Emitter>>, time: Res<Time>| {
+                for mut t in &mut q {
+                    t.translation.x += 600.0 * time.delta_secs();
+                }
+            })
+            .before(IpsSystems::Emit),
+        );
+        tick(&mut app, 60);
+        let xs = app
+            .world_mut()
+            .query_filtered::<&Transform, With<Emitter>>()
+            .iter(app.world())
+            .map(|t| t.translation.x)
+            .collect::<Vec<_>>();
+        let p = pool(&app, "e");
+        assert_eq!(p.anchored(), p.len());
+        // Every particle is within its reach (60 px/s for at most 1 s, plus the shape) of its
+        // emitter, 600 px from where it started, and each emitter has as many.
+        let near = |x: f32| {
+            (0..p.len())
+                .filter(|&i| (p.positions()[i].x - x).abs() < 100.0)
+                .count()
+        };
+        let counts: Vec<usize> = xs.iter().map(|&x| near(x)).collect();
+        assert_eq!(
+            counts.iter().sum::<usize>(),
+            p.len(),
+            "{n} torches: {counts:?}"
+        );
+        assert!(
+            counts.iter().all(|&c| c == counts[0]),
+            "{n} torches: {counts:?}"
+        );
+    }
 }
 
 #[test]

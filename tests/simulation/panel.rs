@@ -22,6 +22,7 @@ use bevy_ips::rules::{ReactionCounts, ReactionRules};
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::{
     Acceleration, EmitsInto, Emitter, ParticlePool, ParticleSystem, ParticleTemplate,
+    SimulationSpace,
 };
 use bevy_ips::stats::IpsStats;
 use bevy_ips::testing::{headless_app, run_ticks};
@@ -726,10 +727,9 @@ fn the_panel_sets_what_an_emitter_passes_on_and_its_rate_by_distance() {
     let e = emitter_of(h.state_mut(), "fire");
     assert_eq!(e.space, SimulationSpace::Local);
     ticks(&mut h, 10);
-    assert!(
-        pool(h.state(), "fire").anchored() > 0,
-        "new flames follow the emitter"
-    );
+    let target = entity_of(h.state_mut().world_mut(), "fire");
+    let pool = h.state().world().get::<ParticlePool>(target).unwrap();
+    assert!(pool.anchored() > 0, "new flames follow the emitter");
 }
 
 #[test]

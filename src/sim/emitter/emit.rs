@@ -160,10 +160,10 @@ pub(crate) fn emit_particles(
         order.push((entity, anchor, slot));
     }
     order.sort_unstable_by_key(|(e, ..)| *e);
-    // Local-space particles move with their anchors before the new ones appear.
+    // Local-space particles are carried by their anchors' motion this tick in `Integrate`.
     for (mut pool, ..) in &mut systems {
         if pool.anchors.is_some() {
-            pool.follow_anchors();
+            pool.settle_anchors();
         }
     }
     for &(entity, anchor, slot) in order.iter() {
@@ -225,7 +225,10 @@ fn emit_one(
         stream_rng(seed, name_key(name), (0xE417_0000 + place as u64) ^ when)
     });
     let mut k = 0;
-    // A local-space emitter's particles move with it (its slot; none in world space).
+    // A local-space emitter's particles move with it (its slot; none in world space): made
+    // where it is, they start back by its motion this tick, which the integrator then carries
+    // them by, with its older particles.
+    let back = pool.carry_back(slot);
     pool.spawn_with_anchor(slot);
     pool.spawn_batch(n, || {
         let offset = shape.offset(k as u32, rng);
@@ -242,6 +245,9 @@ fn emit_one(
         p.velocity = anchor.turned(p.velocity);
         if given != Vec2::ZERO {
             p.velocity += given;
+        }
+        if !back.is_still() {
+            (p.position, p.velocity) = (back.point(p.position), back.velocity(p.velocity));
         }
         p
     });

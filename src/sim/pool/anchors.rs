@@ -70,6 +70,16 @@ impl AnchorMove {
         still: true,
     };
 
+    /// The motion back.
+    pub fn inverse(&self) -> AnchorMove {
+        AnchorMove {
+            from: self.to,
+            to: self.from,
+            turn: Vec2::new(self.turn.x, -self.turn.y),
+            still: self.still,
+        }
+    }
+
     /// Whether the anchor did not move.
     pub fn is_still(&self) -> bool {
         self.still
@@ -95,7 +105,7 @@ pub(crate) struct AnchorSlot {
     pub emitter: Option<Entity>,
     /// Its pose at the last tick.
     pub pose: Pose,
-    /// Its motion this tick, applied to its particles by [`ParticlePool::follow_anchors`].
+    /// Its motion this tick, by which the integrator carries its particles.
     pub moved: AnchorMove,
     /// From its pose at the last tick to its pose in the frame drawn.
     pub drawn: AnchorMove,
@@ -111,6 +121,10 @@ pub(crate) struct Anchors {
     pub of: Vec<u16>,
     /// The slot new spawns take.
     pub spawning: u16,
+    /// Each slot's motion this tick, for the integrator.
+    pub moves: Vec<AnchorMove>,
+    /// Whether any of `moves` moves (until the integrator took them).
+    pub moving: bool,
     /// The permutation's scratch.
     scratch: Vec<u16>,
 }
@@ -179,29 +193,14 @@ impl ParticlePool {
         }
     }
 
-    /// Moves every particle with its anchor's motion this tick; frees the slots no emitter
-    /// claimed (their particles go on in world space) and makes the rest ready for the next.
-    pub(crate) fn follow_anchors(&mut self) {
+    /// Ends the anchors' claims of this tick: frees the slots no emitter claimed (their
+    /// particles go on in world space) and lays out each slot's motion for the integrator,
+    /// which carries every local particle by it ([`carry`](Self::carry)).
+    pub(crate) fn settle_anchors(&mut self) {
         let Some(a) = self.anchors.as_deref_mut() else {
             return;
         };
-        for slot in &mut a.slots {
-            if !slot.seen {
-                slot.moved = AnchorMove::STILL;
-            }
-        }
-        if a.slots.iter().any(|s| !s.moved.is_still()) {
-            self.cell_keys.geometry = None;
-            let (pos, vel) = (&mut self.position, &mut self.velocity);
-            for ((p, v), &k) in pos.iter_mut().zip(vel.iter_mut()).zip(&a.of) {
-                if let Some(m) = a.slots.get(k as usize).map(|s| &s.moved)
-                    && !m.is_still()
-                {
-                    *p = m.point(*p);
-                    *v = m.velocity(*v);
-                }
-            }
-        }
+        a.moves.clear();
         for (k, slot) in a.slots.iter_mut().enumerate() {
             if slot.emitter.is_some() && !slot.seen {
                 slot.emitter = None;
@@ -210,8 +209,23 @@ impl ParticlePool {
                     .filter(|l| **l == k)
                     .for_each(|l| *l = NO_ANCHOR);
             }
+            if !slot.seen {
+                slot.moved = AnchorMove::STILL;
+            }
             slot.seen = false;
+            a.moves.push(slot.moved);
         }
+        a.moving = a.moves.iter().any(|m| !m.is_still());
+    }
+
+    /// The motion back over this tick's motion of the anchor in `slot` (still for none): a
+    /// particle its emitter makes where it is now starts back by it, so that this tick's carry
+    /// puts it there.
+    pub(crate) fn carry_back(&self, slot: u16) -> AnchorMove {
+        self.anchors
+            .as_deref()
+            .and_then(|a| a.slots.get(slot as usize))
+            .map_or(AnchorMove::STILL, |s| s.moved.inverse())
     }
 
     /// Bytes the links and the anchors hold (none without a local-space emitter).
@@ -322,13 +336,16 @@ mod tests {
             .collect();
         pool.compact(&causes);
         assert!(linked_iff_even(&pool) && pool.len() == 4);
-        assert_eq!(pool.anchored(), (0..4).filter(|&i| pool.ids()[i] % 2 == 0).count());
+        assert_eq!(
+            pool.anchored(),
+            (0..4).filter(|&i| pool.ids()[i] % 2 == 0).count()
+        );
         // The tick that claimed the anchor keeps it; one in which no emitter claims it lets
         // its particles go.
         let linked = pool.anchored();
-        pool.follow_anchors();
+        pool.settle_anchors();
         assert_eq!(pool.anchored(), linked);
-        pool.follow_anchors();
+        pool.settle_anchors();
         assert_eq!(pool.anchored(), 0);
     }
 
@@ -341,5 +358,7 @@ mod tests {
         assert!((m.point(Vec2::new(11.0, 0.0)) - Vec2::new(0.0, 6.0)).length() < 1e-6);
         assert!((m.velocity(Vec2::X) - Vec2::Y).length() < 1e-6);
         assert!(a.motion_to(&a).is_still() && !m.is_still());
+        let p = Vec2::new(3.0, -2.0);
+        assert!((m.inverse().point(m.point(p)) - p).length() < 1e-5);
     }
 }

@@ -1,7 +1,8 @@
 //! `bench --motion`: what local space costs. The probabilistic soup at 2 × 100k (the bench's
 //! density) with every particle in its emitter's local space, the emitters swaying (a
 //! translation) or swaying and turning, against the same soup and the same motion in world
-//! space, in one run: the local rows' `over_world` is their median tick over the world row's.
+//! space, in one run, the cases taking turns: the local rows' `over_world` is their median tick
+//! over the world row's.
 
 use std::time::Instant;
 
@@ -28,6 +29,10 @@ enum Sway {
     TranslateAndTurn,
 }
 
+/// Ticks a case runs in a turn: the cases take turns, so that a drift of the machine's speed
+/// falls on all of them alike.
+const TURN: usize = 5;
+
 /// Prints the rows (JSON with `--json`, else lines).
 pub fn run(quick: bool, as_json: bool) {
     let n = if quick { 10_000 } else { N };
@@ -45,9 +50,26 @@ pub fn run(quick: bool, as_json: bool) {
             Sway::TranslateAndTurn,
         ),
     ];
+    let mut apps: Vec<App> = cases
+        .iter()
+        .map(|&(_, space, sway)| soup_app(n, space, sway))
+        .collect();
+    let mut ms: Vec<Vec<f64>> = vec![Vec::with_capacity(TIMED); cases.len()];
+    for _ in 0..TIMED / TURN {
+        for (app, times) in apps.iter_mut().zip(&mut ms) {
+            times.extend((0..TURN).map(|_| timed_tick(app)));
+        }
+    }
     let mut world_ms = None;
-    for (name, space, sway) in cases {
-        let (ms, anchored) = median_tick(n, space, sway);
+    for ((name, ..), (app, mut times)) in cases.iter().zip(apps.iter_mut().zip(ms)) {
+        times.sort_by(f64::total_cmp);
+        let ms = percentile(&times, 0.5);
+        let anchored: usize = app
+            .world_mut()
+            .query::<&ParticlePool>()
+            .iter(app.world())
+            .map(|p| p.anchored())
+            .sum();
         let base = *world_ms.get_or_insert(ms);
         let row = serde_json::json!({
             "case": format!("soup2_{name}"),
@@ -67,9 +89,16 @@ pub fn run(quick: bool, as_json: bool) {
     }
 }
 
-/// The median tick (ms) of the probabilistic soup at 2 × `n` in `space`, its emitters moved by
-/// `sway`, and how many particles follow an anchor.
-fn median_tick(n: usize, space: SimulationSpace, sway: Sway) -> (f64, usize) {
+/// One tick of `app`, ms (the per-set clock's, or the whole update if that is shorter).
+fn timed_tick(app: &mut App) -> f64 {
+    let t = Instant::now();
+    app.update();
+    let whole = t.elapsed().as_secs_f64() * 1e3;
+    app.world().resource::<IpsStats>().tick_ms().min(whole)
+}
+
+/// The probabilistic soup at 2 × `n` in `space`, its emitters moved by `sway`, warmed up.
+fn soup_app(n: usize, space: SimulationSpace, sway: Sway) -> App {
     let params = SceneParams {
         n,
         scale: 1.0,
@@ -100,22 +129,7 @@ fn median_tick(n: usize, space: SimulationSpace, sway: Sway) -> (f64, usize) {
     for _ in 0..WARM {
         app.update();
     }
-    let mut ms: Vec<f64> = (0..TIMED)
-        .map(|_| {
-            let t = Instant::now();
-            app.update();
-            let whole = t.elapsed().as_secs_f64() * 1e3;
-            app.world().resource::<IpsStats>().tick_ms().min(whole)
-        })
-        .collect();
-    ms.sort_by(f64::total_cmp);
-    let anchored = app
-        .world_mut()
-        .query::<&ParticlePool>()
-        .iter(app.world())
-        .map(|p| p.anchored())
-        .sum();
-    (percentile(&ms, 0.5), anchored)
+    app
 }
 
 /// A slow sway (a few thousandths of the world a second), and a turn of a few degrees.

@@ -332,42 +332,6 @@ crate::math::simd::dispatch! {
     }
 }
 
-/// Moving anchors up to which [`carry`] takes one branch-free pass over the chunk per anchor
-/// (each particle carried or kept by a select, which vectorises); past it, one pass looking up
-/// each particle's anchor.
-const CARRY_PASSES: usize = 8;
-
-/// `a` where `mask` is all ones, else `b` (bit for bit).
-#[inline(always)]
-fn pick(mask: u32, a: Vec2, b: Vec2) -> Vec2 {
-    let one = |a: f32, b: f32| f32::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask));
-    Vec2::new(one(a.x, b.x), one(a.y, b.y))
-}
-
-/// Carries each linked particle by its anchor's motion (a link past `moves` is none).
-#[inline(always)]
-fn carry(position: &mut [Vec2], velocity: &mut [Vec2], links: &[u16], moves: &[AnchorMove]) {
-    let moving = moves.iter().filter(|m| !m.is_still()).count();
-    if moving > CARRY_PASSES {
-        for ((p, v), &k) in position.iter_mut().zip(velocity.iter_mut()).zip(links) {
-            if let Some(m) = moves.get(k as usize) {
-                *p = m.point(*p);
-                *v = m.velocity(*v);
-            }
-        }
-        return;
-    }
-    for (k, m) in moves.iter().enumerate().filter(|(_, m)| !m.is_still()) {
-        let k = k as u16;
-        for ((p, v), &l) in position.iter_mut().zip(velocity.iter_mut()).zip(links) {
-            // A select by bit masks and a plain store: no conditional (scattered) writes.
-            let mask = 0u32.wrapping_sub((l == k) as u32);
-            *p = pick(mask, m.point(*p), *p);
-            *v = pick(mask, m.velocity(*v), *v);
-        }
-    }
-}
-
 /// What integration reads and writes of a particle system.
 type SystemMotion = (
     Entity,
@@ -414,6 +378,8 @@ pub(crate) fn integrate_particles(
 }
 
 mod air;
+mod carry;
+use carry::carry;
 mod edges;
 use edges::{bounce_axis, stop_axis};
 mod motion;

@@ -35,20 +35,25 @@ fn local_emitter() -> Emitter {
     Emitter::new(shape, 300.0).in_space(SimulationSpace::Local)
 }
 
-/// The anchor's pose at time `t`: far from the origin, moving and turning.
-fn pose_at(t: f32) -> Transform {
-    Transform::from_xyz(
+/// The anchor's pose at time `t`: far from the origin, moving and (when `turning`) turning.
+fn pose_at(t: f32, turning: bool) -> Transform {
+    let at = Transform::from_xyz(
         300.0 * (1.3 * t).sin() + 200.0,
         150.0 * (0.9 * t).cos(),
         0.0,
-    )
-    .with_rotation(Quat::from_rotation_z(0.8 * t + 0.3 * (2.0 * t).sin()))
+    );
+    match turning {
+        true => at.with_rotation(Quat::from_rotation_z(0.8 * t + 0.3 * (2.0 * t).sin())),
+        false => at,
+    }
 }
 
 /// Moves every emitter along [`pose_at`] before emission, as a game's fixed-step code would.
-fn steer(mut q: Query<&mut Transform, With<Emitter>>, time: Res<Time>) {
-    for mut t in &mut q {
-        *t = pose_at(time.elapsed_secs());
+fn steer(turning: bool) -> impl FnMut(Query<&mut Transform, With<Emitter>>, Res<Time>) {
+    move |mut q, time| {
+        for mut t in &mut q {
+            *t = pose_at(time.elapsed_secs(), turning);
+        }
     }
 }
 
@@ -79,9 +84,16 @@ fn seen_from_anchor(app: &App, anchor: &Transform) -> Vec<(u32, Vec2, Vec2, f32)
 
 #[test]
 fn a_moving_anchors_particles_seen_from_it_are_a_still_anchors() {
+    // Turning and moving, and moving only (the carry's shift).
+    for turning in [true, false] {
+        seen_from_a_moving_anchor(turning);
+    }
+}
+
+fn seen_from_a_moving_anchor(turning: bool) {
     let mut still = app_of(vec![(local_emitter(), Transform::default())]);
-    let mut moving = app_of(vec![(local_emitter(), pose_at(0.0))]);
-    moving.add_systems(IpsSchedule, steer.before(IpsSystems::Emit));
+    let mut moving = app_of(vec![(local_emitter(), pose_at(0.0, turning))]);
+    moving.add_systems(IpsSchedule, steer(turning).before(IpsSystems::Emit));
     tick(&mut still, 90);
     tick(&mut moving, 90);
     let anchor = *moving
@@ -110,7 +122,7 @@ fn a_moving_anchors_particles_seen_from_it_are_a_still_anchors() {
             "{ia}: {va} still, {vb} seen moving"
         );
     }
-    println!("worst relative difference {worst:e}");
+    println!("turning {turning}: worst relative difference {worst:e}");
     assert!(worst > 0.0, "the runs differ at all (the anchor moved)");
 }
 

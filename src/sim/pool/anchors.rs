@@ -80,6 +80,12 @@ impl AnchorMove {
         }
     }
 
+    /// The motion's shift when it is a translation only (the anchor did not turn).
+    #[inline]
+    pub fn shift(&self) -> Option<Vec2> {
+        (self.turn == Vec2::X).then(|| self.to - self.from)
+    }
+
     /// Whether the anchor did not move.
     pub fn is_still(&self) -> bool {
         self.still

@@ -1,0 +1,68 @@
+//! Local space in the integrator's pass: each linked particle carried by its anchor's motion
+//! this tick, chunk by chunk while the chunk is in cache.
+
+use bevy::prelude::*;
+
+use super::super::pool::AnchorMove;
+
+/// Moving anchors up to which [`carry`] takes one branch-free pass over the chunk per anchor
+/// (each particle carried or kept by a select, which vectorises); past it, one pass looking up
+/// each particle's anchor.
+const CARRY_PASSES: usize = 8;
+
+/// `a` where `mask` is all ones, else `b` (bit for bit).
+#[inline(always)]
+fn pick(mask: u32, a: Vec2, b: Vec2) -> Vec2 {
+    let one = |a: f32, b: f32| f32::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask));
+    Vec2::new(one(a.x, b.x), one(a.y, b.y))
+}
+
+/// Shifts one particle's place (`link` its anchor) by `by` if it follows `anchor`.
+#[inline(always)]
+fn shift_one(anchor: u16, by: Vec2, link: u16, p: &mut Vec2) {
+    let mask = 0u32.wrapping_sub((link == anchor) as u32);
+    *p = pick(mask, *p + by, *p);
+}
+
+/// Carries one particle (`link` its anchor) by `m` if it follows `anchor`: a select by bit
+/// masks, so that the loop around it stays branch-free.
+#[inline(always)]
+fn carry_one(anchor: u16, m: &AnchorMove, link: u16, p: &mut Vec2, v: &mut Vec2) {
+    let mask = 0u32.wrapping_sub((link == anchor) as u32);
+    *p = pick(mask, m.point(*p), *p);
+    *v = pick(mask, m.velocity(*v), *v);
+}
+
+/// Carries each linked particle by its anchor's motion (a link past `moves` is none).
+#[inline(always)]
+pub(super) fn carry(
+    position: &mut [Vec2],
+    velocity: &mut [Vec2],
+    links: &[u16],
+    moves: &[AnchorMove],
+) {
+    let moving = moves.iter().filter(|m| !m.is_still()).count();
+    if moving > CARRY_PASSES {
+        for ((p, v), &k) in position.iter_mut().zip(velocity.iter_mut()).zip(links) {
+            if let Some(m) = moves.get(k as usize) {
+                *p = m.point(*p);
+                *v = m.velocity(*v);
+            }
+        }
+        return;
+    }
+    for (k, m) in moves.iter().enumerate().filter(|(_, m)| !m.is_still()) {
+        let k = k as u16;
+        if let Some(shift) = m.shift() {
+            // A translation leaves the velocities as they are: only the places are read.
+            for (p, &l) in position.iter_mut().zip(links) {
+                shift_one(k, shift, l, p);
+            }
+            continue;
+        }
+        for ((p, v), &l) in position.iter_mut().zip(velocity.iter_mut()).zip(links) {
+            // A select by bit masks and a plain store: no conditional (scattered) writes.
+            carry_one(k, m, l, p, v);
+        }
+    }
+}

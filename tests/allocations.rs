@@ -258,6 +258,49 @@ fn warm_liquids_and_sand_allocate_nothing_per_particle() {
     );
 }
 
+/// Swings and turns every emitter each tick, as a player carrying a torch does.
+fn swing(mut q: Query<&mut Transform, With<bevy_ips::sim::Emitter>>, tick: Res<IpsTick>) {
+    let t = tick.0 as f32 / 60.0;
+    for mut tr in &mut q {
+        tr.translation.x = 0.8 * (1.7 * t).sin();
+        tr.rotation = Quat::from_rotation_z(0.4 * (2.3 * t).sin());
+    }
+}
+
+#[test]
+fn warm_local_space_emitters_allocate_nothing() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let mut spec = named(Some(("fire_and_rain", SceneParams::default()))).unwrap();
+    for s in &mut spec.systems {
+        if let Some((e, _)) = &mut s.emitter {
+            e.space = bevy_ips::sim::SimulationSpace::Local;
+        }
+    }
+    let (per, _, app) = allocations_with(Some(spec), DetectionMethod::Grid, 300, |app| {
+        app.add_systems(
+            bevy_ips::IpsSchedule,
+            swing.before(bevy_ips::IpsSystems::Emit),
+        );
+    });
+    let anchored: usize = app
+        .world()
+        .iter_entities()
+        .filter_map(|e| e.get::<bevy_ips::sim::ParticlePool>())
+        .map(|p| p.anchored())
+        .sum();
+    println!("local fire and rain: {per:?} in the sets over {TICKS} ticks, {anchored} anchored");
+    assert!(
+        anchored > 1000,
+        "the particles follow their emitters: {anchored}"
+    );
+    assert!(
+        per[..5].iter().all(|&n| n <= 2),
+        "local fire and rain: allocations in Emit, Integrate, BuildGrid, Interact, Apply over \
+         {TICKS} ticks: {:?}",
+        &per[..5]
+    );
+}
+
 /// Moves the followed entity a little each tick: the bounds, and the fields with them, move.
 fn pan(mut camera: Query<&mut GlobalTransform, With<BoundsFollow>>, tick: Res<IpsTick>) {
     for mut at in &mut camera {

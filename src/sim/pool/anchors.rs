@@ -316,7 +316,13 @@ mod tests {
     #[test]
     fn links_stay_with_their_particles_through_every_move_of_the_pool() {
         let mut pool = ParticlePool::new(16);
+        // No local-space emitter, no memory for links.
+        assert_eq!(pool.anchor_bytes(), 0);
         let slot = pool.claim_anchor(Entity::PLACEHOLDER, Pose::new(Vec2::ZERO, Vec2::X));
+        assert!(
+            pool.anchor_bytes() >= 2 * 16,
+            "a link a slot of the capacity"
+        );
         for k in 0..8 {
             // Even serials move with the anchor.
             pool.spawn_with_anchor(if k % 2 == 0 { slot.unwrap() } else { NO_ANCHOR });

@@ -31,80 +31,90 @@ const EXAMPLES: &[(&str, &[&str])] = &[
 
 #[path = "render/defaults.rs"]
 mod defaults;
+#[path = "render/eases.rs"]
+mod eases;
 #[path = "render/overlay.rs"]
 mod overlay;
 
 fn main() {
     let mut passed = 0;
     let mut failed = 0;
-    let mut check = |name: &str, result: Result<(), String>| match result {
-        Ok(()) => {
-            println!("test {name} ... ok");
-            passed += 1;
-        }
-        Err(e) => {
-            println!("test {name} ... FAILED\n    {e}");
-            failed += 1;
-        }
+    // As libtest: `cargo test --test render -- NAME` runs only the tests whose names contain
+    // NAME.
+    let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    let mut check = |name: &str, test: &dyn Fn() -> Result<(), String>| match filter {
+        Some(ref f) if !name.contains(f.as_str()) => {}
+        _ => match test() {
+            Ok(()) => {
+                println!("test {name} ... ok");
+                passed += 1;
+            }
+            Err(e) => {
+                println!("test {name} ... FAILED\n    {e}");
+                failed += 1;
+            }
+        },
     };
-    check("masks_match_the_generator", masks_match_the_generator());
+    check("masks_match_the_generator", &masks_match_the_generator);
     if std::env::var_os("DISPLAY").is_none() {
-        check(
-            "display",
-            Err("no DISPLAY: run the render tests under xvfb-run (see README)".into()),
-        );
+        check("display", &|| {
+            Err("no DISPLAY: run the render tests under xvfb-run (see README)".into())
+        });
     } else {
         for (name, args) in EXAMPLES {
             let label = args
                 .last()
                 .map_or(name.to_string(), |s| format!("{name}_{s}"));
-            check(
-                &format!("example_{label}_runs_120_frames"),
-                example_runs(name, args),
-            );
+            check(&format!("example_{label}_runs_120_frames"), &|| {
+                example_runs(name, args)
+            });
         }
-        check("fire_and_snow_screenshot", fire_and_snow_screenshot());
+        check("fire_and_snow_screenshot", &fire_and_snow_screenshot);
         check(
             "the_heat_overlay_shows_the_heat_where_no_particle_is",
-            overlay::the_heat_overlay_shows_the_heat_where_no_particle_is(),
+            &overlay::the_heat_overlay_shows_the_heat_where_no_particle_is,
         );
-        check("shelter_hears_its_reactions", shelter_hears_its_reactions());
+        check("shelter_hears_its_reactions", &shelter_hears_its_reactions);
         check(
             "rockets_burst_into_sparks_where_they_burn_out",
-            rockets_burst_into_sparks_where_they_burn_out(),
+            &rockets_burst_into_sparks_where_they_burn_out,
         );
         check(
             "the_demo_is_lost_idle_and_held_twice_as_long_by_the_torch",
-            the_demo_is_lost_idle_and_held_twice_as_long_by_the_torch(),
+            &the_demo_is_lost_idle_and_held_twice_as_long_by_the_torch,
         );
         check(
             "the_dam_breaks_and_the_water_runs_along_the_floor",
-            the_dam_breaks_and_the_water_runs_along_the_floor(),
+            &the_dam_breaks_and_the_water_runs_along_the_floor,
         );
         check(
             "a_sprite_between_two_particle_layers",
-            a_sprite_between_two_particle_layers(),
+            &a_sprite_between_two_particle_layers,
         );
         check(
             "additive_adds_light_and_multiply_tints",
-            additive_adds_light_and_multiply_tints(),
+            &additive_adds_light_and_multiply_tints,
         );
         check(
             "a_game_image_colours_the_particles",
-            a_game_image_colours_the_particles(),
+            &a_game_image_colours_the_particles,
         );
         check(
             "a_colour_curve_colours_its_system_only",
-            a_colour_curve_colours_its_system_only(),
+            &a_colour_curve_colours_its_system_only,
         );
         check(
             "rules_in_code_puts_out_flames",
-            defaults::rules_in_code_puts_out_flames(),
+            &defaults::rules_in_code_puts_out_flames,
+        );
+        check(
+            "the_shaders_eases_are_bevy_maths_read_back_from_the_gpu",
+            &eases::the_shaders_eases_are_bevy_maths_read_back_from_the_gpu,
         );
         // Last: it runs a window in this process, and a process makes one event loop.
         check(
             "the_default_plugin_shows_a_preset_in_a_plain_camera2d",
-            defaults::the_default_plugin_shows_a_preset_in_a_plain_camera2d(),
+            &defaults::the_default_plugin_shows_a_preset_in_a_plain_camera2d,
         );
     }
     println!("\n{passed} passed, {failed} failed");

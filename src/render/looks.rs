@@ -8,9 +8,10 @@
 //! a copy. The shader's arithmetic on the CPU, for tests and tools, is in `mirror`.
 
 use bevy::math::curve::cores::UnevenCore;
+use bevy::math::curve::easing::EaseFunction;
 
 use super::pack::Look;
-use crate::sim::{LifeColor, ParticleRotation};
+use crate::sim::{LifeColor, ParticleRotation, ease_words};
 
 /// Look bit: the premultiplied colour's alpha is written as 0 (additive blending).
 pub const ADDITIVE: u32 = 1 << 8;
@@ -46,18 +47,18 @@ pub(crate) fn write_record(look: &Look, records: &mut Vec<u32>) -> u32 {
     }
     if let Some(c) = look.curves.color {
         bits |= COLOR;
-        write_curve(&c.0, records, |s: &LifeColor| {
+        write_curve(&c.0, &c.1, records, |s: &LifeColor| {
             let t = s.tint;
             [t.red, t.green, t.blue, t.alpha, s.base]
         });
     }
     if let Some(o) = look.curves.opacity {
         bits |= OPACITY;
-        write_curve(&o.0, records, |v: &f32| [*v]);
+        write_curve(&o.0, &o.1, records, |v: &f32| [*v]);
     }
     if let Some(s) = look.curves.size {
         bits |= SIZE;
-        write_curve(&s.0, records, |v: &f32| [*v]);
+        write_curve(&s.0, &s.1, records, |v: &f32| [*v]);
     }
     if look.has_life_words() {
         bits |= LIFE_WORDS;
@@ -65,13 +66,21 @@ pub(crate) fn write_record(look: &Look, records: &mut Vec<u32>) -> u32 {
     bits
 }
 
-/// A curve's words: its stop count, its times, then each stop's `N` values.
+/// A curve's words: its stop count, its times, then each stop's `N` values, then the ease of
+/// each way between two stops (two words each, [`ease_words`]; linear where it has none).
 fn write_curve<T, const N: usize>(
     core: &UnevenCore<T>,
+    eases: &[EaseFunction],
     out: &mut Vec<u32>,
     values: impl Fn(&T) -> [f32; N],
 ) {
-    out.push(core.times.len() as u32);
+    let n = core.times.len();
+    out.push(n as u32);
     out.extend(core.times.iter().map(|t| t.to_bits()));
     out.extend(core.samples.iter().flat_map(&values).map(f32::to_bits));
+    let linear = [0, 0];
+    for k in 0..n.saturating_sub(1) {
+        let words = eases.get(k).and_then(ease_words).unwrap_or(linear);
+        out.extend(words);
+    }
 }

@@ -8,6 +8,8 @@ use bevy::math::Vec2;
 use super::looks::*;
 use super::world::{ExtractedParticles, ParticleInstance};
 use crate::math::rng::lowbias32;
+use crate::sim::ease_of_words;
+use bevy::math::curve::Curve;
 
 /// What the vertex shader draws of one particle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,9 +130,10 @@ fn frame_at(t: f32, frames: u32, cycles: f32) -> u32 {
     }
 }
 
-/// Words of a curve with `n` stops of `width` values.
+/// Words of a curve with `n` stops of `width` values (and an ease of two words for each way
+/// between two stops).
 fn curve_words(n: u32, width: usize) -> usize {
-    1 + n as usize * (1 + width)
+    1 + n as usize * (1 + width) + 2 * (n as usize).saturating_sub(1)
 }
 
 /// The curve whose words start `curve` at `t`, clamped to its first and last stops.
@@ -154,6 +157,8 @@ fn sample<const N: usize>(curve: &[u32], t: f32) -> [f32; N] {
         }
     }
     let f = (t - time(lo)) / (time(hi) - time(lo));
+    let at = 1 + n * (1 + N) + 2 * lo;
+    let f = ease_of_words([curve[at], curve[at + 1]]).sample_clamped(f);
     let (a, b): ([f32; N], [f32; N]) = (value(lo), value(hi));
     core::array::from_fn(|j| a[j] + (b[j] - a[j]) * f)
 }
@@ -163,6 +168,7 @@ mod tests {
     use super::*;
     use bevy::asset::Handle;
     use bevy::color::{Color, ColorToComponents, Srgba};
+    use bevy::math::curve::easing::{EaseFunction, JumpAt};
 
     use super::super::images::ParticleImage;
     use super::super::pack::{Curves, Look, pack_life, pack_size_age, pack_velocity};
@@ -179,8 +185,11 @@ mod tests {
             (0.3, Color::srgb(1.0, 0.5, 0.0).into()),
             (1.0, Color::srgba(0.1, 0.1, 0.1, 0.5).into()),
         ])
+        .and_then(|c| c.with_eases([EaseFunction::CubicIn, EaseFunction::Steps(3, JumpAt::Both)]))
         .unwrap();
-        let opacity = OpacityOverLife::new([(0.0, 0.2), (0.5, 1.0), (1.0, 0.0)]).unwrap();
+        let opacity = OpacityOverLife::new([(0.0, 0.2), (0.5, 1.0), (1.0, 0.0)])
+            .and_then(|o| o.with_eases([EaseFunction::BounceOut, EaseFunction::Elastic(9.0)]))
+            .unwrap();
         let size = SizeOverLife::new([(0.0, 1.0), (0.8, 3.0)]).unwrap();
         let rotation = ParticleRotation {
             angle: UniformF32::new(-1.0, 2.0),
@@ -209,7 +218,13 @@ mod tests {
             ADDITIVE | LIFE_WORDS | ROTATION | FLIPBOOK | COLOR | OPACITY | SIZE
         );
         let own = [40u8, 200, 90, 230];
-        for (t, serial, age) in [(0.1, 5, 0.25), (0.45, 70_000, 1.5), (0.9, 123_456, 3.0)] {
+        let points = [
+            (0.1, 5, 0.25),
+            (0.45, 70_000, 1.5),
+            (0.6, 9, 2.0),
+            (0.9, 123_456, 3.0),
+        ];
+        for (t, serial, age) in points {
             let instance = ParticleInstance {
                 position: [1.0, 2.0],
                 velocity: pack_velocity([0.0, 0.0]),
@@ -220,7 +235,7 @@ mod tests {
             let own = Srgba::rgba_u8(own[0], own[1], own[2], own[3]);
             let mut want = color.at(own.into(), t);
             let [r, g, b, a] = want.to_f32_array().map(|v| v.clamp(0.0, 1.0));
-            want = LinearRgba::new(r, g, b, a * opacity.at(t));
+            want = LinearRgba::new(r, g, b, a * opacity.at(t).clamp(0.0, 1.0));
             let close = (got.color.to_vec4() - want.to_vec4()).abs().max_element();
             assert!(close < 1e-3, "t {t}: {:?} against {want:?}", got.color);
             assert!((got.size - 0.5 * size.at(t)).abs() < 1e-3, "t {t}: size");

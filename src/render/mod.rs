@@ -92,6 +92,11 @@ impl Plugin for IpsRenderPlugin {
         let Some(mut shaders) = app.world_mut().get_resource_mut::<Assets<Shader>>() else {
             return;
         };
+        // The eases, a library the particle shader imports (`bevy_ips::ease`), kept loaded.
+        let eases = shaders.add(Shader::from_wgsl(
+            include_str!("ease.wgsl"),
+            "bevy_ips/render/ease.wgsl",
+        ));
         let shader = shaders.add(Shader::from_wgsl(
             include_str!("particles.wgsl"),
             "bevy_ips/render/particles.wgsl",
@@ -105,7 +110,8 @@ impl Plugin for IpsRenderPlugin {
         };
         let masks = image_assets.add(images::mask_array());
         let stats = app.world().resource::<ParticleRenderStats>().clone();
-        app.insert_resource(world::ParticleMasks(masks.clone()))
+        app.insert_resource(EaseShader(eases))
+            .insert_resource(world::ParticleMasks(masks.clone()))
             .init_resource::<images::ImageLayers>()
             .register_type::<images::ParticleImage>()
             .add_systems(PostUpdate, images::update_image_layers);
@@ -167,3 +173,8 @@ fn publish_render_diagnostics(stats: Res<ParticleRenderStats>, mut diagnostics: 
     diagnostics.add_measurement(&EXTRACT_MS, || stats.last_ms(RenderPhase::Extract));
     diagnostics.add_measurement(&PREPARE_MS, || stats.last_ms(RenderPhase::Prepare));
 }
+
+/// The eases' shader library (`bevy_ips::ease`), held so that it stays loaded for the shaders
+/// that import it (the particles', a game's own).
+#[derive(Resource)]
+pub struct EaseShader(pub Handle<Shader>);

@@ -5,6 +5,7 @@
 // fragment shader premultiplied, so alpha and additive systems share one blend state (ONE,
 // ONE_MINUS_SRC_ALPHA): an additive particle writes alpha 0.
 #import bevy_render::view::View
+#import bevy_ips::ease::ease
 
 @group(0) @binding(0) var<uniform> view: View;
 // Every layer: the built-in masks, then the game's images and sheet frames.
@@ -26,7 +27,8 @@
 // records: in flag order, the rotation's draws (angle min and span, spin min and span, then
 // the two draws' multiplier and mask), the flipbook (first layer, frames, cycles) and each
 // curve (its stop count n, its n times, then its n stops' values: five for colour, tint rgba
-// and base, one for the others).
+// and base, one for the others; then the ease of each of the n - 1 ways between two stops, two
+// words each: see `bevy_ips::ease`).
 @group(2) @binding(3) var<storage, read> systems: array<u32>;
 // Per particle of a system with life words: its age fraction (unorm, bits 0-15) and its
 // rotation key (bits 16-31).
@@ -78,7 +80,8 @@ struct Between {
     f: f32,
 };
 
-fn between(at: u32, t: f32) -> Between {
+// `width`: the values a stop has. The fraction is eased by the way's ease.
+fn between(at: u32, t: f32, width: u32) -> Between {
     let n = systems[at];
     var out = Between(0u, 0u, 0.0);
     if (t <= word(at + 1u)) {
@@ -102,12 +105,14 @@ fn between(at: u32, t: f32) -> Between {
     let t0 = word(at + 1u + lo);
     out.lo = lo;
     out.hi = hi;
-    out.f = (t - t0) / (word(at + 1u + hi) - t0);
+    let eases = at + 1u + n * (1u + width);
+    let f = (t - t0) / (word(at + 1u + hi) - t0);
+    out.f = ease(systems[eases + 2u * lo], word(eases + 2u * lo + 1u), f);
     return out;
 }
 
 fn scalar_at(at: u32, t: f32) -> f32 {
-    let b = between(at, t);
+    let b = between(at, t, 1u);
     let values = at + 1u + systems[at];
     let a = word(values + b.lo);
     return a + (word(values + b.hi) - a) * b.f;
@@ -115,7 +120,7 @@ fn scalar_at(at: u32, t: f32) -> f32 {
 
 // The colour curve at `t` applied to the own colour (linear): tint + own * base.
 fn color_at(at: u32, t: f32, own: vec4<f32>) -> vec4<f32> {
-    let b = between(at, t);
+    let b = between(at, t, 5u);
     let values = at + 1u + systems[at];
     let p = values + 5u * b.lo;
     let q = values + 5u * b.hi;
@@ -128,7 +133,8 @@ fn color_at(at: u32, t: f32, own: vec4<f32>) -> vec4<f32> {
 }
 
 fn curve_words(at: u32, width: u32) -> u32 {
-    return 1u + systems[at] * (1u + width);
+    let n = systems[at];
+    return 1u + n * (1u + width) + 2u * max(n, 1u) - 2u;
 }
 
 // A counter draw in 0..1 (24 bits) of the key: lowbias32 of key * mul ^ xor.

@@ -5,6 +5,7 @@
 mod burst;
 mod cell_keys;
 mod deposit;
+mod ease;
 mod emitter;
 mod field_aging;
 mod field_push;
@@ -23,6 +24,9 @@ mod units;
 pub use burst::{BurstQueue, IpsBurst, IpsCommandsExt};
 pub use cell_keys::CellKeying;
 pub use deposit::{FieldDeposit, FieldDeposits};
+#[cfg(any(test, feature = "testing"))]
+pub(crate) use ease::ease_of_words;
+pub use ease::{MAX_EASE_STEPS, ease_words, every_ease};
 pub use emitter::{
     EmitDirection, EmitsInto, Emitter, EmitterShape, Emitters, OneShot, SimulationSpace,
 };

@@ -71,6 +71,28 @@ const BAD_FILES: &[BadFile] = &[
         "SizeOverLife",
     ),
     (
+        "ease_omega_zero",
+        "fire",
+        Change::Line(
+            221,
+            "size_over_life: None",
+            "size_over_life: Some(((times: [0.0, 1.0], samples: [1.0, 2.0], eases: [Elastic(0.0)])))",
+        ),
+        "221:99",
+        "SizeOverLife",
+    ),
+    (
+        "ease_unknown",
+        "fire",
+        Change::Line(
+            221,
+            "size_over_life: None",
+            "size_over_life: Some(((times: [0.0, 1.0], samples: [1.0, 2.0], eases: [Wobbly])))",
+        ),
+        "221:",
+        "Wobbly",
+    ),
+    (
         "duplicate_system",
         "fire_and_rain",
         Change::Line(241, "\"rain\"", "\"fire\""),
@@ -308,6 +330,36 @@ fn bad_files_name_the_file_and_the_place() {
         e.to_string(),
         "e.ips.ron: Emitter::rate must be finite, got NaN"
     );
+}
+
+#[test]
+fn every_ease_of_bevy_math_is_written_and_read_back() {
+    use bevy::math::curve::easing::EaseFunction;
+    let mut spec = bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap();
+    let eases = every_ease();
+    let n = eases.len() + 1;
+    let stops = (0..n).map(|k| (k as f32 / (n - 1) as f32, 1.0 + k as f32));
+    let size = SizeOverLife::new(stops)
+        .and_then(|s| s.with_eases(eases.clone()))
+        .unwrap();
+    spec.systems[0].size_over_life = Some(size.clone());
+    let text = effect_to_ron(&spec);
+    for words in ["eases: [", "BounceInOut", "Steps(4, Both)", "Elastic(12.0)"] {
+        assert!(text.contains(words), "{words} not in the file");
+    }
+    let back = parse_effect("e.ips.ron", &text).unwrap();
+    let got = back.systems[0].size_over_life.as_ref().unwrap();
+    assert_eq!(got.1, eases);
+    assert_eq!(*got, size);
+    // Sampled as bevy_math eases: half way along the third way between two stops, whose ease
+    // is the third of the list (QuadraticOut).
+    let (t0, t1) = (2.0 / (n - 1) as f32, 3.0 / (n - 1) as f32);
+    let want = 3.0 + EaseFunction::QuadraticOut.sample_clamped(0.5);
+    assert!((got.at(0.5 * (t0 + t1)) - want).abs() < 1e-5);
+    // A curve without eases writes none.
+    let plain =
+        effect_to_ron(&bevy_ips::scenes::scene("fire_and_snow", SceneParams::default()).unwrap());
+    assert!(!plain.contains("eases"));
 }
 
 #[test]

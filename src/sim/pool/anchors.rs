@@ -323,9 +323,13 @@ mod tests {
             pool.anchor_bytes() >= 2 * 16,
             "a link a slot of the capacity"
         );
-        for k in 0..8 {
+        for k in 0..8u32 {
             // Even serials move with the anchor.
-            pool.spawn_with_anchor(if k % 2 == 0 { slot.unwrap() } else { NO_ANCHOR });
+            pool.spawn_with_anchor(if k.is_multiple_of(2) {
+                slot.unwrap()
+            } else {
+                NO_ANCHOR
+            });
             pool.spawn(Particle {
                 position: Vec2::new(k as f32, 0.0),
                 velocity: Vec2::ZERO,
@@ -336,7 +340,8 @@ mod tests {
             });
         }
         let linked_iff_even = |pool: &ParticlePool| {
-            (0..pool.len()).all(|i| pool.anchor_of(i).is_some() == (pool.ids()[i] % 2 == 0))
+            (0..pool.len())
+                .all(|i| pool.anchor_of(i).is_some() == (pool.ids()[i].is_multiple_of(2)))
         };
         let order: Vec<u32> = (0..8).rev().collect();
         pool.permute(&order, &mut PoolScratch::default());
@@ -350,7 +355,7 @@ mod tests {
         assert!(linked_iff_even(&pool) && pool.len() == 4);
         assert_eq!(
             pool.anchored(),
-            (0..4).filter(|&i| pool.ids()[i] % 2 == 0).count()
+            (0..4).filter(|&i| pool.ids()[i].is_multiple_of(2)).count()
         );
         // The tick that claimed the anchor keeps it; one in which no emitter claims it lets
         // its particles go.

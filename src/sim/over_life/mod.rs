@@ -1,12 +1,18 @@
 //! Curves over a particle's life for how it is drawn: colour (a gradient with any number of
 //! stops, mixed in linear RGB), opacity and drawn size. Each is a `bevy_math` curve over the age
 //! fraction `t = 1 − life/lifetime` (0 at birth, 1 at death), held as its `UnevenCore` (the
-//! stops, public and reflected, so an inspector can edit them) and sampled clamped. They change only
-//! the picture: detection and the state hash use the pool's own size and colour.
+//! stops, public and reflected, so an inspector can edit them) and sampled clamped, with an
+//! optional [`EaseFunction`] for each way between two stops (straight where there is none).
+//! They change only the picture: detection and the state hash use the pool's own size and
+//! colour.
 
 use bevy::math::StableInterpolate;
 use bevy::math::curve::cores::UnevenCore;
+use bevy::math::curve::easing::EaseFunction;
 use bevy::prelude::*;
+
+#[cfg(feature = "effects")]
+mod file;
 
 use crate::error::IpsError;
 
@@ -95,71 +101,42 @@ fn core_of<T: Clone>(
     })
 }
 
-/// `core` at `t`, clamped to its first and last stops.
-fn sample<T: StableInterpolate>(core: &UnevenCore<T>, t: f32) -> T {
-    core.sample_with(t, T::interpolate_stable)
+/// `core` at `t`, clamped to its first and last stops, each way between two stops eased by
+/// its ease in `eases` (straight without).
+fn sample<T: StableInterpolate + Clone>(core: &UnevenCore<T>, eases: &[EaseFunction], t: f32) -> T {
+    super::ease::sample_eased(core, eases, t, T::interpolate_stable)
 }
 
 /// Whether `core` holds what sampling needs: 2 to [`MAX_STOPS`] stops, as many samples as times,
 /// and finite times in strictly ascending order. The fields are public (an inspector or a game
 /// may write them), so whoever samples a curve it did not build checks this first.
-fn core_is_valid<T>(core: &UnevenCore<T>) -> bool {
+fn core_is_valid<T>(core: &UnevenCore<T>, eases: &[EaseFunction]) -> bool {
     let n = core.times.len();
     (2..=MAX_STOPS).contains(&n)
         && core.samples.len() == n
         && core.times.iter().all(|t| t.is_finite())
         && core.times.windows(2).all(|w| w[0] < w[1])
+        && super::ease::validate_all("", eases, n).is_ok()
 }
-
-/// A curve over life as an effect file writes it (the times and the samples apart), read into the
-/// checked constructor so that no unchecked curve exists: what a file says is validated on the
-/// way in, with the file's line and column.
-#[cfg(feature = "effects")]
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields, rename = "UnevenCore")]
-struct CoreFromFile<T> {
-    times: Vec<f32>,
-    samples: Vec<T>,
-}
-
-#[cfg(feature = "effects")]
-impl<T: Clone> CoreFromFile<T> {
-    /// The stops, refused when the lengths differ or the times do not ascend.
-    fn stops(self, field: &'static str) -> Result<Vec<(f32, T)>, IpsError> {
-        if self.times.len() != self.samples.len() {
-            return Err(IpsError::Unsupported {
-                field,
-                reason: "has as many times as samples only when both lists have one per stop",
-            });
-        }
-        for t in &self.times {
-            crate::error::finite(field, *t as f64)?;
-        }
-        for w in self.times.windows(2) {
-            if w[0].partial_cmp(&w[1]) != Some(core::cmp::Ordering::Less) {
-                return Err(IpsError::Unsupported {
-                    field,
-                    reason: "has times that do not ascend (each stop's time must be greater than the one before)",
-                });
-            }
-        }
-        Ok(self.times.into_iter().zip(self.samples).collect())
-    }
-}
-
-/// A curve over life's file form: a newtype around the core, as the component is.
-#[cfg(feature = "effects")]
-#[derive(serde::Deserialize)]
-#[serde(rename = "CurveOverLife")]
-struct CurveFromFile<T>(CoreFromFile<T>);
 
 /// The drawn colour over life: a gradient of [`LifeColor`] stops mixed in linear RGB. Without
 /// this component a particle is drawn in its own colour.
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(try_from = "CurveFromFile<LifeColor>"))]
-pub struct ColorOverLife(pub UnevenCore<LifeColor>);
+#[cfg_attr(
+    feature = "effects",
+    serde(
+        try_from = "file::CurveFile<LifeColor>",
+        into = "file::CurveFile<LifeColor>"
+    )
+)]
+pub struct ColorOverLife(
+    /// The stops.
+    pub UnevenCore<LifeColor>,
+    /// The ease of each way between two stops (one fewer than the stops), or none: straight.
+    pub Vec<EaseFunction>,
+);
 
 impl ColorOverLife {
     /// A gradient through `stops` (age fraction in `0..=1`, a colour or [`LifeColor::OWN`]); one
@@ -168,7 +145,7 @@ impl ColorOverLife {
         stops: impl IntoIterator<Item = (f32, C)>,
     ) -> Result<Self, IpsError> {
         let stops = stops.into_iter().map(|(t, c)| (t, c.into())).collect();
-        core_of("ColorOverLife", stops, LifeColor::validate).map(Self)
+        core_of("ColorOverLife", stops, LifeColor::validate).map(|c| Self(c, Vec::new()))
     }
 
     /// From the particle's own colour at birth to `old` at death.
@@ -188,7 +165,7 @@ impl ColorOverLife {
 
     /// The drawn colour at age fraction `t` of a particle whose own colour is `own`.
     pub fn at(&self, own: LinearRgba, t: f32) -> LinearRgba {
-        sample(&self.0, t).apply(own)
+        sample(&self.0, &self.1, t).apply(own)
     }
 }
 
@@ -207,18 +184,26 @@ fn scalar_curve(
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(try_from = "CurveFromFile<f32>"))]
-pub struct OpacityOverLife(pub UnevenCore<f32>);
+#[cfg_attr(
+    feature = "effects",
+    serde(try_from = "file::CurveFile<f32>", into = "file::CurveFile<f32>")
+)]
+pub struct OpacityOverLife(
+    /// The stops.
+    pub UnevenCore<f32>,
+    /// The ease of each way between two stops (one fewer than the stops), or none: straight.
+    pub Vec<EaseFunction>,
+);
 
 impl OpacityOverLife {
     /// Through `stops` (age fraction in `0..=1`, opacity `>= 0`).
     pub fn new(stops: impl IntoIterator<Item = (f32, f32)>) -> Result<Self, IpsError> {
-        scalar_curve("OpacityOverLife", stops).map(Self)
+        scalar_curve("OpacityOverLife", stops).map(|c| Self(c, Vec::new()))
     }
 
     /// The opacity at age fraction `t`.
     pub fn at(&self, t: f32) -> f32 {
-        sample(&self.0, t)
+        sample(&self.0, &self.1, t)
     }
 }
 
@@ -227,45 +212,26 @@ impl OpacityOverLife {
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "effects", serde(try_from = "CurveFromFile<f32>"))]
-pub struct SizeOverLife(pub UnevenCore<f32>);
+#[cfg_attr(
+    feature = "effects",
+    serde(try_from = "file::CurveFile<f32>", into = "file::CurveFile<f32>")
+)]
+pub struct SizeOverLife(
+    /// The stops.
+    pub UnevenCore<f32>,
+    /// The ease of each way between two stops (one fewer than the stops), or none: straight.
+    pub Vec<EaseFunction>,
+);
 
 impl SizeOverLife {
     /// Through `stops` (age fraction in `0..=1`, factor `>= 0`).
     pub fn new(stops: impl IntoIterator<Item = (f32, f32)>) -> Result<Self, IpsError> {
-        scalar_curve("SizeOverLife", stops).map(Self)
+        scalar_curve("SizeOverLife", stops).map(|c| Self(c, Vec::new()))
     }
 
     /// The size factor at age fraction `t`.
     pub fn at(&self, t: f32) -> f32 {
-        sample(&self.0, t)
-    }
-}
-
-#[cfg(feature = "effects")]
-impl TryFrom<CurveFromFile<LifeColor>> for ColorOverLife {
-    type Error = IpsError;
-
-    fn try_from(file: CurveFromFile<LifeColor>) -> Result<Self, IpsError> {
-        Self::new(file.0.stops("ColorOverLife")?)
-    }
-}
-
-#[cfg(feature = "effects")]
-impl TryFrom<CurveFromFile<f32>> for OpacityOverLife {
-    type Error = IpsError;
-
-    fn try_from(file: CurveFromFile<f32>) -> Result<Self, IpsError> {
-        Self::new(file.0.stops("OpacityOverLife")?)
-    }
-}
-
-#[cfg(feature = "effects")]
-impl TryFrom<CurveFromFile<f32>> for SizeOverLife {
-    type Error = IpsError;
-
-    fn try_from(file: CurveFromFile<f32>) -> Result<Self, IpsError> {
-        Self::new(file.0.stops("SizeOverLife")?)
+        sample(&self.0, &self.1, t)
     }
 }
 
@@ -275,10 +241,25 @@ macro_rules! validity {
     ($($t:ty),*) => {$(
         impl $t {
             /// Whether the stops are fit to sample: 2 to [`MAX_STOPS`] of them, as many samples
-            /// as times, finite times strictly ascending. Always true of a curve built by `new`
-            /// or read from a file; a direct write to the public stops can break it.
+            /// as times, finite times strictly ascending, and no eases or one valid ease for
+            /// each way between two stops. Always true of a curve built by `new` or read from a
+            /// file; a direct write to the public fields can break it.
             pub fn is_valid(&self) -> bool {
-                core_is_valid(&self.0)
+                core_is_valid(&self.0, &self.1)
+            }
+
+            /// The curve with `eases`, one for each way between two stops (builder style);
+            /// refused, naming the curve, when there are not one fewer than the stops or an
+            /// ease is bad (see [`EaseFunction`]: `Elastic`'s omega finite and not 0, `Steps`
+            /// at most [`MAX_EASE_STEPS`](crate::sim::MAX_EASE_STEPS)).
+            pub fn with_eases(
+                mut self,
+                eases: impl IntoIterator<Item = EaseFunction>,
+            ) -> Result<Self, IpsError> {
+                let eases: Vec<EaseFunction> = eases.into_iter().collect();
+                super::ease::validate_all(stringify!($t), &eases, self.0.times.len())?;
+                self.1 = eases;
+                Ok(self)
             }
         }
     )*};
@@ -291,7 +272,9 @@ macro_rules! stops_eq {
     ($($t:ty),*) => {$(
         impl PartialEq for $t {
             fn eq(&self, other: &Self) -> bool {
-                self.0.times == other.0.times && self.0.samples == other.0.samples
+                self.0.times == other.0.times
+                    && self.0.samples == other.0.samples
+                    && self.1 == other.1
             }
         }
     )*};

@@ -27,6 +27,7 @@ pub use deposit::{FieldDeposit, FieldDeposits};
 #[cfg(any(test, feature = "testing"))]
 pub(crate) use ease::ease_of_words;
 pub use ease::{MAX_EASE_STEPS, ease_words, every_ease};
+pub(crate) use ease::{sample_eased, validate_all};
 pub use emitter::{
     EmitDirection, EmitsInto, Emitter, EmitterShape, Emitters, OneShot, SimulationSpace,
 };

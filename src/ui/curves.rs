@@ -1,5 +1,6 @@
 //! A system's drawing controls beyond colour: draw order, layer z, rotation, and the opacity and
-//! size curves over life (their stops' values; the ages stay where the effect put them).
+//! size curves over life (their stops' values and the ease of each way between two; the ages
+//! stay where the effect put them).
 
 use bevy::prelude::*;
 use bevy_egui::egui;
@@ -7,7 +8,11 @@ use bevy_egui::egui;
 use super::panel::PanelState;
 use super::particle_systems::write_checked;
 use super::widgets;
-use crate::sim::{OpacityOverLife, ParticleLayer, ParticleRotation, ParticleSystem, SizeOverLife};
+use bevy::math::curve::easing::EaseFunction;
+
+use crate::sim::{
+    OpacityOverLife, ParticleLayer, ParticleRotation, ParticleSystem, SizeOverLife, every_ease,
+};
 
 /// Draw order, layer, rotation, opacity and size over life.
 pub(super) fn drawing_controls(
@@ -18,16 +23,47 @@ pub(super) fn drawing_controls(
 ) {
     order_and_layer(ui, world, state, entity);
     rotation(ui, world, state, entity);
-    if let Some(mut curve) = world.get::<OpacityOverLife>(entity).cloned()
-        && stops(ui, "opacity over life", &mut curve.0.samples, 1.0)
-    {
-        world.entity_mut(entity).insert(curve);
+    if let Some(mut curve) = world.get::<OpacityOverLife>(entity).cloned() {
+        let name = "opacity over life";
+        let ways = curve.0.times.len().saturating_sub(1);
+        if stops(ui, name, &mut curve.0.samples, 1.0) | eases(ui, name, &mut curve.1, ways) {
+            world.entity_mut(entity).insert(curve);
+        }
     }
-    if let Some(mut curve) = world.get::<SizeOverLife>(entity).cloned()
-        && stops(ui, "size over life", &mut curve.0.samples, 100.0)
-    {
-        world.entity_mut(entity).insert(curve);
+    if let Some(mut curve) = world.get::<SizeOverLife>(entity).cloned() {
+        let name = "size over life";
+        let ways = curve.0.times.len().saturating_sub(1);
+        if stops(ui, name, &mut curve.0.samples, 100.0) | eases(ui, name, &mut curve.1, ways) {
+            world.entity_mut(entity).insert(curve);
+        }
     }
+}
+
+/// A drop-down for the ease of each of a curve's `ways` between two stops (a curve without
+/// eases gets them, all straight, when one is picked); true when one changed.
+pub(super) fn eases(
+    ui: &mut egui::Ui,
+    name: &str,
+    eases: &mut Vec<EaseFunction>,
+    ways: usize,
+) -> bool {
+    let options = every_ease();
+    let mut picked = eases.clone();
+    picked.resize(ways, EaseFunction::Linear);
+    let mut changed = false;
+    // Folded: a gradient of many stops has as many drop-downs.
+    ui.collapsing(format!("{name} eases"), |ui| {
+        for (k, ease) in picked.iter_mut().enumerate() {
+            let label = format!("{name} ease {k}");
+            changed |= widgets::choice(ui, (&label, k), &label, ease, &options, |e| {
+                format!("{e:?}")
+            });
+        }
+    });
+    if changed {
+        *eases = picked;
+    }
+    changed
 }
 
 /// The draw order, and the layer's z (a system without a layer gets one when z is edited).

@@ -186,10 +186,12 @@ fn motion_controls(
 
 /// The colour a particle fades to, the texture and the blend mode.
 fn look_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity, name: &str) {
-    if let Some(mut curve) = world.get::<ColorOverLife>(entity).cloned()
-        && color_stops(ui, &mut curve)
-    {
-        world.entity_mut(entity).insert(curve);
+    if let Some(mut curve) = world.get::<ColorOverLife>(entity).cloned() {
+        let ways = curve.0.times.len().saturating_sub(1);
+        let eased = super::curves::eases(ui, "colour over life", &mut curve.1, ways);
+        if color_stops(ui, &mut curve) | eased {
+            world.entity_mut(entity).insert(curve);
+        }
     }
     let label = |t: ParticleTexture| t.name().to_string();
     pick_component(

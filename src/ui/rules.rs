@@ -113,6 +113,9 @@ fn trigger_controls(ui: &mut egui::Ui, trigger: &mut Trigger) -> bool {
             if let Some(curve) = by_value {
                 let stops: Vec<String> = curve.stops().map(|(v, f)| format!("{v}: ×{f}")).collect();
                 ui.label(format!("rate × curve of the value ({})", stops.join(", ")));
+                if !curve.eases().is_empty() {
+                    ui.label(format!("eased {:?}", curve.eases()));
+                }
             }
             widgets::number(ui, "per second", per_second, 0.0..=1e6, 0.01)
         }

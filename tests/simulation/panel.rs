@@ -21,8 +21,8 @@ use bevy_ips::rules::colliders::ColliderRules;
 use bevy_ips::rules::{ReactionCounts, ReactionRules};
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::sim::{
-    Acceleration, EmitsInto, Emitter, ParticlePool, ParticleSystem, ParticleTemplate,
-    SimulationSpace,
+    Acceleration, ColorOverLife, EmitsInto, Emitter, ParticlePool, ParticleSystem,
+    ParticleTemplate, SimulationSpace,
 };
 use bevy_ips::stats::IpsStats;
 use bevy_ips::testing::{headless_app, run_ticks};
@@ -730,6 +730,29 @@ fn the_panel_sets_what_an_emitter_passes_on_and_its_rate_by_distance() {
     let target = entity_of(h.state_mut().world_mut(), "fire");
     let pool = h.state().world().get::<ParticlePool>(target).unwrap();
     assert!(pool.anchored() > 0, "new flames follow the emitter");
+}
+
+#[test]
+fn the_panel_eases_a_way_between_two_colour_stops() {
+    use bevy::math::curve::easing::EaseFunction;
+    let mut h = panel(scene_app(1));
+    ticks(&mut h, 2);
+    open_system(&mut h, "fire");
+    h.get_by_label("colour over life eases").click();
+    settle(&mut h);
+    h.get_by_role_and_label(Role::ComboBox, "colour over life ease 0")
+        .click();
+    settle(&mut h);
+    h.get_by_label("CubicIn").click();
+    settle(&mut h);
+    ticks(&mut h, 1);
+    let target = entity_of(h.state_mut().world_mut(), "fire");
+    let curve = h.state().world().get::<ColorOverLife>(target).unwrap();
+    let ways = curve.0.times.len() - 1;
+    assert_eq!(curve.1.len(), ways, "one ease a way once one is picked");
+    assert_eq!(curve.1[0], EaseFunction::CubicIn);
+    assert!(curve.1[1..].iter().all(|e| *e == EaseFunction::Linear));
+    assert!(curve.is_valid());
 }
 
 #[test]

@@ -6,7 +6,11 @@ use bevy::prelude::*;
 
 use crate::error::{IpsError, at_most, finite, non_negative};
 use crate::fields::MAX_FIELD_RATE;
-use crate::sim::MAX_STOPS;
+use crate::sim::{MAX_STOPS, sample_eased, validate_all};
+use bevy::math::curve::easing::EaseFunction;
+
+#[cfg(feature = "effects")]
+mod file;
 
 /// The factor on a [field trigger](super::Trigger::Field)'s `per_second` at each value of the
 /// field: straight lines between `(value, factor)` stops, the end stops' factors beyond them.
@@ -14,17 +18,23 @@ use crate::sim::MAX_STOPS;
 /// is 5 and at 4 wherever it is 10 or more. Built checked: at least one stop (one is a constant),
 /// values finite and ascending, factors finite and `0..=`[`MAX_FIELD_RATE`].
 ///
-/// In an effect file it is the list of stops: `by_value: Some([(0.0, 0.0), (10.0, 1.0)])`.
+/// Each way between two stops can be eased instead ([`with_eases`](Self::with_eases): any
+/// `bevy_math` [`EaseFunction`], as the curves over life take).
+///
+/// In an effect file it is the list of stops, `by_value: Some([(0.0, 0.0), (10.0, 1.0)])`, or
+/// with eases `by_value: Some((stops: [(0.0, 0.0), (10.0, 1.0)], eases: [CubicIn]))`.
 #[derive(Debug, Clone, Reflect)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "effects",
-    serde(try_from = "Vec<(f32, f32)>", into = "Vec<(f32, f32)>")
+    serde(try_from = "file::RateCurveFile", into = "file::RateCurveFile")
 )]
 pub struct RateCurve {
     /// The curve; a single stop is held as two (a constant), and said back as one.
     core: UnevenCore<f32>,
     single: bool,
+    /// The ease of each way between two stops, or none (straight).
+    eases: Vec<EaseFunction>,
 }
 
 impl RateCurve {
@@ -57,17 +67,46 @@ impl RateCurve {
             _ => {}
         }
         UnevenCore::new(stops)
-            .map(|core| Self { core, single })
+            .map(|core| Self {
+                core,
+                single,
+                eases: Vec::new(),
+            })
             .map_err(|_| IpsError::Unsupported {
                 field: FIELD,
                 reason: "could not be built from its stops",
             })
     }
 
+    /// The curve with `eases`, one for each way between two stops (builder style); refused,
+    /// naming `RateCurve`, when there are not one fewer than the stops or an ease is bad.
+    pub fn with_eases(
+        mut self,
+        eases: impl IntoIterator<Item = EaseFunction>,
+    ) -> Result<Self, IpsError> {
+        let eases: Vec<EaseFunction> = eases.into_iter().collect();
+        let stops = if self.single {
+            1
+        } else {
+            self.core.times.len()
+        };
+        if !(self.single && eases.is_empty()) {
+            validate_all("RateCurve", &eases, stops)?;
+        }
+        self.eases = eases;
+        Ok(self)
+    }
+
+    /// The eases of the ways between two stops (empty: straight).
+    pub fn eases(&self) -> &[EaseFunction] {
+        &self.eases
+    }
+
     /// The factor where the field's value is `value`.
     pub fn at(&self, value: f32) -> f32 {
-        self.core
-            .sample_with(value, |a: &f32, b: &f32, t| a + (b - a) * t)
+        sample_eased(&self.core, &self.eases, value, |a: &f32, b: &f32, t| {
+            a + (b - a) * t
+        })
     }
 
     /// The stops, `(value, factor)`, as they were given.
@@ -88,21 +127,7 @@ impl RateCurve {
 
 impl PartialEq for RateCurve {
     fn eq(&self, other: &Self) -> bool {
-        self.stops().eq(other.stops())
-    }
-}
-
-impl TryFrom<Vec<(f32, f32)>> for RateCurve {
-    type Error = IpsError;
-
-    fn try_from(stops: Vec<(f32, f32)>) -> Result<Self, IpsError> {
-        Self::new(stops)
-    }
-}
-
-impl From<RateCurve> for Vec<(f32, f32)> {
-    fn from(curve: RateCurve) -> Self {
-        curve.stops().collect()
+        self.stops().eq(other.stops()) && self.eases == other.eases
     }
 }
 
@@ -172,5 +197,34 @@ mod file_tests {
         );
         let e = ron::from_str::<RateCurve>("[(10.0, 1.0), (0.0, 0.0)]").unwrap_err();
         assert!(e.to_string().contains("RateCurve"), "{e}");
+    }
+
+    #[test]
+    fn an_eased_curve_is_written_with_its_eases_and_read_back() {
+        let c = RateCurve::new([(0.0, 0.0), (10.0, 1.0), (20.0, 2.0)])
+            .and_then(|c| {
+                c.with_eases([
+                    EaseFunction::QuadraticIn,
+                    EaseFunction::Steps(2, bevy::math::curve::easing::JumpAt::End),
+                ])
+            })
+            .unwrap();
+        // Half way up the first way, eased: a quarter.
+        assert_eq!(c.at(5.0), 0.25);
+        assert_eq!(c.at(17.0), 1.5);
+        let text = ron::to_string(&c).unwrap();
+        assert!(text.contains("eases:[QuadraticIn,Steps(2,End)]"), "{text}");
+        assert_eq!(ron::from_str::<RateCurve>(&text).unwrap(), c);
+        let back = ron::from_str::<RateCurve>("(stops: [(0.0, 0.0), (1.0, 1.0)], eases: [SineIn])");
+        assert_eq!(back.unwrap().eases(), &[EaseFunction::SineIn]);
+        for bad in [
+            "(stops: [(0.0, 0.0), (1.0, 1.0)], eases: [SineIn, SineOut])",
+            "(stops: [(0.0, 0.0), (1.0, 1.0)], eases: [Elastic(0.0)])",
+        ] {
+            let e = ron::from_str::<RateCurve>(bad).unwrap_err();
+            assert!(e.to_string().contains("RateCurve"), "{bad}: {e}");
+        }
+        let e = ron::from_str::<RateCurve>("(stops: [], wobble: 1)").unwrap_err();
+        assert!(e.to_string().contains("wobble"), "{e}");
     }
 }

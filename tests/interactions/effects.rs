@@ -78,7 +78,7 @@ const BAD_FILES: &[BadFile] = &[
             "size_over_life: None",
             "size_over_life: Some(((times: [0.0, 1.0], samples: [1.0, 2.0], eases: [Elastic(0.0)])))",
         ),
-        "221:99",
+        "221:98",
         "SizeOverLife",
     ),
     (
@@ -89,7 +89,7 @@ const BAD_FILES: &[BadFile] = &[
             "size_over_life: None",
             "size_over_life: Some(((times: [0.0, 1.0], samples: [1.0, 2.0], eases: [Wobbly])))",
         ),
-        "221:",
+        "221:84",
         "Wobbly",
     ),
     (

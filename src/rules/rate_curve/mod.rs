@@ -90,9 +90,7 @@ impl RateCurve {
         } else {
             self.core.times.len()
         };
-        if !(self.single && eases.is_empty()) {
-            validate_all("RateCurve", &eases, stops)?;
-        }
+        validate_all("RateCurve", &eases, stops)?;
         self.eases = eases;
         Ok(self)
     }

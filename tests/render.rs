@@ -6,6 +6,7 @@
 //! - every example runs 120 frames and exits cleanly, printing its JSON line;
 //! - a screenshot of `fire_and_snow` shows orange-to-red fire near the bottom centre, white snow
 //!   in the upper half and the background elsewhere, with exactly one particle draw call;
+//! - ribbons of two emitters are never joined, and each is unbroken;
 //! - the smoke example's heat overlay warms the air beside the fire, and is gone when off;
 //! - `DefaultPlugins`, `IpsPlugin::default()`, a `Camera2d` and `presets::fire()` show fire, and
 //!   `rules_in_code`'s rain puts flames out.
@@ -27,6 +28,7 @@ const EXAMPLES: &[(&str, &[&str])] = &[
     ("shelter", &[]),
     ("stress", &[]),
     ("smoke", &[]),
+    ("ribbons", &[]),
 ];
 
 #[path = "render/defaults.rs"]
@@ -35,6 +37,8 @@ mod defaults;
 mod eases;
 #[path = "render/overlay.rs"]
 mod overlay;
+#[path = "render/ribbons.rs"]
+mod ribbons;
 
 fn main() {
     let mut passed = 0;
@@ -75,6 +79,10 @@ fn main() {
             &overlay::the_heat_overlay_shows_the_heat_where_no_particle_is,
         );
         check("shelter_hears_its_reactions", &shelter_hears_its_reactions);
+        check(
+            "ribbons_of_two_emitters_never_share_a_segment",
+            &ribbons::ribbons_of_two_emitters_never_share_a_segment,
+        );
         check(
             "rockets_burst_into_sparks_where_they_burn_out",
             &rockets_burst_into_sparks_where_they_burn_out,

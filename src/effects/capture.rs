@@ -15,8 +15,8 @@ use crate::rules::forces::{ForceRules, ForceSolver};
 use crate::sim::{
     Acceleration, CarriedByWind, ColorOverLife, Drag, EdgeBehavior, Emitter, FieldAgings,
     FieldDeposits, FieldPushes, OpacityOverLife, ParticleBlend, ParticleLayer, ParticleLiquid,
-    ParticlePool, ParticleRotation, ParticleSystem, ParticleTemplate, ParticleTexture, Preset,
-    SizeOverLife,
+    ParticlePool, ParticleRibbon, ParticleRotation, ParticleSystem, ParticleTemplate,
+    ParticleTexture, Preset, SizeOverLife,
 };
 
 /// Marks an emitter or a collider of an effect whose live place [`save_effect`] (and
@@ -149,6 +149,7 @@ fn preset_of(world: &World, effect: Entity, e: Entity, applied: &EffectSpec) -> 
         layer: world.get::<ParticleLayer>(e).copied(),
         rotation: world.get::<ParticleRotation>(e).copied(),
         liquid: world.get::<ParticleLiquid>(e).copied(),
+        ribbon: world.get::<ParticleRibbon>(e).copied(),
         emitter,
         carried_by_wind: world.get::<CarriedByWind>(e).is_some(),
         deposits: world

@@ -95,6 +95,9 @@ pub(super) fn update_particle_system(
     if changed!(liquid) {
         set_optional(world, e, &p.liquid);
     }
+    if changed!(ribbon) {
+        set_optional(world, e, &p.ribbon);
+    }
     update_field_settings(world, e, p, before);
     let emitter_changed = before.is_none_or(|b| match (&b.emitter, &p.emitter) {
         (Some((x, xp)), Some((y, yp))) => {

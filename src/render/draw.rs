@@ -125,7 +125,9 @@ impl<P: PhaseItem> RenderCommand<P> for DrawParticleBatch {
         if g.range.start >= end {
             return RenderCommandResult::Skip;
         }
-        pass.draw(0..3, g.range.start..end);
+        // A ribbon's segment is two triangles.
+        let vertices = if g.ribbon { 0..6 } else { 0..3 };
+        pass.draw(vertices, g.range.start..end);
         stats.record_draw(end - g.range.start);
         RenderCommandResult::Success
     }

@@ -19,7 +19,7 @@ use super::world::{DrawGroup, ExtractedParticles, ParticleGpu, ParticleInstance}
 use crate::math::Execution;
 use crate::sim::{
     ColorOverLife, OpacityOverLife, ParticleBlend, ParticleLayer, ParticleLiquid, ParticlePool,
-    ParticleRotation, ParticleSystemRegistry, ParticleTexture, SizeOverLife,
+    ParticleRibbon, ParticleRotation, ParticleSystemRegistry, ParticleTexture, SizeOverLife,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use wgpu_types::WriteOnly;
@@ -40,6 +40,7 @@ pub struct SystemLook {
     layer: Option<Ref<'static, ParticleLayer>>,
     render_layers: Option<Ref<'static, RenderLayers>>,
     liquid: Option<Ref<'static, ParticleLiquid>>,
+    ribbon: Option<Ref<'static, ParticleRibbon>>,
 }
 
 /// Copies every pool into [`ExtractedParticles`], with the curves over life, images and
@@ -218,6 +219,8 @@ fn plan<'a>(
     }
     ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut jobs = Vec::with_capacity(draw.systems.len());
+    // Where the next ribbon system's chain words start (after the order).
+    let mut chains = 0;
     for j in 0..draw.systems.len() {
         let (z, k) = draw.systems[j];
         let Ok(s) = systems.get(registry.entity(k)) else {
@@ -232,12 +235,26 @@ fn plan<'a>(
             .as_deref()
             .and_then(|l| Some((l, (*liquids)?.slot_of(z)?)));
         let slot = liquid.map_or(u32::MAX, |l| l.1 as u32);
-        draw.add_system(s.entity, pool, start as u32, &key_of(&s, slot));
+        // A liquid is never drawn as ribbons.
+        let ribbon = s.ribbon.as_deref().filter(|_| s.liquid.is_none());
+        draw.add_system(
+            s.entity,
+            (pool, ribbon.is_some()),
+            start as u32,
+            &key_of(&s, slot),
+        );
         let look = look_of(&s, images);
         let record = out.records.len() as u32;
-        let bits = write_record(&look, &mut out.records);
-        let spread = liquid.map_or(0, |(l, _)| l.spread.to_bits());
-        out.systems.push([start as u32, bits, record, spread]);
+        let mut bits = write_record(&look, &mut out.records);
+        let last = match ribbon {
+            Some(r) => {
+                bits |= ribbon_bits(r);
+                chains += pool.len() as u32;
+                chains - pool.len() as u32
+            }
+            None => liquid.map_or(0, |(l, _)| l.spread.to_bits()),
+        };
+        out.systems.push([start as u32, bits, record, last]);
         jobs.push(Job { pool, look });
         out.capacity += pool.capacity().max(pool.len());
         let blend = s.blend.as_deref().copied().unwrap_or_default();
@@ -246,6 +263,7 @@ fn plan<'a>(
             layers: s.render_layers.as_deref().cloned().unwrap_or_default(),
             multiply: blend == ParticleBlend::Multiply,
             liquid: liquid.map(|l| l.1),
+            ribbon: ribbon.is_some(),
             range: start as u32..out.live as u32,
         };
         add_to_groups(&mut out.groups, group);
@@ -254,9 +272,16 @@ fn plan<'a>(
     jobs
 }
 
+/// A ribbon system's look bits: [`RIBBON`](super::looks::RIBBON) and its taper (bits 16–31,
+/// unorm over `0..=0.5`).
+fn ribbon_bits(r: &ParticleRibbon) -> u32 {
+    let taper = (r.taper.clamp(0.0, 0.5) * 2.0 * 65535.0).round() as u32;
+    super::looks::RIBBON | taper << 16
+}
+
 /// A system's part of the frame's key: the last change of each of its parts (`u32::MAX` for
 /// one it lacks) and its liquid slot.
-fn key_of(s: &SystemLookItem, liquid_slot: u32) -> [u32; 12] {
+fn key_of(s: &SystemLookItem, liquid_slot: u32) -> [u32; 13] {
     let t = |tick: Option<Tick>| change_tick(tick);
     [
         s.pool.last_changed().get(),
@@ -270,6 +295,7 @@ fn key_of(s: &SystemLookItem, liquid_slot: u32) -> [u32; 12] {
         t(s.layer.map(|r| r.last_changed())),
         t(s.render_layers.map(|r| r.last_changed())),
         t(s.liquid.map(|r| r.last_changed())),
+        t(s.ribbon.map(|r| r.last_changed())),
         liquid_slot,
     ]
 }
@@ -343,7 +369,8 @@ fn add_to_groups(groups: &mut Vec<DrawGroup>, group: DrawGroup) {
             if g.z == group.z
                 && g.layers == group.layers
                 && g.multiply == group.multiply
-                && g.liquid == group.liquid =>
+                && g.liquid == group.liquid
+                && g.ribbon == group.ribbon =>
         {
             g.range.end = group.range.end
         }

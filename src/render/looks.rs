@@ -27,6 +27,9 @@ pub const COLOR: u32 = 1 << 12;
 pub const OPACITY: u32 = 1 << 13;
 /// Look bit: the record has a size curve.
 pub const SIZE: u32 = 1 << 14;
+/// Look bit: drawn as ribbons (bits 16–31 the taper, unorm over `0..=0.5`; the entry's last
+/// word where the chain words start after the order).
+pub const RIBBON: u32 = 1 << 15;
 
 /// Writes `look`'s record at the end of `records` and gives the system's look bits: bits 0–7
 /// the mask's layer, then [`ADDITIVE`] and the flags of what the record holds, in its order.

@@ -28,11 +28,13 @@ pub struct DrawOrderScratch {
     recomputed: bool,
 }
 
-/// One system's spawn order, for the pool arrangement it was computed from.
+/// One system's spawn order (a ribbon system's: by strand, with its chain words), for the pool
+/// arrangement it was computed from.
 struct CachedOrder {
     entity: Entity,
-    key: (u64, usize),
+    key: (u64, usize, bool),
     order: Vec<u32>,
+    chains: Vec<u32>,
     seen: bool,
 }
 
@@ -47,13 +49,13 @@ impl DrawOrderScratch {
         }
     }
 
-    /// System `entity`, whose `pool` is drawn from data index `base` and whose parts last
-    /// changed at `ticks`: its spawn order, kept from the last frame unless the pool's indices
-    /// changed.
+    /// System `entity`, whose `pool` is drawn from data index `base` (as ribbons when
+    /// `ribbon`) and whose parts last changed at `ticks`: its spawn order, kept from the last
+    /// frame unless the pool's indices changed.
     pub(super) fn add_system(
         &mut self,
         entity: Entity,
-        pool: &ParticlePool,
+        (pool, ribbon): (&ParticlePool, bool),
         base: u32,
         ticks: &[u32],
     ) {
@@ -61,14 +63,16 @@ impl DrawOrderScratch {
         let bits = entity.to_bits();
         self.next_key.extend([bits as u32, (bits >> 32) as u32]);
         self.next_key.extend_from_slice(ticks);
-        let key = (pool.arrangement(), pool.len());
+        let ribbon = ribbon && pool.has_strands();
+        let key = (pool.arrangement(), pool.len(), ribbon);
         let k = match self.cached.iter().position(|c| c.entity == entity) {
             Some(k) => k,
             None => {
                 self.cached.push(CachedOrder {
                     entity,
-                    key: (u64::MAX, usize::MAX),
+                    key: (u64::MAX, usize::MAX, false),
                     order: Vec::new(),
+                    chains: Vec::new(),
                     seen: false,
                 });
                 self.cached.len() - 1
@@ -77,7 +81,12 @@ impl DrawOrderScratch {
         let c = &mut self.cached[k];
         c.seen = true;
         if c.key != key {
-            pool.spawn_order_into(&mut c.order, &mut self.scratch);
+            if ribbon {
+                pool.ribbon_order_into(&mut c.order, &mut c.chains, &mut self.scratch);
+            } else {
+                pool.spawn_order_into(&mut c.order, &mut self.scratch);
+                c.chains.clear();
+            }
             c.key = key;
             self.recomputed = true;
         }
@@ -92,7 +101,8 @@ impl DrawOrderScratch {
     }
 
     /// Ends the frame: forgets systems no longer drawn, and writes the whole order into `order`
-    /// (data indices in drawing order) when it changed. Whether it changed.
+    /// (data indices in drawing order, then the ribbon systems' chain words one system after
+    /// another) when it changed. Whether it changed.
     pub(super) fn finish(&mut self, order: &mut Vec<u32>) -> bool {
         self.cached.retain(|c| c.seen);
         let changed = self.recomputed || self.layout != self.next_layout;
@@ -104,6 +114,11 @@ impl DrawOrderScratch {
         for &(entity, base) in &self.layout {
             if let Some(c) = self.cached.iter().find(|c| c.entity == entity) {
                 order.extend(c.order.iter().map(|&i| base + i));
+            }
+        }
+        for &(entity, _) in &self.layout {
+            if let Some(c) = self.cached.iter().find(|c| c.entity == entity) {
+                order.extend_from_slice(&c.chains);
             }
         }
         true

@@ -16,14 +16,18 @@
 // velocity (two f16); size and age in seconds (two f16); sRGB colour (8 bits a channel,
 // alpha = opacity, or the own alpha for a system with life words).
 @group(2) @binding(0) var<storage, read> particles: array<u32>;
-// For each drawn slot (the instance index), the particle drawn there: spawn order per system.
+// For each drawn slot (the instance index), the particle drawn there: spawn order per system
+// (a ribbon system's by strand). Then the ribbon systems' chain words, one per slot of theirs:
+// how many slots of its strand are before it (bits 0-15) and after it (bits 16-31).
 @group(2) @binding(1) var<storage, read> order: array<u32>;
 // x: how far behind the simulation the frame is drawn, seconds (f32 bits: the interpolation's
-// lag); y: the number of entries in `systems`.
+// lag); y: the number of entries in `systems`; z: the number of drawn slots (where the chain
+// words start).
 @group(2) @binding(2) var<uniform> frame: vec4<u32>;
 // Per drawn system, in pool order, four words: the index of its first particle; its look
-// (mask layer in bits 0-7, then the flags below); the offset of its record from the first
-// record word (which follows the last entry); for a liquid, its spread (f32 bits). Then the
+// (mask layer in bits 0-7, then the flags below; for ribbons the taper in bits 16-31); the
+// offset of its record from the first record word (which follows the last entry); for a
+// liquid, its spread (f32 bits), for ribbons where their chain words start. Then the
 // records: in flag order, the rotation's draws (angle min and span, spin min and span, then
 // the two draws' multiplier and mask), the flipbook (first layer, frames, cycles) and each
 // curve (its stop count n, its n times, then its n stops' values: five for colour, tint rgba
@@ -41,6 +45,7 @@ const FLIPBOOK: u32 = 0x800u;
 const COLOR: u32 = 0x1000u;
 const OPACITY: u32 = 0x2000u;
 const SIZE: u32 = 0x4000u;
+const RIBBON: u32 = 0x8000u;
 
 struct Instance {
     position: vec2<f32>,
@@ -187,19 +192,26 @@ fn apply_life(out: ptr<function, Instance>, look: u32, at_record: u32, life: u32
     }
 }
 
+// Where particle `index` is drawn: `lag` back along its velocity, or at its birth place if it
+// is younger.
+fn position_of(index: u32) -> vec2<f32> {
+    let base = index * 5u;
+    let at_tick = vec2<f32>(bitcast<f32>(particles[base]), bitcast<f32>(particles[base + 1u]));
+    let velocity = unpack2x16float(particles[base + 2u]);
+    let age = unpack2x16float(particles[base + 3u]).y;
+    let lag = bitcast<f32>(frame.x);
+    return at_tick - velocity * max(min(lag, age), 0.0);
+}
+
 fn instance_at(slot: u32) -> Instance {
     let index = order[slot];
     let base = index * 5u;
     var out: Instance;
-    let at_tick = vec2<f32>(bitcast<f32>(particles[base]), bitcast<f32>(particles[base + 1u]));
-    let velocity = unpack2x16float(particles[base + 2u]);
     let size_age = unpack2x16float(particles[base + 3u]);
     out.size = size_age.x;
     let c = unpack4x8unorm(particles[base + 4u]);
     out.color = vec4<f32>(srgb_to_linear(c.rgb), c.a);
-    // Drawn `lag` back along its velocity, or at its birth place if it is younger.
-    let lag = bitcast<f32>(frame.x);
-    out.position = at_tick - velocity * max(min(lag, size_age.y), 0.0);
+    out.position = position_of(index);
     let entry = entry_of(index);
     let look = systems[entry + 1u];
     out.layer = look & 0xffu;
@@ -223,16 +235,70 @@ fn instance_at(slot: u32) -> Instance {
 
 struct VertexOutput {
     @builtin(position) clip_position: vec4<f32>,
-    // The particle's square is uv in 0..1; the triangle reaches 2.
+    // The particle's square is uv in 0..1; the triangle reaches 2. A ribbon's: u across, v
+    // along (0 at its oldest end, 1 at its newest).
     @location(0) uv: vec2<f32>,
-    // Linear colour and opacity (one per particle: flat, nothing to interpolate).
+    // Linear colour and opacity (one per particle: flat, nothing to interpolate; a ribbon's
+    // blends from one particle's to the next).
+#ifdef RIBBON
+    @location(1) color: vec4<f32>,
+#else
     @location(1) @interpolate(flat) color: vec4<f32>,
+#endif
     // The texture layer, or -1 for the procedural soft circle (layer 0).
     @location(2) @interpolate(flat) layer: i32,
     // 1 for alpha blending, 0 for additive.
     @location(3) @interpolate(flat) keep_alpha: f32,
 };
 
+#ifdef RIBBON
+// The chain word of `slot`: how many slots of its strand are before it (x) and after it (y).
+fn chain_of(slot: u32) -> vec2<u32> {
+    let entry = entry_of(order[slot]);
+    let w = order[frame.z + systems[entry + 3u] + slot - systems[entry]];
+    return vec2<u32>(w & 0xffffu, w >> 16u);
+}
+
+// A ribbon's segment from the particle of `slot` to the next of its strand: two triangles
+// (vertices 0-2 and 3-5), each end as wide as its particle, across the strip's direction there
+// (from the point before to the point after), narrowed toward the strip's ends by the taper.
+// The last slot of a strand joins nothing: its vertices are all outside the view.
+@vertex
+fn vertex(
+    @builtin(vertex_index) vertex_index: u32,
+    @builtin(instance_index) slot: u32,
+) -> VertexOutput {
+    var out: VertexOutput;
+    let first = chain_of(slot);
+    if (first.y == 0u) {
+        out.clip_position = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+        return out;
+    }
+    var ends = array<u32, 6>(0u, 0u, 1u, 1u, 0u, 1u);
+    var sides = array<f32, 6>(-1.0, 1.0, -1.0, -1.0, 1.0, 1.0);
+    let at = slot + ends[vertex_index];
+    let chain = select(first, chain_of(at), at != slot);
+    let instance = instance_at(at);
+    let before = position_of(order[at - select(0u, 1u, chain.x > 0u)]);
+    let after = position_of(order[at + select(0u, 1u, chain.y > 0u)]);
+    let d = after - before;
+    let dir = select(vec2<f32>(1.0, 0.0), normalize(d), dot(d, d) > 1e-20);
+    let look = systems[entry_of(order[at]) + 1u];
+    let taper = f32(look >> 16u) / 65535.0 * 0.5;
+    let span = f32(chain.x + chain.y);
+    let from_end = f32(min(chain.x, chain.y));
+    let narrow = select(1.0, clamp(from_end / (span * taper), 0.0, 1.0), span * taper > 0.0);
+    let side = sides[vertex_index];
+    let world = instance.position + vec2<f32>(-dir.y, dir.x) * side * 0.5 * instance.size * narrow;
+    out.clip_position = view.clip_from_world * vec4<f32>(world, 0.0, 1.0);
+    out.uv = vec2<f32>(side * 0.5 + 0.5, f32(chain.x) / max(span, 1.0));
+    out.color = instance.color;
+    let layer = i32(instance.layer);
+    out.layer = select(layer, -1, layer == 0);
+    out.keep_alpha = select(1.0, 0.0, instance.additive);
+    return out;
+}
+#else
 @vertex
 fn vertex(
     @builtin(vertex_index) vertex_index: u32,
@@ -262,6 +328,7 @@ fn vertex(
     out.keep_alpha = select(1.0, 0.0, instance.additive);
     return out;
 }
+#endif
 
 @fragment
 fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
@@ -274,6 +341,16 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
     }
     let w = k * k * in.color.a;
     return vec4<f32>(in.color.rgb * w, w);
+#else
+#ifdef RIBBON
+    // Across the strip: the soft edge of the procedural circle's profile, or the texture.
+    var texel = vec4<f32>(1.0);
+    if (in.layer < 0) {
+        let t = 1.0 - abs(in.uv.x * 2.0 - 1.0);
+        texel.a = t * t * (3.0 - 2.0 * t);
+    } else {
+        texel = textureSampleLevel(masks, masks_sampler, in.uv, in.layer, 0.0);
+    }
 #else
     var texel = vec4<f32>(1.0);
     if (in.layer < 0) {
@@ -292,6 +369,7 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
         // white; a game image's colours multiply the particle's.
         texel = textureSampleLevel(masks, masks_sampler, in.uv, in.layer, 0.0);
     }
+#endif
     let a = in.color.a * texel.a;
     return vec4<f32>(in.color.rgb * texel.rgb * a, a * in.keep_alpha);
 #endif

@@ -52,6 +52,9 @@ pub struct ParticlePipelineKey {
     /// `spread` times its size across, its colour times its weight and the weight in alpha,
     /// added (never blended) into a half-float target.
     pub liquid: bool,
+    /// Ribbons (the `RIBBON` shader def): six vertices a drawn slot, the segment from its
+    /// particle to the next of its strand.
+    pub ribbon: bool,
 }
 
 /// Premultiplied alpha (`src + dst · (1 − src.a)`: alpha and additive systems), or multiply
@@ -170,7 +173,7 @@ pub fn init_particle_pipeline(mut commands: Commands, shader: Res<ParticleShader
     });
 }
 
-/// The shader defs of `key`: `ANY_LIFE_WORDS`, `LIQUID`.
+/// The shader defs of `key`: `ANY_LIFE_WORDS`, `LIQUID`, `RIBBON`.
 fn shader_defs(key: ParticlePipelineKey) -> Vec<bevy::shader::ShaderDefVal> {
     let mut defs = Vec::new();
     if key.life_words {
@@ -178,6 +181,9 @@ fn shader_defs(key: ParticlePipelineKey) -> Vec<bevy::shader::ShaderDefVal> {
     }
     if key.liquid {
         defs.push("LIQUID".into());
+    }
+    if key.ribbon {
+        defs.push("RIBBON".into());
     }
     defs
 }

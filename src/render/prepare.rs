@@ -16,8 +16,8 @@ use super::world::{
     ExtractedParticles, ParticleGpu, ParticleInstance, ParticleMasks, ParticleViewBindGroup,
 };
 
-/// The frame uniform's size: the lag (f32 bits), the number of drawn systems and padding to 16
-/// bytes (`vec4<u32>`).
+/// The frame uniform's size: the lag (f32 bits), the number of drawn systems, the number of
+/// drawn slots and padding to 16 bytes (`vec4<u32>`).
 const FRAME_BYTES: u64 = 16;
 
 /// `PrepareResources`: uploads this frame's instances.
@@ -68,22 +68,24 @@ fn upload(
         bytes += n * core::mem::size_of::<ParticleInstance>() as u64;
         bytes += write_table(device, queue, extracted, gpu);
     }
-    if gpu.order_stale && extracted.order.len() == gpu.count as usize {
+    // The order, then the ribbons' chain words.
+    if gpu.order_stale && extracted.order.len() >= gpu.count as usize {
         core::mem::swap(gpu.order.values_mut(), &mut extracted.order);
         gpu.order.write_buffer(device, queue);
         core::mem::swap(gpu.order.values_mut(), &mut extracted.order);
         gpu.order_stale = false;
-        bytes += 4 * n;
+        bytes += 4 * extracted.order.len() as u64;
     }
     (n, bytes)
 }
 
-/// The frame uniform: the lag's bits, the number of table entries, padding.
+/// The frame uniform: the lag's bits, the number of table entries, the number of drawn slots
+/// (where the ribbons' chain words start in the order), padding.
 fn frame_words(extracted: &ExtractedParticles) -> [u32; 4] {
     [
         extracted.lag.to_bits(),
         extracted.systems.len() as u32,
-        0,
+        extracted.live as u32,
         0,
     ]
 }

@@ -74,6 +74,7 @@ pub fn queue_particles(
             multiply: false,
             life_words: false,
             liquid: liquid.is_some(),
+            ribbon: false,
         };
         // Both shaders are specialised from the first frame, so that a system with life words
         // spawned later is drawn at once, not after its pipeline compiles.
@@ -82,12 +83,6 @@ pub fn queue_particles(
         let with_life = pipelines.specialize(key);
         key.life_words = extracted.has_life_words();
         let premultiplied = if key.life_words { with_life } else { plain };
-        key.multiply = true;
-        let multiply = extracted
-            .groups
-            .iter()
-            .any(|g| g.multiply)
-            .then(|| pipelines.specialize(key));
         let view_layers = view_layers.unwrap_or(&seen_by_default);
         // This frame's groups: `Queue` runs before `Prepare` moves them to the GPU side.
         for (k, group) in extracted.groups.iter().enumerate().take(MAX_GROUPS) {
@@ -100,13 +95,20 @@ pub fn queue_particles(
             if !seen {
                 continue;
             }
+            // The plain groups' pipeline, or the one for the group's blend and ribbons (each
+            // specialised once).
+            let pipeline = match (group.multiply, group.ribbon) {
+                (false, false) => premultiplied,
+                (multiply, ribbon) => pipelines.specialize(ParticlePipelineKey {
+                    multiply,
+                    ribbon,
+                    ..key
+                }),
+            };
             phase.add_transient(Transparent2d {
                 sort_key: FloatOrd(group.z),
                 entity: (batch.0[k], MainEntity::from(Entity::PLACEHOLDER)),
-                pipeline: match (group.multiply, multiply) {
-                    (true, Some(id)) => id,
-                    _ => premultiplied,
-                },
+                pipeline,
                 draw_function: draw,
                 batch_range: 0..1,
                 extracted_index: usize::MAX,

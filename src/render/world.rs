@@ -28,7 +28,8 @@ pub struct ParticleInstance {
 }
 
 /// One draw: the instances of consecutive systems that share a z, render layers, blend state
-/// (alpha and additive share one; multiply has its own) and liquid layer.
+/// (alpha and additive share one; multiply has its own), liquid layer and whether they are
+/// ribbons.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DrawGroup {
     /// Its z among the 2D items (the renderer's base z plus the systems' layer).
@@ -40,6 +41,8 @@ pub struct DrawGroup {
     /// The liquid layer its systems are drawn in (their disks summed by that layer's offscreen
     /// camera, not in the game's views), if they are liquids.
     pub liquid: Option<u8>,
+    /// Drawn as ribbons: a segment (two triangles) from each drawn slot to the next.
+    pub ribbon: bool,
     /// Its instances.
     pub range: core::ops::Range<u32>,
 }
@@ -52,7 +55,10 @@ pub struct ExtractedParticles {
     /// in its pool's order.
     pub instances: Vec<ParticleInstance>,
     /// The drawing order: for each drawn slot, the index in `instances` of the particle drawn
-    /// there (each system's particles in spawn order). Kept between frames.
+    /// there (each system's particles in spawn order; a ribbon system's by strand, each in
+    /// spawn order). Then, for each ribbon system one after another, a chain word per slot
+    /// (how many slots of its strand are before it, bits 0–15, and after it, bits 16–31); the
+    /// system's entry's last word says where its own start. Kept between frames.
     pub order: Vec<u32>,
     /// Whether `order` changed this frame (a pool's indices changed, or the systems drawn).
     pub order_changed: bool,
@@ -69,8 +75,9 @@ pub struct ExtractedParticles {
     /// The per-system table, one entry a drawn system in data order: the index of its first
     /// particle, its look bits (bits 0–7 its mask's texture layer, then flags: bit 8
     /// additive, bit 9 life words, bits 10–14 what its record holds: rotation, flipbook, colour,
-    /// opacity and size curves), the offset of
-    /// its record in `records`, and a padding word. Made every frame (a few bytes); uploaded
+    /// opacity and size curves; bit 15 ribbons, with the taper in bits 16–31), the offset of
+    /// its record in `records`, and for a liquid its spread (f32 bits), for ribbons where their
+    /// chain words start after the order. Made every frame (a few bytes); uploaded
     /// with the instances.
     pub systems: Vec<[u32; 4]>,
     /// The systems' records (rotation draws, flipbook, curve stops), one after another.

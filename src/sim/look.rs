@@ -147,6 +147,40 @@ impl ParticleLiquid {
     }
 }
 
+/// Draws a system as ribbons: the particles each emitter made (or, for a spawn rule's, each
+/// particle that made them: a rocket's trail) joined in spawn order into one strip, never joining
+/// two makers' particles and never a particle made by none (a reaction's product is drawn
+/// joined to nothing). Each point of the strip is as wide as its particle is drawn (its size,
+/// size over life) and has its colour (colour and opacity over life); the texture's u runs
+/// across the strip and v along it, from the oldest end (0) to the newest (1); and each end
+/// narrows to a point over `taper` of the strip's points. The system's ribbons are drawn in one
+/// more draw (one per ribbon layer in use); an app without ribbons pays nothing. The simulation
+/// never reads it, but the pool keeps each particle's maker (8 bytes a particle) while it is
+/// there.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Component)]
+#[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "effects", serde(deny_unknown_fields, default))]
+pub struct ParticleRibbon {
+    /// The share of a strip's points over which each end narrows to a point (`0..=0.5`; 0:
+    /// square ends).
+    pub taper: f32,
+}
+
+impl Default for ParticleRibbon {
+    fn default() -> Self {
+        Self { taper: 0.25 }
+    }
+}
+
+impl ParticleRibbon {
+    /// Checks the taper; the error names the field and the value.
+    pub fn validate(&self) -> Result<(), IpsError> {
+        crate::error::non_negative("ParticleRibbon::taper", self.taper)?;
+        crate::error::at_most("ParticleRibbon::taper", self.taper as f64, 0.5)
+    }
+}
+
 /// The render layer the liquid look's offscreen cameras draw ([`ParticleLiquid`]): nothing
 /// else of a game should be on it.
 pub const LIQUID_RENDER_LAYER: usize = 31;

@@ -37,17 +37,17 @@ pub use field_push::{FieldPush, FieldPushes};
 pub use hash::{state_hash, state_hash_hex};
 pub use integrate::{Motion, integrate_pool};
 pub use look::{
-    LIQUID_RENDER_LAYER, ParticleBlend, ParticleLayer, ParticleLiquid, ParticleRotation,
-    ParticleTexture,
+    LIQUID_RENDER_LAYER, ParticleBlend, ParticleLayer, ParticleLiquid, ParticleRibbon,
+    ParticleRotation, ParticleTexture,
 };
 pub use over_life::{ColorOverLife, LifeColor, MAX_STOPS, OpacityOverLife, SizeOverLife};
-pub(crate) use pool::PoolScratch;
 #[cfg(test)]
 pub(crate) use pool::max_of;
 pub use pool::{
     AnchorMove, DeathCause, LifeEvent, MAX_ANCHORS, OverflowPolicy, Particle, ParticlePool,
     PoolCounters, Pose, SpawnOrderScratch, SpawnResult,
 };
+pub(crate) use pool::{NO_STRAND, PoolScratch, parent_strand};
 pub use preset::Preset;
 pub(crate) use registry::update_registry;
 pub use registry::{ParticleSystemRegistry, RegistryEntry};
@@ -86,6 +86,7 @@ impl Plugin for SimPlugin {
             .register_type::<ParticleTexture>()
             .register_type::<ParticleRotation>()
             .register_type::<ParticleLiquid>()
+            .register_type::<ParticleRibbon>()
             .register_type::<ColorOverLife>()
             .register_type::<OpacityOverLife>()
             .register_type::<SizeOverLife>()
@@ -107,6 +108,7 @@ impl Plugin for SimPlugin {
                         crate::config::follow_bounds,
                         crate::config::guard_config,
                         registry::update_registry,
+                        pool::keep_ribbon_strands,
                         emitter::emit_particles,
                         burst::emit_bursts,
                         emitter::despawn_spent,

@@ -8,7 +8,7 @@ use super::emitter::{EmitsInto, Emitter};
 use super::field_aging::{FieldAging, FieldAgings};
 use super::field_push::{FieldPush, FieldPushes};
 use super::look::{
-    ParticleBlend, ParticleLayer, ParticleLiquid, ParticleRotation, ParticleTexture,
+    ParticleBlend, ParticleLayer, ParticleLiquid, ParticleRibbon, ParticleRotation, ParticleTexture,
 };
 use super::over_life::{ColorOverLife, OpacityOverLife, SizeOverLife};
 use super::pool::{OverflowPolicy, ParticlePool};
@@ -52,6 +52,9 @@ pub struct Preset {
     /// Drawn as a liquid's continuous surface (`None`: as particles).
     #[cfg_attr(feature = "effects", serde(skip_serializing_if = "Option::is_none"))]
     pub liquid: Option<ParticleLiquid>,
+    /// Drawn as ribbons (`None`: as particles).
+    #[cfg_attr(feature = "effects", serde(skip_serializing_if = "Option::is_none"))]
+    pub ribbon: Option<ParticleRibbon>,
     /// An emitter and its position, if any.
     pub emitter: Option<(Emitter, Vec2)>,
     /// Whether its drag pulls toward the wind ([`CarriedByWind`]).
@@ -98,6 +101,7 @@ impl Preset {
             layer: None,
             rotation: None,
             liquid: None,
+            ribbon: None,
             emitter: None,
             carried_by_wind: false,
             deposits: Vec::new(),
@@ -136,6 +140,12 @@ impl Preset {
     /// Draws the system with `blend` (e.g. [`ParticleBlend::Additive`] for fire that glows).
     pub fn with_blend(mut self, blend: ParticleBlend) -> Self {
         self.blend = blend;
+        self
+    }
+
+    /// Draws the system as ribbons ([`ParticleRibbon`], builder style).
+    pub fn with_ribbon(mut self, ribbon: ParticleRibbon) -> Self {
+        self.ribbon = Some(ribbon);
         self
     }
 
@@ -230,6 +240,9 @@ impl Preset {
         if let Some(l) = &self.liquid {
             l.validate()?;
         }
+        if let Some(r) = &self.ribbon {
+            r.validate()?;
+        }
         if let Some(z) = self.layer {
             crate::error::finite("ParticleLayer::z", z.z as f64)?;
         }
@@ -298,6 +311,9 @@ impl Preset {
         }
         if let Some(l) = self.liquid {
             e.insert(l);
+        }
+        if let Some(r) = self.ribbon {
+            e.insert(r);
         }
         if !self.deposits.is_empty() {
             e.insert(FieldDeposits(self.deposits));

@@ -16,7 +16,8 @@ use crate::config::IpsConfig;
 use crate::error::IpsError;
 use crate::sim::{
     Acceleration, ColorDist, ColorOverLife, Drag, EdgeBehavior, OverflowPolicy, ParticleBlend,
-    ParticleLiquid, ParticlePool, ParticleSystem, ParticleTemplate, ParticleTexture,
+    ParticleLiquid, ParticlePool, ParticleRibbon, ParticleSystem, ParticleTemplate,
+    ParticleTexture,
 };
 
 /// The largest capacity the panel offers (32 bytes a particle: 128 MiB a pool).
@@ -214,6 +215,30 @@ fn look_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity, name: &st
         label,
     );
     liquid_controls(ui, world, entity);
+    ribbon_controls(ui, world, entity);
+}
+
+/// Whether the system is drawn as ribbons, and their taper (the range
+/// [`ParticleRibbon::validate`] accepts).
+fn ribbon_controls(ui: &mut egui::Ui, world: &mut World, entity: Entity) {
+    let current = world.get::<ParticleRibbon>(entity).copied();
+    let mut on = current.is_some();
+    if ui.checkbox(&mut on, "drawn as ribbons").changed() {
+        if on {
+            world.entity_mut(entity).insert(ParticleRibbon::default());
+        } else {
+            world.entity_mut(entity).remove::<ParticleRibbon>();
+        }
+        return;
+    }
+    let Some(mut ribbon) = current else {
+        return;
+    };
+    if widgets::number(ui, "ends taper over", &mut ribbon.taper, 0.0..=0.5, 0.01)
+        && ribbon.validate().is_ok()
+    {
+        world.entity_mut(entity).insert(ribbon);
+    }
 }
 
 /// Whether the system is drawn as a liquid's surface, and the surface's threshold and spread

@@ -23,6 +23,7 @@ pub(super) fn spawn_sections(ui: &mut egui::Ui, world: &mut World, state: &mut P
                 let when = match rule.on {
                     SpawnOn::Death { .. } => "dies",
                     SpawnOn::Birth => "is born",
+                    SpawnOn::Alive => "lives (each tick)",
                 };
                 let heading = format!("{} — {} {when} → {}", rule.name, rule.from, rule.emit);
                 egui::CollapsingHeader::new(heading)

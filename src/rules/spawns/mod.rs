@@ -5,12 +5,14 @@
 //! ([`ParticlePool`](crate::sim::ParticlePool)'s life log, nothing for a system no rule reads).
 //! In `Emit`, after the emitters, each enabled rule in order reads the events logged since the
 //! last tick (the last tick's deaths in `Integrate` and `Apply`, this tick's births by the
-//! emitters) by spawn serial, and spawns `count` particles of its target at each, drawn from the target's
+//! emitters; for a rule that fires while alive, every living particle) by spawn serial, and
+//! spawns `count` particles of its target at each, drawn from the target's
 //! template with a stream keyed by the seed, the rule's name and the tick, taking
 //! `inherit_velocity` of the particle's velocity and, with `inherit_color`, its colour. What
 //! these spawns do in turn (they die this tick, or are births another rule reads) is read the
 //! next tick: a chain advances a step a tick and never loops within one. A full target pool
-//! takes what it can and counts the rest as dropped.
+//! takes what it can and counts the rest as dropped. The particles made at one particle are
+//! its strand: a target drawn as ribbons joins them, and them only.
 
 mod run;
 
@@ -52,6 +54,9 @@ pub enum SpawnOn {
     },
     /// When a particle is born (a muzzle flash for each bullet).
     Birth,
+    /// Every tick while a particle lives (a rocket's trail: drawn as ribbons, the particles
+    /// each rocket leaves are joined into its own strip).
+    Alive,
 }
 
 impl Default for SpawnOn {
@@ -141,6 +146,12 @@ impl SpawnRule {
         self
     }
 
+    /// Fires every tick for every living particle instead (builder style): a trail.
+    pub fn while_alive(mut self) -> Self {
+        self.on = SpawnOn::Alive;
+        self
+    }
+
     /// Fires when a particle is born instead (builder style).
     pub fn on_birth(mut self) -> Self {
         self.on = SpawnOn::Birth;
@@ -170,7 +181,7 @@ impl SpawnRule {
     pub fn fires_on(&self, cause: Option<DeathCause>) -> bool {
         match (&self.on, cause) {
             (SpawnOn::Death { causes }, Some(c)) => causes.contains(&c),
-            (SpawnOn::Birth, None) => true,
+            (SpawnOn::Birth | SpawnOn::Alive, None) => true,
             _ => false,
         }
     }

@@ -8,7 +8,9 @@ use super::{IpsSpawned, SpawnOn, SpawnRule, SpawnRules};
 use crate::config::IpsConfig;
 use crate::math::rng::stream_rng;
 use crate::schedule::IpsTick;
-use crate::sim::{LifeEvent, ParticlePool, ParticleSystemRegistry, ParticleTemplate};
+use crate::sim::{
+    LifeEvent, NO_STRAND, ParticlePool, ParticleSystemRegistry, ParticleTemplate, parent_strand,
+};
 
 /// The pass's buffers, kept between ticks (nothing allocated once warm), and the rules it has
 /// warned about.
@@ -16,6 +18,8 @@ use crate::sim::{LifeEvent, ParticlePool, ParticleSystemRegistry, ParticleTempla
 pub(crate) struct SpawnScratch {
     /// Per registry index: the events its pool logged since the last tick.
     events: Vec<Vec<LifeEvent>>,
+    /// The living particles of a rule that fires while alive, by serial.
+    alive: Vec<LifeEvent>,
     /// Per registry index: (deaths, births) logged.
     wants: Vec<(bool, bool)>,
     /// The rules' names for their messages, made again only when a rule's name changes.
@@ -62,6 +66,7 @@ pub(crate) fn log_for_spawn_rules(
         match rule.on {
             SpawnOn::Death { .. } => wants[from].0 = true,
             SpawnOn::Birth => wants[from].1 = true,
+            SpawnOn::Alive => {}
         }
     }
     for (k, &(deaths, births)) in wants.iter().enumerate() {
@@ -97,15 +102,26 @@ pub(crate) fn run_spawn_rules(
             continue;
         };
         let rule_name = s.name(index, &rule.name);
+        if rule.on == SpawnOn::Alive {
+            match pools.get(registry.entity(from)) {
+                Ok((pool, _)) => living(pool, &mut s.alive),
+                Err(_) => s.alive.clear(),
+            }
+        }
         let Ok((mut pool, template)) = pools.get_mut(registry.entity(to)) else {
             continue;
         };
         let template = *template;
         let rng = &mut stream_rng(config.seed, name_key(&rule.name), tick.0);
-        let fired = s.events[from].iter().filter(|e| rule.fires_on(e.cause));
+        let fired: &[LifeEvent] = match rule.on {
+            SpawnOn::Alive => &s.alive,
+            _ => &s.events[from],
+        };
+        let fired = fired.iter().filter(|e| rule.fires_on(e.cause));
         let (shape, direction) = (rule.shape, rule.direction);
         for event in fired {
             let before = pool.counters().spawned;
+            pool.spawn_in_strand(parent_strand(from, event.serial));
             let mut k = 0;
             pool.spawn_batch(rule.count as usize, || {
                 let offset = shape.offset(k, rng);
@@ -129,7 +145,22 @@ pub(crate) fn run_spawn_rules(
                 tick: tick.0,
             });
         }
+        pool.spawn_in_strand(NO_STRAND);
     }
+}
+
+/// Every living particle of `pool` as an event (no cause), by serial.
+fn living(pool: &ParticlePool, out: &mut Vec<LifeEvent>) {
+    out.clear();
+    out.extend((0..pool.len()).map(|i| LifeEvent {
+        serial: pool.ids()[i],
+        position: pool.positions()[i],
+        velocity: pool.velocities()[i],
+        color: pool.colors()[i],
+        cause: None,
+    }));
+    let next = pool.next_id();
+    out.sort_unstable_by_key(|e| e.serial.wrapping_sub(next));
 }
 
 fn warn_once(warned: &mut Vec<String>, name: &str) {

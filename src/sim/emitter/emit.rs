@@ -10,7 +10,9 @@
 
 use bevy::prelude::*;
 
-use super::super::pool::{NO_ANCHOR, OverflowPolicy, ParticlePool, Pose};
+use super::super::pool::{
+    NO_ANCHOR, NO_STRAND, OverflowPolicy, ParticlePool, Pose, emitter_strand,
+};
 use super::super::system::ParticleSystem;
 use super::super::template::ParticleTemplate;
 use super::{EmitDirection, EmitsInto, Emitter, Emitters, OneShot, SimulationSpace, name_key};
@@ -115,17 +117,20 @@ impl Counts {
             .saturating_add(self.by_distance)
     }
 
-    /// Where on the path the `k`-th particle of the batch starts (a share of the path).
-    fn share(&self, k: usize) -> f32 {
-        if k < self.at_once {
-            return 1.0;
-        }
-        let k = k - self.at_once;
-        if k < self.by_rate {
-            return (k + 1) as f32 / self.by_rate as f32;
-        }
-        let j = (k - self.by_rate + 1) as f32;
-        ((j - self.travelled) / self.per_step).clamp(0.0, 1.0)
+    /// Where on the path each particle of the batch starts (a share of the path), in the
+    /// order they are made: those at once, then those by rate and by distance merged by their
+    /// place on the path, so that the batch runs along the path (a ribbon's order).
+    fn shares(&self) -> impl Iterator<Item = f32> + '_ {
+        let by_rate = (0..self.by_rate).map(|k| (k + 1) as f32 / self.by_rate as f32);
+        let by_distance = (0..self.by_distance)
+            .map(|j| (((j + 1) as f32 - self.travelled) / self.per_step).clamp(0.0, 1.0));
+        let (mut a, mut b) = (by_rate.peekable(), by_distance.peekable());
+        let merged = core::iter::from_fn(move || match (a.peek(), b.peek()) {
+            (Some(x), Some(y)) if y < x => b.next(),
+            (Some(_), _) => a.next(),
+            (None, _) => b.next(),
+        });
+        core::iter::repeat_n(1.0, self.at_once).chain(merged)
     }
 }
 
@@ -225,16 +230,22 @@ fn emit_one(
         stream_rng(seed, name_key(name), (0xE417_0000 + place as u64) ^ when)
     });
     let mut k = 0;
+    let mut shares = counts.shares();
+    // A world-space emitter that moved made each particle at its place on the path, that much
+    // of the tick ago: it has aged and moved since.
+    let moved = slot == NO_ANCHOR && anchor.last != anchor.origin;
     // A local-space emitter's particles move with it (its slot; none in world space): made
     // where it is, they start back by its motion this tick, which the integrator then carries
     // them by, with its older particles.
     let back = pool.carry_back(slot);
     pool.spawn_with_anchor(slot);
+    pool.spawn_in_strand(emitter_strand(entity));
     pool.spawn_batch(n, || {
         let offset = shape.offset(k as u32, rng);
+        let share = shares.next().unwrap_or(1.0);
         // Local-space particles start at the anchor as it is (they move with it from now on).
         let base = match slot {
-            NO_ANCHOR => anchor.along(counts.share(k)),
+            NO_ANCHOR => anchor.along(share),
             _ => anchor.origin,
         };
         k += 1;
@@ -249,9 +260,15 @@ fn emit_one(
         if !back.is_still() {
             (p.position, p.velocity) = (back.point(p.position), back.velocity(p.velocity));
         }
+        if moved && share < 1.0 {
+            let since = (1.0 - share) * dt;
+            p.position += p.velocity * since;
+            p.life = (p.life - since).max(f32::MIN_POSITIVE);
+        }
         p
     });
     pool.spawn_with_anchor(NO_ANCHOR);
+    pool.spawn_in_strand(NO_STRAND);
 }
 
 impl Emitter {

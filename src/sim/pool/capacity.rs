@@ -80,9 +80,7 @@ impl ParticlePool {
             self.size.try_reserve_exact(extra)?;
             self.life.try_reserve_exact(extra)?;
             self.lifetime.try_reserve_exact(extra)?;
-            if let Some(a) = self.anchors.as_deref_mut() {
-                a.of.try_reserve_exact(extra)?;
-            }
+            self.reserve_links(extra)?;
             self.color.try_reserve_exact(extra)
         })();
         if result.is_err() {
@@ -100,8 +98,6 @@ impl ParticlePool {
         self.lifetime.shrink_to(keep);
         self.color.shrink_to(keep);
         self.cell_keys.keys.shrink_to(keep);
-        if let Some(a) = self.anchors.as_deref_mut() {
-            a.of.shrink_to(keep);
-        }
+        self.shrink_links(keep);
     }
 }

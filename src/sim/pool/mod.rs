@@ -9,6 +9,7 @@ mod log;
 mod order;
 mod reorder;
 mod replace;
+mod strands;
 mod types;
 
 pub(crate) use anchors::NO_ANCHOR;
@@ -18,6 +19,7 @@ pub use order::SpawnOrderScratch;
 pub(crate) use reorder::PoolScratch;
 #[cfg(test)]
 pub(crate) use reorder::max_of;
+pub(crate) use strands::{NO_STRAND, emitter_strand, keep_ribbon_strands, parent_strand};
 pub use types::{DeathCause, OverflowPolicy, Particle, PoolCounters, SpawnResult};
 
 use super::cell_keys::CellKeys;
@@ -66,6 +68,8 @@ pub struct ParticlePool {
     /// The anchors of local-space particles and each particle's link, once a local-space
     /// emitter feeds the pool.
     pub(crate) anchors: Option<Box<anchors::Anchors>>,
+    /// Each particle's ribbon strand (its maker), while the system is drawn as ribbons.
+    pub(crate) strands: Option<Box<strands::Strands>>,
 }
 
 /// The first [`ParticlePool::arrangement`] of a new pool: distinct for every pool the process
@@ -120,6 +124,7 @@ impl ParticlePool {
             arrangement: fresh_arrangement(),
             log: None,
             anchors: None,
+            strands: None,
         };
         pool.set_capacity(capacity)?;
         Ok(pool)
@@ -157,6 +162,7 @@ impl ParticlePool {
                 + self.color.capacity()
                 + self.cell_keys.keys.capacity())
             + self.anchor_bytes()
+            + self.strand_bytes()
     }
 
     /// Number of live particles.
@@ -297,9 +303,7 @@ impl ParticlePool {
             self.life.push(p.life);
             self.lifetime.push(p.lifetime);
             self.color.push(p.color);
-            if let Some(a) = self.anchors.as_deref_mut() {
-                a.of.push(a.spawning);
-            }
+            self.push_links();
             self.counters.spawned += 1;
             self.log_birth(i);
             return SpawnResult::Spawned(i);
@@ -364,9 +368,7 @@ impl ParticlePool {
         self.life.swap_remove(i);
         self.lifetime.swap_remove(i);
         self.color.swap_remove(i);
-        if let Some(a) = self.anchors.as_deref_mut() {
-            a.of.swap_remove(i);
-        }
+        self.swap_remove_links(i);
         self.counters.died[cause.index()] += 1;
     }
 

@@ -59,9 +59,7 @@ impl ParticlePool {
                         self.life[w] = self.life[r];
                         self.lifetime[w] = self.lifetime[r];
                         self.color[w] = self.color[r];
-                        if let Some(a) = self.anchors.as_deref_mut() {
-                            a.of[w] = a.of[r];
-                        }
+                        super::strands::move_links(&mut self.anchors, &mut self.strands, w, r);
                     }
                     w += 1;
                 }
@@ -88,9 +86,7 @@ impl ParticlePool {
         self.life.truncate(n);
         self.lifetime.truncate(n);
         self.color.truncate(n);
-        if let Some(a) = self.anchors.as_deref_mut() {
-            a.of.truncate(n);
-        }
+        self.truncate_links(n);
     }
 
     /// Reorders the live particles by `order` (a permutation of `0..len()`), e.g. the grid's cell
@@ -100,9 +96,7 @@ impl ParticlePool {
         self.cell_keys.geometry = None;
         self.rearranged();
         self.permute_in_place(order, scratch);
-        if let Some(a) = self.anchors.as_deref_mut() {
-            a.permute(order);
-        }
+        self.permute_links(order);
         // The sizes were just read: make the bound exact.
         self.size_bound = max_of(&self.size);
     }

@@ -137,9 +137,7 @@ impl ParticlePool {
         self.life[i] = p.life;
         self.lifetime[i] = p.lifetime;
         self.color[i] = p.color;
-        if let Some(a) = self.anchors.as_deref_mut() {
-            a.of[i] = a.spawning;
-        }
+        self.overwrite_links(i);
     }
 }
 

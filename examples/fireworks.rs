@@ -1,9 +1,11 @@
 //! Fireworks, from one effect file (`assets/effects/fireworks.ips.ron`): rockets rise from along
-//! the ground and, when they burn out, burst into rings of sparks that take their colour and
-//! part of their velocity (a spawn rule on death), fall, slow and fade.
+//! the ground leaving trails (a spawn rule while alive: a point a tick, the system drawn as
+//! ribbons, one per rocket) and, when they burn out, burst into rings of sparks that take their
+//! colour and part of their velocity (a spawn rule on death), fall, slow and fade on eased
+//! curves.
 //!
-//! The burst is a `SpawnRule` in the file's `spawns`: edit its count, shape or inherited share
-//! while it runs (feature `file_watcher`), or in the panel (Spawns).
+//! The trail and the burst are `SpawnRule`s in the file's `spawns`: edit their counts, shapes
+//! or inherited shares while it runs (feature `file_watcher`), or in the panel (Spawns).
 //!
 //! ```text
 //! cargo run --release --features egui,winit --example fireworks
@@ -30,4 +32,4 @@ fn setup(mut commands: Commands, assets: Res<AssetServer>) {
     commands.spawn(IpsEffect::new(effect).with_world());
 }
 
-const ABOUT: &str = "Fireworks: rockets that burst into sparks when they burn out (a spawn rule). Keys: Space pause, R reset, H hide the panel.";
+const ABOUT: &str = "Fireworks: rockets that trail ribbons and burst into sparks when they burn out (spawn rules). Keys: Space pause, R reset, H hide the panel.";

@@ -7,6 +7,7 @@
 //! cargo run --release --example bench -- --empty           # the tick with no particle
 //! cargo run --release --example bench -- --forces --json   # the liquid and the sand
 //! cargo run --release --example bench -- --motion --json   # what local space costs
+//! cargo run --release --example bench -- --fireworks       # trails and bursts, drawn
 //! cargo run --release --example bench -- --json --scene soup2 --n 100000 --method grid
 //! cargo run --release --example bench -- --csv out.csv --plot docs/soup.png
 //! ```
@@ -28,6 +29,8 @@
 mod cases;
 mod empty;
 mod fields;
+#[cfg(all(feature = "render", feature = "effects"))]
+mod fireworks;
 mod forces;
 mod motion;
 mod plot;
@@ -60,6 +63,7 @@ struct Args {
     fields: bool,
     forces: bool,
     render: bool,
+    fireworks: bool,
     motion: bool,
     quick: bool,
     json: bool,
@@ -100,6 +104,9 @@ Options:
                     per particle, and a plain memory copy of those bytes timed beside each
                     frame (over_copy: the extraction against it; needs the render feature and
                     a GPU adapter, software or not)
+  --fireworks       only the fireworks file at about 100 rockets in flight with 64-segment
+                    ribbon trails and 200 sparks a burst: the tick plus the extraction
+                    (needs the render feature and a GPU adapter)
   --json            one JSON object per line per measurement instead of the table
   --csv FILE        also write the table as CSV
   --plot FILE       also plot ms per step against particles per system (PNG)
@@ -130,6 +137,7 @@ fn parse() -> Args {
         fields: false,
         forces: false,
         render: false,
+        fireworks: false,
         motion: false,
         quick: false,
         json: false,
@@ -150,6 +158,7 @@ fn parse() -> Args {
             Long("fields") => a.fields = true,
             Long("forces") => a.forces = true,
             Long("render") => a.render = true,
+            Long("fireworks") => a.fireworks = true,
             Long("motion") => a.motion = true,
             Long("quick") => a.quick = true,
             Long("json") => a.json = true,
@@ -189,6 +198,18 @@ fn main() -> ExitCode {
     if args.motion {
         motion::run(args.quick, args.json);
         return ExitCode::SUCCESS;
+    }
+    if args.fireworks {
+        #[cfg(all(feature = "render", feature = "effects"))]
+        {
+            fireworks::run(args.quick, args.json);
+            return ExitCode::SUCCESS;
+        }
+        #[cfg(not(all(feature = "render", feature = "effects")))]
+        {
+            eprintln!("bench: --fireworks needs the `render` and `effects` features");
+            return ExitCode::from(2);
+        }
     }
     if args.render {
         #[cfg(feature = "render")]

@@ -22,6 +22,7 @@ use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
 use bevy::time::TimeUpdateStrategy;
 use bevy::window::ExitCondition;
 use bevy_ips::DEFAULT_TIMESTEP;
+use bevy_ips::effects::EffectSpec;
 use bevy_ips::prelude::*;
 use bevy_ips::render::{ParticleRenderStats, RenderPhase};
 use bevy_ips::scenes::SceneParams;
@@ -132,9 +133,14 @@ fn app(n: usize) -> App {
         ..default()
     };
     let scene = bevy_ips::scenes::scene("soup2", params).expect("the soup exists");
+    app_with(scene, DetectionMethod::Probabilistic)
+}
+
+/// A game's app with the renderer and no window, `scene` in it, detecting by `method`.
+pub(super) fn app_with(scene: EffectSpec, method: DetectionMethod) -> App {
     let config = scene.config(IpsConfig {
         seed: 1,
-        method: DetectionMethod::Probabilistic,
+        method,
         ..default()
     });
     let window = WindowPlugin {
@@ -177,7 +183,7 @@ fn app(n: usize) -> App {
 /// (llvmpipe) whose copy of the upload into the particle buffer runs on the same cores, where
 /// it would overlap the next frame's tick and extraction; with a real GPU it is the GPU's own
 /// transfer. Waiting keeps the rows the CPU cost of the crate's code.
-fn frame(app: &mut App) {
+pub(super) fn frame(app: &mut App) {
     app.update();
     let device = app
         .sub_app(bevy::render::RenderApp)
@@ -230,7 +236,7 @@ fn measure(n: usize, frames: usize) -> RenderRow {
 
 /// Two buffers for the reference copy, kept between frames.
 #[derive(Default)]
-struct ReferenceCopy {
+pub(super) struct ReferenceCopy {
     from: Vec<u8>,
     to: Vec<u8>,
 }
@@ -238,7 +244,7 @@ struct ReferenceCopy {
 impl ReferenceCopy {
     /// Copies `bytes` bytes from one buffer to the other, split over the compute pool's threads
     /// as the extraction is: ms.
-    fn time(&mut self, bytes: usize) -> f64 {
+    pub(super) fn time(&mut self, bytes: usize) -> f64 {
         if self.from.len() != bytes {
             self.from = (0..bytes).map(|i| i as u8).collect();
             self.to = vec![0; bytes];

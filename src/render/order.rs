@@ -124,3 +124,54 @@ impl DrawOrderScratch {
         true
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{Particle, emitter_strand};
+
+    fn pool_of(n: usize, ribbon: bool) -> ParticlePool {
+        let mut pool = ParticlePool::new(16);
+        pool.keep_strands(ribbon);
+        for k in 0..n {
+            // Two emitters taking turns.
+            pool.spawn_in_strand(emitter_strand(Entity::from_bits(1 + (k % 2) as u64)));
+            pool.spawn(Particle {
+                position: Vec2::new(k as f32, 0.0),
+                velocity: Vec2::ZERO,
+                size: 1.0,
+                life: 1.0,
+                lifetime: 1.0,
+                color: [255; 4],
+            });
+        }
+        pool
+    }
+
+    #[test]
+    fn a_ribbon_systems_order_runs_by_strand_and_its_chain_words_follow_the_order() {
+        let (plain, ribbon) = (pool_of(3, false), pool_of(4, true));
+        let mut scratch = DrawOrderScratch::default();
+        scratch.begin();
+        scratch.add_system(Entity::from_bits(10), (&plain, false), 0, &[0]);
+        scratch.add_system(Entity::from_bits(11), (&ribbon, true), 3, &[0]);
+        let mut order = Vec::new();
+        assert!(scratch.finish(&mut order));
+        // The plain system in spawn order; the ribbon's two strands (spawns 0, 2 and 1, 3),
+        // then its four chain words.
+        let strands = ribbon.strand_of(0) < ribbon.strand_of(1);
+        let (a, b) = if strands {
+            ([3, 5], [4, 6])
+        } else {
+            ([4, 6], [3, 5])
+        };
+        assert_eq!(order[..3], [0, 1, 2]);
+        assert_eq!(order[3..7], [a[0], a[1], b[0], b[1]]);
+        assert_eq!(order[7..], [1 << 16, 1, 1 << 16, 1]);
+        // The next frame, nothing changed: nothing written.
+        scratch.begin();
+        scratch.add_system(Entity::from_bits(10), (&plain, false), 0, &[0]);
+        scratch.add_system(Entity::from_bits(11), (&ribbon, true), 3, &[0]);
+        assert!(!scratch.finish(&mut order));
+    }
+}

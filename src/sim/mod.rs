@@ -42,6 +42,8 @@ pub use look::{
 };
 pub use over_life::{ColorOverLife, LifeColor, MAX_STOPS, OpacityOverLife, SizeOverLife};
 #[cfg(test)]
+pub(crate) use pool::emitter_strand;
+#[cfg(test)]
 pub(crate) use pool::max_of;
 pub use pool::{
     AnchorMove, DeathCause, LifeEvent, MAX_ANCHORS, OverflowPolicy, Particle, ParticlePool,

@@ -192,6 +192,13 @@ const BAD_FILES: &[BadFile] = &[
         "-0.5",
     ),
     (
+        "ribbon_taper_past_half",
+        "fireworks",
+        Change::Line(46, "taper: 0.1", "taper: 0.7"),
+        "ParticleRibbon::taper",
+        "0.7",
+    ),
+    (
         "nan_force_radius",
         "sandpile",
         Change::Line(33, "radius: 6.0", "radius: NaN"),
@@ -421,10 +428,18 @@ fn spawn_rules_are_written_read_back_and_checked() {
         .on_causes([DeathCause::Age, DeathCause::Reaction])
         .inheriting(0.5, true);
     spec.spawns.push(rule.clone());
+    let trail = SpawnRule::on_death("trail", "fire", "steam", 1).while_alive();
+    spec.spawns.push(trail.clone());
+    spec.systems[1].ribbon = Some(bevy_ips::sim::ParticleRibbon { taper: 0.3 });
     let text = effect_to_ron(&spec);
-    assert!(text.contains("spawns:"), "{text}");
+    assert!(
+        text.contains("spawns:") && text.contains("on: Alive"),
+        "{text}"
+    );
+    assert!(text.contains("ribbon: Some((taper: 0.3))"), "{text}");
     let back = parse_effect("e.ips.ron", &text).unwrap();
-    assert_eq!(back.spawns, [rule]);
+    assert_eq!(back.spawns, [rule, trail]);
+    assert_eq!(back.systems[1].ribbon, spec.systems[1].ribbon);
     let e = parse_effect("e.ips.ron", &text.replacen("count: 3", "count: 1000000", 1)).unwrap_err();
     assert_eq!(
         e.place,

@@ -1,6 +1,7 @@
 //! Spawn rules: a rocket that burns out bursts into sparks where it died, taking its velocity
 //! and colour; only the causes named count; a full pool takes what it can and counts the rest;
-//! births fire too; one state on any thread count and method.
+//! births fire too; a trail (a rule while alive) is a strip per rocket; one state on any thread
+//! count and method.
 
 use bevy_ips::Execution;
 use bevy_ips::rules::spawns::{SpawnRule, SpawnRules};
@@ -183,4 +184,66 @@ fn each_burst_is_a_message_with_what_it_made() {
         heard.iter().all(|m| (m.position.y - -0.25).abs() < 0.02),
         "where they died"
     );
+}
+
+/// The spark system drawn as ribbons, as a game would mark it, its sparks still.
+fn draw_sparks_as_ribbons(app: &mut App) {
+    still_sparks(app);
+    let reg = app.world().resource::<ParticleSystemRegistry>();
+    let e = reg.entity(reg.index_of("spark").unwrap());
+    app.world_mut()
+        .entity_mut(e)
+        .insert(bevy_ips::sim::ParticleRibbon::default());
+}
+
+#[test]
+fn a_trail_is_a_point_a_tick_joined_per_rocket_in_the_order_it_was_left() {
+    let trail = SpawnRule::on_death("trail", "rocket", "spark", 1)
+        .while_alive()
+        .inheriting(0.0, true);
+    let mut app = launch(1000, 0.5, trail.clone());
+    draw_sparks_as_ribbons(&mut app);
+    tick(&mut app, 21);
+    let sparks = pool(&app, "spark");
+    // The rockets appear in the first tick and leave a point each tick from the next.
+    assert_eq!(sparks.len(), 20 * ROCKETS);
+    let (mut order, mut chains) = (Vec::new(), Vec::new());
+    sparks.ribbon_order_into(&mut order, &mut chains, &mut SpawnOrderScratch::default());
+    let starts: Vec<usize> = (0..order.len())
+        .filter(|&k| chains[k] & 0xffff == 0)
+        .collect();
+    assert_eq!(starts.len(), ROCKETS, "one strip a rocket");
+    for (s, &start) in starts.iter().enumerate() {
+        let strip = &order[start..starts.get(s + 1).copied().unwrap_or(order.len())];
+        assert_eq!(strip.len(), 20, "a point a tick");
+        assert_eq!(chains[start] >> 16, 19, "the first point has 19 after it");
+        let strand = sparks.strand_of(strip[0] as usize);
+        let x = sparks.positions()[strip[0] as usize].x;
+        for w in strip.windows(2) {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            assert_eq!(sparks.strand_of(b), strand);
+            // The rocket rises straight up: each point above the one before, at its x.
+            let (pa, pb) = (sparks.positions()[a], sparks.positions()[b]);
+            assert!(pb.y > pa.y && (pb.x - x).abs() < 1e-6, "{pa} then {pb}");
+        }
+    }
+    // Drawing as ribbons changes nothing the simulation does.
+    let mut plain = launch(1000, 0.5, trail);
+    still_sparks(&mut plain);
+    tick(&mut plain, 21);
+    let hash = bevy_ips::sim::state_hash;
+    assert_eq!(hash(app.world_mut()), hash(plain.world_mut()));
+}
+
+/// Sparks made without a velocity of their own.
+fn still_sparks(app: &mut App) {
+    let mut q = app
+        .world_mut()
+        .query::<(&ParticleSystem, &mut ParticleTemplate)>();
+    for (s, mut t) in q.iter_mut(app.world_mut()) {
+        if s.name == "spark" {
+            t.velocity_x = UniformF32::constant(0.0);
+            t.velocity_y = UniformF32::constant(0.0);
+        }
+    }
 }

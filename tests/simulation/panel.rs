@@ -708,6 +708,37 @@ fn the_panel_draws_a_system_as_a_liquid_and_tunes_its_surface() {
 }
 
 #[test]
+fn the_panel_draws_a_system_as_ribbons_and_sets_their_taper() {
+    use bevy_ips::sim::ParticleRibbon;
+    let mut h = panel(scene_app_of("fireworks", 1));
+    ticks(&mut h, 2);
+    open_system(&mut h, "trail");
+    let ribbon = |h: &Harness<'static, App>| {
+        let world = h.state().world();
+        let mut q = world.try_query::<&ParticleRibbon>().unwrap();
+        q.iter(world).next().copied()
+    };
+    assert_eq!(
+        ribbon(&h),
+        Some(ParticleRibbon { taper: 0.1 }),
+        "the file's"
+    );
+    type_into(&mut h, "ends taper over", "0.4");
+    ticks(&mut h, 1);
+    assert_eq!(ribbon(&h), Some(ParticleRibbon { taper: 0.4 }));
+    h.get_by_role_and_label(Role::CheckBox, "drawn as ribbons")
+        .click();
+    settle(&mut h);
+    ticks(&mut h, 1);
+    assert_eq!(ribbon(&h), None, "drawn as particles again");
+    h.get_by_role_and_label(Role::CheckBox, "drawn as ribbons")
+        .click();
+    settle(&mut h);
+    ticks(&mut h, 1);
+    assert_eq!(ribbon(&h), Some(ParticleRibbon::default()));
+}
+
+#[test]
 fn the_panel_sets_what_an_emitter_passes_on_and_its_rate_by_distance() {
     let mut h = panel(scene_app(1));
     ticks(&mut h, 2);

@@ -13,6 +13,8 @@ const SPAN_PER_PARTICLE: usize = 4;
 /// allocated once warm.
 #[derive(Debug, Default, Clone)]
 pub struct SpawnOrderScratch {
+    /// A ribbon order's (strand, place in spawn order) pairs.
+    pub(super) strands: Vec<(u64, u32)>,
     slots: Vec<u32>,
     pairs: Vec<u64>,
     tmp: Vec<u64>,

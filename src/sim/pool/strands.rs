@@ -100,8 +100,20 @@ impl ParticlePool {
             return;
         };
         self.spawn_order_into(order, scratch);
-        // Stable: each strand keeps its spawn order.
-        order.sort_by_key(|&i| s.of[i as usize]);
+        // By strand, then by place in the spawn order: each strand keeps its spawn order.
+        let pairs = &mut scratch.strands;
+        pairs.clear();
+        pairs.extend(
+            order
+                .iter()
+                .enumerate()
+                .map(|(k, &i)| (s.of[i as usize], k as u32)),
+        );
+        pairs.sort_unstable();
+        // `chains` holds the new order until it is swapped in.
+        chains.extend(pairs.iter().map(|&(_, k)| order[k as usize]));
+        core::mem::swap(order, chains);
+        chains.clear();
         chains.resize(order.len(), 0);
         let mut start = 0;
         while start < order.len() {

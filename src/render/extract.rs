@@ -10,7 +10,7 @@ use bevy::ecs::system::SystemParam;
 
 use super::images::{ImageLayers, ParticleImage};
 use super::liquid::LiquidLayers;
-use super::looks::write_record;
+use super::looks::{last_word, write_record};
 pub use super::order::DrawOrderScratch;
 use super::pack::{Curves, Look, fill_lives, fill_pool};
 use super::settings::{ParticleRenderSettings, ParticleRenderStats, RenderPhase};
@@ -210,14 +210,7 @@ fn plan<'a>(
         out.order_changed = draw.finish(&mut out.order);
         return Vec::new();
     };
-    let ordered = &mut draw.systems;
-    ordered.clear();
-    for (k, entry) in registry.entries().iter().enumerate() {
-        if let Ok(s) = systems.get(entry.entity) {
-            ordered.push((s.layer.map_or(0.0, |l| l.z), k));
-        }
-    }
-    ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
+    by_layer(registry, systems, &mut draw.systems);
     let mut jobs = Vec::with_capacity(draw.systems.len());
     // Where the next ribbon system's chain words start (after the order).
     let mut chains = 0;
@@ -245,16 +238,10 @@ fn plan<'a>(
         );
         let look = look_of(&s, images);
         let record = out.records.len() as u32;
-        let mut bits = write_record(&look, &mut out.records);
-        let last = match ribbon {
-            Some(r) => {
-                bits |= ribbon_bits(r);
-                chains += pool.len() as u32;
-                chains - pool.len() as u32
-            }
-            None => liquid.map_or(0, |(l, _)| l.spread.to_bits()),
-        };
-        out.systems.push([start as u32, bits, record, last]);
+        let bits = write_record(&look, &mut out.records);
+        let spread = liquid.map(|(l, _)| l.spread);
+        let (more, last) = last_word(ribbon, spread, pool.len() as u32, &mut chains);
+        out.systems.push([start as u32, bits | more, record, last]);
         jobs.push(Job { pool, look });
         out.capacity += pool.capacity().max(pool.len());
         let blend = s.blend.as_deref().copied().unwrap_or_default();
@@ -272,11 +259,20 @@ fn plan<'a>(
     jobs
 }
 
-/// A ribbon system's look bits: [`RIBBON`](super::looks::RIBBON) and its taper (bits 16–31,
-/// unorm over `0..=0.5`).
-fn ribbon_bits(r: &ParticleRibbon) -> u32 {
-    let taper = (r.taper.clamp(0.0, 0.5) * 2.0 * 65535.0).round() as u32;
-    super::looks::RIBBON | taper << 16
+/// The drawn systems by their layer's z (stable: registry order within a layer), each as (z,
+/// registry index), into `ordered`.
+fn by_layer(
+    registry: &ParticleSystemRegistry,
+    systems: &Query<SystemLook>,
+    ordered: &mut Vec<(f32, usize)>,
+) {
+    ordered.clear();
+    for (k, entry) in registry.entries().iter().enumerate() {
+        if let Ok(s) = systems.get(entry.entity) {
+            ordered.push((s.layer.map_or(0.0, |l| l.z), k));
+        }
+    }
+    ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
 }
 
 /// A system's part of the frame's key: the last change of each of its parts (`u32::MAX` for

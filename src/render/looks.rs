@@ -11,7 +11,7 @@ use bevy::math::curve::cores::UnevenCore;
 use bevy::math::curve::easing::EaseFunction;
 
 use super::pack::Look;
-use crate::sim::{LifeColor, ParticleRotation, ease_words};
+use crate::sim::{LifeColor, ParticleRibbon, ParticleRotation, ease_words};
 
 /// Look bit: the premultiplied colour's alpha is written as 0 (additive blending).
 pub const ADDITIVE: u32 = 1 << 8;
@@ -85,5 +85,24 @@ fn write_curve<T, const N: usize>(
     for k in 0..n.saturating_sub(1) {
         let words = eases.get(k).and_then(ease_words).unwrap_or(linear);
         out.extend(words);
+    }
+}
+
+/// A system's last table word and the look bits it adds. For ribbons: where their chain words
+/// start (`chains`, advanced past this system's `len`), and [`RIBBON`]
+/// with the taper (bits 16–31, unorm over `0..=0.5`). For a liquid: its `spread`.
+pub(crate) fn last_word(
+    ribbon: Option<&ParticleRibbon>,
+    spread: Option<f32>,
+    len: u32,
+    chains: &mut u32,
+) -> (u32, u32) {
+    match ribbon {
+        Some(r) => {
+            let taper = (r.taper.clamp(0.0, 0.5) * 2.0 * 65535.0).round() as u32;
+            *chains += len;
+            (RIBBON | taper << 16, *chains - len)
+        }
+        None => (0, spread.map_or(0, f32::to_bits)),
     }
 }

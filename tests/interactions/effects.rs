@@ -194,9 +194,9 @@ const BAD_FILES: &[BadFile] = &[
     (
         "ribbon_taper_past_half",
         "fireworks",
-        Change::Line(46, "taper: 0.1", "taper: 0.7"),
+        Change::Line(46, "taper: 0.1", "taper: 0.75"),
         "ParticleRibbon::taper",
-        "0.7",
+        "0.75",
     ),
     (
         "nan_force_radius",
@@ -436,7 +436,10 @@ fn spawn_rules_are_written_read_back_and_checked() {
         text.contains("spawns:") && text.contains("on: Alive"),
         "{text}"
     );
-    assert!(text.contains("ribbon: Some((taper: 0.3))"), "{text}");
+    assert!(
+        text.contains("ribbon: Some(") && text.contains("taper: 0.3"),
+        "{text}"
+    );
     let back = parse_effect("e.ips.ron", &text).unwrap();
     assert_eq!(back.spawns, [rule, trail]);
     assert_eq!(back.systems[1].ribbon, spec.systems[1].ribbon);

@@ -189,10 +189,14 @@ fn each_burst_is_a_message_with_what_it_made() {
 /// The spark system drawn as ribbons, as a game would mark it, its sparks still.
 fn draw_sparks_as_ribbons(app: &mut App) {
     still_sparks(app);
-    let reg = app.world().resource::<ParticleSystemRegistry>();
-    let e = reg.entity(reg.index_of("spark").unwrap());
+    let mut q = app.world_mut().query::<(Entity, &ParticleSystem)>();
+    let spark = q
+        .iter(app.world())
+        .find(|(_, s)| s.name == "spark")
+        .unwrap()
+        .0;
     app.world_mut()
-        .entity_mut(e)
+        .entity_mut(spark)
         .insert(bevy_ips::sim::ParticleRibbon::default());
 }
 
@@ -205,8 +209,9 @@ fn a_trail_is_a_point_a_tick_joined_per_rocket_in_the_order_it_was_left() {
     draw_sparks_as_ribbons(&mut app);
     tick(&mut app, 21);
     let sparks = pool(&app, "spark");
-    // The rockets appear in the first tick and leave a point each tick from the next.
-    assert_eq!(sparks.len(), 20 * ROCKETS);
+    // The rockets appear in the first tick and leave a point every tick from then on (the rule
+    // runs after the emitters).
+    assert_eq!(sparks.len(), 21 * ROCKETS);
     let (mut order, mut chains) = (Vec::new(), Vec::new());
     sparks.ribbon_order_into(&mut order, &mut chains, &mut SpawnOrderScratch::default());
     let starts: Vec<usize> = (0..order.len())
@@ -215,8 +220,8 @@ fn a_trail_is_a_point_a_tick_joined_per_rocket_in_the_order_it_was_left() {
     assert_eq!(starts.len(), ROCKETS, "one strip a rocket");
     for (s, &start) in starts.iter().enumerate() {
         let strip = &order[start..starts.get(s + 1).copied().unwrap_or(order.len())];
-        assert_eq!(strip.len(), 20, "a point a tick");
-        assert_eq!(chains[start] >> 16, 19, "the first point has 19 after it");
+        assert_eq!(strip.len(), 21, "a point a tick");
+        assert_eq!(chains[start] >> 16, 20, "the first point has 20 after it");
         let strand = sparks.strand_of(strip[0] as usize);
         let x = sparks.positions()[strip[0] as usize].x;
         for w in strip.windows(2) {

@@ -267,6 +267,7 @@ impl ParticlePool {
     /// Each anchor's motion from its last tick to the frame drawn, and the particles' links:
     /// what the renderer applies so that local particles are drawn with their anchor as it is
     /// drawn, not as it was at the tick. `None` when every anchor is drawn where it ticked.
+    #[cfg(feature = "render")]
     pub(crate) fn drawn_anchors(&self) -> Option<(&[AnchorSlot], &[u16])> {
         let a = self.anchors.as_deref()?;
         a.slots

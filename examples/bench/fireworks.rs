@@ -47,8 +47,8 @@ fn scene() -> EffectSpec {
 pub fn run(quick: bool, as_json: bool) {
     let (warm, frames) = if quick { (120, 40) } else { (240, 120) };
     eprintln!("bench --fireworks: {warm} frames to fill, {frames} timed ...");
-    // The method the example runs it with: the file names none and has no reaction or force
-    // rule, so `independent`.
+    // The method the file names (and the example runs it with): `independent`, since nothing in
+    // it meets anything.
     let scene = scene();
     let method = scene.default_method();
     let mut app = app_with(scene, method);

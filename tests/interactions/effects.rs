@@ -194,7 +194,7 @@ const BAD_FILES: &[BadFile] = &[
     (
         "ribbon_taper_past_half",
         "fireworks",
-        Change::Line(46, "taper: 0.1", "taper: 0.75"),
+        Change::Line(48, "taper: 0.1", "taper: 0.75"),
         "ParticleRibbon::taper",
         "0.75",
     ),

@@ -131,18 +131,6 @@ pub(crate) struct Anchors {
     pub moves: Vec<AnchorMove>,
     /// Whether any of `moves` moves (until the integrator took them).
     pub moving: bool,
-    /// The permutation's scratch.
-    scratch: Vec<u16>,
-}
-
-impl Anchors {
-    /// Reorders the links by `order` (particle `d` takes `order[d]`'s link).
-    pub(super) fn permute(&mut self, order: &[u32]) {
-        self.scratch.clear();
-        self.scratch
-            .extend(order.iter().map(|&s| self.of[s as usize]));
-        core::mem::swap(&mut self.scratch, &mut self.of);
-    }
 }
 
 impl ParticlePool {
@@ -237,8 +225,7 @@ impl ParticlePool {
     /// Bytes the links and the anchors hold (none without a local-space emitter).
     pub(super) fn anchor_bytes(&self) -> usize {
         self.anchors.as_deref().map_or(0, |a| {
-            2 * (a.of.capacity() + a.scratch.capacity())
-                + a.slots.capacity() * size_of::<AnchorSlot>()
+            2 * a.of.capacity() + a.slots.capacity() * size_of::<AnchorSlot>()
         })
     }
 

@@ -96,15 +96,15 @@ impl ParticlePool {
         self.cell_keys.geometry = None;
         self.rearranged();
         self.permute_in_place(order, scratch);
-        self.permute_links(order);
         // The sizes were just read: make the bound exact.
         self.size_bound = max_of(&self.size);
     }
 
-    /// Applies `order` in place, cycle by cycle: every array at once, one element held aside
-    /// per cycle, so no second copy of the pool is needed. Once the pools are in cell order
-    /// almost every particle is a fixed point and the cycles are short shifts of neighbours, so
-    /// the walk stays in cache.
+    /// Applies `order` in place, cycle by cycle: every array at once (the anchors' links and
+    /// the strands too, where the pool keeps them), one element held aside per cycle, so no
+    /// second copy of the pool is needed. Once the pools are in cell order almost every
+    /// particle is a fixed point and the cycles are short shifts of neighbours, so the walk
+    /// stays in cache and touches only the particles that move.
     fn permute_in_place(&mut self, order: &[u32], scratch: &mut PoolScratch) {
         let n = order.len();
         let done = &mut scratch.done;
@@ -121,6 +121,8 @@ impl ParticlePool {
             &mut self.lifetime[..],
             &mut self.color[..],
         );
+        let mut links = self.anchors.as_deref_mut().map(|a| &mut a.of[..]);
+        let mut strands = self.strands.as_deref_mut().map(|s| &mut s.of[..]);
         for start in 0..n {
             let first = order[start] as usize;
             if first == start || done[start / 64] & (1 << (start % 64)) != 0 {
@@ -135,6 +137,8 @@ impl ParticlePool {
                 lifetime[start],
                 color[start],
             );
+            let held_link = links.as_deref().map(|l| l[start]);
+            let held_strand = strands.as_deref().map(|s| s[start]);
             let mut d = start;
             loop {
                 done[d / 64] |= 1 << (d % 64);
@@ -149,6 +153,8 @@ impl ParticlePool {
                         lifetime[d],
                         color[d],
                     ) = held;
+                    put(links.as_deref_mut(), d, held_link);
+                    put(strands.as_deref_mut(), d, held_strand);
                     break;
                 }
                 id[d] = id[s];
@@ -158,9 +164,23 @@ impl ParticlePool {
                 life[d] = life[s];
                 lifetime[d] = lifetime[s];
                 color[d] = color[s];
+                if let Some(l) = links.as_deref_mut() {
+                    l[d] = l[s];
+                }
+                if let Some(t) = strands.as_deref_mut() {
+                    t[d] = t[s];
+                }
                 d = s;
             }
         }
+    }
+}
+
+/// Writes `held` at `d` of `column`, where the pool keeps the column.
+#[inline(always)]
+fn put<T: Copy>(column: Option<&mut [T]>, d: usize, held: Option<T>) {
+    if let (Some(c), Some(v)) = (column, held) {
+        c[d] = v;
     }
 }
 

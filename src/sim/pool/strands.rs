@@ -3,7 +3,8 @@
 //! Kept only while the system is drawn as ribbons: a pool without them has no column.
 //!
 //! The per-particle columns beside the core arrays (the anchors' links, the strands) move with
-//! their particles through every change of the pool here, in one place.
+//! their particles through every change of the pool here, in one place (a permutation moves
+//! them in the pool's own in-place walk).
 
 use bevy::prelude::*;
 
@@ -30,7 +31,6 @@ pub fn parent_strand(system: usize, serial: u32) -> u64 {
 pub(crate) struct Strands {
     pub of: Vec<u64>,
     pub spawning: u64,
-    scratch: Vec<u64>,
 }
 
 /// `Emit`, before the emitters: a pool keeps its particles' strands while its system is drawn
@@ -56,7 +56,6 @@ impl ParticlePool {
                 self.strands = Some(Box::new(Strands {
                     of,
                     spawning: NO_STRAND,
-                    scratch: Vec::new(),
                 }));
             }
             (false, true) => self.strands = None,
@@ -132,9 +131,7 @@ impl ParticlePool {
 
     /// Bytes the strands hold (none for a pool not drawn as ribbons).
     pub(super) fn strand_bytes(&self) -> usize {
-        self.strands
-            .as_deref()
-            .map_or(0, |s| 8 * (s.of.capacity() + s.scratch.capacity()))
+        self.strands.as_deref().map_or(0, |s| 8 * s.of.capacity())
     }
 
     /// The columns' part of a spawn at the end.
@@ -174,18 +171,6 @@ impl ParticlePool {
         }
         if let Some(s) = self.strands.as_deref_mut() {
             s.of.truncate(n);
-        }
-    }
-
-    /// The columns' part of a permutation (particle `d` takes `order[d]`'s).
-    pub(super) fn permute_links(&mut self, order: &[u32]) {
-        if let Some(a) = self.anchors.as_deref_mut() {
-            a.permute(order);
-        }
-        if let Some(s) = self.strands.as_deref_mut() {
-            s.scratch.clear();
-            s.scratch.extend(order.iter().map(|&k| s.of[k as usize]));
-            core::mem::swap(&mut s.scratch, &mut s.of);
         }
     }
 

@@ -27,8 +27,13 @@ const COLUMNS: u32 = 40;
 const BOX_WIDTH: f32 = 80.0;
 
 /// Prints every row (JSON lines with `--json`, else a table).
-pub fn run(quick: bool, as_json: bool) {
+pub fn run(quick: bool, only: Option<usize>, as_json: bool) {
     let mut rows = Vec::new();
+    if let Some(n) = only {
+        rows.extend([1, 2, 3].map(|it| timed_row(n, it)));
+        print_rows(&rows, as_json);
+        return;
+    }
     let sizes: &[(usize, &[u32])] = if quick {
         &[(2_000, &[2])]
     } else {
@@ -47,7 +52,11 @@ pub fn run(quick: bool, as_json: bool) {
         ));
     }
     rows.push(super::sandpile::slope_row(quick));
-    for row in &rows {
+    print_rows(&rows, as_json);
+}
+
+fn print_rows(rows: &[Value], as_json: bool) {
+    for row in rows {
         if as_json {
             println!("{row}");
         } else {

@@ -94,7 +94,7 @@ Options:
                     heat scene's tick against the kernel version's at scale 10
   --forces          only the liquid: the dam break at 5k, 20k and 100k particles (1, 2 and 3
                     solver iterations at 20k; --quick: 2k), the settled dam break after 20 s,
-                    the sand pile's slope
+                    the sand pile's slope (--n N: only the dam break at N, 1 to 3 iterations)
   --motion          only local space: the probabilistic soup at 2 x 100k (--quick: 2 x 10k)
                     with its particles in their emitters' local space, the emitters swaying
                     and turning, against the same soup in world space
@@ -192,7 +192,7 @@ fn main() -> ExitCode {
         return ExitCode::SUCCESS;
     }
     if args.forces {
-        forces::run(args.quick, args.json);
+        forces::run(args.quick, args.n, args.json);
         return ExitCode::SUCCESS;
     }
     if args.motion {

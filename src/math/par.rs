@@ -126,36 +126,29 @@ pub(crate) fn chunked_bits(
 /// Runs `work(first, chunk)` over [`CHUNK`]-sized pieces of `out` (`first`: the index of the
 /// piece's first item), on the compute pool from [`PARALLEL_MIN`] items on, in one piece below.
 pub(crate) fn for_chunks_mut<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [T]) + Sync) {
-    if !parallel(out.len()) {
-        work(0, out);
-        return;
-    }
-    let work = &work;
-    let exec = Execution::current();
-    compute_pool().scope(|scope| {
-        for (k, chunk) in out.chunks_mut(CHUNK).enumerate() {
-            scope.spawn(async move { exec.scope(|| work(k * CHUNK, chunk)) });
-        }
-    });
+    for_rows_mut_by(out, 1, CHUNK, work);
 }
 
-/// Runs `work(first, rows)` over pieces of [`CHUNK`] rows of `stride` items each of `out`
-/// (`first`: the index of the piece's first row), on the compute pool from [`PARALLEL_MIN`] rows
-/// on, in one piece below.
-pub(crate) fn for_rows_mut<T: Send>(
+/// Runs `work(first, rows)` over pieces of `chunk` rows of `stride` items each of `out`
+/// (`first`: the index of the piece's first row), in parallel from two pieces on: for work heavy
+/// enough a row (a neighbour sum) that a few thousand rows outweigh a task.
+pub(crate) fn for_rows_mut_by<T: Send>(
     out: &mut [T],
     stride: usize,
+    chunk: usize,
     work: impl Fn(usize, &mut [T]) + Sync,
 ) {
-    if stride == 0 || !parallel(out.len() / stride) {
+    let chunk = chunk.max(1);
+    let rows = out.len().checked_div(stride).unwrap_or(0);
+    if stride == 0 || rows < 2 * chunk || Execution::current().serial {
         work(0, out);
         return;
     }
     let work = &work;
     let exec = Execution::current();
     compute_pool().scope(|scope| {
-        for (k, chunk) in out.chunks_mut(CHUNK * stride).enumerate() {
-            scope.spawn(async move { exec.scope(|| work(k * CHUNK, chunk)) });
+        for (k, piece) in out.chunks_mut(chunk * stride).enumerate() {
+            scope.spawn(async move { exec.scope(|| work(k * chunk, piece)) });
         }
     });
 }

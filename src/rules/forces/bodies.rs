@@ -125,7 +125,8 @@ impl Bodies {
         let (pos, sys, start, g) = (&self.pos, &self.sys, &self.start, self.geometry);
         let stride = self.stride;
         let capped = core::sync::atomic::AtomicU64::new(0);
-        crate::math::par::for_rows_mut(&mut self.rows, stride, |first, rows| {
+        let piece = super::solve::PIECE;
+        crate::math::par::for_rows_mut_by(&mut self.rows, stride, piece, |first, rows| {
             let mut over = 0;
             for (k, row) in rows.chunks_exact_mut(stride).enumerate() {
                 over += row_of(first + k, pos, sys, start, &g, pairs, row) as u64;

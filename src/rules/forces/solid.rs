@@ -7,7 +7,7 @@
 
 use bevy::prelude::*;
 
-use crate::math::par::for_chunks_mut;
+use super::solve::for_pieces;
 use crate::rules::colliders::{ColliderOutcome, ColliderRules, IpsCollider, Placed};
 use crate::sim::ParticleSystemRegistry;
 
@@ -65,7 +65,7 @@ impl Solids {
     /// out of its system's walls.
     pub fn hold_out(&self, b: &Bodies, pos: &[Vec2], start: &[Vec2], fix: &mut Vec<Vec2>) {
         fix.resize(pos.len(), Vec2::ZERO);
-        for_chunks_mut(fix, |first, piece| {
+        for_pieces(fix, |first, piece| {
             for (k, f) in piece.iter_mut().enumerate() {
                 let i = first + k;
                 let (a, z) = self.of[b.sys[i] as usize];

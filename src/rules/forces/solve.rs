@@ -8,7 +8,7 @@ use bevy::prelude::*;
 
 use super::bodies::Bodies;
 use super::pairs::{Pair, Pairs, Walls};
-use crate::math::par::for_chunks_mut;
+use crate::math::par::for_rows_mut_by;
 
 /// A particle's densities (the sums of `(1 − q)²` and `(1 − q)³`) and the sides it has
 /// neighbours on (bits: −x, +x, −y, +y).
@@ -89,10 +89,21 @@ impl Ctx<'_> {
     }
 }
 
+/// Particles a parallel piece of a force pass: each sums its neighbours (hundreds of
+/// nanoseconds), so a piece this size outweighs its task many times and two pieces already
+/// share the work.
+pub(crate) const PIECE: usize = 1024;
+
+/// Runs `work(first, piece)` over [`PIECE`]-sized pieces of `out`, in parallel on the compute
+/// pool (the result does not depend on it: each item is its particle's own sum).
+pub(crate) fn for_pieces<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [T]) + Sync) {
+    for_rows_mut_by(out, 1, PIECE, work);
+}
+
 /// Viscosity: `out[i]`, the change of particle `i`'s velocity.
 pub(crate) fn viscosity(c: &Ctx, out: &mut Vec<Vec2>) {
     out.resize(c.pos.len(), Vec2::ZERO);
-    for_chunks_mut(out, |first, piece| {
+    for_pieces(out, |first, piece| {
         for (k, dv) in piece.iter_mut().enumerate() {
             let i = first + k;
             let vi = c.vel[i];
@@ -130,7 +141,7 @@ pub(crate) fn viscosity(c: &Ctx, out: &mut Vec<Vec2>) {
 /// Densities: `out[i]` for particle `i` (a wall's mirror counts as a neighbour).
 pub(crate) fn densities(c: &Ctx, out: &mut Vec<Density>) {
     out.resize(c.pos.len(), Density::default());
-    for_chunks_mut(out, |first, piece| {
+    for_pieces(out, |first, piece| {
         for (k, d) in piece.iter_mut().enumerate() {
             let mut s = Density::default();
             c.each(first + k, |pair, r, n, _| {
@@ -161,7 +172,7 @@ fn side_bits(n: Vec2) -> u8 {
 pub(crate) fn relax(c: &Ctx, dens: &[Density], out: &mut Vec<Push>) {
     out.resize(c.pos.len(), Push::default());
     let dt2 = c.dt * c.dt;
-    for_chunks_mut(out, |first, piece| {
+    for_pieces(out, |first, piece| {
         for (k, push) in piece.iter_mut().enumerate() {
             let i = first + k;
             let di = dens[i];
@@ -220,7 +231,7 @@ pub(crate) fn friction(
     out: &mut Vec<Vec2>,
 ) {
     out.resize(c.pos.len(), Vec2::ZERO);
-    for_chunks_mut(out, |first, piece| {
+    for_pieces(out, |first, piece| {
         for (k, fix) in piece.iter_mut().enumerate() {
             let i = first + k;
             let moved = c.pos[i] - start[i];

@@ -56,9 +56,8 @@ pub struct Motion {
 /// With [`Motion::cells`] set, the pass also writes each particle's cell key, for the grid to take.
 ///
 /// A local-space particle ([`SimulationSpace::Local`](super::SimulationSpace)) is first carried
-/// by its emitter's motion this tick (its place turned and moved with the emitter, its velocity
-/// turned), in the same pass: what local space costs is a 2-byte link a particle and, while an
-/// emitter moves, a few operations a particle.
+/// by its emitter's motion this tick (place and velocity turned, place moved), chunk by chunk; a
+/// pool whose particles all follow one emitter that only moved folds the shift into the step.
 ///
 /// The motion pass is branch-free and writes no per-particle death mark, so it vectorises: it
 /// only counts the deaths of each chunk. The cause of a death is a function of the particle's new
@@ -129,15 +128,20 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         ..
     } = pool;
     // The anchors' motions this tick, taken once: a second integration carries nothing.
-    let (moves, links): (&[AnchorMove], &[u16]) = match anchors.as_deref_mut() {
+    let (moves, links, fold): (&[AnchorMove], &[u16], Fold) = match anchors.as_deref_mut() {
         Some(a) if a.moving => {
             a.moving = false;
-            (&a.moves, &a.of)
+            let a = &*a;
+            // Every particle following one anchor (or none): its motion joins the step.
+            match a.all.map(|k| a.moves.get(k as usize)) {
+                Some(m) => (&[], &[], m.map_or(Fold::None, Fold::of)),
+                None => (&a.moves, &a.of, Fold::None),
+            }
         }
-        _ => (&[], &[]),
+        _ => (&[], &[], Fold::None),
     };
     let cells = motion.cells.unwrap_or_default();
-    let step = |c: &mut Chunk| step_chunk::<EDGE, DRAG, KEYS>(c, motion, &cells, moves, dt);
+    let step = |c: &mut Chunk| step_chunk::<EDGE, DRAG, KEYS>(c, motion, &cells, moves, fold, dt);
     if chunk >= position.len() {
         // One piece: no chunk list (nothing is allocated on the serial path).
         let keys: &mut [u32] = &mut cell_keys.keys;
@@ -295,16 +299,19 @@ crate::math::simd::dispatch! {
         m: &Motion,
         cells: &CellGeometry,
         moves: &[AnchorMove],
+        fold: Fold,
         dt: f32,
     ) -> usize {
         let (position, velocity, life, lifetime, keys, links) = c;
-        if !links.is_empty() {
-            carry(position, velocity, links, moves);
-        }
+        carry(position, velocity, links, moves, fold);
         let a = m.acceleration;
+        let half_a_dt2 = 0.5 * a * dt * dt;
         let s = Step {
             dt,
-            half_a_dt2: 0.5 * a * dt * dt,
+            half_a_dt2: match fold {
+                Fold::Shift(shift) => half_a_dt2 + shift,
+                _ => half_a_dt2,
+            },
             a_dt: a * dt,
             bounds: m.bounds,
             drag: m.drag.unwrap_or_default(),
@@ -379,7 +386,7 @@ pub(crate) fn integrate_particles(
 
 mod air;
 mod carry;
-use carry::carry;
+use carry::{Fold, carry};
 mod edges;
 use edges::{bounce_axis, stop_axis};
 mod motion;

@@ -33,14 +33,22 @@ fn carry_one(anchor: u16, m: &AnchorMove, link: u16, p: &mut Vec2, v: &mut Vec2)
     *v = pick(mask, m.velocity(*v), *v);
 }
 
-/// Carries each linked particle by its anchor's motion (a link past `moves` is none).
+/// Carries each linked particle by its anchor's motion (a link past `moves` is none), or every
+/// particle by the turn in `fold`.
 #[inline(always)]
 pub(super) fn carry(
     position: &mut [Vec2],
     velocity: &mut [Vec2],
     links: &[u16],
     moves: &[AnchorMove],
+    fold: Fold,
 ) {
+    if let Fold::Turn(m) = fold {
+        return turn_all(position, velocity, &m);
+    }
+    if links.is_empty() {
+        return;
+    }
     let moving = moves.iter().filter(|m| !m.is_still()).count();
     if moving > CARRY_PASSES {
         for ((p, v), &k) in position.iter_mut().zip(velocity.iter_mut()).zip(links) {
@@ -64,5 +72,34 @@ pub(super) fn carry(
             // A select by bit masks and a plain store: no conditional (scattered) writes.
             carry_one(k, m, l, p, v);
         }
+    }
+}
+
+/// The motion of the one anchor every particle of a pool follows, done in the step itself: a
+/// shift joins the step's constant term (no pass, no read of the links), a turn is one pass
+/// with no select ([`turn_all`]).
+#[derive(Clone, Copy)]
+pub(super) enum Fold {
+    None,
+    Shift(Vec2),
+    Turn(AnchorMove),
+}
+
+impl Fold {
+    pub(super) fn of(m: &AnchorMove) -> Self {
+        match m.shift() {
+            _ if m.is_still() => Fold::None,
+            Some(shift) => Fold::Shift(shift),
+            None => Fold::Turn(*m),
+        }
+    }
+}
+
+/// Turns every particle with the anchor's motion `m` (all follow it: no select).
+#[inline(always)]
+fn turn_all(position: &mut [Vec2], velocity: &mut [Vec2], m: &AnchorMove) {
+    for (p, v) in position.iter_mut().zip(velocity.iter_mut()) {
+        *p = m.point(*p);
+        *v = m.velocity(*v);
     }
 }

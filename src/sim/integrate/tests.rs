@@ -92,3 +92,59 @@ fn bouncing_particles_stay_inside_the_bounds() {
         assert!(pool.positions().iter().all(|p| bounds.contains(*p)));
     }
 }
+
+/// A pool following one anchor that moved by (0.25, −0.125) this tick: four particles linked to
+/// it and, with `stray`, one more that is not.
+fn anchored_pool(stray: bool) -> ParticlePool {
+    use super::super::pool::{NO_ANCHOR, Pose};
+    let mut pool = ParticlePool::new(8);
+    let e = Entity::PLACEHOLDER;
+    let slot = pool.claim_anchor(e, Pose::new(Vec2::ZERO, Vec2::X));
+    pool.settle_anchors();
+    pool.spawn_with_anchor(slot.unwrap());
+    for k in 0..4 {
+        let at = Vec2::new(0.1 * k as f32, 0.2);
+        pool.spawn(particle(at, Vec2::new(0.3, 0.1), 10.0));
+    }
+    pool.spawn_with_anchor(NO_ANCHOR);
+    if stray {
+        pool.spawn(particle(Vec2::new(-1.0, 0.0), Vec2::ZERO, 0.05));
+    }
+    pool.claim_anchor(e, Pose::new(Vec2::new(0.25, -0.125), Vec2::X));
+    pool.settle_anchors();
+    pool
+}
+
+#[test]
+fn a_translation_folded_into_the_step_moves_as_the_carry_pass_does() {
+    let mut app = app();
+    // The first update has no time step.
+    app.update();
+    let mut spawn = |name, stray| {
+        let system = (ParticleSystem::new(name), anchored_pool(stray));
+        app.world_mut().spawn(system).id()
+    };
+    let (folded, carried) = (spawn("folded", false), spawn("carried", true));
+    let all = |app: &App, e| app.world().get::<ParticlePool>(e).unwrap().anchors_all();
+    // Every particle follows the anchor in one pool (the shift joins the step); not in the other
+    // (the carry pass runs).
+    assert_eq!(all(&app, folded), Some(0));
+    assert_eq!(all(&app, carried), None);
+    app.update();
+    let [a, b] = [folded, carried].map(|e| app.world().get::<ParticlePool>(e).unwrap());
+    assert_eq!((a.len(), b.len()), (4, 4), "the stray died of age");
+    for i in 0..4 {
+        let want = Vec2::new(0.1 * i as f32 + 0.25 + 0.03, 0.2 - 0.125 + 0.01);
+        let (p, q) = (a.positions()[i], b.positions()[i]);
+        assert!(
+            p.distance(want) < 1e-6 && q.distance(want) < 1e-6,
+            "{p} {q} {want}"
+        );
+    }
+    // With the stray gone, the next tick finds every link one again.
+    let mut pool = app.world_mut().get_mut::<ParticlePool>(carried).unwrap();
+    let still = super::super::pool::Pose::new(Vec2::new(0.25, -0.125), Vec2::X);
+    pool.claim_anchor(Entity::PLACEHOLDER, still);
+    pool.settle_anchors();
+    assert_eq!(pool.anchors_all(), Some(0));
+}

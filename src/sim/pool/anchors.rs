@@ -131,6 +131,9 @@ pub(crate) struct Anchors {
     pub moves: Vec<AnchorMove>,
     /// Whether any of `moves` moves (until the integrator took them).
     pub moving: bool,
+    /// `Some(k)` when every particle's link is `k` (kept through spawns, found again once a
+    /// tick when lost): the integrator then folds a translation of `k` into the step itself.
+    pub all: Option<u16>,
 }
 
 impl ParticlePool {
@@ -145,6 +148,7 @@ impl ParticlePool {
             Box::new(Anchors {
                 of,
                 spawning: NO_ANCHOR,
+                all: Some(NO_ANCHOR),
                 ..default()
             })
         });
@@ -202,6 +206,9 @@ impl ParticlePool {
                 a.of.iter_mut()
                     .filter(|l| **l == k)
                     .for_each(|l| *l = NO_ANCHOR);
+                if a.all == Some(k) {
+                    a.all = Some(NO_ANCHOR);
+                }
             }
             if !slot.seen {
                 slot.moved = AnchorMove::STILL;
@@ -210,6 +217,11 @@ impl ParticlePool {
             a.moves.push(slot.moved);
         }
         a.moving = a.moves.iter().any(|m| !m.is_still());
+        if a.all.is_none() {
+            // Deaths may have left one link (a scan that mostly stops at the first mismatch).
+            let first = a.of.first().copied().unwrap_or(NO_ANCHOR);
+            a.all = a.of.iter().all(|&l| l == first).then_some(first);
+        }
     }
 
     /// The motion back over this tick's motion of the anchor in `slot` (still for none): a
@@ -233,6 +245,12 @@ impl ParticlePool {
     pub(crate) fn anchor_of(&self, i: usize) -> Option<u16> {
         let k = *self.anchors.as_deref()?.of.get(i)?;
         (k != NO_ANCHOR).then_some(k)
+    }
+
+    /// The one anchor slot every particle's link is, when the pool knows it is one.
+    #[cfg(test)]
+    pub(crate) fn anchors_all(&self) -> Option<u16> {
+        self.anchors.as_deref()?.all
     }
 
     /// How many particles move with an anchor.

@@ -137,6 +137,7 @@ impl ParticlePool {
     /// The columns' part of a spawn at the end.
     pub(super) fn push_links(&mut self) {
         if let Some(a) = self.anchors.as_deref_mut() {
+            a.all = one_link(a.all, a.spawning, a.of.is_empty());
             a.of.push(a.spawning);
         }
         if let Some(s) = self.strands.as_deref_mut() {
@@ -147,6 +148,7 @@ impl ParticlePool {
     /// The columns' part of a new particle written over particle `i`.
     pub(super) fn overwrite_links(&mut self, i: usize) {
         if let Some(a) = self.anchors.as_deref_mut() {
+            a.all = one_link(a.all, a.spawning, a.of.len() == 1);
             a.of[i] = a.spawning;
         }
         if let Some(s) = self.strands.as_deref_mut() {
@@ -196,6 +198,16 @@ impl ParticlePool {
         if let Some(s) = self.strands.as_deref_mut() {
             s.of.shrink_to(keep);
         }
+    }
+}
+
+/// Whether every link is still one (`all`) after one more is set to `link`, `alone` if it is
+/// then the only one.
+fn one_link(all: Option<u16>, link: u16, alone: bool) -> Option<u16> {
+    if alone || all == Some(link) {
+        Some(link)
+    } else {
+        None
     }
 }
 

@@ -127,19 +127,7 @@ fn run<const EDGE: u8, const DRAG: bool, const KEYS: bool>(
         anchors,
         ..
     } = pool;
-    // The anchors' motions this tick, taken once: a second integration carries nothing.
-    let (moves, links, fold): (&[AnchorMove], &[u16], Fold) = match anchors.as_deref_mut() {
-        Some(a) if a.moving => {
-            a.moving = false;
-            let a = &*a;
-            // Every particle following one anchor (or none): its motion joins the step.
-            match a.all.map(|k| a.moves.get(k as usize)) {
-                Some(m) => (&[], &[], m.map_or(Fold::None, Fold::of)),
-                None => (&a.moves, &a.of, Fold::None),
-            }
-        }
-        _ => (&[], &[], Fold::None),
-    };
+    let (moves, links, fold) = carry::plan(anchors.as_deref_mut().and_then(|a| a.take_moves()));
     let cells = motion.cells.unwrap_or_default();
     let step = |c: &mut Chunk| step_chunk::<EDGE, DRAG, KEYS>(c, motion, &cells, moves, fold, dt);
     if chunk >= position.len() {

@@ -95,6 +95,18 @@ impl Fold {
     }
 }
 
+/// What [`carry`] does this tick, from the anchors' moves, links and the one slot every link is
+/// (if one): every particle following one anchor (or none), its motion joins the step.
+pub(super) fn plan<'a>(
+    taken: Option<(&'a [AnchorMove], &'a [u16], Option<u16>)>,
+) -> (&'a [AnchorMove], &'a [u16], Fold) {
+    match taken {
+        Some((moves, _, Some(k))) => (&[], &[], moves.get(k as usize).map_or(Fold::None, Fold::of)),
+        Some((moves, links, None)) => (moves, links, Fold::None),
+        None => (&[], &[], Fold::None),
+    }
+}
+
 /// Turns every particle with the anchor's motion `m` (all follow it: no select).
 #[inline(always)]
 fn turn_all(position: &mut [Vec2], velocity: &mut [Vec2], m: &AnchorMove) {

@@ -136,6 +136,18 @@ pub(crate) struct Anchors {
     pub all: Option<u16>,
 }
 
+impl Anchors {
+    /// This tick's motions for the integrator, taken once (a second integration carries
+    /// nothing): each slot's, the links, and the one slot every link is, if it is one.
+    pub(crate) fn take_moves(&mut self) -> Option<(&[AnchorMove], &[u16], Option<u16>)> {
+        if !self.moving {
+            return None;
+        }
+        self.moving = false;
+        Some((&self.moves, &self.of, self.all))
+    }
+}
+
 impl ParticlePool {
     /// The slot of the local-space `emitter` now at `pose`, claimed for this tick (a new one
     /// when it has none: the first tick moves nothing); `None` when the pool already follows

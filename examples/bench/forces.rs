@@ -30,7 +30,8 @@ const BOX_WIDTH: f32 = 80.0;
 pub fn run(quick: bool, only: Option<usize>, as_json: bool) {
     let mut rows = Vec::new();
     if let Some(n) = only {
-        rows.extend([1, 2, 3].map(|it| timed_row(n, it)));
+        rows.extend([1, 2, 3].map(|it| timed_row(n, it, false)));
+        rows.push(timed_row(n, 2, true));
         print_rows(&rows, as_json);
         return;
     }
@@ -41,9 +42,11 @@ pub fn run(quick: bool, only: Option<usize>, as_json: bool) {
     };
     for &(n, iterations) in sizes {
         for &it in iterations {
-            rows.push(timed_row(n, it));
+            rows.push(timed_row(n, it, false));
         }
     }
+    // The 20k row again on one thread: what the second thread gives, in the same run.
+    rows.push(timed_row(if quick { 2_000 } else { 20_000 }, 2, true));
     for iterations in [2, 3] {
         rows.push(settled_row(
             if quick { 2_000 } else { 5_000 },
@@ -109,10 +112,16 @@ fn app_of(spec: &EffectSpec, iterations: u32) -> App {
     app
 }
 
-/// One timed row.
-fn timed_row(n: usize, iterations: u32) -> Value {
+/// One timed row (on one thread when `serial`).
+fn timed_row(n: usize, iterations: u32, serial: bool) -> Value {
     let spec = dam_break(n);
     let mut app = app_of(&spec, iterations);
+    if serial {
+        app.insert_resource(bevy_ips::Execution {
+            serial,
+            ..default()
+        });
+    }
     run_ticks(&mut app, WARM, |_| {});
     let (mut tick, mut parts, mut integrate) = (vec![], vec![vec![]; 4], vec![]);
     let (mut compression, mut max_speed) = (vec![], 0.0f32);
@@ -145,7 +154,7 @@ fn timed_row(n: usize, iterations: u32) -> Value {
         .collect();
     let mean = compression.iter().sum::<f64>() / compression.len().max(1) as f64;
     json!({
-        "case": "dam_break",
+        "case": if serial { "dam_break_one_thread" } else { "dam_break" },
         "particles": n,
         "iterations": iterations,
         "median_ms": round(ms, 4),

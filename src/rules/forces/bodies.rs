@@ -125,7 +125,7 @@ impl Bodies {
         let (pos, sys, start, g) = (&self.pos, &self.sys, &self.start, self.geometry);
         let stride = self.stride;
         let capped = core::sync::atomic::AtomicU64::new(0);
-        let piece = super::solve::PIECE;
+        let piece = super::solve::piece(n);
         crate::math::par::for_rows_mut_by(&mut self.rows, stride, piece, |first, rows| {
             let mut over = 0;
             for (k, row) in rows.chunks_exact_mut(stride).enumerate() {

@@ -89,15 +89,28 @@ impl Ctx<'_> {
     }
 }
 
-/// Particles a parallel piece of a force pass: each sums its neighbours (hundreds of
-/// nanoseconds), so a piece this size outweighs its task many times and two pieces already
-/// share the work.
-pub(crate) const PIECE: usize = 1024;
+/// From this many particles the force passes split over the compute pool (a neighbour sum is
+/// hundreds of nanoseconds, so far fewer particles than the light passes' [`CHUNK`]s pay for a
+/// task); below it, they run on the calling thread and allocate nothing.
+///
+/// [`CHUNK`]: crate::math::par::CHUNK
+pub(crate) const PARALLEL_FROM: usize = 16 * 1024;
 
-/// Runs `work(first, piece)` over [`PIECE`]-sized pieces of `out`, in parallel on the compute
-/// pool (the result does not depend on it: each item is its particle's own sum).
+/// The particles of one piece of a force pass over `n`: two pieces a thread of the compute pool
+/// from [`PARALLEL_FROM`] on, else all of them. Each item is its particle's own sum, so the
+/// result does not depend on the pieces.
+pub(crate) fn piece(n: usize) -> usize {
+    let threads = crate::math::par::threads();
+    if n < PARALLEL_FROM || threads < 2 || crate::math::Execution::current().serial {
+        n.max(1)
+    } else {
+        n.div_ceil(2 * threads)
+    }
+}
+
+/// Runs `work(first, piece)` over the [`piece`]s of `out`, in parallel on the compute pool.
 pub(crate) fn for_pieces<T: Send>(out: &mut [T], work: impl Fn(usize, &mut [T]) + Sync) {
-    for_rows_mut_by(out, 1, PIECE, work);
+    for_rows_mut_by(out, 1, piece(out.len()), work);
 }
 
 /// Viscosity: `out[i]`, the change of particle `i`'s velocity.

@@ -57,6 +57,8 @@ pub fn measure_compression(world: &mut World) -> Option<f32> {
         vel: &bodies.vel,
         pairs: &pairs,
         stops: &stops,
+        // Densities only: no separation is split.
+        up: &[],
         walls: Walls { bounds },
         dt: 1.0,
     };

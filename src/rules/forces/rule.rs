@@ -59,7 +59,8 @@ pub struct ForceRule {
     pub radius: f32,
     /// A soft push apart of particles closer than `radius`: the share (0..=1) of the overlap
     /// removed per solver iteration, half on each side (sand, crowds, sparks that do not
-    /// overlap).
+    /// overlap). With `friction`, under an acceleration, the upper particle of a pair takes more
+    /// of it and the lower one less, so a pile carries its weight instead of being squeezed.
     pub separation: f32,
     /// A liquid's pressure, or `None`.
     pub pressure: Option<Pressure>,
@@ -70,8 +71,9 @@ pub struct ForceRule {
     pub cohesion: f32,
     /// Coulomb friction between touching particles (within `radius`): their sliding speed falls
     /// by at most `friction` times what the push apart removed from their approach. Sand with
-    /// friction piles at an angle instead of spreading flat; it also acts at the world's edges
-    /// where the systems stop.
+    /// friction piles at an angle and stays piled instead of spreading flat (the angle is the
+    /// grains' packing's more than `friction`'s: see DESIGN.md); it also acts at the world's
+    /// edges where the systems stop.
     pub friction: f32,
     /// When false the rule is kept but does not run.
     pub enabled: bool,

@@ -15,7 +15,19 @@ use super::solve::{Ctx, Density, Push, densities, friction, relax, viscosity};
 use super::{ForceRules, ForceStats};
 use crate::config::{DetectionMethod, IpsConfig};
 use crate::rules::colliders::{ColliderRules, IpsCollider};
-use crate::sim::{EdgeBehavior, ParticlePool, ParticleSystemRegistry};
+use crate::sim::{Acceleration, EdgeBehavior, ParticlePool, ParticleSystemRegistry};
+
+/// The pools the pass reads and writes.
+type Pools<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        &'static mut ParticlePool,
+        &'static EdgeBehavior,
+        Option<&'static Acceleration>,
+    ),
+>;
 
 /// What the pass keeps between ticks.
 #[derive(Resource, Debug, Default)]
@@ -31,6 +43,8 @@ pub(crate) struct ForceScratch {
     offset: Vec<usize>,
     edge: Vec<EdgeBehavior>,
     stops: Vec<bool>,
+    /// Per system taking part: the unit vector against its acceleration (zero without one).
+    up: Vec<Vec2>,
     start: Vec<Vec2>,
     pre: Vec<Vec2>,
     solids: Solids,
@@ -70,7 +84,7 @@ pub(crate) struct ForceWorld<'w, 's> {
 /// `IpsSystems::Forces`: every enabled force rule, in one pass over the systems they name.
 pub(crate) fn apply_forces(
     w: ForceWorld,
-    mut pools: Query<(Entity, &mut ParticlePool, &EdgeBehavior)>,
+    mut pools: Pools,
     mut scratch: ResMut<ForceScratch>,
     mut stats: ResMut<ForceStats>,
 ) {
@@ -136,24 +150,23 @@ fn warn_skipped(s: &mut ForceScratch) {
 }
 
 /// Copies the particles of every system taking part into the pass.
-fn copy_in(
-    s: &mut ForceScratch,
-    registry: &ParticleSystemRegistry,
-    pools: &Query<(Entity, &mut ParticlePool, &EdgeBehavior)>,
-) {
+fn copy_in(s: &mut ForceScratch, registry: &ParticleSystemRegistry, pools: &Pools) {
     let k = s.pairs.systems.len();
     s.offset.clear();
     s.offset.resize(k, 0);
     s.edge.clear();
     s.edge.resize(k, EdgeBehavior::Die);
+    s.up.clear();
+    s.up.resize(k, Vec2::ZERO);
     s.bodies.begin();
     let mut at = 0;
-    for (e, pool, edge) in pools.iter() {
+    for (e, pool, edge, a) in pools.iter() {
         let Some(local) = local_of(&s.pairs, registry, e) else {
             continue;
         };
         s.offset[local] = at;
         s.edge[local] = *edge;
+        s.up[local] = -a.map_or(Vec2::ZERO, |a| a.0).normalize_or_zero();
         s.bodies.add(local as u16, pool);
         at += pool.len();
     }
@@ -213,6 +226,7 @@ fn ctx<'a>(
         vel,
         pairs: &s.pairs,
         stops: &s.stops,
+        up: &s.up,
         walls: Walls { bounds },
         dt,
     }
@@ -329,7 +343,7 @@ fn stopped_by(v: Vec2, w: Vec2) -> Vec2 {
 fn copy_out(
     s: &mut ForceScratch,
     registry: &ParticleSystemRegistry,
-    pools: &mut Query<(Entity, &mut ParticlePool, &EdgeBehavior)>,
+    pools: &mut Pools,
     bounds: Rect,
 ) {
     let b = &mut s.bodies;
@@ -346,7 +360,7 @@ fn copy_out(
     for (d, &(sys, i)) in b.back.iter().enumerate() {
         s.place[s.offset[sys as usize] + i as usize] = d as u32;
     }
-    for (e, mut pool, _) in pools.iter_mut() {
+    for (e, mut pool, ..) in pools.iter_mut() {
         let Some(local) = local_of(&s.pairs, registry, e) else {
             continue;
         };

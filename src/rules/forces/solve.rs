@@ -2,7 +2,9 @@
 //! neighbours (and from its mirror images in the walls), so the pieces a thread writes are
 //! disjoint and the sums run in one fixed order: the result is the same on any thread count.
 //! Every pair term is antisymmetric (the pair's pressure reads both densities, its viscosity and
-//! friction the relative velocity), so a pair's two particles move by equal and opposite amounts.
+//! friction the relative velocity), so a pair's two particles move by equal and opposite amounts
+//! (but for grains under an acceleration, whose separation and friction the upper one takes
+//! more of: `share`).
 
 use bevy::prelude::*;
 
@@ -36,6 +38,8 @@ pub(crate) struct Ctx<'a> {
     pub pairs: &'a Pairs,
     /// Per system taking part: whether it stops at the world's edges (and so meets its walls).
     pub stops: &'a [bool],
+    /// Per system taking part: the unit vector against its acceleration (zero without one).
+    pub up: &'a [Vec2],
     pub walls: Walls,
     pub dt: f32,
 }
@@ -200,13 +204,13 @@ pub(crate) fn relax(c: &Ctx, dens: &[Density], out: &mut Vec<Push>) {
                     away += 0.5 * dt2 * (p + pair.k_near * (di.near + dj.near) * a * a);
                 }
                 away -= 2.0 * dt2 * pair.cohesion * q * a;
-                let apart = 0.5 * pair.separation * (pair.h - r);
                 match j {
-                    Some(_) => {
+                    Some(j) => {
+                        let apart = share(c, pair, i, j) * pair.separation * (pair.h - r);
                         dx -= away * n;
                         firm -= apart * n;
                     }
-                    None => firm -= (away + apart) * n,
+                    None => firm -= (away + 0.5 * pair.separation * (pair.h - r)) * n,
                 }
             });
             let reach = c.pairs.reach[c.bodies.sys[i] as usize];
@@ -219,6 +223,25 @@ pub(crate) fn relax(c: &Ctx, dens: &[Density], out: &mut Vec<Push>) {
         }
     });
 }
+
+/// Particle `i`'s share of its separation from `j`: half, but for grains (a pair with friction)
+/// under an acceleration the lower one takes less and the upper one more (their two shares still
+/// add up to one), so a pile carries its weight down in a few relaxations instead of being
+/// squeezed (a squeezed pile flows like a liquid, whatever its friction). Macklin et al.'s
+/// mass scaling (2014), with a rational sigmoid of the height difference in radii.
+#[inline(always)]
+fn share(c: &Ctx, pair: &Pair, i: usize, j: usize) -> f32 {
+    if pair.friction <= 0.0 {
+        return 0.5;
+    }
+    let up = c.up[c.bodies.sys[i] as usize];
+    let x = STACKING * (c.pos[i] - c.pos[j]).dot(up) * pair.inv_h;
+    0.5 + 0.5 * x / (1.0 + x.abs())
+}
+
+/// How steeply the share of a grain's separation falls with its depth below the other: a grain
+/// one rule radius (for sand, a diameter) above another takes 7/8 of their push.
+const STACKING: f32 = 3.0;
 
 /// The most the pressure and the cohesion move a particle in one relaxation, as a share of its
 /// system's largest radius: a blob pressed together cannot throw its particles out in one tick.
@@ -233,9 +256,12 @@ const FIRM_LIMIT: f32 = 0.5;
 /// tangential part of the two particles' relative displacement) is undone while it is at most
 /// `friction` times what the contact pressed (their approach, and their overlap at `pre`, before
 /// the relaxations), and cut by
-/// that much when it is more; half on each particle (a wall, which does not move, takes none).
-/// `out[i]` is particle `i`'s correction, summed over its contacts but no longer than the
-/// largest of them; with `walls_only`, only the walls'.
+/// that much when it is more; split between the two particles as their separation is (a wall,
+/// which does not move, takes none).
+/// `out[i]` is particle `i`'s correction: the mean of its contacts with particles (a sum would
+/// overshoot where several undo the same sliding, and each overshoot shakes a pile: it creeps
+/// flat), plus its walls' (a wall holds in full), no longer than the larger of the two; with
+/// `walls_only`, only the walls'.
 pub(crate) fn friction(
     c: &Ctx,
     start: &[Vec2],
@@ -248,7 +274,7 @@ pub(crate) fn friction(
         for (k, fix) in piece.iter_mut().enumerate() {
             let i = first + k;
             let moved = c.pos[i] - start[i];
-            let (mut sum, mut most) = (Vec2::ZERO, 0.0f32);
+            let (mut grains, mut count, mut walls) = (Vec2::ZERO, 0u32, Vec2::ZERO);
             c.each_listed(i, |pair, r, n, j| {
                 if pair.friction <= 0.0 || (walls_only && j.is_some()) {
                     return;
@@ -268,13 +294,16 @@ pub(crate) fn friction(
                 };
                 let pressed = along.max(0.0) + (pair.h - before).max(0.0);
                 let f = (pair.friction * pressed / t).min(1.0);
-                let half = if j.is_some() { 0.5 } else { 1.0 };
-                sum -= half * f * slide;
-                most = most.max(half * f * t);
+                if let Some(j) = j {
+                    grains -= share(c, pair, i, j) * f * slide;
+                    count += 1;
+                } else {
+                    walls -= f * slide;
+                }
             });
-            // Contacts that undo the same sliding must not add up past it: at most the largest
-            // single correction.
-            *fix = sum.clamp_length_max(most);
+            let grains = grains / count.max(1) as f32;
+            // A wall and the grains undoing one sliding must not add up past either.
+            *fix = (walls + grains).clamp_length_max(walls.length().max(grains.length()));
         }
     });
 }

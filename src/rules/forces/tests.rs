@@ -1,5 +1,5 @@
 //! The force pass in a small app: pairs push apart equal and opposite, the pool's order does not
-//! change the result, bad numbers are refused by name.
+//! change the result, bad numbers are refused by name, grains pile.
 
 use core::time::Duration;
 
@@ -247,5 +247,65 @@ fn a_grain_resting_on_another_at_a_gentle_offset_stays() {
     assert!(
         (high.x - low.x).abs() < 2.5 && high.y > low.y + 4.0,
         "the upper grain slid off: {low} {high}"
+    );
+}
+
+/// Grains in a triangle `rows` high on the floor, one diameter (`d`) apart in a hexagonal
+/// packing, at rest, under gravity; returns the app and the pool's entity.
+fn pile(rows: u32, d: f32) -> (App, Entity) {
+    let floor = IpsConfig::default().bounds.min.y;
+    let at: Vec<(Vec2, Vec2)> = (0..rows)
+        .flat_map(|row| {
+            let n = rows - row;
+            let y = floor + 0.5 * d + row as f32 * d * 0.866;
+            (0..n).map(move |k| {
+                let x = (k as f32 - 0.5 * (n - 1) as f32) * d;
+                (Vec2::new(x, y), Vec2::ZERO)
+            })
+        })
+        .collect();
+    let rule = ForceRule::new("sand", "a", "a", d)
+        .separation(0.5)
+        .friction(1.0);
+    let (mut app, e) = app_with(rule, &at, DetectionMethod::Grid);
+    app.world_mut().entity_mut(e).insert((
+        EdgeBehavior::Stop,
+        crate::sim::Acceleration(Vec2::new(0.0, -800.0)),
+    ));
+    app.insert_resource(ForceSolver {
+        iterations: 4,
+        ..default()
+    });
+    (app, e)
+}
+
+/// The highest grain's height above the floor.
+fn apex(app: &App, e: Entity) -> f32 {
+    let floor = IpsConfig::default().bounds.min.y;
+    let pool = app.world().get::<ParticlePool>(e).unwrap();
+    pool.positions()
+        .iter()
+        .map(|p| p.y - floor)
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn a_pile_of_grains_stands() {
+    // A hexagonal heap 30 grains high: each grain sits in the pocket of two below it, so a pile
+    // that carries its weight stands. A squeezed one (each relaxation passing the weight one
+    // grain down) flows like a liquid: it lost two thirds of its height in a second.
+    let (mut app, e) = pile(30, 6.0);
+    let before = apex(&app, e);
+    run_ticks(&mut app, 60);
+    let settled = apex(&app, e);
+    assert!(
+        settled > 0.9 * before,
+        "the pile fell from {before} to {settled}"
+    );
+    run_ticks(&mut app, 660);
+    let after = apex(&app, e);
+    assert!(
+        after > settled - 3.0,
+        "the pile crept down from {settled} to {after} in 10 s"
     );
 }

@@ -223,14 +223,7 @@ fn a_grain_resting_on_another_at_a_gentle_offset_stays() {
         (Vec2::new(0.0, floor + 3.0), Vec2::ZERO),
         (Vec2::new(1.5, floor + 8.8), Vec2::ZERO),
     ];
-    let rule = ForceRule::new("sand", "a", "a", 6.0)
-        .separation(0.5)
-        .friction(1.0);
-    let (mut app, e) = app_with(rule, &at, DetectionMethod::Grid);
-    app.world_mut().entity_mut(e).insert((
-        EdgeBehavior::Stop,
-        crate::sim::Acceleration(Vec2::new(0.0, -800.0)),
-    ));
+    let (mut app, e) = grains(&at, 6.0);
     run_ticks(&mut app, 120);
     let pool = app.world().get::<ParticlePool>(e).unwrap();
     let p = pool.positions();
@@ -250,6 +243,19 @@ fn a_grain_resting_on_another_at_a_gentle_offset_stays() {
     );
 }
 
+/// Sand grains `d` across at `at`, under gravity, stopped by the world's edges.
+fn grains(at: &[(Vec2, Vec2)], d: f32) -> (App, Entity) {
+    let rule = ForceRule::new("sand", "a", "a", d)
+        .separation(0.5)
+        .friction(1.0);
+    let (mut app, e) = app_with(rule, at, DetectionMethod::Grid);
+    app.world_mut().entity_mut(e).insert((
+        EdgeBehavior::Stop,
+        crate::sim::Acceleration(Vec2::new(0.0, -800.0)),
+    ));
+    (app, e)
+}
+
 /// Grains in a triangle `rows` high on the floor, one diameter (`d`) apart in a hexagonal
 /// packing, at rest, under gravity; returns the app and the pool's entity.
 fn pile(rows: u32, d: f32) -> (App, Entity) {
@@ -264,14 +270,7 @@ fn pile(rows: u32, d: f32) -> (App, Entity) {
             })
         })
         .collect();
-    let rule = ForceRule::new("sand", "a", "a", d)
-        .separation(0.5)
-        .friction(1.0);
-    let (mut app, e) = app_with(rule, &at, DetectionMethod::Grid);
-    app.world_mut().entity_mut(e).insert((
-        EdgeBehavior::Stop,
-        crate::sim::Acceleration(Vec2::new(0.0, -800.0)),
-    ));
+    let (mut app, e) = grains(&at, d);
     app.insert_resource(ForceSolver {
         iterations: 4,
         ..default()

@@ -61,9 +61,14 @@ impl Bodies {
         self.key.clear();
     }
 
-    /// Copies `pool`'s particles in, as the `s`-th system taking part.
-    pub fn add(&mut self, s: u16, pool: &ParticlePool) {
-        self.in_pos.extend_from_slice(pool.positions());
+    /// Copies `pool`'s particles in, as the `s`-th system taking part, each moved by `shift`.
+    pub fn add(&mut self, s: u16, pool: &ParticlePool, shift: Vec2) {
+        if shift == Vec2::ZERO {
+            self.in_pos.extend_from_slice(pool.positions());
+        } else {
+            self.in_pos
+                .extend(pool.positions().iter().map(|&p| p + shift));
+        }
         self.in_vel.extend_from_slice(pool.velocities());
         self.in_radius.extend(pool.sizes().iter().map(|s| 0.5 * s));
         let n = pool.len() as u32;

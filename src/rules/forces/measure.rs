@@ -45,7 +45,7 @@ pub fn measure_compression(world: &mut World) -> Option<f32> {
     for (e, pool, edge) in q.iter(world) {
         if let Some(&(_, local)) = index.iter().find(|(x, _)| *x == e) {
             stops[local] = *edge == EdgeBehavior::Stop;
-            bodies.add(local as u16, pool);
+            bodies.add(local as u16, pool, Vec2::ZERO);
         }
     }
     bodies.sort(bounds, pairs.h_max);

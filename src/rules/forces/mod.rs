@@ -14,6 +14,10 @@
 //! edges ([`EdgeBehavior::Stop`](crate::sim::EdgeBehavior::Stop)) meets them as walls: a
 //! particle near one acts with its mirror image, so a liquid keeps its density at the floor and
 //! sand rubs on it.
+//!
+//! A particle taking part steps semi-implicitly (by its new velocity over the tick: the pass
+//! adds the `a·dt²/2` that the exact step left out), so a relaxation that holds a particle in
+//! place also takes its velocity: sand and water at rest have no speed.
 
 mod bodies;
 mod measure;

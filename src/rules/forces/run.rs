@@ -108,7 +108,7 @@ pub(crate) fn apply_forces(
     }
     crate::math::Execution::of(w.exec.as_deref()).scope(|| {
         let t0 = Instant::now();
-        copy_in(s, registry, &pools);
+        copy_in(s, registry, &pools, dt);
         let rules = w.collider_rules.as_deref();
         s.solids
             .gather(&s.pairs, registry, rules, w.colliders.iter());
@@ -150,7 +150,7 @@ fn warn_skipped(s: &mut ForceScratch) {
 }
 
 /// Copies the particles of every system taking part into the pass.
-fn copy_in(s: &mut ForceScratch, registry: &ParticleSystemRegistry, pools: &Pools) {
+fn copy_in(s: &mut ForceScratch, registry: &ParticleSystemRegistry, pools: &Pools, dt: f32) {
     let k = s.pairs.systems.len();
     s.offset.clear();
     s.offset.resize(k, 0);
@@ -166,8 +166,11 @@ fn copy_in(s: &mut ForceScratch, registry: &ParticleSystemRegistry, pools: &Pool
         };
         s.offset[local] = at;
         s.edge[local] = *edge;
-        s.up[local] = -a.map_or(Vec2::ZERO, |a| a.0).normalize_or_zero();
-        s.bodies.add(local as u16, pool);
+        let a = a.map_or(Vec2::ZERO, |a| a.0);
+        s.up[local] = -a.normalize_or_zero();
+        // The other `a dt²/2` makes the step semi-implicit, so a relaxation that undoes it
+        // also undoes its velocity (a particle at rest keeps no `a dt/2` of speed).
+        s.bodies.add(local as u16, pool, 0.5 * a * dt * dt);
         at += pool.len();
     }
 }

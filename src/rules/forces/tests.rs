@@ -241,6 +241,10 @@ fn a_grain_resting_on_another_at_a_gentle_offset_stays() {
         (high.x - low.x).abs() < 2.5 && high.y > low.y + 4.0,
         "the upper grain slid off: {low} {high}"
     );
+    // At rest, not pressing into what holds them (the exact step left `a dt/2`, 6.7 px/s).
+    for v in pool.velocities() {
+        assert!(v.length() < 0.05, "a resting grain moves at {v}");
+    }
 }
 
 /// Sand grains `d` across at `at`, under gravity, stopped by the world's edges.
@@ -307,4 +311,7 @@ fn a_pile_of_grains_stands() {
         after > settled - 3.0,
         "the pile crept down from {settled} to {after} in 10 s"
     );
+    let pool = app.world().get::<ParticlePool>(e).unwrap();
+    let mean = pool.velocities().iter().map(|v| v.length()).sum::<f32>() / pool.len() as f32;
+    assert!(mean < 0.5, "the standing pile's grains move at {mean} px/s");
 }

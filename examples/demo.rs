@@ -18,9 +18,10 @@
 //!
 //! Keys: move the torch with the mouse, or with WASD / the arrow keys; M next detection method,
 //! Space pause, R restart. `--autoplay idle|guard`: the torch plays itself (idle: parked in a
-//! corner; guard: held under the heaviest rain coming down on the fire), each frame advancing a
-//! fixed 1/25 s, so the run is the same on any machine. The game publishes its figures as
-//! diagnostics: `demo/heat` (0 when the fire is out), `demo/survived_s` and `demo/best_s`.
+//! corner; guard: held under the heaviest rain coming down on the fire), each frame advancing
+//! the game four ticks (1/15 s), so the run is the same on any machine. The game publishes its
+//! figures as diagnostics: `demo/heat` (0 when the fire is out), `demo/survived_s` and
+//! `demo/best_s`.
 //!
 //! ```text
 //! cargo run --release --features egui,winit --example demo
@@ -66,8 +67,12 @@ enum Autoplay {
     Guard,
 }
 
-/// The frame time of an autoplayed run: a fixed step, so the run is the same on any machine.
-const AUTOPLAY_FRAME: f64 = 1.0 / 25.0;
+/// The game's clock: 60 ticks a second.
+const TICK_HZ: f64 = 60.0;
+
+/// The ticks in each frame of an autoplayed run: a fixed step, so the run is the same on any
+/// machine; four, the most the plugin runs in a frame by default, so none is put off.
+const AUTOPLAY_TICKS: u32 = 4;
 
 /// The game's state.
 #[derive(Resource, Default)]
@@ -92,7 +97,7 @@ fn main() {
             ..IpsConfig::thesis()
         }))
         .add_plugins((bevy_egui::EguiPlugin::default(), IpsEguiPlugin))
-        .insert_resource(Time::<Fixed>::from_hz(60.0))
+        .insert_resource(Time::<Fixed>::from_hz(TICK_HZ))
         .insert_resource(ClearColor(Color::srgb(0.1, 0.1, 0.1)))
         .register_diagnostic(Diagnostic::new(HEAT_NOW))
         .register_diagnostic(Diagnostic::new(SURVIVED))
@@ -105,7 +110,7 @@ fn main() {
     if let Some(a) = autoplay {
         app.insert_resource(a)
             .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
-                core::time::Duration::from_secs_f64(AUTOPLAY_FRAME),
+                Time::<Fixed>::from_hz(TICK_HZ).timestep() * AUTOPLAY_TICKS,
             ))
             .add_systems(FixedUpdate, play.before(IpsRun));
     } else {

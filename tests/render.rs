@@ -48,16 +48,23 @@ fn main() {
     let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));
     let mut check = |name: &str, test: &dyn Fn() -> Result<(), String>| match filter {
         Some(ref f) if !name.contains(f.as_str()) => {}
-        _ => match test() {
-            Ok(()) => {
-                println!("test {name} ... ok");
-                passed += 1;
+        _ => {
+            // Each test starts a window and Bevy's renderer in software: the seconds say where
+            // CI's time goes.
+            let started = std::time::Instant::now();
+            let result = test();
+            let secs = started.elapsed().as_secs_f32();
+            match result {
+                Ok(()) => {
+                    println!("test {name} ... ok ({secs:.1} s)");
+                    passed += 1;
+                }
+                Err(e) => {
+                    println!("test {name} ... FAILED ({secs:.1} s)\n    {e}");
+                    failed += 1;
+                }
             }
-            Err(e) => {
-                println!("test {name} ... FAILED\n    {e}");
-                failed += 1;
-            }
-        },
+        }
     };
     check("masks_match_the_generator", &masks_match_the_generator);
     if std::env::var_os("DISPLAY").is_none() {
@@ -286,14 +293,15 @@ fn rockets_burst_into_sparks_where_they_burn_out() -> Result<(), String> {
 }
 
 /// `demo --autoplay idle` (the torch parked in a corner) loses between 30 and 40 s of play
-/// (1,000 frames of 1/25 s); `--autoplay guard` still burns after twice the idle run's time.
+/// (600 frames of four ticks, 1/15 s); `--autoplay guard` still burns after twice the idle
+/// run's time.
 fn the_demo_is_lost_idle_and_held_twice_as_long_by_the_torch() -> Result<(), String> {
-    let idle = run_example("demo", &["--autoplay", "idle", "--frames", "1000"])?;
+    let idle = run_example("demo", &["--autoplay", "idle", "--frames", "600"])?;
     let lost = field(&idle, "survived_s").unwrap_or(f64::NAN);
     if !(field(&idle, "heat") == Some(0.0) && (30.0..=40.0).contains(&lost)) {
         return Err(format!("idle: not lost between 30 and 40 s: {idle}"));
     }
-    let frames = ((2.0 * lost + 1.0) * 25.0).ceil().to_string();
+    let frames = ((2.0 * lost + 1.0) * 15.0).ceil().to_string();
     let guard = run_example("demo", &["--autoplay", "guard", "--frames", &frames])?;
     let held = field(&guard, "survived_s").unwrap_or(0.0);
     if !(field(&guard, "heat").is_some_and(|h| h > 0.0) && held >= 2.0 * lost) {

@@ -3,8 +3,8 @@
 //! box 80 diameters wide and twice the block's height (the world's edges, where the water stops),
 //! gravity down, 60 Hz; 300 ticks to warm up, then 300 timed. Per row: the median tick, its
 //! force pass's parts, the mean compression over the last 100 timed ticks (`density_error`), the
-//! fastest particle, and the solver's iterations. Then the settled dam break (20 simulated
-//! seconds: how flat the surface is, how still the water) and the sand pile's slope.
+//! fastest particle, and the solver's iterations and substeps. Then the settled dam break (20
+//! simulated seconds: how flat the surface is, how still the water) and the sand pile's slope.
 
 use core::time::Duration;
 
@@ -26,31 +26,34 @@ const TIMED: u64 = 300;
 const COLUMNS: u32 = 40;
 const BOX_WIDTH: f32 = 80.0;
 
+/// The solvers the 20k dam break is timed with: (iterations, substeps).
+const SOLVERS: [(u32, u32); 4] = [(1, 1), (2, 1), (3, 1), (1, 3)];
+
 /// Prints every row (JSON lines with `--json`, else a table).
 pub fn run(quick: bool, only: Option<usize>, as_json: bool) {
     let mut rows = Vec::new();
     if let Some(n) = only {
-        rows.extend([1, 2, 3].map(|it| timed_row(n, it, false)));
-        rows.push(timed_row(n, 2, true));
+        rows.extend(SOLVERS.map(|solver| timed_row(n, solver, false)));
+        rows.push(timed_row(n, (2, 1), true));
         print_rows(&rows, as_json);
         return;
     }
-    let sizes: &[(usize, &[u32])] = if quick {
-        &[(2_000, &[2])]
+    let sizes: &[(usize, &[(u32, u32)])] = if quick {
+        &[(2_000, &[(2, 1), (1, 3)])]
     } else {
-        &[(5_000, &[2]), (20_000, &[1, 2, 3]), (100_000, &[2])]
+        &[(5_000, &[(2, 1)]), (20_000, &SOLVERS), (100_000, &[(2, 1)])]
     };
-    for &(n, iterations) in sizes {
-        for &it in iterations {
-            rows.push(timed_row(n, it, false));
+    for &(n, solvers) in sizes {
+        for &solver in solvers {
+            rows.push(timed_row(n, solver, false));
         }
     }
     // The 20k row again on one thread: what the second thread gives, in the same run.
-    rows.push(timed_row(if quick { 2_000 } else { 20_000 }, 2, true));
-    for iterations in [2, 3] {
+    rows.push(timed_row(if quick { 2_000 } else { 20_000 }, (2, 1), true));
+    for solver in [(2, 1), (3, 1), (1, 3)] {
         rows.push(settled_row(
             if quick { 2_000 } else { 5_000 },
-            iterations,
+            solver,
             quick,
         ));
     }
@@ -94,8 +97,8 @@ pub fn dam_break(n: usize) -> EffectSpec {
     spec
 }
 
-/// An app running `spec` at 60 Hz with `iterations`.
-fn app_of(spec: &EffectSpec, iterations: u32) -> App {
+/// An app running `spec` at 60 Hz with `iterations` in each of `substeps`.
+fn app_of(spec: &EffectSpec, iterations: u32, substeps: u32) -> App {
     let config = spec.config(IpsConfig {
         method: spec.default_method(),
         timestep: Some(1.0 / 60.0),
@@ -106,6 +109,7 @@ fn app_of(spec: &EffectSpec, iterations: u32) -> App {
     let solver = app.world().resource::<ForceSolver>();
     let solver = ForceSolver {
         iterations,
+        substeps,
         ..*solver
     };
     app.insert_resource(solver);
@@ -113,9 +117,9 @@ fn app_of(spec: &EffectSpec, iterations: u32) -> App {
 }
 
 /// One timed row (on one thread when `serial`).
-fn timed_row(n: usize, iterations: u32, serial: bool) -> Value {
+fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Value {
     let spec = dam_break(n);
-    let mut app = app_of(&spec, iterations);
+    let mut app = app_of(&spec, iterations, substeps);
     if serial {
         app.insert_resource(bevy_ips::Execution {
             serial,
@@ -157,6 +161,7 @@ fn timed_row(n: usize, iterations: u32, serial: bool) -> Value {
         "case": if serial { "dam_break_one_thread" } else { "dam_break" },
         "particles": n,
         "iterations": iterations,
+        "substeps": substeps,
         "median_ms": round(ms, 4),
         "ns_per_particle": round(ms * 1e6 / n as f64, 1),
         "density_error": round(mean, 4),
@@ -169,9 +174,9 @@ fn timed_row(n: usize, iterations: u32, serial: bool) -> Value {
 /// The dam break after 20 simulated seconds: the spread of the surface (the standard deviation
 /// of the highest particle in each column one diameter wide, in radii), the mean speed as a share
 /// of the dam's fall speed (`sqrt(2 g h)` for the block's height `h`), particles outside the box.
-fn settled_row(n: usize, iterations: u32, quick: bool) -> Value {
+fn settled_row(n: usize, (iterations, substeps): (u32, u32), quick: bool) -> Value {
     let spec = dam_break(n);
-    let mut app = app_of(&spec, iterations);
+    let mut app = app_of(&spec, iterations, substeps);
     let seconds = if quick { 5 } else { 20 };
     run_ticks(&mut app, 60 * seconds, |_| {});
     let d = spec.systems[0].template.size.max;
@@ -203,6 +208,7 @@ fn settled_row(n: usize, iterations: u32, quick: bool) -> Value {
         "case": "dam_break_settled",
         "particles": n,
         "iterations": iterations,
+        "substeps": substeps,
         "seconds": seconds,
         "surface_sd_radii": round(var.sqrt() / (0.5 * d as f64), 3),
         "mean_speed_of_fall": round(speed / fall as f64, 4),

@@ -1,5 +1,6 @@
 //! One section per force rule: on/off, the radius, and each part (separation, pressure,
-//! viscosity, cohesion, friction); the solver's iterations and neighbour cap; what the pass did.
+//! viscosity, cohesion, friction); the solver's iterations, substeps and neighbour cap; what the
+//! pass did.
 
 use core::ops::RangeInclusive;
 
@@ -10,7 +11,7 @@ use super::panel::PanelState;
 use super::widgets;
 use crate::rules::forces::{
     ForceRule, ForceRules, ForceSolver, ForceStats, MAX_FORCE_ITERATIONS, MAX_FORCE_NEIGHBOURS,
-    Pressure, Viscosity,
+    MAX_FORCE_SUBSTEPS, Pressure, Viscosity,
 };
 
 /// The force rules and the solver under one collapsing heading (none without rules).
@@ -49,7 +50,7 @@ pub(super) fn force_sections(ui: &mut egui::Ui, world: &mut World, state: &mut P
         });
 }
 
-/// The solver's iterations and neighbour cap.
+/// The solver's iterations, substeps and neighbour cap.
 fn solver_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState) {
     let mut solver = world
         .get_resource::<ForceSolver>()
@@ -57,6 +58,8 @@ fn solver_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState)
         .unwrap_or_default();
     let its = 1..=MAX_FORCE_ITERATIONS;
     let mut changed = whole(ui, "iterations", &mut solver.iterations, its);
+    let subs = 1..=MAX_FORCE_SUBSTEPS;
+    changed |= whole(ui, "substeps", &mut solver.substeps, subs);
     let cap = 4..=MAX_FORCE_NEIGHBOURS;
     changed |= whole(ui, "most neighbours", &mut solver.max_neighbours, cap);
     if changed {

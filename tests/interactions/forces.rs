@@ -3,7 +3,7 @@
 //! push work together.
 
 use bevy_ips::Execution;
-use bevy_ips::rules::forces::ForceStats;
+use bevy_ips::rules::forces::{ForceSolver, ForceStats};
 use bevy_ips::testing::run_ticks;
 
 use super::*;
@@ -33,36 +33,36 @@ fn hash(spec: &EffectSpec, method: DetectionMethod, ticks: u64, exec: Execution)
     run_scene_hash_with(spec.clone(), method, 5, ticks, exec)
 }
 
-/// Big enough that the passes split over the compute pool (more than two chunks).
+/// Big enough that the passes split over the compute pool (more than two chunks); in one step a
+/// tick and in substeps (each with its own neighbour search).
 #[test]
 fn a_liquid_has_one_state_under_every_exact_method_thread_count_and_simd() {
-    let spec = dam_break(40_000, 200);
-    let base = hash(&spec, DetectionMethod::Grid, 12, Execution::default());
-    for method in [DetectionMethod::Naive, DetectionMethod::Adaptive] {
-        assert_eq!(
-            hash(&spec, method, 12, Execution::default()),
-            base,
-            "{method:?}"
-        );
+    for (n, substeps, ticks) in [(40_000, 1, 12), (20_000, 3, 6)] {
+        let mut spec = dam_break(n, 200);
+        spec.force_solver = Some(ForceSolver {
+            substeps,
+            ..default()
+        });
+        let base = hash(&spec, DetectionMethod::Grid, ticks, Execution::default());
+        let serial = Execution {
+            serial: true,
+            ..default()
+        };
+        let baseline = Execution {
+            baseline_simd: true,
+            ..default()
+        };
+        let runs = [
+            (DetectionMethod::Naive, Execution::default(), "naive"),
+            (DetectionMethod::Adaptive, Execution::default(), "adaptive"),
+            (DetectionMethod::Grid, serial, "one thread"),
+            (DetectionMethod::Grid, baseline, "no SIMD"),
+        ];
+        for (method, exec, what) in runs {
+            let h = hash(&spec, method, ticks, exec);
+            assert_eq!(h, base, "{what}, {substeps} substeps");
+        }
     }
-    let serial = Execution {
-        serial: true,
-        ..default()
-    };
-    assert_eq!(
-        hash(&spec, DetectionMethod::Grid, 12, serial),
-        base,
-        "one thread"
-    );
-    let baseline = Execution {
-        baseline_simd: true,
-        ..default()
-    };
-    assert_eq!(
-        hash(&spec, DetectionMethod::Grid, 12, baseline),
-        base,
-        "no SIMD"
-    );
 }
 
 /// `spec` spawned in an app under `grid` at `hz` ticks a second with `seed`.
@@ -256,4 +256,31 @@ fn water_poured_into_a_cup_stays_in_and_moves_with_it() {
         "{} of 300 moved with the cup",
         inside(&app, 60.0)
     );
+}
+
+/// The mean speed of `spec`'s water after `seconds` at 60 Hz, as a share of `fall`.
+fn speed_after(spec: &EffectSpec, seconds: f64, fall: f32) -> f32 {
+    let mut app = running(spec, 60.0, 0);
+    tick(&mut app, (60.0 * seconds) as u64);
+    let water = pool(&app, "water");
+    let speeds = water.velocities().iter().map(|v| v.length());
+    speeds.sum::<f32>() / water.len() as f32 / fall
+}
+
+/// A dam four times as deep as it is wide, released: after 20 s in three substeps a tick, its
+/// mean speed is below 1% of its fall speed.
+#[test]
+fn a_deep_dam_comes_to_rest_in_substeps() {
+    let (n, columns) = (1600, 20);
+    let mut spec = dam_break(n, columns);
+    let d = spec.systems[0].template.size.max;
+    spec.bounds.max.x = spec.bounds.min.x + 2.0 * columns as f32 * d;
+    let fall = fall_speed(&spec, n, columns);
+    spec.force_solver = Some(ForceSolver {
+        iterations: 1,
+        substeps: 3,
+        ..default()
+    });
+    let speed = speed_after(&spec, 20.0, fall);
+    assert!(speed < 0.01, "mean speed {speed} of the fall");
 }

@@ -32,6 +32,7 @@ pub(crate) struct Bodies {
     order: Vec<u32>,
     cell: Vec<u32>,
     key: Vec<u64>,
+    sorted_key: Vec<u64>,
     in_pos: Vec<Vec2>,
     in_vel: Vec<Vec2>,
     in_radius: Vec<f32>,
@@ -120,6 +121,22 @@ impl Bodies {
         self.sys.extend(self.back.iter().map(|b| b.0));
     }
 
+    /// Sorts the particles again where they are now (a substep moved them), as
+    /// [`sort`](Self::sort) does: each keeps its system and spawn rank, so the order is as
+    /// canonical as the first.
+    pub fn resort(&mut self, bounds: Rect, h: f32) {
+        core::mem::swap(&mut self.in_pos, &mut self.pos);
+        core::mem::swap(&mut self.in_vel, &mut self.vel);
+        core::mem::swap(&mut self.in_radius, &mut self.radius);
+        core::mem::swap(&mut self.in_back, &mut self.back);
+        self.sorted_key.clear();
+        let key = &self.key;
+        self.sorted_key
+            .extend(self.order.iter().map(|&i| key[i as usize]));
+        core::mem::swap(&mut self.key, &mut self.sorted_key);
+        self.sort(bounds, h);
+    }
+
     /// Lists every particle's neighbours (those of a system it has a rule with, within the
     /// rule's radius), at most `max` each in the order of [`AROUND`] and of the cells; returns
     /// how many particles had more.
@@ -157,7 +174,8 @@ impl Bodies {
             + self.in_vel.capacity())
             + 2 * self.sys.capacity()
             + 4 * (self.radius.capacity() + self.in_radius.capacity())
-            + 8 * (self.back.capacity() + self.in_back.capacity() + self.key.capacity())
+            + 8 * (self.back.capacity() + self.in_back.capacity())
+            + 8 * (self.key.capacity() + self.sorted_key.capacity())
             + 4 * (self.rows.capacity()
                 + self.start.capacity()
                 + self.order.capacity()

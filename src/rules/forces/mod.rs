@@ -26,13 +26,15 @@ mod rule;
 mod run;
 mod solid;
 mod solve;
+mod steps;
 #[cfg(test)]
 mod tests;
+mod write;
 
 pub use measure::measure_compression;
 pub use rule::{
     ForceRule, ForceSolver, MAX_FORCE_ITERATIONS, MAX_FORCE_NEIGHBOURS, MAX_FORCE_RADIUS,
-    MAX_FORCE_STIFFNESS, Pressure, Viscosity,
+    MAX_FORCE_STIFFNESS, MAX_FORCE_SUBSTEPS, Pressure, Viscosity,
 };
 pub(crate) use run::ForceScratch;
 pub(crate) use run::apply_forces;

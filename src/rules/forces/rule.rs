@@ -213,8 +213,8 @@ fn stiffness(field: &'static str, v: f32) -> Result<(), IpsError> {
     at_most(field, v as f64, MAX_FORCE_STIFFNESS as f64)
 }
 
-/// How the force solver runs: its iterations a tick and the most neighbours a particle sums.
-/// One value for the app (a resource); an effect that carries one sets it.
+/// How the force solver runs: its substeps and iterations a tick and the most neighbours a
+/// particle sums. One value for the app (a resource); an effect that carries one sets it.
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Reflect)]
 #[reflect(Resource)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
@@ -223,6 +223,13 @@ pub struct ForceSolver {
     /// Relaxation iterations a tick (1..=8): each recomputes the densities and the pushes from
     /// the positions the last one left, so more iterations compress a liquid less.
     pub iterations: u32,
+    /// Substeps a tick (1..=8): the pass steps the particles taking part over the tick in this
+    /// many equal steps, each with its own neighbours, viscosity and `iterations`. Three substeps
+    /// of one iteration cost about what three iterations do (and a neighbour search each) but
+    /// hold a deep liquid far stiller: a relaxation undoes a step a ninth as long. Their
+    /// acceleration acts in each substep, so a particle with no neighbour falls along the exact
+    /// parabola more closely than with one.
+    pub substeps: u32,
     /// The most neighbours a particle sums (4..=256), the nearest cells first, in a fixed order:
     /// a compressed blob cannot make a pass quadratic. A particle that reaches it is counted
     /// ([`ForceStats::capped`](super::ForceStats::capped)).
@@ -233,6 +240,7 @@ impl Default for ForceSolver {
     fn default() -> Self {
         Self {
             iterations: 2,
+            substeps: 1,
             max_neighbours: 48,
         }
     }
@@ -240,6 +248,9 @@ impl Default for ForceSolver {
 
 /// The most iterations [`ForceSolver`] takes.
 pub const MAX_FORCE_ITERATIONS: u32 = 8;
+
+/// The most substeps [`ForceSolver`] takes.
+pub const MAX_FORCE_SUBSTEPS: u32 = 8;
 
 /// The most neighbours a particle may sum ([`ForceSolver::max_neighbours`]).
 pub const MAX_FORCE_NEIGHBOURS: u32 = 256;
@@ -250,6 +261,9 @@ impl ForceSolver {
         let it = self.iterations as f64;
         positive("ForceSolver::iterations", it)?;
         at_most("ForceSolver::iterations", it, MAX_FORCE_ITERATIONS as f64)?;
+        let sub = self.substeps as f64;
+        positive("ForceSolver::substeps", sub)?;
+        at_most("ForceSolver::substeps", sub, MAX_FORCE_SUBSTEPS as f64)?;
         let n = self.max_neighbours as f64;
         if n < 4.0 {
             return Err(IpsError::NotPositive {

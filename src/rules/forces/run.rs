@@ -18,7 +18,7 @@ use crate::rules::colliders::{ColliderRules, IpsCollider};
 use crate::sim::{Acceleration, EdgeBehavior, ParticlePool, ParticleSystemRegistry};
 
 /// The pools the pass reads and writes.
-type Pools<'w, 's> = Query<
+pub(super) type Pools<'w, 's> = Query<
     'w,
     's,
     (
@@ -40,17 +40,19 @@ pub(crate) struct ForceScratch {
     total: Vec<Vec2>,
     firmed: Vec<Vec2>,
     /// Per system taking part: its first particle in the copy, its edge behaviour.
-    offset: Vec<usize>,
-    edge: Vec<EdgeBehavior>,
+    pub(super) offset: Vec<usize>,
+    pub(super) edge: Vec<EdgeBehavior>,
     stops: Vec<bool>,
     /// Per system taking part: the unit vector against its acceleration (zero without one).
     up: Vec<Vec2>,
+    /// Per system taking part: its acceleration (zero without one), for the substeps.
+    pub(super) accel: Vec<Vec2>,
     start: Vec<Vec2>,
     pre: Vec<Vec2>,
     solids: Solids,
     fix: Vec<Vec2>,
     /// The canonical place of every copied particle.
-    place: Vec<u32>,
+    pub(super) place: Vec<u32>,
     skipped: Vec<String>,
     warned: Vec<String>,
 }
@@ -117,22 +119,18 @@ pub(crate) fn apply_forces(
         if n == 0 {
             return;
         }
-        let max = w.solver.max_neighbours as usize;
-        stats.capped = s.bodies.find_neighbours(&s.pairs, max);
+        stats.ms = [ms(t0.elapsed()), 0.0, 0.0, 0.0];
+        super::steps::step(s, w.config.bounds, dt, &w.solver, &mut stats);
         stats.capped_total += stats.capped;
-        let t1 = Instant::now();
-        solve(s, w.config.bounds, dt, w.solver.iterations, &mut stats);
         let t2 = Instant::now();
-        copy_out(s, registry, &mut pools, w.config.bounds);
+        super::write::copy_out(s, registry, &mut pools, w.config.bounds);
         stats.particles = n;
         stats.max_speed = s.bodies.vel.iter().map(|v| v.length()).fold(0.0, f32::max);
-        let t3 = Instant::now();
-        stats.ms[0] = ms(t1 - t0);
-        stats.ms[3] = ms(t3 - t2);
+        stats.ms[3] = ms(t2.elapsed());
     });
 }
 
-fn ms(d: core::time::Duration) -> f64 {
+pub(super) fn ms(d: core::time::Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
@@ -158,6 +156,8 @@ fn copy_in(s: &mut ForceScratch, registry: &ParticleSystemRegistry, pools: &Pool
     s.edge.resize(k, EdgeBehavior::Die);
     s.up.clear();
     s.up.resize(k, Vec2::ZERO);
+    s.accel.clear();
+    s.accel.resize(k, Vec2::ZERO);
     s.bodies.begin();
     let mut at = 0;
     for (e, pool, edge, a) in pools.iter() {
@@ -168,6 +168,7 @@ fn copy_in(s: &mut ForceScratch, registry: &ParticleSystemRegistry, pools: &Pool
         s.edge[local] = *edge;
         let a = a.map_or(Vec2::ZERO, |a| a.0);
         s.up[local] = -a.normalize_or_zero();
+        s.accel[local] = a;
         // The other `a dt²/2` makes the step semi-implicit, so a relaxation that undoes it
         // also undoes its velocity (a particle at rest keeps no `a dt/2` of speed).
         s.bodies.add(local as u16, pool, 0.5 * a * dt * dt);
@@ -176,13 +177,23 @@ fn copy_in(s: &mut ForceScratch, registry: &ParticleSystemRegistry, pools: &Pool
 }
 
 /// The place among the systems taking part of the system on entity `e`.
-fn local_of(pairs: &Pairs, registry: &ParticleSystemRegistry, e: Entity) -> Option<usize> {
+pub(super) fn local_of(
+    pairs: &Pairs,
+    registry: &ParticleSystemRegistry,
+    e: Entity,
+) -> Option<usize> {
     let i = registry.index_of_entity(e)?;
     pairs.systems.binary_search(&i).ok()
 }
 
 /// Viscosity, the relaxations, the velocities from the displacements, friction.
-fn solve(s: &mut ForceScratch, bounds: Rect, dt: f32, iterations: u32, stats: &mut ForceStats) {
+pub(super) fn solve(
+    s: &mut ForceScratch,
+    bounds: Rect,
+    dt: f32,
+    iterations: u32,
+    stats: &mut ForceStats,
+) {
     s.stops.clear();
     s.stops
         .extend(s.edge.iter().map(|e| matches!(e, EdgeBehavior::Stop)));
@@ -211,8 +222,8 @@ fn solve(s: &mut ForceScratch, bounds: Rect, dt: f32, iterations: u32, stats: &m
     s.dv = dv;
     s.bodies.pos = pos;
     s.bodies.vel = vel;
-    stats.ms[1] = ms(t1 - t);
-    stats.ms[2] = ms(t1.elapsed());
+    stats.ms[1] += ms(t1 - t);
+    stats.ms[2] += ms(t1.elapsed());
 }
 
 /// What the passes read, over `pos` and `vel`.
@@ -338,62 +349,5 @@ fn stopped_by(v: Vec2, w: Vec2) -> Vec2 {
         v + d * len.min(against)
     } else {
         v
-    }
-}
-
-/// Writes the particles back to their pools, each kept inside the bounds if its system stops or
-/// bounces at the edges.
-fn copy_out(
-    s: &mut ForceScratch,
-    registry: &ParticleSystemRegistry,
-    pools: &mut Pools,
-    bounds: Rect,
-) {
-    let b = &mut s.bodies;
-    for (d, &(sys, _)) in b.back.iter().enumerate() {
-        let (p, v) = (&mut b.pos[d], &mut b.vel[d]);
-        match s.edge[sys as usize] {
-            EdgeBehavior::Stop => keep_in(p, v, bounds, 0.0),
-            EdgeBehavior::Bounce => keep_in(p, v, bounds, -1.0),
-            _ => {}
-        }
-    }
-    s.place.clear();
-    s.place.resize(b.len(), 0);
-    for (d, &(sys, i)) in b.back.iter().enumerate() {
-        s.place[s.offset[sys as usize] + i as usize] = d as u32;
-    }
-    for (e, mut pool, ..) in pools.iter_mut() {
-        let Some(local) = local_of(&s.pairs, registry, e) else {
-            continue;
-        };
-        let first = s.offset[local];
-        let places = &s.place[first..first + pool.len()];
-        for (p, &d) in pool.positions_mut().iter_mut().zip(places) {
-            *p = b.pos[d as usize];
-        }
-        for (v, &d) in pool.velocities_mut().iter_mut().zip(places) {
-            *v = b.vel[d as usize];
-        }
-    }
-}
-
-/// Puts `p` back inside `bounds`, its outward velocity scaled by `keep` (0: stopped, −1:
-/// reflected).
-#[inline]
-fn keep_in(p: &mut Vec2, v: &mut Vec2, bounds: Rect, keep: f32) {
-    for axis in 0..2 {
-        let (lo, hi) = (bounds.min[axis], bounds.max[axis]);
-        if p[axis] < lo {
-            p[axis] = lo;
-            if v[axis] < 0.0 {
-                v[axis] *= keep;
-            }
-        } else if p[axis] > hi {
-            p[axis] = hi;
-            if v[axis] > 0.0 {
-                v[axis] *= keep;
-            }
-        }
     }
 }

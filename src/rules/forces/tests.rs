@@ -127,8 +127,12 @@ fn a_pool_in_another_order_gives_the_same_next_state() {
             (Vec2::new(x, y), Vec2::new((k % 7) as f32, -(k % 5) as f32))
         })
         .collect();
-    let run = |reorder: bool| {
+    let run = |reorder: bool, substeps: u32| {
         let (mut app, e) = app_with(liquid(), &at, DetectionMethod::Naive);
+        app.insert_resource(ForceSolver {
+            substeps,
+            ..default()
+        });
         if reorder {
             let mut pool = app.world_mut().get_mut::<ParticlePool>(e).unwrap();
             let order: Vec<u32> = (0..pool.len() as u32).rev().collect();
@@ -146,7 +150,41 @@ fn a_pool_in_another_order_gives_the_same_next_state() {
         state.sort_unstable();
         state
     };
-    assert_eq!(run(false), run(true));
+    for substeps in [1, 3] {
+        assert_eq!(
+            run(false, substeps),
+            run(true, substeps),
+            "{substeps} substeps"
+        );
+    }
+}
+
+/// A particle with no neighbour keeps the tick's velocity whatever the substeps, and falls by
+/// `a·dt²/2 · (1 + 1/n)` in `n` of them: the exact step's `a·dt²/2` and the semi-implicit
+/// share of each substep.
+#[test]
+fn substeps_keep_a_lone_particles_velocity_and_fall_by_their_share() {
+    let a = Vec2::new(0.0, -800.0);
+    let dt = 1.0 / 60.0;
+    for n in [1u32, 4] {
+        let at = [(Vec2::ZERO, Vec2::new(10.0, 5.0))];
+        let (mut app, e) = app_with(liquid(), &at, DetectionMethod::Grid);
+        app.world_mut()
+            .entity_mut(e)
+            .insert(crate::sim::Acceleration(a));
+        app.insert_resource(ForceSolver {
+            substeps: n,
+            ..default()
+        });
+        run_ticks(&mut app, 1);
+        let pool = app.world().get::<ParticlePool>(e).unwrap();
+        let (p, v) = (pool.positions()[0], pool.velocities()[0]);
+        let fall = 0.5 * a * dt * dt * (1.0 + 1.0 / n as f32);
+        let expected = at[0].1 * dt + fall;
+        assert!(p.distance(expected) < 1e-4, "{n}: at {p}, not {expected}");
+        let v1 = at[0].1 + a * dt;
+        assert!(v.distance(v1) < 1e-3, "{n}: {v} vs {v1}");
+    }
 }
 
 #[test]
@@ -163,6 +201,7 @@ fn a_crowded_particle_sums_at_most_the_cap_and_is_counted() {
     app.world_mut().insert_resource(ForceSolver {
         iterations: 1,
         max_neighbours: 16,
+        ..default()
     });
     run_ticks(&mut app, 1);
     let stats = app.world().resource::<ForceStats>();
@@ -211,8 +250,17 @@ fn bad_numbers_are_refused_by_name() {
     let bad = ForceSolver {
         iterations: 0,
         max_neighbours: 32,
+        ..default()
     };
     assert!(matches!(bad.validate(), Err(IpsError::NotPositive { .. })));
+    for substeps in [0, super::MAX_FORCE_SUBSTEPS + 1] {
+        let bad = ForceSolver {
+            substeps,
+            ..default()
+        };
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("ForceSolver::substeps"), "{e}");
+    }
     assert!(ForceSolver::default().validate().is_ok());
 }
 

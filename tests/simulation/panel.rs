@@ -672,11 +672,13 @@ fn the_panel_tunes_a_liquid_s_stiffness_and_its_solver() {
     settle(&mut h);
     type_into(&mut h, "stiffness", "12345");
     type_into(&mut h, "iterations", "3");
+    type_into(&mut h, "substeps", "2");
     ticks(&mut h, 2);
     let world = h.state().world();
     let rule = &world.resource::<ForceRules>().rules()[0];
     assert_eq!(rule.pressure.unwrap().stiffness, 12345.0);
-    assert_eq!(world.resource::<ForceSolver>().iterations, 3);
+    let solver = world.resource::<ForceSolver>();
+    assert_eq!((solver.iterations, solver.substeps), (3, 2));
     assert_eq!(alive(h.state_mut(), "water"), 3000, "the liquid is kept");
 }
 

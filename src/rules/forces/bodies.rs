@@ -121,10 +121,22 @@ impl Bodies {
         self.sys.extend(self.back.iter().map(|b| b.0));
     }
 
-    /// Sorts the particles again where they are now (a substep moved them), as
-    /// [`sort`](Self::sort) does: each keeps its system and spawn rank, so the order is as
-    /// canonical as the first.
-    pub fn resort(&mut self, bounds: Rect, h: f32) {
+    /// How many particles were copied in (before the sort).
+    pub fn copied(&self) -> usize {
+        self.in_pos.len()
+    }
+
+    /// The particles the next [`sort`](Self::sort) orders (as copied in, or as
+    /// [`unsort`](Self::unsort) left them): positions, velocities, and where each came from
+    /// (its system first).
+    pub fn inputs_mut(&mut self) -> (&mut [Vec2], &mut [Vec2], &[(u16, u32)]) {
+        (&mut self.in_pos, &mut self.in_vel, &self.in_back)
+    }
+
+    /// Makes the sorted particles the input of the next [`sort`](Self::sort) (a substep moves
+    /// them and sorts them again): each keeps its system and spawn rank, so the next order is
+    /// as canonical as the first.
+    pub fn unsort(&mut self) {
         core::mem::swap(&mut self.in_pos, &mut self.pos);
         core::mem::swap(&mut self.in_vel, &mut self.vel);
         core::mem::swap(&mut self.in_radius, &mut self.radius);
@@ -134,7 +146,6 @@ impl Bodies {
         self.sorted_key
             .extend(self.order.iter().map(|&i| key[i as usize]));
         core::mem::swap(&mut self.key, &mut self.sorted_key);
-        self.sort(bounds, h);
     }
 
     /// Lists every particle's neighbours (those of a system it has a rule with, within the

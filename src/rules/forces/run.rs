@@ -114,8 +114,7 @@ pub(crate) fn apply_forces(
         let rules = w.collider_rules.as_deref();
         s.solids
             .gather(&s.pairs, registry, rules, w.colliders.iter());
-        s.bodies.sort(w.config.bounds, s.pairs.h_max);
-        let n = s.bodies.len();
+        let n = s.bodies.copied();
         if n == 0 {
             return;
         }

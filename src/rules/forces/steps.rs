@@ -6,12 +6,12 @@ use std::time::Instant;
 use bevy::prelude::*;
 
 use super::ForceStats;
-use super::bodies::Bodies;
 use super::rule::ForceSolver;
 use super::run::{ForceScratch, ms, solve};
 
-/// Finds the neighbours and solves the tick of `dt`: in one step from where the integration
-/// left the particles, or, with substeps, from where the tick began, in equal steps.
+/// Sorts the copied particles, finds their neighbours and solves the tick of `dt`: in one step
+/// from where the integration left them, or, with substeps, from where the tick began, in equal
+/// steps, each sorted and searched again.
 pub(super) fn step(
     s: &mut ForceScratch,
     bounds: Rect,
@@ -23,20 +23,31 @@ pub(super) fn step(
     stats.capped = 0;
     let n = solver.substeps.max(1);
     if n == 1 {
+        sort(s, bounds, stats);
         neighbours(s, max, stats);
         solve(s, bounds, dt, solver.iterations, stats);
         return;
     }
-    rewind(&mut s.bodies, &s.accel, dt);
+    let (pos, vel, back) = s.bodies.inputs_mut();
+    rewind(pos, vel, back, &s.accel, dt);
     let h = dt / n as f32;
-    for _ in 0..n {
-        predict(&mut s.bodies, &s.accel, h);
-        let t = Instant::now();
-        s.bodies.resort(bounds, s.pairs.h_max);
-        stats.ms[0] += ms(t.elapsed());
+    for k in 0..n {
+        if k > 0 {
+            s.bodies.unsort();
+        }
+        let (pos, vel, back) = s.bodies.inputs_mut();
+        predict(pos, vel, back, &s.accel, h);
+        sort(s, bounds, stats);
         neighbours(s, max, stats);
         solve(s, bounds, h, solver.iterations, stats);
     }
+}
+
+/// Sorts the particles into the canonical order (the time joins the neighbours').
+fn sort(s: &mut ForceScratch, bounds: Rect, stats: &mut ForceStats) {
+    let t = Instant::now();
+    s.bodies.sort(bounds, s.pairs.h_max);
+    stats.ms[0] += ms(t.elapsed());
 }
 
 /// Lists the neighbours; [`ForceStats::capped`] keeps the most particles a list capped.
@@ -48,16 +59,16 @@ fn neighbours(s: &mut ForceScratch, max: usize, stats: &mut ForceStats) {
 
 /// Takes the particles back to where the tick began, with the velocity they had but for their
 /// acceleration: the integration's semi-implicit step is `v += a·dt; x += v·dt`.
-fn rewind(b: &mut Bodies, accel: &[Vec2], dt: f32) {
-    for ((p, v), &s) in b.pos.iter_mut().zip(b.vel.iter_mut()).zip(&b.sys) {
+fn rewind(pos: &mut [Vec2], vel: &mut [Vec2], back: &[(u16, u32)], accel: &[Vec2], dt: f32) {
+    for ((p, v), &(s, _)) in pos.iter_mut().zip(vel.iter_mut()).zip(back) {
         *p -= *v * dt;
         *v -= accel[s as usize] * dt;
     }
 }
 
 /// One semi-implicit step of `h` under each system's acceleration.
-fn predict(b: &mut Bodies, accel: &[Vec2], h: f32) {
-    for ((p, v), &s) in b.pos.iter_mut().zip(b.vel.iter_mut()).zip(&b.sys) {
+fn predict(pos: &mut [Vec2], vel: &mut [Vec2], back: &[(u16, u32)], accel: &[Vec2], h: f32) {
+    for ((p, v), &(s, _)) in pos.iter_mut().zip(vel.iter_mut()).zip(back) {
         *v += accel[s as usize] * h;
         *p += *v * h;
     }

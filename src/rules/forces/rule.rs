@@ -225,10 +225,10 @@ pub struct ForceSolver {
     pub iterations: u32,
     /// Substeps a tick (1..=8): the pass steps the particles taking part over the tick in this
     /// many equal steps, each with its own neighbours, viscosity and `iterations`. Three substeps
-    /// of one iteration cost about what three iterations do (and a neighbour search each) but
-    /// hold a deep liquid far stiller: a relaxation undoes a step a ninth as long. Their
-    /// acceleration acts in each substep, so a particle with no neighbour falls along the exact
-    /// parabola more closely than with one.
+    /// of one iteration cost about 1.8 times what three iterations do (a neighbour search and a
+    /// viscosity each) but hold a deep liquid far stiller: a relaxation undoes a step a ninth as
+    /// long. Their acceleration acts in each substep, so a particle with no neighbour falls
+    /// along the exact parabola more closely than with one.
     pub substeps: u32,
     /// The most neighbours a particle sums (4..=256), the nearest cells first, in a fixed order:
     /// a compressed blob cannot make a pass quadratic. A particle that reaches it is counted

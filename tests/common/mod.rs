@@ -92,6 +92,26 @@ pub fn run_scene_hash_with(
     state_hash(app.world_mut())
 }
 
+/// The paths an exact run must give the same state on beside the grid on every thread, each
+/// with its name for a failure: naive, adaptive, the grid on one thread, the grid with the
+/// baseline (no SIMD) loops.
+pub fn other_paths() -> [(DetectionMethod, Execution, &'static str); 4] {
+    let serial = Execution {
+        serial: true,
+        ..default()
+    };
+    let baseline = Execution {
+        baseline_simd: true,
+        ..default()
+    };
+    [
+        (DetectionMethod::Naive, Execution::default(), "naive"),
+        (DetectionMethod::Adaptive, Execution::default(), "adaptive"),
+        (DetectionMethod::Grid, serial, "one thread"),
+        (DetectionMethod::Grid, baseline, "no SIMD"),
+    ]
+}
+
 /// The pool of the system called `name`.
 pub fn pool<'a>(app: &'a App, name: &str) -> &'a ParticlePool {
     let reg = app.world().resource::<ParticleSystemRegistry>();

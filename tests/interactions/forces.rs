@@ -44,21 +44,7 @@ fn a_liquid_has_one_state_under_every_exact_method_thread_count_and_simd() {
             ..default()
         });
         let base = hash(&spec, DetectionMethod::Grid, ticks, Execution::default());
-        let serial = Execution {
-            serial: true,
-            ..default()
-        };
-        let baseline = Execution {
-            baseline_simd: true,
-            ..default()
-        };
-        let runs = [
-            (DetectionMethod::Naive, Execution::default(), "naive"),
-            (DetectionMethod::Adaptive, Execution::default(), "adaptive"),
-            (DetectionMethod::Grid, serial, "one thread"),
-            (DetectionMethod::Grid, baseline, "no SIMD"),
-        ];
-        for (method, exec, what) in runs {
+        for (method, exec, what) in other_paths() {
             let h = hash(&spec, method, ticks, exec);
             assert_eq!(h, base, "{what}, {substeps} substeps");
         }

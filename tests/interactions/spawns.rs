@@ -141,13 +141,9 @@ fn fireworks_have_one_state_on_any_thread_count_and_method() {
         .push(SpawnRule::on_death("embers", "fire", "steam", 1).inheriting(0.5, true));
     let run = |method, exec| run_scene_hash_with(spec.clone(), method, 9, 240, exec);
     let base = run(DetectionMethod::Grid, Execution::default());
-    let serial = Execution {
-        serial: true,
-        ..default()
-    };
-    assert_eq!(run(DetectionMethod::Grid, serial), base);
-    assert_eq!(run(DetectionMethod::Naive, Execution::default()), base);
-    assert_eq!(run(DetectionMethod::Adaptive, Execution::default()), base);
+    for (method, exec, what) in other_paths() {
+        assert_eq!(run(method, exec), base, "{what}");
+    }
     spec.spawns.clear();
     let without = run_scene_hash_with(spec, DetectionMethod::Grid, 9, 240, Execution::default());
     assert_ne!(without, base, "the rule changed the run");

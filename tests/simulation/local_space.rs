@@ -252,22 +252,7 @@ fn rain_douses_a_local_torch_flame_the_same_on_every_path() {
         "the flames follow the torch: {} anchored",
         base.2
     );
-    let serial = Execution {
-        serial: true,
-        ..default()
-    };
-    let baseline = Execution {
-        baseline_simd: true,
-        ..default()
-    };
-    assert_eq!(local_fire_and_rain(DetectionMethod::Grid, serial), base);
-    assert_eq!(local_fire_and_rain(DetectionMethod::Grid, baseline), base);
-    assert_eq!(
-        local_fire_and_rain(DetectionMethod::Naive, Execution::default()),
-        base
-    );
-    assert_eq!(
-        local_fire_and_rain(DetectionMethod::Adaptive, Execution::default()),
-        base
-    );
+    for (method, exec, what) in other_paths() {
+        assert_eq!(local_fire_and_rain(method, exec), base, "{what}");
+    }
 }

@@ -290,7 +290,11 @@ fn main() -> ExitCode {
     // force rules).
     let density_error = measure_compression(app.world_mut()).map(|e| rounded(e as f64));
     let forced = !app.world().resource::<ForceRules>().rules().is_empty();
-    let max_speed = forced.then(|| rounded(app.world().resource::<ForceStats>().max_speed as f64));
+    let force_stats = app.world().resource::<ForceStats>();
+    let max_speed = forced.then(|| rounded(force_stats.max_speed as f64));
+    // The neighbours a particle listed in the last tick: what the force passes cost grows with.
+    let each = force_stats.neighbours as f64 / force_stats.particles.max(1) as f64;
+    let neighbours_each = forced.then(|| rounded(each));
     let stats = app.world().resource::<IpsStats>();
     let per_system = |f: &dyn Fn(&ParticleSystemStats) -> Value| -> Map<String, Value> {
         stats
@@ -369,6 +373,7 @@ fn main() -> ExitCode {
         "state_hash": hash,
         "density_error": density_error,
         "max_speed": max_speed,
+        "neighbours_each": neighbours_each,
         "ms_per_step": rounded(median(&mut step_ms)),
         "mean_ms_per_step": rounded(step_ms.iter().sum::<f64>() / step_ms.len().max(1) as f64),
         "ms_per_set": sets,

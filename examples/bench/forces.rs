@@ -3,7 +3,8 @@
 //! box 80 diameters wide and twice the block's height (the world's edges, where the water stops),
 //! gravity down, 60 Hz; 300 ticks to warm up, then 300 timed. Per row: the median tick, its
 //! force pass's parts, the mean compression over the last 100 timed ticks (`density_error`), the
-//! fastest particle, and the solver's iterations and substeps. Then the settled dam break (20
+//! fastest particle, the neighbours a particle lists (the median tick's mean: what the passes
+//! cost grows with), and the solver's iterations and substeps. Then the settled dam break (20
 //! simulated seconds: how flat the surface is, how still the water) and the sand pile's slope.
 
 use core::time::Duration;
@@ -128,7 +129,7 @@ fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Valu
     }
     run_ticks(&mut app, WARM, |_| {});
     let (mut tick, mut parts, mut integrate) = (vec![], vec![vec![]; 4], vec![]);
-    let (mut compression, mut max_speed) = (vec![], 0.0f32);
+    let (mut compression, mut max_speed, mut each) = (vec![], 0.0f32, vec![]);
     let mut done = 0;
     run_ticks(&mut app, WARM + TIMED, |app| {
         let stats = app.world().resource::<IpsStats>();
@@ -139,6 +140,7 @@ fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Valu
             v.push(f.ms[k]);
         }
         max_speed = max_speed.max(f.max_speed);
+        each.push(f.neighbours as f64 / f.particles.max(1) as f64);
         done += 1;
         if done > TIMED - 100
             && let Some(c) = measure_compression(app.world_mut())
@@ -166,6 +168,7 @@ fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Valu
         "ns_per_particle": round(ms * 1e6 / n as f64, 1),
         "density_error": round(mean, 4),
         "max_speed": round(max_speed as f64, 1),
+        "neighbours_each": round(median(&mut each), 1),
         "force_ms": split,
         "integrate_ms": round(median(&mut integrate), 4),
     })
@@ -204,6 +207,8 @@ fn settled_row(n: usize, (iterations, substeps): (u32, u32), quick: bool) -> Val
         .map(|v| v.length() as f64)
         .sum::<f64>()
         / pool.len().max(1) as f64;
+    let f = app.world().resource::<ForceStats>();
+    let each = f.neighbours as f64 / f.particles.max(1) as f64;
     json!({
         "case": "dam_break_settled",
         "particles": n,
@@ -213,6 +218,7 @@ fn settled_row(n: usize, (iterations, substeps): (u32, u32), quick: bool) -> Val
         "surface_sd_radii": round(var.sqrt() / (0.5 * d as f64), 3),
         "mean_speed_of_fall": round(speed / fall as f64, 4),
         "outside": outside,
+        "neighbours_each": round(each, 1),
     })
 }
 

@@ -30,8 +30,9 @@ pub(super) fn force_sections(ui: &mut egui::Ui, world: &mut World, state: &mut P
     egui::CollapsingHeader::new(format!("Forces ({})", list.len()))
         .id_salt("ips-forces")
         .show(ui, |ui| {
+            let each = stats.neighbours as f64 / stats.particles.max(1) as f64;
             ui.label(format!(
-                "{} particles · fastest {:.0} · capped {}",
+                "{} particles · {each:.1} neighbours each · fastest {:.0} · capped {}",
                 stats.particles, stats.max_speed, stats.capped
             ));
             solver_controls(ui, world, state);

@@ -19,8 +19,8 @@
 //! - **Per rule**, in rank order: on/off, partner weights, `within`, the outcome's amount and
 //!   target system, and its reactions (last tick and since start).
 //! - **Forces**: the solver's iterations, substeps and neighbour cap, what the pass did
-//!   (particles, the fastest, the capped), and per force rule its on/off, radius, separation,
-//!   cohesion, friction, pressure and viscosity.
+//!   (particles, the neighbours each, the fastest, the capped), and per force rule its on/off,
+//!   radius, separation, cohesion, friction, pressure and viscosity.
 //!
 //! Sections are keyed by the system's or rule's name, so they stay open while the counts in
 //! their headings change, across method switches and resets. Every value is edited on a copy and

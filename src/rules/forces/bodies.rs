@@ -150,23 +150,26 @@ impl Bodies {
 
     /// Lists every particle's neighbours (those of a system it has a rule with, within the
     /// rule's radius), at most `max` each in the order of [`AROUND`] and of the cells; returns
-    /// how many particles had more.
-    pub fn find_neighbours(&mut self, pairs: &Pairs, max: usize) -> u64 {
+    /// how many particles had more, and how many neighbours were listed in all.
+    pub fn find_neighbours(&mut self, pairs: &Pairs, max: usize) -> (u64, u64) {
+        use core::sync::atomic::{AtomicU64, Ordering::Relaxed};
         self.stride = max + 1;
         let n = self.len();
         self.rows.resize(n * self.stride, 0);
         let (pos, sys, start, g) = (&self.pos, &self.sys, &self.start, self.geometry);
         let stride = self.stride;
-        let capped = core::sync::atomic::AtomicU64::new(0);
+        let (capped, listed) = (AtomicU64::new(0), AtomicU64::new(0));
         let piece = super::solve::piece(n);
         crate::math::par::for_rows_mut_by(&mut self.rows, stride, piece, |first, rows| {
-            let mut over = 0;
+            let (mut over, mut count) = (0, 0);
             for (k, row) in rows.chunks_exact_mut(stride).enumerate() {
                 over += row_of(first + k, pos, sys, start, &g, pairs, row) as u64;
+                count += row[0] as u64;
             }
-            capped.fetch_add(over, core::sync::atomic::Ordering::Relaxed);
+            capped.fetch_add(over, Relaxed);
+            listed.fetch_add(count, Relaxed);
         });
-        capped.into_inner()
+        (capped.into_inner(), listed.into_inner())
     }
 
     /// Particle `i`'s neighbours.

@@ -92,6 +92,7 @@ pub(crate) fn apply_forces(
 ) {
     stats.particles = 0;
     stats.capped = 0;
+    stats.neighbours = 0;
     stats.max_speed = 0.0;
     let dt = w.time.delta_secs();
     let rules = w.rules.rules().iter().filter(|r| r.enabled);

@@ -21,6 +21,7 @@ pub(super) fn step(
 ) {
     let max = solver.max_neighbours as usize;
     stats.capped = 0;
+    stats.neighbours = 0;
     let n = solver.substeps.max(1);
     if n == 1 {
         sort(s, bounds, stats);
@@ -50,10 +51,13 @@ fn sort(s: &mut ForceScratch, bounds: Rect, stats: &mut ForceStats) {
     stats.ms[0] += ms(t.elapsed());
 }
 
-/// Lists the neighbours; [`ForceStats::capped`] keeps the most particles a list capped.
+/// Lists the neighbours; [`ForceStats::capped`] and [`ForceStats::neighbours`] keep the largest
+/// of the substeps' searches.
 fn neighbours(s: &mut ForceScratch, max: usize, stats: &mut ForceStats) {
     let t = Instant::now();
-    stats.capped = stats.capped.max(s.bodies.find_neighbours(&s.pairs, max));
+    let (capped, listed) = s.bodies.find_neighbours(&s.pairs, max);
+    stats.capped = stats.capped.max(capped);
+    stats.neighbours = stats.neighbours.max(listed);
     stats.ms[0] += ms(t.elapsed());
 }
 

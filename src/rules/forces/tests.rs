@@ -116,7 +116,12 @@ fn two_close_particles_move_apart_equal_and_opposite() {
         "momentum kept: {} vs {momentum}",
         v[a] + v[b]
     );
-    assert_eq!(app.world().resource::<ForceStats>().particles, 2);
+    let stats = app.world().resource::<ForceStats>();
+    assert_eq!(
+        (stats.particles, stats.neighbours),
+        (2, 2),
+        "each lists the other"
+    );
 }
 
 #[test]
@@ -207,6 +212,12 @@ fn a_crowded_particle_sums_at_most_the_cap_and_is_counted() {
     let stats = app.world().resource::<ForceStats>();
     assert!(stats.capped > 50, "capped: {}", stats.capped);
     assert_eq!(stats.capped_total, stats.capped);
+    // A capped particle lists exactly the cap, and none lists more.
+    let (listed, capped) = (stats.neighbours, stats.capped);
+    assert!(
+        listed >= 16 * capped && listed <= 16 * 100,
+        "listed: {listed}"
+    );
 }
 
 #[test]

@@ -664,6 +664,21 @@ fn the_panel_tunes_a_liquid_s_stiffness_and_its_solver() {
     h.get_by(|n| n.label().is_some_and(|l| l.starts_with("Forces (1)")))
         .click();
     settle(&mut h);
+    // What the pass did: the liquid's particles and the neighbours each listed.
+    let did = h
+        .query_all_by(|n| {
+            n.value()
+                .is_some_and(|v| v.starts_with("3000 particles · "))
+        })
+        .next()
+        .and_then(|n| n.accesskit_node().value())
+        .unwrap_or_default();
+    let each: Option<f32> = did
+        .split(" · ")
+        .nth(1)
+        .and_then(|s| s.strip_suffix(" neighbours each"))
+        .and_then(|s| s.parse().ok());
+    assert!(each.is_some_and(|e| e > 1.0), "the pass's line: {did}");
     h.get_by(|n| {
         n.label()
             .is_some_and(|l| l.starts_with("water — water · water"))

@@ -32,8 +32,12 @@ pub(super) fn force_sections(ui: &mut egui::Ui, world: &mut World, state: &mut P
         .show(ui, |ui| {
             let each = stats.neighbours as f64 / stats.particles.max(1) as f64;
             ui.label(format!(
-                "{} particles · {each:.1} neighbours each · fastest {:.0} · capped {}",
-                stats.particles, stats.max_speed, stats.capped
+                "{} particles · {each:.1} neighbours each",
+                stats.particles
+            ));
+            ui.label(format!(
+                "fastest {:.0} · capped {}",
+                stats.max_speed, stats.capped
             ));
             solver_controls(ui, world, state);
             for (index, rule) in list.into_iter().enumerate() {

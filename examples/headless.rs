@@ -293,8 +293,7 @@ fn main() -> ExitCode {
     let force_stats = app.world().resource::<ForceStats>();
     let max_speed = forced.then(|| rounded(force_stats.max_speed as f64));
     // The neighbours a particle listed in the last tick: what the force passes cost grows with.
-    let each = force_stats.neighbours as f64 / force_stats.particles.max(1) as f64;
-    let neighbours_each = forced.then(|| rounded(each));
+    let neighbours_each = forced.then(|| rounded(force_stats.neighbours_each()));
     let stats = app.world().resource::<IpsStats>();
     let per_system = |f: &dyn Fn(&ParticleSystemStats) -> Value| -> Map<String, Value> {
         stats

@@ -140,7 +140,7 @@ fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Valu
             v.push(f.ms[k]);
         }
         max_speed = max_speed.max(f.max_speed);
-        each.push(f.neighbours as f64 / f.particles.max(1) as f64);
+        each.push(f.neighbours_each());
         done += 1;
         if done > TIMED - 100
             && let Some(c) = measure_compression(app.world_mut())
@@ -207,8 +207,7 @@ fn settled_row(n: usize, (iterations, substeps): (u32, u32), quick: bool) -> Val
         .map(|v| v.length() as f64)
         .sum::<f64>()
         / pool.len().max(1) as f64;
-    let f = app.world().resource::<ForceStats>();
-    let each = f.neighbours as f64 / f.particles.max(1) as f64;
+    let each = app.world().resource::<ForceStats>().neighbours_each();
     json!({
         "case": "dam_break_settled",
         "particles": n,

@@ -30,10 +30,10 @@ pub(super) fn force_sections(ui: &mut egui::Ui, world: &mut World, state: &mut P
     egui::CollapsingHeader::new(format!("Forces ({})", list.len()))
         .id_salt("ips-forces")
         .show(ui, |ui| {
-            let each = stats.neighbours as f64 / stats.particles.max(1) as f64;
             ui.label(format!(
-                "{} particles · {each:.1} neighbours each",
-                stats.particles
+                "{} particles · {:.1} neighbours each",
+                stats.particles,
+                stats.neighbours_each()
             ));
             ui.label(format!(
                 "fastest {:.0} · capped {}",

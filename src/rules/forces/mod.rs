@@ -77,6 +77,12 @@ pub struct ForceStats {
 impl ForceStats {
     /// The names of [`ms`](Self::ms)'s parts.
     pub const PARTS: [&'static str; 4] = ["neighbours", "viscosity", "pressure", "write"];
+
+    /// The neighbours a particle listed: [`neighbours`](Self::neighbours) over
+    /// [`particles`](Self::particles) (0 without particles).
+    pub fn neighbours_each(&self) -> f64 {
+        self.neighbours as f64 / self.particles.max(1) as f64
+    }
 }
 
 /// Registers the force rules, their solver settings, statistics and pass.

@@ -122,6 +122,7 @@ fn two_close_particles_move_apart_equal_and_opposite() {
         (2, 2),
         "each lists the other"
     );
+    assert_eq!(stats.neighbours_each(), 1.0);
 }
 
 #[test]

@@ -61,9 +61,10 @@ pub struct ForceStats {
     /// Particles that had more neighbours than [`ForceSolver::max_neighbours`] (they summed the
     /// first ones, in a fixed order).
     pub capped: u64,
-    /// Neighbours listed, summed over the particles (a pair counts once from each side). Every
-    /// pass's cost grows with it: `neighbours / particles`, the mean a particle, rises as a
-    /// liquid is pressed together (a deep one compresses under its own weight).
+    /// Neighbours listed, summed over the particles (a pair counts once from each side; with
+    /// substeps, the largest step's). Every pass's cost grows with it: the mean a particle
+    /// ([`neighbours_each`](Self::neighbours_each)) rises as a liquid is pressed together (a
+    /// deep one compresses under its own weight).
     pub neighbours: u64,
     /// [`capped`](Self::capped) summed over every tick.
     pub capped_total: u64,

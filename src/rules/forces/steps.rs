@@ -20,8 +20,6 @@ pub(super) fn step(
     stats: &mut ForceStats,
 ) {
     let max = solver.max_neighbours as usize;
-    stats.capped = 0;
-    stats.neighbours = 0;
     let n = solver.substeps.max(1);
     if n == 1 {
         sort(s, bounds, stats);

@@ -294,6 +294,8 @@ fn main() -> ExitCode {
     let max_speed = forced.then(|| rounded(force_stats.max_speed as f64));
     // The neighbours a particle listed in the last tick: what the force passes cost grows with.
     let neighbours_each = forced.then(|| rounded(force_stats.neighbours_each()));
+    // The substeps the last tick took (more while a liquid is deep or struck).
+    let substeps = forced.then_some(force_stats.substeps);
     let stats = app.world().resource::<IpsStats>();
     let per_system = |f: &dyn Fn(&ParticleSystemStats) -> Value| -> Map<String, Value> {
         stats
@@ -373,6 +375,7 @@ fn main() -> ExitCode {
         "density_error": density_error,
         "max_speed": max_speed,
         "neighbours_each": neighbours_each,
+        "substeps": substeps,
         "ms_per_step": rounded(median(&mut step_ms)),
         "mean_ms_per_step": rounded(step_ms.iter().sum::<f64>() / step_ms.len().max(1) as f64),
         "ms_per_set": sets,

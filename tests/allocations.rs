@@ -13,6 +13,7 @@ use bevy_ips::DEFAULT_TIMESTEP;
 use bevy_ips::IpsTick;
 use bevy_ips::config::BoundsFollow;
 use bevy_ips::prelude::*;
+use bevy_ips::rules::forces::ForceSolver;
 use bevy_ips::scenes::SceneParams;
 use bevy_ips::testing::{CHUNK, PARALLEL_MIN};
 use bevy_ips::testing::{headless_app, run_ticks};
@@ -240,21 +241,24 @@ fn warm_liquids_and_sand_allocate_nothing_per_particle() {
         );
     }
     // On the parallel paths: the scopes' tasks, a bounded number a chunk of each parallel pass
-    // (the force pass has about ten: neighbours, viscosity, per iteration the densities and the
-    // displacements, friction, walls), never one a particle.
+    // (the force pass has about ten each substep: neighbours, viscosity, per iteration the
+    // densities and the displacements, friction, walls), never one a particle. The solver is
+    // held at the default's most substeps, so every tick takes as many.
     let n = 2 * PARALLEL_MIN;
-    let (per, _, _) = allocations_with(
-        Some(big_dam_break(n, 400)),
-        DetectionMethod::Grid,
-        60,
-        |_| {},
-    );
+    let mut spec = big_dam_break(n, 400);
+    let most = ForceSolver::default().max_substeps;
+    spec.force_solver = Some(ForceSolver {
+        substeps: most,
+        ..default()
+    });
+    let (per, _, _) = allocations_with(Some(spec), DetectionMethod::Grid, 60, |_| {});
     let per_tick = per[..5].iter().sum::<u64>() as f64 / TICKS as f64;
     let chunks = n.div_ceil(CHUNK) as f64;
     println!("dam break of {n}: {per_tick} allocations a tick, {chunks} chunks ({per:?})");
     assert!(
-        per_tick <= 16.0 * chunks + 48.0,
-        "dam break of {n}: {per_tick} allocations a tick for {chunks} chunks ({per:?})"
+        per_tick <= 16.0 * chunks * most as f64 + 48.0,
+        "dam break of {n}: {per_tick} allocations a tick for {chunks} chunks in {most} substeps \
+         ({per:?})"
     );
 }
 

@@ -4,7 +4,8 @@
 //! gravity down, 60 Hz; 300 ticks to warm up, then 300 timed. Per row: the median tick, its
 //! force pass's parts, the mean compression over the last 100 timed ticks (`density_error`), the
 //! fastest particle, the neighbours a particle lists (the median tick's mean: what the passes
-//! cost grows with), and the solver's iterations and substeps. Then the settled dam break (20
+//! cost grows with), and the solver's iterations and substeps (the least, the most and the mean
+//! taken). Then the settled dam break (20
 //! simulated seconds: how flat the surface is, how still the water) and the sand pile's slope.
 
 use core::time::Duration;
@@ -27,22 +28,32 @@ const TIMED: u64 = 300;
 const COLUMNS: u32 = 40;
 const BOX_WIDTH: f32 = 80.0;
 
-/// The solvers the 20k dam break is timed with: (iterations, substeps).
-const SOLVERS: [(u32, u32); 4] = [(1, 1), (2, 1), (3, 1), (1, 3)];
+/// A solver: (iterations, substeps, most substeps).
+type Solver = (u32, u32, u32);
+
+/// The default solver: two iterations, one to four substeps as the water's stress asks.
+const DEFAULT: Solver = (2, 1, 4);
+
+/// The solvers the 20k dam break is timed with: fixed steps, then the default.
+const SOLVERS: [Solver; 5] = [(1, 1, 1), (2, 1, 1), (3, 1, 1), (1, 3, 3), DEFAULT];
 
 /// Prints every row (JSON lines with `--json`, else a table).
 pub fn run(quick: bool, only: Option<usize>, as_json: bool) {
     let mut rows = Vec::new();
     if let Some(n) = only {
         rows.extend(SOLVERS.map(|solver| timed_row(n, solver, false)));
-        rows.push(timed_row(n, (2, 1), true));
+        rows.push(timed_row(n, (2, 1, 1), true));
         print_rows(&rows, as_json);
         return;
     }
-    let sizes: &[(usize, &[(u32, u32)])] = if quick {
-        &[(2_000, &[(2, 1), (1, 3)])]
+    let sizes: &[(usize, &[Solver])] = if quick {
+        &[(2_000, &[(2, 1, 1), DEFAULT])]
     } else {
-        &[(5_000, &[(2, 1)]), (20_000, &SOLVERS), (100_000, &[(2, 1)])]
+        &[
+            (5_000, &[(2, 1, 1), DEFAULT]),
+            (20_000, &SOLVERS),
+            (100_000, &[(2, 1, 1)]),
+        ]
     };
     for &(n, solvers) in sizes {
         for &solver in solvers {
@@ -50,8 +61,12 @@ pub fn run(quick: bool, only: Option<usize>, as_json: bool) {
         }
     }
     // The 20k row again on one thread: what the second thread gives, in the same run.
-    rows.push(timed_row(if quick { 2_000 } else { 20_000 }, (2, 1), true));
-    for solver in [(2, 1), (3, 1), (1, 3)] {
+    rows.push(timed_row(
+        if quick { 2_000 } else { 20_000 },
+        (2, 1, 1),
+        true,
+    ));
+    for solver in [DEFAULT, (2, 1, 1), (3, 1, 1), (1, 3, 3)] {
         rows.push(settled_row(
             if quick { 2_000 } else { 5_000 },
             solver,
@@ -98,8 +113,8 @@ pub fn dam_break(n: usize) -> EffectSpec {
     spec
 }
 
-/// An app running `spec` at 60 Hz with `iterations` in each of `substeps`.
-fn app_of(spec: &EffectSpec, iterations: u32, substeps: u32) -> App {
+/// An app running `spec` at 60 Hz with `iterations` in each of `substeps` to `max_substeps`.
+fn app_of(spec: &EffectSpec, (iterations, substeps, max_substeps): Solver) -> App {
     let config = spec.config(IpsConfig {
         method: spec.default_method(),
         timestep: Some(1.0 / 60.0),
@@ -111,6 +126,7 @@ fn app_of(spec: &EffectSpec, iterations: u32, substeps: u32) -> App {
     let solver = ForceSolver {
         iterations,
         substeps,
+        max_substeps,
         ..*solver
     };
     app.insert_resource(solver);
@@ -118,9 +134,9 @@ fn app_of(spec: &EffectSpec, iterations: u32, substeps: u32) -> App {
 }
 
 /// One timed row (on one thread when `serial`).
-fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Value {
+fn timed_row(n: usize, solver: Solver, serial: bool) -> Value {
     let spec = dam_break(n);
-    let mut app = app_of(&spec, iterations, substeps);
+    let mut app = app_of(&spec, solver);
     if serial {
         app.insert_resource(bevy_ips::Execution {
             serial,
@@ -130,6 +146,7 @@ fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Valu
     run_ticks(&mut app, WARM, |_| {});
     let (mut tick, mut parts, mut integrate) = (vec![], vec![vec![]; 4], vec![]);
     let (mut compression, mut max_speed, mut each) = (vec![], 0.0f32, vec![]);
+    let mut taken = 0u64;
     let mut done = 0;
     run_ticks(&mut app, WARM + TIMED, |app| {
         let stats = app.world().resource::<IpsStats>();
@@ -141,6 +158,7 @@ fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Valu
         }
         max_speed = max_speed.max(f.max_speed);
         each.push(f.neighbours_each());
+        taken += u64::from(f.substeps);
         done += 1;
         if done > TIMED - 100
             && let Some(c) = measure_compression(app.world_mut())
@@ -162,8 +180,10 @@ fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Valu
     json!({
         "case": if serial { "dam_break_one_thread" } else { "dam_break" },
         "particles": n,
-        "iterations": iterations,
-        "substeps": substeps,
+        "iterations": solver.0,
+        "substeps": solver.1,
+        "max_substeps": solver.2,
+        "substeps_mean": round(taken as f64 / done.max(1) as f64, 2),
         "median_ms": round(ms, 4),
         "ns_per_particle": round(ms * 1e6 / n as f64, 1),
         "density_error": round(mean, 4),
@@ -177,11 +197,14 @@ fn timed_row(n: usize, (iterations, substeps): (u32, u32), serial: bool) -> Valu
 /// The dam break after 20 simulated seconds: the spread of the surface (the standard deviation
 /// of the highest particle in each column one diameter wide, in radii), the mean speed as a share
 /// of the dam's fall speed (`sqrt(2 g h)` for the block's height `h`), particles outside the box.
-fn settled_row(n: usize, (iterations, substeps): (u32, u32), quick: bool) -> Value {
+fn settled_row(n: usize, solver: Solver, quick: bool) -> Value {
     let spec = dam_break(n);
-    let mut app = app_of(&spec, iterations, substeps);
+    let mut app = app_of(&spec, solver);
     let seconds = if quick { 5 } else { 20 };
-    run_ticks(&mut app, 60 * seconds, |_| {});
+    let mut taken = 0u64;
+    run_ticks(&mut app, 60 * seconds, |app| {
+        taken += u64::from(app.world().resource::<ForceStats>().substeps);
+    });
     let d = spec.systems[0].template.size.max;
     let g = spec.systems[0].acceleration.map_or(0.0, |a| a.0.length());
     let fall = (2.0 * g * spec.bounds.height() * 0.5).sqrt();
@@ -211,8 +234,10 @@ fn settled_row(n: usize, (iterations, substeps): (u32, u32), quick: bool) -> Val
     json!({
         "case": "dam_break_settled",
         "particles": n,
-        "iterations": iterations,
-        "substeps": substeps,
+        "iterations": solver.0,
+        "substeps": solver.1,
+        "max_substeps": solver.2,
+        "substeps_mean": round(taken as f64 / (60 * seconds) as f64, 2),
         "seconds": seconds,
         "surface_sd_radii": round(var.sqrt() / (0.5 * d as f64), 3),
         "mean_speed_of_fall": round(speed / fall as f64, 4),

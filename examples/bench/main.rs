@@ -93,10 +93,10 @@ Options:
   --fields          only the fields: a field's step at 153 x 96 and about 41k cells, and the
                     heat scene's tick against the kernel version's at scale 10
   --forces          only the liquid: the dam break at 5k, 20k and 100k particles (1, 2 and 3
-                    solver iterations at 20k, 1 in 3 substeps, and 2 on one thread; --quick:
-                    2k), the settled dam break after 20 s (2 and 3 iterations, 1 in 3
-                    substeps), the sand pile's slope (--n N: only the dam break at N, the
-                    same solvers)
+                    solver iterations in one step at 20k, 1 in 3 substeps, the default's 1 to 4
+                    substeps, and 2 on one thread; --quick: 2k), the settled dam break after
+                    20 s (the default, 2 and 3 iterations in one step, 1 in 3 substeps), the
+                    sand pile's slope (--n N: only the dam break at N, the same solvers)
   --motion          only local space: the probabilistic soup at 2 x 100k (--quick: 2 x 10k)
                     with its particles in their emitters' local space, the emitters swaying
                     and turning, against the same soup in world space

@@ -1,5 +1,6 @@
 //! One section per force rule: on/off, the radius, and each part (separation, pressure,
-//! viscosity, cohesion, friction); the solver's iterations, substeps and neighbour cap; what the
+//! viscosity, cohesion, friction); the solver's iterations, substeps (the least and the most) and
+//! neighbour cap; what the
 //! pass did.
 
 use core::ops::RangeInclusive;
@@ -36,8 +37,8 @@ pub(super) fn force_sections(ui: &mut egui::Ui, world: &mut World, state: &mut P
                 stats.neighbours_each()
             ));
             ui.label(format!(
-                "fastest {:.0} · capped {}",
-                stats.max_speed, stats.capped
+                "fastest {:.0} · capped {} · {} substeps",
+                stats.max_speed, stats.capped, stats.substeps
             ));
             solver_controls(ui, world, state);
             for (index, rule) in list.into_iter().enumerate() {
@@ -55,7 +56,7 @@ pub(super) fn force_sections(ui: &mut egui::Ui, world: &mut World, state: &mut P
         });
 }
 
-/// The solver's iterations, substeps and neighbour cap.
+/// The solver's iterations, substeps (the least and the most) and neighbour cap.
 fn solver_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState) {
     let mut solver = world
         .get_resource::<ForceSolver>()
@@ -64,7 +65,8 @@ fn solver_controls(ui: &mut egui::Ui, world: &mut World, state: &mut PanelState)
     let its = 1..=MAX_FORCE_ITERATIONS;
     let mut changed = whole(ui, "iterations", &mut solver.iterations, its);
     let subs = 1..=MAX_FORCE_SUBSTEPS;
-    changed |= whole(ui, "substeps", &mut solver.substeps, subs);
+    changed |= whole(ui, "substeps", &mut solver.substeps, subs.clone());
+    changed |= whole(ui, "most substeps", &mut solver.max_substeps, subs);
     let cap = 4..=MAX_FORCE_NEIGHBOURS;
     changed |= whole(ui, "most neighbours", &mut solver.max_neighbours, cap);
     if changed {

@@ -253,20 +253,25 @@ fn speed_after(spec: &EffectSpec, seconds: f64, fall: f32) -> f32 {
     speeds.sum::<f32>() / water.len() as f32 / fall
 }
 
-/// A dam four times as deep as it is wide, released: after 20 s in three substeps a tick, its
-/// mean speed is below 1% of its fall speed.
+/// A dam four times as deep as it is wide, released: after 20 s its mean speed is below 1% of
+/// its fall speed, with the default solver (which takes more substeps while the water is deep)
+/// and in three fixed substeps of one iteration.
 #[test]
-fn a_deep_dam_comes_to_rest_in_substeps() {
+fn a_deep_dam_comes_to_rest() {
     let (n, columns) = (1600, 20);
     let mut spec = dam_break(n, columns);
     let d = spec.systems[0].template.size.max;
     spec.bounds.max.x = spec.bounds.min.x + 2.0 * columns as f32 * d;
     let fall = fall_speed(&spec, n, columns);
-    spec.force_solver = Some(ForceSolver {
+    let three = ForceSolver {
         iterations: 1,
         substeps: 3,
+        max_substeps: 3,
         ..default()
-    });
-    let speed = speed_after(&spec, 20.0, fall);
-    assert!(speed < 0.01, "mean speed {speed} of the fall");
+    };
+    for solver in [ForceSolver::default(), three] {
+        spec.force_solver = Some(solver);
+        let speed = speed_after(&spec, 20.0, fall);
+        assert!(speed < 0.01, "{solver:?}: mean speed {speed} of the fall");
+    }
 }

@@ -658,7 +658,7 @@ fn what_the_game_moves_is_not_an_edit_and_save_keeps_the_file_s_places() {
 
 #[test]
 fn the_panel_tunes_a_liquid_s_stiffness_and_its_solver() {
-    use bevy_ips::rules::forces::{ForceRules, ForceSolver};
+    use bevy_ips::rules::forces::{ForceRules, ForceSolver, ForceStats};
     let mut h = panel(scene_app_of("dam_break", 1));
     ticks(&mut h, 5);
     h.get_by(|n| n.label().is_some_and(|l| l.starts_with("Forces (1)")))
@@ -688,12 +688,16 @@ fn the_panel_tunes_a_liquid_s_stiffness_and_its_solver() {
     type_into(&mut h, "stiffness", "12345");
     type_into(&mut h, "iterations", "3");
     type_into(&mut h, "substeps", "2");
+    type_into(&mut h, "most substeps", "6");
     ticks(&mut h, 2);
     let world = h.state().world();
     let rule = &world.resource::<ForceRules>().rules()[0];
     assert_eq!(rule.pressure.unwrap().stiffness, 12345.0);
     let solver = world.resource::<ForceSolver>();
-    assert_eq!((solver.iterations, solver.substeps), (3, 2));
+    let set = (solver.iterations, solver.substeps, solver.max_substeps);
+    assert_eq!(set, (3, 2, 6));
+    let taken = world.resource::<ForceStats>().substeps;
+    assert!((2..=6).contains(&taken), "{taken} substeps");
     assert_eq!(alive(h.state_mut(), "water"), 3000, "the liquid is kept");
 }
 

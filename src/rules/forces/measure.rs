@@ -61,6 +61,7 @@ pub fn measure_compression(world: &mut World) -> Option<f32> {
         up: &[],
         walls: Walls { bounds },
         dt: 1.0,
+        throw: 1.0,
     };
     densities(&ctx, &mut dens);
     let (mut sum, mut n) = (0.0f64, 0u64);

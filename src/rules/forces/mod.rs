@@ -34,7 +34,7 @@ mod write;
 pub use measure::measure_compression;
 pub use rule::{
     ForceRule, ForceSolver, MAX_FORCE_ITERATIONS, MAX_FORCE_NEIGHBOURS, MAX_FORCE_RADIUS,
-    MAX_FORCE_STIFFNESS, MAX_FORCE_SUBSTEPS, Pressure, Viscosity,
+    MAX_FORCE_STIFFNESS, MAX_FORCE_SUBSTEPS, Pressure, STABLE_STRESS, Viscosity,
 };
 pub(crate) use run::ForceScratch;
 pub(crate) use run::apply_forces;
@@ -66,6 +66,9 @@ pub struct ForceStats {
     /// ([`neighbours_each`](Self::neighbours_each)) rises as a liquid is pressed together (a
     /// deep one compresses under its own weight).
     pub neighbours: u64,
+    /// The substeps the last tick took (between [`ForceSolver::substeps`] and
+    /// [`ForceSolver::max_substeps`]).
+    pub substeps: u32,
     /// [`capped`](Self::capped) summed over every tick.
     pub capped_total: u64,
     /// The fastest particle's speed after the pass (world units a second).

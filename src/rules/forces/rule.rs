@@ -213,8 +213,8 @@ fn stiffness(field: &'static str, v: f32) -> Result<(), IpsError> {
     at_most(field, v as f64, MAX_FORCE_STIFFNESS as f64)
 }
 
-/// How the force solver runs: its substeps and iterations a tick and the most neighbours a
-/// particle sums. One value for the app (a resource); an effect that carries one sets it.
+/// How the force solver runs: its substeps (the least and the most) and iterations a tick and
+/// the most neighbours a particle sums. One value for the app (a resource); an effect that carries one sets it.
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Reflect)]
 #[reflect(Resource)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
@@ -223,13 +223,18 @@ pub struct ForceSolver {
     /// Relaxation iterations a tick (1..=8): each recomputes the densities and the pushes from
     /// the positions the last one left, so more iterations compress a liquid less.
     pub iterations: u32,
-    /// Substeps a tick (1..=8): the pass steps the particles taking part over the tick in this
-    /// many equal steps, each with its own neighbours, viscosity and `iterations`. Three substeps
-    /// of one iteration cost about 1.8 times what three iterations do (a neighbour search and a
-    /// viscosity each) but hold a deep liquid far stiller: a relaxation undoes a step a ninth as
-    /// long. Their acceleration acts in each substep, so a particle with no neighbour falls
-    /// along the exact parabola more closely than with one.
+    /// The least substeps a tick (1..=8): the pass steps the particles taking part over the
+    /// tick in this many equal steps or more, each with its own neighbours, viscosity and
+    /// `iterations`. A substep costs about what a tick's search, viscosity and relaxations do,
+    /// and holds a deep liquid far stiller: a relaxation undoes a step `n²` times shorter. Their
+    /// acceleration acts in each substep, so a particle with no neighbour falls along the exact
+    /// parabola more closely than with one.
     pub substeps: u32,
+    /// The most substeps a tick (1..=8; 4 by default): where a liquid is deep enough that one
+    /// step would overshoot (at 60 Hz, a liquid at rest some 20 particles deep jitters in one
+    /// step and never comes to rest), the pass takes more than `substeps`, up to this many; at or below `substeps`,
+    /// the substeps are fixed and the cost never changes. See [`substeps_for`](Self::substeps_for).
+    pub max_substeps: u32,
     /// The most neighbours a particle sums (4..=256), the nearest cells first, in a fixed order:
     /// a compressed blob cannot make a pass quadratic. A particle that reaches it is counted
     /// ([`ForceStats::capped`](super::ForceStats::capped)).
@@ -241,10 +246,16 @@ impl Default for ForceSolver {
         Self {
             iterations: 2,
             substeps: 1,
+            max_substeps: 4,
             max_neighbours: 48,
         }
     }
 }
+
+/// The stress (see [`ForceSolver::substeps_for`]) a step is held under when the solver may
+/// take more substeps: above about one a relaxation overshoots, and a liquid at rest deeper than
+/// some 20 particles at 60 Hz jitters and never comes to rest.
+pub const STABLE_STRESS: f32 = 0.5;
 
 /// The most iterations [`ForceSolver`] takes.
 pub const MAX_FORCE_ITERATIONS: u32 = 8;
@@ -256,6 +267,23 @@ pub const MAX_FORCE_SUBSTEPS: u32 = 8;
 pub const MAX_FORCE_NEIGHBOURS: u32 = 256;
 
 impl ForceSolver {
+    /// The substeps for a tick after one whose stiffest particle met `stress` (in the tick's
+    /// units: how far its pair pressures would push two neighbours apart that came a unit of
+    /// their distance closer, over one step of the whole tick). The stress of a step falls with
+    /// the square of its length, so `n` steps keep it at [`STABLE_STRESS`] where one step would
+    /// meet `n²` times that: between `substeps` and `max_substeps`.
+    pub fn substeps_for(&self, stress: f32) -> u32 {
+        let least = self.substeps.max(1);
+        let most = self.max_substeps.max(least);
+        // Not above the stable stress (a NaN included): the least.
+        if most == least || stress.partial_cmp(&STABLE_STRESS) != Some(core::cmp::Ordering::Greater)
+        {
+            return least;
+        }
+        let n = (stress / STABLE_STRESS).sqrt().ceil() as u32;
+        n.clamp(least, most)
+    }
+
     /// Checks the numbers, with an error naming the field and the value.
     pub fn validate(&self) -> Result<(), IpsError> {
         let it = self.iterations as f64;
@@ -264,6 +292,9 @@ impl ForceSolver {
         let sub = self.substeps as f64;
         positive("ForceSolver::substeps", sub)?;
         at_most("ForceSolver::substeps", sub, MAX_FORCE_SUBSTEPS as f64)?;
+        let most = self.max_substeps as f64;
+        positive("ForceSolver::max_substeps", most)?;
+        at_most("ForceSolver::max_substeps", most, MAX_FORCE_SUBSTEPS as f64)?;
         let n = self.max_neighbours as f64;
         if n < 4.0 {
             return Err(IpsError::NotPositive {
@@ -276,5 +307,37 @@ impl ForceSolver {
             n,
             MAX_FORCE_NEIGHBOURS as f64,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The substeps grow with the square root of the stress past [`STABLE_STRESS`], between
+    /// the least and the most; with the most not above the least, they are fixed.
+    #[test]
+    fn substeps_follow_the_stress_between_the_least_and_the_most() {
+        let s = STABLE_STRESS;
+        let solver = ForceSolver {
+            substeps: 1,
+            max_substeps: 4,
+            ..default()
+        };
+        let taken = [0.0, s, 1.01 * s, 4.0 * s, 4.01 * s, 100.0 * s, f32::NAN];
+        let n: Vec<u32> = taken.iter().map(|&x| solver.substeps_for(x)).collect();
+        assert_eq!(n, [1, 1, 2, 2, 3, 4, 1]);
+        let least = ForceSolver {
+            substeps: 3,
+            ..solver
+        };
+        assert_eq!(least.substeps_for(0.0), 3);
+        assert_eq!(least.substeps_for(100.0 * s), 4);
+        let fixed = ForceSolver {
+            substeps: 2,
+            max_substeps: 1,
+            ..solver
+        };
+        assert_eq!(fixed.substeps_for(100.0 * s), 2);
     }
 }

@@ -51,6 +51,15 @@ pub(crate) struct ForceScratch {
     pre: Vec<Vec2>,
     solids: Solids,
     fix: Vec<Vec2>,
+    /// The largest stress a particle met in the last tick's relaxations: how far the pair
+    /// pressures that hold it would push two of its neighbours apart, a unit of their distance
+    /// closer, in one step (`h²/2 · Σ k·max(ρᵢ + ρⱼ − 2ρ₀, 0) / r` for a step `h` and radius
+    /// `r`), in the tick's units (a substep's times `n²`). It grows with the weight a particle
+    /// carries; past about one, a relaxation overshoots and a deep liquid never comes to rest
+    /// ([`ForceSolver::substeps_for`] takes more substeps for the next tick).
+    pub(super) stress: f32,
+    /// This step's share of the pressure's per-relaxation limit ([`Ctx::throw`]).
+    pub(super) throw: f32,
     /// The canonical place of every copied particle.
     pub(super) place: Vec<u32>,
     skipped: Vec<String>,
@@ -243,6 +252,7 @@ fn ctx<'a>(
         up: &s.up,
         walls: Walls { bounds },
         dt,
+        throw: s.throw,
     }
 }
 
@@ -274,7 +284,7 @@ fn relax_all(
             dens.clear();
             dens.resize(n, Density::default());
         }
-        relax(&c, &dens, &mut push);
+        s.stress = s.stress.max(relax(&c, &dens, &mut push));
         let moved = pos
             .iter_mut()
             .zip(s.total.iter_mut())

@@ -42,6 +42,11 @@ pub(crate) struct Ctx<'a> {
     pub up: &'a [Vec2],
     pub walls: Walls,
     pub dt: f32,
+    /// The share of [`LIMIT`] a relaxation of this step may move a particle by: `1/n²` in `n`
+    /// substeps, so that what the pressure can throw a particle at over the tick is the same
+    /// whatever the substeps (a limit in distance alone lets a step `n` times shorter throw
+    /// `n²` times faster: a jet out of a cup).
+    pub throw: f32,
 }
 
 impl Ctx<'_> {
@@ -185,23 +190,30 @@ fn side_bits(n: Vec2) -> u8 {
 
 /// One relaxation: `out[i].dx`, particle `i`'s displacement (pressure, near-pressure,
 /// separation, cohesion), and `out[i].firm`, the separation's and the walls' part of it (at most
-/// [`LIMIT`] and [`FIRM_LIMIT`] of its system's largest radius).
-pub(crate) fn relax(c: &Ctx, dens: &[Density], out: &mut Vec<Push>) {
+/// [`LIMIT`] and [`FIRM_LIMIT`] of its system's largest radius). Returns the largest
+/// [`stress`](super::run::ForceScratch::stress) of a particle in this step.
+pub(crate) fn relax(c: &Ctx, dens: &[Density], out: &mut Vec<Push>) -> f32 {
+    use core::sync::atomic::{AtomicU32, Ordering::Relaxed};
     out.resize(c.pos.len(), Push::default());
     let dt2 = c.dt * c.dt;
+    // The bits of a non-negative float order as its value: the largest whatever the pieces.
+    let most = AtomicU32::new(0);
     for_pieces(out, |first, piece| {
+        let mut top = 0.0f32;
         for (k, push) in piece.iter_mut().enumerate() {
             let i = first + k;
             let di = dens[i];
-            let (mut dx, mut firm) = (Vec2::ZERO, Vec2::ZERO);
+            let (mut dx, mut firm, mut stress) = (Vec2::ZERO, Vec2::ZERO, 0.0f32);
             c.each(i, |pair, r, n, j| {
                 let dj = j.map_or(di, |j| dens[j]);
                 let q = r * pair.inv_h;
                 let a = 1.0 - q;
                 let mut away = 0.0;
                 if pair.pressure {
-                    let p = pair.k * (di.rho + dj.rho - pair.rest2) * a;
+                    let excess = di.rho + dj.rho - pair.rest2;
+                    let p = pair.k * excess * a;
                     away += 0.5 * dt2 * (p + pair.k_near * (di.near + dj.near) * a * a);
+                    stress += pair.k * excess.max(0.0) * pair.inv_h;
                 }
                 away -= 2.0 * dt2 * pair.cohesion * q * a;
                 match j {
@@ -214,14 +226,17 @@ pub(crate) fn relax(c: &Ctx, dens: &[Density], out: &mut Vec<Push>) {
                 }
             });
             let reach = c.pairs.reach[c.bodies.sys[i] as usize];
-            dx = dx.clamp_length_max(LIMIT * reach);
+            dx = dx.clamp_length_max(LIMIT * c.throw * reach);
             firm = firm.clamp_length_max(FIRM_LIMIT * reach);
             *push = Push {
                 dx: dx + firm,
                 firm,
             };
+            top = top.max(stress);
         }
+        most.fetch_max(top.to_bits(), Relaxed);
     });
+    0.5 * dt2 * f32::from_bits(most.into_inner())
 }
 
 /// Particle `i`'s share of its separation from `j`: half, but for grains (a pair with friction)

@@ -20,7 +20,10 @@ pub(super) fn step(
     stats: &mut ForceStats,
 ) {
     let max = solver.max_neighbours as usize;
-    let n = solver.substeps.max(1);
+    let n = solver.substeps_for(s.stress);
+    stats.substeps = n;
+    s.stress = 0.0;
+    s.throw = 1.0 / (n * n) as f32;
     if n == 1 {
         sort(s, bounds, stats);
         neighbours(s, max, stats);
@@ -40,6 +43,8 @@ pub(super) fn step(
         neighbours(s, max, stats);
         solve(s, bounds, h, solver.iterations, stats);
     }
+    // A step's stress, in the tick's units.
+    s.stress *= (n * n) as f32;
 }
 
 /// Sorts the particles into the canonical order (the time joins the neighbours').

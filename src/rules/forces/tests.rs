@@ -272,6 +272,12 @@ fn bad_numbers_are_refused_by_name() {
         };
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("ForceSolver::substeps"), "{e}");
+        let bad = ForceSolver {
+            max_substeps: substeps,
+            ..default()
+        };
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("ForceSolver::max_substeps"), "{e}");
     }
     assert!(ForceSolver::default().validate().is_ok());
 }

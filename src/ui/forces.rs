@@ -36,8 +36,9 @@ pub(super) fn force_sections(ui: &mut egui::Ui, world: &mut World, state: &mut P
                 stats.particles,
                 stats.neighbours_each()
             ));
+            let plural = if stats.substeps == 1 { "" } else { "s" };
             ui.label(format!(
-                "fastest {:.0} · capped {} · {} substeps",
+                "fastest {:.0} · capped {} · {} substep{plural}",
                 stats.max_speed, stats.capped, stats.substeps
             ));
             solver_controls(ui, world, state);

@@ -214,7 +214,8 @@ fn stiffness(field: &'static str, v: f32) -> Result<(), IpsError> {
 }
 
 /// How the force solver runs: its substeps (the least and the most) and iterations a tick and
-/// the most neighbours a particle sums. One value for the app (a resource); an effect that carries one sets it.
+/// the most neighbours a particle sums. One value for the app (a resource); an effect that
+/// carries one sets it.
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Reflect)]
 #[reflect(Resource)]
 #[cfg_attr(feature = "effects", derive(serde::Serialize, serde::Deserialize))]
@@ -232,8 +233,9 @@ pub struct ForceSolver {
     pub substeps: u32,
     /// The most substeps a tick (1..=8; 4 by default): where a liquid is deep enough that one
     /// step would overshoot (at 60 Hz, a liquid at rest some 20 particles deep jitters in one
-    /// step and never comes to rest), the pass takes more than `substeps`, up to this many; at or below `substeps`,
-    /// the substeps are fixed and the cost never changes. See [`substeps_for`](Self::substeps_for).
+    /// step and never comes to rest), the pass takes more than `substeps`, up to this many; at
+    /// or below `substeps`, the substeps are fixed and the cost never changes. See
+    /// [`substeps_for`](Self::substeps_for).
     pub max_substeps: u32,
     /// The most neighbours a particle sums (4..=256), the nearest cells first, in a fixed order:
     /// a compressed blob cannot make a pass quadratic. A particle that reaches it is counted

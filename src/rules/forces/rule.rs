@@ -255,7 +255,7 @@ impl Default for ForceSolver {
 }
 
 /// The stress (see [`ForceSolver::substeps_for`]) a step is held under when the solver may
-/// take more substeps: above about one a relaxation overshoots, and a liquid at rest deeper than
+/// take more substeps: above about a half a relaxation overshoots, and a liquid at rest deeper than
 /// some 20 particles at 60 Hz jitters and never comes to rest.
 pub const STABLE_STRESS: f32 = 0.5;
 

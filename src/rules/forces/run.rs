@@ -55,7 +55,7 @@ pub(crate) struct ForceScratch {
     /// pressures that hold it would push two of its neighbours apart, a unit of their distance
     /// closer, in one step (`h²/2 · Σ k·max(ρᵢ + ρⱼ − 2ρ₀, 0) / r` for a step `h` and radius
     /// `r`), in the tick's units (a substep's times `n²`). It grows with the weight a particle
-    /// carries; past about one, a relaxation overshoots and a deep liquid never comes to rest
+    /// carries; past about a half, a relaxation overshoots and a deep liquid never comes to rest
     /// ([`ForceSolver::substeps_for`] takes more substeps for the next tick).
     pub(super) stress: f32,
     /// This step's share of the pressure's per-relaxation limit ([`Ctx::throw`]).

@@ -31,32 +31,39 @@ const BOX_WIDTH: f32 = 80.0;
 /// A solver: (iterations, substeps, most substeps).
 type Solver = (u32, u32, u32);
 
-/// The default solver: two iterations, one to four substeps as the water's stress asks.
-const DEFAULT: Solver = (2, 1, 4);
+/// The crate's default solver (two iterations, one to four substeps as the water's stress
+/// asks), read from `ForceSolver::default()` so the rows named for it cannot drift from it.
+fn default_solver() -> Solver {
+    let s = ForceSolver::default();
+    (s.iterations, s.substeps, s.max_substeps)
+}
 
 /// The solvers the 20k dam break is timed with: fixed steps, then the default.
-const SOLVERS: [Solver; 5] = [(1, 1, 1), (2, 1, 1), (3, 1, 1), (1, 3, 3), DEFAULT];
+fn solvers() -> [Solver; 5] {
+    [(1, 1, 1), (2, 1, 1), (3, 1, 1), (1, 3, 3), default_solver()]
+}
 
 /// Prints every row (JSON lines with `--json`, else a table).
 pub fn run(quick: bool, only: Option<usize>, as_json: bool) {
     let mut rows = Vec::new();
     if let Some(n) = only {
-        rows.extend(SOLVERS.map(|solver| timed_row(n, solver, false)));
+        rows.extend(solvers().map(|solver| timed_row(n, solver, false)));
         rows.push(timed_row(n, (2, 1, 1), true));
         print_rows(&rows, as_json);
         return;
     }
-    let sizes: &[(usize, &[Solver])] = if quick {
-        &[(2_000, &[(2, 1, 1), DEFAULT])]
+    let one_step = (2, 1, 1);
+    let sizes: Vec<(usize, Vec<Solver>)> = if quick {
+        vec![(2_000, vec![one_step, default_solver()])]
     } else {
-        &[
-            (5_000, &[(2, 1, 1), DEFAULT]),
-            (20_000, &SOLVERS),
-            (100_000, &[(2, 1, 1)]),
+        vec![
+            (5_000, vec![one_step, default_solver()]),
+            (20_000, solvers().to_vec()),
+            (100_000, vec![one_step]),
         ]
     };
-    for &(n, solvers) in sizes {
-        for &solver in solvers {
+    for (n, solvers) in sizes {
+        for solver in solvers {
             rows.push(timed_row(n, solver, false));
         }
     }
@@ -66,7 +73,7 @@ pub fn run(quick: bool, only: Option<usize>, as_json: bool) {
         (2, 1, 1),
         true,
     ));
-    for solver in [DEFAULT, (2, 1, 1), (3, 1, 1), (1, 3, 3)] {
+    for solver in [default_solver(), (2, 1, 1), (3, 1, 1), (1, 3, 3)] {
         rows.push(settled_row(
             if quick { 2_000 } else { 5_000 },
             solver,
